@@ -1,0 +1,1 @@
+# Velocity-space meshes; built into the solver library (see solver/CMakeLists.txt).

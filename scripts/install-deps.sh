@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages granbath needs, only those that are missing.
+# Idempotent: a second run installs nothing and returns quickly.
+set -euo pipefail
+packages=(
+  build-essential cmake ninja-build pkg-config
+  libdeal.ii-dev
+  libeigen3-dev libgtest-dev libbenchmark-dev
+  librandom123-dev libfftw3-dev nlohmann-json3-dev libgsl-dev libboost-dev
+  python3-matplotlib python3-numpy
+)
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+echo "install-deps: installing ${missing[*]}"
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
