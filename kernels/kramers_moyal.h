@@ -1,0 +1,185 @@
+#pragma once
+// Exact Kramers-Moyal coefficients of the intruder-gas collision operator for a
+// Gaussian gas in d = 2 (Sarracino et al., Sec. 3 and Appendix, Eqs. (coefficients)
+// and (results); PHYSICS.md "Jump moments"). Pure functions of the physical
+// parameters: no FE, no I/O. Physical units throughout.
+//
+// The collision process (PHYSICS.md, the paper's Eq. (Wtr2d) with Eq. (colrule)): a
+// gas grain of velocity v, Gaussian with mean u and variance
+// \f$ \sigma^2 = T_g/m \f$ per component, hits the intruder along the unit vector s
+// at rate density \f$ \chi (g\cdot s)_+ p(v)\, ds\, dv \f$, \f$ g = V - v \f$, and
+// the intruder jumps by \f$ \Delta V = -k (g\cdot s) s \f$ with the exact
+// \f$ k = (1+\alpha) m/(M+m) \f$ (not the paper's large-mass
+// \f$(1+\alpha)\epsilon^2\f$). The paper's \f$ 1/l_0 \f$ is read as \f$ \chi = g_2/l_0
+// \f$ (PHYSICS.md misprint 1).
+//
+// After the s-integrals (\f$ \int ds (g\cdot s)_+ = 2|g| \f$,
+// \f$ \int ds (g\cdot s)_+^2 s = \frac43 |g| g \f$,
+// \f$ \int ds (g\cdot s)_+^3 s s^T = \frac4{15}|g|^3 I + \frac45 |g| g g^T \f$):
+//   \f$ r = 2\chi\, E|g| \f$, \f$ D^{(1)} = -\frac43 k\chi\, E[|g| g] \f$,
+//   \f$ D^{(2)} = \frac{2}{15} k^2 \chi\, E[|g|^3 I + 3 |g| g g^T] \f$,
+// with E the average over the gas velocity. All three depend on V only through
+// \f$ c = V - u \f$. With \f$ c = |c| \f$, \f$ y = m c^2/(4T_g) = c^2/(4\sigma^2) \f$,
+// \f$ u_2 = c^2/\sigma^2 = 4y \f$ and \f$ \tilde I_n(y) = e^{-y} I_n(y) \f$:
+//
+//  - collision rate (Sec. 3, \f$ r(V) \f$):
+//    \f$ r = \chi\sqrt{\pi/2}\,\sigma\,[(2+4y)\tilde I_0 + 4y\tilde I_1] \f$;
+//  - drift (Appendix, \f$ D^{(1)}_x \f$ of Eq. (results)):
+//    \f$ D^{(1)} = -\frac23 k\chi\sqrt{\frac{m\pi}{2T_g}}\, c\,
+//        [(c^2+3T_g/m)\tilde I_0 + (c^2+T_g/m)\tilde I_1] \f$;
+//  - diffusion tensor \f$ D^{(2)} = D_\perp I + (D_\parallel - D_\perp)\hat c\hat c^T
+//  \f$
+//    (Appendix, \f$ D^{(2)}_{xx}, D^{(2)}_{xy} \f$ of Eq. (results), rotated to
+//    \f$ \hat c \f$), \f$ K = k^2\chi\sqrt{\pi/2}\,\sigma^3 \f$:
+//    \f$ D_\parallel = \frac{K}{30}[(8u_2^2+42u_2+30)\tilde I_0 +
+//    (8u_2^2+26u_2-6)\tilde I_1] \f$, \f$ D_\perp =
+//    \frac{K}{30}[(2u_2^2+18u_2+30)\tilde I_0 + (2u_2^2+14u_2+6)\tilde I_1] \f$.
+//
+// Why the scaled Bessel functions: \f$ I_n(y) \f$ overflows for y > ~700, i.e.
+// already at c ~ 53 sigma; \f$ \tilde I_n \f$ (GSL's *_scaled) never does.
+//
+// Near c = 0 the tensor is smooth but its split into \f$ \hat c\hat c^T \f$ is not:
+// we evaluate \f$ D^{(2)} = D_\perp I + b(c)\, c\, c^T \f$ with the anisotropy
+// \f$ b = (D_\parallel - D_\perp)/c^2 \f$, which is entire in \f$ c^2 \f$.
+// Because D2 is the Hessian of a radial potential,
+// \f$ D^{(2)}_{ij} = \frac{2k^2\chi}{75}\partial_i\partial_j E|g|^5 \f$, and
+// \f$ E|g|^5 \propto {}_1F_1(-\frac52;1;-x) \f$ with \f$ x = c^2/(2\sigma^2) = 2y \f$,
+//   \f$ b = \frac{3}{4}\frac{K}{\sigma^2}\, {}_1F_1(-\tfrac12; 3; -x)
+//         = \frac{K}{5\sigma^2}[(4y+4)\tilde I_0 + (4y+2-\tfrac{1}{2y})\tilde I_1] \f$
+// (the closed form is the paper's \f$ D^{(2)}_{xy}/(c_x c_y) \f$). Forming
+// \f$ D_\parallel - D_\perp \f$ by subtraction would lose a relative
+// \f$ \sim 10^{-16}/y \f$ to cancellation, so b is never computed that way. The
+// closed form for b has no cancellation (all terms but \f$ -\tilde I_1/(2y) \approx
+// -1/4 \f$ are positive and sum to 4) but is 0/0 at y = 0, so below
+// internal::anisotropy_series_switch we sum the hypergeometric series instead
+// (its terms after the first alternate and shrink). Both are measured in the unit
+// test to agree with a long-double reference to < 1e-15 on either side.
+//
+// Divergence of D2 (the flux form of the Fokker-Planck operator needs it): for
+// \f$ D^{(2)} = a(c) I + b(c)\, c c^T \f$ in 2D,
+//   \f$ \partial_j D^{(2)}_{ij} = [a'(c)/c + b'(c)\,c + 3b]\, c_i \f$.
+// The Hessian structure gives \f$ a' = D_\perp' = (D_\parallel - D_\perp)/c = b c \f$;
+// differentiating with \f$ \tilde I_0' = \tilde I_1 - \tilde I_0 \f$ and
+// \f$ \tilde I_1' = \tilde I_0 - \tilde I_1 - \tilde I_1/y \f$, all 1/y terms cancel:
+//   \f$ \partial_j D^{(2)}_{ij}
+//        = \frac{K}{\sigma^2}[(4y+3)\tilde I_0 + (4y+1)\tilde I_1]\, c_i
+//        = -\tfrac32 k\, D^{(1)}_i \f$.
+// The last identity is exact in 2D,
+//   \f$ \partial_j(|g|^3\delta_{ij} + 3|g|g_ig_j) = 15|g|g_i \f$,
+// so no series is needed for the divergence.
+
+#include "gas.h"
+
+#include <array>
+
+namespace granbath::kernels
+{
+  using Vec2 = std::array<double, 2>;
+  using Mat2 = std::array<std::array<double, 2>, 2>;
+
+  /// The jump moments at one intruder velocity, Eq. (coefficients) with n = 1, 2.
+  struct JumpMoments
+  {
+    double rate;   ///< \f$ r(V) = \int W(V'|V) dV' = 2\chi E|g| \f$
+    Vec2   D1;     ///< \f$ \int (V'-V) W dV' \f$
+    Mat2   D2;     ///< \f$ \frac12 \int (V'-V)(V'-V)^T W dV' \f$ (the paper's 1/n!)
+    Vec2   div_D2; ///< \f$ \partial_j D^{(2)}_{ij} \f$, analytic
+  };
+
+  /// Exact (Gaussian gas, d = 2) collision rate and first two Kramers-Moyal
+  /// coefficients of the intruder, for all masses M (no large-mass expansion).
+  class KramersMoyalCoefficients
+  {
+  public:
+    /// Requires p.dimension == 2 and gas.T_g > 0.
+    KramersMoyalCoefficients(const PhysicalParameters &p, const GasState &gas);
+
+    /// \f$ r(V) = \chi\sqrt{\pi/2}\,\sigma\,[(2+4y)\tilde I_0 + 4y\tilde I_1] \f$.
+    double
+    collision_rate(const Vec2 &V) const;
+
+    /// All moments at V (physical units; the gas mean is p.gas_mean_velocity).
+    JumpMoments
+    operator()(const Vec2 &V) const;
+
+    /// \f$ k = (1+\alpha) m/(M+m) \f$, exact.
+    double
+    jump_factor() const;
+
+    /// Radial drift at \f$ c = |V-u| \ge 0 \f$: \f$ D^{(1)} = \f$ drift_radial(c)
+    /// \f$ \hat c \f$, i.e. \f$ -\frac23 k\chi\sqrt{\pi/2}\,\sigma\, c\,
+    /// [(4y+3)\tilde I_0 + (4y+1)\tilde I_1] \f$ (negative: the gas brakes).
+    double
+    drift_radial(double c) const;
+
+    /// \f$ D_\parallel(c) \f$, the eigenvalue of D2 along \f$ \hat c \f$.
+    double
+    diffusion_parallel(double c) const;
+
+    /// \f$ D_\perp(c) \f$, the eigenvalue of D2 across \f$ \hat c \f$.
+    double
+    diffusion_perpendicular(double c) const;
+
+    /// \f$ b(c) = (D_\parallel - D_\perp)/c^2 \f$, finite at c = 0 where it is
+    /// \f$ \frac34 K/\sigma^2 \f$; series below the switch, closed form above.
+    double
+    diffusion_anisotropy(double c) const;
+
+  private:
+    Vec2   u;           ///< gas mean velocity
+    double sigma;       ///< sqrt(T_g/m)
+    double k;           ///< jump factor
+    double rate_scale;  ///< chi sqrt(pi/2) sigma
+    double drift_scale; ///< (2/3) k chi sqrt(pi/2) sigma
+    double diff_scale;  ///< K = k^2 chi sqrt(pi/2) sigma^3
+  };
+
+  /// Large-|V| exponent of the stationary radial density of the KM-2 truncated
+  /// Fokker-Planck operator (gas coefficients above plus the bath), u = 0,
+  /// \f$ P(c) \sim c^{-p} \f$ with \f$ p = \frac{5}{2k} + \frac{15}{4} \f$.
+  ///
+  /// Zero radial flux (the only regular stationary state in 2D) gives
+  ///   \f$ \frac{d\ln P}{dc} = \frac{D^{(1)}_r - (\partial_jD^{(2)}_{ij})_r
+  ///        - (\gamma_b/M) c}{D_\parallel + \gamma_b T_b/M^2} \f$,
+  /// with \f$ (\partial_jD^{(2)}_{ij})_r = D_\parallel' + (D_\parallel - D_\perp)/c
+  ///   = -\frac32 k D^{(1)}_r \f$.
+  /// For \f$ c \gg \sigma \f$: \f$ D^{(1)}_r \simeq -\frac43 k\chi c^2 \f$ and
+  /// \f$ D_\parallel \simeq \frac{8}{15}k^2\chi c^3 \f$, so
+  /// \f$ c\, d\ln P/dc \to -\frac{15}{8}(\frac{4}{3k} + 2) = -p \f$.
+  /// The bath drops out of the exponent: its drag adds
+  /// \f$ -\frac{15\gamma_b}{8Mk^2\chi}\frac1c \f$ to the local log-log slope (a
+  /// 1/c term in ln P, so only the prefactor changes) and its noise is O(c^{-3})
+  /// relative; the gas's own next order adds \f$ +\frac{9p}{4}\sigma^2/c^2 \f$.
+  /// The same p should hold for u != 0 (the tail sees \f$ |V - u| \f$), but only
+  /// the radial u = 0 case is derived and tested.
+  /// p > 5 always (k < 2), but for M ~ m it is small (p = 6.25 at M = m, alpha =
+  /// 1): the truncated operator has a power-law tail where the master equation's
+  /// stationary state is Maxwellian (alpha = 1, or the gas alone).
+  double
+  kramers_moyal_tail_exponent(const PhysicalParameters &p);
+
+  namespace internal
+  {
+    /// Below this y the anisotropy shape is summed as a series, above it the
+    /// closed form is used. Both are accurate to a few ulp on either side (the
+    /// unit test measures it); the switch only has to keep the closed form away
+    /// from y -> 0 and the series' term count small (16 terms at the switch).
+    constexpr double anisotropy_series_switch = 0.5;
+
+    /// \f$ \tilde I_0(y), \tilde I_1(y) \f$: GSL's scaled functions for
+    /// y >= 1e-3, the power series below (GSL's I1_scaled drops the e^{-y} factor
+    /// for y < 4e-8 and raises an underflow error for y < 2 DBL_MIN).
+    std::array<double, 2>
+    scaled_bessel_i0_i1(double y);
+
+    /// \f$ {}_1F_1(-\frac12; 3; -2y) = \sum_n \frac{(-1/2)_n}{(3)_n n!}(-2y)^n \f$,
+    /// summed to round-off (for small and moderate y).
+    double
+    anisotropy_shape_series(double y);
+
+    /// The same function from the Bessel closed form,
+    /// \f$ \frac{4}{15}[(4y+4)\tilde I_0 + (4y+2-\frac{1}{2y})\tilde I_1] \f$, y > 0.
+    double
+    anisotropy_shape_closed_form(double y);
+  } // namespace internal
+} // namespace granbath::kernels
