@@ -1,0 +1,551 @@
+// The walker engine: exact event-driven simulation of independent walkers,
+// partitioned into batches that threads claim; every batch's sums depend only on
+// (seed, walkers of the batch), so results are bit-for-bit identical for any
+// number of threads.
+
+#include "batch_sums.h"
+#include "collision.h"
+#include "monte_carlo.h"
+#include "random.h"
+
+#include <kernels/kramers_moyal.h>
+#include <kernels/langevin.h>
+
+#include <fftw3.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <exception>
+#include <limits>
+#include <mutex>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <unistd.h>
+#include <vector>
+
+namespace granbath::monte_carlo
+{
+  namespace
+  {
+    /// The FFTW planner is not thread-safe; fftw_execute on distinct plans is.
+    std::mutex fftw_planner_mutex;
+
+    /// Everything a walker needs, fixed for the run.
+    struct Model
+    {
+      bool             bath = false, gas = false;
+      CollisionSampler sampler;
+      BathTransition   ou;
+      double           cap    = 0; ///< candidate horizon (bath and gas on)
+      double           margin = 0; ///< bound on how far |V - u| can grow over the cap
+      Vec2             initial_mean{{0, 0}};
+      double           initial_deviation = 0;
+    };
+
+    struct Plan
+    {
+      double        burn_in_time, burn_in_chunk, sample_interval;
+      std::uint64_t n_burn_in_chunks, n_samples;
+      unsigned int  n_lags, n_bins;
+      double        histogram_half_width;
+      std::size_t   fft_length;
+    };
+
+    struct Counters
+    {
+      std::uint64_t collisions = 0, measured_collisions = 0, candidates = 0,
+                    cap_events = 0, violations = 0;
+      double jump_squared = 0;
+    };
+
+    /// Advance one walker by \p duration: gas collisions by thinning, the bath by
+    /// its exact transition. See docs/monte_carlo.md for why this is exact.
+    template <class Rng>
+    inline void
+    advance(const Model &m,
+            Vec2        &V,
+            double       remaining,
+            Rng         &rng,
+            Counters    &n,
+            const bool   measuring)
+    {
+      if (!m.gas)
+      {
+        m.ou.advance(V, remaining, rng);
+        return;
+      }
+      const CollisionSampler &s = m.sampler;
+      for (;;)
+      {
+        Vec2 c{{V[0] - s.u[0], V[1] - s.u[1]}};
+        // Without the bath V is constant between collisions: B = |c| is exact.
+        const double B       = std::sqrt(c[0] * c[0] + c[1] * c[1]) + m.margin;
+        const double lambda  = s.candidate_rate(B);
+        const double tau     = rng.exponential() / lambda;
+        const bool   last    = !(m.bath && m.cap < remaining);
+        const double horizon = last ? remaining : m.cap;
+        if (tau >= horizon)
+        {
+          // No candidate before the horizon (memoryless: nothing is lost by
+          // redrawing after it with a fresh bound).
+          if (m.bath)
+            m.ou.advance(V, horizon, rng);
+          if (last)
+            return;
+          remaining -= horizon;
+          ++n.cap_events;
+          continue;
+        }
+        remaining -= tau;
+        ++n.candidates;
+        if (m.bath)
+        {
+          m.ou.advance(V, tau, rng);
+          c = {{V[0] - s.u[0], V[1] - s.u[1]}};
+          if (c[0] * c[0] + c[1] * c[1] > B * B)
+            ++n.violations;
+        }
+        Vec2 dV;
+        if (s.try_collision(c, B, rng, dV))
+        {
+          V[0] += dV[0];
+          V[1] += dV[1];
+          ++n.collisions;
+          if (measuring)
+          {
+            ++n.measured_collisions;
+            n.jump_squared += dV[0] * dV[0] + dV[1] * dV[1];
+          }
+        }
+      }
+    }
+
+    /// Per-thread scratch: the walker's velocity series and FFTW buffers/plans.
+    class Workspace
+    {
+    public:
+      Workspace(const std::size_t n_samples, const std::size_t fft_length)
+          : x(n_samples), y(n_samples), length(fft_length)
+      {
+        buffer = fftw_alloc_complex(length);
+        std::lock_guard<std::mutex> lock(fftw_planner_mutex);
+        forward = fftw_plan_dft_1d(
+            static_cast<int>(length), buffer, buffer, FFTW_FORWARD, FFTW_ESTIMATE);
+        backward = fftw_plan_dft_1d(
+            static_cast<int>(length), buffer, buffer, FFTW_BACKWARD, FFTW_ESTIMATE);
+      }
+      ~Workspace()
+      {
+        std::lock_guard<std::mutex> lock(fftw_planner_mutex);
+        fftw_destroy_plan(forward);
+        fftw_destroy_plan(backward);
+        fftw_free(buffer);
+      }
+      Workspace(const Workspace &) = delete;
+      Workspace &
+      operator=(const Workspace &) = delete;
+
+      /// Adds sum_i (x_i x_{i+l} + y_i y_{i+l}), l = 0..n_lags, to \p out: the real
+      /// part of the autocorrelation of z = x + i y, zero-padded so the circular
+      /// correlation equals the linear one for every lag kept.
+      void
+      add_lagged_products(std::vector<double> &out) const
+      {
+        const std::size_t n = x.size();
+        for (std::size_t i = 0; i < n; ++i)
+        {
+          buffer[i][0] = x[i];
+          buffer[i][1] = y[i];
+        }
+        for (std::size_t i = n; i < length; ++i)
+          buffer[i][0] = buffer[i][1] = 0.0;
+        fftw_execute(forward);
+        for (std::size_t i = 0; i < length; ++i)
+        {
+          buffer[i][0] = buffer[i][0] * buffer[i][0] + buffer[i][1] * buffer[i][1];
+          buffer[i][1] = 0.0;
+        }
+        fftw_execute(backward);
+        const double scale = 1.0 / static_cast<double>(length);
+        for (std::size_t l = 0; l < out.size(); ++l)
+          out[l] += buffer[l][0] * scale;
+      }
+
+      std::vector<double> x, y;
+
+    private:
+      std::size_t   length;
+      fftw_complex *buffer;
+      fftw_plan     forward, backward;
+    };
+
+    /// Smallest 2^a 3^b 5^c 7^d >= n (FFTW is fast on these).
+    std::size_t
+    fft_friendly_length(const std::size_t n)
+    {
+      for (std::size_t m = std::max<std::size_t>(n, 1);; ++m)
+      {
+        std::size_t r = m;
+        for (const std::size_t f : {2, 3, 5, 7})
+          while (r % f == 0)
+            r /= f;
+        if (r == 1)
+          return m;
+      }
+    }
+
+    struct Progress
+    {
+      std::atomic<std::uint64_t> done{0};
+      std::uint64_t              total = 1;
+    };
+
+    /// One walker from its initial condition to the end of the measurement; its
+    /// contributions are added to \p sums.
+    template <class Rng>
+    void
+    run_walker(const Model                             &m,
+               const Plan                              &plan,
+               const kernels::KramersMoyalCoefficients *moments,
+               const std::uint64_t                      seed,
+               const std::uint64_t                      walker,
+               Workspace                               &ws,
+               internal::BatchSums                     &sums,
+               Progress                                &progress)
+    {
+      Rng      rng(seed, walker);
+      Counters n;
+      Vec2     V{{m.initial_mean[0] + m.initial_deviation * rng.normal(),
+                  m.initial_mean[1] + m.initial_deviation * rng.normal()}};
+      for (std::uint64_t i = 0; i < plan.n_burn_in_chunks; ++i)
+        advance(m, V, plan.burn_in_chunk, rng, n, false);
+      progress.done.fetch_add(plan.n_burn_in_chunks, std::memory_order_relaxed);
+
+      internal::BatchSums local; // scalar sums of this walker only
+      const double        L        = plan.histogram_half_width;
+      const double        scale    = plan.n_bins / (2.0 * L);
+      std::uint64_t       reported = 0;
+      for (std::uint64_t i = 0; i < plan.n_samples; ++i)
+      {
+        ws.x[i]         = V[0];
+        ws.y[i]         = V[1];
+        const double v2 = V[0] * V[0] + V[1] * V[1];
+        local.s1[0] += V[0];
+        local.s1[1] += V[1];
+        local.s2[0] += V[0] * V[0];
+        local.s2[1] += V[0] * V[1];
+        local.s2[2] += V[1] * V[1];
+        local.s3[0] += v2 * V[0];
+        local.s3[1] += v2 * V[1];
+        local.s4 += v2 * v2;
+        if (moments)
+        {
+          const kernels::JumpMoments j = (*moments)(V);
+          local.v_dot_D1 += V[0] * j.D1[0] + V[1] * j.D1[1];
+          local.trace_D2 += j.D2[0][0] + j.D2[1][1];
+          local.rate += j.rate;
+        }
+        const double fx = (V[0] + L) * scale, fy = (V[1] + L) * scale;
+        if (fx >= 0.0 && fx < plan.n_bins && fy >= 0.0 && fy < plan.n_bins)
+          sums.histogram[static_cast<std::size_t>(fx) * plan.n_bins +
+                         static_cast<std::size_t>(fy)] += 1.0;
+        else
+          sums.outside += 1.0;
+
+        advance(m, V, plan.sample_interval, rng, n, true);
+        if ((i & 1023) == 1023)
+        {
+          progress.done.fetch_add(1024, std::memory_order_relaxed);
+          reported += 1024;
+        }
+      }
+      progress.done.fetch_add(plan.n_samples - reported, std::memory_order_relaxed);
+
+      local.n_walkers           = 1;
+      local.n_samples           = static_cast<double>(plan.n_samples);
+      local.time                = plan.n_samples * plan.sample_interval;
+      local.measured_collisions = static_cast<double>(n.measured_collisions);
+      local.jump_squared        = n.jump_squared;
+      local.collisions          = n.collisions;
+      local.candidates          = n.candidates;
+      local.cap_events          = n.cap_events;
+      local.violations          = n.violations;
+      sums.add(local);
+      if (!sums.correlation.empty())
+        ws.add_lagged_products(sums.correlation);
+    }
+
+    /// Cap of the candidate horizon with the bath on: trades the margin it forces
+    /// on the bound (wasted candidates) against the horizons that expire without
+    /// a candidate. Minimises the expected number of events per unit time, with an
+    /// expired horizon costing about half a candidate.
+    void
+    choose_cap(Model &m, const double typical_c, const double bound_sigmas)
+    {
+      const CollisionSampler &s       = m.sampler;
+      const double            u_norm  = std::hypot(s.u[0], s.u[1]);
+      const double            lambda0 = s.candidate_rate(typical_c);
+      const auto              margin  = [&](const double h)
+      {
+        return u_norm * (-std::expm1(-m.ou.rate * h)) +
+               bound_sigmas * m.ou.noise_deviation(h);
+      };
+      double best_h    = 1.0 / lambda0,
+             best_cost = std::numeric_limits<double>::infinity();
+      for (double x = 1e-4; x <= 1e3; x *= 1.05)
+      {
+        const double h      = x / lambda0;
+        const double lambda = s.candidate_rate(typical_c + margin(h));
+        const double p_exp  = std::exp(-lambda * h);
+        const double cost   = lambda * (1.0 + 0.5 * p_exp / (-std::expm1(-lambda * h)));
+        if (cost < best_cost)
+        {
+          best_cost = cost;
+          best_h    = h;
+        }
+      }
+      m.cap    = best_h;
+      m.margin = margin(best_h);
+    }
+
+    template <class Rng>
+    void
+    run_batches(const Model                             &m,
+                const Plan                              &plan,
+                const kernels::KramersMoyalCoefficients *moments,
+                const Settings                          &settings,
+                std::vector<internal::BatchSums>        &batches,
+                const unsigned int                       n_threads,
+                Progress                                &progress)
+    {
+      const std::uint64_t       n_walkers = settings.n_walkers;
+      const std::size_t         nb        = batches.size();
+      std::atomic<std::size_t>  next_batch{0};
+      std::atomic<unsigned int> running{n_threads};
+      std::mutex                mutex;
+      std::condition_variable   finished;
+      std::exception_ptr        failure;
+
+      const auto worker = [&]()
+      {
+        try
+        {
+          Workspace ws(plan.n_samples, plan.fft_length);
+          for (std::size_t b; (b = next_batch.fetch_add(1)) < nb;)
+          {
+            internal::BatchSums sums(plan.n_bins, plan.n_lags);
+            const std::uint64_t begin = b * n_walkers / nb;
+            const std::uint64_t end   = (b + 1) * n_walkers / nb;
+            for (std::uint64_t w = begin; w < end; ++w)
+              run_walker<Rng>(m, plan, moments, settings.seed, w, ws, sums, progress);
+            batches[b] = std::move(sums);
+          }
+        }
+        catch (...)
+        {
+          std::lock_guard<std::mutex> lock(mutex);
+          if (!failure)
+            failure = std::current_exception();
+          next_batch = nb; // stop the others early
+        }
+        {
+          std::lock_guard<std::mutex> lock(mutex);
+          --running;
+        }
+        finished.notify_all();
+      };
+
+      const auto               start = std::chrono::steady_clock::now();
+      std::vector<std::thread> threads;
+      for (unsigned int t = 0; t < n_threads; ++t)
+        threads.emplace_back(worker);
+
+      const bool tty        = isatty(fileno(stderr));
+      double     last_print = 0.0;
+      {
+        std::unique_lock<std::mutex> lock(mutex);
+        while (running > 0)
+        {
+          finished.wait_for(lock, std::chrono::seconds(1));
+          const double elapsed =
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+                  .count();
+          if (!settings.progress || running == 0 || elapsed - last_print < 0.9)
+            continue;
+          last_print            = elapsed;
+          const double fraction = static_cast<double>(progress.done.load()) /
+                                  static_cast<double>(progress.total);
+          const double left =
+              fraction > 0 ? elapsed * (1.0 - fraction) / fraction : 0.0;
+          std::fprintf(stderr,
+                       "%s[monte carlo] %.0f s elapsed, %5.1f%% done, ~%.0f s left%s",
+                       tty ? "\r" : "",
+                       elapsed,
+                       100.0 * fraction,
+                       left,
+                       tty ? "   " : "\n");
+          std::fflush(stderr);
+        }
+      }
+      for (auto &t : threads)
+        t.join();
+      if (settings.progress && tty)
+        std::fprintf(stderr, "\n");
+      if (failure)
+        std::rethrow_exception(failure);
+    }
+  } // namespace
+
+  Result
+  run_monte_carlo(const kernels::PhysicalParameters &p,
+                  const bool                         bath,
+                  const bool                         gas,
+                  const Settings                    &settings)
+  {
+    const auto fail = [](const std::string &what)
+    { throw std::invalid_argument("run_monte_carlo: " + what); };
+    if (!bath && !gas)
+      fail("at least one of the bath and the gas collisions must act");
+    if (p.dimension != 2)
+      fail("only d = 2 is implemented (dimension = " + std::to_string(p.dimension) +
+           ")");
+    if (!(p.intruder_mass > 0) || !(p.gas_mass > 0))
+      fail("masses must be positive");
+    if (bath && !(p.bath_drag > 0 && p.bath_temperature > 0))
+      fail("the bath needs a positive drag and temperature");
+    if (settings.n_batches < 20)
+      fail("n_batches must be >= 20 for meaningful error bars (got " +
+           std::to_string(settings.n_batches) + ")");
+    if (settings.n_walkers < settings.n_batches)
+      fail("n_walkers (" + std::to_string(settings.n_walkers) +
+           ") must be at least n_batches (" + std::to_string(settings.n_batches) + ")");
+    if (!(settings.burn_in_relaxation_times >= 0))
+      fail("burn_in_relaxation_times must be >= 0");
+    if (!(settings.sample_interval >= 0) || !(settings.max_lag >= 0) ||
+        !(settings.measurement_time >= 0) || !(settings.histogram_half_width >= 0))
+      fail("times and the histogram half width must be >= 0 (0 = automatic)");
+    if (settings.n_histogram_bins < 1)
+      fail("n_histogram_bins must be >= 1");
+    if (!(settings.bound_sigmas >= 0))
+      fail("bound_sigmas must be >= 0");
+    if (!(settings.correlation_cutoff_relaxation_times > 0))
+      fail("correlation_cutoff_relaxation_times must be > 0");
+
+    const kernels::GasState       gs     = kernels::gas_state(p);
+    const kernels::LangevinTheory theory = kernels::langevin_theory(p, gs, bath, gas);
+    const double                  tau    = theory.relaxation_time();
+
+    Result r;
+    r.bath      = bath;
+    r.gas       = gas;
+    r.n_walkers = settings.n_walkers;
+    r.seed      = settings.seed;
+    r.n_batches = settings.n_batches;
+    r.random_engine =
+        settings.random_engine == RandomEngine::philox ? "philox4x64" : "mt19937";
+    r.relaxation_time = tau;
+    r.centred = gas && (p.gas_mean_velocity[0] != 0.0 || p.gas_mean_velocity[1] != 0.0);
+
+    Plan plan{};
+    plan.sample_interval =
+        settings.sample_interval > 0 ? settings.sample_interval : 0.25 * tau;
+    const double measurement = settings.measurement_time > 0
+                                   ? settings.measurement_time
+                                   : settings.measurement_relaxation_times * tau;
+    if (!(measurement > 0))
+      fail("the measurement time must be positive");
+    plan.n_samples = std::max<std::uint64_t>(
+        1,
+        static_cast<std::uint64_t>(std::llround(measurement / plan.sample_interval)));
+    const double max_lag = settings.max_lag > 0 ? settings.max_lag : 8.0 * tau;
+    plan.n_lags          = static_cast<unsigned int>(
+        std::min<double>(static_cast<double>(plan.n_samples - 1),
+                         std::llround(max_lag / plan.sample_interval)));
+    plan.burn_in_time = settings.burn_in_relaxation_times * tau;
+    plan.n_burn_in_chunks =
+        plan.burn_in_time > 0
+            ? std::max<std::uint64_t>(
+                  1, std::ceil(plan.burn_in_time / plan.sample_interval))
+            : 0;
+    plan.burn_in_chunk =
+        plan.n_burn_in_chunks > 0 ? plan.burn_in_time / plan.n_burn_in_chunks : 0.0;
+    plan.n_bins = settings.n_histogram_bins;
+    const double mean_norm =
+        std::hypot(theory.mean_velocity[0], theory.mean_velocity[1]);
+    plan.histogram_half_width =
+        settings.histogram_half_width > 0
+            ? settings.histogram_half_width
+            : 5.0 * std::sqrt(theory.T_tr / p.intruder_mass) + mean_norm;
+    plan.fft_length = fft_friendly_length(plan.n_samples + plan.n_lags);
+
+    r.burn_in_time         = plan.burn_in_time;
+    r.sample_interval      = plan.sample_interval;
+    r.n_samples            = plan.n_samples;
+    r.measurement_time     = plan.n_samples * plan.sample_interval;
+    r.histogram_half_width = plan.histogram_half_width;
+    r.n_histogram_bins     = plan.n_bins;
+
+    Model m;
+    m.bath              = bath;
+    m.gas               = gas;
+    m.sampler           = CollisionSampler(p, gs);
+    m.ou                = BathTransition(p);
+    m.initial_mean      = theory.mean_velocity;
+    m.initial_deviation = std::sqrt(theory.T_tr / p.intruder_mass);
+    if (bath && gas)
+    {
+      const double du_x = theory.mean_velocity[0] - p.gas_mean_velocity[0];
+      const double du_y = theory.mean_velocity[1] - p.gas_mean_velocity[1];
+      choose_cap(
+          m,
+          std::sqrt(du_x * du_x + du_y * du_y + 2.0 * theory.T_tr / p.intruder_mass),
+          settings.bound_sigmas);
+    }
+
+    const bool have_moments = gas && settings.evaluate_jump_moments;
+    std::optional<kernels::KramersMoyalCoefficients> km;
+    if (have_moments)
+      km.emplace(p, gs);
+    const kernels::KramersMoyalCoefficients *moments   = km ? &*km : nullptr;
+    unsigned int                             n_threads = settings.n_threads > 0
+                                                             ? settings.n_threads
+                                                             : std::max(1u, std::thread::hardware_concurrency());
+    n_threads   = std::min<unsigned int>(n_threads, settings.n_batches);
+    r.n_threads = n_threads;
+
+    std::vector<internal::BatchSums> batches(settings.n_batches);
+    Progress                         progress;
+    progress.total   = settings.n_walkers * (plan.n_burn_in_chunks + plan.n_samples);
+    const auto start = std::chrono::steady_clock::now();
+    if (settings.random_engine == RandomEngine::philox)
+      run_batches<PhiloxStream>(
+          m, plan, moments, settings, batches, n_threads, progress);
+    else
+      run_batches<MersenneStream>(
+          m, plan, moments, settings, batches, n_threads, progress);
+    r.wall_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+    internal::AnalysisContext ctx{};
+    ctx.intruder_mass    = p.intruder_mass;
+    ctx.bath_rate        = bath ? p.bath_drag / p.intruder_mass : 0.0;
+    ctx.bath_temperature = p.bath_temperature;
+    ctx.centred          = r.centred;
+    // Without the gas the jump moments vanish identically: the estimators that use
+    // them are still defined (bath terms only).
+    ctx.have_jump_moments    = have_moments || !gas;
+    ctx.sample_interval      = plan.sample_interval;
+    ctx.n_samples_per_walker = plan.n_samples;
+    ctx.n_lags               = plan.n_lags;
+    ctx.cutoff_time          = settings.correlation_cutoff_relaxation_times * tau;
+    internal::analyse(batches, ctx, r);
+    r.collisions_per_second = r.collisions / r.wall_seconds;
+    return r;
+  }
+} // namespace granbath::monte_carlo

@@ -1,0 +1,156 @@
+#pragma once
+// Master-equation Monte Carlo of the intruder velocity (no FE dependency).
+//
+// Independent walkers, each an exact realisation of the master equation: gas
+// collisions as an inhomogeneous Poisson process sampled by thinning a majorant
+// (collision.h), the bath by its exact Ornstein-Uhlenbeck transition between
+// events. No time step anywhere. See docs/monte_carlo.md for the algorithm, the
+// bound argument, the estimators and their error bars.
+//
+// Units: physical (those of kernels::PhysicalParameters). Two dimensions.
+
+#include <kernels/gas.h>
+
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace granbath::monte_carlo
+{
+  enum class RandomEngine
+  {
+    philox,  ///< Random123 Philox4x64-10, ziggurat normals (the production engine)
+    mt19937, ///< std::mt19937 + std::normal_distribution (benchmark comparison)
+  };
+
+  /// Everything a run needs besides the physics. Times in physical units unless
+  /// the name says "relaxation_times" (units of the Langevin M/Gamma). A zero
+  /// where marked means "automatic".
+  struct Settings
+  {
+    std::uint64_t n_walkers = 2000;
+    std::uint64_t seed      = 1;
+    unsigned int  n_threads = 1; ///< 0: std::thread::hardware_concurrency()
+
+    double burn_in_relaxation_times     = 10.0;
+    double measurement_relaxation_times = 100.0; ///< used if measurement_time <= 0
+    double measurement_time             = 0.0; ///< per walker; > 0 overrides the above
+    double sample_interval              = 0.0; ///< 0: 0.25 relaxation times
+    double max_lag                      = 0.0; ///< of C(t); 0: 8 relaxation times
+    /// D_tr: trapezoid up to the first lag where C < 3 stderr, at most this far.
+    double correlation_cutoff_relaxation_times = 5.0;
+
+    double histogram_half_width   = 0.0; ///< L of [-L,L]^2; 0: 5 sqrt(T_tr/M) + |<V>|
+    unsigned int n_histogram_bins = 64;  ///< per axis
+
+    unsigned int n_batches = 20; ///< >= 20 batches of walkers for the error bars
+
+    /// Evaluate r(V), V.D1, tr D2 at every sample (initial decay rate, energy
+    /// balance, kernel collision rate). Costs two Bessel evaluations per sample.
+    bool evaluate_jump_moments = true;
+
+    /// Noise margin of the bath bound, in standard deviations of the OU noise
+    /// over the candidate horizon (see docs/monte_carlo.md). The bound fails with
+    /// probability exp(-bound_sigmas^2/2) per candidate (1e-31 at 12); every failure
+    /// is counted in Result::bound_violations. Small values exist only to test that
+    /// counter: below ~8 the simulation is no longer exact.
+    double bound_sigmas = 12.0;
+
+    bool         progress      = true; ///< progress line on stderr, ~1/s
+    RandomEngine random_engine = RandomEngine::philox;
+  };
+
+  /// A value with its standard error (one standard deviation).
+  struct Estimate
+  {
+    double value = std::numeric_limits<double>::quiet_NaN();
+    double error = std::numeric_limits<double>::quiet_NaN();
+  };
+
+  struct Result
+  {
+    // What was run.
+    bool          bath = false, gas = false;
+    std::uint64_t n_walkers = 0, seed = 0;
+    unsigned int  n_threads = 0, n_batches = 0;
+    std::string   random_engine;
+    double        relaxation_time  = 0; ///< Langevin M/Gamma
+    double        burn_in_time     = 0;
+    double        measurement_time = 0; ///< per walker
+    double        sample_interval  = 0;
+    std::uint64_t n_samples        = 0; ///< per walker
+    /// Whether moments and C(t) are about V - <V> (gas on with u != 0) or about V
+    /// itself (the stationary mean is then exactly zero by symmetry).
+    bool centred = false;
+
+    // Estimates (error bars from the scatter of independent batches of walkers).
+    Estimate                T_tr; ///< M <|dV|^2>/d
+    Estimate                a2;   ///< <|dV|^4>/(2<|dV|^2>^2) - 1
+    std::array<Estimate, 2> mean_velocity;
+    Estimate collision_rate;        ///< accepted collisions per unit time per walker
+    Estimate kernel_collision_rate; ///< <r(V)> over the samples
+    /// collision_rate - kernel_collision_rate: zero if sampler and kernel agree.
+    Estimate collision_rate_balance;
+    Estimate jump_squared; ///< <|Delta V|^2> per collision
+    /// <|Delta V|^2> per unit time minus 2 <tr D2>: zero if sampler and kernel agree.
+    Estimate jump_variance_balance;
+    Estimate initial_decay_rate; ///< -C'(0)/C(0) = (a<|V|^2> - <V.D1>)/<|dV|^2>
+    /// 2<V.D1> + 2<tr D2> - 2a<|V|^2> + 2 d a T_b/M (a = gamma_b/M, bath terms only
+    /// with the bath): zero at stationarity.
+    Estimate energy_balance;
+    Estimate D_tr; ///< integral of C(t); error by jackknife over batches
+
+    // Details of the D_tr integral.
+    double D_tr_cutoff_time = 0; ///< end of the trapezoid
+    double D_tr_tail        = 0; ///< fitted exponential tail beyond the cutoff
+    double D_tr_tail_rate   = 0; ///< its decay rate
+
+    // Counters over all walkers, burn-in included.
+    std::uint64_t collisions            = 0; ///< accepted collisions
+    std::uint64_t candidates            = 0;
+    std::uint64_t cap_events            = 0; ///< candidate horizons that expired
+    std::uint64_t bound_violations      = 0; ///< candidates with |V - u| > B: must be 0
+    double        wall_seconds          = 0;
+    double        collisions_per_second = 0;
+
+    // C(t) = <dV_x(t) dV_x(0)>, averaged over x and y, on the sampling grid.
+    std::vector<double> lag_time, C, C_error;
+
+    // Histogram density of P(V) on [-L, L]^2, bin (i, j) at index i * n + j with i
+    // along V_x; error from batch scatter.
+    double              histogram_half_width = 0;
+    unsigned int        n_histogram_bins     = 0;
+    std::vector<double> histogram, histogram_error;
+    double              histogram_outside_fraction = 0;
+  };
+
+  /// Run the master-equation Monte Carlo for the sources that act (\p bath and/or
+  /// \p gas, at least one). Throws std::invalid_argument on bad settings.
+  Result
+  run_monte_carlo(const kernels::PhysicalParameters &p,
+                  bool                               bath,
+                  bool                               gas,
+                  const Settings                    &settings);
+
+  /// The scalar results as JSON (the summary.json fields).
+  nlohmann::json
+  summary_json(const Result &result);
+
+  /// Write summary.json, autocorrelation.csv (t, C, stderr) and histogram.csv
+  /// (vx, vy, density, stderr) into \p directory, each atomically (NAME.tmp, then
+  /// rename).
+  void
+  write_results(const Result &result, const std::filesystem::path &directory);
+
+  void
+  write_summary_json(const Result &result, const std::filesystem::path &file);
+  void
+  write_autocorrelation_csv(const Result &result, const std::filesystem::path &file);
+  void
+  write_histogram_csv(const Result &result, const std::filesystem::path &file);
+} // namespace granbath::monte_carlo

@@ -1,0 +1,170 @@
+// The Monte Carlo's random streams against independent facts: Random123's
+// published known-answer vector, the published ziggurat constants, and the normal
+// and exponential distributions (chi^2 over equiprobable bins, moments, tails).
+#include "solver/monte_carlo/random.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+using namespace granbath::monte_carlo;
+
+namespace
+{
+  /// Pearson chi^2 of \p n draws over n_bins equiprobable bins of the CDF \p cdf.
+  template <class Draw, class Cdf>
+  double
+  chi_square(Draw draw, Cdf cdf, const unsigned int n_bins, const long n)
+  {
+    std::vector<double> counts(n_bins, 0.0);
+    for (long i = 0; i < n; ++i)
+    {
+      const double u = cdf(draw());
+      counts[std::min<unsigned int>(n_bins - 1,
+                                    static_cast<unsigned int>(u * n_bins))] += 1;
+    }
+    const double expected = static_cast<double>(n) / n_bins;
+    double       x2       = 0.0;
+    for (const double c : counts)
+      x2 += (c - expected) * (c - expected) / expected;
+    return x2;
+  }
+
+  // chi^2 with 99 degrees of freedom: 0.1% and 99.9% quantiles.
+  constexpr double chi2_99_low  = 61.92;
+  constexpr double chi2_99_high = 148.23;
+} // namespace
+
+TEST(PhiloxStream, KnownAnswerOfRandom123)
+{
+  // Random123 kat_vectors: philox4x64-10 with zero counter and key gives
+  // 16554d9eca36314c db20fe9d672d0fdc d7e772cee186176b 7e68b68aec7ba23b.
+  // Our stream keyed by (seed 0, walker 0) must start with exactly these words:
+  // this pins the key/counter layout.
+  PhiloxStream s(0, 0);
+  EXPECT_EQ(s.next_bits(), 0x16554d9eca36314cULL);
+  EXPECT_EQ(s.next_bits(), 0xdb20fe9d672d0fdcULL);
+  EXPECT_EQ(s.next_bits(), 0xd7e772cee186176bULL);
+  EXPECT_EQ(s.next_bits(), 0x7e68b68aec7ba23bULL);
+  EXPECT_EQ(s.n_draws(), 4u);
+}
+
+TEST(PhiloxStream, StreamIsAFunctionOfSeedWalkerAndPosition)
+{
+  PhiloxStream a(7, 3), b(7, 3), c(7, 4), d(8, 3);
+  bool         differs_walker = false, differs_seed = false;
+  for (int i = 0; i < 100; ++i)
+  {
+    const auto x = a.next_bits();
+    EXPECT_EQ(x, b.next_bits());
+    differs_walker |= (x != c.next_bits());
+    differs_seed |= (x != d.next_bits());
+  }
+  EXPECT_TRUE(differs_walker);
+  EXPECT_TRUE(differs_seed);
+}
+
+TEST(Ziggurat, TablesMatchPublishedConstants)
+{
+  // Marsaglia & Tsang (2000), 256 layers: R = 3.6541528853610088 (normal) and
+  // 7.69711747013104972 (exponential), layer areas 0.00492867323399 and
+  // 0.0039496598225815571993 (for the unnormalised densities).
+  const auto &n = ziggurat::tables();
+  const auto &e = ziggurat::exponential_tables();
+  EXPECT_NEAR(n.tail_start, 3.6541528853610088, 1e-12);
+  EXPECT_NEAR(e.tail_start, 7.69711747013104972, 1e-12);
+  EXPECT_NEAR(
+      n.x[0] * std::exp(-0.5 * n.tail_start * n.tail_start), 0.00492867323399, 1e-13);
+  EXPECT_NEAR(e.x[0] * std::exp(-e.tail_start), 0.0039496598225815571993, 1e-15);
+  EXPECT_EQ(n.x[ziggurat::n_layers], 0.0);
+  for (unsigned int i = 1; i < ziggurat::n_layers; ++i)
+  {
+    EXPECT_LT(n.x[i + 1], n.x[i]);
+    EXPECT_LT(e.x[i + 1], e.x[i]);
+  }
+}
+
+TEST(PhiloxStream, NormalDistribution)
+{
+  PhiloxStream s(12345, 0);
+  const long   n = 20000000;
+  const double x2 =
+      chi_square([&] { return s.normal(); },
+                 [](const double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); },
+                 100,
+                 n);
+  EXPECT_GT(x2, chi2_99_low);
+  EXPECT_LT(x2, chi2_99_high);
+
+  // Moments and tails (including the ziggurat's tail branch beyond R = 3.654).
+  PhiloxStream t(54321, 1);
+  double       m1 = 0, m2 = 0, m4 = 0, beyond_R = 0, beyond_4 = 0;
+  const double R = ziggurat::tables().tail_start;
+  for (long i = 0; i < n; ++i)
+  {
+    const double z = t.normal(), z2 = z * z;
+    m1 += z;
+    m2 += z2;
+    m4 += z2 * z2;
+    beyond_R += std::abs(z) > R;
+    beyond_4 += std::abs(z) > 4.0;
+  }
+  const double N = static_cast<double>(n);
+  EXPECT_NEAR(m1 / N, 0.0, 4.0 / std::sqrt(N));
+  EXPECT_NEAR(m2 / N, 1.0, 4.0 * std::sqrt(2.0 / N));
+  EXPECT_NEAR(m4 / N, 3.0, 4.0 * std::sqrt(96.0 / N));
+  const double p_R = std::erfc(R / std::sqrt(2.0)),
+               p_4 = std::erfc(4.0 / std::sqrt(2.0));
+  EXPECT_NEAR(beyond_R, N * p_R, 4.0 * std::sqrt(N * p_R));
+  EXPECT_NEAR(beyond_4, N * p_4, 4.0 * std::sqrt(N * p_4));
+}
+
+TEST(PhiloxStream, ExponentialDistribution)
+{
+  PhiloxStream s(777, 2);
+  const long   n  = 20000000;
+  const double x2 = chi_square([&] { return s.exponential(); },
+                               [](const double x) { return -std::expm1(-x); },
+                               100,
+                               n);
+  EXPECT_GT(x2, chi2_99_low);
+  EXPECT_LT(x2, chi2_99_high);
+
+  PhiloxStream t(778, 2);
+  double       m1 = 0, m2 = 0, beyond_R = 0, beyond_2R = 0;
+  const double R = ziggurat::exponential_tables().tail_start;
+  for (long i = 0; i < n; ++i)
+  {
+    const double x = t.exponential();
+    m1 += x;
+    m2 += x * x;
+    beyond_R += x > R;
+    beyond_2R += x > 1.5 * R; // reached only through the tail recursion
+  }
+  const double N = static_cast<double>(n);
+  EXPECT_NEAR(m1 / N, 1.0, 4.0 / std::sqrt(N));
+  EXPECT_NEAR(m2 / N, 2.0, 4.0 * std::sqrt(20.0 / N)); // Var(x^2) = 24 - 4
+  const double p_R = std::exp(-R), p_2R = std::exp(-1.5 * R);
+  EXPECT_NEAR(beyond_R, N * p_R, 4.0 * std::sqrt(N * p_R));
+  EXPECT_NEAR(beyond_2R, N * p_2R, 4.0 * std::sqrt(N * p_2R) + 1.0);
+}
+
+TEST(MersenneStream, SameInterfaceSameDistributions)
+{
+  MersenneStream s(1, 2);
+  const long     n = 2000000;
+  const double   x2 =
+      chi_square([&] { return s.normal(); },
+                 [](const double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); },
+                 100,
+                 n);
+  EXPECT_GT(x2, chi2_99_low);
+  EXPECT_LT(x2, chi2_99_high);
+  for (int i = 0; i < 1000; ++i)
+  {
+    const double u = s.uniform_positive();
+    EXPECT_GT(u, 0.0);
+    EXPECT_LE(u, 1.0);
+  }
+}

@@ -1,0 +1,100 @@
+// Counter-based random numbers (Philox keyed by seed and walker) and a fixed
+// reduction order make a run a pure function of (physics, settings, seed): the
+// results must be bitwise identical for 1, 2 and 3 threads, and must change with
+// the seed. The same holds for the mt19937 engine (seeded per walker).
+#include "solver/monte_carlo/monte_carlo.h"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+using namespace granbath;
+using namespace granbath::monte_carlo;
+
+namespace
+{
+  Result
+  run(const unsigned int n_threads, const std::uint64_t seed, const RandomEngine engine)
+  {
+    kernels::PhysicalParameters p;
+    p.intruder_mass     = 5.0;
+    p.gas_mean_velocity = {{0.1, 0.0}}; // exercises the centred estimators too
+    Settings s;
+    s.n_walkers                    = 203; // not a multiple of the batch count
+    s.n_batches                    = 20;
+    s.seed                         = seed;
+    s.n_threads                    = n_threads;
+    s.burn_in_relaxation_times     = 2;
+    s.measurement_relaxation_times = 30;
+    s.n_histogram_bins             = 8;
+    s.progress                     = false;
+    s.random_engine                = engine;
+    return run_monte_carlo(p, true, true, s);
+  }
+
+  bool
+  same_bits(const double a, const double b)
+  {
+    return std::memcmp(&a, &b, sizeof(double)) == 0;
+  }
+
+  void
+  expect_identical(const Result &a, const Result &b)
+  {
+    const auto same = [](const Estimate &x, const Estimate &y)
+    { return same_bits(x.value, y.value) && same_bits(x.error, y.error); };
+    EXPECT_TRUE(same(a.T_tr, b.T_tr));
+    EXPECT_TRUE(same(a.a2, b.a2));
+    EXPECT_TRUE(same(a.D_tr, b.D_tr));
+    EXPECT_TRUE(same(a.collision_rate, b.collision_rate));
+    EXPECT_TRUE(same(a.kernel_collision_rate, b.kernel_collision_rate));
+    EXPECT_TRUE(same(a.jump_squared, b.jump_squared));
+    EXPECT_TRUE(same(a.initial_decay_rate, b.initial_decay_rate));
+    EXPECT_TRUE(same(a.energy_balance, b.energy_balance));
+    EXPECT_TRUE(same(a.mean_velocity[0], b.mean_velocity[0]));
+    EXPECT_TRUE(same(a.mean_velocity[1], b.mean_velocity[1]));
+    EXPECT_EQ(a.collisions, b.collisions);
+    EXPECT_EQ(a.candidates, b.candidates);
+    EXPECT_EQ(a.cap_events, b.cap_events);
+    ASSERT_EQ(a.C.size(), b.C.size());
+    for (std::size_t l = 0; l < a.C.size(); ++l)
+    {
+      EXPECT_TRUE(same_bits(a.C[l], b.C[l])) << l;
+      EXPECT_TRUE(same_bits(a.C_error[l], b.C_error[l])) << l;
+    }
+    ASSERT_EQ(a.histogram.size(), b.histogram.size());
+    for (std::size_t c = 0; c < a.histogram.size(); ++c)
+    {
+      EXPECT_TRUE(same_bits(a.histogram[c], b.histogram[c])) << c;
+      EXPECT_TRUE(same_bits(a.histogram_error[c], b.histogram_error[c])) << c;
+    }
+  }
+} // namespace
+
+TEST(MonteCarloReproducibility, BitwiseIdenticalForAnyThreadCount)
+{
+  const Result one   = run(1, 42, RandomEngine::philox);
+  const Result two   = run(2, 42, RandomEngine::philox);
+  const Result three = run(3, 42, RandomEngine::philox);
+  EXPECT_EQ(one.n_threads, 1u);
+  EXPECT_EQ(two.n_threads, 2u);
+  EXPECT_GT(one.collisions, 10000u);
+  expect_identical(one, two);
+  expect_identical(one, three);
+}
+
+TEST(MonteCarloReproducibility, MersenneEngineIsReproducibleToo)
+{
+  expect_identical(run(1, 42, RandomEngine::mt19937),
+                   run(2, 42, RandomEngine::mt19937));
+}
+
+TEST(MonteCarloReproducibility, SeedChangesTheRealisation)
+{
+  const Result a = run(2, 42, RandomEngine::philox);
+  const Result b = run(2, 43, RandomEngine::philox);
+  const Result c = run(2, 42, RandomEngine::mt19937);
+  EXPECT_NE(a.T_tr.value, b.T_tr.value);
+  EXPECT_NE(a.collisions, b.collisions);
+  EXPECT_NE(a.T_tr.value, c.T_tr.value);
+}
