@@ -110,22 +110,23 @@ namespace granbath::monte_carlo
 
   /// \f$ e^x - 1 \f$ for x <= 0: Taylor polynomial of degree 9 on (-1/16, 0]
   /// (truncation below 4e-18 relative, i.e. round-off), std::expm1 beyond. The OU
-  /// step needs it at every candidate, where a h is usually tiny.
+  /// step needs it at every candidate, where a h is usually tiny. Evaluated by
+  /// Estrin's scheme: the dependency chain is 4 multiply-adds deep instead of 9.
   inline double
   expm1_nonpositive(const double x)
   {
     if (x > -0.0625)
     {
-      double p = 1.0 / 362880.0;
-      p        = p * x + 1.0 / 40320.0;
-      p        = p * x + 1.0 / 5040.0;
-      p        = p * x + 1.0 / 720.0;
-      p        = p * x + 1.0 / 120.0;
-      p        = p * x + 1.0 / 24.0;
-      p        = p * x + 1.0 / 6.0;
-      p        = p * x + 0.5;
-      p        = p * x + 1.0;
-      return p * x;
+      // e^x - 1 = x P(x), P(x) = sum_{n=0}^{8} x^n/(n+1)!
+      const double x2 = x * x, x4 = x2 * x2;
+      const double p01 = 1.0 + x * (1.0 / 2.0);
+      const double p23 = 1.0 / 6.0 + x * (1.0 / 24.0);
+      const double p45 = 1.0 / 120.0 + x * (1.0 / 720.0);
+      const double p67 = 1.0 / 5040.0 + x * (1.0 / 40320.0);
+      const double p8  = 1.0 / 362880.0;
+      const double p03 = p01 + x2 * p23;
+      const double p47 = p45 + x2 * p67;
+      return x * (p03 + x4 * (p47 + x4 * p8));
     }
     return std::expm1(x);
   }

@@ -14,6 +14,7 @@
 #include <fftw3.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -44,8 +45,21 @@ namespace granbath::monte_carlo
       BathTransition   ou;
       double           cap    = 0; ///< candidate horizon (bath and gas on)
       double           margin = 0; ///< bound on how far |V - u| can grow over the cap
+      double           u_norm = 0; ///< |u|
+      double           bound_sigmas = 0;
       Vec2             initial_mean{{0, 0}};
       double           initial_deviation = 0;
+
+      /// How far |V - u| can move over a horizon h under the bath: the drift
+      /// towards 0 moves c = V - u by at most |u| (1 - e^{-a h}) (and contracts
+      /// it), the noise by bound_sigmas of its standard deviations.
+      double
+      margin_for(const double h) const
+      {
+        const double em1 = expm1_nonpositive(-ou.rate * h);
+        return u_norm * (-em1) +
+               bound_sigmas * std::sqrt(ou.variance * (-em1) * (2.0 + em1));
+      }
     };
 
     struct Plan
@@ -64,66 +78,111 @@ namespace granbath::monte_carlo
       double jump_squared = 0;
     };
 
-    /// Advance one walker by \p duration: gas collisions by thinning, the bath by
-    /// its exact transition. See docs/monte_carlo.md for why this is exact.
+    /// One walker: its own random stream, velocity and counters.
+    template <class Rng> struct Walker
+    {
+      Rng      rng;
+      Vec2     V;
+      Counters n;
+      internal::BatchSums
+          sums; ///< this walker's scalar sums (no histogram/correlation)
+
+      Walker(const std::uint64_t seed, const std::uint64_t index) : rng(seed, index)
+      {
+      }
+    };
+
+    /// One event of a walker within a segment of \p remaining time: a candidate
+    /// collision (thinning), or the end of a capped horizon, or the end of the
+    /// segment. Gas collisions by thinning, the bath by its exact transition; see
+    /// docs/monte_carlo.md for why this is exact. Returns true when the segment
+    /// is over (V is then at its end).
     template <class Rng>
-    inline void
-    advance(const Model &m,
-            Vec2        &V,
-            double       remaining,
-            Rng         &rng,
-            Counters    &n,
-            const bool   measuring)
+    inline bool
+    step(const Model &m, Walker<Rng> &w, double &remaining, const bool measuring)
+    {
+      const CollisionSampler &s = m.sampler;
+      Vec2                    c{{w.V[0] - s.u[0], w.V[1] - s.u[1]}};
+      // The horizon: the cap, or what is left of the segment if that is shorter
+      // (then the margin is that of the shorter horizon). Without the bath V is
+      // constant between collisions: no cap, and B = |c| is exact.
+      const bool   last    = !(m.bath && m.cap < remaining);
+      const double horizon = last ? remaining : m.cap;
+      const double margin  = m.bath ? (last ? m.margin_for(remaining) : m.margin) : 0.0;
+      const double B       = std::sqrt(c[0] * c[0] + c[1] * c[1]) + margin;
+      const double lambda  = s.candidate_rate(B);
+      const double tau     = w.rng.exponential() / lambda;
+      if (tau >= horizon)
+      {
+        // No candidate before the horizon (memoryless: nothing is lost by
+        // redrawing after it with a fresh bound).
+        if (m.bath)
+          m.ou.advance(w.V, horizon, w.rng);
+        if (last)
+          return true;
+        remaining -= horizon;
+        ++w.n.cap_events;
+        return false;
+      }
+      remaining -= tau;
+      ++w.n.candidates;
+      if (m.bath)
+      {
+        m.ou.advance(w.V, tau, w.rng);
+        c = {{w.V[0] - s.u[0], w.V[1] - s.u[1]}};
+        if (c[0] * c[0] + c[1] * c[1] > B * B)
+          ++w.n.violations;
+      }
+      Vec2 dV;
+      if (s.try_collision(c, B, w.rng, dV))
+      {
+        w.V[0] += dV[0];
+        w.V[1] += dV[1];
+        ++w.n.collisions;
+        if (measuring)
+        {
+          ++w.n.measured_collisions;
+          w.n.jump_squared += dV[0] * dV[0] + dV[1] * dV[1];
+        }
+      }
+      return false;
+    }
+
+    /// Walkers advanced together. Each walker's event chain is serial (every
+    /// event needs the velocity the previous one left), so one walker per core
+    /// leaves the CPU waiting on latencies (sqrt, division, the OU step);
+    /// interleaving the events of a few independent walkers fills those gaps.
+    /// Every walker still draws from its own stream in its own order, so results
+    /// do not depend on the interleaving.
+    constexpr unsigned int n_lanes = 4;
+
+    /// Advance walkers lanes[0, n) by \p duration each.
+    template <class Rng>
+    void
+    advance_lanes(const Model       &m,
+                  Walker<Rng> *const lanes[],
+                  const unsigned int n,
+                  const double       duration,
+                  const bool         measuring)
     {
       if (!m.gas)
       {
-        m.ou.advance(V, remaining, rng);
+        for (unsigned int k = 0; k < n; ++k)
+          m.ou.advance(lanes[k]->V, duration, lanes[k]->rng);
         return;
       }
-      const CollisionSampler &s = m.sampler;
-      for (;;)
+      double       remaining[n_lanes];
+      unsigned int active = 0;
+      for (unsigned int k = 0; k < n; ++k)
       {
-        Vec2 c{{V[0] - s.u[0], V[1] - s.u[1]}};
-        // Without the bath V is constant between collisions: B = |c| is exact.
-        const double B       = std::sqrt(c[0] * c[0] + c[1] * c[1]) + m.margin;
-        const double lambda  = s.candidate_rate(B);
-        const double tau     = rng.exponential() / lambda;
-        const bool   last    = !(m.bath && m.cap < remaining);
-        const double horizon = last ? remaining : m.cap;
-        if (tau >= horizon)
-        {
-          // No candidate before the horizon (memoryless: nothing is lost by
-          // redrawing after it with a fresh bound).
-          if (m.bath)
-            m.ou.advance(V, horizon, rng);
-          if (last)
-            return;
-          remaining -= horizon;
-          ++n.cap_events;
-          continue;
-        }
-        remaining -= tau;
-        ++n.candidates;
-        if (m.bath)
-        {
-          m.ou.advance(V, tau, rng);
-          c = {{V[0] - s.u[0], V[1] - s.u[1]}};
-          if (c[0] * c[0] + c[1] * c[1] > B * B)
-            ++n.violations;
-        }
-        Vec2 dV;
-        if (s.try_collision(c, B, rng, dV))
-        {
-          V[0] += dV[0];
-          V[1] += dV[1];
-          ++n.collisions;
-          if (measuring)
-          {
-            ++n.measured_collisions;
-            n.jump_squared += dV[0] * dV[0] + dV[1] * dV[1];
-          }
-        }
+        remaining[k] = duration;
+        active |= 1u << k;
       }
+      while (active != 0)
+        for (unsigned int k = 0; k < n_lanes; ++k)
+          if ((active >> k) & 1u)
+            if (step(m, *lanes[k], remaining[k], measuring))
+              active &= ~(1u << k);
     }
 
     /// Per-thread scratch: the walker's velocity series and FFTW buffers/plans.
@@ -131,8 +190,13 @@ namespace granbath::monte_carlo
     {
     public:
       Workspace(const std::size_t n_samples, const std::size_t fft_length)
-          : x(n_samples), y(n_samples), length(fft_length)
+          : length(fft_length)
       {
+        for (unsigned int k = 0; k < n_lanes; ++k)
+        {
+          x[k].resize(n_samples);
+          y[k].resize(n_samples);
+        }
         buffer = fftw_alloc_complex(length);
         std::lock_guard<std::mutex> lock(fftw_planner_mutex);
         forward = fftw_plan_dft_1d(
@@ -155,13 +219,13 @@ namespace granbath::monte_carlo
       /// part of the autocorrelation of z = x + i y, zero-padded so the circular
       /// correlation equals the linear one for every lag kept.
       void
-      add_lagged_products(std::vector<double> &out) const
+      add_lagged_products(const unsigned int lane, std::vector<double> &out) const
       {
-        const std::size_t n = x.size();
+        const std::size_t n = x[lane].size();
         for (std::size_t i = 0; i < n; ++i)
         {
-          buffer[i][0] = x[i];
-          buffer[i][1] = y[i];
+          buffer[i][0] = x[lane][i];
+          buffer[i][1] = y[lane][i];
         }
         for (std::size_t i = n; i < length; ++i)
           buffer[i][0] = buffer[i][1] = 0.0;
@@ -177,7 +241,8 @@ namespace granbath::monte_carlo
           out[l] += buffer[l][0] * scale;
       }
 
-      std::vector<double> x, y;
+      /// Velocity series of the walkers of the current group.
+      std::array<std::vector<double>, n_lanes> x, y;
 
     private:
       std::size_t   length;
@@ -206,79 +271,97 @@ namespace granbath::monte_carlo
       std::uint64_t              total = 1;
     };
 
-    /// One walker from its initial condition to the end of the measurement; its
-    /// contributions are added to \p sums.
+    /// Walkers [first, first + n) from their initial conditions to the end of the
+    /// measurement, interleaved; their contributions are added to \p sums in
+    /// walker order.
     template <class Rng>
     void
-    run_walker(const Model                             &m,
-               const Plan                              &plan,
-               const kernels::KramersMoyalCoefficients *moments,
-               const std::uint64_t                      seed,
-               const std::uint64_t                      walker,
-               Workspace                               &ws,
-               internal::BatchSums                     &sums,
-               Progress                                &progress)
+    run_group(const Model                             &m,
+              const Plan                              &plan,
+              const kernels::KramersMoyalCoefficients *moments,
+              const std::uint64_t                      seed,
+              const std::uint64_t                      first,
+              const unsigned int                       n,
+              Workspace                               &ws,
+              internal::BatchSums                     &sums,
+              Progress                                &progress)
     {
-      Rng      rng(seed, walker);
-      Counters n;
-      Vec2     V{{m.initial_mean[0] + m.initial_deviation * rng.normal(),
-                  m.initial_mean[1] + m.initial_deviation * rng.normal()}};
-      for (std::uint64_t i = 0; i < plan.n_burn_in_chunks; ++i)
-        advance(m, V, plan.burn_in_chunk, rng, n, false);
-      progress.done.fetch_add(plan.n_burn_in_chunks, std::memory_order_relaxed);
+      std::array<std::optional<Walker<Rng>>, n_lanes> storage;
+      Walker<Rng>                                    *lanes[n_lanes] = {};
+      for (unsigned int k = 0; k < n; ++k)
+      {
+        lanes[k]       = &storage[k].emplace(seed, first + k);
+        Walker<Rng> &w = *lanes[k];
+        w.V            = {{m.initial_mean[0] + m.initial_deviation * w.rng.normal(),
+                           m.initial_mean[1] + m.initial_deviation * w.rng.normal()}};
+      }
 
-      internal::BatchSums local; // scalar sums of this walker only
-      const double        L        = plan.histogram_half_width;
-      const double        scale    = plan.n_bins / (2.0 * L);
-      std::uint64_t       reported = 0;
+      for (std::uint64_t i = 0; i < plan.n_burn_in_chunks; ++i)
+        advance_lanes(m, lanes, n, plan.burn_in_chunk, false);
+      progress.done.fetch_add(n * plan.n_burn_in_chunks, std::memory_order_relaxed);
+
+      const double  L        = plan.histogram_half_width;
+      const double  scale    = plan.n_bins / (2.0 * L);
+      std::uint64_t reported = 0;
       for (std::uint64_t i = 0; i < plan.n_samples; ++i)
       {
-        ws.x[i]         = V[0];
-        ws.y[i]         = V[1];
-        const double v2 = V[0] * V[0] + V[1] * V[1];
-        local.s1[0] += V[0];
-        local.s1[1] += V[1];
-        local.s2[0] += V[0] * V[0];
-        local.s2[1] += V[0] * V[1];
-        local.s2[2] += V[1] * V[1];
-        local.s3[0] += v2 * V[0];
-        local.s3[1] += v2 * V[1];
-        local.s4 += v2 * v2;
-        if (moments)
+        for (unsigned int k = 0; k < n; ++k)
         {
-          const kernels::JumpMoments j = (*moments)(V);
-          local.v_dot_D1 += V[0] * j.D1[0] + V[1] * j.D1[1];
-          local.trace_D2 += j.D2[0][0] + j.D2[1][1];
-          local.rate += j.rate;
+          const Vec2          &V     = lanes[k]->V;
+          internal::BatchSums &local = lanes[k]->sums;
+          ws.x[k][i]                 = V[0];
+          ws.y[k][i]                 = V[1];
+          const double v2            = V[0] * V[0] + V[1] * V[1];
+          local.s1[0] += V[0];
+          local.s1[1] += V[1];
+          local.s2[0] += V[0] * V[0];
+          local.s2[1] += V[0] * V[1];
+          local.s2[2] += V[1] * V[1];
+          local.s3[0] += v2 * V[0];
+          local.s3[1] += v2 * V[1];
+          local.s4 += v2 * v2;
+          if (moments)
+          {
+            const kernels::JumpMoments j = (*moments)(V);
+            local.v_dot_D1 += V[0] * j.D1[0] + V[1] * j.D1[1];
+            local.trace_D2 += j.D2[0][0] + j.D2[1][1];
+            local.rate += j.rate;
+          }
+          // Counts are integers held exactly in doubles: their order is immaterial.
+          const double fx = (V[0] + L) * scale, fy = (V[1] + L) * scale;
+          if (fx >= 0.0 && fx < plan.n_bins && fy >= 0.0 && fy < plan.n_bins)
+            sums.histogram[static_cast<std::size_t>(fx) * plan.n_bins +
+                           static_cast<std::size_t>(fy)] += 1.0;
+          else
+            sums.outside += 1.0;
         }
-        const double fx = (V[0] + L) * scale, fy = (V[1] + L) * scale;
-        if (fx >= 0.0 && fx < plan.n_bins && fy >= 0.0 && fy < plan.n_bins)
-          sums.histogram[static_cast<std::size_t>(fx) * plan.n_bins +
-                         static_cast<std::size_t>(fy)] += 1.0;
-        else
-          sums.outside += 1.0;
-
-        advance(m, V, plan.sample_interval, rng, n, true);
+        advance_lanes(m, lanes, n, plan.sample_interval, true);
         if ((i & 1023) == 1023)
         {
-          progress.done.fetch_add(1024, std::memory_order_relaxed);
+          progress.done.fetch_add(1024 * n, std::memory_order_relaxed);
           reported += 1024;
         }
       }
-      progress.done.fetch_add(plan.n_samples - reported, std::memory_order_relaxed);
+      progress.done.fetch_add(n * (plan.n_samples - reported),
+                              std::memory_order_relaxed);
 
-      local.n_walkers           = 1;
-      local.n_samples           = static_cast<double>(plan.n_samples);
-      local.time                = plan.n_samples * plan.sample_interval;
-      local.measured_collisions = static_cast<double>(n.measured_collisions);
-      local.jump_squared        = n.jump_squared;
-      local.collisions          = n.collisions;
-      local.candidates          = n.candidates;
-      local.cap_events          = n.cap_events;
-      local.violations          = n.violations;
-      sums.add(local);
-      if (!sums.correlation.empty())
-        ws.add_lagged_products(sums.correlation);
+      for (unsigned int k = 0; k < n; ++k) // walker order: reproducible sums
+      {
+        Walker<Rng>         &w     = *lanes[k];
+        internal::BatchSums &local = w.sums;
+        local.n_walkers            = 1;
+        local.n_samples            = static_cast<double>(plan.n_samples);
+        local.time                 = plan.n_samples * plan.sample_interval;
+        local.measured_collisions  = static_cast<double>(w.n.measured_collisions);
+        local.jump_squared         = w.n.jump_squared;
+        local.collisions           = w.n.collisions;
+        local.candidates           = w.n.candidates;
+        local.cap_events           = w.n.cap_events;
+        local.violations           = w.n.violations;
+        sums.add(local);
+        if (!sums.correlation.empty())
+          ws.add_lagged_products(k, sums.correlation);
+      }
     }
 
     /// Cap of the candidate horizon with the bath on: trades the margin it forces
@@ -291,13 +374,11 @@ namespace granbath::monte_carlo
       const CollisionSampler &s       = m.sampler;
       const double            u_norm  = std::hypot(s.u[0], s.u[1]);
       const double            lambda0 = s.candidate_rate(typical_c);
-      const auto              margin  = [&](const double h)
-      {
-        return u_norm * (-std::expm1(-m.ou.rate * h)) +
-               bound_sigmas * m.ou.noise_deviation(h);
-      };
-      double best_h    = 1.0 / lambda0,
-             best_cost = std::numeric_limits<double>::infinity();
+      m.u_norm                        = u_norm;
+      m.bound_sigmas                  = bound_sigmas;
+      const auto margin               = [&](const double h) { return m.margin_for(h); };
+      double     best_h               = 1.0 / lambda0,
+             best_cost                = std::numeric_limits<double>::infinity();
       for (double x = 1e-4; x <= 1e3; x *= 1.05)
       {
         const double h      = x / lambda0;
@@ -342,8 +423,12 @@ namespace granbath::monte_carlo
             internal::BatchSums sums(plan.n_bins, plan.n_lags);
             const std::uint64_t begin = b * n_walkers / nb;
             const std::uint64_t end   = (b + 1) * n_walkers / nb;
-            for (std::uint64_t w = begin; w < end; ++w)
-              run_walker<Rng>(m, plan, moments, settings.seed, w, ws, sums, progress);
+            for (std::uint64_t w = begin; w < end; w += n_lanes)
+            {
+              const auto n =
+                  static_cast<unsigned int>(std::min<std::uint64_t>(n_lanes, end - w));
+              run_group<Rng>(m, plan, moments, settings.seed, w, n, ws, sums, progress);
+            }
             batches[b] = std::move(sums);
           }
         }
@@ -507,6 +592,9 @@ namespace granbath::monte_carlo
           std::sqrt(du_x * du_x + du_y * du_y + 2.0 * theory.T_tr / p.intruder_mass),
           settings.bound_sigmas);
     }
+
+    r.candidate_horizon = m.cap;
+    r.bound_margin      = m.margin;
 
     const bool have_moments = gas && settings.evaluate_jump_moments;
     std::optional<kernels::KramersMoyalCoefficients> km;

@@ -35,7 +35,7 @@ namespace granbath::monte_carlo
   {
     std::uint64_t n_walkers = 2000;
     std::uint64_t seed      = 1;
-    unsigned int  n_threads = 1; ///< 0: std::thread::hardware_concurrency()
+    unsigned int  n_threads = 0; ///< 0: std::thread::hardware_concurrency()
 
     double burn_in_relaxation_times     = 10.0;
     double measurement_relaxation_times = 100.0; ///< used if measurement_time <= 0
@@ -79,11 +79,13 @@ namespace granbath::monte_carlo
     std::uint64_t n_walkers = 0, seed = 0;
     unsigned int  n_threads = 0, n_batches = 0;
     std::string   random_engine;
-    double        relaxation_time  = 0; ///< Langevin M/Gamma
-    double        burn_in_time     = 0;
-    double        measurement_time = 0; ///< per walker
-    double        sample_interval  = 0;
-    std::uint64_t n_samples        = 0; ///< per walker
+    double        relaxation_time   = 0; ///< Langevin M/Gamma
+    double        burn_in_time      = 0;
+    double        measurement_time  = 0; ///< per walker
+    double        sample_interval   = 0;
+    std::uint64_t n_samples         = 0; ///< per walker
+    double        candidate_horizon = 0; ///< cap on a candidate wait (bath + gas only)
+    double        bound_margin      = 0; ///< B - |V - u| at the start of a horizon
     /// Whether moments and C(t) are about V - <V> (gas on with u != 0) or about V
     /// itself (the stationary mean is then exactly zero by symmetry).
     bool centred = false;

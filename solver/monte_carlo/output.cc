@@ -77,6 +77,8 @@ namespace granbath::monte_carlo
     j["measurement_time"]           = r.measurement_time;
     j["sample_interval"]            = r.sample_interval;
     j["samples_per_walker"]         = r.n_samples;
+    j["candidate_horizon"]          = r.candidate_horizon;
+    j["bound_margin"]               = r.bound_margin;
     j["histogram_half_width"]       = r.histogram_half_width;
     j["histogram_bins"]             = r.n_histogram_bins;
     j["histogram_outside_fraction"] = r.histogram_outside_fraction;

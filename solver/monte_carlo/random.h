@@ -89,7 +89,7 @@ namespace granbath::monte_carlo
     std::uint64_t
     next_bits()
     {
-      if (position == 4 * n_buffered)
+      if (__builtin_expect(position == 4 * n_buffered, 0))
         refill();
       return words[position++];
     }
@@ -107,55 +107,34 @@ namespace granbath::monte_carlo
     }
 
     /// Exp(1) by a 256-layer ziggurat; the tail beyond R is R + Exp(1)
-    /// (memorylessness), so no logarithm is ever taken.
+    /// (memorylessness), so no logarithm is ever taken. The rectangle test (98.9%
+    /// of the calls) is inlined, the rest is out of line.
     double
     exponential()
     {
-      double offset = 0.0;
-      for (;;)
-      {
-        const std::uint64_t bits = next_bits();
-        const unsigned int  i    = bits & 0xFF;
-        const double        u    = to_unit_interval(bits);
-        if (u < zig_exp.ratio[i])
-          return offset + u * zig_exp.x[i];
-        if (i == 0)
-        {
-          offset += zig_exp.tail_start;
-          continue;
-        }
-        const double x  = u * zig_exp.x[i];
-        const double f0 = std::exp(x - zig_exp.x[i]);     // f(x_i)/f(x)
-        const double f1 = std::exp(x - zig_exp.x[i + 1]); // f(x_{i+1})/f(x)
-        if (f1 + uniform() * (f0 - f1) < 1.0)
-          return offset + x;
-      }
+      const std::uint64_t bits = next_bits();
+      const unsigned int  i    = bits & 0xFF;
+      const double        u    = to_unit_interval(bits);
+      if (__builtin_expect(u < zig_exp.ratio[i], 1))
+        return u * zig_exp.x[i];
+      return exponential_slow(i, u);
     }
 
+    /// N(0,1) by a 256-layer ziggurat: bits 0-7 choose the layer, bits 11-63 give
+    /// a uniform in [-1, 1). The rectangle test (98.8%) is inlined.
     double
     normal()
     {
-      for (;;)
-      {
-        const std::uint64_t bits = next_bits();
-        const unsigned int  i    = bits & 0xFF;
-        // Bits 11..63: uniform in [-1, 1); the low 8 bits chose the layer.
-        const double u = 2.0 * to_unit_interval(bits) - 1.0;
-        if (std::abs(u) < zig.ratio[i])
-          return u * zig.x[i]; // inside the rectangle: 98.8% of the calls
-        if (i == 0)
-          return normal_tail(u < 0.0);
-        // Wedge between layers i and i+1: accept under the density.
-        const double xx = u * zig.x[i];
-        const double f0 = std::exp(-0.5 * (zig.x[i] * zig.x[i] - xx * xx));
-        const double f1 = std::exp(-0.5 * (zig.x[i + 1] * zig.x[i + 1] - xx * xx));
-        if (f1 + uniform() * (f0 - f1) < 1.0)
-          return xx;
-      }
+      const std::uint64_t bits = next_bits();
+      const unsigned int  i    = bits & 0xFF;
+      const double        u    = 2.0 * to_unit_interval(bits) - 1.0;
+      if (__builtin_expect(std::abs(u) < zig.ratio[i], 1))
+        return u * zig.x[i];
+      return normal_slow(i, u);
     }
 
   private:
-    void
+    [[gnu::noinline]] void
     refill()
     {
       for (unsigned int b = 0; b < n_buffered; ++b)
@@ -167,6 +146,52 @@ namespace granbath::monte_carlo
       }
       next_ctr += n_buffered;
       position = 0;
+    }
+
+    [[gnu::noinline]] double
+    exponential_slow(unsigned int i, double u)
+    {
+      double offset = 0.0;
+      for (;;)
+      {
+        if (u < zig_exp.ratio[i])
+          return offset + u * zig_exp.x[i];
+        if (i == 0)
+          offset += zig_exp.tail_start; // beyond R: R + Exp(1)
+        else
+        {
+          // Wedge between layers i and i+1: accept under the density.
+          const double x  = u * zig_exp.x[i];
+          const double f0 = std::exp(x - zig_exp.x[i]);     // f(x_i)/f(x)
+          const double f1 = std::exp(x - zig_exp.x[i + 1]); // f(x_{i+1})/f(x)
+          if (f1 + uniform() * (f0 - f1) < 1.0)
+            return offset + x;
+        }
+        const std::uint64_t bits = next_bits();
+        i                        = bits & 0xFF;
+        u                        = to_unit_interval(bits);
+      }
+    }
+
+    [[gnu::noinline]] double
+    normal_slow(unsigned int i, double u)
+    {
+      for (;;)
+      {
+        if (std::abs(u) < zig.ratio[i])
+          return u * zig.x[i];
+        if (i == 0)
+          return normal_tail(u < 0.0);
+        // Wedge between layers i and i+1: accept under the density.
+        const double xx = u * zig.x[i];
+        const double f0 = std::exp(-0.5 * (zig.x[i] * zig.x[i] - xx * xx));
+        const double f1 = std::exp(-0.5 * (zig.x[i + 1] * zig.x[i + 1] - xx * xx));
+        if (f1 + uniform() * (f0 - f1) < 1.0)
+          return xx;
+        const std::uint64_t bits = next_bits();
+        i                        = bits & 0xFF;
+        u                        = 2.0 * to_unit_interval(bits) - 1.0;
+      }
     }
 
     double

@@ -1,0 +1,133 @@
+// Throughput of the master-equation Monte Carlo: accepted collisions per second
+// per core, for 1 and 2 threads (thread scaling) and for the Philox engine against
+// the same engine on std::mt19937 + std::normal_distribution, in the same run.
+//
+//   build-mc/bench/bench_montecarlo_engine_bench --benchmark_repetitions=3 \
+//     --benchmark_report_aggregates_only=true
+//
+// Scenes (all PhysicalParameters{} unless said, M = 100):
+//   Engine/<scene>/<engine>/<threads>: run_monte_carlo on 2000 walkers,
+//     scene 0 = bath + gas, collision-bound settings (a sample every relaxation
+//     time, no jump-moment evaluation): the event loop itself;
+//     scene 1 = gas only (no bath), same settings;
+//     scene 2 = bath + gas with the default settings (a sample every 0.25
+//     relaxation times, jump moments evaluated at every sample, FFT of C(t)).
+//   engine 0 = Philox4x64-10 + ziggurat, 1 = mt19937 + std::normal_distribution.
+// Micro benchmarks: one candidate collision, and the random variates.
+#include "solver/monte_carlo/collision.h"
+#include "solver/monte_carlo/monte_carlo.h"
+#include "solver/monte_carlo/random.h"
+
+#include <kernels/gas.h>
+#include <kernels/langevin.h>
+
+#include <benchmark/benchmark.h>
+
+using namespace granbath;
+using namespace granbath::monte_carlo;
+
+namespace
+{
+  void
+  BM_Engine(benchmark::State &state)
+  {
+    const int          scene = static_cast<int>(state.range(0));
+    const RandomEngine engine =
+        state.range(1) == 0 ? RandomEngine::philox : RandomEngine::mt19937;
+    const unsigned int threads = static_cast<unsigned int>(state.range(2));
+
+    const kernels::PhysicalParameters p;
+    Settings                          s;
+    s.n_walkers                    = 2000;
+    s.n_batches                    = 40;
+    s.n_threads                    = threads;
+    s.burn_in_relaxation_times     = 10;
+    s.measurement_relaxation_times = 50;
+    s.random_engine                = engine;
+    s.progress                     = false;
+    const bool bath                = scene != 1;
+    if (scene != 2)
+    {
+      s.sample_interval = kernels::langevin_theory(p, kernels::gas_state(p), bath, true)
+                              .relaxation_time();
+      s.evaluate_jump_moments = false;
+    }
+
+    double collisions = 0, seconds = 0, candidates = 0;
+    for (auto _ : state)
+    {
+      s.seed         = state.iterations() + 1;
+      const Result r = run_monte_carlo(p, bath, true, s);
+      state.SetIterationTime(r.wall_seconds);
+      collisions += static_cast<double>(r.collisions);
+      candidates += static_cast<double>(r.candidates);
+      seconds += r.wall_seconds;
+      if (r.bound_violations != 0)
+        state.SkipWithError("bound violations");
+    }
+    state.counters["collisions_per_s"]          = collisions / seconds;
+    state.counters["collisions_per_s_per_core"] = collisions / seconds / threads;
+    state.counters["ns_per_candidate_per_core"] = 1e9 * seconds * threads / candidates;
+  }
+  BENCHMARK(BM_Engine)
+      ->ArgNames({"scene", "engine", "threads"})
+      ->ArgsProduct({{0, 1, 2}, {0, 1}, {1, 2}})
+      ->UseManualTime()
+      ->Unit(benchmark::kMillisecond)
+      ->Iterations(2);
+
+  template <class Rng>
+  void
+  BM_Candidate(benchmark::State &state)
+  {
+    const kernels::PhysicalParameters p;
+    const auto                        gas = kernels::gas_state(p);
+    const CollisionSampler            sampler(p, gas);
+    Rng                               rng(1, 2);
+    const Vec2                        c{{0.05, -0.03}};
+    const double                      B = 0.1;
+    Vec2                              dV;
+    long                              accepted = 0;
+    for (auto _ : state)
+    {
+      accepted += sampler.try_collision(c, B, rng, dV);
+      benchmark::DoNotOptimize(dV);
+    }
+    state.counters["acceptance"] = static_cast<double>(accepted) / state.iterations();
+  }
+  BENCHMARK_TEMPLATE(BM_Candidate, PhiloxStream);
+  BENCHMARK_TEMPLATE(BM_Candidate, MersenneStream);
+
+  template <class Rng>
+  void
+  BM_Normal(benchmark::State &state)
+  {
+    Rng rng(1, 2);
+    for (auto _ : state)
+      benchmark::DoNotOptimize(rng.normal());
+  }
+  BENCHMARK_TEMPLATE(BM_Normal, PhiloxStream);
+  BENCHMARK_TEMPLATE(BM_Normal, MersenneStream);
+
+  template <class Rng>
+  void
+  BM_Exponential(benchmark::State &state)
+  {
+    Rng rng(1, 2);
+    for (auto _ : state)
+      benchmark::DoNotOptimize(rng.exponential());
+  }
+  BENCHMARK_TEMPLATE(BM_Exponential, PhiloxStream);
+  BENCHMARK_TEMPLATE(BM_Exponential, MersenneStream);
+
+  void
+  BM_PhiloxBits(benchmark::State &state)
+  {
+    PhiloxStream rng(1, 2);
+    for (auto _ : state)
+      benchmark::DoNotOptimize(rng.next_bits());
+  }
+  BENCHMARK(BM_PhiloxBits);
+} // namespace
+
+BENCHMARK_MAIN();
