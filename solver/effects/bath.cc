@@ -1,0 +1,39 @@
+#include "bath.h"
+
+#include <sstream>
+
+namespace granbath::effects
+{
+  Bath::Bath(const EffectContext &context)
+    : drag_rate(context.physics.bath_drag / context.physics.intruder_mass)
+    , diffusion(context.physics.bath_drag * context.physics.bath_temperature /
+                (context.physics.intruder_mass * context.physics.intruder_mass))
+  {}
+
+  std::string
+  Bath::name() const
+  {
+    return "bath";
+  }
+
+  std::string
+  Bath::summary() const
+  {
+    std::ostringstream s;
+    s << "bath: drag rate gamma_b/M = " << drag_rate
+      << ", diffusion gamma_b T_b/M^2 = " << diffusion;
+    return s.str();
+  }
+
+  void
+  Bath::add_flux_coefficients(const std::vector<Vec2> &velocities,
+                              FluxCoefficients        &c) const
+  {
+    for (std::size_t q = 0; q < velocities.size(); ++q)
+      for (unsigned int i = 0; i < 2; ++i)
+        {
+          c.drift[q][i] -= drag_rate * velocities[q][i];
+          c.diffusion[q][i][i] += diffusion;
+        }
+  }
+} // namespace granbath::effects

@@ -1,0 +1,555 @@
+#include "fokker_planck.h"
+
+#include <meshes/velocity_mesh.h>
+#include <solver/effect_registry.h>
+
+#include <deal.II/base/function_parser.h>
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/fe/mapping_q1.h>
+#include <deal.II/lac/dynamic_sparsity_pattern.h>
+#include <deal.II/lac/full_matrix.h>
+#include <deal.II/lac/sparse_direct.h>
+#include <deal.II/numerics/data_out.h>
+#include <deal.II/numerics/data_postprocessor.h>
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <limits>
+
+namespace granbath
+{
+  using namespace dealii;
+
+  namespace
+  {
+    double
+    seconds_since(const std::chrono::steady_clock::time_point &start)
+    {
+      return std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+        .count();
+    }
+
+    /// Isotropic Gaussian density in scaled units.
+    double
+    gaussian(const Point<2> &v, const Vec2 &mean, const double variance)
+    {
+      const double dx = v[0] - mean[0], dy = v[1] - mean[1];
+      return std::exp(-(dx * dx + dy * dy) / (2 * variance)) / (2 * M_PI * variance);
+    }
+  } // namespace
+
+  FokkerPlanckProblem::FokkerPlanckProblem(const Scene &scene_)
+    : scene(scene_)
+    , gas(scene_.gas_state())
+    , theory(scene_.reference_theory())
+    , unknown(scene_.unknown())
+    , fe(scene_.degree)
+    , dof_handler(triangulation)
+  {
+    scaled.T_ref    = theory.T_tr;
+    scaled.M        = scene.physics.intruder_mass;
+    scaled.velocity = std::sqrt(theory.T_tr / scaled.M);
+    scaled.time     = theory.relaxation_time();
+    for (unsigned int d = 0; d < 2; ++d)
+      reference_mean[d] = theory.mean_velocity[d] / scaled.velocity;
+
+    const EffectContext context{scene.physics, gas};
+    bool                all_ou = true;
+    for (const auto &name : scene.active_effects())
+      for (const auto &entry : effect_registry())
+        if (entry.name == name)
+          {
+            if (scene.parameters != nullptr)
+              {
+                scene.parameters->enter_subsection("Effects");
+                if (!entry.subsection.empty())
+                  scene.parameters->enter_subsection(entry.subsection);
+              }
+            ParameterHandler dummy;
+            effects.push_back(
+              entry.create(context, scene.parameters ? *scene.parameters : dummy));
+            if (scene.parameters != nullptr)
+              {
+                if (!entry.subsection.empty())
+                  scene.parameters->leave_subsection();
+                scene.parameters->leave_subsection();
+              }
+            names.push_back(effects.back()->name());
+            all_ou = all_ou && effects.back()->is_ornstein_uhlenbeck();
+          }
+    exact_transient = all_ou && scene.initial.type == "gaussian";
+
+    setup_mesh();
+    assemble();
+  }
+
+  FokkerPlanckProblem::~FokkerPlanckProblem()
+  {
+    dof_handler.clear();
+  }
+
+  std::vector<std::string>
+  FokkerPlanckProblem::effect_summaries() const
+  {
+    std::vector<std::string> s;
+    for (const auto &e : effects)
+      s.push_back(e->summary());
+    return s;
+  }
+
+  unsigned int
+  FokkerPlanckProblem::n_dofs() const
+  {
+    return dof_handler.n_dofs();
+  }
+
+  unsigned int
+  FokkerPlanckProblem::n_cells() const
+  {
+    return triangulation.n_active_cells();
+  }
+
+  double
+  FokkerPlanckProblem::domain_half_width() const
+  {
+    double r = 0;
+    for (const auto &v : triangulation.get_vertices())
+      r = std::max({r, std::abs(v[0]), std::abs(v[1])});
+    return r;
+  }
+
+  void
+  FokkerPlanckProblem::setup_mesh()
+  {
+    const auto &m = scene.mesh;
+    std::array<std::array<double, 2>, 2> box;
+    if (m.half_width > 0)
+      {
+        for (unsigned int d = 0; d < 2; ++d)
+          box[d] = {{reference_mean[d] - m.half_width, reference_mean[d] + m.half_width}};
+      }
+    else
+      {
+        std::vector<std::array<double, 3>> covered = {
+          {{reference_mean[0], reference_mean[1], 1.0}}};
+        if (scene.task == Task::evolve && scene.initial.type == "gaussian")
+          covered.push_back({{scene.initial.mean[0] / scaled.velocity,
+                              scene.initial.mean[1] / scaled.velocity,
+                              std::sqrt(scene.initial.temperature / scaled.T_ref)}});
+        box = meshes::covering_box(covered, m.n_sigmas);
+      }
+    // Uniform core: a fixed half width around the stationary mean if given,
+    // else the box covering 'Core thermal speeds' of every distribution above.
+    std::array<std::array<double, 2>, 2> core = box;
+    if (m.core_half_width > 0)
+      for (unsigned int d = 0; d < 2; ++d)
+        core[d] = {{reference_mean[d] - m.core_half_width,
+                    reference_mean[d] + m.core_half_width}};
+    else if (m.half_width == 0 && m.core_sigmas < m.n_sigmas)
+      {
+        std::vector<std::array<double, 3>> covered = {
+          {{reference_mean[0], reference_mean[1], 1.0}}};
+        if (scene.task == Task::evolve && scene.initial.type == "gaussian")
+          covered.push_back({{scene.initial.mean[0] / scaled.velocity,
+                              scene.initial.mean[1] / scaled.velocity,
+                              std::sqrt(scene.initial.temperature / scaled.T_ref)}});
+        core = meshes::covering_box(covered, m.core_sigmas);
+      }
+    std::array<meshes::AxisLayout, 2> axes;
+    for (unsigned int d = 0; d < 2; ++d)
+      {
+        axes[d].lower      = box[d][0];
+        axes[d].upper      = box[d][1];
+        axes[d].core_lower = core[d][0];
+        axes[d].core_upper = core[d][1];
+        axes[d].cell_width = 1.0 / m.cells_per_thermal_speed;
+        axes[d].grading    = m.grading;
+      }
+    meshes::make_velocity_mesh(triangulation, axes[0], axes[1]);
+    dof_handler.distribute_dofs(fe);
+
+    // 'auto' with an Ornstein-Uhlenbeck model: the Gaussian ratio makes the
+    // discrete equilibrium exact, but an initial condition hotter (or further
+    // off-centre) than the stationary state makes h = P0/G grow by many decades
+    // towards the boundary, which ruins the conditioning of the stage systems.
+    // Keep the ratio only while P0/G stays below 1e6 on the mesh vertices.
+    if (scene.unknown_name == "auto" && unknown == Unknown::gaussian_ratio &&
+        scene.task == Task::evolve)
+      {
+        const auto p0 = initial_density();
+        double     log_max_ratio = -1e300;
+        for (const auto &v : triangulation.get_vertices())
+          log_max_ratio = std::max(log_max_ratio,
+                                   std::log(std::max(p0(v), 1e-300)) -
+                                     std::log(gaussian(v, reference_mean, 1.0)));
+        if (log_max_ratio > std::log(1e6))
+          unknown = Unknown::density;
+      }
+
+    DynamicSparsityPattern dsp(dof_handler.n_dofs());
+    DoFTools::make_sparsity_pattern(dof_handler, dsp);
+    sparsity.copy_from(dsp);
+    mass.reinit(sparsity);
+    op.reinit(sparsity);
+    mass_functional.reinit(dof_handler.n_dofs());
+  }
+
+  double
+  FokkerPlanckProblem::weight(const Point<2> &v) const
+  {
+    return unknown == Unknown::gaussian_ratio ? gaussian(v, reference_mean, 1.0) : 1.0;
+  }
+
+  void
+  FokkerPlanckProblem::assemble()
+  {
+    const auto     start = std::chrono::steady_clock::now();
+    const QGauss<2> quadrature(fe.degree + 2);
+    FEValues<2>     fe_values(fe,
+                          quadrature,
+                          update_values | update_gradients | update_quadrature_points |
+                            update_JxW_values);
+    const unsigned int n_q = quadrature.size(), n_dofs_cell = fe.n_dofs_per_cell();
+    FullMatrix<double> cell_mass(n_dofs_cell), cell_op(n_dofs_cell);
+    Vector<double>     cell_c(n_dofs_cell);
+    std::vector<types::global_dof_index> dofs(n_dofs_cell);
+    std::vector<Vec2>  velocities(n_q);
+    FluxCoefficients   coefficients;
+    std::vector<Tensor<1, 2>> drift_scaled(n_q);
+    std::vector<Tensor<2, 2>> diffusion_scaled(n_q);
+    std::vector<double>       w(n_q);
+
+    // J' = (tau/v_s) A P' - (tau/v_s^2) B grad' P'.
+    const double drift_factor     = scaled.time / scaled.velocity;
+    const double diffusion_factor = scaled.time / (scaled.velocity * scaled.velocity);
+
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      {
+        fe_values.reinit(cell);
+        for (unsigned int q = 0; q < n_q; ++q)
+          {
+            const Point<2> &v = fe_values.quadrature_point(q);
+            velocities[q]     = {{v[0] * scaled.velocity, v[1] * scaled.velocity}};
+          }
+        const auto coefficient_start = std::chrono::steady_clock::now();
+        coefficients.reset(n_q);
+        for (const auto &e : effects)
+          e->add_flux_coefficients(velocities, coefficients);
+        coefficient_seconds += seconds_since(coefficient_start);
+
+        for (unsigned int q = 0; q < n_q; ++q)
+          {
+            const Point<2> &v = fe_values.quadrature_point(q);
+            w[q]              = weight(v);
+            Tensor<2, 2> B;
+            Tensor<1, 2> a;
+            for (unsigned int i = 0; i < 2; ++i)
+              {
+                a[i] = drift_factor * coefficients.drift[q][i];
+                for (unsigned int j = 0; j < 2; ++j)
+                  B[i][j] = diffusion_factor * coefficients.diffusion[q][i][j];
+              }
+            // A - B grad ln w, grad ln w = -(v - mean) for the Gaussian weight.
+            if (unknown == Unknown::gaussian_ratio)
+              {
+                Tensor<1, 2> c;
+                c[0] = v[0] - reference_mean[0];
+                c[1] = v[1] - reference_mean[1];
+                a += B * c;
+              }
+            drift_scaled[q]     = a;
+            diffusion_scaled[q] = B;
+          }
+
+        cell_mass = 0;
+        cell_op   = 0;
+        cell_c    = 0;
+        for (unsigned int q = 0; q < n_q; ++q)
+          {
+            const double wJxW = w[q] * fe_values.JxW(q);
+            for (unsigned int i = 0; i < n_dofs_cell; ++i)
+              {
+                const double        phi_i      = fe_values.shape_value(i, q);
+                const Tensor<1, 2> &grad_phi_i = fe_values.shape_grad(i, q);
+                const Tensor<1, 2>  Bt_grad_i  = transpose(diffusion_scaled[q]) * grad_phi_i;
+                const double        a_grad_i   = drift_scaled[q] * grad_phi_i;
+                cell_c(i) += phi_i * wJxW;
+                for (unsigned int j = 0; j < n_dofs_cell; ++j)
+                  {
+                    const double phi_j = fe_values.shape_value(j, q);
+                    cell_mass(i, j) += phi_i * phi_j * wJxW;
+                    cell_op(i, j) +=
+                      (a_grad_i * phi_j - Bt_grad_i * fe_values.shape_grad(j, q)) * wJxW;
+                  }
+              }
+          }
+        cell->get_dof_indices(dofs);
+        mass.add(dofs, cell_mass);
+        op.add(dofs, cell_op);
+        for (unsigned int i = 0; i < n_dofs_cell; ++i)
+          mass_functional(dofs[i]) += cell_c(i);
+      }
+    assembly_seconds = seconds_since(start);
+  }
+
+  Vector<double>
+  FokkerPlanckProblem::dof_weights() const
+  {
+    std::vector<Point<2>> points(dof_handler.n_dofs());
+    DoFTools::map_dofs_to_support_points(MappingQ1<2>(), dof_handler, points);
+    Vector<double> w(dof_handler.n_dofs());
+    for (unsigned int i = 0; i < points.size(); ++i)
+      w(i) = std::max(weight(points[i]), 1e-280);
+    return w;
+  }
+
+  std::function<double(const Point<2> &)>
+  FokkerPlanckProblem::initial_density() const
+  {
+    // P0' in scaled units.
+    const auto &ic = scene.initial;
+    if (ic.type == "gaussian")
+      {
+        const Vec2   mean     = {{ic.mean[0] / scaled.velocity, ic.mean[1] / scaled.velocity}};
+        const double variance = ic.temperature / scaled.T_ref;
+        return [mean, variance](const Point<2> &v) { return gaussian(v, mean, variance); };
+      }
+    else
+      {
+        auto parsed = std::make_shared<FunctionParser<2>>(1);
+        std::map<std::string, double> constants;
+        for (const auto &c : Utilities::split_string_list(ic.constants, ','))
+          {
+            const auto kv = Utilities::split_string_list(c, '=');
+            AssertThrow(kv.size() == 2,
+                        ExcMessage("Initial condition/Function constants: '" + c +
+                                   "' is not of the form name=value"));
+            constants[kv[0]] = Utilities::string_to_double(kv[1]);
+          }
+        try
+          {
+            parsed->initialize("vx,vy", ic.expression, constants);
+          }
+        catch (...)
+          {
+            AssertThrow(false,
+                        ExcMessage("Initial condition/Function expression = '" +
+                                   ic.expression +
+                                   "' is not a valid muparser expression of vx, vy."));
+          }
+        const double vs = scaled.velocity;
+        return [parsed, vs](const Point<2> &v) {
+          return parsed->value(Point<2>(v[0] * vs, v[1] * vs));
+        };
+      }
+  }
+
+  Vector<double>
+  FokkerPlanckProblem::initial_condition() const
+  {
+    // Weighted L2 projection M h0 = int phi_i P0'.
+    const auto &ic = scene.initial;
+    const auto  p0 = initial_density();
+
+    const QGauss<2> quadrature(fe.degree + 3);
+    FEValues<2>     fe_values(fe, quadrature,
+                          update_values | update_quadrature_points | update_JxW_values);
+    Vector<double>  rhs(dof_handler.n_dofs()), cell_rhs(fe.n_dofs_per_cell());
+    std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
+    double total = 0, min_value = 0;
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      {
+        fe_values.reinit(cell);
+        cell_rhs = 0;
+        for (unsigned int q = 0; q < quadrature.size(); ++q)
+          {
+            const double value = p0(fe_values.quadrature_point(q));
+            AssertThrow(std::isfinite(value),
+                        ExcMessage("Initial condition/Function expression is not finite "
+                                   "somewhere on the velocity domain."));
+            min_value = std::min(min_value, value);
+            total += value * fe_values.JxW(q);
+            for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
+              cell_rhs(i) += fe_values.shape_value(i, q) * value * fe_values.JxW(q);
+          }
+        cell->get_dof_indices(dofs);
+        for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
+          rhs(dofs[i]) += cell_rhs(i);
+      }
+    AssertThrow(min_value >= 0 && total > 0,
+                ExcMessage("Initial condition: the distribution must be non-negative "
+                           "with positive mass on the domain."));
+    if (ic.type == "function")
+      rhs /= total; // normalise; the Gaussian keeps its (domain-truncated) mass
+    SparseDirectUMFPACK solver;
+    solver.initialize(mass);
+    Vector<double> h(dof_handler.n_dofs());
+    solver.vmult(h, rhs);
+    return h;
+  }
+
+  Vector<double>
+  FokkerPlanckProblem::stationary_solution() const
+  {
+    const unsigned int     n = dof_handler.n_dofs();
+    DynamicSparsityPattern dsp(n + 1);
+    for (unsigned int row = 0; row < n; ++row)
+      for (auto it = sparsity.begin(row); it != sparsity.end(row); ++it)
+        dsp.add(row, it->column());
+    for (unsigned int i = 0; i <= n; ++i)
+      {
+        dsp.add(i, n);
+        dsp.add(n, i);
+      }
+    SparsityPattern bordered_sparsity;
+    bordered_sparsity.copy_from(dsp);
+    SparseMatrix<double> bordered(bordered_sparsity);
+    for (unsigned int row = 0; row < n; ++row)
+      for (auto it = op.begin(row); it != op.end(row); ++it)
+        bordered.set(row, it->column(), it->value());
+    for (unsigned int i = 0; i < n; ++i)
+      {
+        bordered.set(i, n, mass_functional(i));
+        bordered.set(n, i, mass_functional(i));
+      }
+    Vector<double> rhs(n + 1), x(n + 1);
+    rhs(n) = 1.0;
+    SparseDirectUMFPACK solver;
+    solver.initialize(bordered);
+    solver.vmult(x, rhs);
+    Vector<double> h(n);
+    for (unsigned int i = 0; i < n; ++i)
+      h(i) = x(i);
+    return h;
+  }
+
+  Diagnostics
+  FokkerPlanckProblem::diagnostics(const Vector<double> &h, const double t) const
+  {
+    const QGauss<2> quadrature(fe.degree + 3);
+    FEValues<2>     fe_values(fe, quadrature,
+                          update_values | update_quadrature_points | update_JxW_values);
+    std::vector<double> values(quadrature.size());
+
+    Diagnostics d{};
+    d.t = t * scaled.time;
+    // Exact OU transient in scaled units (a = -(v - mu), B = 1).
+    Vec2   exact_mean{{0, 0}};
+    double exact_variance = 1;
+    if (exact_transient)
+      {
+        const double decay = std::exp(-t);
+        for (unsigned int i = 0; i < 2; ++i)
+          exact_mean[i] = reference_mean[i] +
+                          (scene.initial.mean[i] / scaled.velocity - reference_mean[i]) * decay;
+        exact_variance = 1 + (scene.initial.temperature / scaled.T_ref - 1) * decay * decay;
+      }
+
+    // Pass 1: mass and mean.
+    double m0 = 0;
+    Vec2   m1{{0, 0}};
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      {
+        fe_values.reinit(cell);
+        fe_values.get_function_values(h, values);
+        for (unsigned int q = 0; q < quadrature.size(); ++q)
+          {
+            const Point<2> &v = fe_values.quadrature_point(q);
+            const double    P = weight(v) * values[q] * fe_values.JxW(q);
+            m0 += P;
+            m1[0] += v[0] * P;
+            m1[1] += v[1] * P;
+          }
+      }
+    const Vec2 mean{{m1[0] / m0, m1[1] / m0}};
+
+    // Pass 2: central moments, positivity, distances.
+    double c2 = 0, c4 = 0, l1s = 0, l2s = 0, l1e = 0, l2e = 0, norm_exact = 0;
+    d.min_P = std::numeric_limits<double>::max();
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      {
+        fe_values.reinit(cell);
+        fe_values.get_function_values(h, values);
+        for (unsigned int q = 0; q < quadrature.size(); ++q)
+          {
+            const Point<2> &v  = fe_values.quadrature_point(q);
+            const double    P  = weight(v) * values[q];
+            const double    dx = fe_values.JxW(q);
+            const double    r2 = (v[0] - mean[0]) * (v[0] - mean[0]) +
+                              (v[1] - mean[1]) * (v[1] - mean[1]);
+            c2 += r2 * P * dx;
+            c4 += r2 * r2 * P * dx;
+            d.min_P = std::min(d.min_P, P);
+            if (P < 0)
+              d.negative_mass += P * dx;
+            const double G = gaussian(v, reference_mean, 1.0);
+            l1s += std::abs(P - G) * dx;
+            l2s += (P - G) * (P - G) * dx;
+            if (exact_transient)
+              {
+                const double E = gaussian(v, exact_mean, exact_variance);
+                l1e += std::abs(P - E) * dx;
+                l2e += (P - E) * (P - E) * dx;
+                norm_exact += E * E * dx;
+              }
+          }
+      }
+    c2 /= m0;
+    c4 /= m0;
+    // The conserved discrete mass is c^T h (the assembly's quadrature); the
+    // moments above use a finer rule and are normalised by their own m0.
+    d.mass             = mass_functional * h;
+    d.mean_velocity    = {{mean[0] * scaled.velocity, mean[1] * scaled.velocity}};
+    d.T_tr             = scaled.T_ref * c2 / 2.0;
+    d.a2               = c4 / (2.0 * c2 * c2) - 1.0;
+    d.L1_stationary    = l1s;
+    d.L2_stationary    = std::sqrt(l2s);
+    const double nan   = std::numeric_limits<double>::quiet_NaN();
+    d.L1_exact         = exact_transient ? l1e : nan;
+    d.L2_exact         = exact_transient ? std::sqrt(l2e) : nan;
+    d.L2_exact_relative = exact_transient ? std::sqrt(l2e / norm_exact) : nan;
+    return d;
+  }
+
+  namespace
+  {
+    /// P = w h in physical units, as a VTU field.
+    class DensityPostprocessor : public DataPostprocessorScalar<2>
+    {
+    public:
+      DensityPostprocessor(std::function<double(const Point<2> &)> weight, double scale)
+        : DataPostprocessorScalar<2>("P", update_values | update_quadrature_points)
+        , weight(std::move(weight))
+        , scale(scale)
+      {}
+      void
+      evaluate_scalar_field(const DataPostprocessorInputs::Scalar<2> &in,
+                            std::vector<Vector<double>> &out) const override
+      {
+        for (unsigned int q = 0; q < in.solution_values.size(); ++q)
+          out[q](0) = weight(in.evaluation_points[q]) * in.solution_values[q] * scale;
+      }
+
+    private:
+      std::function<double(const Point<2> &)> weight;
+      double                                  scale;
+    };
+  } // namespace
+
+  void
+  FokkerPlanckProblem::write_vtu(const Vector<double> &h, const std::string &filename) const
+  {
+    DensityPostprocessor post([this](const Point<2> &v) { return weight(v); },
+                              1.0 / (scaled.velocity * scaled.velocity));
+    DataOut<2> data_out;
+    data_out.attach_dof_handler(dof_handler);
+    data_out.add_data_vector(h, "unknown");
+    data_out.add_data_vector(h, post);
+    data_out.build_patches(fe.degree);
+    std::ofstream out(filename);
+    data_out.write_vtu(out);
+  }
+} // namespace granbath

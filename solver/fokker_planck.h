@@ -1,0 +1,171 @@
+#pragma once
+// The finite-element Fokker-Planck problem in 2D velocity space.
+//
+// Scaled units inside: velocity v = V / v_s with v_s = sqrt(T_ref/M), time
+// t' = t / tau with tau = M/Gamma_ref (T_ref, Gamma_ref: Langevin theory of the
+// active sources), density P' = P v_s^2. The unknown is either P' itself or
+// h = P'/G with G the scene's stationary Langevin Gaussian (see scene.h).
+//
+// Flux form dP/dt = -div J, J = A P - B grad P; with P = w h:
+//   M_ij = int w phi_i phi_j,
+//   K_ij = int w [grad phi_i . (A - B grad ln w) phi_j - grad phi_i . B grad phi_j],
+// and M h' = K h. The zero-flux condition is the natural boundary condition, so
+// the column sums of K vanish and the discrete mass c^T h (c_i = int w phi_i) is
+// conserved exactly. For an Ornstein-Uhlenbeck operator with the Gaussian
+// weight, A - B grad ln w = 0 and h = 1 is the exact discrete stationary state.
+
+#include <solver/effect.h>
+#include <solver/scene.h>
+
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/fe/fe_q.h>
+#include <deal.II/grid/tria.h>
+#include <deal.II/lac/sparse_matrix.h>
+#include <deal.II/lac/sparsity_pattern.h>
+#include <deal.II/lac/vector.h>
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace granbath
+{
+  /// Conversion between physical and scaled units.
+  struct ScaledUnits
+  {
+    double velocity; ///< v_s = sqrt(T_ref/M)
+    double time;     ///< tau = M/Gamma_ref
+    double T_ref;
+    double M;
+  };
+
+  /// Observables of one FE state (physical units unless noted).
+  struct Diagnostics
+  {
+    double t;                ///< physical time
+    double mass;             ///< int P
+    Vec2   mean_velocity;    ///< <V>
+    double T_tr;             ///< M <|V - <V>|^2>/d
+    double a2;               ///< <|c|^4>/(2 <|c|^2>^2) - 1, c = V - <V>
+    double min_P;            ///< min over quadrature points (scaled density)
+    double negative_mass;    ///< int min(P, 0)
+    double L1_stationary;    ///< || P - G_theory ||_1 (scaled)
+    double L2_stationary;    ///< || P - G_theory ||_2 (scaled)
+    double L1_exact;         ///< to the exact OU transient; NaN if none exists
+    double L2_exact;         ///< scaled, absolute; NaN if none exists
+    double L2_exact_relative;///< L2_exact / ||P_exact||_2
+  };
+
+  class FokkerPlanckProblem
+  {
+  public:
+    explicit FokkerPlanckProblem(const Scene &scene);
+    ~FokkerPlanckProblem();
+
+    const ScaledUnits &
+    units() const
+    {
+      return scaled;
+    }
+    unsigned int
+    n_dofs() const;
+    unsigned int
+    n_cells() const;
+    double
+    domain_half_width() const; ///< largest |v| on an axis, scaled
+    const std::vector<std::string> &
+    effect_names() const
+    {
+      return names;
+    }
+    std::vector<std::string>
+    effect_summaries() const;
+    double
+    assembly_time_s() const
+    {
+      return assembly_seconds;
+    }
+    double
+    coefficient_time_s() const
+    {
+      return coefficient_seconds;
+    }
+    bool
+    has_exact_transient() const
+    {
+      return exact_transient;
+    }
+
+    const dealii::SparseMatrix<double> &
+    mass_matrix() const
+    {
+      return mass;
+    }
+    const dealii::SparseMatrix<double> &
+    operator_matrix() const
+    {
+      return op;
+    }
+
+    /// Weight w at each degree of freedom's support point (1 for the density
+    /// unknown): ARKODE's error control uses atol / w_i so that it acts on P.
+    dealii::Vector<double>
+    dof_weights() const;
+
+    /// Weighted L2 projection of the scene's initial condition.
+    dealii::Vector<double>
+    initial_condition() const;
+
+    /// Direct solve of K h = 0 with c^T h = 1 (bordered system, UMFPACK).
+    dealii::Vector<double>
+    stationary_solution() const;
+
+    /// Diagnostics of the state \p h at scaled time \p t_scaled.
+    Diagnostics
+    diagnostics(const dealii::Vector<double> &h, double t_scaled) const;
+
+    /// Write P (physical units) to a VTU file.
+    void
+    write_vtu(const dealii::Vector<double> &h, const std::string &filename) const;
+
+    /// The unknown actually solved for ('auto' resolved).
+    Unknown
+    unknown_kind() const
+    {
+      return unknown;
+    }
+
+  private:
+    void
+    setup_mesh();
+    std::function<double(const dealii::Point<2> &)>
+    initial_density() const;
+    void
+    assemble();
+
+    double
+    weight(const dealii::Point<2> &v) const;
+
+    const Scene                           &scene;
+    kernels::GasState                      gas;
+    kernels::LangevinTheory                theory;
+    ScaledUnits                            scaled;
+    Unknown                                unknown;
+    Vec2                                   reference_mean; ///< scaled
+    std::vector<std::unique_ptr<Effect>>   effects;
+    std::vector<std::string>               names;
+    bool                                   exact_transient = false;
+
+    dealii::Triangulation<2>     triangulation;
+    dealii::FE_Q<2>              fe;
+    dealii::DoFHandler<2>        dof_handler;
+    dealii::SparsityPattern      sparsity;
+    dealii::SparseMatrix<double> mass;
+    dealii::SparseMatrix<double> op;
+    dealii::Vector<double>       mass_functional; ///< c_i = int w phi_i
+    double                       assembly_seconds    = 0;
+    double                       coefficient_seconds = 0;
+  };
+} // namespace granbath
