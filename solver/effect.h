@@ -74,6 +74,13 @@ namespace granbath
     virtual bool
     is_ornstein_uhlenbeck() const = 0;
 
+    /// This effect's contribution to d<|V|^2>/dt at velocity V (physical units):
+    /// int |V'|^2 L[delta_V] = 2 V.D1 + 2 tr D2 for a jump process, e.g.
+    /// -2 (gamma_b/M)|V|^2 + 2 d gamma_b T_b/M^2 for the bath. Averaged over the
+    /// stationary P the sum over effects vanishes (PHYSICS.md energy balance).
+    virtual double
+    energy_rate(const Vec2 &velocity) const = 0;
+
     /// Add this effect's drift and diffusion at the given physical velocities.
     virtual void
     add_flux_coefficients(const std::vector<Vec2> &velocities,

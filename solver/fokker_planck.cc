@@ -468,6 +468,7 @@ namespace granbath
 
     // Pass 2: central moments, positivity, distances.
     double c2 = 0, c4 = 0, l1s = 0, l2s = 0, l1e = 0, l2e = 0, norm_exact = 0;
+    double energy = 0, energy_scale = 0;
     d.min_P = std::numeric_limits<double>::max();
     for (const auto &cell : dof_handler.active_cell_iterators())
       {
@@ -485,6 +486,15 @@ namespace granbath
             d.min_P = std::min(d.min_P, P);
             if (P < 0)
               d.negative_mass += P * dx;
+            {
+              const Vec2 V{{v[0] * scaled.velocity, v[1] * scaled.velocity}};
+              for (const auto &e : effects)
+                {
+                  const double rate = e->energy_rate(V) * P * dx;
+                  energy += rate;
+                  energy_scale += std::abs(rate);
+                }
+            }
             const double G = gaussian(v, reference_mean, 1.0);
             l1s += std::abs(P - G) * dx;
             l2s += (P - G) * (P - G) * dx;
@@ -506,6 +516,9 @@ namespace granbath
     d.T_tr             = scaled.T_ref * c2 / 2.0;
     d.a2               = c4 / (2.0 * c2 * c2) - 1.0;
     d.L1_stationary    = l1s;
+    // P' dv = P dV: the integrals above are already physical averages times m0.
+    d.energy_balance   = energy / m0;
+    d.energy_scale     = energy_scale / m0;
     d.L2_stationary    = std::sqrt(l2s);
     const double nan   = std::numeric_limits<double>::quiet_NaN();
     d.L1_exact         = exact_transient ? l1e : nan;

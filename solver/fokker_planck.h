@@ -56,6 +56,8 @@ namespace granbath
     double L1_exact;         ///< to the exact OU transient; NaN if none exists
     double L2_exact;         ///< scaled, absolute; NaN if none exists
     double L2_exact_relative;///< L2_exact / ||P_exact||_2
+    double energy_balance;   ///< sum over effects of <energy_rate(V)> (0 when stationary)
+    double energy_scale;     ///< sum of |<energy_rate>| terms' magnitudes, for relative checks
   };
 
   class FokkerPlanckProblem

@@ -184,6 +184,8 @@ namespace granbath
     summary["negative_mass"]      = last.negative_mass;
     summary["a2"]                 = last.a2;
     summary["mean_velocity"]      = last.mean_velocity;
+    summary["energy_balance"]     = last.energy_balance;
+    summary["energy_balance_relative"] = last.energy_balance / last.energy_scale;
     summary["L1_stationary"]      = last.L1_stationary;
     summary["L2_stationary"]      = last.L2_stationary;
     summary["L1_exact"]           = number_or_null(last.L1_exact);

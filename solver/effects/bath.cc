@@ -25,6 +25,13 @@ namespace granbath::effects
     return s.str();
   }
 
+  double
+  Bath::energy_rate(const Vec2 &velocity) const
+  {
+    const double v2 = velocity[0] * velocity[0] + velocity[1] * velocity[1];
+    return -2.0 * drag_rate * v2 + 2.0 * 2.0 * diffusion;
+  }
+
   void
   Bath::add_flux_coefficients(const std::vector<Vec2> &velocities,
                               FluxCoefficients        &c) const

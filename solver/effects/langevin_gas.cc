@@ -31,6 +31,14 @@ namespace granbath::effects
     return s.str();
   }
 
+  double
+  LangevinGas::energy_rate(const Vec2 &velocity) const
+  {
+    const double v_dot_c = velocity[0] * (velocity[0] - gas_mean[0]) +
+                           velocity[1] * (velocity[1] - gas_mean[1]);
+    return -2.0 * drag_rate * v_dot_c + 2.0 * 2.0 * diffusion;
+  }
+
   void
   LangevinGas::add_flux_coefficients(const std::vector<Vec2> &velocities,
                                      FluxCoefficients        &c) const

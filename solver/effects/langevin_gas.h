@@ -20,6 +20,8 @@ namespace granbath::effects
     {
       return true;
     }
+    double
+    energy_rate(const Vec2 &velocity) const override;
     void
     add_flux_coefficients(const std::vector<Vec2> &velocities,
                           FluxCoefficients        &coefficients) const override;
