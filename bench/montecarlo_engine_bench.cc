@@ -14,6 +14,9 @@
 //     relaxation times, jump moments evaluated at every sample, FFT of C(t)).
 //   engine 0 = Philox4x64-10 + ziggurat, 1 = mt19937 + std::normal_distribution.
 // Micro benchmarks: one candidate collision, and the random variates.
+// collisions_per_cpu_s divides by the process CPU time of all threads: on a
+// machine shared with other jobs it still shows whether a second thread costs
+// efficiency, which wall-clock scaling then cannot.
 #include "solver/monte_carlo/collision.h"
 #include "solver/monte_carlo/monte_carlo.h"
 #include "solver/monte_carlo/random.h"
@@ -22,6 +25,8 @@
 #include <kernels/langevin.h>
 
 #include <benchmark/benchmark.h>
+
+#include <ctime>
 
 using namespace granbath;
 using namespace granbath::monte_carlo;
@@ -53,11 +58,13 @@ namespace
       s.evaluate_jump_moments = false;
     }
 
-    double collisions = 0, seconds = 0, candidates = 0;
+    double collisions = 0, seconds = 0, candidates = 0, cpu_seconds = 0;
     for (auto _ : state)
     {
-      s.seed         = state.iterations() + 1;
-      const Result r = run_monte_carlo(p, bath, true, s);
+      s.seed             = state.iterations() + 1;
+      const auto   start = std::clock();
+      const Result r     = run_monte_carlo(p, bath, true, s);
+      cpu_seconds += static_cast<double>(std::clock() - start) / CLOCKS_PER_SEC;
       state.SetIterationTime(r.wall_seconds);
       collisions += static_cast<double>(r.collisions);
       candidates += static_cast<double>(r.candidates);
@@ -68,6 +75,9 @@ namespace
     state.counters["collisions_per_s"]          = collisions / seconds;
     state.counters["collisions_per_s_per_core"] = collisions / seconds / threads;
     state.counters["ns_per_candidate_per_core"] = 1e9 * seconds * threads / candidates;
+    // Process CPU time (all threads): the per-core efficiency even when other
+    // jobs share the machine and wall-clock scaling cannot be measured.
+    state.counters["collisions_per_cpu_s"] = collisions / cpu_seconds;
   }
   BENCHMARK(BM_Engine)
       ->ArgNames({"scene", "engine", "threads"})
