@@ -37,7 +37,19 @@ namespace
     // deal.II indents its messages; trim for a one-paragraph error.
     const auto first = m.find_first_not_of(" \n\t");
     const auto last  = m.find_last_not_of(" \n\t");
-    return first == std::string::npos ? std::string(e.what()) : m.substr(first, last - first + 1);
+    if (first == std::string::npos)
+      return e.what();
+    // Fold deal.II's multi-line layout into one paragraph.
+    std::string folded;
+    for (const char c : m.substr(first, last - first + 1))
+      if (c == '\n' || c == '\t' || c == ' ')
+        {
+          if (!folded.empty() && folded.back() != ' ')
+            folded += ' ';
+        }
+      else
+        folded += c;
+    return folded;
   }
 } // namespace
 

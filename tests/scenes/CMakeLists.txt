@@ -1,0 +1,15 @@
+# Scene tests: every tests/scenes/*.prm is one ctest test, run by
+# run_scene_test.py against the granbath executable (see that script).
+find_program(SYSTEM_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT SYSTEM_PYTHON3)
+  find_program(SYSTEM_PYTHON3 NAMES python3 REQUIRED)
+endif()
+file(GLOB scene_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.prm)
+foreach(scene ${scene_tests})
+  get_filename_component(name ${scene} NAME_WE)
+  add_test(NAME scene/${name}
+           COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/run_scene_test.py
+                   $<TARGET_FILE:granbath> ${scene}
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  set_tests_properties(scene/${name} PROPERTIES LABELS scene TIMEOUT 600)
+endforeach()
