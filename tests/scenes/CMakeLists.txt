@@ -13,3 +13,15 @@ foreach(scene ${scene_tests})
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
   set_tests_properties(scene/${name} PROPERTIES LABELS scene TIMEOUT 600)
 endforeach()
+
+# Every shipped scene must parse and pass its checks (granbath --validate).
+file(GLOB_RECURSE shipped_scenes CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/parameters/*.prm)
+foreach(scene ${shipped_scenes})
+  if(scene MATCHES "/include/")
+    continue()
+  endif()
+  file(RELATIVE_PATH rel ${CMAKE_SOURCE_DIR}/parameters ${scene})
+  add_test(NAME validate/${rel} COMMAND granbath --validate ${scene})
+  set_tests_properties(validate/${rel} PROPERTIES LABELS validate
+                       FAIL_REGULAR_EXPRESSION "warning")
+endforeach()

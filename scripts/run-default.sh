@@ -1,0 +1,8 @@
+#!/usr/bin/env bash
+# Quick start 1: install what is missing, build, run the default scene.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/install-deps.sh
+bash scripts/build.sh
+./build/solver/granbath parameters/default.prm --output output/default
+echo "summary: output/default/summary.json"
