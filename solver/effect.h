@@ -85,5 +85,17 @@ namespace granbath
     virtual void
     add_flux_coefficients(const std::vector<Vec2> &velocities,
                           FluxCoefficients        &coefficients) const = 0;
+
+    /// Automatic domain sizing. 0 (the default): the stationary state decays
+    /// like a Gaussian and 'Mesh/Number of thermal speeds' suffices. A positive
+    /// value: the operator has heavier (e.g. power-law) tails, and the automatic
+    /// domain must leave out at most this share of <|V - <V>|^4>, the moment
+    /// behind a2; the solver estimates it from the zero-flux radial profile of
+    /// all active effects (FokkerPlanckProblem::setup_mesh).
+    virtual double
+    tail_tolerance() const
+    {
+      return 0.0;
+    }
   };
 } // namespace granbath

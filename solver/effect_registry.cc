@@ -1,6 +1,7 @@
 #include "effect_registry.h"
 
 #include <solver/effects/bath.h>
+#include <solver/effects/kramers_moyal_gas.h>
 #include <solver/effects/langevin_gas.h>
 
 #include <deal.II/base/parameter_handler.h>
@@ -32,6 +33,9 @@ namespace granbath
        no_parameters, make<effects::Bath>},
       {"langevin", "Gas model", "", "gas collisions, large-mass Langevin limit (Sec. 3.2)",
        no_parameters, make<effects::LangevinGas>},
+      {"kramers-moyal", "Gas model", "Kramers-Moyal",
+       "gas collisions, exact-coefficient Kramers-Moyal operator truncated at 2nd order",
+       effects::KramersMoyalGas::declare_parameters, effects::KramersMoyalGas::create},
     };
     return registry;
   }

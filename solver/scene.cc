@@ -158,7 +158,11 @@ namespace granbath
                         "always driven by the bath (that sets T_g).");
       prm.declare_entry("Gas model", "langevin", Selection(effect_selection("Gas model")),
                         "Collisions with the gas: 'none'; 'langevin' = large-mass "
-                        "Ornstein-Uhlenbeck limit (Sec. 3.2).");
+                        "Ornstein-Uhlenbeck limit (Sec. 3.2); 'kramers-moyal' = exact "
+                        "(all-mass) Kramers-Moyal drift and diffusion tensor, "
+                        "truncated at second order (Appendix, Eq. results): "
+                        "non-Gaussian, power-law tails, domain sized by "
+                        "Effects/Kramers-Moyal/Domain tail tolerance.");
       prm.declare_entry("Enskog correction", "true", Bool(),
                         "true: g2 = (1 - 7 phi/16)/(1 - phi)^2 in chi and chi_g; "
                         "false: g2 = 1.");
