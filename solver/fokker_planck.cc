@@ -41,11 +41,51 @@ namespace granbath
     }
   } // namespace
 
+  namespace
+  {
+    /// The scene's active effects, in registry order, each reading its own
+    /// subsection Effects/<subsection> of the scene's parameters.
+    std::vector<std::unique_ptr<Effect>>
+    make_scene_effects(const Scene &scene)
+    {
+      const kernels::GasState gas = scene.gas_state();
+      const EffectContext     context{scene.physics, gas};
+      std::vector<std::unique_ptr<Effect>> effects;
+      for (const auto &name : scene.active_effects())
+        for (const auto &entry : effect_registry())
+          if (entry.name == name)
+            {
+              if (scene.parameters != nullptr)
+                {
+                  scene.parameters->enter_subsection("Effects");
+                  if (!entry.subsection.empty())
+                    scene.parameters->enter_subsection(entry.subsection);
+                }
+              ParameterHandler dummy;
+              effects.push_back(
+                entry.create(context, scene.parameters ? *scene.parameters : dummy));
+              if (scene.parameters != nullptr)
+                {
+                  if (!entry.subsection.empty())
+                    scene.parameters->leave_subsection();
+                  scene.parameters->leave_subsection();
+                }
+            }
+      return effects;
+    }
+  } // namespace
+
   FokkerPlanckProblem::FokkerPlanckProblem(const Scene &scene_)
+    : FokkerPlanckProblem(scene_, make_scene_effects(scene_))
+  {}
+
+  FokkerPlanckProblem::FokkerPlanckProblem(const Scene                         &scene_,
+                                           std::vector<std::unique_ptr<Effect>> effects_)
     : scene(scene_)
     , gas(scene_.gas_state())
     , theory(scene_.reference_theory())
     , unknown(scene_.unknown())
+    , effects(std::move(effects_))
     , fe(scene_.degree)
     , dof_handler(triangulation)
   {
@@ -56,30 +96,12 @@ namespace granbath
     for (unsigned int d = 0; d < 2; ++d)
       reference_mean[d] = theory.mean_velocity[d] / scaled.velocity;
 
-    const EffectContext context{scene.physics, gas};
-    bool                all_ou = true;
-    for (const auto &name : scene.active_effects())
-      for (const auto &entry : effect_registry())
-        if (entry.name == name)
-          {
-            if (scene.parameters != nullptr)
-              {
-                scene.parameters->enter_subsection("Effects");
-                if (!entry.subsection.empty())
-                  scene.parameters->enter_subsection(entry.subsection);
-              }
-            ParameterHandler dummy;
-            effects.push_back(
-              entry.create(context, scene.parameters ? *scene.parameters : dummy));
-            if (scene.parameters != nullptr)
-              {
-                if (!entry.subsection.empty())
-                  scene.parameters->leave_subsection();
-                scene.parameters->leave_subsection();
-              }
-            names.push_back(effects.back()->name());
-            all_ou = all_ou && effects.back()->is_ornstein_uhlenbeck();
-          }
+    bool all_ou = true;
+    for (const auto &e : effects)
+      {
+        names.push_back(e->name());
+        all_ou = all_ou && e->is_ornstein_uhlenbeck();
+      }
     exact_transient = all_ou && scene.initial.type == "gaussian";
 
     setup_mesh();
@@ -140,6 +162,21 @@ namespace granbath
                               scene.initial.mean[1] / scaled.velocity,
                               std::sqrt(scene.initial.temperature / scaled.T_ref)}});
         box = meshes::covering_box(covered, m.n_sigmas);
+        // Heavy-tailed effects (power laws): also cover the radius that leaves
+        // at most their tolerance of the fourth moment outside; the graded mesh
+        // keeps the far region cheap.
+        double tolerance = 0;
+        for (const auto &e : effects)
+          if (e->tail_tolerance() > 0)
+            tolerance = tolerance > 0 ? std::min(tolerance, e->tail_tolerance())
+                                      : e->tail_tolerance();
+        if (tolerance > 0)
+          {
+            const double radius = tail_radius(tolerance);
+            for (unsigned int d = 0; d < 2; ++d)
+              box[d] = {{std::min(box[d][0], reference_mean[d] - radius),
+                         std::max(box[d][1], reference_mean[d] + radius)}};
+          }
       }
     // Uniform core: a fixed half width around the stationary mean if given,
     // else the box covering 'Core thermal speeds' of every distribution above.
@@ -170,6 +207,7 @@ namespace granbath
       }
     meshes::make_velocity_mesh(triangulation, axes[0], axes[1]);
     dof_handler.distribute_dofs(fe);
+    this->box = box;
 
     // 'auto' with an Ornstein-Uhlenbeck model: the Gaussian ratio makes the
     // discrete equilibrium exact, but an initial condition hotter (or further
@@ -195,6 +233,79 @@ namespace granbath
     mass.reinit(sparsity);
     op.reinit(sparsity);
     mass_functional.reinit(dof_handler.n_dofs());
+  }
+
+  double
+  FokkerPlanckProblem::tail_radius(const double tolerance) const
+  {
+    // Along a ray v = mean + s e the zero radial flux of J = A P - B grad P
+    // reads (A.e) P = (e.B e) dP/ds for a radial P, so
+    //   ln P(s) = int_0^s (A.e)/(e.B e) ds'.
+    // That is the exact stationary state of isotropic operators (the KM-2 gas
+    // at u = 0, with or without the bath); otherwise an estimate, which is all a
+    // domain size needs (the boundary diagnostic checks the result). The fourth
+    // moment beyond s is int_s^inf s'^5 P ds' (2D measure s ds times s^4); past
+    // the last grid point it is extrapolated from the local power law.
+    const double       s_min = 1e-3, s_max = max_tail_radius;
+    const unsigned int n     = 4000;
+    const double       drift_factor     = scaled.time / scaled.velocity;
+    const double       diffusion_factor = scaled.time / (scaled.velocity * scaled.velocity);
+
+    std::vector<double> s(n + 1);
+    s[0] = 0;
+    for (unsigned int i = 1; i <= n; ++i)
+      s[i] = s_min * std::pow(s_max / s_min, (i - 1.0) / (n - 1.0));
+
+    double radius = 0;
+    for (const Vec2 e : {Vec2{{1, 0}}, Vec2{{-1, 0}}, Vec2{{0, 1}}, Vec2{{0, -1}}})
+      {
+        std::vector<Vec2> velocities(n + 1);
+        for (unsigned int i = 0; i <= n; ++i)
+          for (unsigned int d = 0; d < 2; ++d)
+            velocities[i][d] = (reference_mean[d] + s[i] * e[d]) * scaled.velocity;
+        FluxCoefficients c;
+        c.reset(n + 1);
+        for (const auto &effect : effects)
+          effect->add_flux_coefficients(velocities, c);
+        // g = d ln P/ds, scaled.
+        std::vector<double> g(n + 1), log_f(n + 1);
+        for (unsigned int i = 0; i <= n; ++i)
+          {
+            double a = 0, b = 0;
+            for (unsigned int k = 0; k < 2; ++k)
+              {
+                a += drift_factor * c.drift[i][k] * e[k];
+                for (unsigned int l = 0; l < 2; ++l)
+                  b += diffusion_factor * e[k] * c.diffusion[i][k][l] * e[l];
+              }
+            g[i] = a / b;
+          }
+        // log of f = s^5 P, trapezoid for ln P; f(0) = 0.
+        double log_P = 0, log_f_max = -1e300;
+        log_f[0]     = -1e300;
+        for (unsigned int i = 1; i <= n; ++i)
+          {
+            log_P += 0.5 * (g[i] + g[i - 1]) * (s[i] - s[i - 1]);
+            log_f[i]  = 5 * std::log(s[i]) + log_P;
+            log_f_max = std::max(log_f_max, log_f[i]);
+          }
+        // Beyond s_max: f ~ s^q with q = 5 + s g; finite only for q < -1.
+        const double q = 5 + s[n] * g[n];
+        if (!(q < -1))
+          return max_tail_radius; // the fourth moment diverges: cap
+        std::vector<double> outside(n + 1); // int_{s_i}^inf f / f_max
+        outside[n] = std::exp(log_f[n] - log_f_max) * s[n] / (-1 - q);
+        for (unsigned int i = n; i-- > 0;)
+          outside[i] = outside[i + 1] + 0.5 *
+                                          (std::exp(log_f[i] - log_f_max) +
+                                           std::exp(log_f[i + 1] - log_f_max)) *
+                                          (s[i + 1] - s[i]);
+        unsigned int i = 0;
+        while (i < n && outside[i] > tolerance * outside[0])
+          ++i;
+        radius = std::max(radius, s[i]);
+      }
+    return radius;
   }
 
   double
@@ -392,38 +503,131 @@ namespace granbath
   }
 
   Vector<double>
+  FokkerPlanckProblem::constrained_solve(const Vector<double> &rhs, const double mass) const
+  {
+    // K h = rhs with c^T h = mass. The zero-flux K has zero column sums (1^T K =
+    // 0), so any one row is redundant, and the null space is the stationary
+    // state. Replace the row of the degree of freedom nearest the stationary
+    // mean (where P is largest) by h_r = 1 (homogeneous solution h0) or h_r = 0
+    // (particular solution hp, only with a source), solve both with one LU, and
+    // fix the mass with h = hp + t h0.
+    // Why not the bordered system [K c; c^T 0] [h; lambda] = [rhs; mass]: its
+    // multiplier, zero for a compatible right-hand side, comes out at round-off
+    // and acts as a source c_i lambda in every row. Where c_i (the cell area)
+    // is large and P tiny, the far field of a power-law tail (P ~ 1e-25 of its
+    // peak at 1e3 thermal speeds), that source swamps the solution: at M = 2,
+    // alpha = 1 it scattered a2 by 3e-4 between meshes.
+    const unsigned int    n = dof_handler.n_dofs();
+    std::vector<Point<2>> points(n);
+    DoFTools::map_dofs_to_support_points(MappingQ1<2>(), dof_handler, points);
+    const Point<2> centre(reference_mean[0], reference_mean[1]);
+    unsigned int   pinned = 0;
+    for (unsigned int i = 1; i < n; ++i)
+      if (points[i].distance_square(centre) < points[pinned].distance_square(centre))
+        pinned = i;
+
+    SparseMatrix<double> matrix(sparsity);
+    matrix.copy_from(op);
+    for (auto it = matrix.begin(pinned); it != matrix.end(pinned); ++it)
+      it->value() = (it->column() == pinned) ? 1.0 : 0.0;
+    SparseDirectUMFPACK solver;
+    solver.initialize(matrix);
+
+    Vector<double> unit(n), h(n);
+    unit(pinned) = 1.0;
+    solver.vmult(h, unit);
+    const double c_h0 = mass_functional * h;
+    if (rhs.l2_norm() == 0)
+      {
+        h *= mass / c_h0;
+        return h;
+      }
+    Vector<double> source = rhs, hp(n);
+    source(pinned)        = 0.0;
+    solver.vmult(hp, source);
+    hp.add((mass - mass_functional * hp) / c_h0, h);
+    return hp;
+  }
+
+  Vector<double>
   FokkerPlanckProblem::stationary_solution() const
   {
-    const unsigned int     n = dof_handler.n_dofs();
-    DynamicSparsityPattern dsp(n + 1);
-    for (unsigned int row = 0; row < n; ++row)
-      for (auto it = sparsity.begin(row); it != sparsity.end(row); ++it)
-        dsp.add(row, it->column());
-    for (unsigned int i = 0; i <= n; ++i)
+    return constrained_solve(Vector<double>(dof_handler.n_dofs()), 1.0);
+  }
+
+  Vector<double>
+  FokkerPlanckProblem::stationary_solution(
+    const std::function<double(const Point<2> &)> &source,
+    const double                                   mass) const
+  {
+    // 0 = K h + b with b_i = int phi_i s (the test functions are phi_i, the
+    // trial functions w phi_j).
+    const QGauss<2> quadrature(fe.degree + 3);
+    FEValues<2>     fe_values(fe, quadrature,
+                          update_values | update_quadrature_points | update_JxW_values);
+    Vector<double>  b(dof_handler.n_dofs()), cell_b(fe.n_dofs_per_cell());
+    std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
+    for (const auto &cell : dof_handler.active_cell_iterators())
       {
-        dsp.add(i, n);
-        dsp.add(n, i);
+        fe_values.reinit(cell);
+        cell_b = 0;
+        for (unsigned int q = 0; q < quadrature.size(); ++q)
+          {
+            const double value = source(fe_values.quadrature_point(q)) * fe_values.JxW(q);
+            for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
+              cell_b(i) += fe_values.shape_value(i, q) * value;
+          }
+        cell->get_dof_indices(dofs);
+        for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
+          b(dofs[i]) -= cell_b(i);
       }
-    SparsityPattern bordered_sparsity;
-    bordered_sparsity.copy_from(dsp);
-    SparseMatrix<double> bordered(bordered_sparsity);
-    for (unsigned int row = 0; row < n; ++row)
-      for (auto it = op.begin(row); it != op.end(row); ++it)
-        bordered.set(row, it->column(), it->value());
-    for (unsigned int i = 0; i < n; ++i)
+    return constrained_solve(b, mass);
+  }
+
+  double
+  FokkerPlanckProblem::l2_distance(const Vector<double>                           &h,
+                                   const std::function<double(const Point<2> &)> &density) const
+  {
+    const QGauss<2> quadrature(fe.degree + 3);
+    FEValues<2>     fe_values(fe, quadrature,
+                          update_values | update_quadrature_points | update_JxW_values);
+    std::vector<double> values(quadrature.size());
+    double              sum = 0;
+    for (const auto &cell : dof_handler.active_cell_iterators())
       {
-        bordered.set(i, n, mass_functional(i));
-        bordered.set(n, i, mass_functional(i));
+        fe_values.reinit(cell);
+        fe_values.get_function_values(h, values);
+        for (unsigned int q = 0; q < quadrature.size(); ++q)
+          {
+            const Point<2> &v    = fe_values.quadrature_point(q);
+            const double    diff = weight(v) * values[q] - density(v);
+            sum += diff * diff * fe_values.JxW(q);
+          }
       }
-    Vector<double> rhs(n + 1), x(n + 1);
-    rhs(n) = 1.0;
-    SparseDirectUMFPACK solver;
-    solver.initialize(bordered);
-    solver.vmult(x, rhs);
-    Vector<double> h(n);
-    for (unsigned int i = 0; i < n; ++i)
-      h(i) = x(i);
-    return h;
+    return std::sqrt(sum);
+  }
+
+  double
+  FokkerPlanckProblem::density(const Vector<double> &h, const Vec2 &V) const
+  {
+    // The cells are axis-aligned rectangles (subdivided_hyper_rectangle), so
+    // the map to the unit cell is affine per axis.
+    const Point<2> v(V[0] / scaled.velocity, V[1] / scaled.velocity);
+    std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      {
+        const Point<2> lo = cell->vertex(0), hi = cell->vertex(3);
+        if (v[0] < lo[0] || v[0] > hi[0] || v[1] < lo[1] || v[1] > hi[1])
+          continue;
+        const Point<2> unit((v[0] - lo[0]) / (hi[0] - lo[0]),
+                            (v[1] - lo[1]) / (hi[1] - lo[1]));
+        cell->get_dof_indices(dofs);
+        double value = 0;
+        for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
+          value += h(dofs[i]) * fe.shape_value(i, unit);
+        return weight(v) * value / (scaled.velocity * scaled.velocity);
+      }
+    return std::numeric_limits<double>::quiet_NaN();
   }
 
   Diagnostics
@@ -468,8 +672,19 @@ namespace granbath
 
     // Pass 2: central moments, positivity, distances.
     double c2 = 0, c4 = 0, l1s = 0, l2s = 0, l1e = 0, l2e = 0, norm_exact = 0;
-    double energy = 0, energy_scale = 0;
+    double energy = 0, energy_scale = 0, shell_mass = 0, shell_c4 = 0;
     d.min_P = std::numeric_limits<double>::max();
+    // Outer shell: beyond 80% of the half width along some axis.
+    const auto in_shell = [this](const Point<2> &v) {
+      for (unsigned int k = 0; k < 2; ++k)
+        {
+          const double mid = 0.5 * (box[k][0] + box[k][1]);
+          const double half = 0.5 * (box[k][1] - box[k][0]);
+          if (std::abs(v[k] - mid) > 0.8 * half)
+            return true;
+        }
+      return false;
+    };
     for (const auto &cell : dof_handler.active_cell_iterators())
       {
         fe_values.reinit(cell);
@@ -483,6 +698,11 @@ namespace granbath
                               (v[1] - mean[1]) * (v[1] - mean[1]);
             c2 += r2 * P * dx;
             c4 += r2 * r2 * P * dx;
+            if (in_shell(v))
+              {
+                shell_mass += std::abs(P) * dx;
+                shell_c4 += r2 * r2 * std::abs(P) * dx;
+              }
             d.min_P = std::min(d.min_P, P);
             if (P < 0)
               d.negative_mass += P * dx;
@@ -507,6 +727,8 @@ namespace granbath
               }
           }
       }
+    d.boundary_probability         = shell_mass / m0;
+    d.boundary_fourth_moment_share = shell_c4 / c4;
     c2 /= m0;
     c4 /= m0;
     // The conserved discrete mass is c^T h (the assembly's quadrature); the

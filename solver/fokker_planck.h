@@ -58,12 +58,21 @@ namespace granbath
     double L2_exact_relative;///< L2_exact / ||P_exact||_2
     double energy_balance;   ///< sum over effects of <energy_rate(V)> (0 when stationary)
     double energy_scale;     ///< sum of |<energy_rate>| terms' magnitudes, for relative checks
+    /// Probability in the outer shell of the domain (beyond 80% of the half
+    /// width along some axis): the truncation of the tails is felt there first.
+    double boundary_probability;
+    /// Share of <|V - <V>|^4> (the moment behind a2) carried by that shell.
+    double boundary_fourth_moment_share;
   };
 
   class FokkerPlanckProblem
   {
   public:
     explicit FokkerPlanckProblem(const Scene &scene);
+    /// The operator of exactly \p effects (e.g. manufactured coefficients in
+    /// tests) on the mesh, units and unknown of \p scene, instead of the scene's
+    /// active effects.
+    FokkerPlanckProblem(const Scene &scene, std::vector<std::unique_ptr<Effect>> effects);
     ~FokkerPlanckProblem();
 
     const ScaledUnits &
@@ -120,9 +129,40 @@ namespace granbath
     dealii::Vector<double>
     initial_condition() const;
 
-    /// Direct solve of K h = 0 with c^T h = 1 (bordered system, UMFPACK).
+    /// Direct solve of K h = 0 with c^T h = 1 (one row replaced by a pinned
+    /// value, UMFPACK, then normalised; see constrained_solve).
     dealii::Vector<double>
     stationary_solution() const;
+
+    /// Stationary state with a source, 0 = -div J + s, of discrete mass
+    /// c^T h = \p mass (s must integrate to ~0: the dropped row absorbs the rest). \p source is
+    /// s' in scaled units (dP'/dt' = -div' J' + s'), a function of scaled v.
+    /// Manufactured-solution tests use it.
+    dealii::Vector<double>
+    stationary_solution(const std::function<double(const dealii::Point<2> &)> &source,
+                        double                                                  mass) const;
+
+    /// || w h - P ||_{L2} in scaled units, \p density = P' a function of scaled v
+    /// (Gauss rule of degree + 3 points per direction).
+    double
+    l2_distance(const dealii::Vector<double>                           &h,
+                const std::function<double(const dealii::Point<2> &)> &density) const;
+
+    /// P at the physical velocity \p V (physical units), from the FE state \p h;
+    /// NaN outside the domain.
+    double
+    density(const dealii::Vector<double> &h, const Vec2 &V) const;
+
+    /// Automatic sizing for heavy-tailed effects: the smallest radius (scaled)
+    /// around the stationary mean that leaves at most \p tolerance of the fourth
+    /// moment of the zero-flux radial profile of the active effects outside,
+    /// the largest over the four axis directions; capped at max_tail_radius.
+    double
+    tail_radius(double tolerance) const;
+
+    /// Cap of tail_radius() (scaled): beyond it P is far below round-off of
+    /// its peak for any tail the FE can resolve.
+    static constexpr double max_tail_radius = 1e4;
 
     /// Diagnostics of the state \p h at scaled time \p t_scaled.
     Diagnostics
@@ -140,6 +180,8 @@ namespace granbath
     }
 
   private:
+    dealii::Vector<double>
+    constrained_solve(const dealii::Vector<double> &rhs, double mass) const;
     void
     setup_mesh();
     std::function<double(const dealii::Point<2> &)>
@@ -167,6 +209,7 @@ namespace granbath
     dealii::SparseMatrix<double> mass;
     dealii::SparseMatrix<double> op;
     dealii::Vector<double>       mass_functional; ///< c_i = int w phi_i
+    std::array<std::array<double, 2>, 2> box;     ///< domain, scaled, per axis {lo, hi}
     double                       assembly_seconds    = 0;
     double                       coefficient_seconds = 0;
   };

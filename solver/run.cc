@@ -133,9 +133,14 @@ namespace granbath
       snapshots.push_back(name.str());
     };
 
+    double solve_seconds = 0;
     if (scene.task == Task::stationary)
       {
+        const auto solve_start = std::chrono::steady_clock::now();
         h    = problem.stationary_solution();
+        solve_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() -
+                                                      solve_start)
+                          .count();
         last = problem.diagnostics(h, 0.0);
         last.t = std::numeric_limits<double>::infinity();
         timeseries += csv_row(last, std::numeric_limits<double>::infinity());
@@ -173,6 +178,27 @@ namespace granbath
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() -
                                                       wall_start)
                           .count();
+    // Domain truncation: the outer shell of the domain (beyond 80% of the half
+    // width) should carry a negligible share of the answer. For the power-law
+    // tails of the kramers-moyal model the relative error of a2 is about 3
+    // times the shell's share of the fourth moment (measured at M = 2:
+    // docs/effect_kramers_moyal.md), so 3e-4 keeps a2 to about 1e-3; 1e-6 of
+    // the probability in the shell bounds the error of T_tr and the mass.
+    std::vector<std::string> warnings = scene.warnings;
+    if (last.boundary_fourth_moment_share > 3e-4 || last.boundary_probability > 1e-6)
+      {
+        std::ostringstream w;
+        w << std::setprecision(3) << "the outer 20% of the velocity domain holds "
+          << last.boundary_probability << " of the probability and "
+          << last.boundary_fourth_moment_share
+          << " of <|V - <V>|^4>: T_tr and a2 may carry a domain-truncation error "
+             "of that order (a few times it for a power-law tail); enlarge "
+             "Mesh/Domain half width (or, for kramers-moyal, lower "
+             "Effects/Kramers-Moyal/Domain tail tolerance)";
+        warnings.push_back(w.str());
+        std::cerr << "granbath: warning: " << w.str() << "\n";
+      }
+
     nlohmann::json summary;
     summary["scene"]              = scene.file;
     summary["task"]               = scene.task_name;
@@ -200,6 +226,9 @@ namespace granbath
     summary["domain_half_width"]  = problem.domain_half_width();
     summary["assembly_time_s"]    = problem.assembly_time_s();
     summary["coefficient_time_s"] = problem.coefficient_time_s();
+    summary["stationary_solve_time_s"] = solve_seconds;
+    summary["boundary_probability"]         = last.boundary_probability;
+    summary["boundary_fourth_moment_share"] = last.boundary_fourth_moment_share;
     summary["wall_time_s"]        = wall;
     summary["time_integration"]   = {{"method", scene.time.method},
                                    {"order", scene.time.order},
@@ -224,7 +253,7 @@ namespace granbath
                          {"T_tr", theory.T_tr},
                          {"D_tr", theory.D_tr},
                          {"mean_velocity", theory.mean_velocity}};
-    summary["warnings"]  = scene.warnings;
+    summary["warnings"]  = warnings;
     summary["snapshots"] = snapshots;
 
     namespace fs = std::filesystem;
