@@ -92,11 +92,17 @@ subsection Time stepping
 end
 )");
   FokkerPlanckProblem problem(f.scene);
-  const auto          d = evolve(problem, f.scene, {12.0});
+  const auto          d = evolve(problem, f.scene, {1.0, 3.0, 12.0});
   EXPECT_NEAR(d.back().T_tr / f.scene.reference_theory().T_tr, 1.0, 1e-5);
-  // The mean decays exactly as mu0 e^{-t} (t in relaxation times M/Gamma).
-  EXPECT_NEAR(d.back().mean_velocity[0] / (0.05 * std::exp(-12.0)), 1.0, 1e-4);
-  EXPECT_NEAR(d.back().mean_velocity[1] / (-0.02 * std::exp(-12.0)), 1.0, 1e-4);
+  // The mean decays exactly as mu0 e^{-t} (t in relaxation times M/Gamma). The
+  // check is made while the mean is still well above the discretisation error
+  // of P (~1e-5 of the thermal speed), i.e. at t = 1 and 3, not at t = 12.
+  for (const std::size_t k : {1, 2})
+    {
+      const double t = d[k].t / problem.units().time;
+      EXPECT_NEAR(d[k].mean_velocity[0] / (0.05 * std::exp(-t)), 1.0, 1e-4) << "t = " << t;
+      EXPECT_NEAR(d[k].mean_velocity[1] / (-0.02 * std::exp(-t)), 1.0, 1e-4) << "t = " << t;
+    }
 }
 
 // Exact discrete mass conservation: zero-flux natural boundary condition (column
