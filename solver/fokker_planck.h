@@ -120,6 +120,25 @@ namespace granbath
       return op;
     }
 
+    /// Read access for post-processing outside this class (solver/fe_correlation.cc):
+    /// the DoF handler and element of the unknown h, and the weight w with
+    /// P' = w h at a scaled velocity \p v (1 for the density unknown).
+    const dealii::DoFHandler<2> &
+    get_dof_handler() const
+    {
+      return dof_handler;
+    }
+    const dealii::FE_Q<2> &
+    get_fe() const
+    {
+      return fe;
+    }
+    double
+    weight_at(const dealii::Point<2> &v) const
+    {
+      return weight(v);
+    }
+
     /// Weight w at each degree of freedom's support point (1 for the density
     /// unknown): ARKODE's error control uses atol / w_i so that it acts on P.
     dealii::Vector<double>
