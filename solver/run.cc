@@ -1,6 +1,8 @@
 #include "run.h"
 
+#include <solver/compare_task.h>
 #include <solver/fokker_planck.h>
+#include <solver/monte_carlo_task.h>
 #include <solver/output.h>
 #include <solver/time_integrator.h>
 
@@ -86,8 +88,50 @@ namespace granbath
   } // namespace
 
   nlohmann::json
+  theory_summary(const Scene &scene)
+  {
+    const auto gas    = scene.gas_state();
+    const auto theory = scene.reference_theory();
+    const auto &p     = scene.physics;
+    return {{"T_g", gas.T_g},
+            {"chi", gas.chi},
+            {"g2", gas.g2},
+            {"omega0", theory.omega0},
+            {"gamma_g", theory.gamma_g},
+            {"gamma_b", theory.gamma_b},
+            {"Gamma", theory.Gamma},
+            {"T_g_prime", theory.T_g_prime},
+            {"T_tr", theory.T_tr},
+            {"D_tr", theory.D_tr},
+            {"relaxation_time", theory.relaxation_time()},
+            {"omega",
+             scene.gas_model == "none"
+               ? 0.0
+               : gas.chi * std::sqrt(2 * M_PI) *
+                   std::sqrt(gas.T_g / p.gas_mass + theory.T_tr / p.intruder_mass)},
+            {"mean_velocity", theory.mean_velocity}};
+  }
+
+  nlohmann::json
+  physics_summary(const Scene &scene)
+  {
+    const auto &p = scene.physics;
+    return {{"M", p.intruder_mass},       {"m", p.gas_mass},
+            {"R", p.intruder_radius},     {"r", p.gas_radius},
+            {"alpha", p.restitution},     {"phi", p.packing_fraction},
+            {"T_b", p.bath_temperature},  {"gamma_b", p.bath_drag},
+            {"u", p.gas_mean_velocity},   {"enskog", p.enskog_correction},
+            {"bath", scene.bath},         {"gas_model", scene.gas_model}};
+  }
+
+  nlohmann::json
   run_scene(const Scene &scene, const RunOptions &options)
   {
+    if (scene.task == Task::monte_carlo)
+      return run_monte_carlo_task(scene, options);
+    if (scene.task == Task::compare)
+      return run_compare_task(scene, options);
+
     const auto        wall_start = std::chrono::steady_clock::now();
     const std::string directory =
       options.output_directory.empty() ? scene.output.directory : options.output_directory;
@@ -242,17 +286,8 @@ namespace granbath
     summary["units"]   = {{"velocity", units.velocity},
                         {"time", units.time},
                         {"T_ref", units.T_ref}};
-    summary["theory"]  = {{"T_g", gas.T_g},
-                         {"chi", gas.chi},
-                         {"g2", gas.g2},
-                         {"omega0", theory.omega0},
-                         {"gamma_g", theory.gamma_g},
-                         {"gamma_b", theory.gamma_b},
-                         {"Gamma", theory.Gamma},
-                         {"T_g_prime", theory.T_g_prime},
-                         {"T_tr", theory.T_tr},
-                         {"D_tr", theory.D_tr},
-                         {"mean_velocity", theory.mean_velocity}};
+    summary["physics"] = physics_summary(scene);
+    summary["theory"]  = theory_summary(scene);
     summary["warnings"]  = warnings;
     summary["snapshots"] = snapshots;
 

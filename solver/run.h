@@ -17,6 +17,20 @@ namespace granbath
   };
 
   /// Run \p scene; returns the summary that was written to summary.json.
+  /// Task = monte-carlo and Task = compare are handed to monte_carlo_task.h and
+  /// compare_task.h.
   nlohmann::json
   run_scene(const Scene &scene, const RunOptions &options);
+
+  /// The "theory" block of every summary.json: gas state and Langevin theory of
+  /// the active sources, and omega = chi sqrt(2 pi) sqrt(T_g/m + T_tr/M), the
+  /// collision frequency over the Langevin Gaussian (PHYSICS.md).
+  nlohmann::json
+  theory_summary(const Scene &scene);
+
+  /// The "physics" block of every summary.json: the scene's physical parameters
+  /// under short names (M, m, alpha, phi, T_b, gamma_b, r, R, u, enskog), so that
+  /// expectations can state exact formulas.
+  nlohmann::json
+  physics_summary(const Scene &scene);
 } // namespace granbath

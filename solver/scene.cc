@@ -1,6 +1,7 @@
 #include "scene.h"
 
 #include <solver/effect_registry.h>
+#include <solver/monte_carlo_task.h>
 
 #include <deal.II/base/exceptions.h>
 
@@ -117,10 +118,16 @@ namespace granbath
   {
     prm.declare_entry("Task",
                       "evolve",
-                      Selection("evolve|stationary"),
+                      Selection("evolve|stationary|monte-carlo|compare"),
                       "What to compute: 'evolve' integrates P(V,t) from the initial "
                       "condition to the end time; 'stationary' solves for the "
-                      "stationary state directly (null space of the operator).");
+                      "stationary state directly (null space of the operator); "
+                      "'monte-carlo' samples the exact master equation (subsection "
+                      "Monte Carlo; docs/monte_carlo.md); 'compare' runs the FE "
+                      "stationary solve with every registered gas model and the "
+                      "Monte Carlo on the same physics and tabulates T_tr, a2, the "
+                      "decay rate of C(t), D_tr and the L1 distance of P(V) with "
+                      "error bars and verdicts (docs/comparison.md).");
 
     prm.enter_subsection("Physics");
     {
@@ -269,6 +276,8 @@ namespace granbath
                         "Show a progress line on stderr for runs longer than a moment.");
     }
     prm.leave_subsection();
+
+    declare_monte_carlo_parameters(prm);
   }
 
   Scene
@@ -277,7 +286,10 @@ namespace granbath
     Scene s;
     s.parameters = &prm;
     s.task_name = prm.get("Task");
-    s.task      = s.task_name == "stationary" ? Task::stationary : Task::evolve;
+    s.task      = s.task_name == "stationary"    ? Task::stationary :
+                  s.task_name == "monte-carlo"   ? Task::monte_carlo :
+                  s.task_name == "compare"       ? Task::compare :
+                                                   Task::evolve;
 
     prm.enter_subsection("Physics");
     s.physics.dimension         = prm.get_integer("Dimension");
@@ -379,7 +391,34 @@ namespace granbath
             warn_if_set(tree, {"Effects", e.subsection},
                         "effect '" + e.name + "' is not active", s.warnings);
         }
-    if (s.task == Task::stationary)
+    AssertThrow(s.task != Task::compare || s.gas_model != "none",
+                ExcMessage("Task = compare compares the FE gas models with the Monte "
+                           "Carlo, but Effects/Gas model = none turns the gas off. Set "
+                           "Effects/Gas model to any gas model (all registered ones are "
+                           "compared)."));
+    // The Monte Carlo settings are checked now, so that --validate catches them
+    // and a bad value never leaves a half-made output directory.
+    if (s.task == Task::monte_carlo || s.task == Task::compare)
+      monte_carlo_settings(s);
+    else
+      warn_if_set(tree, {"Monte Carlo"}, "Task = " + s.task_name + " runs no Monte Carlo",
+                  s.warnings);
+    if (s.task == Task::monte_carlo)
+      {
+        for (const auto *section : {"Time stepping", "Initial condition", "Mesh",
+                                    "Discretization"})
+          warn_if_set(tree, {section}, "Task = monte-carlo uses no FE discretisation",
+                      s.warnings);
+        for (const auto &e : effect_registry())
+          if (!e.subsection.empty() && s.gas_model == e.name)
+            warn_if_set(tree, {"Effects", e.subsection},
+                        "Task = monte-carlo samples the exact collision process",
+                        s.warnings);
+      }
+    else if (s.task == Task::compare)
+      warn_if_set(tree, {"Initial condition"},
+                  "Task = compare solves for stationary states", s.warnings);
+    else if (s.task == Task::stationary)
       {
         warn_if_set(tree, {"Time stepping"}, "Task = stationary does no time stepping",
                     s.warnings);
