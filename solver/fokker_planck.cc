@@ -202,7 +202,13 @@ namespace granbath
         axes[d].upper      = box[d][1];
         axes[d].core_lower = core[d][0];
         axes[d].core_upper = core[d][1];
-        axes[d].cell_width = 1.0 / m.cells_per_thermal_speed;
+        // Resolve the narrowest distribution the run carries: a start colder
+        // than the stationary state needs proportionally smaller cells.
+        const double narrowest =
+          (scene.task == Task::evolve && scene.initial.type == "gaussian")
+            ? std::min(1.0, std::sqrt(scene.initial.temperature / scaled.T_ref))
+            : 1.0;
+        axes[d].cell_width = narrowest / m.cells_per_thermal_speed;
         axes[d].grading    = m.grading;
       }
     meshes::make_velocity_mesh(triangulation, axes[0], axes[1]);

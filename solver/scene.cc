@@ -214,8 +214,8 @@ namespace granbath
                         "Automatic sizing: half width in thermal speeds of the "
                         "stationary and initial distributions.");
       prm.declare_entry("Cells per thermal speed", "1", Double(0.01),
-                        "Resolution of the mesh core, in cells per reference "
-                        "thermal speed.");
+                        "Resolution of the mesh core, in cells per thermal speed: "
+                        "the reference one, or that of a colder initial Gaussian.");
       prm.declare_entry("Core half width", "0", Double(0),
                         "Half width of the uniform core around the stationary mean, in "
                         "reference thermal speeds; 0 = automatic (see 'Core thermal "
