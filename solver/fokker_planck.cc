@@ -61,7 +61,10 @@ namespace granbath
                   if (!entry.subsection.empty())
                     scene.parameters->enter_subsection(entry.subsection);
                 }
+              // Without a parsed handler (scenes built in code) the effect
+              // reads its declared defaults.
               ParameterHandler dummy;
+              entry.declare_parameters(dummy);
               effects.push_back(
                 entry.create(context, scene.parameters ? *scene.parameters : dummy));
               if (scene.parameters != nullptr)
