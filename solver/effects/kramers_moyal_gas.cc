@@ -8,24 +8,25 @@ namespace granbath::effects
 {
   KramersMoyalGas::KramersMoyalGas(const EffectContext &context,
                                    const double         tail_tolerance)
-    : coefficients(context.physics, context.gas)
-    , tail_exponent(kernels::kramers_moyal_tail_exponent(context.physics))
-    , tolerance(tail_tolerance)
-  {}
+      : coefficients(context.physics, context.gas),
+        tail_exponent(kernels::kramers_moyal_tail_exponent(context.physics)),
+        tolerance(tail_tolerance)
+  {
+  }
 
   void
   KramersMoyalGas::declare_parameters(dealii::ParameterHandler &prm)
   {
     prm.declare_entry(
-      "Domain tail tolerance",
-      "1e-5",
-      dealii::Patterns::Double(0, 1),
-      "Automatic domain (Mesh/Domain half width = 0): the share of <|V - <V>|^4> "
-      "(the moment behind a2) the domain may leave out, estimated from the "
-      "zero-flux radial profile of the active effects. The truncated operator has "
-      "power-law tails |V - u|^-p, p = 5/(2k) + 15/4, so light intruders need wide "
-      "domains (docs/effect_kramers_moyal.md has the convergence table). 0 = size "
-      "from thermal speeds only, as for Gaussian models.");
+        "Domain tail tolerance",
+        "1e-5",
+        dealii::Patterns::Double(0, 1),
+        "Automatic domain (Mesh/Domain half width = 0): the share of <|V - <V>|^4> "
+        "(the moment behind a2) the domain may leave out, estimated from the "
+        "zero-flux radial profile of the active effects. The truncated operator has "
+        "power-law tails |V - u|^-p, p = 5/(2k) + 15/4, so light intruders need wide "
+        "domains (docs/effect_kramers_moyal.md has the convergence table). 0 = size "
+        "from thermal speeds only, as for Gaussian models.");
   }
 
   std::unique_ptr<Effect>
@@ -69,14 +70,14 @@ namespace granbath::effects
   {
     // -d_i(D1_i P) + d_i d_j(D2_ij P) = -d_i[(D1_i - d_j D2_ij) P - D2_ij d_j P].
     for (std::size_t q = 0; q < velocities.size(); ++q)
+    {
+      const kernels::JumpMoments m = coefficients(velocities[q]);
+      for (unsigned int i = 0; i < 2; ++i)
       {
-        const kernels::JumpMoments m = coefficients(velocities[q]);
-        for (unsigned int i = 0; i < 2; ++i)
-          {
-            c.drift[q][i] += m.D1[i] - m.div_D2[i];
-            for (unsigned int j = 0; j < 2; ++j)
-              c.diffusion[q][i][j] += m.D2[i][j];
-          }
+        c.drift[q][i] += m.D1[i] - m.div_D2[i];
+        for (unsigned int j = 0; j < 2; ++j)
+          c.diffusion[q][i][j] += m.D2[i][j];
       }
+    }
   }
 } // namespace granbath::effects

@@ -2,11 +2,12 @@
 // Gas collisions with the exact (all-mass) Kramers-Moyal coefficients, truncated
 // at second order (the paper's Eq. (FP) with the coefficients of Eq. (results),
 // Appendix; PHYSICS.md "Jump moments"):
-//   \f$ \partial_t P = -\partial_i (D^{(1)}_i P) + \partial_i\partial_j (D^{(2)}_{ij} P) \f$,
-// written in flux form, \f$ J = (D^{(1)} - \nabla\cdot D^{(2)}) P - D^{(2)} \nabla P \f$,
-// i.e. drift \f$ A = D^{(1)} - \nabla\cdot D^{(2)} \f$ and diffusion \f$ B = D^{(2)} \f$
-// (physical units; kernels/kramers_moyal.h evaluates D1, D2 and the analytic
-// divergence, for a Gaussian gas of mean u and temperature T_g).
+//   \f$ \partial_t P = -\partial_i (D^{(1)}_i P) + \partial_i\partial_j (D^{(2)}_{ij}
+//   P) \f$,
+// written in flux form, \f$ J = (D^{(1)} - \nabla\cdot D^{(2)}) P - D^{(2)} \nabla P
+// \f$, i.e. drift \f$ A = D^{(1)} - \nabla\cdot D^{(2)} \f$ and diffusion \f$ B =
+// D^{(2)} \f$ (physical units; kernels/kramers_moyal.h evaluates D1, D2 and the
+// analytic divergence, for a Gaussian gas of mean u and temperature T_g).
 //
 // The stationary state is not Gaussian: at alpha = 1 it is not the Maxwellian
 // for finite M, and its tails are power laws |V - u|^{-p} with

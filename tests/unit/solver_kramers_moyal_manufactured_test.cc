@@ -64,11 +64,11 @@ namespace
   {
     a.v += b.v;
     for (unsigned int i = 0; i < 2; ++i)
-      {
-        a.g[i] += b.g[i];
-        for (unsigned int k = 0; k < 2; ++k)
-          a.H[i][k] += b.H[i][k];
-      }
+    {
+      a.g[i] += b.g[i];
+      for (unsigned int k = 0; k < 2; ++k)
+        a.H[i][k] += b.H[i][k];
+    }
     return a;
   }
   Jet
@@ -76,17 +76,12 @@ namespace
   {
     a.v *= c;
     for (unsigned int i = 0; i < 2; ++i)
-      {
-        a.g[i] *= c;
-        for (unsigned int k = 0; k < 2; ++k)
-          a.H[i][k] *= c;
-      }
+    {
+      a.g[i] *= c;
+      for (unsigned int k = 0; k < 2; ++k)
+        a.H[i][k] *= c;
+    }
     return a;
-  }
-  Jet
-  operator-(const Jet &a, const Jet &b)
-  {
-    return a + (-1.0) * b;
   }
   Jet
   operator+(const Jet &a, const double c)
@@ -99,11 +94,12 @@ namespace
     Jet r;
     r.v = a.v * b.v;
     for (unsigned int i = 0; i < 2; ++i)
-      {
-        r.g[i] = a.v * b.g[i] + b.v * a.g[i];
-        for (unsigned int k = 0; k < 2; ++k)
-          r.H[i][k] = a.v * b.H[i][k] + b.v * a.H[i][k] + a.g[i] * b.g[k] + b.g[i] * a.g[k];
-      }
+    {
+      r.g[i] = a.v * b.g[i] + b.v * a.g[i];
+      for (unsigned int k = 0; k < 2; ++k)
+        r.H[i][k] =
+            a.v * b.H[i][k] + b.v * a.H[i][k] + a.g[i] * b.g[k] + b.g[i] * a.g[k];
+    }
     return r;
   }
   /// f(a) with f(a.v) = f0, f' = f1, f'' = f2 (chain rule).
@@ -113,11 +109,11 @@ namespace
     Jet r;
     r.v = f0;
     for (unsigned int i = 0; i < 2; ++i)
-      {
-        r.g[i] = f1 * a.g[i];
-        for (unsigned int k = 0; k < 2; ++k)
-          r.H[i][k] = f1 * a.H[i][k] + f2 * a.g[i] * a.g[k];
-      }
+    {
+      r.g[i] = f1 * a.g[i];
+      for (unsigned int k = 0; k < 2; ++k)
+        r.H[i][k] = f1 * a.H[i][k] + f2 * a.g[i] * a.g[k];
+    }
     return r;
   }
   Jet
@@ -173,11 +169,11 @@ namespace
     const auto B = diffusion(x, y);
     double     s = 0;
     for (unsigned int i = 0; i < 2; ++i)
-      {
-        s += A[i].v * P.g[i] + (conservative ? A[i].g[i] * P.v : 0.0);
-        for (unsigned int j = 0; j < 2; ++j)
-          s -= B[i][j].g[i] * P.g[j] + B[i][j].v * P.H[i][j];
-      }
+    {
+      s += A[i].v * P.g[i] + (conservative ? A[i].g[i] * P.v : 0.0);
+      for (unsigned int j = 0; j < 2; ++j)
+        s -= B[i][j].g[i] * P.g[j] + B[i][j].v * P.H[i][j];
+    }
     return s;
   }
 
@@ -209,17 +205,17 @@ namespace
                           FluxCoefficients        &c) const override
     {
       for (std::size_t q = 0; q < velocities.size(); ++q)
+      {
+        const Jet  x = constant(velocities[q][0]), y = constant(velocities[q][1]);
+        const auto A = drift(x, y);
+        const auto B = diffusion(x, y);
+        for (unsigned int i = 0; i < 2; ++i)
         {
-          const Jet  x = constant(velocities[q][0]), y = constant(velocities[q][1]);
-          const auto A = drift(x, y);
-          const auto B = diffusion(x, y);
-          for (unsigned int i = 0; i < 2; ++i)
-            {
-              c.drift[q][i] += A[i].v;
-              for (unsigned int j = 0; j < 2; ++j)
-                c.diffusion[q][i][j] += B[i][j].v;
-            }
+          c.drift[q][i] += A[i].v;
+          for (unsigned int j = 0; j < 2; ++j)
+            c.diffusion[q][i][j] += B[i][j].v;
         }
+      }
     }
   };
 
@@ -229,24 +225,28 @@ namespace
   double
   exact_mass()
   {
-    static const double x5[5] = {-0.9061798459386640, -0.5384693101056831, 0.0,
-                                 0.5384693101056831, 0.9061798459386640};
-    static const double w5[5] = {0.2369268850561891, 0.4786286704993665,
-                                 0.5688888888888889, 0.4786286704993665,
+    static const double x5[5] = {-0.9061798459386640,
+                                 -0.5384693101056831,
+                                 0.0,
+                                 0.5384693101056831,
+                                 0.9061798459386640};
+    static const double w5[5] = {0.2369268850561891,
+                                 0.4786286704993665,
+                                 0.5688888888888889,
+                                 0.4786286704993665,
                                  0.2369268850561891};
-    const unsigned int  n = 90;
-    const double        h = 2 * half_width / n;
-    double              m = 0;
+    const unsigned int  n     = 90;
+    const double        h     = 2 * half_width / n;
+    double              m     = 0;
     for (unsigned int a = 0; a < n; ++a)
       for (unsigned int i = 0; i < 5; ++i)
         for (unsigned int b = 0; b < n; ++b)
           for (unsigned int j = 0; j < 5; ++j)
-            {
-              const double x = -half_width + (a + 0.5 + 0.5 * x5[i]) * h;
-              const double y = -half_width + (b + 0.5 + 0.5 * x5[j]) * h;
-              m += w5[i] * w5[j] * h * h / 4 *
-                   exact_density(constant(x), constant(y)).v;
-            }
+          {
+            const double x = -half_width + (a + 0.5 + 0.5 * x5[i]) * h;
+            const double y = -half_width + (b + 0.5 + 0.5 * x5[j]) * h;
+            m += w5[i] * w5[j] * h * h / 4 * exact_density(constant(x), constant(y)).v;
+          }
     return m;
   }
 
@@ -260,31 +260,29 @@ namespace
     dealii::ParameterHandler prm;
     declare_scene_parameters(prm);
     prm.parse_input_from_string(
-      "set Task = stationary\n"
-      "subsection Physics\n  set Intruder mass = 1\n  set Bath temperature = 1\n"
-      "  set Bath drag = 1\nend\n"
-      "subsection Effects\n  set Bath = true\n  set Gas model = none\nend\n"
-      "subsection Mesh\n  set Domain half width = 9\n  set Core half width = 9\n"
-      "  set Cells per thermal speed = " +
-      std::to_string(cells_per_unit) +
-      "\nend\n"
-      "subsection Discretization\n  set Element degree = " +
-      std::to_string(degree) + "\n  set Unknown = " + unknown + "\nend\n");
-    const Scene scene = parse_scene(prm);
+        "set Task = stationary\n"
+        "subsection Physics\n  set Intruder mass = 1\n  set Bath temperature = 1\n"
+        "  set Bath drag = 1\nend\n"
+        "subsection Effects\n  set Bath = true\n  set Gas model = none\nend\n"
+        "subsection Mesh\n  set Domain half width = 9\n  set Core half width = 9\n"
+        "  set Cells per thermal speed = " +
+        std::to_string(cells_per_unit) +
+        "\nend\n"
+        "subsection Discretization\n  set Element degree = " +
+        std::to_string(degree) + "\n  set Unknown = " + unknown + "\nend\n");
+    const Scene                          scene = parse_scene(prm);
     std::vector<std::unique_ptr<Effect>> effects;
     effects.push_back(std::make_unique<ManufacturedEffect>());
     FokkerPlanckProblem problem(scene, std::move(effects));
     EXPECT_DOUBLE_EQ(problem.units().velocity, 1.0);
     EXPECT_DOUBLE_EQ(problem.units().time, 1.0);
     static const double mass = exact_mass();
-    const auto          h    = problem.stationary_solution(
-      [conservative_source](const dealii::Point<2> &v) {
-        return source(v[0], v[1], conservative_source);
-      },
-      mass);
-    const auto exact = [](const dealii::Point<2> &v) {
-      return exact_density(constant(v[0]), constant(v[1])).v;
-    };
+    const auto          h =
+        problem.stationary_solution([conservative_source](const dealii::Point<2> &v)
+                                    { return source(v[0], v[1], conservative_source); },
+                                    mass);
+    const auto exact = [](const dealii::Point<2> &v)
+    { return exact_density(constant(v[0]), constant(v[1])).v; };
     const double error = problem.l2_distance(h, exact);
     const double norm  = problem.l2_distance(dealii::Vector<double>(h.size()), exact);
     return error / norm;
@@ -297,26 +295,31 @@ namespace
   };
 } // namespace
 
-TEST(KramersMoyalManufactured, OptimalL2OrderWithAnisotropicDiffusionAndCompressibleDrift)
+TEST(KramersMoyalManufactured,
+     OptimalL2OrderWithAnisotropicDiffusionAndCompressibleDrift)
 {
   for (const std::string unknown : {"density", "gaussian-ratio"})
     for (const Case &c : {Case{1, {2, 4, 8}}, Case{2, {1, 2, 4}}, Case{3, {1, 2, 4}}})
-      {
-        if (unknown == "gaussian-ratio" && c.degree == 3)
-          continue; // the transform is degree independent; Q1 and Q2 cover it
-        std::vector<double> e;
-        for (const double n : c.cells)
-          e.push_back(l2_error(c.degree, n, unknown, true));
-        for (unsigned int i = 0; i < e.size(); ++i)
-          std::printf("%s Q%u, %g cells per unit: relative L2 error %.3e%s\n",
-                      unknown.c_str(), c.degree, c.cells[i], e[i],
-                      i == 0 ? "" :
-                               (" (order " + std::to_string(std::log2(e[i - 1] / e[i])) + ")")
-                                 .c_str());
-        const double order = std::log2(e[e.size() - 2] / e.back());
-        EXPECT_GT(order, c.degree + 0.7) << unknown << " Q" << c.degree;
-        EXPECT_LT(order, c.degree + 1.4) << unknown << " Q" << c.degree;
-      }
+    {
+      if (unknown == "gaussian-ratio" && c.degree == 3)
+        continue; // the transform is degree independent; Q1 and Q2 cover it
+      std::vector<double> e;
+      for (const double n : c.cells)
+        e.push_back(l2_error(c.degree, n, unknown, true));
+      for (unsigned int i = 0; i < e.size(); ++i)
+        std::printf(
+            "%s Q%u, %g cells per unit: relative L2 error %.3e%s\n",
+            unknown.c_str(),
+            c.degree,
+            c.cells[i],
+            e[i],
+            i == 0 ? ""
+                   : (" (order " + std::to_string(std::log2(e[i - 1] / e[i])) + ")")
+                         .c_str());
+      const double order = std::log2(e[e.size() - 2] / e.back());
+      EXPECT_GT(order, c.degree + 0.7) << unknown << " Q" << c.degree;
+      EXPECT_LT(order, c.degree + 1.4) << unknown << " Q" << c.degree;
+    }
 }
 
 TEST(KramersMoyalManufactured, CatchesTheNonConservativeFormError)
@@ -324,13 +327,17 @@ TEST(KramersMoyalManufactured, CatchesTheNonConservativeFormError)
   // Source of the wrong (non-conservative) operator: if the assembler used
   // A.grad P instead of div(A P), this is what would reproduce P; with the
   // correct assembler it must not.
-  const double right = l2_error(2, 4, "density", true);
+  const double right        = l2_error(2, 4, "density", true);
   const double wrong_coarse = l2_error(2, 2, "density", false);
   const double wrong_fine   = l2_error(2, 4, "density", false);
   const double order        = std::log2(wrong_coarse / wrong_fine);
-  std::printf("Q2, non-conservative source: relative L2 error %.3e -> %.3e (order %.2f); "
-              "conservative: %.3e\n",
-              wrong_coarse, wrong_fine, order, right);
+  std::printf(
+      "Q2, non-conservative source: relative L2 error %.3e -> %.3e (order %.2f); "
+      "conservative: %.3e\n",
+      wrong_coarse,
+      wrong_fine,
+      order,
+      right);
   EXPECT_GT(wrong_fine, 100 * right);
   EXPECT_LT(order, 0.5);
 }

@@ -35,9 +35,9 @@ namespace
   /// The paper's Fig. 1 physics (PHYSICS.md example) with a kramers-moyal gas.
   std::string
   scene_text(const double       M,
-             const std::string &extra_physics = "",
-             const std::string &mesh          = "",
-             const std::string &model         = "kramers-moyal",
+             const std::string &extra_physics  = "",
+             const std::string &mesh           = "",
+             const std::string &model          = "kramers-moyal",
              const std::string &discretization = "")
   {
     return "set Task = stationary\n"
@@ -93,13 +93,15 @@ namespace
     const kernels::KramersMoyalCoefficients km(p, gas);
     const double M = p.intruder_mass, gb = p.bath_drag, Tb = p.bath_temperature;
     const double k = km.jump_factor();
-    const auto   g = [&](const double c) {
+    const auto   g = [&](const double c)
+    {
       return (km.drift_radial(c) * (1 + 1.5 * k) - gb / M * c) /
              (km.diffusion_parallel(c) + gb * Tb / (M * M));
     };
     // Angular share of the circle of radius c inside the square.
     const double R        = half_width;
-    const auto   fraction = [R](const double c) {
+    const auto   fraction = [R](const double c)
+    {
       if (c <= R)
         return 1.0;
       if (c >= R * std::sqrt(2.0))
@@ -108,8 +110,8 @@ namespace
     };
     // Intervals uniform in t = ln(1 + c/c0), plus breakpoints at R and R sqrt 2
     // where the angular share has kinks.
-    const double c0    = std::sqrt(gas.T_g / p.gas_mass) / 10;
-    const double c_max = std::isfinite(R) ? R * std::sqrt(2.0) : 1e6 * c0;
+    const double        c0    = std::sqrt(gas.T_g / p.gas_mass) / 10;
+    const double        c_max = std::isfinite(R) ? R * std::sqrt(2.0) : 1e6 * c0;
     std::vector<double> edges;
     const unsigned int  n = 6000;
     for (unsigned int i = 0; i <= n; ++i)
@@ -118,11 +120,14 @@ namespace
       edges.push_back(R);
     std::sort(edges.begin(), edges.end());
 
-    static const double x4[4] = {-0.8611363115940526, -0.3399810435848563,
-                                 0.3399810435848563, 0.8611363115940526};
-    static const double w4[4] = {0.3478548451374538, 0.6521451548625461,
-                                 0.6521451548625461, 0.3478548451374538};
-    const auto integrate_g = [&](const double a, const double b) {
+    static const double x4[4] = {-0.8611363115940526,
+                                 -0.3399810435848563,
+                                 0.3399810435848563,
+                                 0.8611363115940526};
+    static const double w4[4] = {
+        0.3478548451374538, 0.6521451548625461, 0.6521451548625461, 0.3478548451374538};
+    const auto integrate_g = [&](const double a, const double b)
+    {
       double s = 0;
       for (unsigned int j = 0; j < 4; ++j)
         s += w4[j] * g(0.5 * (a + b) + 0.5 * (b - a) * x4[j]);
@@ -130,30 +135,30 @@ namespace
     };
     double log_P = 0, m0 = 0, m2 = 0, m4 = 0;
     for (std::size_t i = 0; i + 1 < edges.size(); ++i)
+    {
+      const double a = edges[i], b = edges[i + 1];
+      if (b <= a)
+        continue;
+      for (unsigned int j = 0; j < 4; ++j)
       {
-        const double a = edges[i], b = edges[i + 1];
-        if (b <= a)
-          continue;
-        for (unsigned int j = 0; j < 4; ++j)
-          {
-            const double c = 0.5 * (a + b) + 0.5 * (b - a) * x4[j];
-            const double P = std::exp(log_P + integrate_g(a, c));
-            const double w = 0.5 * (b - a) * w4[j] * c * P * fraction(c);
-            m0 += w;
-            m2 += w * c * c;
-            m4 += w * c * c * c * c;
-          }
-        log_P += integrate_g(a, b);
+        const double c = 0.5 * (a + b) + 0.5 * (b - a) * x4[j];
+        const double P = std::exp(log_P + integrate_g(a, c));
+        const double w = 0.5 * (b - a) * w4[j] * c * P * fraction(c);
+        m0 += w;
+        m2 += w * c * c;
+        m4 += w * c * c * c * c;
       }
+      log_P += integrate_g(a, b);
+    }
     if (!std::isfinite(R))
-      {
-        // Beyond c_max: the power law c^-p (p from the local slope) carries on.
-        const double p_loc = -c_max * g(c_max);
-        const double P     = std::exp(log_P);
-        m0 += std::pow(c_max, 2) * P / (p_loc - 2);
-        m2 += std::pow(c_max, 4) * P / (p_loc - 4);
-        m4 += std::pow(c_max, 6) * P / (p_loc - 6);
-      }
+    {
+      // Beyond c_max: the power law c^-p (p from the local slope) carries on.
+      const double p_loc = -c_max * g(c_max);
+      const double P     = std::exp(log_P);
+      m0 += std::pow(c_max, 2) * P / (p_loc - 2);
+      m2 += std::pow(c_max, 4) * P / (p_loc - 4);
+      m4 += std::pow(c_max, 6) * P / (p_loc - 6);
+    }
     return {M * m2 / (2 * m0), m4 * m0 / (2 * m2 * m2) - 1};
   }
 
@@ -198,29 +203,40 @@ namespace
 TEST(KramersMoyalStationary, MatchesRadialZeroFluxSolution)
 {
   for (const auto &[M, alpha] : std::vector<std::pair<double, double>>{
-         {2, 0.8}, {5, 0.8}, {100, 0.8}, {2, 1.0}, {5, 1.0}})
+           {2, 0.8}, {5, 0.8}, {100, 0.8}, {2, 1.0}, {5, 1.0}})
+  {
+    const Solved  fe  = solve(scene_text(
+        M, "  set Restitution coefficient = " + std::to_string(alpha) + "\n"));
+    const Moments ref = radial_reference(paper_physics(M, alpha), fe.half_width);
+    std::printf("M = %g, alpha = %g, half width %.4g: FE T_tr = %.10f (ref %.10f, "
+                "rel %.2e), a2 = %.8f (ref %.8f, rel %.2e), L1 to Langevin "
+                "Gaussian %.4f\n",
+                M,
+                alpha,
+                fe.half_width,
+                fe.d.T_tr,
+                ref.T_tr,
+                fe.d.T_tr / ref.T_tr - 1,
+                fe.d.a2,
+                ref.a2,
+                fe.d.a2 / ref.a2 - 1,
+                fe.d.L1_stationary);
+    EXPECT_NEAR(fe.d.T_tr / ref.T_tr, 1.0, 3e-6);
+    EXPECT_NEAR(fe.d.a2 / ref.a2, 1.0, 3e-5);
+    EXPECT_NEAR(fe.d.mean_velocity[0], 0.0, 1e-10);
+    if (alpha == 1.0 && M <= 5)
     {
-      const Solved fe =
-        solve(scene_text(M, "  set Restitution coefficient = " + std::to_string(alpha) + "\n"));
-      const Moments ref = radial_reference(paper_physics(M, alpha), fe.half_width);
-      std::printf("M = %g, alpha = %g, half width %.4g: FE T_tr = %.10f (ref %.10f, "
-                  "rel %.2e), a2 = %.8f (ref %.8f, rel %.2e), L1 to Langevin "
-                  "Gaussian %.4f\n",
-                  M, alpha, fe.half_width, fe.d.T_tr, ref.T_tr, fe.d.T_tr / ref.T_tr - 1,
-                  fe.d.a2, ref.a2, fe.d.a2 / ref.a2 - 1, fe.d.L1_stationary);
-      EXPECT_NEAR(fe.d.T_tr / ref.T_tr, 1.0, 3e-6);
-      EXPECT_NEAR(fe.d.a2 / ref.a2, 1.0, 3e-5);
-      EXPECT_NEAR(fe.d.mean_velocity[0], 0.0, 1e-10);
-      if (alpha == 1.0 && M <= 5)
-        {
-          // Maxwellian at T_b: T_tr = 1, a2 = 0. Measured: -13.1% (M = 2), -3.3% (M = 5).
-          std::printf("  alpha = 1, M = %g: T_tr/T_b - 1 = %.4e, a2 = %.4f, "
-                      "||P - Maxwellian(T_b)||_1 = %.4f\n",
-                      M, fe.d.T_tr - 1, fe.d.a2, fe.d.L1_stationary);
-          EXPECT_LT(fe.d.T_tr, 0.99);
-          EXPECT_GT(fe.d.a2, 0.1);
-        }
+      // Maxwellian at T_b: T_tr = 1, a2 = 0. Measured: -13.1% (M = 2), -3.3% (M = 5).
+      std::printf("  alpha = 1, M = %g: T_tr/T_b - 1 = %.4e, a2 = %.4f, "
+                  "||P - Maxwellian(T_b)||_1 = %.4f\n",
+                  M,
+                  fe.d.T_tr - 1,
+                  fe.d.a2,
+                  fe.d.L1_stationary);
+      EXPECT_LT(fe.d.T_tr, 0.99);
+      EXPECT_GT(fe.d.a2, 0.1);
     }
+  }
 }
 
 // The automatic domain (Effects/Kramers-Moyal/Domain tail tolerance = 1e-5 of
@@ -232,21 +248,28 @@ TEST(KramersMoyalStationary, MatchesRadialZeroFluxSolution)
 TEST(KramersMoyalStationary, AutomaticDomainIsConvergedAndSmallDomainWarns)
 {
   for (const double M : {2.0, 5.0})
-    {
-      const Solved  fe  = solve(scene_text(M));
-      const Moments ref = radial_reference(paper_physics(M), INFINITY);
-      std::printf("M = %g: automatic half width %.4g (physical), T_tr = %.10f "
-                  "(whole plane %.10f), a2 = %.8f (whole plane %.8f), boundary shell: "
-                  "P %.2e, <c^4> share %.2e\n",
-                  M, fe.half_width, fe.d.T_tr, ref.T_tr, fe.d.a2, ref.a2,
-                  fe.d.boundary_probability, fe.d.boundary_fourth_moment_share);
-      EXPECT_NEAR(fe.d.T_tr / ref.T_tr, 1.0, 3e-6);
-      EXPECT_NEAR(fe.d.a2, ref.a2, (1 + ref.a2) * 1e-5 + 3e-5 * ref.a2);
-      EXPECT_LT(fe.d.boundary_fourth_moment_share, 3e-4);
-    }
+  {
+    const Solved  fe  = solve(scene_text(M));
+    const Moments ref = radial_reference(paper_physics(M), INFINITY);
+    std::printf("M = %g: automatic half width %.4g (physical), T_tr = %.10f "
+                "(whole plane %.10f), a2 = %.8f (whole plane %.8f), boundary shell: "
+                "P %.2e, <c^4> share %.2e\n",
+                M,
+                fe.half_width,
+                fe.d.T_tr,
+                ref.T_tr,
+                fe.d.a2,
+                ref.a2,
+                fe.d.boundary_probability,
+                fe.d.boundary_fourth_moment_share);
+    EXPECT_NEAR(fe.d.T_tr / ref.T_tr, 1.0, 3e-6);
+    EXPECT_NEAR(fe.d.a2, ref.a2, (1 + ref.a2) * 1e-5 + 3e-5 * ref.a2);
+    EXPECT_LT(fe.d.boundary_fourth_moment_share, 3e-4);
+  }
 
   // Same physics, the Langevin-sized domain: the run must warn.
-  auto s = make_scene(scene_text(2, "", "  set Domain half width = 8\n  set Core half width = 5\n"));
+  auto s = make_scene(
+      scene_text(2, "", "  set Domain half width = 8\n  set Core half width = 5\n"));
   const auto dir = std::filesystem::temp_directory_path() / "granbath_km_small_domain";
   RunOptions options;
   options.output_directory = dir.string();
@@ -299,41 +322,57 @@ TEST(KramersMoyalStationary, LargeMassApproachesLangevinLikeEpsSquared)
   const std::vector<double> masses = {25, 100, 400, 1600};
   std::vector<double>       scaled_T, scaled_a2, error;
   for (const double M : masses)
-    {
-      const Solved fe = solve(scene_text(M));
-      error.push_back(fe.d.T_tr / th.T_tr - 1);
-      scaled_T.push_back(M * error.back());
-      scaled_a2.push_back(M * fe.d.a2);
-      std::printf("M = %5g: T_tr = %.10f, T_tr/T_L - 1 = %+.4e, M (T_tr/T_L - 1) = "
-                  "%+.5f, M a2 = %.5f\n",
-                  M, fe.d.T_tr, error.back(), scaled_T.back(), scaled_a2.back());
-    }
+  {
+    const Solved fe = solve(scene_text(M));
+    error.push_back(fe.d.T_tr / th.T_tr - 1);
+    scaled_T.push_back(M * error.back());
+    scaled_a2.push_back(M * fe.d.a2);
+    std::printf("M = %5g: T_tr = %.10f, T_tr/T_L - 1 = %+.4e, M (T_tr/T_L - 1) = "
+                "%+.5f, M a2 = %.5f\n",
+                M,
+                fe.d.T_tr,
+                error.back(),
+                scaled_T.back(),
+                scaled_a2.back());
+  }
   for (unsigned int i = 0; i + 2 < masses.size(); ++i)
-    {
-      const double ratio =
+  {
+    const double ratio =
         (scaled_T[i + 1] - scaled_T[i]) / (scaled_T[i + 2] - scaled_T[i + 1]);
-      std::printf("difference ratio of M (T_tr/T_L - 1) at M = %g..%g: %.3f (4 for a + b/M)\n",
-                  masses[i], masses[i + 2], ratio);
-      EXPECT_NEAR(ratio, 4.0, 0.6);
-    }
+    std::printf(
+        "difference ratio of M (T_tr/T_L - 1) at M = %g..%g: %.3f (4 for a + b/M)\n",
+        masses[i],
+        masses[i + 2],
+        ratio);
+    EXPECT_NEAR(ratio, 4.0, 0.6);
+  }
   for (unsigned int i = 0; i + 1 < masses.size(); ++i)
-    {
-      const double raw_slope =
-        std::log(std::abs(error[i + 1] / error[i])) / std::log(masses[i + 1] / masses[i]);
-      const double r0 = error[i] - predicted_T / masses[i];
-      const double r1 = error[i + 1] - predicted_T / masses[i + 1];
-      const double remainder_slope =
+  {
+    const double raw_slope = std::log(std::abs(error[i + 1] / error[i])) /
+                             std::log(masses[i + 1] / masses[i]);
+    const double r0 = error[i] - predicted_T / masses[i];
+    const double r1 = error[i + 1] - predicted_T / masses[i + 1];
+    const double remainder_slope =
         std::log(std::abs(r1 / r0)) / std::log(masses[i + 1] / masses[i]);
-      std::printf("M = %g..%g: slope of |T_tr/T_L - 1| %+.3f; of the remainder after the "
-                  "predicted eps^2 term (%+.3e -> %+.3e) %+.3f (theory -2)\n",
-                  masses[i], masses[i + 1], raw_slope, r0, r1, remainder_slope);
-      EXPECT_NEAR(remainder_slope, -2.0, 0.1);
-    }
+    std::printf("M = %g..%g: slope of |T_tr/T_L - 1| %+.3f; of the remainder after the "
+                "predicted eps^2 term (%+.3e -> %+.3e) %+.3f (theory -2)\n",
+                masses[i],
+                masses[i + 1],
+                raw_slope,
+                r0,
+                r1,
+                remainder_slope);
+    EXPECT_NEAR(remainder_slope, -2.0, 0.1);
+  }
   const double limit_T  = (4 * scaled_T[3] - scaled_T[2]) / 3;
   const double limit_a2 = (4 * scaled_a2[3] - scaled_a2[2]) / 3;
-  std::printf("eps^2 coefficient of T_tr/T_L - 1: Richardson %.5f, predicted %.5f; of a2: "
-              "%.5f, predicted %.5f\n",
-              limit_T, predicted_T, limit_a2, predicted_a2);
+  std::printf(
+      "eps^2 coefficient of T_tr/T_L - 1: Richardson %.5f, predicted %.5f; of a2: "
+      "%.5f, predicted %.5f\n",
+      limit_T,
+      predicted_T,
+      limit_a2,
+      predicted_a2);
   EXPECT_NEAR(limit_T / predicted_T, 1.0, 0.01);
   EXPECT_NEAR(limit_a2 / predicted_a2, 1.0, 0.01);
 }
@@ -352,41 +391,51 @@ TEST(KramersMoyalStationary, GasDriftMeanVelocity)
 {
   const std::string u = "  set Gas mean velocity = 0.3, -0.2\n";
   {
-    const Solved fe = solve(scene_text(100, u, "", "langevin", "  set Unknown = density\n"));
-    const auto   p  = paper_physics(100);
-    auto         pu = p;
+    const Solved fe =
+        solve(scene_text(100, u, "", "langevin", "  set Unknown = density\n"));
+    const auto p         = paper_physics(100);
+    auto       pu        = p;
     pu.gas_mean_velocity = {{0.3, -0.2}};
-    const auto th        = kernels::langevin_theory(pu, kernels::gas_state(pu), true, true);
+    const auto th = kernels::langevin_theory(pu, kernels::gas_state(pu), true, true);
     std::printf("langevin (density unknown), M = 100: mean = (%.12f, %.12f), "
                 "gamma_g u/Gamma = (%.12f, %.12f)\n",
-                fe.d.mean_velocity[0], fe.d.mean_velocity[1], th.mean_velocity[0],
+                fe.d.mean_velocity[0],
+                fe.d.mean_velocity[1],
+                th.mean_velocity[0],
                 th.mean_velocity[1]);
     for (unsigned int i = 0; i < 2; ++i)
       EXPECT_NEAR(fe.d.mean_velocity[i] / th.mean_velocity[i], 1.0, 1e-9);
   }
 
-  auto pu              = paper_physics(100);
-  pu.gas_mean_velocity = {{0.3, -0.2}};
-  const auto   gas     = kernels::gas_state(pu);
-  const auto   th      = kernels::langevin_theory(pu, gas, true, true);
-  const double slip2   = std::pow(th.gamma_b / th.Gamma, 2) * (0.3 * 0.3 + 0.2 * 0.2);
-  const double y_star  = pu.gas_mass * slip2 / (4 * gas.T_g);
+  auto pu                = paper_physics(100);
+  pu.gas_mean_velocity   = {{0.3, -0.2}};
+  const auto   gas       = kernels::gas_state(pu);
+  const auto   th        = kernels::langevin_theory(pu, gas, true, true);
+  const double slip2     = std::pow(th.gamma_b / th.Gamma, 2) * (0.3 * 0.3 + 0.2 * 0.2);
+  const double y_star    = pu.gas_mass * slip2 / (4 * gas.T_g);
   const double delta_inf = th.gamma_b / th.Gamma * y_star / 2;
 
   std::vector<double> excess;
   for (const double M : {100.0, 400.0, 1600.0})
+  {
+    const Solved fe = solve(scene_text(M, u));
+    const double dx = fe.d.mean_velocity[0] / th.mean_velocity[0] - 1;
+    const double dy = fe.d.mean_velocity[1] / th.mean_velocity[1] - 1;
+    std::printf("kramers-moyal, M = %5g: mean/(gamma_g u/Gamma) - 1 = (%+.4e, %+.4e), "
+                "minus delta_inf = %.3e: %+.4e; T_tr/T_L - 1 = %+.3e\n",
+                M,
+                dx,
+                dy,
+                delta_inf,
+                dx - delta_inf,
+                fe.d.T_tr / th.T_tr - 1);
+    EXPECT_NEAR(dx, dy, 1e-8); // the mean is parallel to u
+    excess.push_back(dx - delta_inf);
+    if (M == 1600)
     {
-      const Solved fe = solve(scene_text(M, u));
-      const double dx = fe.d.mean_velocity[0] / th.mean_velocity[0] - 1;
-      const double dy = fe.d.mean_velocity[1] / th.mean_velocity[1] - 1;
-      std::printf("kramers-moyal, M = %5g: mean/(gamma_g u/Gamma) - 1 = (%+.4e, %+.4e), "
-                  "minus delta_inf = %.3e: %+.4e; T_tr/T_L - 1 = %+.3e\n",
-                  M, dx, dy, delta_inf, dx - delta_inf, fe.d.T_tr / th.T_tr - 1);
-      EXPECT_NEAR(dx, dy, 1e-8); // the mean is parallel to u
-      excess.push_back(dx - delta_inf);
-      if (M == 1600)
-        EXPECT_LT(std::abs(dx), 2e-5);
+      EXPECT_LT(std::abs(dx), 2e-5);
     }
+  }
   EXPECT_NEAR(excess[0] / excess[1], 4.0, 0.4);
   EXPECT_NEAR(excess[1] / excess[2], 4.0, 0.4);
 }
@@ -405,33 +454,39 @@ TEST(KramersMoyalStationary, GasDriftMeanVelocity)
 // to the L2-projection error (1e-6 relative).
 TEST(KramersMoyalStationary, EnergyBalance)
 {
-  const std::string domain = "  set Domain half width = 64\n  set Core half width = 5\n";
-  const auto        run    = [&](const unsigned int degree, const unsigned int cells) {
-    const Solved fe = solve(scene_text(5, "",
-                                       domain + "  set Cells per thermal speed = " +
-                                         std::to_string(cells) + "\n",
-                                       "kramers-moyal",
-                                       "  set Element degree = " + std::to_string(degree) + "\n"));
+  const std::string domain =
+      "  set Domain half width = 64\n  set Core half width = 5\n";
+  const auto run = [&](const unsigned int degree, const unsigned int cells)
+  {
+    const Solved fe = solve(scene_text(
+        5,
+        "",
+        domain + "  set Cells per thermal speed = " + std::to_string(cells) + "\n",
+        "kramers-moyal",
+        "  set Element degree = " + std::to_string(degree) + "\n"));
     return fe.d.energy_balance / fe.d.energy_scale;
   };
   std::vector<double> q1;
   for (const unsigned int cells : {1u, 2u, 4u, 8u})
-    {
-      q1.push_back(run(1, cells));
-      std::printf("Q1, %u cells per thermal speed: energy balance / scale = %+.3e\n", cells,
-                  q1.back());
-    }
+  {
+    q1.push_back(run(1, cells));
+    std::printf("Q1, %u cells per thermal speed: energy balance / scale = %+.3e\n",
+                cells,
+                q1.back());
+  }
   const double order = std::log(std::abs(q1[2] / q1[3])) / std::log(2.0);
   std::printf("Q1 observed order of the energy balance: %.3f\n", order);
   EXPECT_NEAR(order, 2.0, 0.3);
   for (const unsigned int degree : {2u, 4u})
     for (const unsigned int cells : {1u, 2u})
-      {
-        const double r = run(degree, cells);
-        std::printf("Q%u, %u cells per thermal speed: energy balance / scale = %+.3e\n",
-                    degree, cells, r);
-        EXPECT_LT(std::abs(r), 1e-7);
-      }
+    {
+      const double r = run(degree, cells);
+      std::printf("Q%u, %u cells per thermal speed: energy balance / scale = %+.3e\n",
+                  degree,
+                  cells,
+                  r);
+      EXPECT_LT(std::abs(r), 1e-7);
+    }
 
   // Non-stationary: the projected initial Gaussian (T = 2, Initial condition
   // default) against the flux-form integral 2 pi int_0^inf 2 c J_r(c) c dc.
@@ -443,20 +498,23 @@ TEST(KramersMoyalStationary, EnergyBalance)
   const kernels::KramersMoyalCoefficients km(p, gs);
   const double M = 5, T0 = 2, gb = p.bath_drag, Tb = p.bath_temperature,
                k = km.jump_factor(), theta = T0 / M;
-  double rate = 0;
-  const unsigned int n = 200000;
+  double             rate  = 0;
+  const unsigned int n     = 200000;
   const double       c_max = 20 * std::sqrt(theta), dc = c_max / n;
   for (unsigned int i = 0; i < n; ++i)
-    {
-      const double c  = (i + 0.5) * dc;
-      const double P  = std::exp(-c * c / (2 * theta)) / (2 * M_PI * theta);
-      const double Jr = (km.drift_radial(c) * (1 + 1.5 * k) - gb / M * c) * P +
-                        (km.diffusion_parallel(c) + gb * Tb / (M * M)) * (c / theta) * P;
-      rate += 2 * M_PI * c * 2 * c * Jr * dc;
-    }
-  std::printf("Gaussian T = 2 at M = 5: FE energy rate %.10e, flux-form quadrature %.10e "
-              "(relative to the scale of the terms: %.3e)\n",
-              d.energy_balance, rate, d.energy_balance / d.energy_scale);
+  {
+    const double c  = (i + 0.5) * dc;
+    const double P  = std::exp(-c * c / (2 * theta)) / (2 * M_PI * theta);
+    const double Jr = (km.drift_radial(c) * (1 + 1.5 * k) - gb / M * c) * P +
+                      (km.diffusion_parallel(c) + gb * Tb / (M * M)) * (c / theta) * P;
+    rate += 2 * M_PI * c * 2 * c * Jr * dc;
+  }
+  std::printf(
+      "Gaussian T = 2 at M = 5: FE energy rate %.10e, flux-form quadrature %.10e "
+      "(relative to the scale of the terms: %.3e)\n",
+      d.energy_balance,
+      rate,
+      d.energy_balance / d.energy_scale);
   EXPECT_NEAR(d.energy_balance / rate, 1.0, 1e-6);
   EXPECT_GT(std::abs(d.energy_balance / d.energy_scale), 0.1);
 }
@@ -476,57 +534,77 @@ TEST(KramersMoyalStationary, EnergyBalance)
 // allowances 2e-4 and 2e-2.
 TEST(KramersMoyalTails, PowerLawSlopeOnTheFESolution)
 {
-  auto                s = make_scene(scene_text(2));
-  FokkerPlanckProblem problem(s.scene);
-  const auto          h     = problem.stationary_solution();
-  const auto          p     = paper_physics(2);
-  const auto          gas   = kernels::gas_state(p);
+  auto                                    s = make_scene(scene_text(2));
+  FokkerPlanckProblem                     problem(s.scene);
+  const auto                              h   = problem.stationary_solution();
+  const auto                              p   = paper_physics(2);
+  const auto                              gas = kernels::gas_state(p);
   const kernels::KramersMoyalCoefficients km(p, gas);
-  const double        sigma = std::sqrt(gas.T_g / p.gas_mass);
-  const double        k     = km.jump_factor();
-  const double        pexp  = kernels::kramers_moyal_tail_exponent(p);
-  const double        M     = p.intruder_mass;
-  const double A = -15 * p.bath_drag / (8 * M * k * k * gas.chi);
-  const double B = 9 * pexp / 4 * sigma * sigma;
+  const double                            sigma = std::sqrt(gas.T_g / p.gas_mass);
+  const double                            k     = km.jump_factor();
+  const double pexp       = kernels::kramers_moyal_tail_exponent(p);
+  const double M          = p.intruder_mass;
+  const double A          = -15 * p.bath_drag / (8 * M * k * k * gas.chi);
+  const double B          = 9 * pexp / 4 * sigma * sigma;
   const double half_width = problem.domain_half_width() * problem.units().velocity;
-  std::printf("M = 2: p = %.5f, A = %.4f sigma, B = %.4f sigma^2, half width %.1f sigma\n",
-              pexp, A / sigma, B / (sigma * sigma), half_width / sigma);
+  std::printf(
+      "M = 2: p = %.5f, A = %.4f sigma, B = %.4f sigma^2, half width %.1f sigma\n",
+      pexp,
+      A / sigma,
+      B / (sigma * sigma),
+      half_width / sigma);
   ASSERT_GT(half_width, 160 * sigma);
-  const auto g = [&](const double c) {
+  const auto g = [&](const double c)
+  {
     return (km.drift_radial(c) * (1 + 1.5 * k) - p.bath_drag / M * c) /
            (km.diffusion_parallel(c) + p.bath_drag * p.bath_temperature / (M * M));
   };
   const double r = 1 / std::sqrt(2.0);
   for (const double c1 : {20 * sigma, 40 * sigma, 80 * sigma})
+  {
+    const double c2 = 2 * c1;
+    const double L  = std::log(c2 / c1);
+    const double expected =
+        -pexp + A * (1 / c1 - 1 / c2) / L + B / 2 * (1 / (c1 * c1) - 1 / (c2 * c2)) / L;
+    double             exact = 0;
+    const unsigned int n     = 20000;
+    for (unsigned int i = 0; i < n; ++i)
+      exact += g(c1 + (i + 0.5) * (c2 - c1) / n) * (c2 - c1) / n;
+    exact /= L;
+    const double asymptotic_tolerance = B * sigma / (c1 * c1 * c1);
+    std::printf("  c = %g..%g sigma: asymptotic form %.5f, exact radial slope %.5f "
+                "(remainder %.1e, allowed %.1e)\n",
+                c1 / sigma,
+                c2 / sigma,
+                expected,
+                exact,
+                exact - expected,
+                asymptotic_tolerance);
+    EXPECT_NEAR(exact, expected, asymptotic_tolerance);
+    for (const Vec2 e : {Vec2{{r, r}},
+                         Vec2{{-r, r}},
+                         Vec2{{-r, -r}},
+                         Vec2{{r, -r}},
+                         Vec2{{1, 0}},
+                         Vec2{{-1, 0}},
+                         Vec2{{0, 1}},
+                         Vec2{{0, -1}}})
     {
-      const double c2       = 2 * c1;
-      const double L        = std::log(c2 / c1);
-      const double expected = -pexp + A * (1 / c1 - 1 / c2) / L +
-                              B / 2 * (1 / (c1 * c1) - 1 / (c2 * c2)) / L;
-      double             exact = 0;
-      const unsigned int n     = 20000;
-      for (unsigned int i = 0; i < n; ++i)
-        exact += g(c1 + (i + 0.5) * (c2 - c1) / n) * (c2 - c1) / n;
-      exact /= L;
-      const double asymptotic_tolerance = B * sigma / (c1 * c1 * c1);
-      std::printf("  c = %g..%g sigma: asymptotic form %.5f, exact radial slope %.5f "
-                  "(remainder %.1e, allowed %.1e)\n",
-                  c1 / sigma, c2 / sigma, expected, exact, exact - expected,
-                  asymptotic_tolerance);
-      EXPECT_NEAR(exact, expected, asymptotic_tolerance);
-      for (const Vec2 e : {Vec2{{r, r}}, Vec2{{-r, r}}, Vec2{{-r, -r}}, Vec2{{r, -r}},
-                           Vec2{{1, 0}}, Vec2{{-1, 0}}, Vec2{{0, 1}}, Vec2{{0, -1}}})
-        {
-          const bool   diagonal = e[0] != 0 && e[1] != 0;
-          const double P1       = problem.density(h, {{c1 * e[0], c1 * e[1]}});
-          const double P2       = problem.density(h, {{c2 * e[0], c2 * e[1]}});
-          const double slope    = std::log(P2 / P1) / L;
-          const double fe_allowance = diagonal ? 2e-4 : 2e-2;
-          std::printf("    along (%+.2f, %+.2f): P = %.4e .. %.4e, FE log-log slope %.5f "
-                      "(exact - FE %+.1e)\n",
-                      e[0], e[1], P1, P2, slope, exact - slope);
-          EXPECT_NEAR(slope, exact, fe_allowance);
-          EXPECT_NEAR(slope, expected, asymptotic_tolerance + fe_allowance);
-        }
+      const bool   diagonal     = e[0] != 0 && e[1] != 0;
+      const double P1           = problem.density(h, {{c1 * e[0], c1 * e[1]}});
+      const double P2           = problem.density(h, {{c2 * e[0], c2 * e[1]}});
+      const double slope        = std::log(P2 / P1) / L;
+      const double fe_allowance = diagonal ? 2e-4 : 2e-2;
+      std::printf("    along (%+.2f, %+.2f): P = %.4e .. %.4e, FE log-log slope %.5f "
+                  "(exact - FE %+.1e)\n",
+                  e[0],
+                  e[1],
+                  P1,
+                  P2,
+                  slope,
+                  exact - slope);
+      EXPECT_NEAR(slope, exact, fe_allowance);
+      EXPECT_NEAR(slope, expected, asymptotic_tolerance + fe_allowance);
     }
+  }
 }
