@@ -259,9 +259,11 @@ namespace granbath
       prm.declare_entry("Absolute tolerance", "1e-12", Double(0),
                         "ARKODE absolute local error tolerance on the scaled density "
                         "P' = P v_s^2 (whose peak is about 1/(2 pi)).");
-      prm.declare_entry("Preconditioner", "ilu", Selection("ilu|direct"),
+      prm.declare_entry("Preconditioner", "auto", Selection("auto|ilu|direct"),
                         "Preconditioner of the GMRES stage solves: ILU(0) or a sparse "
-                        "direct (UMFPACK) factorisation of M - gamma K.");
+                        "direct (UMFPACK) factorisation of M - gamma K. 'auto': ILU for "
+                        "the Ornstein-Uhlenbeck models (2.5x faster there), direct "
+                        "otherwise (ILU stalls on the tail-sized Kramers-Moyal meshes).");
     }
     prm.leave_subsection();
 
@@ -341,6 +343,9 @@ namespace granbath
     s.time.absolute_tolerance = prm.get_double("Absolute tolerance");
     s.time.preconditioner     = prm.get("Preconditioner");
     prm.leave_subsection();
+    if (s.time.preconditioner == "auto")
+      s.time.preconditioner =
+        (s.gas_model == "none" || s.gas_model == "langevin") ? "ilu" : "direct";
 
     prm.enter_subsection("Output");
     s.output.directory = prm.get("Directory");

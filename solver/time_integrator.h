@@ -6,11 +6,12 @@
 //
 // Implicit (DIRK): ARKODE is told the right-hand side is linear and time
 // independent, so each stage is one linear solve with A = M - gamma K. We solve
-// it with GMRES (relative residual 1e-10) preconditioned by ILU(0) (default) or
+// it with GMRES (relative residual 1e-10) preconditioned by ILU(0) or
 // a sparse direct (UMFPACK) factorisation of M - gamma0 K, rebuilt only when
 // gamma drifts by more than 20%. Measured on the M = 100 hot-start scene, ILU
 // needs ~8 iterations per stage and is 2.5x faster than the direct
-// factorisation (1 iteration, but each UMFPACK solve costs more). A rank-one
+// factorisation (1 iteration, but each UMFPACK solve costs more); on the
+// tail-sized Kramers-Moyal meshes ILU stalls, so "auto" picks direct there. A rank-one
 // correction after each solve restores the exact discrete mass balance
 // (1^T (M - gamma K) = c^T), so the mass stays at round-off however loose the
 // Krylov tolerance.
