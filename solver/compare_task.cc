@@ -211,11 +211,7 @@ namespace granbath
     const auto            start    = std::chrono::steady_clock::now();
     monte_carlo::Settings settings = monte_carlo_settings(scene);
     settings.progress              = scene.output.progress && !options.quiet;
-    const std::string directory    = options.output_directory.empty()
-                                         ? scene.output.directory
-                                         : options.output_directory;
-    prepare_output_directory(
-        directory, options.output_directory.empty() ? "Output/Directory" : "--output");
+    const std::string directory    = prepare_run_directory(scene, options);
     std::vector<std::string> models;
     for (const auto &e : effect_registry())
       if (e.slot == "Gas model")

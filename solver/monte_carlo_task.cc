@@ -230,11 +230,7 @@ namespace granbath
     // Settings first: a bad value must fail before anything is created.
     monte_carlo::Settings settings = monte_carlo_settings(scene);
     settings.progress              = scene.output.progress && !options.quiet;
-    const std::string directory    = options.output_directory.empty()
-                                         ? scene.output.directory
-                                         : options.output_directory;
-    prepare_output_directory(
-        directory, options.output_directory.empty() ? "Output/Directory" : "--output");
+    const std::string directory    = prepare_run_directory(scene, options);
     const auto theory = scene.reference_theory();
     const auto gas    = scene.gas_state();
     if (!options.quiet)

@@ -124,6 +124,16 @@ namespace granbath
             {"bath", scene.bath},         {"gas_model", scene.gas_model}};
   }
 
+  std::string
+  prepare_run_directory(const Scene &scene, const RunOptions &options)
+  {
+    const bool        from_command_line = !options.output_directory.empty();
+    const std::string directory =
+      from_command_line ? options.output_directory : scene.output.directory;
+    prepare_output_directory(directory, from_command_line ? "--output" : "Output/Directory");
+    return directory;
+  }
+
   nlohmann::json
   run_scene(const Scene &scene, const RunOptions &options)
   {
@@ -133,11 +143,7 @@ namespace granbath
       return run_compare_task(scene, options);
 
     const auto        wall_start = std::chrono::steady_clock::now();
-    const std::string directory =
-      options.output_directory.empty() ? scene.output.directory : options.output_directory;
-    prepare_output_directory(directory, options.output_directory.empty()
-                                          ? "Output/Directory"
-                                          : "--output");
+    const std::string directory = prepare_run_directory(scene, options);
 
     FokkerPlanckProblem problem(scene);
     const auto          theory = scene.reference_theory();

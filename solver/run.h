@@ -16,6 +16,11 @@ namespace granbath
     bool        quiet = false;    ///< no progress line, no report on stdout
   };
 
+  /// The run's output directory (--output over Output/Directory), created and
+  /// checked writable; throws a user-facing error naming the parameter.
+  std::string
+  prepare_run_directory(const Scene &scene, const RunOptions &options);
+
   /// Run \p scene; returns the summary that was written to summary.json.
   /// Task = monte-carlo and Task = compare are handed to monte_carlo_task.h and
   /// compare_task.h.
