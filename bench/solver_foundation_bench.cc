@@ -25,13 +25,17 @@ namespace
   double
   now()
   {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
+    return std::chrono::duration<double>(
+               std::chrono::steady_clock::now().time_since_epoch())
+        .count();
   }
 
   std::string
-  scene_text(const std::string &task, const unsigned int degree, const double cells,
-             const std::string &initial, const double core = 0)
+  scene_text(const std::string &task,
+             const unsigned int degree,
+             const double       cells,
+             const std::string &initial,
+             const double       core = 0)
   {
     return "set Task = " + task + R"(
 subsection Physics
@@ -44,10 +48,12 @@ end
 subsection Mesh
   set Cells per thermal speed = )" +
            std::to_string(cells) + R"(
-  set Core half width = )" + std::to_string(core) + R"(
+  set Core half width = )" +
+           std::to_string(core) + R"(
 end
 subsection Initial condition
-)" + initial + R"(
+)" + initial +
+           R"(
 end
 subsection Output
   set Progress = false
@@ -58,26 +64,36 @@ end
   void
   evolve_row(const char *label, const std::string &text, const double t_end)
   {
-    auto         f     = granbath::testing::make_scene(text);
-    const double start = now();
+    auto                f     = granbath::testing::make_scene(text);
+    const double        start = now();
     FokkerPlanckProblem problem(f.scene);
     auto                h = problem.initial_condition();
     Diagnostics         last{};
-    const auto          stats = integrate_linear_system(
-      problem.mass_matrix(), problem.operator_matrix(), f.scene.time, problem.dof_weights(),
-      0.0, {t_end}, h,
-      [&](double t, const dealii::Vector<double> &y, const TimeIntegrationStatistics &) {
-        last = problem.diagnostics(y, t);
-      });
-    const double wall = now() - start;
-    std::printf("| %s | Q%u | %g | %s | %u | %s | %ld | %.2e | %.2e | %.2f |\n", label,
-                f.scene.degree, f.scene.mesh.cells_per_thermal_speed,
+    const auto          stats = integrate_linear_system(problem.mass_matrix(),
+                                               problem.operator_matrix(),
+                                               f.scene.time,
+                                               problem.dof_weights(),
+                                               0.0,
+                                               {t_end},
+                                               h,
+                                               [&](double                        t,
+                                                   const dealii::Vector<double> &y,
+                                                   const TimeIntegrationStatistics &)
+                                               { last = problem.diagnostics(y, t); });
+    const double        wall  = now() - start;
+    std::printf("| %s | Q%u | %g | %s | %u | %s | %ld | %.2e | %.2e | %.2f |\n",
+                label,
+                f.scene.degree,
+                f.scene.mesh.cells_per_thermal_speed,
                 f.scene.mesh.core_half_width > 0
-                  ? std::to_string(int(f.scene.mesh.core_half_width)).c_str()
-                  : "auto",
+                    ? std::to_string(int(f.scene.mesh.core_half_width)).c_str()
+                    : "auto",
                 problem.n_dofs(),
                 problem.unknown_kind() == Unknown::density ? "density" : "ratio",
-                stats.n_steps, last.L2_exact, last.L2_exact_relative, wall);
+                stats.n_steps,
+                last.L2_exact,
+                last.L2_exact_relative,
+                wall);
   }
 } // namespace
 
@@ -85,24 +101,31 @@ int
 main()
 {
   std::printf("## (a) stationary solve, M = 100\n\n");
-  std::printf("| degree | cells per thermal speed | dofs | rel. error of T_tr | wall s |\n");
+  std::printf(
+      "| degree | cells per thermal speed | dofs | rel. error of T_tr | wall s |\n");
   std::printf("|---|---|---|---|---|\n");
-  for (const auto &[degree, cells] : {std::pair{2u, 0.5}, std::pair{3u, 1.0}, std::pair{4u, 1.0}})
-    {
-      auto         f     = granbath::testing::make_scene(scene_text("stationary", degree, cells, ""));
-      const double start = now();
-      FokkerPlanckProblem problem(f.scene);
-      const auto          d    = problem.diagnostics(problem.stationary_solution(), 0.0);
-      const double        wall = now() - start;
-      std::printf("| Q%u | %g | %u | %.1e | %.3f |\n", degree, cells, problem.n_dofs(),
-                  std::abs(d.T_tr / f.scene.reference_theory().T_tr - 1), wall);
-    }
+  for (const auto &[degree, cells] :
+       {std::pair{2u, 0.5}, std::pair{3u, 1.0}, std::pair{4u, 1.0}})
+  {
+    auto f = granbath::testing::make_scene(scene_text("stationary", degree, cells, ""));
+    const double        start = now();
+    FokkerPlanckProblem problem(f.scene);
+    const auto          d    = problem.diagnostics(problem.stationary_solution(), 0.0);
+    const double        wall = now() - start;
+    std::printf("| Q%u | %g | %u | %.1e | %.3f |\n",
+                degree,
+                cells,
+                problem.n_dofs(),
+                std::abs(d.T_tr / f.scene.reference_theory().T_tr - 1),
+                wall);
+  }
 
   std::printf("\n## (b) 10 relaxation times from a Gaussian at T_b, and (c) hot offset "
               "start, 1 relaxation time\n\n");
-  std::printf("| case | degree | cells per thermal speed | core half width | dofs | unknown "
-              "| steps | L2 error | relative L2 | wall s |\n"
-              "|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "| case | degree | cells per thermal speed | core half width | dofs | unknown "
+      "| steps | L2 error | relative L2 | wall s |\n"
+      "|---|---|---|---|---|---|---|---|---|---|\n");
   struct Resolution
   {
     unsigned int degree;
@@ -110,11 +133,15 @@ main()
   };
   for (const auto &r : {Resolution{3, 1, 0}, Resolution{4, 1, 0}, Resolution{5, 1, 6}})
     evolve_row("(b) T0 = T_b, t = 10",
-               scene_text("evolve", r.degree, r.cells, "  set Temperature = 1", r.core), 10.0);
+               scene_text("evolve", r.degree, r.cells, "  set Temperature = 1", r.core),
+               10.0);
   for (const auto &r : {Resolution{3, 1, 0}, Resolution{4, 1, 5}, Resolution{5, 1, 5}})
     evolve_row("(c) hot offset, t = 1",
-               scene_text("evolve", r.degree, r.cells,
-                          "  set Temperature = 1\n  set Mean velocity = 0.1, 0.05", r.core),
+               scene_text("evolve",
+                          r.degree,
+                          r.cells,
+                          "  set Temperature = 1\n  set Mean velocity = 0.1, 0.05",
+                          r.core),
                1.0);
   return 0;
 }

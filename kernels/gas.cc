@@ -36,13 +36,12 @@ namespace granbath::kernels
                      (1.0 - restitution * restitution) / (2.0 * bath_drag);
     if (a == 0.0)
       return bath_temperature;
-    const auto f = [&](const double T) {
-      return T + a * T * std::sqrt(T) - bath_temperature;
-    };
+    const auto f = [&](const double T)
+    { return T + a * T * std::sqrt(T) - bath_temperature; };
     std::uintmax_t max_iter = 200;
     const auto     tol      = boost::math::tools::eps_tolerance<double>(52);
     const auto [lo, hi] =
-      boost::math::tools::toms748_solve(f, 0.0, bath_temperature, tol, max_iter);
+        boost::math::tools::toms748_solve(f, 0.0, bath_temperature, tol, max_iter);
     // Pick the end of the final bracket with the smaller residual.
     return std::abs(f(lo)) <= std::abs(f(hi)) ? lo : hi;
   }
@@ -57,7 +56,7 @@ namespace granbath::kernels
     s.chi   = s.g2 / s.l0;
     s.chi_g = s.g2 * s.n * (2.0 * p.gas_radius);
     s.T_g   = gas_temperature(
-      p.bath_temperature, p.bath_drag, s.chi_g, p.gas_mass, p.restitution);
+        p.bath_temperature, p.bath_drag, s.chi_g, p.gas_mass, p.restitution);
     return s;
   }
 

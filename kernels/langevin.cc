@@ -13,17 +13,17 @@ namespace granbath::kernels
   {
     if (!bath && !gas_collisions)
       throw std::invalid_argument(
-        "langevin_theory: at least one of bath and gas must act");
+          "langevin_theory: at least one of bath and gas must act");
     LangevinTheory t{};
     t.intruder_mass = p.intruder_mass;
     t.T_g           = gas.T_g;
-    t.omega0    = gas.chi * std::sqrt(2.0 * M_PI) * std::sqrt(gas.T_g / p.gas_mass);
-    t.T_g_prime = 0.5 * (1.0 + p.restitution) * gas.T_g;
-    t.gamma_g   = gas_collisions ? t.omega0 * (1.0 + p.restitution) * p.gas_mass : 0.0;
-    t.gamma_b   = bath ? p.bath_drag : 0.0;
-    t.Gamma     = t.gamma_b + t.gamma_g;
-    t.T_tr = (t.gamma_b * p.bath_temperature + t.gamma_g * t.T_g_prime) / t.Gamma;
-    t.D_tr = t.T_tr / t.Gamma;
+    t.omega0        = gas.chi * std::sqrt(2.0 * M_PI) * std::sqrt(gas.T_g / p.gas_mass);
+    t.T_g_prime     = 0.5 * (1.0 + p.restitution) * gas.T_g;
+    t.gamma_g = gas_collisions ? t.omega0 * (1.0 + p.restitution) * p.gas_mass : 0.0;
+    t.gamma_b = bath ? p.bath_drag : 0.0;
+    t.Gamma   = t.gamma_b + t.gamma_g;
+    t.T_tr    = (t.gamma_b * p.bath_temperature + t.gamma_g * t.T_g_prime) / t.Gamma;
+    t.D_tr    = t.T_tr / t.Gamma;
     for (unsigned int i = 0; i < 2; ++i)
       t.mean_velocity[i] = t.gamma_g * p.gas_mean_velocity[i] / t.Gamma;
     return t;

@@ -19,11 +19,11 @@ namespace granbath::meshes
         return w;
       double sum = 0, width = h;
       while (sum + 0.5 * width < length)
-        {
-          w.push_back(width);
-          sum += width;
-          width *= g;
-        }
+      {
+        w.push_back(width);
+        sum += width;
+        width *= g;
+      }
       if (w.empty())
         w.push_back(length), sum = length;
       for (auto &x : w)
@@ -35,17 +35,20 @@ namespace granbath::meshes
   std::vector<double>
   cell_widths(const AxisLayout &a)
   {
-    const double core_lower = std::max(a.lower, a.core_lower);
-    const double core_upper = std::min(a.upper, a.core_upper);
+    const double       core_lower = std::max(a.lower, a.core_lower);
+    const double       core_upper = std::min(a.upper, a.core_upper);
     const unsigned int n_core =
-      std::max(1u, static_cast<unsigned int>(std::ceil((core_upper - core_lower) / a.cell_width - 1e-9)));
+        std::max(1u,
+                 static_cast<unsigned int>(
+                     std::ceil((core_upper - core_lower) / a.cell_width - 1e-9)));
     std::vector<double> widths;
     auto left = graded(core_lower - a.lower, a.cell_width * a.grading, a.grading);
     std::reverse(left.begin(), left.end());
     widths.insert(widths.end(), left.begin(), left.end());
     for (unsigned int i = 0; i < n_core; ++i)
       widths.push_back((core_upper - core_lower) / n_core);
-    const auto right = graded(a.upper - core_upper, a.cell_width * a.grading, a.grading);
+    const auto right =
+        graded(a.upper - core_upper, a.cell_width * a.grading, a.grading);
     widths.insert(widths.end(), right.begin(), right.end());
     return widths;
   }
@@ -56,10 +59,10 @@ namespace granbath::meshes
     std::array<std::array<double, 2>, 2> box{{{{1e300, -1e300}}, {{1e300, -1e300}}}};
     for (const auto &p : pairs)
       for (unsigned int d = 0; d < 2; ++d)
-        {
-          box[d][0] = std::min(box[d][0], p[d] - n_sigmas * p[2]);
-          box[d][1] = std::max(box[d][1], p[d] + n_sigmas * p[2]);
-        }
+      {
+        box[d][0] = std::min(box[d][0], p[d] - n_sigmas * p[2]);
+        box[d][1] = std::max(box[d][1], p[d] + n_sigmas * p[2]);
+      }
     return box;
   }
 
@@ -70,6 +73,9 @@ namespace granbath::meshes
   {
     const std::vector<std::vector<double>> steps = {cell_widths(x), cell_widths(y)};
     dealii::GridGenerator::subdivided_hyper_rectangle(
-      tria, steps, dealii::Point<2>(x.lower, y.lower), dealii::Point<2>(x.upper, y.upper));
+        tria,
+        steps,
+        dealii::Point<2>(x.lower, y.lower),
+        dealii::Point<2>(x.upper, y.upper));
   }
 } // namespace granbath::meshes

@@ -208,10 +208,10 @@ namespace granbath
   nlohmann::json
   run_compare_task(const Scene &scene, const RunOptions &options)
   {
-    const auto            start    = std::chrono::steady_clock::now();
-    monte_carlo::Settings settings = monte_carlo_settings(scene);
-    settings.progress              = scene.output.progress && !options.quiet;
-    const std::string directory    = prepare_run_directory(scene, options);
+    const auto            start        = std::chrono::steady_clock::now();
+    monte_carlo::Settings settings     = monte_carlo_settings(scene);
+    settings.progress                  = scene.output.progress && !options.quiet;
+    const std::string        directory = prepare_run_directory(scene, options);
     std::vector<std::string> models;
     for (const auto &e : effect_registry())
       if (e.slot == "Gas model")

@@ -33,7 +33,8 @@ namespace granbath
   using Vec2 = std::array<double, 2>;
   using Mat2 = std::array<std::array<double, 2>, 2>;
 
-  /// Flux coefficients at a set of points, physical units: J = drift P - diffusion grad P.
+  /// Flux coefficients at a set of points, physical units: J = drift P - diffusion grad
+  /// P.
   struct FluxCoefficients
   {
     std::vector<Vec2> drift;

@@ -21,7 +21,8 @@ namespace granbath
 
     void
     no_parameters(dealii::ParameterHandler &)
-    {}
+    {
+    }
   } // namespace
 
   const std::vector<EffectEntry> &
@@ -29,13 +30,25 @@ namespace granbath
   {
     // One line per effect.
     static const std::vector<EffectEntry> registry = {
-      {"bath", "Bath", "", "thermal bath on the intruder: drag gamma_b, temperature T_b",
-       no_parameters, make<effects::Bath>},
-      {"langevin", "Gas model", "", "gas collisions, large-mass Langevin limit (Sec. 3.2)",
-       no_parameters, make<effects::LangevinGas>},
-      {"kramers-moyal", "Gas model", "Kramers-Moyal",
-       "gas collisions, exact-coefficient Kramers-Moyal operator truncated at 2nd order",
-       effects::KramersMoyalGas::declare_parameters, effects::KramersMoyalGas::create},
+        {"bath",
+         "Bath",
+         "",
+         "thermal bath on the intruder: drag gamma_b, temperature T_b",
+         no_parameters,
+         make<effects::Bath>},
+        {"langevin",
+         "Gas model",
+         "",
+         "gas collisions, large-mass Langevin limit (Sec. 3.2)",
+         no_parameters,
+         make<effects::LangevinGas>},
+        {"kramers-moyal",
+         "Gas model",
+         "Kramers-Moyal",
+         "gas collisions, exact-coefficient Kramers-Moyal operator truncated at 2nd "
+         "order",
+         effects::KramersMoyalGas::declare_parameters,
+         effects::KramersMoyalGas::create},
     };
     return registry;
   }

@@ -24,7 +24,7 @@ namespace granbath
     std::function<void(dealii::ParameterHandler &)> declare_parameters;
     std::function<std::unique_ptr<Effect>(const EffectContext &,
                                           dealii::ParameterHandler &)>
-      create;
+        create;
   };
 
   const std::vector<EffectEntry> &

@@ -29,7 +29,7 @@ namespace granbath
     seconds_since(const std::chrono::steady_clock::time_point &start)
     {
       return std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
-        .count();
+          .count();
     }
 
     /// Isotropic Gaussian density in scaled units.
@@ -48,49 +48,46 @@ namespace granbath
     std::vector<std::unique_ptr<Effect>>
     make_scene_effects(const Scene &scene)
     {
-      const kernels::GasState gas = scene.gas_state();
-      const EffectContext     context{scene.physics, gas};
+      const kernels::GasState              gas = scene.gas_state();
+      const EffectContext                  context{scene.physics, gas};
       std::vector<std::unique_ptr<Effect>> effects;
       for (const auto &name : scene.active_effects())
         for (const auto &entry : effect_registry())
           if (entry.name == name)
+          {
+            if (scene.parameters != nullptr)
             {
-              if (scene.parameters != nullptr)
-                {
-                  scene.parameters->enter_subsection("Effects");
-                  if (!entry.subsection.empty())
-                    scene.parameters->enter_subsection(entry.subsection);
-                }
-              // Without a parsed handler (scenes built in code) the effect
-              // reads its declared defaults.
-              ParameterHandler dummy;
-              entry.declare_parameters(dummy);
-              effects.push_back(
-                entry.create(context, scene.parameters ? *scene.parameters : dummy));
-              if (scene.parameters != nullptr)
-                {
-                  if (!entry.subsection.empty())
-                    scene.parameters->leave_subsection();
-                  scene.parameters->leave_subsection();
-                }
+              scene.parameters->enter_subsection("Effects");
+              if (!entry.subsection.empty())
+                scene.parameters->enter_subsection(entry.subsection);
             }
+            // Without a parsed handler (scenes built in code) the effect
+            // reads its declared defaults.
+            ParameterHandler dummy;
+            entry.declare_parameters(dummy);
+            effects.push_back(
+                entry.create(context, scene.parameters ? *scene.parameters : dummy));
+            if (scene.parameters != nullptr)
+            {
+              if (!entry.subsection.empty())
+                scene.parameters->leave_subsection();
+              scene.parameters->leave_subsection();
+            }
+          }
       return effects;
     }
   } // namespace
 
   FokkerPlanckProblem::FokkerPlanckProblem(const Scene &scene_)
-    : FokkerPlanckProblem(scene_, make_scene_effects(scene_))
-  {}
+      : FokkerPlanckProblem(scene_, make_scene_effects(scene_))
+  {
+  }
 
-  FokkerPlanckProblem::FokkerPlanckProblem(const Scene                         &scene_,
-                                           std::vector<std::unique_ptr<Effect>> effects_)
-    : scene(scene_)
-    , gas(scene_.gas_state())
-    , theory(scene_.reference_theory())
-    , unknown(scene_.unknown())
-    , effects(std::move(effects_))
-    , fe(scene_.degree)
-    , dof_handler(triangulation)
+  FokkerPlanckProblem::FokkerPlanckProblem(
+      const Scene &scene_, std::vector<std::unique_ptr<Effect>> effects_)
+      : scene(scene_), gas(scene_.gas_state()), theory(scene_.reference_theory()),
+        unknown(scene_.unknown()), effects(std::move(effects_)), fe(scene_.degree),
+        dof_handler(triangulation)
   {
     scaled.T_ref    = theory.T_tr;
     scaled.M        = scene.physics.intruder_mass;
@@ -101,10 +98,10 @@ namespace granbath
 
     bool all_ou = true;
     for (const auto &e : effects)
-      {
-        names.push_back(e->name());
-        all_ou = all_ou && e->is_ornstein_uhlenbeck();
-      }
+    {
+      names.push_back(e->name());
+      all_ou = all_ou && e->is_ornstein_uhlenbeck();
+    }
     exact_transient = all_ou && scene.initial.type == "gaussian";
 
     setup_mesh();
@@ -149,38 +146,38 @@ namespace granbath
   void
   FokkerPlanckProblem::setup_mesh()
   {
-    const auto &m = scene.mesh;
+    const auto                          &m = scene.mesh;
     std::array<std::array<double, 2>, 2> box;
     if (m.half_width > 0)
-      {
-        for (unsigned int d = 0; d < 2; ++d)
-          box[d] = {{reference_mean[d] - m.half_width, reference_mean[d] + m.half_width}};
-      }
+    {
+      for (unsigned int d = 0; d < 2; ++d)
+        box[d] = {{reference_mean[d] - m.half_width, reference_mean[d] + m.half_width}};
+    }
     else
-      {
-        std::vector<std::array<double, 3>> covered = {
+    {
+      std::vector<std::array<double, 3>> covered = {
           {{reference_mean[0], reference_mean[1], 1.0}}};
-        if (scene.task == Task::evolve && scene.initial.type == "gaussian")
-          covered.push_back({{scene.initial.mean[0] / scaled.velocity,
-                              scene.initial.mean[1] / scaled.velocity,
-                              std::sqrt(scene.initial.temperature / scaled.T_ref)}});
-        box = meshes::covering_box(covered, m.n_sigmas);
-        // Heavy-tailed effects (power laws): also cover the radius that leaves
-        // at most their tolerance of the fourth moment outside; the graded mesh
-        // keeps the far region cheap.
-        double tolerance = 0;
-        for (const auto &e : effects)
-          if (e->tail_tolerance() > 0)
-            tolerance = tolerance > 0 ? std::min(tolerance, e->tail_tolerance())
-                                      : e->tail_tolerance();
-        if (tolerance > 0)
-          {
-            const double radius = tail_radius(tolerance);
-            for (unsigned int d = 0; d < 2; ++d)
-              box[d] = {{std::min(box[d][0], reference_mean[d] - radius),
-                         std::max(box[d][1], reference_mean[d] + radius)}};
-          }
+      if (scene.task == Task::evolve && scene.initial.type == "gaussian")
+        covered.push_back({{scene.initial.mean[0] / scaled.velocity,
+                            scene.initial.mean[1] / scaled.velocity,
+                            std::sqrt(scene.initial.temperature / scaled.T_ref)}});
+      box = meshes::covering_box(covered, m.n_sigmas);
+      // Heavy-tailed effects (power laws): also cover the radius that leaves
+      // at most their tolerance of the fourth moment outside; the graded mesh
+      // keeps the far region cheap.
+      double tolerance = 0;
+      for (const auto &e : effects)
+        if (e->tail_tolerance() > 0)
+          tolerance = tolerance > 0 ? std::min(tolerance, e->tail_tolerance())
+                                    : e->tail_tolerance();
+      if (tolerance > 0)
+      {
+        const double radius = tail_radius(tolerance);
+        for (unsigned int d = 0; d < 2; ++d)
+          box[d] = {{std::min(box[d][0], reference_mean[d] - radius),
+                     std::max(box[d][1], reference_mean[d] + radius)}};
       }
+    }
     // Uniform core: a fixed half width around the stationary mean if given,
     // else the box covering 'Core thermal speeds' of every distribution above.
     std::array<std::array<double, 2>, 2> core = box;
@@ -189,31 +186,31 @@ namespace granbath
         core[d] = {{reference_mean[d] - m.core_half_width,
                     reference_mean[d] + m.core_half_width}};
     else if (m.half_width == 0 && m.core_sigmas < m.n_sigmas)
-      {
-        std::vector<std::array<double, 3>> covered = {
+    {
+      std::vector<std::array<double, 3>> covered = {
           {{reference_mean[0], reference_mean[1], 1.0}}};
-        if (scene.task == Task::evolve && scene.initial.type == "gaussian")
-          covered.push_back({{scene.initial.mean[0] / scaled.velocity,
-                              scene.initial.mean[1] / scaled.velocity,
-                              std::sqrt(scene.initial.temperature / scaled.T_ref)}});
-        core = meshes::covering_box(covered, m.core_sigmas);
-      }
+      if (scene.task == Task::evolve && scene.initial.type == "gaussian")
+        covered.push_back({{scene.initial.mean[0] / scaled.velocity,
+                            scene.initial.mean[1] / scaled.velocity,
+                            std::sqrt(scene.initial.temperature / scaled.T_ref)}});
+      core = meshes::covering_box(covered, m.core_sigmas);
+    }
     std::array<meshes::AxisLayout, 2> axes;
     for (unsigned int d = 0; d < 2; ++d)
-      {
-        axes[d].lower      = box[d][0];
-        axes[d].upper      = box[d][1];
-        axes[d].core_lower = core[d][0];
-        axes[d].core_upper = core[d][1];
-        // Resolve the narrowest distribution the run carries: a start colder
-        // than the stationary state needs proportionally smaller cells.
-        const double narrowest =
+    {
+      axes[d].lower      = box[d][0];
+      axes[d].upper      = box[d][1];
+      axes[d].core_lower = core[d][0];
+      axes[d].core_upper = core[d][1];
+      // Resolve the narrowest distribution the run carries: a start colder
+      // than the stationary state needs proportionally smaller cells.
+      const double narrowest =
           (scene.task == Task::evolve && scene.initial.type == "gaussian")
-            ? std::min(1.0, std::sqrt(scene.initial.temperature / scaled.T_ref))
-            : 1.0;
-        axes[d].cell_width = narrowest / m.cells_per_thermal_speed;
-        axes[d].grading    = m.grading;
-      }
+              ? std::min(1.0, std::sqrt(scene.initial.temperature / scaled.T_ref))
+              : 1.0;
+      axes[d].cell_width = narrowest / m.cells_per_thermal_speed;
+      axes[d].grading    = m.grading;
+    }
     meshes::make_velocity_mesh(triangulation, axes[0], axes[1]);
     dof_handler.distribute_dofs(fe);
     this->box = box;
@@ -225,16 +222,16 @@ namespace granbath
     // Keep the ratio only while P0/G stays below 1e6 on the mesh vertices.
     if (scene.unknown_name == "auto" && unknown == Unknown::gaussian_ratio &&
         scene.task == Task::evolve)
-      {
-        const auto p0 = initial_density();
-        double     log_max_ratio = -1e300;
-        for (const auto &v : triangulation.get_vertices())
-          log_max_ratio = std::max(log_max_ratio,
-                                   std::log(std::max(p0(v), 1e-300)) -
+    {
+      const auto p0            = initial_density();
+      double     log_max_ratio = -1e300;
+      for (const auto &v : triangulation.get_vertices())
+        log_max_ratio = std::max(log_max_ratio,
+                                 std::log(std::max(p0(v), 1e-300)) -
                                      std::log(gaussian(v, reference_mean, 1.0)));
-        if (log_max_ratio > std::log(1e6))
-          unknown = Unknown::density;
-      }
+      if (log_max_ratio > std::log(1e6))
+        unknown = Unknown::density;
+    }
 
     DynamicSparsityPattern dsp(dof_handler.n_dofs());
     DoFTools::make_sparsity_pattern(dof_handler, dsp);
@@ -256,9 +253,9 @@ namespace granbath
     // moment beyond s is int_s^inf s'^5 P ds' (2D measure s ds times s^4); past
     // the last grid point it is extrapolated from the local power law.
     const double       s_min = 1e-3, s_max = max_tail_radius;
-    const unsigned int n     = 4000;
-    const double       drift_factor     = scaled.time / scaled.velocity;
-    const double       diffusion_factor = scaled.time / (scaled.velocity * scaled.velocity);
+    const unsigned int n            = 4000;
+    const double       drift_factor = scaled.time / scaled.velocity;
+    const double diffusion_factor   = scaled.time / (scaled.velocity * scaled.velocity);
 
     std::vector<double> s(n + 1);
     s[0] = 0;
@@ -267,53 +264,53 @@ namespace granbath
 
     double radius = 0;
     for (const Vec2 e : {Vec2{{1, 0}}, Vec2{{-1, 0}}, Vec2{{0, 1}}, Vec2{{0, -1}}})
+    {
+      std::vector<Vec2> velocities(n + 1);
+      for (unsigned int i = 0; i <= n; ++i)
+        for (unsigned int d = 0; d < 2; ++d)
+          velocities[i][d] = (reference_mean[d] + s[i] * e[d]) * scaled.velocity;
+      FluxCoefficients c;
+      c.reset(n + 1);
+      for (const auto &effect : effects)
+        effect->add_flux_coefficients(velocities, c);
+      // g = d ln P/ds, scaled.
+      std::vector<double> g(n + 1), log_f(n + 1);
+      for (unsigned int i = 0; i <= n; ++i)
       {
-        std::vector<Vec2> velocities(n + 1);
-        for (unsigned int i = 0; i <= n; ++i)
-          for (unsigned int d = 0; d < 2; ++d)
-            velocities[i][d] = (reference_mean[d] + s[i] * e[d]) * scaled.velocity;
-        FluxCoefficients c;
-        c.reset(n + 1);
-        for (const auto &effect : effects)
-          effect->add_flux_coefficients(velocities, c);
-        // g = d ln P/ds, scaled.
-        std::vector<double> g(n + 1), log_f(n + 1);
-        for (unsigned int i = 0; i <= n; ++i)
-          {
-            double a = 0, b = 0;
-            for (unsigned int k = 0; k < 2; ++k)
-              {
-                a += drift_factor * c.drift[i][k] * e[k];
-                for (unsigned int l = 0; l < 2; ++l)
-                  b += diffusion_factor * e[k] * c.diffusion[i][k][l] * e[l];
-              }
-            g[i] = a / b;
-          }
-        // log of f = s^5 P, trapezoid for ln P; f(0) = 0.
-        double log_P = 0, log_f_max = -1e300;
-        log_f[0]     = -1e300;
-        for (unsigned int i = 1; i <= n; ++i)
-          {
-            log_P += 0.5 * (g[i] + g[i - 1]) * (s[i] - s[i - 1]);
-            log_f[i]  = 5 * std::log(s[i]) + log_P;
-            log_f_max = std::max(log_f_max, log_f[i]);
-          }
-        // Beyond s_max: f ~ s^q with q = 5 + s g; finite only for q < -1.
-        const double q = 5 + s[n] * g[n];
-        if (!(q < -1))
-          return max_tail_radius; // the fourth moment diverges: cap
-        std::vector<double> outside(n + 1); // int_{s_i}^inf f / f_max
-        outside[n] = std::exp(log_f[n] - log_f_max) * s[n] / (-1 - q);
-        for (unsigned int i = n; i-- > 0;)
-          outside[i] = outside[i + 1] + 0.5 *
+        double a = 0, b = 0;
+        for (unsigned int k = 0; k < 2; ++k)
+        {
+          a += drift_factor * c.drift[i][k] * e[k];
+          for (unsigned int l = 0; l < 2; ++l)
+            b += diffusion_factor * e[k] * c.diffusion[i][k][l] * e[l];
+        }
+        g[i] = a / b;
+      }
+      // log of f = s^5 P, trapezoid for ln P; f(0) = 0.
+      double log_P = 0, log_f_max = -1e300;
+      log_f[0] = -1e300;
+      for (unsigned int i = 1; i <= n; ++i)
+      {
+        log_P += 0.5 * (g[i] + g[i - 1]) * (s[i] - s[i - 1]);
+        log_f[i]  = 5 * std::log(s[i]) + log_P;
+        log_f_max = std::max(log_f_max, log_f[i]);
+      }
+      // Beyond s_max: f ~ s^q with q = 5 + s g; finite only for q < -1.
+      const double q = 5 + s[n] * g[n];
+      if (!(q < -1))
+        return max_tail_radius;           // the fourth moment diverges: cap
+      std::vector<double> outside(n + 1); // int_{s_i}^inf f / f_max
+      outside[n] = std::exp(log_f[n] - log_f_max) * s[n] / (-1 - q);
+      for (unsigned int i = n; i-- > 0;)
+        outside[i] = outside[i + 1] + 0.5 *
                                           (std::exp(log_f[i] - log_f_max) +
                                            std::exp(log_f[i + 1] - log_f_max)) *
                                           (s[i + 1] - s[i]);
-        unsigned int i = 0;
-        while (i < n && outside[i] > tolerance * outside[0])
-          ++i;
-        radius = std::max(radius, s[i]);
-      }
+      unsigned int i = 0;
+      while (i < n && outside[i] > tolerance * outside[0])
+        ++i;
+      radius = std::max(radius, s[i]);
+    }
     return radius;
   }
 
@@ -326,92 +323,92 @@ namespace granbath
   void
   FokkerPlanckProblem::assemble()
   {
-    const auto     start = std::chrono::steady_clock::now();
-    const QGauss<2> quadrature(fe.degree + 2);
-    FEValues<2>     fe_values(fe,
+    const auto         start = std::chrono::steady_clock::now();
+    const QGauss<2>    quadrature(fe.degree + 2);
+    FEValues<2>        fe_values(fe,
                           quadrature,
                           update_values | update_gradients | update_quadrature_points |
-                            update_JxW_values);
+                              update_JxW_values);
     const unsigned int n_q = quadrature.size(), n_dofs_cell = fe.n_dofs_per_cell();
     FullMatrix<double> cell_mass(n_dofs_cell), cell_op(n_dofs_cell);
     Vector<double>     cell_c(n_dofs_cell);
     std::vector<types::global_dof_index> dofs(n_dofs_cell);
-    std::vector<Vec2>  velocities(n_q);
-    FluxCoefficients   coefficients;
-    std::vector<Tensor<1, 2>> drift_scaled(n_q);
-    std::vector<Tensor<2, 2>> diffusion_scaled(n_q);
-    std::vector<double>       w(n_q);
+    std::vector<Vec2>                    velocities(n_q);
+    FluxCoefficients                     coefficients;
+    std::vector<Tensor<1, 2>>            drift_scaled(n_q);
+    std::vector<Tensor<2, 2>>            diffusion_scaled(n_q);
+    std::vector<double>                  w(n_q);
 
     // J' = (tau/v_s) A P' - (tau/v_s^2) B grad' P'.
     const double drift_factor     = scaled.time / scaled.velocity;
     const double diffusion_factor = scaled.time / (scaled.velocity * scaled.velocity);
 
     for (const auto &cell : dof_handler.active_cell_iterators())
+    {
+      fe_values.reinit(cell);
+      for (unsigned int q = 0; q < n_q; ++q)
       {
-        fe_values.reinit(cell);
-        for (unsigned int q = 0; q < n_q; ++q)
-          {
-            const Point<2> &v = fe_values.quadrature_point(q);
-            velocities[q]     = {{v[0] * scaled.velocity, v[1] * scaled.velocity}};
-          }
-        const auto coefficient_start = std::chrono::steady_clock::now();
-        coefficients.reset(n_q);
-        for (const auto &e : effects)
-          e->add_flux_coefficients(velocities, coefficients);
-        coefficient_seconds += seconds_since(coefficient_start);
-
-        for (unsigned int q = 0; q < n_q; ++q)
-          {
-            const Point<2> &v = fe_values.quadrature_point(q);
-            w[q]              = weight(v);
-            Tensor<2, 2> B;
-            Tensor<1, 2> a;
-            for (unsigned int i = 0; i < 2; ++i)
-              {
-                a[i] = drift_factor * coefficients.drift[q][i];
-                for (unsigned int j = 0; j < 2; ++j)
-                  B[i][j] = diffusion_factor * coefficients.diffusion[q][i][j];
-              }
-            // A - B grad ln w, grad ln w = -(v - mean) for the Gaussian weight.
-            if (unknown == Unknown::gaussian_ratio)
-              {
-                Tensor<1, 2> c;
-                c[0] = v[0] - reference_mean[0];
-                c[1] = v[1] - reference_mean[1];
-                a += B * c;
-              }
-            drift_scaled[q]     = a;
-            diffusion_scaled[q] = B;
-          }
-
-        cell_mass = 0;
-        cell_op   = 0;
-        cell_c    = 0;
-        for (unsigned int q = 0; q < n_q; ++q)
-          {
-            const double wJxW = w[q] * fe_values.JxW(q);
-            for (unsigned int i = 0; i < n_dofs_cell; ++i)
-              {
-                const double        phi_i      = fe_values.shape_value(i, q);
-                const Tensor<1, 2> &grad_phi_i = fe_values.shape_grad(i, q);
-                const Tensor<1, 2>  Bt_grad_i  = transpose(diffusion_scaled[q]) * grad_phi_i;
-                const double        a_grad_i   = drift_scaled[q] * grad_phi_i;
-                cell_c(i) += phi_i * wJxW;
-                for (unsigned int j = 0; j < n_dofs_cell; ++j)
-                  {
-                    const double phi_j = fe_values.shape_value(j, q);
-                    cell_mass(i, j) += phi_i * phi_j * wJxW;
-                    cell_op(i, j) +=
-                      (a_grad_i * phi_j - Bt_grad_i * fe_values.shape_grad(j, q)) * wJxW;
-                  }
-              }
-          }
-        cell->get_dof_indices(dofs);
-        mass.add(dofs, cell_mass);
-        op.add(dofs, cell_op);
-        for (unsigned int i = 0; i < n_dofs_cell; ++i)
-          mass_functional(dofs[i]) += cell_c(i);
+        const Point<2> &v = fe_values.quadrature_point(q);
+        velocities[q]     = {{v[0] * scaled.velocity, v[1] * scaled.velocity}};
       }
+      const auto coefficient_start = std::chrono::steady_clock::now();
+      coefficients.reset(n_q);
+      for (const auto &e : effects)
+        e->add_flux_coefficients(velocities, coefficients);
+      coefficient_seconds += seconds_since(coefficient_start);
+
+      for (unsigned int q = 0; q < n_q; ++q)
+      {
+        const Point<2> &v = fe_values.quadrature_point(q);
+        w[q]              = weight(v);
+        Tensor<2, 2> B;
+        Tensor<1, 2> a;
+        for (unsigned int i = 0; i < 2; ++i)
+        {
+          a[i] = drift_factor * coefficients.drift[q][i];
+          for (unsigned int j = 0; j < 2; ++j)
+            B[i][j] = diffusion_factor * coefficients.diffusion[q][i][j];
+        }
+        // A - B grad ln w, grad ln w = -(v - mean) for the Gaussian weight.
+        if (unknown == Unknown::gaussian_ratio)
+        {
+          Tensor<1, 2> c;
+          c[0] = v[0] - reference_mean[0];
+          c[1] = v[1] - reference_mean[1];
+          a += B * c;
+        }
+        drift_scaled[q]     = a;
+        diffusion_scaled[q] = B;
+      }
+
+      cell_mass = 0;
+      cell_op   = 0;
+      cell_c    = 0;
+      for (unsigned int q = 0; q < n_q; ++q)
+      {
+        const double wJxW = w[q] * fe_values.JxW(q);
+        for (unsigned int i = 0; i < n_dofs_cell; ++i)
+        {
+          const double        phi_i      = fe_values.shape_value(i, q);
+          const Tensor<1, 2> &grad_phi_i = fe_values.shape_grad(i, q);
+          const Tensor<1, 2>  Bt_grad_i  = transpose(diffusion_scaled[q]) * grad_phi_i;
+          const double        a_grad_i   = drift_scaled[q] * grad_phi_i;
+          cell_c(i) += phi_i * wJxW;
+          for (unsigned int j = 0; j < n_dofs_cell; ++j)
+          {
+            const double phi_j = fe_values.shape_value(j, q);
+            cell_mass(i, j) += phi_i * phi_j * wJxW;
+            cell_op(i, j) +=
+                (a_grad_i * phi_j - Bt_grad_i * fe_values.shape_grad(j, q)) * wJxW;
+          }
+        }
+      }
+      cell->get_dof_indices(dofs);
+      mass.add(dofs, cell_mass);
+      op.add(dofs, cell_op);
+      for (unsigned int i = 0; i < n_dofs_cell; ++i)
+        mass_functional(dofs[i]) += cell_c(i);
+    }
     assembly_seconds = seconds_since(start);
   }
 
@@ -432,39 +429,39 @@ namespace granbath
     // P0' in scaled units.
     const auto &ic = scene.initial;
     if (ic.type == "gaussian")
-      {
-        const Vec2   mean     = {{ic.mean[0] / scaled.velocity, ic.mean[1] / scaled.velocity}};
-        const double variance = ic.temperature / scaled.T_ref;
-        return [mean, variance](const Point<2> &v) { return gaussian(v, mean, variance); };
-      }
+    {
+      const Vec2 mean = {{ic.mean[0] / scaled.velocity, ic.mean[1] / scaled.velocity}};
+      const double variance = ic.temperature / scaled.T_ref;
+      return [mean, variance](const Point<2> &v)
+      { return gaussian(v, mean, variance); };
+    }
     else
+    {
+      auto                          parsed = std::make_shared<FunctionParser<2>>(1);
+      std::map<std::string, double> constants;
+      for (const auto &c : Utilities::split_string_list(ic.constants, ','))
       {
-        auto parsed = std::make_shared<FunctionParser<2>>(1);
-        std::map<std::string, double> constants;
-        for (const auto &c : Utilities::split_string_list(ic.constants, ','))
-          {
-            const auto kv = Utilities::split_string_list(c, '=');
-            AssertThrow(kv.size() == 2,
-                        ExcMessage("Initial condition/Function constants: '" + c +
-                                   "' is not of the form name=value"));
-            constants[kv[0]] = Utilities::string_to_double(kv[1]);
-          }
-        try
-          {
-            parsed->initialize("vx,vy", ic.expression, constants);
-          }
-        catch (...)
-          {
-            AssertThrow(false,
-                        ExcMessage("Initial condition/Function expression = '" +
-                                   ic.expression +
-                                   "' is not a valid muparser expression of vx, vy."));
-          }
-        const double vs = scaled.velocity;
-        return [parsed, vs](const Point<2> &v) {
-          return parsed->value(Point<2>(v[0] * vs, v[1] * vs));
-        };
+        const auto kv = Utilities::split_string_list(c, '=');
+        AssertThrow(kv.size() == 2,
+                    ExcMessage("Initial condition/Function constants: '" + c +
+                               "' is not of the form name=value"));
+        constants[kv[0]] = Utilities::string_to_double(kv[1]);
       }
+      try
+      {
+        parsed->initialize("vx,vy", ic.expression, constants);
+      }
+      catch (...)
+      {
+        AssertThrow(false,
+                    ExcMessage("Initial condition/Function expression = '" +
+                               ic.expression +
+                               "' is not a valid muparser expression of vx, vy."));
+      }
+      const double vs = scaled.velocity;
+      return [parsed, vs](const Point<2> &v)
+      { return parsed->value(Point<2>(v[0] * vs, v[1] * vs)); };
+    }
   }
 
   Vector<double>
@@ -475,30 +472,30 @@ namespace granbath
     const auto  p0 = initial_density();
 
     const QGauss<2> quadrature(fe.degree + 3);
-    FEValues<2>     fe_values(fe, quadrature,
-                          update_values | update_quadrature_points | update_JxW_values);
-    Vector<double>  rhs(dof_handler.n_dofs()), cell_rhs(fe.n_dofs_per_cell());
+    FEValues<2>     fe_values(
+        fe, quadrature, update_values | update_quadrature_points | update_JxW_values);
+    Vector<double> rhs(dof_handler.n_dofs()), cell_rhs(fe.n_dofs_per_cell());
     std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
-    double total = 0, min_value = 0;
+    double                               total = 0, min_value = 0;
     for (const auto &cell : dof_handler.active_cell_iterators())
+    {
+      fe_values.reinit(cell);
+      cell_rhs = 0;
+      for (unsigned int q = 0; q < quadrature.size(); ++q)
       {
-        fe_values.reinit(cell);
-        cell_rhs = 0;
-        for (unsigned int q = 0; q < quadrature.size(); ++q)
-          {
-            const double value = p0(fe_values.quadrature_point(q));
-            AssertThrow(std::isfinite(value),
-                        ExcMessage("Initial condition/Function expression is not finite "
-                                   "somewhere on the velocity domain."));
-            min_value = std::min(min_value, value);
-            total += value * fe_values.JxW(q);
-            for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
-              cell_rhs(i) += fe_values.shape_value(i, q) * value * fe_values.JxW(q);
-          }
-        cell->get_dof_indices(dofs);
+        const double value = p0(fe_values.quadrature_point(q));
+        AssertThrow(std::isfinite(value),
+                    ExcMessage("Initial condition/Function expression is not finite "
+                               "somewhere on the velocity domain."));
+        min_value = std::min(min_value, value);
+        total += value * fe_values.JxW(q);
         for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
-          rhs(dofs[i]) += cell_rhs(i);
+          cell_rhs(i) += fe_values.shape_value(i, q) * value * fe_values.JxW(q);
       }
+      cell->get_dof_indices(dofs);
+      for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
+        rhs(dofs[i]) += cell_rhs(i);
+    }
     AssertThrow(min_value >= 0 && total > 0,
                 ExcMessage("Initial condition: the distribution must be non-negative "
                            "with positive mass on the domain."));
@@ -512,7 +509,8 @@ namespace granbath
   }
 
   Vector<double>
-  FokkerPlanckProblem::constrained_solve(const Vector<double> &rhs, const double mass) const
+  FokkerPlanckProblem::constrained_solve(const Vector<double> &rhs,
+                                         const double          mass) const
   {
     // K h = rhs with c^T h = mass. The zero-flux K has zero column sums (1^T K =
     // 0), so any one row is redundant, and the null space is the stationary
@@ -547,10 +545,10 @@ namespace granbath
     solver.vmult(h, unit);
     const double c_h0 = mass_functional * h;
     if (rhs.l2_norm() == 0)
-      {
-        h *= mass / c_h0;
-        return h;
-      }
+    {
+      h *= mass / c_h0;
+      return h;
+    }
     Vector<double> source = rhs, hp(n);
     source(pinned)        = 0.0;
     solver.vmult(hp, source);
@@ -566,53 +564,53 @@ namespace granbath
 
   Vector<double>
   FokkerPlanckProblem::stationary_solution(
-    const std::function<double(const Point<2> &)> &source,
-    const double                                   mass) const
+      const std::function<double(const Point<2> &)> &source, const double mass) const
   {
     // 0 = K h + b with b_i = int phi_i s (the test functions are phi_i, the
     // trial functions w phi_j).
     const QGauss<2> quadrature(fe.degree + 3);
-    FEValues<2>     fe_values(fe, quadrature,
-                          update_values | update_quadrature_points | update_JxW_values);
-    Vector<double>  b(dof_handler.n_dofs()), cell_b(fe.n_dofs_per_cell());
+    FEValues<2>     fe_values(
+        fe, quadrature, update_values | update_quadrature_points | update_JxW_values);
+    Vector<double> b(dof_handler.n_dofs()), cell_b(fe.n_dofs_per_cell());
     std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
     for (const auto &cell : dof_handler.active_cell_iterators())
+    {
+      fe_values.reinit(cell);
+      cell_b = 0;
+      for (unsigned int q = 0; q < quadrature.size(); ++q)
       {
-        fe_values.reinit(cell);
-        cell_b = 0;
-        for (unsigned int q = 0; q < quadrature.size(); ++q)
-          {
-            const double value = source(fe_values.quadrature_point(q)) * fe_values.JxW(q);
-            for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
-              cell_b(i) += fe_values.shape_value(i, q) * value;
-          }
-        cell->get_dof_indices(dofs);
+        const double value = source(fe_values.quadrature_point(q)) * fe_values.JxW(q);
         for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
-          b(dofs[i]) -= cell_b(i);
+          cell_b(i) += fe_values.shape_value(i, q) * value;
       }
+      cell->get_dof_indices(dofs);
+      for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
+        b(dofs[i]) -= cell_b(i);
+    }
     return constrained_solve(b, mass);
   }
 
   double
-  FokkerPlanckProblem::l2_distance(const Vector<double>                           &h,
-                                   const std::function<double(const Point<2> &)> &density) const
+  FokkerPlanckProblem::l2_distance(
+      const Vector<double>                          &h,
+      const std::function<double(const Point<2> &)> &density) const
   {
     const QGauss<2> quadrature(fe.degree + 3);
-    FEValues<2>     fe_values(fe, quadrature,
-                          update_values | update_quadrature_points | update_JxW_values);
+    FEValues<2>     fe_values(
+        fe, quadrature, update_values | update_quadrature_points | update_JxW_values);
     std::vector<double> values(quadrature.size());
     double              sum = 0;
     for (const auto &cell : dof_handler.active_cell_iterators())
+    {
+      fe_values.reinit(cell);
+      fe_values.get_function_values(h, values);
+      for (unsigned int q = 0; q < quadrature.size(); ++q)
       {
-        fe_values.reinit(cell);
-        fe_values.get_function_values(h, values);
-        for (unsigned int q = 0; q < quadrature.size(); ++q)
-          {
-            const Point<2> &v    = fe_values.quadrature_point(q);
-            const double    diff = weight(v) * values[q] - density(v);
-            sum += diff * diff * fe_values.JxW(q);
-          }
+        const Point<2> &v    = fe_values.quadrature_point(q);
+        const double    diff = weight(v) * values[q] - density(v);
+        sum += diff * diff * fe_values.JxW(q);
       }
+    }
     return std::sqrt(sum);
   }
 
@@ -624,18 +622,18 @@ namespace granbath
     const Point<2> v(V[0] / scaled.velocity, V[1] / scaled.velocity);
     std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
     for (const auto &cell : dof_handler.active_cell_iterators())
-      {
-        const Point<2> lo = cell->vertex(0), hi = cell->vertex(3);
-        if (v[0] < lo[0] || v[0] > hi[0] || v[1] < lo[1] || v[1] > hi[1])
-          continue;
-        const Point<2> unit((v[0] - lo[0]) / (hi[0] - lo[0]),
-                            (v[1] - lo[1]) / (hi[1] - lo[1]));
-        cell->get_dof_indices(dofs);
-        double value = 0;
-        for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
-          value += h(dofs[i]) * fe.shape_value(i, unit);
-        return weight(v) * value / (scaled.velocity * scaled.velocity);
-      }
+    {
+      const Point<2> lo = cell->vertex(0), hi = cell->vertex(3);
+      if (v[0] < lo[0] || v[0] > hi[0] || v[1] < lo[1] || v[1] > hi[1])
+        continue;
+      const Point<2> unit((v[0] - lo[0]) / (hi[0] - lo[0]),
+                          (v[1] - lo[1]) / (hi[1] - lo[1]));
+      cell->get_dof_indices(dofs);
+      double value = 0;
+      for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
+        value += h(dofs[i]) * fe.shape_value(i, unit);
+      return weight(v) * value / (scaled.velocity * scaled.velocity);
+    }
     return std::numeric_limits<double>::quiet_NaN();
   }
 
@@ -643,8 +641,8 @@ namespace granbath
   FokkerPlanckProblem::diagnostics(const Vector<double> &h, const double t) const
   {
     const QGauss<2> quadrature(fe.degree + 3);
-    FEValues<2>     fe_values(fe, quadrature,
-                          update_values | update_quadrature_points | update_JxW_values);
+    FEValues<2>     fe_values(
+        fe, quadrature, update_values | update_quadrature_points | update_JxW_values);
     std::vector<double> values(quadrature.size());
 
     Diagnostics d{};
@@ -653,30 +651,32 @@ namespace granbath
     Vec2   exact_mean{{0, 0}};
     double exact_variance = 1;
     if (exact_transient)
-      {
-        const double decay = std::exp(-t);
-        for (unsigned int i = 0; i < 2; ++i)
-          exact_mean[i] = reference_mean[i] +
-                          (scene.initial.mean[i] / scaled.velocity - reference_mean[i]) * decay;
-        exact_variance = 1 + (scene.initial.temperature / scaled.T_ref - 1) * decay * decay;
-      }
+    {
+      const double decay = std::exp(-t);
+      for (unsigned int i = 0; i < 2; ++i)
+        exact_mean[i] =
+            reference_mean[i] +
+            (scene.initial.mean[i] / scaled.velocity - reference_mean[i]) * decay;
+      exact_variance =
+          1 + (scene.initial.temperature / scaled.T_ref - 1) * decay * decay;
+    }
 
     // Pass 1: mass and mean.
     double m0 = 0;
     Vec2   m1{{0, 0}};
     for (const auto &cell : dof_handler.active_cell_iterators())
+    {
+      fe_values.reinit(cell);
+      fe_values.get_function_values(h, values);
+      for (unsigned int q = 0; q < quadrature.size(); ++q)
       {
-        fe_values.reinit(cell);
-        fe_values.get_function_values(h, values);
-        for (unsigned int q = 0; q < quadrature.size(); ++q)
-          {
-            const Point<2> &v = fe_values.quadrature_point(q);
-            const double    P = weight(v) * values[q] * fe_values.JxW(q);
-            m0 += P;
-            m1[0] += v[0] * P;
-            m1[1] += v[1] * P;
-          }
+        const Point<2> &v = fe_values.quadrature_point(q);
+        const double    P = weight(v) * values[q] * fe_values.JxW(q);
+        m0 += P;
+        m1[0] += v[0] * P;
+        m1[1] += v[1] * P;
       }
+    }
     const Vec2 mean{{m1[0] / m0, m1[1] / m0}};
 
     // Pass 2: central moments, positivity, distances.
@@ -684,76 +684,77 @@ namespace granbath
     double energy = 0, energy_scale = 0, shell_mass = 0, shell_c4 = 0;
     d.min_P = std::numeric_limits<double>::max();
     // Outer shell: beyond 80% of the half width along some axis.
-    const auto in_shell = [this](const Point<2> &v) {
+    const auto in_shell = [this](const Point<2> &v)
+    {
       for (unsigned int k = 0; k < 2; ++k)
-        {
-          const double mid = 0.5 * (box[k][0] + box[k][1]);
-          const double half = 0.5 * (box[k][1] - box[k][0]);
-          if (std::abs(v[k] - mid) > 0.8 * half)
-            return true;
-        }
+      {
+        const double mid  = 0.5 * (box[k][0] + box[k][1]);
+        const double half = 0.5 * (box[k][1] - box[k][0]);
+        if (std::abs(v[k] - mid) > 0.8 * half)
+          return true;
+      }
       return false;
     };
     for (const auto &cell : dof_handler.active_cell_iterators())
+    {
+      fe_values.reinit(cell);
+      fe_values.get_function_values(h, values);
+      for (unsigned int q = 0; q < quadrature.size(); ++q)
       {
-        fe_values.reinit(cell);
-        fe_values.get_function_values(h, values);
-        for (unsigned int q = 0; q < quadrature.size(); ++q)
+        const Point<2> &v  = fe_values.quadrature_point(q);
+        const double    P  = weight(v) * values[q];
+        const double    dx = fe_values.JxW(q);
+        const double    r2 =
+            (v[0] - mean[0]) * (v[0] - mean[0]) + (v[1] - mean[1]) * (v[1] - mean[1]);
+        c2 += r2 * P * dx;
+        c4 += r2 * r2 * P * dx;
+        if (in_shell(v))
+        {
+          shell_mass += std::abs(P) * dx;
+          shell_c4 += r2 * r2 * std::abs(P) * dx;
+        }
+        d.min_P = std::min(d.min_P, P);
+        if (P < 0)
+          d.negative_mass += P * dx;
+        {
+          const Vec2 V{{v[0] * scaled.velocity, v[1] * scaled.velocity}};
+          for (const auto &e : effects)
           {
-            const Point<2> &v  = fe_values.quadrature_point(q);
-            const double    P  = weight(v) * values[q];
-            const double    dx = fe_values.JxW(q);
-            const double    r2 = (v[0] - mean[0]) * (v[0] - mean[0]) +
-                              (v[1] - mean[1]) * (v[1] - mean[1]);
-            c2 += r2 * P * dx;
-            c4 += r2 * r2 * P * dx;
-            if (in_shell(v))
-              {
-                shell_mass += std::abs(P) * dx;
-                shell_c4 += r2 * r2 * std::abs(P) * dx;
-              }
-            d.min_P = std::min(d.min_P, P);
-            if (P < 0)
-              d.negative_mass += P * dx;
-            {
-              const Vec2 V{{v[0] * scaled.velocity, v[1] * scaled.velocity}};
-              for (const auto &e : effects)
-                {
-                  const double rate = e->energy_rate(V) * P * dx;
-                  energy += rate;
-                  energy_scale += std::abs(rate);
-                }
-            }
-            const double G = gaussian(v, reference_mean, 1.0);
-            l1s += std::abs(P - G) * dx;
-            l2s += (P - G) * (P - G) * dx;
-            if (exact_transient)
-              {
-                const double E = gaussian(v, exact_mean, exact_variance);
-                l1e += std::abs(P - E) * dx;
-                l2e += (P - E) * (P - E) * dx;
-                norm_exact += E * E * dx;
-              }
+            const double rate = e->energy_rate(V) * P * dx;
+            energy += rate;
+            energy_scale += std::abs(rate);
           }
+        }
+        const double G = gaussian(v, reference_mean, 1.0);
+        l1s += std::abs(P - G) * dx;
+        l2s += (P - G) * (P - G) * dx;
+        if (exact_transient)
+        {
+          const double E = gaussian(v, exact_mean, exact_variance);
+          l1e += std::abs(P - E) * dx;
+          l2e += (P - E) * (P - E) * dx;
+          norm_exact += E * E * dx;
+        }
       }
+    }
     d.boundary_probability         = shell_mass / m0;
     d.boundary_fourth_moment_share = shell_c4 / c4;
     c2 /= m0;
     c4 /= m0;
     // The conserved discrete mass is c^T h (the assembly's quadrature); the
     // moments above use a finer rule and are normalised by their own m0.
-    d.mass             = mass_functional * h;
-    d.mean_velocity    = {{mean[0] * scaled.velocity, mean[1] * scaled.velocity}};
-    d.T_tr             = scaled.T_ref * c2 / 2.0;
-    d.a2               = c4 / (2.0 * c2 * c2) - 1.0;
-    d.L1_stationary    = l1s;
+    d.mass          = mass_functional * h;
+    d.mean_velocity = {{mean[0] * scaled.velocity, mean[1] * scaled.velocity}};
+    d.T_tr          = scaled.T_ref * c2 / 2.0;
+    d.a2            = c4 / (2.0 * c2 * c2) - 1.0;
+    d.L1_stationary = l1s;
     // P' dv = P dV: the integrals above are already physical averages times m0.
-    d.energy_balance   = energy / m0;
-    d.energy_scale     = energy_scale / m0;
-    d.L2_stationary    = std::sqrt(l2s);
-    const double nan   = std::numeric_limits<double>::quiet_NaN();
-    d.L1_exact         = exact_transient ? l1e : nan;
-    d.L2_exact         = exact_transient ? std::sqrt(l2e) : nan;
+    d.energy_balance    = energy / m0;
+    d.energy_scale      = energy_scale / m0;
+    d.L2_stationary     = std::sqrt(l2s);
+    const double nan    = std::numeric_limits<double>::quiet_NaN();
+    d.L1_exact          = exact_transient ? l1e : nan;
+    d.L2_exact          = exact_transient ? std::sqrt(l2e) : nan;
     d.L2_exact_relative = exact_transient ? std::sqrt(l2e / norm_exact) : nan;
     return d;
   }
@@ -765,10 +766,10 @@ namespace granbath
     {
     public:
       DensityPostprocessor(std::function<double(const Point<2> &)> weight, double scale)
-        : DataPostprocessorScalar<2>("P", update_values | update_quadrature_points)
-        , weight(std::move(weight))
-        , scale(scale)
-      {}
+          : DataPostprocessorScalar<2>("P", update_values | update_quadrature_points),
+            weight(std::move(weight)), scale(scale)
+      {
+      }
       void
       evaluate_scalar_field(const DataPostprocessorInputs::Scalar<2> &in,
                             std::vector<Vector<double>> &out) const override
@@ -784,11 +785,12 @@ namespace granbath
   } // namespace
 
   void
-  FokkerPlanckProblem::write_vtu(const Vector<double> &h, const std::string &filename) const
+  FokkerPlanckProblem::write_vtu(const Vector<double> &h,
+                                 const std::string    &filename) const
   {
     DensityPostprocessor post([this](const Point<2> &v) { return weight(v); },
                               1.0 / (scaled.velocity * scaled.velocity));
-    DataOut<2> data_out;
+    DataOut<2>           data_out;
     data_out.attach_dof_handler(dof_handler);
     data_out.add_data_vector(h, "unknown");
     data_out.add_data_vector(h, post);

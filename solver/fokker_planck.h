@@ -44,20 +44,21 @@ namespace granbath
   /// Observables of one FE state (physical units unless noted).
   struct Diagnostics
   {
-    double t;                ///< physical time
-    double mass;             ///< int P
-    Vec2   mean_velocity;    ///< <V>
-    double T_tr;             ///< M <|V - <V>|^2>/d
-    double a2;               ///< <|c|^4>/(2 <|c|^2>^2) - 1, c = V - <V>
-    double min_P;            ///< min over quadrature points (scaled density)
-    double negative_mass;    ///< int min(P, 0)
-    double L1_stationary;    ///< || P - G_theory ||_1 (scaled)
-    double L2_stationary;    ///< || P - G_theory ||_2 (scaled)
-    double L1_exact;         ///< to the exact OU transient; NaN if none exists
-    double L2_exact;         ///< scaled, absolute; NaN if none exists
-    double L2_exact_relative;///< L2_exact / ||P_exact||_2
-    double energy_balance;   ///< sum over effects of <energy_rate(V)> (0 when stationary)
-    double energy_scale;     ///< sum of |<energy_rate>| terms' magnitudes, for relative checks
+    double t;                 ///< physical time
+    double mass;              ///< int P
+    Vec2   mean_velocity;     ///< <V>
+    double T_tr;              ///< M <|V - <V>|^2>/d
+    double a2;                ///< <|c|^4>/(2 <|c|^2>^2) - 1, c = V - <V>
+    double min_P;             ///< min over quadrature points (scaled density)
+    double negative_mass;     ///< int min(P, 0)
+    double L1_stationary;     ///< || P - G_theory ||_1 (scaled)
+    double L2_stationary;     ///< || P - G_theory ||_2 (scaled)
+    double L1_exact;          ///< to the exact OU transient; NaN if none exists
+    double L2_exact;          ///< scaled, absolute; NaN if none exists
+    double L2_exact_relative; ///< L2_exact / ||P_exact||_2
+    double energy_balance; ///< sum over effects of <energy_rate(V)> (0 when stationary)
+    double
+        energy_scale; ///< sum of |<energy_rate>| terms' magnitudes, for relative checks
     /// Probability in the outer shell of the domain (beyond 80% of the half
     /// width along some axis): the truncation of the tails is felt there first.
     double boundary_probability;
@@ -72,7 +73,8 @@ namespace granbath
     /// The operator of exactly \p effects (e.g. manufactured coefficients in
     /// tests) on the mesh, units and unknown of \p scene, instead of the scene's
     /// active effects.
-    FokkerPlanckProblem(const Scene &scene, std::vector<std::unique_ptr<Effect>> effects);
+    FokkerPlanckProblem(const Scene                         &scene,
+                        std::vector<std::unique_ptr<Effect>> effects);
     ~FokkerPlanckProblem();
 
     const ScaledUnits &
@@ -154,17 +156,17 @@ namespace granbath
     stationary_solution() const;
 
     /// Stationary state with a source, 0 = -div J + s, of discrete mass
-    /// c^T h = \p mass (s must integrate to ~0: the dropped row absorbs the rest). \p source is
-    /// s' in scaled units (dP'/dt' = -div' J' + s'), a function of scaled v.
+    /// c^T h = \p mass (s must integrate to ~0: the dropped row absorbs the rest). \p
+    /// source is s' in scaled units (dP'/dt' = -div' J' + s'), a function of scaled v.
     /// Manufactured-solution tests use it.
     dealii::Vector<double>
     stationary_solution(const std::function<double(const dealii::Point<2> &)> &source,
-                        double                                                  mass) const;
+                        double mass) const;
 
     /// || w h - P ||_{L2} in scaled units, \p density = P' a function of scaled v
     /// (Gauss rule of degree + 3 points per direction).
     double
-    l2_distance(const dealii::Vector<double>                           &h,
+    l2_distance(const dealii::Vector<double>                          &h,
                 const std::function<double(const dealii::Point<2> &)> &density) const;
 
     /// P at the physical velocity \p V (physical units), from the FE state \p h;
@@ -211,25 +213,25 @@ namespace granbath
     double
     weight(const dealii::Point<2> &v) const;
 
-    const Scene                           &scene;
-    kernels::GasState                      gas;
-    kernels::LangevinTheory                theory;
-    ScaledUnits                            scaled;
-    Unknown                                unknown;
-    Vec2                                   reference_mean; ///< scaled
-    std::vector<std::unique_ptr<Effect>>   effects;
-    std::vector<std::string>               names;
-    bool                                   exact_transient = false;
+    const Scene                         &scene;
+    kernels::GasState                    gas;
+    kernels::LangevinTheory              theory;
+    ScaledUnits                          scaled;
+    Unknown                              unknown;
+    Vec2                                 reference_mean; ///< scaled
+    std::vector<std::unique_ptr<Effect>> effects;
+    std::vector<std::string>             names;
+    bool                                 exact_transient = false;
 
-    dealii::Triangulation<2>     triangulation;
-    dealii::FE_Q<2>              fe;
-    dealii::DoFHandler<2>        dof_handler;
-    dealii::SparsityPattern      sparsity;
-    dealii::SparseMatrix<double> mass;
-    dealii::SparseMatrix<double> op;
-    dealii::Vector<double>       mass_functional; ///< c_i = int w phi_i
-    std::array<std::array<double, 2>, 2> box;     ///< domain, scaled, per axis {lo, hi}
-    double                       assembly_seconds    = 0;
-    double                       coefficient_seconds = 0;
+    dealii::Triangulation<2>             triangulation;
+    dealii::FE_Q<2>                      fe;
+    dealii::DoFHandler<2>                dof_handler;
+    dealii::SparsityPattern              sparsity;
+    dealii::SparseMatrix<double>         mass;
+    dealii::SparseMatrix<double>         op;
+    dealii::Vector<double>               mass_functional; ///< c_i = int w phi_i
+    std::array<std::array<double, 2>, 2> box; ///< domain, scaled, per axis {lo, hi}
+    double                               assembly_seconds    = 0;
+    double                               coefficient_seconds = 0;
   };
 } // namespace granbath

@@ -43,10 +43,10 @@ namespace
     std::string folded;
     for (const char c : m.substr(first, last - first + 1))
       if (c == '\n' || c == '\t' || c == ' ')
-        {
-          if (!folded.empty() && folded.back() != ' ')
-            folded += ' ';
-        }
+      {
+        if (!folded.empty() && folded.back() != ' ')
+          folded += ' ';
+      }
       else
         folded += c;
     return folded;
@@ -64,62 +64,62 @@ main(int argc, char **argv)
   std::string              scene_file, output;
   bool                     validate = false, print = false;
   for (std::size_t i = 0; i < args.size(); ++i)
+  {
+    if (args[i] == "--output" && i + 1 < args.size())
+      output = args[++i];
+    else if (args[i] == "--validate")
+      validate = true;
+    else if (args[i] == "--print-parameters")
+      print = true;
+    else if (args[i] == "--help" || args[i] == "-h")
+      return usage(std::cout, 0);
+    else if (!args[i].empty() && args[i][0] == '-')
     {
-      if (args[i] == "--output" && i + 1 < args.size())
-        output = args[++i];
-      else if (args[i] == "--validate")
-        validate = true;
-      else if (args[i] == "--print-parameters")
-        print = true;
-      else if (args[i] == "--help" || args[i] == "-h")
-        return usage(std::cout, 0);
-      else if (!args[i].empty() && args[i][0] == '-')
-        {
-          std::cerr << "granbath: error: unknown option '" << args[i] << "'\n";
-          return usage(std::cerr, 2);
-        }
-      else if (scene_file.empty())
-        scene_file = args[i];
-      else
-        return usage(std::cerr, 2);
+      std::cerr << "granbath: error: unknown option '" << args[i] << "'\n";
+      return usage(std::cerr, 2);
     }
+    else if (scene_file.empty())
+      scene_file = args[i];
+    else
+      return usage(std::cerr, 2);
+  }
 
   dealii::ParameterHandler prm;
   granbath::declare_scene_parameters(prm);
   if (print)
-    {
-      prm.print_parameters(std::cout, dealii::ParameterHandler::PRM);
-      return 0;
-    }
+  {
+    prm.print_parameters(std::cout, dealii::ParameterHandler::PRM);
+    return 0;
+  }
   if (scene_file.empty())
     return usage(std::cerr, 2);
 
   try
+  {
+    const granbath::Scene scene = granbath::read_scene(prm, scene_file);
+    for (const auto &w : scene.warnings)
+      std::cerr << "granbath: warning: " << w << "\n";
+    if (validate)
     {
-      const granbath::Scene scene = granbath::read_scene(prm, scene_file);
-      for (const auto &w : scene.warnings)
-        std::cerr << "granbath: warning: " << w << "\n";
-      if (validate)
-        {
-          std::cout << "granbath: " << scene_file << " is valid; effects:";
-          for (const auto &e : scene.active_effects())
-            std::cout << ' ' << e;
-          std::cout << "\n";
-          return 0;
-        }
-      granbath::RunOptions options;
-      options.output_directory = output;
-      granbath::run_scene(scene, options);
+      std::cout << "granbath: " << scene_file << " is valid; effects:";
+      for (const auto &e : scene.active_effects())
+        std::cout << ' ' << e;
+      std::cout << "\n";
+      return 0;
     }
+    granbath::RunOptions options;
+    options.output_directory = output;
+    granbath::run_scene(scene, options);
+  }
   catch (const dealii::ExceptionBase &e)
-    {
-      std::cerr << "granbath: error in " << scene_file << ": " << message_of(e) << "\n";
-      return 1;
-    }
+  {
+    std::cerr << "granbath: error in " << scene_file << ": " << message_of(e) << "\n";
+    return 1;
+  }
   catch (const std::exception &e)
-    {
-      std::cerr << "granbath: error in " << scene_file << ": " << e.what() << "\n";
-      return 1;
-    }
+  {
+    std::cerr << "granbath: error in " << scene_file << ": " << e.what() << "\n";
+    return 1;
+  }
   return 0;
 }

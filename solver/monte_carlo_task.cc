@@ -231,8 +231,8 @@ namespace granbath
     monte_carlo::Settings settings = monte_carlo_settings(scene);
     settings.progress              = scene.output.progress && !options.quiet;
     const std::string directory    = prepare_run_directory(scene, options);
-    const auto theory = scene.reference_theory();
-    const auto gas    = scene.gas_state();
+    const auto        theory       = scene.reference_theory();
+    const auto        gas          = scene.gas_state();
     if (!options.quiet)
     {
       std::cout << "granbath: scene "

@@ -22,9 +22,10 @@ namespace granbath
     const fs::path probe = fs::path(directory) / ".granbath-write-probe";
     {
       std::ofstream out(probe);
-      AssertThrow(out.good(),
-                  dealii::ExcMessage(parameter + " = '" + directory +
-                                     "' is not writable. Choose a writable directory."));
+      AssertThrow(
+          out.good(),
+          dealii::ExcMessage(parameter + " = '" + directory +
+                             "' is not writable. Choose a writable directory."));
     }
     fs::remove(probe, ec);
   }
@@ -41,7 +42,8 @@ namespace granbath
     }
     std::error_code ec;
     std::filesystem::rename(tmp, path, ec);
-    AssertThrow(!ec, dealii::ExcMessage("could not rename '" + tmp + "' to '" + path +
-                                        "': " + ec.message()));
+    AssertThrow(!ec,
+                dealii::ExcMessage("could not rename '" + tmp + "' to '" + path +
+                                   "': " + ec.message()));
   }
 } // namespace granbath

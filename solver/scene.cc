@@ -45,10 +45,10 @@ namespace granbath
       std::string out;
       for (std::size_t i = 0; i < s.size(); ++i)
         if (s[i] == '%' && i + 2 < s.size())
-          {
-            out += static_cast<char>(std::stoi(s.substr(i + 1, 2), nullptr, 16));
-            i += 2;
-          }
+        {
+          out += static_cast<char>(std::stoi(s.substr(i + 1, 2), nullptr, 16));
+          i += 2;
+        }
         else
           out += s[i];
       return out;
@@ -62,18 +62,18 @@ namespace granbath
                          std::vector<std::string> &out)
     {
       for (auto it = node.begin(); it != node.end(); ++it)
+      {
+        if (!it->is_object())
+          continue;
+        const std::string name = demangle(it.key());
+        if (it->contains("value") && it->contains("default_value"))
         {
-          if (!it->is_object())
-            continue;
-          const std::string name = demangle(it.key());
-          if (it->contains("value") && it->contains("default_value"))
-            {
-              if ((*it)["value"] != (*it)["default_value"])
-                out.push_back(path + name + " = " + (*it)["value"].get<std::string>());
-            }
-          else
-            collect_non_defaults(*it, path + name + "/", out);
+          if ((*it)["value"] != (*it)["default_value"])
+            out.push_back(path + name + " = " + (*it)["value"].get<std::string>());
         }
+        else
+          collect_non_defaults(*it, path + name + "/", out);
+      }
     }
 
     nlohmann::json
@@ -87,25 +87,25 @@ namespace granbath
     /// Warn for every non-default value in subsection \p path when it is
     /// inactive: a silently ignored parameter is the classic scene bug.
     void
-    warn_if_set(const nlohmann::json     &tree,
+    warn_if_set(const nlohmann::json           &tree,
                 const std::vector<std::string> &path,
-                const std::string        &reason,
-                std::vector<std::string> &warnings)
+                const std::string              &reason,
+                std::vector<std::string>       &warnings)
     {
       const nlohmann::json *node = &tree;
       std::string           prefix;
       for (const auto &p : path)
-        {
-          // find the mangled key whose demangled name is p
-          const nlohmann::json *next = nullptr;
-          for (auto it = node->begin(); it != node->end(); ++it)
-            if (demangle(it.key()) == p)
-              next = &(*it);
-          if (next == nullptr)
-            return;
-          node = next;
-          prefix += p + "/";
-        }
+      {
+        // find the mangled key whose demangled name is p
+        const nlohmann::json *next = nullptr;
+        for (auto it = node->begin(); it != node->end(); ++it)
+          if (demangle(it.key()) == p)
+            next = &(*it);
+        if (next == nullptr)
+          return;
+        node = next;
+        prefix += p + "/";
+      }
       std::vector<std::string> set;
       collect_non_defaults(*node, prefix, set);
       for (const auto &s : set)
@@ -131,27 +131,47 @@ namespace granbath
 
     prm.enter_subsection("Physics");
     {
-      prm.declare_entry("Dimension", "2", Integer(2, 2),
+      prm.declare_entry("Dimension",
+                        "2",
+                        Integer(2, 2),
                         "Velocity-space dimension d (only 2 is implemented).");
-      prm.declare_entry("Gas particle mass", "1", Double(0),
+      prm.declare_entry("Gas particle mass",
+                        "1",
+                        Double(0),
                         "m, mass of a gas grain (mass units; the paper uses m = 1).");
-      prm.declare_entry("Gas particle radius", "0.01", Double(0),
+      prm.declare_entry("Gas particle radius",
+                        "0.01",
+                        Double(0),
                         "r, radius of a gas grain (length units).");
-      prm.declare_entry("Intruder mass", "100", Double(0),
+      prm.declare_entry("Intruder mass",
+                        "100",
+                        Double(0),
                         "M, mass of the intruder (same units as m); eps^2 = m/M.");
-      prm.declare_entry("Intruder radius", "0.01", Double(0),
+      prm.declare_entry("Intruder radius",
+                        "0.01",
+                        Double(0),
                         "R, radius of the intruder (length units).");
-      prm.declare_entry("Restitution coefficient", "0.8", Double(0, 1),
+      prm.declare_entry("Restitution coefficient",
+                        "0.8",
+                        Double(0, 1),
                         "alpha in [0,1]: normal restitution of every collision.");
-      prm.declare_entry("Packing fraction", "0.00785", Double(0, 1),
+      prm.declare_entry("Packing fraction",
+                        "0.00785",
+                        Double(0, 1),
                         "phi, area fraction of the gas, below 2D close packing "
                         "pi/(2 sqrt 3) = 0.9069; n = phi/(pi r^2).");
-      prm.declare_entry("Bath temperature", "1", Double(0),
+      prm.declare_entry("Bath temperature",
+                        "1",
+                        Double(0),
                         "T_b, temperature of the thermal bath (energy units).");
-      prm.declare_entry("Bath drag", "0.1", Double(0),
+      prm.declare_entry("Bath drag",
+                        "0.1",
+                        Double(0),
                         "gamma_b, drag coefficient of the bath on every grain "
                         "(mass per time).");
-      prm.declare_entry("Gas mean velocity", "0, 0", List(Double(), 2, 2, ","),
+      prm.declare_entry("Gas mean velocity",
+                        "0, 0",
+                        List(Double(), 2, 2, ","),
                         "u = (u_x, u_y), mean velocity of the Gaussian gas "
                         "(velocity units; the paper's appendix). Both gas models "
                         "honour it.");
@@ -160,122 +180,177 @@ namespace granbath
 
     prm.enter_subsection("Effects");
     {
-      prm.declare_entry("Bath", "true", Bool(),
+      prm.declare_entry("Bath",
+                        "true",
+                        Bool(),
                         "Whether the thermal bath acts on the intruder. The gas is "
                         "always driven by the bath (that sets T_g).");
-      prm.declare_entry("Gas model", "langevin", Selection(effect_selection("Gas model")),
+      prm.declare_entry("Gas model",
+                        "langevin",
+                        Selection(effect_selection("Gas model")),
                         "Collisions with the gas: 'none'; 'langevin' = large-mass "
                         "Ornstein-Uhlenbeck limit (Sec. 3.2); 'kramers-moyal' = exact "
                         "(all-mass) Kramers-Moyal drift and diffusion tensor, "
                         "truncated at second order (Appendix, Eq. results): "
                         "non-Gaussian, power-law tails, domain sized by "
                         "Effects/Kramers-Moyal/Domain tail tolerance.");
-      prm.declare_entry("Enskog correction", "true", Bool(),
+      prm.declare_entry("Enskog correction",
+                        "true",
+                        Bool(),
                         "true: g2 = (1 - 7 phi/16)/(1 - phi)^2 in chi and chi_g; "
                         "false: g2 = 1.");
       for (const auto &e : effect_registry())
         if (!e.subsection.empty())
-          {
-            prm.enter_subsection(e.subsection);
-            e.declare_parameters(prm);
-            prm.leave_subsection();
-          }
+        {
+          prm.enter_subsection(e.subsection);
+          e.declare_parameters(prm);
+          prm.leave_subsection();
+        }
     }
     prm.leave_subsection();
 
     prm.enter_subsection("Initial condition");
     {
-      prm.declare_entry("Type", "gaussian", Selection("gaussian|function"),
+      prm.declare_entry("Type",
+                        "gaussian",
+                        Selection("gaussian|function"),
                         "'gaussian': isotropic Gaussian of the given temperature and "
                         "mean; 'function': the expression below (normalised to 1).");
-      prm.declare_entry("Temperature", "2", Double(0),
+      prm.declare_entry("Temperature",
+                        "2",
+                        Double(0),
                         "Temperature of the initial Gaussian, M <|V - mean|^2>/d "
                         "(energy units).");
-      prm.declare_entry("Mean velocity", "0, 0", List(Double(), 2, 2, ","),
+      prm.declare_entry("Mean velocity",
+                        "0, 0",
+                        List(Double(), 2, 2, ","),
                         "Mean of the initial Gaussian (velocity units).");
-      prm.declare_entry("Function expression", "exp(-(vx^2+vy^2))",
+      prm.declare_entry("Function expression",
+                        "exp(-(vx^2+vy^2))",
                         dealii::Patterns::Anything(),
                         "muparser expression of vx, vy (physical velocity units), "
                         "non-negative; normalised to unit mass on the mesh.");
-      prm.declare_entry("Function constants", "", dealii::Patterns::Anything(),
+      prm.declare_entry("Function constants",
+                        "",
+                        dealii::Patterns::Anything(),
                         "Constants for the expression, e.g. 'a=1, b=2'.");
     }
     prm.leave_subsection();
 
     prm.enter_subsection("Mesh");
     {
-      prm.declare_entry("Domain half width", "0", Double(0),
+      prm.declare_entry("Domain half width",
+                        "0",
+                        Double(0),
                         "Half width of the square velocity domain, in reference "
                         "thermal speeds sqrt(T_ref/M) (T_ref: Langevin T_tr of the "
                         "active sources). 0 = automatic: covers 'Number of thermal "
                         "speeds' around both the stationary state and the initial "
                         "condition.");
-      prm.declare_entry("Number of thermal speeds", "8", Double(1),
+      prm.declare_entry("Number of thermal speeds",
+                        "8",
+                        Double(1),
                         "Automatic sizing: half width in thermal speeds of the "
                         "stationary and initial distributions.");
-      prm.declare_entry("Cells per thermal speed", "1", Double(0.01),
+      prm.declare_entry("Cells per thermal speed",
+                        "1",
+                        Double(0.01),
                         "Resolution of the mesh core, in cells per thermal speed: "
                         "the reference one, or that of a colder initial Gaussian.");
-      prm.declare_entry("Core half width", "0", Double(0),
+      prm.declare_entry("Core half width",
+                        "0",
+                        Double(0),
                         "Half width of the uniform core around the stationary mean, in "
                         "reference thermal speeds; 0 = automatic (see 'Core thermal "
                         "speeds').");
-      prm.declare_entry("Core thermal speeds", "5", Double(0),
+      prm.declare_entry("Core thermal speeds",
+                        "5",
+                        Double(0),
                         "Automatic core: covers this many thermal speeds of the "
                         "stationary and initial distributions; cells grow by 'Grading' "
                         "outside it. A value >= 'Number of thermal speeds' gives a "
                         "uniform mesh.");
-      prm.declare_entry("Grading", "1.3", Double(1, 3),
+      prm.declare_entry("Grading",
+                        "1.3",
+                        Double(1, 3),
                         "Growth ratio of successive cell widths outside the core.");
     }
     prm.leave_subsection();
 
     prm.enter_subsection("Discretization");
     {
-      prm.declare_entry("Element degree", "4", Integer(1, 6),
+      prm.declare_entry("Element degree",
+                        "4",
+                        Integer(1, 6),
                         "Polynomial degree p of the continuous Q_p elements.");
-      prm.declare_entry("Unknown", "auto", Selection("auto|density|gaussian-ratio"),
-                        "What the FE field is: 'density' = P; 'gaussian-ratio' = "
-                        "h = P/G with G the Langevin Gaussian of the scene (exact "
-                        "discrete equilibrium for Ornstein-Uhlenbeck operators); "
-                        "'auto' = gaussian-ratio for bath/langevin, density otherwise.");
+      prm.declare_entry(
+          "Unknown",
+          "auto",
+          Selection("auto|density|gaussian-ratio"),
+          "What the FE field is: 'density' = P; 'gaussian-ratio' = "
+          "h = P/G with G the Langevin Gaussian of the scene (exact "
+          "discrete equilibrium for Ornstein-Uhlenbeck operators); "
+          "'auto' = gaussian-ratio for bath/langevin, density otherwise.");
     }
     prm.leave_subsection();
 
     prm.enter_subsection("Time stepping");
     {
-      prm.declare_entry("End time", "10", Double(0),
-                        "Final time in relaxation times M/Gamma of the reference theory.");
-      prm.declare_entry("Output interval", "0.5", Double(0),
+      prm.declare_entry(
+          "End time",
+          "10",
+          Double(0),
+          "Final time in relaxation times M/Gamma of the reference theory.");
+      prm.declare_entry("Output interval",
+                        "0.5",
+                        Double(0),
                         "Diagnostics cadence, in relaxation times; 0 = only the end.");
-      prm.declare_entry("Method", "implicit", Selection("implicit|explicit"),
+      prm.declare_entry("Method",
+                        "implicit",
+                        Selection("implicit|explicit"),
                         "ARKODE method: 'implicit' = DIRK with the mass matrix and "
                         "preconditioned GMRES stage solves (stiff-safe); "
                         "'explicit' = ERK (cheap for coarse meshes only).");
-      prm.declare_entry("Order", "5", Integer(2, 8),
+      prm.declare_entry("Order",
+                        "5",
+                        Integer(2, 8),
                         "Order of the ARKODE method (implicit: 2-5, explicit: 2-8).");
-      prm.declare_entry("Relative tolerance", "1e-7", Double(0),
+      prm.declare_entry("Relative tolerance",
+                        "1e-7",
+                        Double(0),
                         "ARKODE relative local error tolerance.");
-      prm.declare_entry("Absolute tolerance", "1e-12", Double(0),
+      prm.declare_entry("Absolute tolerance",
+                        "1e-12",
+                        Double(0),
                         "ARKODE absolute local error tolerance on the scaled density "
                         "P' = P v_s^2 (whose peak is about 1/(2 pi)).");
-      prm.declare_entry("Preconditioner", "auto", Selection("auto|ilu|direct"),
-                        "Preconditioner of the GMRES stage solves: ILU(0) or a sparse "
-                        "direct (UMFPACK) factorisation of M - gamma K. 'auto': ILU for "
-                        "the Ornstein-Uhlenbeck models (2.5x faster there), direct "
-                        "otherwise (ILU stalls on the tail-sized Kramers-Moyal meshes).");
+      prm.declare_entry(
+          "Preconditioner",
+          "auto",
+          Selection("auto|ilu|direct"),
+          "Preconditioner of the GMRES stage solves: ILU(0) or a sparse "
+          "direct (UMFPACK) factorisation of M - gamma K. 'auto': ILU for "
+          "the Ornstein-Uhlenbeck models (2.5x faster there), direct "
+          "otherwise (ILU stalls on the tail-sized Kramers-Moyal meshes).");
     }
     prm.leave_subsection();
 
     prm.enter_subsection("Output");
     {
-      prm.declare_entry("Directory", "output", dealii::Patterns::Anything(),
+      prm.declare_entry("Directory",
+                        "output",
+                        dealii::Patterns::Anything(),
                         "Where results go (created; must be writable). The command "
                         "line's --output overrides it.");
-      prm.declare_entry("Snapshots", "false", Bool(),
+      prm.declare_entry("Snapshots",
+                        "false",
+                        Bool(),
                         "Write a VTU snapshot of P at every output time.");
-      prm.declare_entry("Progress", "true", Bool(),
-                        "Show a progress line on stderr for runs longer than a moment.");
+      prm.declare_entry(
+          "Progress",
+          "true",
+          Bool(),
+          "Show a progress line on stderr for runs longer than a moment.");
     }
     prm.leave_subsection();
 
@@ -287,11 +362,11 @@ namespace granbath
   {
     Scene s;
     s.parameters = &prm;
-    s.task_name = prm.get("Task");
-    s.task      = s.task_name == "stationary"    ? Task::stationary :
-                  s.task_name == "monte-carlo"   ? Task::monte_carlo :
-                  s.task_name == "compare"       ? Task::compare :
-                                                   Task::evolve;
+    s.task_name  = prm.get("Task");
+    s.task       = s.task_name == "stationary"    ? Task::stationary
+                   : s.task_name == "monte-carlo" ? Task::monte_carlo
+                   : s.task_name == "compare"     ? Task::compare
+                                                  : Task::evolve;
 
     prm.enter_subsection("Physics");
     s.physics.dimension         = prm.get_integer("Dimension");
@@ -345,7 +420,7 @@ namespace granbath
     prm.leave_subsection();
     if (s.time.preconditioner == "auto")
       s.time.preconditioner =
-        (s.gas_model == "none" || s.gas_model == "langevin") ? "ilu" : "direct";
+          (s.gas_model == "none" || s.gas_model == "langevin") ? "ilu" : "direct";
 
     prm.enter_subsection("Output");
     s.output.directory = prm.get("Directory");
@@ -358,15 +433,16 @@ namespace granbath
     const auto &p = s.physics;
     AssertThrow(p.gas_mass > 0 && p.intruder_mass > 0,
                 ExcMessage("Physics/Gas particle mass and Physics/Intruder mass must "
-                           "be positive (got m = " + std::to_string(p.gas_mass) +
+                           "be positive (got m = " +
+                           std::to_string(p.gas_mass) +
                            ", M = " + std::to_string(p.intruder_mass) + ")."));
     AssertThrow(p.gas_radius > 0 && p.intruder_radius > 0,
                 ExcMessage("Physics/Gas particle radius and Physics/Intruder radius "
                            "must be positive."));
-    AssertThrow(p.packing_fraction > 0 && p.packing_fraction < close_packing_2d,
-                ExcMessage("Physics/Packing fraction = " +
-                           std::to_string(p.packing_fraction) +
-                           " must lie in (0, 0.9069), below 2D close packing."));
+    AssertThrow(
+        p.packing_fraction > 0 && p.packing_fraction < close_packing_2d,
+        ExcMessage("Physics/Packing fraction = " + std::to_string(p.packing_fraction) +
+                   " must lie in (0, 0.9069), below 2D close packing."));
     AssertThrow(p.bath_drag > 0 && p.bath_temperature > 0,
                 ExcMessage("Physics/Bath drag and Physics/Bath temperature must be "
                            "positive: the bath drives the gas and sets T_g."));
@@ -390,61 +466,75 @@ namespace granbath
     const auto tree = as_json(prm);
     for (const auto &e : effect_registry())
       if (!e.subsection.empty())
-        {
-          const bool active = (e.slot == "Bath") ? s.bath : (s.gas_model == e.name);
-          if (!active)
-            warn_if_set(tree, {"Effects", e.subsection},
-                        "effect '" + e.name + "' is not active", s.warnings);
-        }
-    AssertThrow(s.task != Task::compare || s.gas_model != "none",
-                ExcMessage("Task = compare compares the FE gas models with the Monte "
-                           "Carlo, but Effects/Gas model = none turns the gas off. Set "
-                           "Effects/Gas model to any gas model (all registered ones are "
-                           "compared)."));
+      {
+        const bool active = (e.slot == "Bath") ? s.bath : (s.gas_model == e.name);
+        if (!active)
+          warn_if_set(tree,
+                      {"Effects", e.subsection},
+                      "effect '" + e.name + "' is not active",
+                      s.warnings);
+      }
+    AssertThrow(
+        s.task != Task::compare || s.gas_model != "none",
+        ExcMessage("Task = compare compares the FE gas models with the Monte "
+                   "Carlo, but Effects/Gas model = none turns the gas off. Set "
+                   "Effects/Gas model to any gas model (all registered ones are "
+                   "compared)."));
     // The Monte Carlo settings are checked now, so that --validate catches them
     // and a bad value never leaves a half-made output directory.
     if (s.task == Task::monte_carlo || s.task == Task::compare)
       monte_carlo_settings(s);
     else
-      warn_if_set(tree, {"Monte Carlo"}, "Task = " + s.task_name + " runs no Monte Carlo",
+      warn_if_set(tree,
+                  {"Monte Carlo"},
+                  "Task = " + s.task_name + " runs no Monte Carlo",
                   s.warnings);
     if (s.task == Task::monte_carlo)
-      {
-        for (const auto *section : {"Time stepping", "Initial condition", "Mesh",
-                                    "Discretization"})
-          warn_if_set(tree, {section}, "Task = monte-carlo uses no FE discretisation",
-                      s.warnings);
-        for (const auto &e : effect_registry())
-          if (!e.subsection.empty() && s.gas_model == e.name)
-            warn_if_set(tree, {"Effects", e.subsection},
-                        "Task = monte-carlo samples the exact collision process",
-                        s.warnings);
-      }
-    else if (s.task == Task::compare)
-      warn_if_set(tree, {"Initial condition"},
-                  "Task = compare solves for stationary states", s.warnings);
-    else if (s.task == Task::stationary)
-      {
-        warn_if_set(tree, {"Time stepping"}, "Task = stationary does no time stepping",
+    {
+      for (const auto *section :
+           {"Time stepping", "Initial condition", "Mesh", "Discretization"})
+        warn_if_set(tree,
+                    {section},
+                    "Task = monte-carlo uses no FE discretisation",
                     s.warnings);
-        warn_if_set(tree, {"Initial condition"},
-                    "Task = stationary needs no initial condition", s.warnings);
-      }
+      for (const auto &e : effect_registry())
+        if (!e.subsection.empty() && s.gas_model == e.name)
+          warn_if_set(tree,
+                      {"Effects", e.subsection},
+                      "Task = monte-carlo samples the exact collision process",
+                      s.warnings);
+    }
+    else if (s.task == Task::compare)
+      warn_if_set(tree,
+                  {"Initial condition"},
+                  "Task = compare solves for stationary states",
+                  s.warnings);
+    else if (s.task == Task::stationary)
+    {
+      warn_if_set(tree,
+                  {"Time stepping"},
+                  "Task = stationary does no time stepping",
+                  s.warnings);
+      warn_if_set(tree,
+                  {"Initial condition"},
+                  "Task = stationary needs no initial condition",
+                  s.warnings);
+    }
     else if (s.initial.type == "gaussian")
+    {
+      std::vector<std::string> set;
+      for (const auto *name : {"Function expression", "Function constants"})
       {
-        std::vector<std::string> set;
-        for (const auto *name : {"Function expression", "Function constants"})
-          {
-            prm.enter_subsection("Initial condition");
-            const bool changed = prm.get(name) != (name == std::string("Function constants")
-                                                     ? ""
-                                                     : "exp(-(vx^2+vy^2))");
-            prm.leave_subsection();
-            if (changed)
-              s.warnings.push_back(std::string("parameter Initial condition/") + name +
-                                   " is ignored: Type = gaussian");
-          }
+        prm.enter_subsection("Initial condition");
+        const bool changed =
+            prm.get(name) !=
+            (name == std::string("Function constants") ? "" : "exp(-(vx^2+vy^2))");
+        prm.leave_subsection();
+        if (changed)
+          s.warnings.push_back(std::string("parameter Initial condition/") + name +
+                               " is ignored: Type = gaussian");
       }
+    }
     return s;
   }
 
@@ -462,20 +552,21 @@ namespace granbath
     const auto         base = std::filesystem::path(file).parent_path();
     std::ostringstream resolved;
     for (std::string line; std::getline(in, line);)
+    {
+      const auto first = line.find_first_not_of(" \t");
+      if (first != std::string::npos && (line.compare(first, 8, "include ") == 0 ||
+                                         line.compare(first, 8, "INCLUDE ") == 0))
       {
-        const auto first = line.find_first_not_of(" \t");
-        if (first != std::string::npos &&
-            (line.compare(first, 8, "include ") == 0 || line.compare(first, 8, "INCLUDE ") == 0))
-          {
-            std::string target = line.substr(first + 8);
-            target.erase(0, target.find_first_not_of(" \t"));
-            target.erase(target.find_last_not_of(" \t\r") + 1);
-            const auto candidate = base / target;
-            if (std::filesystem::path(target).is_relative() && std::filesystem::exists(candidate))
-              line = "include " + candidate.string();
-          }
-        resolved << line << '\n';
+        std::string target = line.substr(first + 8);
+        target.erase(0, target.find_first_not_of(" \t"));
+        target.erase(target.find_last_not_of(" \t\r") + 1);
+        const auto candidate = base / target;
+        if (std::filesystem::path(target).is_relative() &&
+            std::filesystem::exists(candidate))
+          line = "include " + candidate.string();
       }
+      resolved << line << '\n';
+    }
     std::istringstream text(resolved.str());
     prm.parse_input(text, file);
     Scene s = parse_scene(prm);

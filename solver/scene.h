@@ -43,12 +43,12 @@ namespace granbath
 
   struct MeshSettings
   {
-    double       half_width;              ///< in reference thermal speeds; 0 = automatic
-    double       n_sigmas;                ///< automatic sizing: thermal speeds covered
-    double       cells_per_thermal_speed; ///< in the core of the mesh
-    double       grading;                 ///< growth ratio of cells beyond the core (1 = uniform)
-    double       core_half_width;         ///< uniform core; 0 = automatic
-    double       core_sigmas;             ///< automatic core: thermal speeds covered
+    double half_width;              ///< in reference thermal speeds; 0 = automatic
+    double n_sigmas;                ///< automatic sizing: thermal speeds covered
+    double cells_per_thermal_speed; ///< in the core of the mesh
+    double grading;         ///< growth ratio of cells beyond the core (1 = uniform)
+    double core_half_width; ///< uniform core; 0 = automatic
+    double core_sigmas;     ///< automatic core: thermal speeds covered
   };
 
   struct TimeSteppingSettings
@@ -72,19 +72,19 @@ namespace granbath
   /// A parsed and validated scene.
   struct Scene
   {
-    std::string               file;
+    std::string                 file;
     kernels::PhysicalParameters physics;
-    bool                      bath = true;
-    std::string               gas_model = "langevin";
-    Task                      task      = Task::evolve;
-    std::string               task_name;
-    InitialConditionSettings  initial;
-    MeshSettings              mesh;
-    unsigned int              degree = 2;
-    std::string               unknown_name;
-    TimeSteppingSettings      time;
-    OutputSettings            output;
-    std::vector<std::string>  warnings;
+    bool                        bath      = true;
+    std::string                 gas_model = "langevin";
+    Task                        task      = Task::evolve;
+    std::string                 task_name;
+    InitialConditionSettings    initial;
+    MeshSettings                mesh;
+    unsigned int                degree = 2;
+    std::string                 unknown_name;
+    TimeSteppingSettings        time;
+    OutputSettings              output;
+    std::vector<std::string>    warnings;
     /// The parsed handler (effects read their own subsections from it).
     dealii::ParameterHandler *parameters = nullptr;
 

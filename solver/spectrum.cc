@@ -22,16 +22,18 @@ namespace granbath
     SparseDirectUMFPACK inverse;
     inverse.initialize(shifted);
 
-    const unsigned int          n_arnoldi = std::max(2 * n_modes + 2, 20u);
-    SolverControl               control(std::max<unsigned int>(op.m(), 1000), 1e-12, false, false);
-    ArpackSolver::AdditionalData data(n_arnoldi, ArpackSolver::largest_magnitude, false);
-    ArpackSolver                 eigensolver(control, data);
+    const unsigned int n_arnoldi = std::max(2 * n_modes + 2, 20u);
+    SolverControl control(std::max<unsigned int>(op.m(), 1000), 1e-12, false, false);
+    ArpackSolver::AdditionalData data(
+        n_arnoldi, ArpackSolver::largest_magnitude, false);
+    ArpackSolver eigensolver(control, data);
     eigensolver.set_shift(shift);
 
     std::vector<std::complex<double>> eigenvalues(n_modes);
     std::vector<Vector<double>>       eigenvectors(n_modes + 1, Vector<double>(op.m()));
     eigensolver.solve(op, mass, inverse, eigenvalues, eigenvectors, n_modes);
-    std::sort(eigenvalues.begin(), eigenvalues.end(),
+    std::sort(eigenvalues.begin(),
+              eigenvalues.end(),
               [](const auto &a, const auto &b) { return a.real() > b.real(); });
     return eigenvalues;
   }

@@ -28,11 +28,9 @@ namespace granbath
                            const SparseMatrix<double> &op,
                            const bool                  use_ilu,
                            TimeIntegrationStatistics  &stats)
-        : mass(mass)
-        , op(op)
-        , use_ilu(use_ilu)
-        , stats(stats)
-      {}
+          : mass(mass), op(op), use_ilu(use_ilu), stats(stats)
+      {
+      }
 
       void
       ensure(const double gamma)
@@ -71,8 +69,7 @@ namespace granbath
     };
 
     /// Adapts a SUNDIALS operator/preconditioner to deal.II's solver interface.
-    template <class Sundials>
-    struct AsMatrix
+    template <class Sundials> struct AsMatrix
     {
       Sundials &wrapped;
       void
@@ -85,16 +82,15 @@ namespace granbath
 
   TimeIntegrationStatistics
   integrate_linear_system(
-    const SparseMatrix<double>                                         &mass,
-    const SparseMatrix<double>                                         &op,
-    const TimeSteppingSettings                                         &settings,
-    const Vector<double>                                               &tolerance_weights,
-    const double                                                        t0,
-    const std::vector<double>                                          &output_times,
-    Vector<double>                                                     &y,
-    const std::function<void(double,
-                             const Vector<double> &,
-                             const TimeIntegrationStatistics &)> &observer)
+      const SparseMatrix<double> &mass,
+      const SparseMatrix<double> &op,
+      const TimeSteppingSettings &settings,
+      const Vector<double>       &tolerance_weights,
+      const double                t0,
+      const std::vector<double>  &output_times,
+      Vector<double>             &y,
+      const std::function<void(
+          double, const Vector<double> &, const TimeIntegrationStatistics &)> &observer)
   {
     TimeIntegrationStatistics stats;
     const auto                start = std::chrono::steady_clock::now();
@@ -108,9 +104,9 @@ namespace granbath
     using ARKode = dealii::SUNDIALS::ARKode<Vector<double>>;
     ARKode::AdditionalData data(t0,
                                 t_end,
-                                0.0,           // initial step: ARKODE estimates it
-                                t_end - t0,    // one ARKStepEvolve per segment
-                                0.0,           // no minimum step
+                                0.0,        // initial step: ARKODE estimates it
+                                t_end - t0, // one ARKStepEvolve per segment
+                                0.0,        // no minimum step
                                 settings.order,
                                 10,
                                 true, // linear
@@ -119,12 +115,13 @@ namespace granbath
                                 3,
                                 settings.absolute_tolerance,
                                 settings.relative_tolerance);
-    ARKode ode(data);
+    ARKode                 ode(data);
 
     Vector<double> absolute_tolerances(y.size());
     for (unsigned int i = 0; i < y.size(); ++i)
       absolute_tolerances(i) = settings.absolute_tolerance / tolerance_weights(i);
-    ode.get_local_tolerances = [&]() -> Vector<double> & { return absolute_tolerances; };
+    ode.get_local_tolerances = [&]() -> Vector<double> &
+    { return absolute_tolerances; };
 
     dealii::SparseDirectUMFPACK mass_solver;
     mass_solver.initialize(mass);
@@ -136,7 +133,8 @@ namespace granbath
     mass.Tvmult(column_sums, ones);
     const double column_sum_total = column_sums * ones;
 
-    ode.mass_times_vector = [&](double, const Vector<double> &v, Vector<double> &Mv) {
+    ode.mass_times_vector = [&](double, const Vector<double> &v, Vector<double> &Mv)
+    {
       mass.vmult(Mv, v);
       return 0;
     };
@@ -144,118 +142,124 @@ namespace granbath
                          dealii::SUNDIALS::SundialsPreconditioner<Vector<double>> &,
                          Vector<double>       &x,
                          const Vector<double> &b,
-                         double) {
+                         double)
+    {
       mass_solver.vmult(x, b);
       return 0;
     };
 
-    const auto apply_op = [&](const Vector<double> &v, Vector<double> &Kv) {
+    const auto apply_op = [&](const Vector<double> &v, Vector<double> &Kv)
+    {
       op.vmult(Kv, v);
       ++stats.n_rhs_evaluations;
       return 0;
     };
     if (implicit)
+    {
+      ode.implicit_function = [&](double, const Vector<double> &v, Vector<double> &f)
+      { return apply_op(v, f); };
+      ode.jacobian_times_vector = [&](const Vector<double> &v,
+                                      Vector<double>       &Jv,
+                                      double,
+                                      const Vector<double> &,
+                                      const Vector<double> &)
       {
-        ode.implicit_function = [&](double, const Vector<double> &v, Vector<double> &f) {
-          return apply_op(v, f);
-        };
-        ode.jacobian_times_vector = [&](const Vector<double> &v,
-                                        Vector<double>       &Jv,
-                                        double,
-                                        const Vector<double> &,
-                                        const Vector<double> &) {
-          op.vmult(Jv, v);
-          return 0;
-        };
-        ode.jacobian_preconditioner_setup = [&](double,
-                                                const Vector<double> &,
-                                                const Vector<double> &,
-                                                int,
-                                                int   &jcur,
-                                                double gamma) {
-          shifted.ensure(gamma);
-          jcur = 1;
-          return 0;
-        };
-        ode.jacobian_preconditioner_solve = [&](double,
-                                                const Vector<double> &,
-                                                const Vector<double> &,
-                                                const Vector<double> &r,
-                                                Vector<double>       &z,
-                                                double                gamma,
-                                                double,
-                                                int) {
-          shifted.ensure(gamma);
-          shifted.vmult(z, r);
-          return 0;
-        };
-        ode.solve_linearized_system =
+        op.vmult(Jv, v);
+        return 0;
+      };
+      ode.jacobian_preconditioner_setup = [&](double,
+                                              const Vector<double> &,
+                                              const Vector<double> &,
+                                              int,
+                                              int   &jcur,
+                                              double gamma)
+      {
+        shifted.ensure(gamma);
+        jcur = 1;
+        return 0;
+      };
+      ode.jacobian_preconditioner_solve = [&](double,
+                                              const Vector<double> &,
+                                              const Vector<double> &,
+                                              const Vector<double> &r,
+                                              Vector<double>       &z,
+                                              double                gamma,
+                                              double,
+                                              int)
+      {
+        shifted.ensure(gamma);
+        shifted.vmult(z, r);
+        return 0;
+      };
+      ode.solve_linearized_system =
           [&](dealii::SUNDIALS::SundialsOperator<Vector<double>>       &A,
               dealii::SUNDIALS::SundialsPreconditioner<Vector<double>> &P,
               Vector<double>                                           &x,
               const Vector<double>                                     &b,
-              double) {
-            ++stats.n_linear_solves;
-            x = 0;
-            const double norm_b = b.l2_norm();
-            if (norm_b == 0.0)
-              return 0;
-            dealii::SolverControl control(200, 1e-10 * norm_b, false, false);
-            dealii::SolverGMRES<Vector<double>> gmres(control);
-            AsMatrix<dealii::SUNDIALS::SundialsOperator<Vector<double>>> A_wrap{A};
-            AsMatrix<dealii::SUNDIALS::SundialsPreconditioner<Vector<double>>> P_wrap{P};
-            try
-              {
-                gmres.solve(A_wrap, x, b, P_wrap);
-              }
-            catch (const dealii::SolverControl::NoConvergence &)
-              {
-                stats.n_krylov_iterations += control.last_step();
-                return 1; // recoverable: ARKODE retries with a smaller step
-              }
-            stats.n_krylov_iterations += control.last_step();
-            // Column sums of K vanish (zero-flux boundary), so 1^T (M - gamma K)
-            // = 1^T M = c^T: the exact solution has c^T x = 1^T b. Restore that
-            // identity, which the Krylov tolerance would only meet to 1e-10, with a
-            // correction along the constant vector; the discrete mass then stays
-            // at round-off however loose the linear solve.
-            const double defect = b.mean_value() * b.size() - (column_sums * x);
-            x.add(defect / column_sum_total, ones);
-            return 0;
-          };
-      }
-    else
-      ode.explicit_function = [&](double, const Vector<double> &v, Vector<double> &f) {
-        return apply_op(v, f);
+              double)
+      {
+        ++stats.n_linear_solves;
+        x                   = 0;
+        const double norm_b = b.l2_norm();
+        if (norm_b == 0.0)
+          return 0;
+        dealii::SolverControl               control(200, 1e-10 * norm_b, false, false);
+        dealii::SolverGMRES<Vector<double>> gmres(control);
+        AsMatrix<dealii::SUNDIALS::SundialsOperator<Vector<double>>>       A_wrap{A};
+        AsMatrix<dealii::SUNDIALS::SundialsPreconditioner<Vector<double>>> P_wrap{P};
+        try
+        {
+          gmres.solve(A_wrap, x, b, P_wrap);
+        }
+        catch (const dealii::SolverControl::NoConvergence &)
+        {
+          stats.n_krylov_iterations += control.last_step();
+          return 1; // recoverable: ARKODE retries with a smaller step
+        }
+        stats.n_krylov_iterations += control.last_step();
+        // Column sums of K vanish (zero-flux boundary), so 1^T (M - gamma K)
+        // = 1^T M = c^T: the exact solution has c^T x = 1^T b. Restore that
+        // identity, which the Krylov tolerance would only meet to 1e-10, with a
+        // correction along the constant vector; the discrete mass then stays
+        // at round-off however loose the linear solve.
+        const double defect = b.mean_value() * b.size() - (column_sums * x);
+        x.add(defect / column_sum_total, ones);
+        return 0;
       };
+    }
+    else
+      ode.explicit_function = [&](double, const Vector<double> &v, Vector<double> &f)
+      { return apply_op(v, f); };
 
     // Land exactly on each output time: set ARKODE's stop time per segment.
     std::size_t segment = 0;
-    ode.custom_setup    = [&](void *arkode_mem) {
+    ode.custom_setup    = [&](void *arkode_mem)
+    {
       ARKStepSetStopTime(arkode_mem, output_times[segment]);
       ARKStepSetMaxNumSteps(arkode_mem, 1000000);
       if (!implicit)
         ARKStepSetTableNum(arkode_mem,
                            ARKODE_DIRK_NONE,
-                           settings.order <= 2 ? ARKODE_HEUN_EULER_2_1_2 :
-                           settings.order == 3 ? ARKODE_BOGACKI_SHAMPINE_4_2_3 :
-                           settings.order == 4 ? ARKODE_ZONNEVELD_5_3_4 :
-                           settings.order == 5 ? ARKODE_DORMAND_PRINCE_7_4_5 :
-                           settings.order == 6 ? ARKODE_VERNER_8_5_6 :
-                                                 ARKODE_FEHLBERG_13_7_8);
+                           settings.order <= 2   ? ARKODE_HEUN_EULER_2_1_2
+                           : settings.order == 3 ? ARKODE_BOGACKI_SHAMPINE_4_2_3
+                           : settings.order == 4 ? ARKODE_ZONNEVELD_5_3_4
+                           : settings.order == 5 ? ARKODE_DORMAND_PRINCE_7_4_5
+                           : settings.order == 6 ? ARKODE_VERNER_8_5_6
+                                                 : ARKODE_FEHLBERG_13_7_8);
     };
     for (segment = 0; segment < output_times.size(); ++segment)
-      {
-        if (segment > 0)
-          ARKStepSetStopTime(ode.get_arkode_memory(), output_times[segment]);
-        ode.solve_ode_incrementally(y, output_times[segment]);
-        long n = 0;
-        ARKStepGetNumSteps(ode.get_arkode_memory(), &n);
-        stats.n_steps     = n;
-        stats.wall_time_s = std::chrono::duration<double>(
-                              std::chrono::steady_clock::now() - start).count();
-        observer(output_times[segment], y, stats);
-      }
+    {
+      if (segment > 0)
+        ARKStepSetStopTime(ode.get_arkode_memory(), output_times[segment]);
+      ode.solve_ode_incrementally(y, output_times[segment]);
+      long n = 0;
+      ARKStepGetNumSteps(ode.get_arkode_memory(), &n);
+      stats.n_steps = n;
+      stats.wall_time_s =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+              .count();
+      observer(output_times[segment], y, stats);
+    }
 
     return stats;
   }

@@ -33,27 +33,28 @@ namespace granbath
 {
   struct TimeIntegrationStatistics
   {
-    long   n_steps            = 0;
-    long   n_rhs_evaluations  = 0;
-    long   n_linear_solves    = 0;
-    long   n_factorizations   = 0;
+    long   n_steps             = 0;
+    long   n_rhs_evaluations   = 0;
+    long   n_linear_solves     = 0;
+    long   n_factorizations    = 0;
     long   n_krylov_iterations = 0;
-    double wall_time_s        = 0;
+    double wall_time_s         = 0;
   };
 
   /// Integrate M y' = K y from \p t0 (\p tolerance_weights: the absolute
-  /// tolerance of component i is absolute_tolerance / tolerance_weights[i]) through \p output_times (increasing, all
-  /// > t0), calling \p observer(t, y, statistics so far) at t0 and at each output time.
+  /// tolerance of component i is absolute_tolerance / tolerance_weights[i]) through \p
+  /// output_times (increasing, all > t0), calling \p observer(t, y, statistics so far)
+  /// at t0 and at each output time.
   TimeIntegrationStatistics
   integrate_linear_system(
-    const dealii::SparseMatrix<double>                                 &mass,
-    const dealii::SparseMatrix<double>                                 &op,
-    const TimeSteppingSettings                                         &settings,
-    const dealii::Vector<double>                                       &tolerance_weights,
-    double                                                              t0,
-    const std::vector<double>                                          &output_times,
-    dealii::Vector<double>                                             &y,
-    const std::function<void(double,
-                             const dealii::Vector<double> &,
-                             const TimeIntegrationStatistics &)> &observer);
+      const dealii::SparseMatrix<double>                           &mass,
+      const dealii::SparseMatrix<double>                           &op,
+      const TimeSteppingSettings                                   &settings,
+      const dealii::Vector<double>                                 &tolerance_weights,
+      double                                                        t0,
+      const std::vector<double>                                    &output_times,
+      dealii::Vector<double>                                       &y,
+      const std::function<void(double,
+                               const dealii::Vector<double> &,
+                               const TimeIntegrationStatistics &)> &observer);
 } // namespace granbath

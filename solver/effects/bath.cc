@@ -5,10 +5,11 @@
 namespace granbath::effects
 {
   Bath::Bath(const EffectContext &context)
-    : drag_rate(context.physics.bath_drag / context.physics.intruder_mass)
-    , diffusion(context.physics.bath_drag * context.physics.bath_temperature /
-                (context.physics.intruder_mass * context.physics.intruder_mass))
-  {}
+      : drag_rate(context.physics.bath_drag / context.physics.intruder_mass),
+        diffusion(context.physics.bath_drag * context.physics.bath_temperature /
+                  (context.physics.intruder_mass * context.physics.intruder_mass))
+  {
+  }
 
   std::string
   Bath::name() const
@@ -38,9 +39,9 @@ namespace granbath::effects
   {
     for (std::size_t q = 0; q < velocities.size(); ++q)
       for (unsigned int i = 0; i < 2; ++i)
-        {
-          c.drift[q][i] -= drag_rate * velocities[q][i];
-          c.diffusion[q][i][i] += diffusion;
-        }
+      {
+        c.drift[q][i] -= drag_rate * velocities[q][i];
+        c.diffusion[q][i][i] += diffusion;
+      }
   }
 } // namespace granbath::effects

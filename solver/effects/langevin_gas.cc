@@ -8,7 +8,7 @@ namespace granbath::effects
   {
     // The gas-only theory gives gamma_g and T_g' without the bath's influence.
     const auto theory =
-      kernels::langevin_theory(context.physics, context.gas, false, true);
+        kernels::langevin_theory(context.physics, context.gas, false, true);
     const double M = context.physics.intruder_mass;
     drag_rate      = theory.gamma_g / M;
     diffusion      = theory.gamma_g * theory.T_g_prime / (M * M);
@@ -45,9 +45,9 @@ namespace granbath::effects
   {
     for (std::size_t q = 0; q < velocities.size(); ++q)
       for (unsigned int i = 0; i < 2; ++i)
-        {
-          c.drift[q][i] -= drag_rate * (velocities[q][i] - gas_mean[i]);
-          c.diffusion[q][i][i] += diffusion;
-        }
+      {
+        c.drift[q][i] -= drag_rate * (velocities[q][i] - gas_mean[i]);
+        c.diffusion[q][i][i] += diffusion;
+      }
   }
 } // namespace granbath::effects

@@ -33,20 +33,20 @@ TEST(GasState, TemperatureSatisfiesItsEquation)
   for (const double alpha : {0.0, 0.3, 0.8, 0.99})
     for (const double phi : {0.001, 0.00785, 0.07, 0.3})
       for (const double gamma_b : {0.01, 0.1, 10.0})
-        {
-          auto p             = paper_parameters();
-          p.restitution      = alpha;
-          p.packing_fraction = phi;
-          p.bath_drag        = gamma_b;
-          const auto   s     = gas_state(p);
-          const double rhs   = p.bath_temperature -
-                             s.chi_g * std::sqrt(M_PI * p.gas_mass) *
-                               (1 - alpha * alpha) / (2 * gamma_b) *
-                               std::pow(s.T_g, 1.5);
-          EXPECT_NEAR(s.T_g, rhs, 1e-13 * p.bath_temperature)
+      {
+        auto p             = paper_parameters();
+        p.restitution      = alpha;
+        p.packing_fraction = phi;
+        p.bath_drag        = gamma_b;
+        const auto   s     = gas_state(p);
+        const double rhs = p.bath_temperature - s.chi_g * std::sqrt(M_PI * p.gas_mass) *
+                                                    (1 - alpha * alpha) /
+                                                    (2 * gamma_b) *
+                                                    std::pow(s.T_g, 1.5);
+        EXPECT_NEAR(s.T_g, rhs, 1e-13 * p.bath_temperature)
             << "alpha=" << alpha << " phi=" << phi << " gamma_b=" << gamma_b;
-          EXPECT_GT(s.T_g, 0.0);
-        }
+        EXPECT_GT(s.T_g, 0.0);
+      }
 }
 
 TEST(GasState, ElasticGasIsAtBathTemperature)
@@ -62,22 +62,22 @@ TEST(GasState, ElasticGasIsAtBathTemperature)
 
 TEST(GasState, StrongBathPinsGasToBathTemperature)
 {
-  auto p = paper_parameters();
+  auto   p            = paper_parameters();
   double previous_gap = 1.0;
   for (const double gamma_b : {1.0, 1e2, 1e4, 1e6})
-    {
-      p.bath_drag      = gamma_b;
-      const double gap = p.bath_temperature - gas_state(p).T_g;
-      EXPECT_GT(gap, 0.0);
-      EXPECT_LT(gap, previous_gap);
-      previous_gap = gap;
-    }
+  {
+    p.bath_drag      = gamma_b;
+    const double gap = p.bath_temperature - gas_state(p).T_g;
+    EXPECT_GT(gap, 0.0);
+    EXPECT_LT(gap, previous_gap);
+    previous_gap = gap;
+  }
   EXPECT_LT(previous_gap, 1e-5);
 }
 
 TEST(GasState, EnskogOffSetsG2ToOne)
 {
-  auto p              = paper_parameters();
+  auto       p        = paper_parameters();
   const auto on       = gas_state(p);
   p.enskog_correction = false;
   const auto off      = gas_state(p);
@@ -91,7 +91,8 @@ TEST(GasState, EnskogOffSetsG2ToOne)
 
 TEST(Langevin, PaperNumbers)
 {
-  // PHYSICS.md: omega0 = 0.872869, gamma_g = 1.571163, T_tr = 0.460669, D_tr = 0.275658.
+  // PHYSICS.md: omega0 = 0.872869, gamma_g = 1.571163, T_tr = 0.460669, D_tr =
+  // 0.275658.
   const auto p = paper_parameters();
   const auto t = langevin_theory(p, gas_state(p), true, true);
   EXPECT_NEAR(t.omega0, 0.872869, 5e-7);
@@ -103,8 +104,8 @@ TEST(Langevin, PaperNumbers)
 TEST(Langevin, EnergyFluxesBalance)
 {
   // Q_b = 2 gamma_b/M (T_b - T_tr) and Q_g = 2 gamma_g/M (T_g' - T_tr) cancel.
-  const auto p  = paper_parameters();
-  const auto t  = langevin_theory(p, gas_state(p), true, true);
+  const auto   p  = paper_parameters();
+  const auto   t  = langevin_theory(p, gas_state(p), true, true);
   const double Qb = 2 * t.gamma_b / p.intruder_mass * (p.bath_temperature - t.T_tr);
   const double Qg = 2 * t.gamma_g / p.intruder_mass * (t.T_g_prime - t.T_tr);
   EXPECT_NEAR(Qb + Qg, 0.0, 1e-15);
@@ -124,9 +125,9 @@ TEST(Langevin, SingleSources)
 TEST(Langevin, AutocorrelationIntegratesToDiffusion)
 {
   // D_tr = int_0^inf C(t) dt, by the trapezoidal rule on a fine grid.
-  const auto   p  = paper_parameters();
-  const auto   t  = langevin_theory(p, gas_state(p), true, true);
-  const double dt = t.relaxation_time() * 1e-3;
+  const auto   p        = paper_parameters();
+  const auto   t        = langevin_theory(p, gas_state(p), true, true);
+  const double dt       = t.relaxation_time() * 1e-3;
   double       integral = 0.5 * langevin_autocorrelation(t, 0.0) * dt;
   for (int i = 1; i < 40000; ++i)
     integral += langevin_autocorrelation(t, i * dt) * dt;

@@ -27,16 +27,23 @@ end
 
   /// Evolve to the given times (relaxation times); diagnostics at each.
   std::vector<Diagnostics>
-  evolve(const FokkerPlanckProblem &problem, const Scene &scene, const std::vector<double> &times)
+  evolve(const FokkerPlanckProblem &problem,
+         const Scene               &scene,
+         const std::vector<double> &times)
   {
     std::vector<Diagnostics> out;
     auto                     h = problem.initial_condition();
-    integrate_linear_system(problem.mass_matrix(), problem.operator_matrix(), scene.time,
-                            problem.dof_weights(), 0.0, times, h,
-                            [&](double t, const dealii::Vector<double> &y,
-                                const TimeIntegrationStatistics &) {
-                              out.push_back(problem.diagnostics(y, t));
-                            });
+    integrate_linear_system(problem.mass_matrix(),
+                            problem.operator_matrix(),
+                            scene.time,
+                            problem.dof_weights(),
+                            0.0,
+                            times,
+                            h,
+                            [&](double                        t,
+                                const dealii::Vector<double> &y,
+                                const TimeIntegrationStatistics &)
+                            { out.push_back(problem.diagnostics(y, t)); });
     return out;
   }
 } // namespace
@@ -47,10 +54,10 @@ end
 // direct solve must give T_tr to far better than the required 1e-6.
 TEST(Foundation, StationaryPaperSceneMatchesLangevinTheory)
 {
-  auto f = make_scene(paper + "set Task = stationary\n");
+  auto                f = make_scene(paper + "set Task = stationary\n");
   FokkerPlanckProblem problem(f.scene);
-  const auto d = problem.diagnostics(problem.stationary_solution(), 0.0);
-  const auto theory = f.scene.reference_theory();
+  const auto          d      = problem.diagnostics(problem.stationary_solution(), 0.0);
+  const auto          theory = f.scene.reference_theory();
   EXPECT_NEAR(d.T_tr / theory.T_tr, 1.0, 1e-6);
   EXPECT_NEAR(d.T_tr / 0.460669, 1.0, 1e-6); // PHYSICS.md's quoted paper value
   EXPECT_NEAR(d.mass, 1.0, 1e-12);
@@ -64,14 +71,14 @@ TEST(Foundation, StationaryPaperSceneMatchesLangevinTheory)
 // second-moment balance exactly; the shape error is the discretisation error.
 TEST(Foundation, StationaryDensityUnknownIsAccurate)
 {
-  auto f = make_scene(paper + R"(
+  auto                f = make_scene(paper + R"(
 set Task = stationary
 subsection Discretization
   set Unknown = density
 end
 )");
   FokkerPlanckProblem problem(f.scene);
-  const auto d = problem.diagnostics(problem.stationary_solution(), 0.0);
+  const auto          d = problem.diagnostics(problem.stationary_solution(), 0.0);
   EXPECT_NEAR(d.T_tr / f.scene.reference_theory().T_tr, 1.0, 1e-6);
   EXPECT_LT(d.L2_stationary, 1e-4);
 }
@@ -81,7 +88,7 @@ end
 // 1e-5, and the mean must follow its exact decay mu0 e^{-t}.
 TEST(Foundation, EvolutionRelaxesToLangevinTemperature)
 {
-  auto f = make_scene(paper + R"(
+  auto                f = make_scene(paper + R"(
 subsection Initial condition
   set Temperature   = 1
   set Mean velocity = 0.05, -0.02
@@ -98,18 +105,20 @@ end
   // check is made while the mean is still well above the discretisation error
   // of P (~1e-5 of the thermal speed), i.e. at t = 1 and 3, not at t = 12.
   for (const std::size_t k : {1, 2})
-    {
-      const double t = d[k].t / problem.units().time;
-      EXPECT_NEAR(d[k].mean_velocity[0] / (0.05 * std::exp(-t)), 1.0, 1e-4) << "t = " << t;
-      EXPECT_NEAR(d[k].mean_velocity[1] / (-0.02 * std::exp(-t)), 1.0, 1e-4) << "t = " << t;
-    }
+  {
+    const double t = d[k].t / problem.units().time;
+    EXPECT_NEAR(d[k].mean_velocity[0] / (0.05 * std::exp(-t)), 1.0, 1e-4)
+        << "t = " << t;
+    EXPECT_NEAR(d[k].mean_velocity[1] / (-0.02 * std::exp(-t)), 1.0, 1e-4)
+        << "t = " << t;
+  }
 }
 
 // Exact discrete mass conservation: zero-flux natural boundary condition (column
 // sums of K vanish) plus the mass-preserving stage solves. 100 relaxation times.
 TEST(Foundation, MassConservedOverHundredRelaxationTimes)
 {
-  auto f = make_scene(paper + R"(
+  auto                f = make_scene(paper + R"(
 subsection Initial condition
   set Temperature   = 0.3
   set Mean velocity = 0.05, 0
@@ -125,7 +134,7 @@ end
   std::vector<double> times;
   for (int k = 1; k <= 20; ++k)
     times.push_back(5.0 * k);
-  const auto d  = evolve(problem, f.scene, times);
+  const auto   d  = evolve(problem, f.scene, times);
   const double m0 = d.front().mass;
   for (const auto &x : d)
     EXPECT_NEAR(x.mass / m0, 1.0, 1e-12) << "t = " << x.t;
@@ -136,7 +145,7 @@ end
 // the bath and relax to T_b (not to the combined Langevin T_tr).
 TEST(Foundation, BathOnlyRelaxesToBathTemperature)
 {
-  auto f = make_scene(paper + R"(
+  auto                f = make_scene(paper + R"(
 subsection Effects
   set Gas model = none
 end
@@ -154,7 +163,7 @@ end
 // no bath term is assembled (the answer would move towards T_b otherwise).
 TEST(Foundation, GasOnlyRelaxesToEffectiveGasTemperature)
 {
-  auto f = make_scene(paper + R"(
+  auto                f = make_scene(paper + R"(
 subsection Effects
   set Bath = false
 end
@@ -174,13 +183,14 @@ end
 // must move to the g2 = 1 theory (which differs from the g2 > 1 one by ~1e-3).
 TEST(Foundation, EnskogOffChangesChiAndTheAnswer)
 {
-  auto on  = make_scene(paper + "set Task = stationary\n");
-  auto off = make_scene(paper + "set Task = stationary\nsubsection Effects\n set Enskog correction = false\nend\n");
+  auto       on  = make_scene(paper + "set Task = stationary\n");
+  auto       off = make_scene(paper + "set Task = stationary\nsubsection Effects\n set "
+                                      "Enskog correction = false\nend\n");
   const auto gas_on = on.scene.gas_state(), gas_off = off.scene.gas_state();
   EXPECT_NEAR(gas_on.chi / gas_off.chi, kernels::enskog_g2(0.00785), 1e-14);
   FokkerPlanckProblem p_on(on.scene), p_off(off.scene);
-  const double T_on  = p_on.diagnostics(p_on.stationary_solution(), 0).T_tr;
-  const double T_off = p_off.diagnostics(p_off.stationary_solution(), 0).T_tr;
+  const double        T_on  = p_on.diagnostics(p_on.stationary_solution(), 0).T_tr;
+  const double        T_off = p_off.diagnostics(p_off.stationary_solution(), 0).T_tr;
   EXPECT_NEAR(T_off / off.scene.reference_theory().T_tr, 1.0, 1e-8);
   EXPECT_GT(std::abs(T_on - T_off), 1e-4);
 }
@@ -189,10 +199,11 @@ TEST(Foundation, EnskogOffChangesChiAndTheAnswer)
 // mean is gamma_g u / Gamma (and the temperature about that mean is T_tr).
 TEST(Foundation, GasDriftShiftsStationaryMean)
 {
-  auto f = make_scene(paper + "set Task = stationary\nsubsection Physics\n set Gas mean velocity = 0.05, -0.03\nend\n");
+  auto f = make_scene(paper + "set Task = stationary\nsubsection Physics\n set Gas "
+                              "mean velocity = 0.05, -0.03\nend\n");
   FokkerPlanckProblem problem(f.scene);
-  const auto d = problem.diagnostics(problem.stationary_solution(), 0.0);
-  const auto t = f.scene.reference_theory();
+  const auto          d = problem.diagnostics(problem.stationary_solution(), 0.0);
+  const auto          t = f.scene.reference_theory();
   EXPECT_NEAR(d.mean_velocity[0], t.gamma_g * 0.05 / t.Gamma, 1e-10);
   EXPECT_NEAR(d.mean_velocity[1], t.gamma_g * -0.03 / t.Gamma, 1e-10);
   EXPECT_NEAR(d.T_tr / t.T_tr, 1.0, 1e-8);
@@ -212,11 +223,12 @@ subsection Discretization
   set Element degree = 2
 end
 )";
-  auto ex = make_scene(common + "subsection Time stepping\n set Method = explicit\nend\n");
-  auto im = make_scene(common);
+  auto              ex =
+      make_scene(common + "subsection Time stepping\n set Method = explicit\nend\n");
+  auto                im = make_scene(common);
   FokkerPlanckProblem p_ex(ex.scene), p_im(im.scene);
-  const auto d_ex = evolve(p_ex, ex.scene, {1.0});
-  const auto d_im = evolve(p_im, im.scene, {1.0});
+  const auto          d_ex = evolve(p_ex, ex.scene, {1.0});
+  const auto          d_im = evolve(p_im, im.scene, {1.0});
   EXPECT_NEAR(d_ex.back().T_tr, d_im.back().T_tr, 1e-7);
   EXPECT_NEAR(d_ex.back().L2_exact, d_im.back().L2_exact, 1e-6);
 }

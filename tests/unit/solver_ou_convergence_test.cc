@@ -18,7 +18,9 @@ using namespace granbath;
 namespace
 {
   std::vector<double>
-  errors_at(const unsigned int degree, const double cells_per_thermal_speed, const std::string &unknown)
+  errors_at(const unsigned int degree,
+            const double       cells_per_thermal_speed,
+            const std::string &unknown)
   {
     // The Gaussian ratio h = P/G suits starts no hotter than the stationary
     // state (h then stays bounded); the density unknown takes the hot start.
@@ -40,20 +42,29 @@ subsection Time stepping
   set Absolute tolerance = 1e-14
 end
 subsection Discretization
-  set Element degree = )" + std::to_string(degree) + R"(
+  set Element degree = )" + std::to_string(degree) +
+                                           R"(
   set Unknown = )" + unknown + R"(
 end
 subsection Mesh
-  set Cells per thermal speed = )" + std::to_string(cells_per_thermal_speed) + R"(
+  set Cells per thermal speed = )" + std::to_string(cells_per_thermal_speed) +
+                                           R"(
 end
 )");
     FokkerPlanckProblem problem(f.scene);
     auto                h = problem.initial_condition();
     std::vector<double> e;
-    integrate_linear_system(problem.mass_matrix(), problem.operator_matrix(), f.scene.time,
-                            problem.dof_weights(), 0.0, {0.5, 1.0}, h,
-                            [&](double t, const dealii::Vector<double> &y,
-                                const TimeIntegrationStatistics &) {
+    integrate_linear_system(problem.mass_matrix(),
+                            problem.operator_matrix(),
+                            f.scene.time,
+                            problem.dof_weights(),
+                            0.0,
+                            {0.5, 1.0},
+                            h,
+                            [&](double                        t,
+                                const dealii::Vector<double> &y,
+                                const TimeIntegrationStatistics &)
+                            {
                               if (t > 0)
                                 e.push_back(problem.diagnostics(y, t).L2_exact);
                             });
@@ -61,22 +72,25 @@ end
   }
 
   void
-  check_order(const unsigned int degree, const std::vector<double> &levels, const std::string &unknown)
+  check_order(const unsigned int         degree,
+              const std::vector<double> &levels,
+              const std::string         &unknown)
   {
     std::vector<std::vector<double>> e;
     for (const double c : levels)
       e.push_back(errors_at(degree, c, unknown));
     for (std::size_t k = 1; k < levels.size(); ++k)
       for (std::size_t j = 0; j < 2; ++j)
-        {
-          const double order = std::log(e[k - 1][j] / e[k][j]) / std::log(levels[k] / levels[k - 1]);
-          std::cout << "Q" << degree << " " << unknown << " cells/speed " << levels[k]
-                    << " t=" << 0.5 * (j + 1) << ": L2 error " << e[k][j] << ", order " << order
-                    << "\n";
-          // Theoretical order p + 1; allow 0.3 for pre-asymptotic effects.
-          EXPECT_GT(order, degree + 1 - 0.3);
-          EXPECT_LT(order, degree + 1 + 0.7); // far above would mean a broken reference
-        }
+      {
+        const double order =
+            std::log(e[k - 1][j] / e[k][j]) / std::log(levels[k] / levels[k - 1]);
+        std::cout << "Q" << degree << " " << unknown << " cells/speed " << levels[k]
+                  << " t=" << 0.5 * (j + 1) << ": L2 error " << e[k][j] << ", order "
+                  << order << "\n";
+        // Theoretical order p + 1; allow 0.3 for pre-asymptotic effects.
+        EXPECT_GT(order, degree + 1 - 0.3);
+        EXPECT_LT(order, degree + 1 + 0.7); // far above would mean a broken reference
+      }
   }
 } // namespace
 

@@ -17,7 +17,7 @@ namespace
   void
   check_ou_spectrum(const std::string &unknown, const double tolerance)
   {
-    auto f = granbath::testing::make_scene(R"(
+    auto                f = granbath::testing::make_scene(R"(
 set Task = stationary
 subsection Physics
   set Intruder mass = 25
@@ -27,14 +27,15 @@ subsection Discretization
 end
 )");
     FokkerPlanckProblem problem(f.scene);
-    const auto          lambda = slowest_modes(problem.mass_matrix(), problem.operator_matrix(), 6);
-    const double        exact[] = {0, -1, -1, -2, -2, -2};
+    const auto          lambda =
+        slowest_modes(problem.mass_matrix(), problem.operator_matrix(), 6);
+    const double exact[] = {0, -1, -1, -2, -2, -2};
     for (unsigned int i = 0; i < 6; ++i)
-      {
-        std::cout << unknown << ": lambda_" << i << " = " << lambda[i] << "\n";
-        EXPECT_NEAR(lambda[i].real(), exact[i], tolerance);
-        EXPECT_NEAR(lambda[i].imag(), 0.0, tolerance);
-      }
+    {
+      std::cout << unknown << ": lambda_" << i << " = " << lambda[i] << "\n";
+      EXPECT_NEAR(lambda[i].real(), exact[i], tolerance);
+      EXPECT_NEAR(lambda[i].imag(), 0.0, tolerance);
+    }
   }
 } // namespace
 
