@@ -84,8 +84,8 @@ namespace granbath
       return nlohmann::json::parse(s.str());
     }
 
-    /// Warn for every non-default value in subsection \p path when it is
-    /// inactive: a silently ignored parameter is the classic scene bug.
+    /// Warn for every non-default value in subsection (or entry) \p path when
+    /// it is inactive: a silently ignored parameter is the classic scene bug.
     void
     warn_if_set(const nlohmann::json           &tree,
                 const std::vector<std::string> &path,
@@ -107,7 +107,15 @@ namespace granbath
         prefix += p + "/";
       }
       std::vector<std::string> set;
-      collect_non_defaults(*node, prefix, set);
+      if (node->contains("value") && node->contains("default_value"))
+      {
+        // The path names a single entry, not a subsection.
+        if ((*node)["value"] != (*node)["default_value"])
+          set.push_back(prefix.substr(0, prefix.size() - 1) + " = " +
+                        (*node)["value"].get<std::string>());
+      }
+      else
+        collect_non_defaults(*node, prefix, set);
       for (const auto &s : set)
         warnings.push_back("parameter " + s + " is ignored: " + reason);
     }
@@ -521,20 +529,8 @@ namespace granbath
                   s.warnings);
     }
     else if (s.initial.type == "gaussian")
-    {
-      std::vector<std::string> set;
       for (const auto *name : {"Function expression", "Function constants"})
-      {
-        prm.enter_subsection("Initial condition");
-        const bool changed =
-            prm.get(name) !=
-            (name == std::string("Function constants") ? "" : "exp(-(vx^2+vy^2))");
-        prm.leave_subsection();
-        if (changed)
-          s.warnings.push_back(std::string("parameter Initial condition/") + name +
-                               " is ignored: Type = gaussian");
-      }
-    }
+        warn_if_set(tree, {"Initial condition", name}, "Type = gaussian", s.warnings);
     return s;
   }
 
