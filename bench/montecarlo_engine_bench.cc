@@ -1,6 +1,7 @@
 // Throughput of the master-equation Monte Carlo: accepted collisions per second
-// per core, for 1 and 2 threads (thread scaling) and for the Philox engine against
-// the same engine on std::mt19937 + std::normal_distribution, in the same run.
+// per core, for 1 and 2 threads (thread scaling), for the production engine
+// (lock-step, ARS where the CPU has AES-NI) against a straightforward scalar
+// engine on std::mt19937 + std::normal_distribution, in the same run.
 //
 //   build-mc/bench/bench_montecarlo_engine_bench --benchmark_repetitions=3 \
 //     --benchmark_report_aggregates_only=true
@@ -12,7 +13,8 @@
 //     scene 1 = gas only (no bath), same settings;
 //     scene 2 = bath + gas with the default settings (a sample every 0.25
 //     relaxation times, jump moments evaluated at every sample, FFT of C(t)).
-//   engine 0 = Philox4x64-10 + ziggurat, 1 = mt19937 + std::normal_distribution.
+//   engine 0 = automatic (lock-step, ARS-7 with AES-NI, else Philox), 1 = mt19937
+//   + std::normal_distribution (scalar engine), 2 = Philox4x64-10 (lock-step).
 // Micro benchmarks: one candidate collision, and the random variates.
 // collisions_per_cpu_s divides by the process CPU time of all threads: on a
 // machine shared with other jobs it still shows whether a second thread costs
@@ -36,9 +38,10 @@ namespace
   void
   BM_Engine(benchmark::State &state)
   {
-    const int          scene = static_cast<int>(state.range(0));
-    const RandomEngine engine =
-        state.range(1) == 0 ? RandomEngine::philox : RandomEngine::mt19937;
+    const int          scene   = static_cast<int>(state.range(0));
+    const RandomEngine engine  = state.range(1) == 0   ? RandomEngine::automatic
+                                 : state.range(1) == 1 ? RandomEngine::mt19937
+                                                       : RandomEngine::philox;
     const unsigned int threads = static_cast<unsigned int>(state.range(2));
 
     const kernels::PhysicalParameters p;
@@ -81,7 +84,7 @@ namespace
   }
   BENCHMARK(BM_Engine)
       ->ArgNames({"scene", "engine", "threads"})
-      ->ArgsProduct({{0, 1, 2}, {0, 1}, {1, 2}})
+      ->ArgsProduct({{0, 1, 2}, {0, 1, 2}, {1, 2}})
       ->UseManualTime()
       ->Unit(benchmark::kMillisecond)
       ->Iterations(2);
@@ -106,6 +109,9 @@ namespace
     state.counters["acceptance"] = static_cast<double>(accepted) / state.iterations();
   }
   BENCHMARK_TEMPLATE(BM_Candidate, PhiloxStream);
+#if R123_USE_AES_NI
+  BENCHMARK_TEMPLATE(BM_Candidate, ArsStream);
+#endif
   BENCHMARK_TEMPLATE(BM_Candidate, MersenneStream);
 
   template <class Rng>
@@ -117,6 +123,9 @@ namespace
       benchmark::DoNotOptimize(rng.normal());
   }
   BENCHMARK_TEMPLATE(BM_Normal, PhiloxStream);
+#if R123_USE_AES_NI
+  BENCHMARK_TEMPLATE(BM_Normal, ArsStream);
+#endif
   BENCHMARK_TEMPLATE(BM_Normal, MersenneStream);
 
   template <class Rng>
@@ -128,16 +137,23 @@ namespace
       benchmark::DoNotOptimize(rng.exponential());
   }
   BENCHMARK_TEMPLATE(BM_Exponential, PhiloxStream);
+#if R123_USE_AES_NI
+  BENCHMARK_TEMPLATE(BM_Exponential, ArsStream);
+#endif
   BENCHMARK_TEMPLATE(BM_Exponential, MersenneStream);
 
+  template <class Rng>
   void
-  BM_PhiloxBits(benchmark::State &state)
+  BM_Bits(benchmark::State &state)
   {
-    PhiloxStream rng(1, 2);
+    Rng rng(1, 2);
     for (auto _ : state)
       benchmark::DoNotOptimize(rng.next_bits());
   }
-  BENCHMARK(BM_PhiloxBits);
+  BENCHMARK_TEMPLATE(BM_Bits, PhiloxStream);
+#if R123_USE_AES_NI
+  BENCHMARK_TEMPLATE(BM_Bits, ArsStream);
+#endif
 } // namespace
 
 BENCHMARK_MAIN();

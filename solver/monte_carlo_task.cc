@@ -31,8 +31,19 @@ namespace granbath
       prm.declare_entry("Seed",
                         "1",
                         Integer(0),
-                        "Seed of the Philox streams; walker w draws from stream "
+                        "Seed of the random streams; walker w draws from stream "
                         "(seed, w), so results do not depend on the thread count.");
+      prm.declare_entry("Random engine",
+                        "auto",
+                        dealii::Patterns::Selection("auto|ars|philox|mt19937"),
+                        "Generator of the walkers' streams. 'ars' (Random123 ARS-7 "
+                        "on AES-NI, the fastest) and 'philox' (Random123 "
+                        "Philox4x64-10, any CPU) run the lock-step engine; "
+                        "'mt19937' (std::mt19937 + std::normal_distribution) the "
+                        "scalar engine, for comparison only. 'auto' = ars where the "
+                        "CPU has AES-NI, else philox. A seed reproduces a run bit for "
+                        "bit with the same engine; pin one (e.g. philox) to "
+                        "reproduce runs across CPUs.");
       prm.declare_entry("Threads",
                         "0",
                         Integer(0, 1024),
@@ -99,6 +110,11 @@ namespace granbath
     prm.enter_subsection("Monte Carlo");
     s.n_walkers                    = prm.get_integer("Walkers");
     s.seed                         = prm.get_integer("Seed");
+    const std::string engine       = prm.get("Random engine");
+    s.random_engine                = engine == "ars" ? monte_carlo::RandomEngine::ars
+                                     : engine == "philox" ? monte_carlo::RandomEngine::philox
+                                     : engine == "mt19937" ? monte_carlo::RandomEngine::mt19937
+                                                           : monte_carlo::RandomEngine::automatic;
     s.n_threads                    = prm.get_integer("Threads");
     s.burn_in_relaxation_times     = prm.get_double("Burn-in relaxation times");
     s.measurement_relaxation_times = prm.get_double("Measurement relaxation times");
@@ -121,6 +137,10 @@ namespace granbath
       o << x;
       return o.str();
     };
+    AssertThrow(s.random_engine != monte_carlo::RandomEngine::ars ||
+                    monte_carlo::cpu_has_aes_ni(),
+                ExcMessage("Monte Carlo/Random engine = ars needs a CPU with AES-NI, "
+                           "which this one lacks. Use philox (or auto)."));
     AssertThrow(
         s.n_walkers >= s.n_batches,
         ExcMessage("Monte Carlo/Walkers = " + std::to_string(s.n_walkers) +

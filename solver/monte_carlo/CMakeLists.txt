@@ -5,10 +5,19 @@ target_include_directories(granbath_montecarlo PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(granbath_montecarlo
   PUBLIC granbath_kernels Threads::Threads PkgConfig::FFTW3 nlohmann_json::nlohmann_json)
 # -fno-math-errno: sqrt inlines without an errno branch (errno is never read).
-target_compile_options(granbath_montecarlo PRIVATE -Wall -Wextra -fno-math-errno)
+target_compile_options(granbath_montecarlo PRIVATE -Wall -Wextra -Wno-psabi -fno-math-errno)
 # The hot loop is the library's whole cost: optimise it even in Debug-less builds
 # that leave CMAKE_BUILD_TYPE empty. No -march: the CI machine may differ.
 if(NOT CMAKE_BUILD_TYPE MATCHES "Debug")
   target_compile_options(granbath_montecarlo PRIVATE -O3)
+endif()
+# ARS (random.h) needs the AES-NI intrinsics: -maes lets the compiler emit them,
+# and only the ARS block function uses them (GCC never emits AES instructions on
+# its own); the engine calls it only after checking the CPU (cpu_has_aes_ni()),
+# so the binary still runs on x86-64 machines without AES-NI (Philox then).
+include(CheckCXXCompilerFlag)
+check_cxx_compiler_flag(-maes GRANBATH_HAVE_MAES)
+if(GRANBATH_HAVE_MAES)
+  target_compile_options(granbath_montecarlo PUBLIC -maes)
 endif()
 set_target_properties(granbath_montecarlo PROPERTIES POSITION_INDEPENDENT_CODE ON)

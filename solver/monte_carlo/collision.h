@@ -30,6 +30,7 @@
 //    gamma_b/M.
 
 #include "random.h"
+#include "simd.h"
 
 #include <kernels/gas.h>
 
@@ -65,70 +66,100 @@ namespace granbath::monte_carlo
       return 2.0 * chi * (B + mean_speed);
     }
 
-    /// One candidate for c = V - u with bound B >= |c|: draw the partner from the
-    /// tilted density and accept with probability |c - w|/(B + |w|). On acceptance
-    /// writes the velocity jump to \p dV and returns true.
+    /// The variates one candidate uses: three N(0,1) and two U[0,1) (T: a
+    /// double, or a simd::vd for several walkers at once).
+    template <class T> struct Variates
+    {
+      T z1, z2, z3; ///< partner
+      T mixture;    ///< which part of the tilted density, then the thinning
+      T direction;  ///< sin(theta) = 2 direction - 1
+    };
+
+    /// One candidate for c = V - u with bound B >= |c|, as a pure function of its
+    /// variates, without a branch (T = simd::vd evaluates four walkers at once,
+    /// with the same rounding): the partner from the tilted density, accepted
+    /// with probability |c - w|/(B + |w|). Writes the velocity jump to dV (0 if
+    /// rejected) and returns whether it was accepted (bool, or a lane mask).
+    template <class T>
+    auto
+    candidate(
+        const T cx, const T cy, const T B, const Variates<T> &r, T &dVx, T &dVy) const
+    {
+      using simd::splat;
+      using simd::sqrt;
+      // With probability B/(B + E|w|) a plain Gaussian w = sigma (z1, z2);
+      // otherwise radius sigma |z| with z a 3D standard normal, the azimuth of
+      // (z1, z2) (uniform, independent of |z|). Both as w = scale (z1, z2) with
+      // |w| = sigma sqrt(q): q/r2 = 1 exactly for the plain Gaussian.
+      // The mixture uniform, rescaled to its part, is again uniform on [0, 1)
+      // and independent of the choice: it is the thinning uniform (it keeps at
+      // least 53 - log2((B + E|w|)/min(B, E|w|)) random bits).
+      const T    r2       = r.z1 * r.z1 + r.z2 * r.z2;
+      const T    m_scaled = r.mixture * (B + mean_speed);
+      const auto plain    = m_scaled < B;
+      const T    accept   = plain ? m_scaled / B : (m_scaled - B) / mean_speed;
+      const T    q        = plain ? r2 : r2 + r.z3 * r.z3;
+      const T    w_norm   = sigma * sqrt(q);
+      const auto nonzero  = r2 > 0.0;
+      const T    scale =
+          nonzero ? sigma * sqrt(q / (nonzero ? r2 : splat<T>(1.0))) : splat<T>(0.0);
+      const T    gx    = cx - scale * r.z1;
+      const T    gy    = cy - scale * r.z2;
+      const T    g2    = gx * gx + gy * gy;
+      const T    bound = (B + w_norm) * accept;
+      const auto hit   = bound * bound < g2;      // U (B + |w|) < |g|
+      const T    S     = 2.0 * r.direction - 1.0; // sin(theta)
+      const T    C2    = 1.0 - S * S;             // cos^2(theta)
+      const T    CS    = S * sqrt(C2);            // cos(theta) sin(theta)
+      const T    f     = hit ? splat<T>(-k) : splat<T>(0.0);
+      dVx              = f * (C2 * gx - CS * gy);
+      dVy              = f * (C2 * gy + CS * gx);
+      return hit;
+    }
+
+    /// One candidate drawing its variates from \p rng (in the order of Variates).
     template <class Rng>
     bool
     try_collision(const Vec2 &c, const double B, Rng &rng, Vec2 &dV) const
     {
-      const double z1 = rng.normal();
-      const double z2 = rng.normal();
-      const double r2 = z1 * z1 + z2 * z2;
-      double       wx, wy, w_norm;
-      if (rng.uniform() * (B + mean_speed) < B)
-      {
-        wx     = sigma * z1;
-        wy     = sigma * z2;
-        w_norm = sigma * std::sqrt(r2);
-      }
-      else
-      {
-        // Radius sigma |z| with z a 3D standard normal; the azimuth of (z1, z2)
-        // is uniform and independent of |z|.
-        const double z3      = rng.normal();
-        const double norm3sq = r2 + z3 * z3;
-        const double scale   = r2 > 0.0 ? sigma * std::sqrt(norm3sq / r2) : 0.0;
-        wx                   = scale * z1;
-        wy                   = scale * z2;
-        w_norm               = sigma * std::sqrt(norm3sq);
-      }
-      const double gx    = c[0] - wx;
-      const double gy    = c[1] - wy;
-      const double g2    = gx * gx + gy * gy;
-      const double bound = (B + w_norm) * rng.uniform();
-      if (bound * bound >= g2) // accept iff U (B + |w|) < |g|
-        return false;
-      const double S  = 2.0 * rng.uniform() - 1.0; // sin(theta)
-      const double C2 = 1.0 - S * S;               // cos^2(theta)
-      const double CS = S * std::sqrt(C2);         // cos(theta) sin(theta)
-      dV[0]           = -k * (C2 * gx - CS * gy);
-      dV[1]           = -k * (C2 * gy + CS * gx);
-      return true;
+      Variates<double> r;
+      r.z1        = rng.normal();
+      r.z2        = rng.normal();
+      r.z3        = rng.normal();
+      r.mixture   = rng.uniform();
+      r.direction = rng.uniform();
+      return candidate(c[0], c[1], B, r, dV[0], dV[1]);
     }
   };
 
-  /// \f$ e^x - 1 \f$ for x <= 0: Taylor polynomial of degree 9 on (-1/16, 0]
-  /// (truncation below 4e-18 relative, i.e. round-off), std::expm1 beyond. The OU
-  /// step needs it at every candidate, where a h is usually tiny. Evaluated by
-  /// Estrin's scheme: the dependency chain is 4 multiply-adds deep instead of 9.
+  /// Where the Taylor form of expm1 below stops being used.
+  constexpr double expm1_taylor_limit = -0.0625;
+
+  /// \f$ e^x - 1 \f$ on (-1/16, 0] by its Taylor polynomial of degree 9
+  /// (truncation below 4e-18 relative, i.e. round-off), evaluated by Estrin's
+  /// scheme: the dependency chain is 4 multiply-adds deep instead of 9. T: a
+  /// double or a simd::vd.
+  template <class T>
+  inline T
+  expm1_taylor(const T x)
+  {
+    // e^x - 1 = x P(x), P(x) = sum_{n=0}^{8} x^n/(n+1)!
+    const T x2 = x * x, x4 = x2 * x2;
+    const T p01 = 1.0 + x * (1.0 / 2.0);
+    const T p23 = 1.0 / 6.0 + x * (1.0 / 24.0);
+    const T p45 = 1.0 / 120.0 + x * (1.0 / 720.0);
+    const T p67 = 1.0 / 5040.0 + x * (1.0 / 40320.0);
+    const T p03 = p01 + x2 * p23;
+    const T p47 = p45 + x2 * p67;
+    return x * (p03 + x4 * (p47 + x4 * (1.0 / 362880.0)));
+  }
+
+  /// \f$ e^x - 1 \f$ for x <= 0: the Taylor form on (-1/16, 0], std::expm1
+  /// beyond. The OU step needs it at every candidate, where a h is usually tiny.
   inline double
   expm1_nonpositive(const double x)
   {
-    if (x > -0.0625)
-    {
-      // e^x - 1 = x P(x), P(x) = sum_{n=0}^{8} x^n/(n+1)!
-      const double x2 = x * x, x4 = x2 * x2;
-      const double p01 = 1.0 + x * (1.0 / 2.0);
-      const double p23 = 1.0 / 6.0 + x * (1.0 / 24.0);
-      const double p45 = 1.0 / 120.0 + x * (1.0 / 720.0);
-      const double p67 = 1.0 / 5040.0 + x * (1.0 / 40320.0);
-      const double p8  = 1.0 / 362880.0;
-      const double p03 = p01 + x2 * p23;
-      const double p47 = p45 + x2 * p67;
-      return x * (p03 + x4 * (p47 + x4 * p8));
-    }
-    return std::expm1(x);
+    return x > expm1_taylor_limit ? expm1_taylor(x) : std::expm1(x);
   }
 
   /// Exact Ornstein-Uhlenbeck transition of the bath.
@@ -153,16 +184,26 @@ namespace granbath::monte_carlo
       return std::sqrt(variance * (-em1) * (2.0 + em1));
     }
 
+    /// The transition over h as a pure function of em1 = e^{-a h} - 1 and two
+    /// N(0,1) variates.
+    template <class T>
+    void
+    advance(T &Vx, T &Vy, const T em1, const T n1, const T n2) const
+    {
+      const T decay = 1.0 + em1;
+      // 1 - e^{-2ah} = (1 - e^{-ah})(1 + e^{-ah}), accurate for small a h.
+      const T deviation = simd::sqrt(variance * (-em1) * (2.0 + em1));
+      Vx                = decay * Vx + deviation * n1;
+      Vy                = decay * Vy + deviation * n2;
+    }
+
     template <class Rng>
     void
     advance(Vec2 &V, const double h, Rng &rng) const
     {
-      const double em1   = expm1_nonpositive(-rate * h);
-      const double decay = 1.0 + em1;
-      // 1 - e^{-2ah} = (1 - e^{-ah})(1 + e^{-ah}), accurate for small a h.
-      const double deviation = std::sqrt(variance * (-em1) * (2.0 + em1));
-      V[0]                   = decay * V[0] + deviation * rng.normal();
-      V[1]                   = decay * V[1] + deviation * rng.normal();
+      const double n1 = rng.normal();
+      const double n2 = rng.normal();
+      advance<double>(V[0], V[1], expm1_nonpositive(-rate * h), n1, n2);
     }
   };
 } // namespace granbath::monte_carlo

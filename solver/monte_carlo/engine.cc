@@ -1,10 +1,14 @@
 // The walker engine: exact event-driven simulation of independent walkers,
 // partitioned into batches that threads claim; every batch's sums depend only on
 // (seed, walkers of the batch), so results are bit-for-bit identical for any
-// number of threads.
+// number of threads. With the gas on and a counter-based generator (ARS,
+// Philox), a thread runs the lock-step engine of lanes.h (LaneRunner); the
+// bath-only case and the mt19937 baseline run the scalar event loop (step(),
+// run_group()).
 
 #include "batch_sums.h"
 #include "collision.h"
+#include "lanes.h"
 #include "monte_carlo.h"
 #include "random.h"
 
@@ -20,13 +24,16 @@
 #include <cmath>
 #include <condition_variable>
 #include <cstdio>
+#include <deque>
 #include <exception>
 #include <limits>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <thread>
+#include <type_traits>
 #include <unistd.h>
 #include <vector>
 
@@ -189,10 +196,12 @@ namespace granbath::monte_carlo
     class Workspace
     {
     public:
-      Workspace(const std::size_t n_samples, const std::size_t fft_length)
-          : length(fft_length)
+      Workspace(const std::size_t  n_samples,
+                const std::size_t  fft_length,
+                const unsigned int n_series = n_lanes)
+          : x(n_series), y(n_series), length(fft_length)
       {
-        for (unsigned int k = 0; k < n_lanes; ++k)
+        for (unsigned int k = 0; k < n_series; ++k)
         {
           x[k].resize(n_samples);
           y[k].resize(n_samples);
@@ -219,7 +228,9 @@ namespace granbath::monte_carlo
       /// part of the autocorrelation of z = x + i y, zero-padded so the circular
       /// correlation equals the linear one for every lag kept.
       void
-      add_lagged_products(const unsigned int lane, std::vector<double> &out) const
+      add_lagged_products(const unsigned int lane,
+                          double            *out,
+                          const std::size_t  n_out) const
       {
         const std::size_t n = x[lane].size();
         for (std::size_t i = 0; i < n; ++i)
@@ -237,12 +248,12 @@ namespace granbath::monte_carlo
         }
         fftw_execute(backward);
         const double scale = 1.0 / static_cast<double>(length);
-        for (std::size_t l = 0; l < out.size(); ++l)
+        for (std::size_t l = 0; l < n_out; ++l)
           out[l] += buffer[l][0] * scale;
       }
 
-      /// Velocity series of the walkers of the current group.
-      std::array<std::vector<double>, n_lanes> x, y;
+      /// Velocity series of the walkers of the current group (one per lane).
+      std::vector<std::vector<double>> x, y;
 
     private:
       std::size_t   length;
@@ -270,6 +281,46 @@ namespace granbath::monte_carlo
       std::atomic<std::uint64_t> done{0};
       std::uint64_t              total = 1;
     };
+
+    /// Sample \p i of a walker at velocity \p V: its series, its own sums
+    /// (\p local) and the batch's histogram (\p batch).
+    void
+    record_sample(const Plan                              &plan,
+                  const kernels::KramersMoyalCoefficients *moments,
+                  const Vec2                              &V,
+                  const std::uint64_t                      i,
+                  std::vector<double>                     &x,
+                  std::vector<double>                     &y,
+                  internal::BatchSums                     &local,
+                  internal::BatchSums                     &batch)
+    {
+      x[i]            = V[0];
+      y[i]            = V[1];
+      const double v2 = V[0] * V[0] + V[1] * V[1];
+      local.s1[0] += V[0];
+      local.s1[1] += V[1];
+      local.s2[0] += V[0] * V[0];
+      local.s2[1] += V[0] * V[1];
+      local.s2[2] += V[1] * V[1];
+      local.s3[0] += v2 * V[0];
+      local.s3[1] += v2 * V[1];
+      local.s4 += v2 * v2;
+      if (moments)
+      {
+        const kernels::JumpMoments j = (*moments)(V);
+        local.v_dot_D1 += V[0] * j.D1[0] + V[1] * j.D1[1];
+        local.trace_D2 += j.D2[0][0] + j.D2[1][1];
+        local.rate += j.rate;
+      }
+      // Counts are integers held exactly in doubles: their order is immaterial.
+      const double L = plan.histogram_half_width, scale = plan.n_bins / (2.0 * L);
+      const double fx = (V[0] + L) * scale, fy = (V[1] + L) * scale;
+      if (fx >= 0.0 && fx < plan.n_bins && fy >= 0.0 && fy < plan.n_bins)
+        batch.histogram[static_cast<std::size_t>(fx) * plan.n_bins +
+                        static_cast<std::size_t>(fy)] += 1.0;
+      else
+        batch.outside += 1.0;
+    }
 
     /// Walkers [first, first + n) from their initial conditions to the end of the
     /// measurement, interleaved; their contributions are added to \p sums in
@@ -300,41 +351,12 @@ namespace granbath::monte_carlo
         advance_lanes(m, lanes, n, plan.burn_in_chunk, false);
       progress.done.fetch_add(n * plan.n_burn_in_chunks, std::memory_order_relaxed);
 
-      const double  L        = plan.histogram_half_width;
-      const double  scale    = plan.n_bins / (2.0 * L);
       std::uint64_t reported = 0;
       for (std::uint64_t i = 0; i < plan.n_samples; ++i)
       {
         for (unsigned int k = 0; k < n; ++k)
-        {
-          const Vec2          &V     = lanes[k]->V;
-          internal::BatchSums &local = lanes[k]->sums;
-          ws.x[k][i]                 = V[0];
-          ws.y[k][i]                 = V[1];
-          const double v2            = V[0] * V[0] + V[1] * V[1];
-          local.s1[0] += V[0];
-          local.s1[1] += V[1];
-          local.s2[0] += V[0] * V[0];
-          local.s2[1] += V[0] * V[1];
-          local.s2[2] += V[1] * V[1];
-          local.s3[0] += v2 * V[0];
-          local.s3[1] += v2 * V[1];
-          local.s4 += v2 * v2;
-          if (moments)
-          {
-            const kernels::JumpMoments j = (*moments)(V);
-            local.v_dot_D1 += V[0] * j.D1[0] + V[1] * j.D1[1];
-            local.trace_D2 += j.D2[0][0] + j.D2[1][1];
-            local.rate += j.rate;
-          }
-          // Counts are integers held exactly in doubles: their order is immaterial.
-          const double fx = (V[0] + L) * scale, fy = (V[1] + L) * scale;
-          if (fx >= 0.0 && fx < plan.n_bins && fy >= 0.0 && fy < plan.n_bins)
-            sums.histogram[static_cast<std::size_t>(fx) * plan.n_bins +
-                           static_cast<std::size_t>(fy)] += 1.0;
-          else
-            sums.outside += 1.0;
-        }
+          record_sample(
+              plan, moments, lanes[k]->V, i, ws.x[k], ws.y[k], lanes[k]->sums, sums);
         advance_lanes(m, lanes, n, plan.sample_interval, true);
         if ((i & 1023) == 1023)
         {
@@ -360,9 +382,239 @@ namespace granbath::monte_carlo
         local.violations           = w.n.violations;
         sums.add(local);
         if (!sums.correlation.empty())
-          ws.add_lagged_products(k, sums.correlation);
+          ws.add_lagged_products(k, sums.correlation.data(), sums.correlation.size());
       }
     }
+
+    /// Lanes of the lock-step kernel (lanes.h): 4 doubles fill an AVX2
+    /// register, two SSE2 ones.
+    constexpr unsigned int n_kernel_lanes = simd::width;
+
+    /// What one walker leaves for its batch: its own sums and lagged products.
+    struct WalkerResult
+    {
+      internal::BatchSums local;
+      std::vector<double> lagged;
+    };
+
+    /// A batch some of whose walkers are still running.
+    struct PendingBatch
+    {
+      std::size_t               index;
+      std::uint64_t             begin, end;
+      internal::BatchSums       sums;
+      std::vector<WalkerResult> results;
+      std::uint64_t             n_done = 0;
+    };
+
+    /// One thread of the lock-step engine (gas on): lanes take walkers from the
+    /// batches this thread claims, in walker order; a batch is summed, in walker
+    /// order, once its last walker is done, so the result does not depend on
+    /// which lane or thread ran what.
+    template <class Blocks> class LaneRunner
+    {
+    public:
+      LaneRunner(const Model                             &m,
+                 const Plan                              &plan,
+                 const kernels::KramersMoyalCoefficients *moments,
+                 const Settings                          &settings,
+                 std::vector<internal::BatchSums>        &batches,
+                 std::atomic<std::size_t>                &next_batch,
+                 Progress                                &progress)
+          : m(m), plan(plan), moments(moments), settings(settings), batches(batches),
+            next_batch(next_batch), progress(progress), lanes(settings.seed),
+            ws(plan.n_samples, plan.fft_length, n_kernel_lanes)
+      {
+        event_model.bath    = m.bath;
+        event_model.sampler = m.sampler;
+        event_model.ou      = m.ou;
+        event_model.cap     = m.cap;
+        event_model.margin  = m.margin;
+      }
+
+      void
+      run()
+      {
+        unsigned int n_live = 0;
+        for (unsigned int k = 0; k < n_kernel_lanes; ++k)
+          n_live += take_walker(k);
+        if (m.bath)
+          loop<true>(n_live);
+        else
+          loop<false>(n_live);
+      }
+
+    private:
+      template <bool Bath>
+      void
+      loop(unsigned int n_live)
+      {
+#if defined(__x86_64__)
+        if (__builtin_cpu_supports("avx2"))
+          return loop_avx2<Bath>(n_live);
+#endif
+        loop_generic<Bath>(n_live);
+      }
+
+      // The same loop compiled twice; neither uses FMA, so both round alike.
+#if defined(__x86_64__)
+      template <bool Bath>
+      [[gnu::target("avx2"), gnu::noinline]] void
+      loop_avx2(unsigned int n_live)
+      {
+        loop_body<Bath>(n_live);
+      }
+#endif
+      template <bool Bath>
+      [[gnu::noinline]] void
+      loop_generic(unsigned int n_live)
+      {
+        loop_body<Bath>(n_live);
+      }
+
+      template <bool Bath>
+      [[gnu::always_inline]] inline void
+      loop_body(unsigned int n_live)
+      {
+        while (n_live > 0)
+        {
+          lanes.template event<Bath>(event_model);
+          for (unsigned int k = 0; k < n_kernel_lanes; ++k)
+            if (lanes.segment_over[k] != 0 && lanes.live[k])
+              n_live -= end_segment(k);
+        }
+      }
+
+      /// Give lane k the next walker, claiming a new batch if needed. False if
+      /// there is none (the lane stops).
+      [[gnu::noinline]] bool
+      take_walker(const unsigned int k)
+      {
+        while (feeding == nullptr || next_walker == feeding->end)
+        {
+          const std::size_t b = next_batch.fetch_add(1);
+          if (b >= batches.size())
+          {
+            lanes.stop(k);
+            return false;
+          }
+          auto p   = std::make_unique<PendingBatch>();
+          p->index = b;
+          p->begin = b * settings.n_walkers / batches.size();
+          p->end   = (b + 1) * settings.n_walkers / batches.size();
+          p->sums  = internal::BatchSums(plan.n_bins, plan.n_lags);
+          p->results.resize(p->end - p->begin);
+          feeding     = p.get();
+          next_walker = p->begin;
+          pending.push_back(std::move(p));
+        }
+        lanes.start(k, next_walker);
+        batch_of[k]                = feeding;
+        local[k]                   = internal::BatchSums();
+        segment[k]                 = 0;
+        CounterStream<Blocks> &aux = lanes.auxiliary(k);
+        lanes.Vx[k] = m.initial_mean[0] + m.initial_deviation * aux.normal();
+        lanes.Vy[k] = m.initial_mean[1] + m.initial_deviation * aux.normal();
+        ++next_walker;
+        begin_segment(k);
+        return true;
+      }
+
+      void
+      begin_segment(const unsigned int k)
+      {
+        const std::uint64_t s = segment[k];
+        if (s < plan.n_burn_in_chunks)
+        {
+          lanes.remaining[k] = plan.burn_in_chunk;
+          lanes.measuring[k] = 0.0;
+          return;
+        }
+        record_sample(plan,
+                      moments,
+                      Vec2{{lanes.Vx[k], lanes.Vy[k]}},
+                      s - plan.n_burn_in_chunks,
+                      ws.x[k],
+                      ws.y[k],
+                      local[k],
+                      batch_of[k]->sums);
+        lanes.remaining[k] = plan.sample_interval;
+        lanes.measuring[k] = 1.0;
+      }
+
+      /// Lane k reached the end of a segment. Returns 1 if the lane stopped.
+      [[gnu::noinline]] unsigned int
+      end_segment(const unsigned int k)
+      {
+        if (++segment[k] < plan.n_burn_in_chunks + plan.n_samples)
+        {
+          begin_segment(k);
+          return 0;
+        }
+        finish_walker(k);
+        return take_walker(k) ? 0 : 1;
+      }
+
+      void
+      finish_walker(const unsigned int k)
+      {
+        PendingBatch        &p = *batch_of[k];
+        WalkerResult        &r = p.results[lanes.walker[k] - p.begin];
+        internal::BatchSums &l = local[k];
+        l.n_walkers            = 1;
+        l.n_samples            = static_cast<double>(plan.n_samples);
+        l.time                 = plan.n_samples * plan.sample_interval;
+        l.measured_collisions  = lanes.measured_collisions[k];
+        l.jump_squared         = lanes.jump_squared[k];
+        l.collisions           = static_cast<std::uint64_t>(lanes.collisions[k]);
+        l.candidates           = static_cast<std::uint64_t>(lanes.candidates[k]);
+        l.cap_events           = static_cast<std::uint64_t>(lanes.cap_events[k]);
+        l.violations           = static_cast<std::uint64_t>(lanes.violations[k]);
+        r.local                = l;
+        if (!p.sums.correlation.empty())
+        {
+          r.lagged.assign(p.sums.correlation.size(), 0.0);
+          ws.add_lagged_products(k, r.lagged.data(), r.lagged.size());
+        }
+        progress.done.fetch_add(plan.n_burn_in_chunks + plan.n_samples,
+                                std::memory_order_relaxed);
+        if (++p.n_done < p.end - p.begin)
+          return;
+        for (const WalkerResult &w : p.results) // walker order: reproducible sums
+        {
+          p.sums.add(w.local);
+          for (std::size_t i = 0; i < w.lagged.size(); ++i)
+            p.sums.correlation[i] += w.lagged[i];
+        }
+        batches[p.index] = std::move(p.sums);
+        for (auto it = pending.begin(); it != pending.end(); ++it)
+          if (it->get() == &p)
+          {
+            if (feeding == &p)
+              feeding = nullptr;
+            pending.erase(it);
+            break;
+          }
+      }
+
+      const Model                             &m;
+      const Plan                              &plan;
+      const kernels::KramersMoyalCoefficients *moments;
+      const Settings                          &settings;
+      std::vector<internal::BatchSums>        &batches;
+      std::atomic<std::size_t>                &next_batch;
+      Progress                                &progress;
+      internal::EventModel                     event_model;
+      internal::Lanes<Blocks>                  lanes;
+      Workspace                                ws;
+
+      std::deque<std::unique_ptr<PendingBatch>> pending;
+      PendingBatch                             *feeding                  = nullptr;
+      std::uint64_t                             next_walker              = 0;
+      PendingBatch                             *batch_of[n_kernel_lanes] = {};
+      internal::BatchSums                       local[n_kernel_lanes];
+      std::uint64_t                             segment[n_kernel_lanes] = {};
+    };
 
     /// Cap of the candidate horizon with the bath on: trades the margin it forces
     /// on the bound (wasted candidates) against the horizons that expire without
@@ -395,7 +647,11 @@ namespace granbath::monte_carlo
       m.margin = margin(best_h);
     }
 
-    template <class Rng>
+    /// Runs the batches on \p n_threads threads. With a counter-based generator
+    /// (Blocks) and the gas on, each thread runs the lock-step engine; otherwise
+    /// (bath only, or the mt19937 baseline) walkers go n_lanes at a time through
+    /// the scalar event loop with streams of type Rng.
+    template <class Rng, class Blocks = void>
     void
     run_batches(const Model                             &m,
                 const Plan                              &plan,
@@ -417,19 +673,32 @@ namespace granbath::monte_carlo
       {
         try
         {
-          Workspace ws(plan.n_samples, plan.fft_length);
-          for (std::size_t b; (b = next_batch.fetch_add(1)) < nb;)
-          {
-            internal::BatchSums sums(plan.n_bins, plan.n_lags);
-            const std::uint64_t begin = b * n_walkers / nb;
-            const std::uint64_t end   = (b + 1) * n_walkers / nb;
-            for (std::uint64_t w = begin; w < end; w += n_lanes)
+          bool lock_step = false;
+          if constexpr (!std::is_void_v<Blocks>)
+            if (m.gas)
             {
-              const auto n =
-                  static_cast<unsigned int>(std::min<std::uint64_t>(n_lanes, end - w));
-              run_group<Rng>(m, plan, moments, settings.seed, w, n, ws, sums, progress);
+              lock_step   = true;
+              auto runner = std::make_unique<LaneRunner<Blocks>>(
+                  m, plan, moments, settings, batches, next_batch, progress);
+              runner->run();
             }
-            batches[b] = std::move(sums);
+          if (!lock_step)
+          {
+            Workspace ws(plan.n_samples, plan.fft_length);
+            for (std::size_t b; (b = next_batch.fetch_add(1)) < nb;)
+            {
+              internal::BatchSums sums(plan.n_bins, plan.n_lags);
+              const std::uint64_t begin = b * n_walkers / nb;
+              const std::uint64_t end   = (b + 1) * n_walkers / nb;
+              for (std::uint64_t w = begin; w < end; w += n_lanes)
+              {
+                const auto n = static_cast<unsigned int>(
+                    std::min<std::uint64_t>(n_lanes, end - w));
+                run_group<Rng>(
+                    m, plan, moments, settings.seed, w, n, ws, sums, progress);
+              }
+              batches[b] = std::move(sums);
+            }
           }
         }
         catch (...)
@@ -527,13 +796,23 @@ namespace granbath::monte_carlo
     const double                  tau    = theory.relaxation_time();
 
     Result r;
-    r.bath      = bath;
-    r.gas       = gas;
-    r.n_walkers = settings.n_walkers;
-    r.seed      = settings.seed;
-    r.n_batches = settings.n_batches;
-    r.random_engine =
-        settings.random_engine == RandomEngine::philox ? "philox4x64" : "mt19937";
+    r.bath              = bath;
+    r.gas               = gas;
+    r.n_walkers         = settings.n_walkers;
+    r.seed              = settings.seed;
+    r.n_batches         = settings.n_batches;
+    RandomEngine engine = settings.random_engine;
+    if (engine == RandomEngine::automatic)
+      engine = cpu_has_aes_ni() ? RandomEngine::ars : RandomEngine::philox;
+    if (engine == RandomEngine::ars && !cpu_has_aes_ni())
+      fail("the ars random engine needs a CPU with AES-NI (use philox)");
+    r.random_engine = engine == RandomEngine::mt19937  ? "mt19937"
+                      : engine == RandomEngine::philox ? PhiloxBlocks::name
+#if R123_USE_AES_NI
+                                                       : ArsBlocks::name;
+#else
+                                                       : "";
+#endif
     r.relaxation_time = tau;
     r.centred = gas && (p.gas_mean_velocity[0] != 0.0 || p.gas_mean_velocity[1] != 0.0);
 
@@ -611,12 +890,22 @@ namespace granbath::monte_carlo
     Progress                         progress;
     progress.total   = settings.n_walkers * (plan.n_burn_in_chunks + plan.n_samples);
     const auto start = std::chrono::steady_clock::now();
-    if (settings.random_engine == RandomEngine::philox)
-      run_batches<PhiloxStream>(
+    switch (engine)
+    {
+#if R123_USE_AES_NI
+    case RandomEngine::ars:
+      run_batches<ArsStream, ArsBlocks>(
           m, plan, moments, settings, batches, n_threads, progress);
-    else
+      break;
+#endif
+    case RandomEngine::mt19937:
       run_batches<MersenneStream>(
           m, plan, moments, settings, batches, n_threads, progress);
+      break;
+    default:
+      run_batches<PhiloxStream, PhiloxBlocks>(
+          m, plan, moments, settings, batches, n_threads, progress);
+    }
     r.wall_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 

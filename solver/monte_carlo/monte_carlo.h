@@ -24,8 +24,10 @@ namespace granbath::monte_carlo
 {
   enum class RandomEngine
   {
-    philox,  ///< Random123 Philox4x64-10, ziggurat normals (the production engine)
-    mt19937, ///< std::mt19937 + std::normal_distribution (benchmark comparison)
+    automatic, ///< ars where the CPU has AES-NI, else philox
+    ars,       ///< Random123 ARS-7 (AES-NI), ziggurat normals, lock-step engine
+    philox,    ///< Random123 Philox4x64-10, ziggurat normals, lock-step engine
+    mt19937,   ///< std::mt19937 + std::normal_distribution, scalar engine (baseline)
   };
 
   /// Everything a run needs besides the physics. Times in physical units unless
@@ -62,7 +64,7 @@ namespace granbath::monte_carlo
     double bound_sigmas = 12.0;
 
     bool         progress      = true; ///< progress line on stderr, ~1/s
-    RandomEngine random_engine = RandomEngine::philox;
+    RandomEngine random_engine = RandomEngine::automatic;
   };
 
   /// A value with its standard error (one standard deviation).
@@ -130,6 +132,10 @@ namespace granbath::monte_carlo
     std::vector<double> histogram, histogram_error;
     double              histogram_outside_fraction = 0;
   };
+
+  /// Whether the ars engine can run here (AES-NI in this build and this CPU).
+  bool
+  cpu_has_aes_ni();
 
   /// Run the master-equation Monte Carlo for the sources that act (\p bath and/or
   /// \p gas, at least one). Throws std::invalid_argument on bad settings.

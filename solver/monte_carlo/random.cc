@@ -71,6 +71,8 @@ namespace granbath::monte_carlo::ziggurat
       t.tail_start = hi;
       for (unsigned int i = 0; i < n_layers; ++i)
         t.ratio[i] = t.x[i + 1] / t.x[i];
+      for (unsigned int i = 0; i <= n_layers; ++i)
+        t.f[i] = d.f(t.x[i]);
       return t;
     }
   } // namespace
@@ -89,3 +91,26 @@ namespace granbath::monte_carlo::ziggurat
     return t;
   }
 } // namespace granbath::monte_carlo::ziggurat
+
+namespace granbath::monte_carlo
+{
+  bool
+  cpu_has_aes_ni()
+  {
+#if R123_USE_AES_NI
+    return __builtin_cpu_supports("aes");
+#else
+    return false;
+#endif
+  }
+
+  bool
+  cpu_has_vaes512()
+  {
+#if R123_USE_AES_NI && defined(__x86_64__)
+    return __builtin_cpu_supports("vaes") && __builtin_cpu_supports("avx512f");
+#else
+    return false;
+#endif
+  }
+} // namespace granbath::monte_carlo

@@ -1,11 +1,13 @@
 // The Monte Carlo's random streams against independent facts: Random123's
 // published known-answer vector, the published ziggurat constants, and the normal
-// and exponential distributions (chi^2 over equiprobable bins, moments, tails).
+// and exponential distributions (chi^2 over equiprobable bins, moments, tails),
+// for both counter-based streams (Philox4x64-10 and ARS-7).
 #include "solver/monte_carlo/random.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <type_traits>
 #include <vector>
 
 using namespace granbath::monte_carlo;
@@ -34,6 +36,25 @@ namespace
   // chi^2 with 99 degrees of freedom: 0.1% and 99.9% quantiles.
   constexpr double chi2_99_low  = 61.92;
   constexpr double chi2_99_high = 148.23;
+
+  template <class Stream> class CounterStreamTest : public ::testing::Test
+  {
+  protected:
+    void
+    SetUp() override
+    {
+#if R123_USE_AES_NI
+      if (std::is_same_v<Stream, ArsStream> && !cpu_has_aes_ni())
+        GTEST_SKIP() << "this CPU has no AES-NI";
+#endif
+    }
+  };
+#if R123_USE_AES_NI
+  using CounterStreams = ::testing::Types<PhiloxStream, ArsStream>;
+#else
+  using CounterStreams = ::testing::Types<PhiloxStream>;
+#endif
+  TYPED_TEST_SUITE(CounterStreamTest, CounterStreams);
 } // namespace
 
 TEST(PhiloxStream, KnownAnswerOfRandom123)
@@ -50,19 +71,22 @@ TEST(PhiloxStream, KnownAnswerOfRandom123)
   EXPECT_EQ(s.n_draws(), 4u);
 }
 
-TEST(PhiloxStream, StreamIsAFunctionOfSeedWalkerAndPosition)
+TYPED_TEST(CounterStreamTest, StreamIsAFunctionOfSeedWalkerStreamAndPosition)
 {
-  PhiloxStream a(7, 3), b(7, 3), c(7, 4), d(8, 3);
-  bool         differs_walker = false, differs_seed = false;
+  TypeParam a(7, 3), b(7, 3), c(7, 4), d(8, 3), e(7, 3, 1);
+  bool      differs_walker = false, differs_seed = false, differs_stream = false;
   for (int i = 0; i < 100; ++i)
   {
     const auto x = a.next_bits();
     EXPECT_EQ(x, b.next_bits());
     differs_walker |= (x != c.next_bits());
     differs_seed |= (x != d.next_bits());
+    differs_stream |= (x != e.next_bits());
   }
   EXPECT_TRUE(differs_walker);
   EXPECT_TRUE(differs_seed);
+  EXPECT_TRUE(differs_stream);
+  EXPECT_EQ(a.n_draws(), 100u);
 }
 
 TEST(Ziggurat, TablesMatchPublishedConstants)
@@ -85,9 +109,9 @@ TEST(Ziggurat, TablesMatchPublishedConstants)
   }
 }
 
-TEST(PhiloxStream, NormalDistribution)
+TYPED_TEST(CounterStreamTest, NormalDistribution)
 {
-  PhiloxStream s(12345, 0);
+  TypeParam    s(12345, 0);
   const long   n = 20000000;
   const double x2 =
       chi_square([&] { return s.normal(); },
@@ -98,7 +122,7 @@ TEST(PhiloxStream, NormalDistribution)
   EXPECT_LT(x2, chi2_99_high);
 
   // Moments and tails (including the ziggurat's tail branch beyond R = 3.654).
-  PhiloxStream t(54321, 1);
+  TypeParam    t(54321, 1);
   double       m1 = 0, m2 = 0, m4 = 0, beyond_R = 0, beyond_4 = 0;
   const double R = ziggurat::tables().tail_start;
   for (long i = 0; i < n; ++i)
@@ -120,9 +144,9 @@ TEST(PhiloxStream, NormalDistribution)
   EXPECT_NEAR(beyond_4, N * p_4, 4.0 * std::sqrt(N * p_4));
 }
 
-TEST(PhiloxStream, ExponentialDistribution)
+TYPED_TEST(CounterStreamTest, ExponentialDistribution)
 {
-  PhiloxStream s(777, 2);
+  TypeParam    s(777, 2);
   const long   n  = 20000000;
   const double x2 = chi_square([&] { return s.exponential(); },
                                [](const double x) { return -std::expm1(-x); },
@@ -131,7 +155,7 @@ TEST(PhiloxStream, ExponentialDistribution)
   EXPECT_GT(x2, chi2_99_low);
   EXPECT_LT(x2, chi2_99_high);
 
-  PhiloxStream t(778, 2);
+  TypeParam    t(778, 2);
   double       m1 = 0, m2 = 0, beyond_R = 0, beyond_2R = 0;
   const double R = ziggurat::exponential_tables().tail_start;
   for (long i = 0; i < n; ++i)
@@ -168,3 +192,42 @@ TEST(MersenneStream, SameInterfaceSameDistributions)
     EXPECT_LE(u, 1.0);
   }
 }
+
+TEST(UnitInterval, MapsTheWholeWordRangeInsideTheInterval)
+{
+  // 52 random bits (12-63): 0 and all ones are the ends of the grid of 2^-52.
+  EXPECT_EQ(to_unit_interval(0), 0.0);
+  EXPECT_EQ(to_unit_interval(~0ull), 1.0 - 0x1.0p-52);
+  EXPECT_EQ(to_unit_interval(0xFFFull), 0.0); // the low 12 bits do not count
+  EXPECT_EQ(to_unit_interval(1ull << 12), 0x1.0p-52);
+  EXPECT_EQ(to_unit_interval_positive(0), 1.0);
+  EXPECT_EQ(to_unit_interval_positive(~0ull), 0x1.0p-52);
+  EXPECT_EQ(to_symmetric_interval(0), -1.0);
+  EXPECT_EQ(to_symmetric_interval(~0ull), 1.0 - 0x1.0p-51);
+  EXPECT_EQ(to_symmetric_interval(1ull << 63), 0.0);
+}
+
+#if R123_USE_AES_NI
+TEST(ArsBlocks, FourWalkersAtOnceGiveTheScalarBlocks)
+{
+  // The VAES path of the lock-step engine's refill must give, bit for bit, the
+  // blocks of ArsBlocks::generate (Random123's ARS-7): walkers and first blocks
+  // differ per lane, including 64-bit carries of the block counter.
+  if (!cpu_has_vaes512())
+    GTEST_SKIP() << "this CPU has no VAES/AVX-512F";
+  const std::uint64_t       seed      = 0x0123456789abcdefull;
+  const std::uint64_t       walker[4] = {0, 1, 977, ~0ull};
+  const std::uint64_t       block[4]  = {0, 5, ~0ull - 3, 1ull << 40};
+  constexpr unsigned int    n         = 8;
+  alignas(64) std::uint64_t out[8 * n];
+  ArsBlocks::generate_four_walkers<n>(seed, walker, block, 3, out);
+  for (unsigned int k = 0; k < 4; ++k)
+    for (unsigned int j = 0; j < n; ++j)
+    {
+      std::uint64_t expected[2];
+      ArsBlocks::generate(seed, walker[k], block[k] + j, 3, expected);
+      EXPECT_EQ(out[4 * (2 * j) + k], expected[0]) << k << ' ' << j;
+      EXPECT_EQ(out[4 * (2 * j + 1) + k], expected[1]) << k << ' ' << j;
+    }
+}
+#endif

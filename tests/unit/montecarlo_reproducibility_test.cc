@@ -1,8 +1,11 @@
-// Counter-based random numbers (Philox keyed by seed and walker) and a fixed
-// reduction order make a run a pure function of (physics, settings, seed): the
-// results must be bitwise identical for 1, 2 and 3 threads, and must change with
-// the seed. The same holds for the mt19937 engine (seeded per walker).
+// Counter-based random numbers (Philox or ARS keyed by seed and walker) and a
+// fixed reduction order make a run a pure function of (physics, settings, seed):
+// the results must be bitwise identical for 1, 2 and 3 threads (which changes
+// which lane of the lock-step engine runs which walker, and when), with and
+// without the bath, and must change with the seed. The same holds for the
+// mt19937 engine (seeded per walker, scalar engine).
 #include "solver/monte_carlo/monte_carlo.h"
+#include "solver/monte_carlo/random.h"
 
 #include <gtest/gtest.h>
 
@@ -14,7 +17,10 @@ using namespace granbath::monte_carlo;
 namespace
 {
   Result
-  run(const unsigned int n_threads, const std::uint64_t seed, const RandomEngine engine)
+  run(const unsigned int  n_threads,
+      const std::uint64_t seed,
+      const RandomEngine  engine,
+      const bool          bath = true)
   {
     kernels::PhysicalParameters p;
     p.intruder_mass     = 5.0;
@@ -29,7 +35,7 @@ namespace
     s.n_histogram_bins             = 8;
     s.progress                     = false;
     s.random_engine                = engine;
-    return run_monte_carlo(p, true, true, s);
+    return run_monte_carlo(p, bath, true, s);
   }
 
   bool
@@ -69,18 +75,34 @@ namespace
       EXPECT_TRUE(same_bits(a.histogram_error[c], b.histogram_error[c])) << c;
     }
   }
+
+  void
+  check_thread_counts(const RandomEngine engine, const bool bath)
+  {
+    const Result one   = run(1, 42, engine, bath);
+    const Result two   = run(2, 42, engine, bath);
+    const Result three = run(3, 42, engine, bath);
+    EXPECT_EQ(one.n_threads, 1u);
+    EXPECT_EQ(two.n_threads, 2u);
+    EXPECT_GT(one.collisions, 10000u);
+    expect_identical(one, two);
+    expect_identical(one, three);
+  }
 } // namespace
 
 TEST(MonteCarloReproducibility, BitwiseIdenticalForAnyThreadCount)
 {
-  const Result one   = run(1, 42, RandomEngine::philox);
-  const Result two   = run(2, 42, RandomEngine::philox);
-  const Result three = run(3, 42, RandomEngine::philox);
-  EXPECT_EQ(one.n_threads, 1u);
-  EXPECT_EQ(two.n_threads, 2u);
-  EXPECT_GT(one.collisions, 10000u);
-  expect_identical(one, two);
-  expect_identical(one, three);
+  check_thread_counts(RandomEngine::philox, true);
+  check_thread_counts(RandomEngine::philox, false);
+}
+
+TEST(MonteCarloReproducibility, ArsEngineIsBitwiseIdenticalForAnyThreadCount)
+{
+  if (!cpu_has_aes_ni())
+    GTEST_SKIP() << "this CPU has no AES-NI";
+  check_thread_counts(RandomEngine::ars, true);
+  check_thread_counts(RandomEngine::ars, false);
+  EXPECT_EQ(run(1, 42, RandomEngine::automatic).random_engine, "ars-7");
 }
 
 TEST(MonteCarloReproducibility, MersenneEngineIsReproducibleToo)

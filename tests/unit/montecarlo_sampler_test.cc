@@ -17,7 +17,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <sstream>
 #include <string>
 
@@ -97,6 +99,7 @@ TEST(CollisionSampler, MatchesKramersMoyalCoefficients)
   light.restitution       = 0.5;
   light.gas_mean_velocity = {{0.4, -0.2}};
   std::uint64_t seed      = 1;
+  double        worst     = 0;
   for (const auto &p : {heavy, light})
   {
     const auto                              gas = kernels::gas_state(p);
@@ -112,8 +115,10 @@ TEST(CollisionSampler, MatchesKramersMoyalCoefficients)
         const Vec2 V{{c[0] + p.gas_mean_velocity[0], c[1] + p.gas_mean_velocity[1]}};
         const auto r = compare(sampler, km, V, extra, n, seed++);
         EXPECT_LT(r.worst_z, 4.0) << "M = " << p.intruder_mass << ": " << r.report;
+        worst = std::max(worst, r.worst_z);
       }
   }
+  std::cout << "worst |z| over the 96 moments: " << worst << "\n";
 }
 
 TEST(CollisionSampler, WrongJumpFactorIsDetected)
@@ -129,4 +134,5 @@ TEST(CollisionSampler, WrongJumpFactorIsDetected)
   const auto r = compare(
       wrong, km, Vec2{{1.2 * wrong.sigma, -0.7 * wrong.sigma}}, 0.0, 1500000, 99);
   EXPECT_GT(r.worst_z, 6.0) << r.report;
+  std::cout << "k off by 1%: worst |z| = " << r.worst_z << "\n";
 }

@@ -1,0 +1,309 @@
+// The lock-step engine (lanes.h) against a scalar walker written from the stream
+// layout its header documents: every walker, whichever lane runs it and whenever
+// it starts, must follow exactly (bit for bit) the trajectory of the same walker
+// run alone, in both the default (SSE2) and the AVX2 lowering of the vectors.
+// Walkers start mid-buffer, end segments at different events, take the
+// ziggurat's slow paths and the std::expm1 branch: every bookkeeping path runs.
+#include "solver/monte_carlo/lanes.h"
+
+#include <kernels/gas.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+using namespace granbath;
+using namespace granbath::monte_carlo;
+using internal::EventModel;
+
+namespace
+{
+  /// One walker alone, scalar: draws 8 words of stream 0 per event, ziggurat
+  /// slow paths and the initial velocity from stream 1.
+  template <class Blocks> struct ScalarWalker
+  {
+    CounterStream<Blocks> main, aux;
+    double                Vx, Vy;
+    double collisions = 0, candidates = 0, cap_events = 0, violations = 0;
+
+    ScalarWalker(const std::uint64_t seed, const std::uint64_t walker)
+        : main(seed, walker, 0), aux(seed, walker, 1)
+    {
+      Vx = 0.01 + 0.1 * aux.normal();
+      Vy = -0.02 + 0.1 * aux.normal();
+    }
+
+    /// One event within a segment with \p remaining left; true if it ends there.
+    bool
+    event(const EventModel &m, double &remaining)
+    {
+      const auto   &zig = ziggurat::tables(), &zig_exp = ziggurat::exponential_tables();
+      std::uint64_t w[8];
+      for (auto &x : w)
+        x = main.next_bits();
+      double e;
+      {
+        const unsigned int i = w[0] & 0xFF;
+        const double       u = to_unit_interval(w[0]);
+        e = u < zig_exp.ratio[i] ? u * zig_exp.x[i] : aux.exponential_slow(i, u);
+      }
+      double n[6];
+      for (unsigned int j = 0; j < 6; ++j)
+      {
+        const unsigned int i = w[1 + j] & 0xFF;
+        const double       u = to_symmetric_interval(w[1 + j]);
+        n[j] = std::abs(u) < zig.ratio[i] ? u * zig.x[i] : aux.normal_slow(i, u);
+      }
+      const CollisionSampler &s  = m.sampler;
+      double                  cx = Vx - s.u[0], cy = Vy - s.u[1];
+      const double            B         = std::sqrt(cx * cx + cy * cy) + m.margin;
+      const double            tau       = e / (2.0 * s.chi * (B + s.mean_speed));
+      const bool              last      = !m.bath || remaining <= m.cap;
+      const double            horizon   = last ? remaining : m.cap;
+      const bool              candidate = tau < horizon;
+      const double            h         = candidate ? tau : horizon;
+      if (m.bath)
+      {
+        m.ou.advance<double>(Vx, Vy, expm1_nonpositive(-m.ou.rate * h), n[0], n[1]);
+        cx = Vx - s.u[0];
+        cy = Vy - s.u[1];
+        violations += candidate && cx * cx + cy * cy > B * B;
+      }
+      const CollisionSampler::Variates<double> r{
+          n[2], n[3], n[4], to_unit_interval(w[6]), to_unit_interval(w[7])};
+      double     dVx, dVy;
+      const bool hit = s.candidate(cx, cy, B, r, dVx, dVy) && candidate;
+      if (hit)
+      {
+        Vx += dVx;
+        Vy += dVy;
+      }
+      remaining -= h;
+      collisions += hit;
+      candidates += candidate;
+      cap_events += !candidate && !last;
+      return !candidate && last;
+    }
+  };
+
+  struct Trajectory
+  {
+    std::vector<double> V; ///< (Vx, Vy) at every segment end
+    double              collisions = 0, candidates = 0, cap_events = 0, violations = 0;
+    double              aux_draws = 0; ///< of stream 1 (reference only)
+  };
+
+  /// The scene: M = 5, drifting gas.
+  kernels::PhysicalParameters
+  parameters()
+  {
+    kernels::PhysicalParameters p;
+    p.intruder_mass     = 5.0;
+    p.gas_mean_velocity = {{0.05, -0.02}};
+    return p;
+  }
+
+  /// Time unit of the segments: the mean time between candidates.
+  double
+  candidate_time()
+  {
+    const auto             p = parameters();
+    const CollisionSampler s(p, kernels::gas_state(p));
+    return 1.0 / s.candidate_rate(0.0);
+  }
+
+  /// Segments of walker w: lengths vary with w so lanes finish at different events.
+  unsigned int
+  n_segments(const std::uint64_t w)
+  {
+    return 3 + w % 5;
+  }
+  double
+  segment_length(const std::uint64_t w, const unsigned int s)
+  {
+    return (10.0 + 7.0 * ((w + s) % 3)) * candidate_time();
+  }
+
+  template <class Blocks>
+  Trajectory
+  alone(const EventModel &m, const std::uint64_t seed, const std::uint64_t w)
+  {
+    ScalarWalker<Blocks> walker(seed, w);
+    Trajectory           t;
+    for (unsigned int s = 0; s < n_segments(w); ++s)
+    {
+      double remaining = segment_length(w, s);
+      while (!walker.event(m, remaining))
+      {
+      }
+      t.V.push_back(walker.Vx);
+      t.V.push_back(walker.Vy);
+    }
+    t.collisions = walker.collisions;
+    t.candidates = walker.candidates;
+    t.cap_events = walker.cap_events;
+    t.violations = walker.violations;
+    t.aux_draws  = static_cast<double>(walker.aux.n_draws());
+    return t;
+  }
+
+  /// Walkers 0..n-1 through the lanes, each lane taking the next walker when
+  /// its walker is done. \p event runs one lock-step event.
+  template <class Blocks, class Event>
+  std::vector<Trajectory>
+  in_lanes(const std::uint64_t seed, const std::uint64_t n, Event event)
+  {
+    internal::Lanes<Blocks> lanes(seed);
+    constexpr unsigned int  W = internal::Lanes<Blocks>::W;
+    std::vector<Trajectory> t(n);
+    std::uint64_t           next = 0, segment[W] = {};
+    unsigned int            n_live = 0;
+    const auto              take   = [&](const unsigned int k)
+    {
+      if (next == n)
+      {
+        lanes.stop(k);
+        return false;
+      }
+      lanes.start(k, next);
+      lanes.Vx[k]        = 0.01 + 0.1 * lanes.auxiliary(k).normal();
+      lanes.Vy[k]        = -0.02 + 0.1 * lanes.auxiliary(k).normal();
+      lanes.remaining[k] = segment_length(next, 0);
+      segment[k]         = 0;
+      ++next;
+      return true;
+    };
+    for (unsigned int k = 0; k < W; ++k)
+      n_live += take(k);
+    while (n_live > 0)
+    {
+      event(lanes);
+      for (unsigned int k = 0; k < W; ++k)
+        if (lanes.live[k] && lanes.segment_over[k] != 0)
+        {
+          const std::uint64_t w = lanes.walker[k];
+          t[w].V.push_back(lanes.Vx[k]);
+          t[w].V.push_back(lanes.Vy[k]);
+          if (++segment[k] < n_segments(w))
+          {
+            lanes.remaining[k] = segment_length(w, segment[k]);
+            continue;
+          }
+          t[w].collisions = lanes.collisions[k];
+          t[w].candidates = lanes.candidates[k];
+          t[w].cap_events = lanes.cap_events[k];
+          t[w].violations = lanes.violations[k];
+          n_live -= !take(k);
+        }
+    }
+    return t;
+  }
+
+  /// A bath with a long candidate horizon (a h beyond the Taylor range of expm1
+  /// happens) and a small bound margin (violations happen and are counted alike).
+  EventModel
+  model(const bool bath)
+  {
+    const kernels::PhysicalParameters p   = parameters();
+    const auto                        gas = kernels::gas_state(p);
+    EventModel                        m;
+    m.bath    = bath;
+    m.sampler = CollisionSampler(p, gas);
+    m.ou      = BathTransition(p);
+    // Horizons of a few candidate times; the bath rate raised so that a h
+    // leaves the Taylor range of expm1 at the longer ones.
+    m.ou.rate = 0.05 / candidate_time();
+    m.cap     = bath ? 2.0 * candidate_time() : 0.0;
+    m.margin  = bath ? 0.5 * std::sqrt(m.ou.variance) : 0.0;
+    return m;
+  }
+
+  template <class Blocks, bool Bath>
+  [[gnu::noinline]] void
+  generic_event(internal::Lanes<Blocks> &lanes, const EventModel &m)
+  {
+    lanes.template event<Bath>(m);
+  }
+
+#if defined(__x86_64__)
+  template <class Blocks, bool Bath>
+  [[gnu::target("avx2"), gnu::noinline]] void
+  avx2_event(internal::Lanes<Blocks> &lanes, const EventModel &m)
+  {
+    lanes.template event<Bath>(m);
+  }
+#endif
+
+  template <class Blocks, bool Bath>
+  void
+  check()
+  {
+    const EventModel        m    = model(Bath);
+    const std::uint64_t     seed = 2024;
+    const std::uint64_t     n    = 23; // not a multiple of the lanes
+    std::vector<Trajectory> ref;
+    for (std::uint64_t w = 0; w < n; ++w)
+      ref.push_back(alone<Blocks>(m, seed, w));
+
+    std::vector<std::vector<Trajectory>> runs;
+    runs.push_back(in_lanes<Blocks>(seed,
+                                    n,
+                                    [&](internal::Lanes<Blocks> &l)
+                                    { generic_event<Blocks, Bath>(l, m); }));
+#if defined(__x86_64__)
+    if (__builtin_cpu_supports("avx2"))
+      runs.push_back(in_lanes<Blocks>(seed,
+                                      n,
+                                      [&](internal::Lanes<Blocks> &l)
+                                      { avx2_event<Blocks, Bath>(l, m); }));
+#endif
+    double total_candidates = 0, total_caps = 0, total_violations = 0, slow = 0;
+    for (std::uint64_t w = 0; w < n; ++w)
+    {
+      slow += ref[w].aux_draws - 2; // beyond the initial velocity
+      total_candidates += ref[w].candidates;
+      total_caps += ref[w].cap_events;
+      total_violations += ref[w].violations;
+    }
+    // The run must exercise what it claims to.
+    EXPECT_GT(total_candidates, 1000);
+    EXPECT_GT(slow, 20); // ziggurat draws that left the rectangles
+    if (Bath)
+    {
+      EXPECT_GT(total_caps, 10);
+      EXPECT_GT(total_violations, 0);
+    }
+    for (const auto &run : runs)
+      for (std::uint64_t w = 0; w < n; ++w)
+      {
+        SCOPED_TRACE("walker " + std::to_string(w));
+        ASSERT_EQ(run[w].V.size(), ref[w].V.size());
+        for (std::size_t i = 0; i < ref[w].V.size(); ++i)
+          EXPECT_EQ(run[w].V[i], ref[w].V[i]); // bitwise: no tolerance
+        EXPECT_EQ(run[w].collisions, ref[w].collisions);
+        EXPECT_EQ(run[w].candidates, ref[w].candidates);
+        EXPECT_EQ(run[w].cap_events, ref[w].cap_events);
+        EXPECT_EQ(run[w].violations, ref[w].violations);
+      }
+  }
+} // namespace
+
+TEST(LockStepEngine, PhiloxWalkersFollowTheirScalarTrajectoryWithBath)
+{
+  check<PhiloxBlocks, true>();
+}
+
+TEST(LockStepEngine, PhiloxWalkersFollowTheirScalarTrajectoryWithoutBath)
+{
+  check<PhiloxBlocks, false>();
+}
+
+#if R123_USE_AES_NI
+TEST(LockStepEngine, ArsWalkersFollowTheirScalarTrajectoryWithBath)
+{
+  if (!cpu_has_aes_ni())
+    GTEST_SKIP() << "this CPU has no AES-NI";
+  check<ArsBlocks, true>();
+}
+#endif
