@@ -548,6 +548,8 @@ namespace granbath::monte_carlo
       {
         if (++segment[k] < plan.n_burn_in_chunks + plan.n_samples)
         {
+          if ((segment[k] & 1023) == 0) // the progress line moves within walkers
+            progress.done.fetch_add(1024, std::memory_order_relaxed);
           begin_segment(k);
           return 0;
         }
@@ -576,7 +578,8 @@ namespace granbath::monte_carlo
           r.lagged.assign(p.sums.correlation.size(), 0.0);
           ws.add_lagged_products(k, r.lagged.data(), r.lagged.size());
         }
-        progress.done.fetch_add(plan.n_burn_in_chunks + plan.n_samples,
+        const std::uint64_t n_segments = plan.n_burn_in_chunks + plan.n_samples;
+        progress.done.fetch_add(n_segments - 1024 * ((n_segments - 1) / 1024),
                                 std::memory_order_relaxed);
         if (++p.n_done < p.end - p.begin)
           return;
