@@ -14,7 +14,9 @@
 //     scene 2 = bath + gas with the default settings (a sample every 0.25
 //     relaxation times, jump moments evaluated at every sample, FFT of C(t)).
 //   engine 0 = automatic (lock-step, ARS-7 with AES-NI, else Philox), 1 = mt19937
-//   + std::normal_distribution (scalar engine), 2 = Philox4x64-10 (lock-step).
+//   + std::normal_distribution (scalar engine), 2 = Philox4x64-10 (lock-step),
+//   3 = automatic without AVX2 (the SSE2 event loop, 2 lanes: what a CPU
+//   without AVX2 runs).
 // Micro benchmarks: one candidate collision, and the random variates.
 // collisions_per_cpu_s divides by the process CPU time of all threads: on a
 // machine shared with other jobs it still shows whether a second thread costs
@@ -39,9 +41,9 @@ namespace
   BM_Engine(benchmark::State &state)
   {
     const int          scene   = static_cast<int>(state.range(0));
-    const RandomEngine engine  = state.range(1) == 0   ? RandomEngine::automatic
-                                 : state.range(1) == 1 ? RandomEngine::mt19937
-                                                       : RandomEngine::philox;
+    const RandomEngine engine  = state.range(1) == 1   ? RandomEngine::mt19937
+                                 : state.range(1) == 2 ? RandomEngine::philox
+                                                       : RandomEngine::automatic;
     const unsigned int threads = static_cast<unsigned int>(state.range(2));
 
     const kernels::PhysicalParameters p;
@@ -53,6 +55,7 @@ namespace
     s.measurement_relaxation_times = 50;
     s.random_engine                = engine;
     s.progress                     = false;
+    s.allow_avx2                   = state.range(1) != 3;
     const bool bath                = scene != 1;
     if (scene != 2)
     {
@@ -84,7 +87,7 @@ namespace
   }
   BENCHMARK(BM_Engine)
       ->ArgNames({"scene", "engine", "threads"})
-      ->ArgsProduct({{0, 1, 2}, {0, 1, 2}, {1, 2}})
+      ->ArgsProduct({{0, 1, 2}, {0, 1, 2, 3}, {1, 2}})
       ->UseManualTime()
       ->Unit(benchmark::kMillisecond)
       ->Iterations(2);

@@ -81,7 +81,7 @@ namespace granbath::monte_carlo
     /// with probability |c - w|/(B + |w|). Writes the velocity jump to dV (0 if
     /// rejected) and returns whether it was accepted (bool, or a lane mask).
     template <class T>
-    auto
+    GRANBATH_SIMD_INLINE auto
     candidate(
         const T cx, const T cy, const T B, const Variates<T> &r, T &dVx, T &dVy) const
     {
@@ -140,7 +140,7 @@ namespace granbath::monte_carlo
   /// scheme: the dependency chain is 4 multiply-adds deep instead of 9. T: a
   /// double or a simd::vd.
   template <class T>
-  inline T
+  GRANBATH_SIMD_INLINE T
   expm1_taylor(const T x)
   {
     // e^x - 1 = x P(x), P(x) = sum_{n=0}^{8} x^n/(n+1)!
@@ -187,7 +187,7 @@ namespace granbath::monte_carlo
     /// The transition over h as a pure function of em1 = e^{-a h} - 1 and two
     /// N(0,1) variates.
     template <class T>
-    void
+    GRANBATH_SIMD_INLINE void
     advance(T &Vx, T &Vy, const T em1, const T n1, const T n2) const
     {
       const T decay = 1.0 + em1;

@@ -282,17 +282,27 @@ namespace granbath::monte_carlo
       std::uint64_t              total = 1;
     };
 
-    /// Sample \p i of a walker at velocity \p V: its series, its own sums
-    /// (\p local) and the batch's histogram (\p batch).
+    /// The histogram bin of V, or -1 if V is outside [-L, L]^2.
+    std::int64_t
+    histogram_bin(const Plan &plan, const Vec2 &V)
+    {
+      const double L = plan.histogram_half_width, scale = plan.n_bins / (2.0 * L);
+      const double fx = (V[0] + L) * scale, fy = (V[1] + L) * scale;
+      if (fx >= 0.0 && fx < plan.n_bins && fy >= 0.0 && fy < plan.n_bins)
+        return static_cast<std::int64_t>(static_cast<std::size_t>(fx) * plan.n_bins +
+                                         static_cast<std::size_t>(fy));
+      return -1;
+    }
+
+    /// Sample \p i of a walker at velocity \p V: its series and its own sums
+    /// (\p local). The histogram is the caller's (histogram_bin()).
     void
-    record_sample(const Plan                              &plan,
-                  const kernels::KramersMoyalCoefficients *moments,
+    record_sample(const kernels::KramersMoyalCoefficients *moments,
                   const Vec2                              &V,
                   const std::uint64_t                      i,
                   std::vector<double>                     &x,
                   std::vector<double>                     &y,
-                  internal::BatchSums                     &local,
-                  internal::BatchSums                     &batch)
+                  internal::BatchSums                     &local)
     {
       x[i]            = V[0];
       y[i]            = V[1];
@@ -312,14 +322,6 @@ namespace granbath::monte_carlo
         local.trace_D2 += j.D2[0][0] + j.D2[1][1];
         local.rate += j.rate;
       }
-      // Counts are integers held exactly in doubles: their order is immaterial.
-      const double L = plan.histogram_half_width, scale = plan.n_bins / (2.0 * L);
-      const double fx = (V[0] + L) * scale, fy = (V[1] + L) * scale;
-      if (fx >= 0.0 && fx < plan.n_bins && fy >= 0.0 && fy < plan.n_bins)
-        batch.histogram[static_cast<std::size_t>(fx) * plan.n_bins +
-                        static_cast<std::size_t>(fy)] += 1.0;
-      else
-        batch.outside += 1.0;
     }
 
     /// Walkers [first, first + n) from their initial conditions to the end of the
@@ -355,8 +357,15 @@ namespace granbath::monte_carlo
       for (std::uint64_t i = 0; i < plan.n_samples; ++i)
       {
         for (unsigned int k = 0; k < n; ++k)
-          record_sample(
-              plan, moments, lanes[k]->V, i, ws.x[k], ws.y[k], lanes[k]->sums, sums);
+        {
+          // Counts are integers held exactly in doubles: their order is immaterial.
+          record_sample(moments, lanes[k]->V, i, ws.x[k], ws.y[k], lanes[k]->sums);
+          const std::int64_t bin = histogram_bin(plan, lanes[k]->V);
+          if (bin >= 0)
+            sums.histogram[bin] += 1.0;
+          else
+            sums.outside += 1.0;
+        }
         advance_lanes(m, lanes, n, plan.sample_interval, true);
         if ((i & 1023) == 1023)
         {
@@ -387,8 +396,23 @@ namespace granbath::monte_carlo
     }
 
     /// Lanes of the lock-step kernel (lanes.h): 4 doubles fill an AVX2
-    /// register, two SSE2 ones.
-    constexpr unsigned int n_kernel_lanes = simd::width;
+    /// register, 2 an SSE2 one. Results do not depend on the choice.
+    bool
+    use_avx2(const Settings &settings)
+    {
+#if defined(__x86_64__)
+      return settings.allow_avx2 && __builtin_cpu_supports("avx2");
+#else
+      (void)settings;
+      return false;
+#endif
+    }
+
+    unsigned int
+    kernel_lanes(const Settings &settings)
+    {
+      return settings.lanes != 0 ? settings.lanes : use_avx2(settings) ? 4 : 2;
+    }
 
     /// What one walker leaves for its batch: its own sums and lagged products.
     struct WalkerResult
@@ -398,20 +422,99 @@ namespace granbath::monte_carlo
     };
 
     /// A batch some of whose walkers are still running.
+    /// A batch some of whose walkers are still running, on any thread. Each
+    /// walker's result has its own slot; its histogram counts (integers, exact
+    /// in any order) are added when it is done, under the mutex; whoever
+    /// finishes the batch's last walker sums it in walker order.
     struct PendingBatch
     {
       std::size_t               index;
       std::uint64_t             begin, end;
-      internal::BatchSums       sums;
       std::vector<WalkerResult> results;
-      std::uint64_t             n_done = 0;
+      std::mutex                mutex;
+      std::vector<double>       histogram;   ///< guarded by mutex
+      double                    outside = 0; ///< guarded by mutex
+      std::uint64_t             n_done  = 0; ///< guarded by mutex
+    };
+
+    /// The work of the lock-step engine, shared by its threads: walkers are
+    /// claimed one at a time (threads finish within a walker of each other).
+    class SharedWork
+    {
+    public:
+      SharedWork(const Settings   &settings,
+                 const Plan       &plan,
+                 const std::size_t n_batches)
+          : n_walkers(settings.n_walkers), n_batches(n_batches), n_bins(plan.n_bins),
+            pending(n_batches)
+      {
+      }
+
+      /// The next walker, or n_walkers if none is left.
+      std::uint64_t
+      claim()
+      {
+        const std::uint64_t w = next.fetch_add(1, std::memory_order_relaxed);
+        return std::min(w, n_walkers);
+      }
+
+      std::uint64_t
+      begin(const std::size_t b) const
+      {
+        return b * n_walkers / n_batches;
+      }
+
+      /// The batch of walker w, created on first use.
+      PendingBatch &
+      batch_of(const std::uint64_t w)
+      {
+        std::size_t b = static_cast<std::size_t>(w * n_batches / n_walkers);
+        while (b + 1 < n_batches && begin(b + 1) <= w)
+          ++b;
+        while (begin(b) > w)
+          --b;
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!pending[b])
+        {
+          auto p   = std::make_unique<PendingBatch>();
+          p->index = b;
+          p->begin = begin(b);
+          p->end   = begin(b + 1);
+          p->results.resize(p->end - p->begin);
+          p->histogram.assign(static_cast<std::size_t>(n_bins) * n_bins, 0.0);
+          pending[b] = std::move(p);
+        }
+        return *pending[b];
+      }
+
+      /// No walker is handed out any more (after a failure).
+      void
+      stop()
+      {
+        next.store(n_walkers, std::memory_order_relaxed);
+      }
+
+      void
+      release(const std::size_t b)
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        pending[b].reset();
+      }
+
+    private:
+      std::uint64_t                              n_walkers;
+      std::size_t                                n_batches;
+      unsigned int                               n_bins;
+      std::atomic<std::uint64_t>                 next{0};
+      std::mutex                                 mutex;
+      std::vector<std::unique_ptr<PendingBatch>> pending;
     };
 
     /// One thread of the lock-step engine (gas on): lanes take walkers from the
     /// batches this thread claims, in walker order; a batch is summed, in walker
     /// order, once its last walker is done, so the result does not depend on
     /// which lane or thread ran what.
-    template <class Blocks> class LaneRunner
+    template <class Blocks, unsigned int n_kernel_lanes> class LaneRunner
     {
     public:
       LaneRunner(const Model                             &m,
@@ -419,10 +522,10 @@ namespace granbath::monte_carlo
                  const kernels::KramersMoyalCoefficients *moments,
                  const Settings                          &settings,
                  std::vector<internal::BatchSums>        &batches,
-                 std::atomic<std::size_t>                &next_batch,
+                 SharedWork                              &work,
                  Progress                                &progress)
           : m(m), plan(plan), moments(moments), settings(settings), batches(batches),
-            next_batch(next_batch), progress(progress), lanes(settings.seed),
+            work(work), progress(progress), lanes(settings.seed),
             ws(plan.n_samples, plan.fft_length, n_kernel_lanes)
       {
         event_model.bath    = m.bath;
@@ -450,7 +553,7 @@ namespace granbath::monte_carlo
       loop(unsigned int n_live)
       {
 #if defined(__x86_64__)
-        if (__builtin_cpu_supports("avx2"))
+        if (use_avx2(settings))
           return loop_avx2<Bath>(n_live);
 #endif
         loop_generic<Bath>(n_live);
@@ -485,37 +588,23 @@ namespace granbath::monte_carlo
         }
       }
 
-      /// Give lane k the next walker, claiming a new batch if needed. False if
-      /// there is none (the lane stops).
+      /// Give lane k the next walker. False if there is none (the lane stops).
       [[gnu::noinline]] bool
       take_walker(const unsigned int k)
       {
-        while (feeding == nullptr || next_walker == feeding->end)
+        const std::uint64_t next_walker = work.claim();
+        if (next_walker == settings.n_walkers)
         {
-          const std::size_t b = next_batch.fetch_add(1);
-          if (b >= batches.size())
-          {
-            lanes.stop(k);
-            return false;
-          }
-          auto p   = std::make_unique<PendingBatch>();
-          p->index = b;
-          p->begin = b * settings.n_walkers / batches.size();
-          p->end   = (b + 1) * settings.n_walkers / batches.size();
-          p->sums  = internal::BatchSums(plan.n_bins, plan.n_lags);
-          p->results.resize(p->end - p->begin);
-          feeding     = p.get();
-          next_walker = p->begin;
-          pending.push_back(std::move(p));
+          lanes.stop(k);
+          return false;
         }
+        batch_of[k] = &work.batch_of(next_walker);
         lanes.start(k, next_walker);
-        batch_of[k]                = feeding;
         local[k]                   = internal::BatchSums();
         segment[k]                 = 0;
         CounterStream<Blocks> &aux = lanes.auxiliary(k);
         lanes.Vx[k] = m.initial_mean[0] + m.initial_deviation * aux.normal();
         lanes.Vy[k] = m.initial_mean[1] + m.initial_deviation * aux.normal();
-        ++next_walker;
         begin_segment(k);
         return true;
       }
@@ -530,14 +619,13 @@ namespace granbath::monte_carlo
           lanes.measuring[k] = 0.0;
           return;
         }
-        record_sample(plan,
-                      moments,
+        // The histogram bin is taken from the series when the walker is done.
+        record_sample(moments,
                       Vec2{{lanes.Vx[k], lanes.Vy[k]}},
                       s - plan.n_burn_in_chunks,
                       ws.x[k],
                       ws.y[k],
-                      local[k],
-                      batch_of[k]->sums);
+                      local[k]);
         lanes.remaining[k] = plan.sample_interval;
         lanes.measuring[k] = 1.0;
       }
@@ -573,31 +661,39 @@ namespace granbath::monte_carlo
         l.cap_events           = static_cast<std::uint64_t>(lanes.cap_events[k]);
         l.violations           = static_cast<std::uint64_t>(lanes.violations[k]);
         r.local                = l;
-        if (!p.sums.correlation.empty())
-        {
-          r.lagged.assign(p.sums.correlation.size(), 0.0);
-          ws.add_lagged_products(k, r.lagged.data(), r.lagged.size());
-        }
+        r.lagged.assign(plan.n_lags + 1, 0.0);
+        ws.add_lagged_products(k, r.lagged.data(), r.lagged.size());
         const std::uint64_t n_segments = plan.n_burn_in_chunks + plan.n_samples;
         progress.done.fetch_add(n_segments - 1024 * ((n_segments - 1) / 1024),
                                 std::memory_order_relaxed);
-        if (++p.n_done < p.end - p.begin)
-          return;
+        // Histogram counts from the series, in one locked pass per walker (an
+        // atomic add per sample made the threads fight over the central bins'
+        // cache lines). The last walker's thread sees every other result.
+        {
+          std::lock_guard<std::mutex> lock(p.mutex);
+          for (std::uint64_t i = 0; i < plan.n_samples; ++i)
+          {
+            const std::int64_t bin =
+                histogram_bin(plan, Vec2{{ws.x[k][i], ws.y[k][i]}});
+            if (bin >= 0)
+              p.histogram[bin] += 1.0;
+            else
+              p.outside += 1.0;
+          }
+          if (++p.n_done < p.end - p.begin)
+            return;
+        }
+        internal::BatchSums sums(plan.n_bins, plan.n_lags);
         for (const WalkerResult &w : p.results) // walker order: reproducible sums
         {
-          p.sums.add(w.local);
+          sums.add(w.local);
           for (std::size_t i = 0; i < w.lagged.size(); ++i)
-            p.sums.correlation[i] += w.lagged[i];
+            sums.correlation[i] += w.lagged[i];
         }
-        batches[p.index] = std::move(p.sums);
-        for (auto it = pending.begin(); it != pending.end(); ++it)
-          if (it->get() == &p)
-          {
-            if (feeding == &p)
-              feeding = nullptr;
-            pending.erase(it);
-            break;
-          }
+        sums.histogram   = std::move(p.histogram);
+        sums.outside     = p.outside;
+        batches[p.index] = std::move(sums);
+        work.release(p.index);
       }
 
       const Model                             &m;
@@ -605,18 +701,15 @@ namespace granbath::monte_carlo
       const kernels::KramersMoyalCoefficients *moments;
       const Settings                          &settings;
       std::vector<internal::BatchSums>        &batches;
-      std::atomic<std::size_t>                &next_batch;
+      SharedWork                              &work;
       Progress                                &progress;
       internal::EventModel                     event_model;
-      internal::Lanes<Blocks>                  lanes;
+      internal::Lanes<Blocks, n_kernel_lanes>  lanes;
       Workspace                                ws;
 
-      std::deque<std::unique_ptr<PendingBatch>> pending;
-      PendingBatch                             *feeding                  = nullptr;
-      std::uint64_t                             next_walker              = 0;
-      PendingBatch                             *batch_of[n_kernel_lanes] = {};
-      internal::BatchSums                       local[n_kernel_lanes];
-      std::uint64_t                             segment[n_kernel_lanes] = {};
+      PendingBatch       *batch_of[n_kernel_lanes] = {};
+      internal::BatchSums local[n_kernel_lanes];
+      std::uint64_t       segment[n_kernel_lanes] = {};
     };
 
     /// Cap of the candidate horizon with the bath on: trades the margin it forces
@@ -666,7 +759,8 @@ namespace granbath::monte_carlo
     {
       const std::uint64_t       n_walkers = settings.n_walkers;
       const std::size_t         nb        = batches.size();
-      std::atomic<std::size_t>  next_batch{0};
+      std::atomic<std::size_t>  next_batch{0};            // scalar engine: batches
+      SharedWork                work(settings, plan, nb); // lock-step: walkers
       std::atomic<unsigned int> running{n_threads};
       std::mutex                mutex;
       std::condition_variable   finished;
@@ -680,10 +774,15 @@ namespace granbath::monte_carlo
           if constexpr (!std::is_void_v<Blocks>)
             if (m.gas)
             {
-              lock_step   = true;
-              auto runner = std::make_unique<LaneRunner<Blocks>>(
-                  m, plan, moments, settings, batches, next_batch, progress);
-              runner->run();
+              lock_step = true;
+              if (kernel_lanes(settings) == 4)
+                std::make_unique<LaneRunner<Blocks, 4>>(
+                    m, plan, moments, settings, batches, work, progress)
+                    ->run();
+              else
+                std::make_unique<LaneRunner<Blocks, 2>>(
+                    m, plan, moments, settings, batches, work, progress)
+                    ->run();
             }
           if (!lock_step)
           {
@@ -710,6 +809,7 @@ namespace granbath::monte_carlo
           if (!failure)
             failure = std::current_exception();
           next_batch = nb; // stop the others early
+          work.stop();
         }
         {
           std::lock_guard<std::mutex> lock(mutex);
@@ -789,6 +889,9 @@ namespace granbath::monte_carlo
       fail("times and the histogram half width must be >= 0 (0 = automatic)");
     if (settings.n_histogram_bins < 1)
       fail("n_histogram_bins must be >= 1");
+    if (settings.lanes != 0 && settings.lanes != 2 && settings.lanes != 4)
+      fail("lanes must be 0 (automatic), 2 or 4 (got " +
+           std::to_string(settings.lanes) + ")");
     if (!(settings.bound_sigmas >= 0))
       fail("bound_sigmas must be >= 0");
     if (!(settings.correlation_cutoff_relaxation_times > 0))

@@ -1,13 +1,14 @@
 #pragma once
 // Internal: the lock-step event kernel of the walker engine (gas collisions on).
 //
-// W = 4 walkers ("lanes") advance one event at a time together: every lane draws
-// the same number of words from its own stream, computes its own event with the
-// same arithmetic on vectors of W doubles (simd.h), and branches become selects.
-// The engine compiles the event loop for SSE2 and for AVX2 (runtime dispatch);
-// only IEEE-exact operations and no FMA are used, so results are bit-for-bit
-// identical whichever runs. A lane whose walker is done takes the next walker;
-// nothing a walker does depends on its neighbours.
+// W walkers ("lanes"; 4 with AVX2, 2 with SSE2) advance one event at a time
+// together: every lane draws the same number of words from its own stream,
+// computes its own event with the same arithmetic on vectors of W doubles
+// (simd.h), and branches become selects. The engine compiles the event loop for
+// SSE2 and for AVX2 (runtime dispatch); only IEEE-exact operations and no FMA
+// are used, so results are bit-for-bit identical whichever runs, at any W. A lane whose
+// walker is done takes the next walker; nothing a walker does depends on its
+// neighbours.
 //
 // Per walker the random numbers are defined without reference to the lanes:
 //   - stream 0 of the walker (CounterStream numbering), word 8 e + j, is draw j
@@ -15,7 +16,7 @@
 //     3-5 the partner normals, 6 the mixture (and thinning) uniform, 7 the
 //     direction uniform;
 //   - stream 1 of the walker: the initial velocity (2 normals), then every word a
-//     ziggurat needs after its first one fails the rectangle test (about 1.2%
+//     ziggurat needs after its first one fails the rectangle test (about 1%
 //     of the draws), in the order of the event's draws.
 // Every event makes all seven ziggurat draws, used or not (a horizon without a
 // candidate uses none of the partner's), so the streams stay aligned.
@@ -42,17 +43,16 @@ namespace granbath::monte_carlo::internal
     double           margin = 0; ///< bound margin for a horizon of at most cap
   };
 
-  template <class Blocks> class Lanes
+  template <class Blocks, unsigned int W> class Lanes
   {
   public:
-    static constexpr unsigned int W                 = simd::width;
     static constexpr unsigned int words_per_event   = 8;
     static constexpr unsigned int events_per_refill = 4;
     static constexpr unsigned int buffer_words = words_per_event * events_per_refill;
 
-    using vd = simd::vd;
-    using vl = simd::vl;
-    using vu = simd::vu;
+    using vd = simd::vd<W>;
+    using vl = simd::vl<W>;
+    using vu = simd::vu<W>;
 
     explicit Lanes(const std::uint64_t seed)
         : seed(seed), zig(ziggurat::tables()), zig_exp(ziggurat::exponential_tables())
@@ -104,7 +104,7 @@ namespace granbath::monte_carlo::internal
     /// One event of every lane. Afterwards segment_over[k] != 0 says whether
     /// lane k reached the end of its segment (V is then at that time).
     template <bool Bath>
-    [[gnu::always_inline]] inline void
+    GRANBATH_SIMD_INLINE void
     event(const EventModel &m)
     {
       using simd::splat;
@@ -114,7 +114,7 @@ namespace granbath::monte_carlo::internal
       vd e, n[6];
       vl slow[7];
       {
-        const vu i = w[0] & 0xFF;
+        const vu i = w[0] & ziggurat::layer_mask;
         const vd u = unit(w[0]);
         e          = u * simd::gather(zig_exp.x.data(), i);
         slow[0]    = u >= simd::gather(zig_exp.ratio.data(), i);
@@ -122,7 +122,7 @@ namespace granbath::monte_carlo::internal
       vl any_slow = slow[0];
       for (unsigned int j = 0; j < 6; ++j)
       {
-        const vu i  = w[1 + j] & 0xFF;
+        const vu i  = w[1 + j] & ziggurat::layer_mask;
         const vd u  = symmetric(w[1 + j]);
         const vd au = u < 0.0 ? -u : u;
         n[j]        = u * simd::gather(zig.x.data(), i);
@@ -199,13 +199,13 @@ namespace granbath::monte_carlo::internal
     vd            measured_collisions, jump_squared;
 
   private:
-    static vd
+    GRANBATH_SIMD_INLINE static vd
     unit(const vu bits)
     {
       return reinterpret_cast<vd>((bits >> 12) | 0x3FF0000000000000ull) - 1.0;
     }
 
-    static vd
+    GRANBATH_SIMD_INLINE static vd
     symmetric(const vu bits)
     {
       return 2.0 * reinterpret_cast<vd>((bits >> 12) | 0x3FF0000000000000ull) - 3.0;
@@ -276,10 +276,11 @@ namespace granbath::monte_carlo::internal
         if (!live[k])
           continue;
         if (slow[0][k])
-          e[k] = aux[k]->exponential_slow(w[0][k] & 0xFF, to_unit_interval(w[0][k]));
+          e[k] = aux[k]->exponential_slow(w[0][k] & ziggurat::layer_mask,
+                                          to_unit_interval(w[0][k]));
         for (unsigned int j = 0; j < 6; ++j)
           if (slow[1 + j][k])
-            n[j][k] = aux[k]->normal_slow(w[1 + j][k] & 0xFF,
+            n[j][k] = aux[k]->normal_slow(w[1 + j][k] & ziggurat::layer_mask,
                                           to_symmetric_interval(w[1 + j][k]));
       }
     }

@@ -63,6 +63,14 @@ namespace granbath::monte_carlo
     /// counter: below ~8 the simulation is no longer exact.
     double bound_sigmas = 12.0;
 
+    /// Walkers per thread advanced together by the lock-step engine: 0 =
+    /// automatic (4 where the CPU has AVX2, else 2), or 2, 4. Results do not
+    /// depend on it (tested); it exists for that test and for benchmarks.
+    unsigned int lanes = 0;
+    /// Use the AVX2 version of the lock-step event loop where the CPU has AVX2
+    /// (false: the SSE2 version, as on a CPU without AVX2; for benchmarks).
+    bool allow_avx2 = true;
+
     bool         progress      = true; ///< progress line on stderr, ~1/s
     RandomEngine random_engine = RandomEngine::automatic;
   };

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <vector>
 
 namespace granbath::monte_carlo::ziggurat
 {
@@ -33,61 +34,92 @@ namespace granbath::monte_carlo::ziggurat
       return R * d.f(R) + d.tail(R);
     }
 
-    // Build the layers upwards from R. Returns the mismatch at the top: zero when
-    // the last layer closes exactly at f(0) = 1; positive when R is too small
-    // (the layers overshoot the top early), negative when R is too large.
+    // Build n layers upwards from R into x[0..n]. Returns the mismatch at the
+    // top: zero when the last layer closes exactly at f(0) = 1; positive when R
+    // is too small (the layers overshoot the top early), negative when R is too
+    // large.
     double
-    build(const Density &d, const double R, Tables &t)
+    build(const Density &d, const double R, const unsigned int n, double *x)
     {
       const double V = layer_area(d, R);
-      t.x[0]         = V / d.f(R);
-      t.x[1]         = R;
-      for (unsigned int i = 1; i + 1 < n_layers; ++i)
+      x[0]           = V / d.f(R);
+      x[1]           = R;
+      for (unsigned int i = 1; i + 1 < n; ++i)
       {
-        const double level = V / t.x[i] + d.f(t.x[i]);
+        const double level = V / x[i] + d.f(x[i]);
         if (level >= 1.0)
-          return 1.0 + (n_layers - i); // overshoot: R too small
-        t.x[i + 1] = d.inverse(level);
+          return 1.0 + (n - i); // overshoot: R too small
+        x[i + 1] = d.inverse(level);
       }
-      t.x[n_layers] = 0.0;
-      return V / t.x[n_layers - 1] + d.f(t.x[n_layers - 1]) - 1.0;
+      x[n] = 0.0;
+      return V / x[n - 1] + d.f(x[n - 1]) - 1.0;
     }
 
-    Tables
-    make_tables(const Density &d, double lo, double hi)
+    /// R for n layers by bisection to round-off (the mismatch decreases
+    /// monotonically with R), and the abscissae x[0..n] for it.
+    double
+    solve(const Density &d, double lo, double hi, const unsigned int n, double *x)
     {
-      Tables t{};
-      // Bisection to round-off: the mismatch decreases monotonically with R.
-      if (!(build(d, lo, t) > 0.0 && build(d, hi, t) < 0.0))
+      if (!(build(d, lo, n, x) > 0.0 && build(d, hi, n, x) < 0.0))
         throw std::logic_error("ziggurat: bracket for R does not hold");
       for (int it = 0; it < 200 && hi - lo > 0.0; ++it)
       {
         const double mid = 0.5 * (lo + hi);
         if (mid == lo || mid == hi)
           break;
-        (build(d, mid, t) > 0.0 ? lo : hi) = mid;
+        (build(d, mid, n, x) > 0.0 ? lo : hi) = mid;
       }
-      build(d, hi, t);
-      t.tail_start = hi;
+      build(d, hi, n, x);
+      return hi;
+    }
+
+    Tables
+    make_tables(const Density &d, const double lo, const double hi)
+    {
+      Tables t{};
+      t.tail_start = solve(d, lo, hi, n_layers, t.x.data());
       for (unsigned int i = 0; i < n_layers; ++i)
         t.ratio[i] = t.x[i + 1] / t.x[i];
       for (unsigned int i = 0; i <= n_layers; ++i)
         t.f[i] = d.f(t.x[i]);
       return t;
     }
+
+    constexpr double normal_bracket[2]      = {2.0, 6.0};
+    constexpr double exponential_bracket[2] = {5.0, 12.0};
   } // namespace
+
+  double
+  normal_base_abscissa(const unsigned int n)
+  {
+    std::vector<double> x(n + 1);
+    return solve(normal_density, normal_bracket[0], normal_bracket[1], n, x.data());
+  }
+
+  double
+  exponential_base_abscissa(const unsigned int n)
+  {
+    std::vector<double> x(n + 1);
+    return solve(exponential_density,
+                 exponential_bracket[0],
+                 exponential_bracket[1],
+                 n,
+                 x.data());
+  }
 
   const Tables &
   tables()
   {
-    static const Tables t = make_tables(normal_density, 2.0, 5.0);
+    static const Tables t =
+        make_tables(normal_density, normal_bracket[0], normal_bracket[1]);
     return t;
   }
 
   const Tables &
   exponential_tables()
   {
-    static const Tables t = make_tables(exponential_density, 5.0, 10.0);
+    static const Tables t = make_tables(
+        exponential_density, exponential_bracket[0], exponential_bracket[1]);
     return t;
   }
 } // namespace granbath::monte_carlo::ziggurat

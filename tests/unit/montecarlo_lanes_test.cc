@@ -1,7 +1,8 @@
 // The lock-step engine (lanes.h) against a scalar walker written from the stream
 // layout its header documents: every walker, whichever lane runs it and whenever
 // it starts, must follow exactly (bit for bit) the trajectory of the same walker
-// run alone, in both the default (SSE2) and the AVX2 lowering of the vectors.
+// run alone, with 2 and 4 lanes, in both the default (SSE2) and the AVX2
+// lowering of the vectors.
 // Walkers start mid-buffer, end segments at different events, take the
 // ziggurat's slow paths and the std::expm1 branch: every bookkeeping path runs.
 #include "solver/monte_carlo/lanes.h"
@@ -44,14 +45,14 @@ namespace
         x = main.next_bits();
       double e;
       {
-        const unsigned int i = w[0] & 0xFF;
+        const unsigned int i = w[0] & ziggurat::layer_mask;
         const double       u = to_unit_interval(w[0]);
         e = u < zig_exp.ratio[i] ? u * zig_exp.x[i] : aux.exponential_slow(i, u);
       }
       double n[6];
       for (unsigned int j = 0; j < 6; ++j)
       {
-        const unsigned int i = w[1 + j] & 0xFF;
+        const unsigned int i = w[1 + j] & ziggurat::layer_mask;
         const double       u = to_symmetric_interval(w[1 + j]);
         n[j] = std::abs(u) < zig.ratio[i] ? u * zig.x[i] : aux.normal_slow(i, u);
       }
@@ -150,16 +151,15 @@ namespace
 
   /// Walkers 0..n-1 through the lanes, each lane taking the next walker when
   /// its walker is done. \p event runs one lock-step event.
-  template <class Blocks, class Event>
+  template <class Blocks, unsigned int W, class Event>
   std::vector<Trajectory>
   in_lanes(const std::uint64_t seed, const std::uint64_t n, Event event)
   {
-    internal::Lanes<Blocks> lanes(seed);
-    constexpr unsigned int  W = internal::Lanes<Blocks>::W;
-    std::vector<Trajectory> t(n);
-    std::uint64_t           next = 0, segment[W] = {};
-    unsigned int            n_live = 0;
-    const auto              take   = [&](const unsigned int k)
+    internal::Lanes<Blocks, W> lanes(seed);
+    std::vector<Trajectory>    t(n);
+    std::uint64_t              next = 0, segment[W] = {};
+    unsigned int               n_live = 0;
+    const auto                 take   = [&](const unsigned int k)
     {
       if (next == n)
       {
@@ -219,21 +219,39 @@ namespace
     return m;
   }
 
-  template <class Blocks, bool Bath>
+  template <class Blocks, unsigned int W, bool Bath>
   [[gnu::noinline]] void
-  generic_event(internal::Lanes<Blocks> &lanes, const EventModel &m)
+  generic_event(internal::Lanes<Blocks, W> &lanes, const EventModel &m)
   {
     lanes.template event<Bath>(m);
   }
 
 #if defined(__x86_64__)
-  template <class Blocks, bool Bath>
+  template <class Blocks, unsigned int W, bool Bath>
   [[gnu::target("avx2"), gnu::noinline]] void
-  avx2_event(internal::Lanes<Blocks> &lanes, const EventModel &m)
+  avx2_event(internal::Lanes<Blocks, W> &lanes, const EventModel &m)
   {
     lanes.template event<Bath>(m);
   }
 #endif
+
+  /// The runs of walkers 0..n-1 through W lanes, with each lowering.
+  template <class Blocks, unsigned int W, bool Bath>
+  void
+  add_runs(const EventModel                     &m,
+           const std::uint64_t                   seed,
+           const std::uint64_t                   n,
+           std::vector<std::vector<Trajectory>> &runs)
+  {
+    using L = internal::Lanes<Blocks, W>;
+    runs.push_back(in_lanes<Blocks, W>(
+        seed, n, [&](L &l) { generic_event<Blocks, W, Bath>(l, m); }));
+#if defined(__x86_64__)
+    if (__builtin_cpu_supports("avx2"))
+      runs.push_back(in_lanes<Blocks, W>(
+          seed, n, [&](L &l) { avx2_event<Blocks, W, Bath>(l, m); }));
+#endif
+  }
 
   template <class Blocks, bool Bath>
   void
@@ -247,17 +265,8 @@ namespace
       ref.push_back(alone<Blocks>(m, seed, w));
 
     std::vector<std::vector<Trajectory>> runs;
-    runs.push_back(in_lanes<Blocks>(seed,
-                                    n,
-                                    [&](internal::Lanes<Blocks> &l)
-                                    { generic_event<Blocks, Bath>(l, m); }));
-#if defined(__x86_64__)
-    if (__builtin_cpu_supports("avx2"))
-      runs.push_back(in_lanes<Blocks>(seed,
-                                      n,
-                                      [&](internal::Lanes<Blocks> &l)
-                                      { avx2_event<Blocks, Bath>(l, m); }));
-#endif
+    add_runs<Blocks, 2, Bath>(m, seed, n, runs);
+    add_runs<Blocks, 4, Bath>(m, seed, n, runs);
     double total_candidates = 0, total_caps = 0, total_violations = 0, slow = 0;
     for (std::uint64_t w = 0; w < n; ++w)
     {

@@ -89,24 +89,55 @@ TYPED_TEST(CounterStreamTest, StreamIsAFunctionOfSeedWalkerStreamAndPosition)
   EXPECT_EQ(a.n_draws(), 100u);
 }
 
-TEST(Ziggurat, TablesMatchPublishedConstants)
+TEST(Ziggurat, ConstructionReproducesPublishedConstants)
 {
   // Marsaglia & Tsang (2000), 256 layers: R = 3.6541528853610088 (normal) and
-  // 7.69711747013104972 (exponential), layer areas 0.00492867323399 and
-  // 0.0039496598225815571993 (for the unnormalised densities).
+  // 7.69711747013104972 (exponential). The same construction gives the engine's
+  // 512-layer tables.
+  EXPECT_NEAR(ziggurat::normal_base_abscissa(256), 3.6541528853610088, 1e-12);
+  EXPECT_NEAR(ziggurat::exponential_base_abscissa(256), 7.69711747013104972, 1e-12);
   const auto &n = ziggurat::tables();
   const auto &e = ziggurat::exponential_tables();
-  EXPECT_NEAR(n.tail_start, 3.6541528853610088, 1e-12);
-  EXPECT_NEAR(e.tail_start, 7.69711747013104972, 1e-12);
-  EXPECT_NEAR(
-      n.x[0] * std::exp(-0.5 * n.tail_start * n.tail_start), 0.00492867323399, 1e-13);
-  EXPECT_NEAR(e.x[0] * std::exp(-e.tail_start), 0.0039496598225815571993, 1e-15);
-  EXPECT_EQ(n.x[ziggurat::n_layers], 0.0);
-  for (unsigned int i = 1; i < ziggurat::n_layers; ++i)
+  EXPECT_EQ(n.tail_start, ziggurat::normal_base_abscissa(ziggurat::n_layers));
+  EXPECT_EQ(e.tail_start, ziggurat::exponential_base_abscissa(ziggurat::n_layers));
+}
+
+TEST(Ziggurat, LayersHaveEqualAreas)
+{
+  // Every layer (x_i wide, from f(x_i) to f(x_{i+1}) high) and the base strip
+  // (rectangle R f(R) plus the tail) has the same area V, the top layer closes at
+  // f(0) = 1, and the tabulated densities and ratios are those of the abscissae.
+  const auto check = [](const ziggurat::Tables &t,
+                        double (*f)(double),
+                        const double tail,
+                        const double published_area_256)
   {
-    EXPECT_LT(n.x[i + 1], n.x[i]);
-    EXPECT_LT(e.x[i + 1], e.x[i]);
-  }
+    const double R = t.tail_start, V = R * f(R) + tail;
+    EXPECT_NEAR(t.x[0] * f(R), V, 1e-15 * V);
+    for (unsigned int i = 1; i < ziggurat::n_layers; ++i)
+    {
+      EXPECT_LT(t.x[i + 1], t.x[i]);
+      EXPECT_NEAR(t.x[i] * (f(t.x[i + 1]) - f(t.x[i])), V, 1e-9 * V) << i;
+      EXPECT_EQ(t.f[i], f(t.x[i]));
+      EXPECT_EQ(t.ratio[i], t.x[i + 1] / t.x[i]);
+    }
+    EXPECT_EQ(t.x[ziggurat::n_layers], 0.0);
+    // Half the layers, twice the area (to the discretisation of the tail).
+    EXPECT_NEAR(V, published_area_256 / 2, 0.02 * published_area_256);
+  };
+  const double Rn = ziggurat::tables().tail_start;
+  const double Re = ziggurat::exponential_tables().tail_start;
+  // Marsaglia & Tsang's 256-layer areas: 0.00492867323399 and 0.00394965982258.
+  check(
+      ziggurat::tables(),
+      [](const double x) { return std::exp(-0.5 * x * x); },
+      std::sqrt(M_PI / 2.0) * std::erfc(Rn / std::sqrt(2.0)),
+      0.00492867323399);
+  check(
+      ziggurat::exponential_tables(),
+      [](const double x) { return std::exp(-x); },
+      std::exp(-Re),
+      0.0039496598225815571993);
 }
 
 TYPED_TEST(CounterStreamTest, NormalDistribution)

@@ -20,7 +20,8 @@ namespace
   run(const unsigned int  n_threads,
       const std::uint64_t seed,
       const RandomEngine  engine,
-      const bool          bath = true)
+      const bool          bath  = true,
+      const unsigned int  lanes = 0)
   {
     kernels::PhysicalParameters p;
     p.intruder_mass     = 5.0;
@@ -35,6 +36,7 @@ namespace
     s.n_histogram_bins             = 8;
     s.progress                     = false;
     s.random_engine                = engine;
+    s.lanes                        = lanes;
     return run_monte_carlo(p, bath, true, s);
   }
 
@@ -103,6 +105,19 @@ TEST(MonteCarloReproducibility, ArsEngineIsBitwiseIdenticalForAnyThreadCount)
   check_thread_counts(RandomEngine::ars, true);
   check_thread_counts(RandomEngine::ars, false);
   EXPECT_EQ(run(1, 42, RandomEngine::automatic).random_engine, "ars-7");
+}
+
+TEST(MonteCarloReproducibility, BitwiseIdenticalForTwoAndFourLanes)
+{
+  // The lock-step engine's width (2 lanes: the SSE2 choice, 4: AVX2) changes
+  // which walkers advance together; the results must not change.
+  for (const bool bath : {true, false})
+  {
+    const Result two  = run(2, 42, RandomEngine::philox, bath, 2);
+    const Result four = run(2, 42, RandomEngine::philox, bath, 4);
+    EXPECT_GT(two.collisions, 10000u);
+    expect_identical(two, four);
+  }
 }
 
 TEST(MonteCarloReproducibility, MersenneEngineIsReproducibleToo)
