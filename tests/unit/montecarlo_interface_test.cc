@@ -62,9 +62,18 @@ TEST(MonteCarloInterface, BadSettingsAreRejected)
   s                 = small();
   s.sample_interval = -1;
   expect_invalid(p, true, true, s, ">= 0");
+  s       = small();
+  s.lanes = 3;
+  expect_invalid(p, true, true, s, "lanes");
   kernels::PhysicalParameters q;
   q.dimension = 3;
   expect_invalid(q, true, true, small(), "d = 2");
+  if (!cpu_has_aes_ni())
+  {
+    s               = small();
+    s.random_engine = RandomEngine::ars;
+    expect_invalid(p, true, true, s, "AES-NI");
+  }
 }
 
 TEST(MonteCarloInterface, ResultFilesAreWrittenAtomically)
