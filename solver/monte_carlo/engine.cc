@@ -45,17 +45,15 @@ namespace granbath::monte_carlo
     std::mutex fftw_planner_mutex;
 
     /// Everything a walker needs, fixed for the run.
-    struct Model
+    /// The event's part (bath, sampler, OU transition, cap and margin) is what
+    /// the lock-step kernel takes.
+    struct Model : internal::EventModel
     {
-      bool             bath = false, gas = false;
-      CollisionSampler sampler;
-      BathTransition   ou;
-      double           cap    = 0; ///< candidate horizon (bath and gas on)
-      double           margin = 0; ///< bound on how far |V - u| can grow over the cap
-      double           u_norm = 0; ///< |u|
-      double           bound_sigmas = 0;
-      Vec2             initial_mean{{0, 0}};
-      double           initial_deviation = 0;
+      bool   gas          = false;
+      double u_norm       = 0; ///< |u|
+      double bound_sigmas = 0;
+      Vec2   initial_mean{{0, 0}};
+      double initial_deviation = 0;
 
       /// How far |V - u| can move over a horizon h under the bath: the drift
       /// towards 0 moves c = V - u by at most |u| (1 - e^{-a h}) (and contracts
@@ -528,11 +526,6 @@ namespace granbath::monte_carlo
             work(work), progress(progress), lanes(settings.seed),
             ws(plan.n_samples, plan.fft_length, n_kernel_lanes)
       {
-        event_model.bath    = m.bath;
-        event_model.sampler = m.sampler;
-        event_model.ou      = m.ou;
-        event_model.cap     = m.cap;
-        event_model.margin  = m.margin;
       }
 
       void
@@ -581,7 +574,7 @@ namespace granbath::monte_carlo
       {
         while (n_live > 0)
         {
-          lanes.template event<Bath>(event_model);
+          lanes.template event<Bath>(m);
           for (unsigned int k = 0; k < n_kernel_lanes; ++k)
             if (lanes.segment_over[k] != 0 && lanes.live[k])
               n_live -= end_segment(k);
@@ -703,7 +696,6 @@ namespace granbath::monte_carlo
       std::vector<internal::BatchSums>        &batches;
       SharedWork                              &work;
       Progress                                &progress;
-      internal::EventModel                     event_model;
       internal::Lanes<Blocks, n_kernel_lanes>  lanes;
       Workspace                                ws;
 
