@@ -3,7 +3,7 @@
 // (lock-step, ARS where the CPU has AES-NI) against a straightforward scalar
 // engine on std::mt19937 + std::normal_distribution, in the same run.
 //
-//   build-mc/bench/bench_montecarlo_engine_bench --benchmark_repetitions=3 \
+//   build/bin/bench_montecarlo_engine_bench --benchmark_repetitions=3
 //     --benchmark_report_aggregates_only=true
 //
 // Scenes (all PhysicalParameters{} unless said, M = 100):
@@ -21,9 +21,9 @@
 // collisions_per_cpu_s divides by the process CPU time of all threads: on a
 // machine shared with other jobs it still shows whether a second thread costs
 // efficiency, which wall-clock scaling then cannot.
-#include "solver/monte_carlo/collision.h"
-#include "solver/monte_carlo/monte_carlo.h"
-#include "solver/monte_carlo/random.h"
+#include "monte_carlo/collision.h"
+#include "monte_carlo/monte_carlo.h"
+#include "monte_carlo/random.h"
 
 #include <kernels/gas.h>
 #include <kernels/langevin.h>

@@ -18,20 +18,23 @@
 
 namespace granbath::kernels
 {
+  /// The one 2-vector type of the project (velocities, in the units of the caller).
+  using Vec2 = std::array<double, 2>;
+
   /// The physical parameters of a scene, in the user's units.
   struct PhysicalParameters
   {
-    unsigned int          dimension        = 2;
-    double                gas_mass         = 1.0;        ///< m
-    double                gas_radius       = 0.01;       ///< r
-    double                intruder_mass    = 100.0;      ///< M
-    double                intruder_radius  = 0.01;       ///< R
-    double                restitution      = 0.8;        ///< alpha in [0,1]
-    double                packing_fraction = 0.00785;    ///< phi
-    double                bath_temperature = 1.0;        ///< T_b
-    double                bath_drag        = 0.1;        ///< gamma_b
-    std::array<double, 2> gas_mean_velocity{{0.0, 0.0}}; ///< u
-    bool                  enskog_correction = true;      ///< false: g2 = 1
+    unsigned int dimension        = 2;
+    double       gas_mass         = 1.0;        ///< m
+    double       gas_radius       = 0.01;       ///< r
+    double       intruder_mass    = 100.0;      ///< M
+    double       intruder_radius  = 0.01;       ///< R
+    double       restitution      = 0.8;        ///< alpha in [0,1]
+    double       packing_fraction = 0.00785;    ///< phi
+    double       bath_temperature = 1.0;        ///< T_b
+    double       bath_drag        = 0.1;        ///< gamma_b
+    Vec2         gas_mean_velocity{{0.0, 0.0}}; ///< u
+    bool         enskog_correction = true;      ///< false: g2 = 1
   };
 
   /// \f$ n = \phi/(\pi r^2) \f$.

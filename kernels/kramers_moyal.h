@@ -74,7 +74,6 @@
 
 namespace granbath::kernels
 {
-  using Vec2 = std::array<double, 2>;
   using Mat2 = std::array<std::array<double, 2>, 2>;
 
   /// The jump moments at one intruder velocity, Eq. (coefficients) with n = 1, 2.

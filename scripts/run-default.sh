@@ -4,5 +4,5 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 bash scripts/build.sh
-./build/solver/granbath parameters/default.prm --output output/default
+./build/bin/granbath parameters/default.prm --output output/default
 echo "summary: output/default/summary.json"

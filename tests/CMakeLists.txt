@@ -1,5 +1,5 @@
 # Unit tests: one GoogleTest executable per file; the file's prefix says which
-# library it tests (kernels_*, montecarlo_*, solver_*).
+# layer it tests (kernels_*, montecarlo_*, fe_*, app_*).
 include(GoogleTest)
 
 function(granbath_unit_tests prefix library)
@@ -7,23 +7,17 @@ function(granbath_unit_tests prefix library)
   foreach(source ${sources})
     get_filename_component(name ${source} NAME_WE)
     add_executable(test_${name} ${source})
-    target_link_libraries(test_${name} PRIVATE ${library} GTest::gtest GTest::gtest_main)
+    target_link_libraries(test_${name} PRIVATE ${library} granbath_warnings
+                          GTest::gtest GTest::gtest_main)
     gtest_discover_tests(test_${name} TEST_PREFIX "unit/" DISCOVERY_TIMEOUT 60
                          PROPERTIES LABELS unit)
   endforeach()
 endfunction()
 
 granbath_unit_tests(kernels granbath_kernels)
-if(TARGET granbath_montecarlo)
-  granbath_unit_tests(montecarlo granbath_montecarlo)
-endif()
-if(TARGET granbath_solver)
-  granbath_unit_tests(solver granbath_solver)
-endif()
+granbath_unit_tests(montecarlo granbath_montecarlo)
+# fe_ tests build their scenes with the app layer's parser (tests/support/scene_builder.h).
+granbath_unit_tests(fe granbath_app)
+granbath_unit_tests(app granbath_app)
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/scenes/CMakeLists.txt)
-  add_subdirectory(scenes)
-endif()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/convergence/CMakeLists.txt)
-  add_subdirectory(convergence)
-endif()
+add_subdirectory(scenes)

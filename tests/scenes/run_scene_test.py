@@ -6,6 +6,8 @@ it expects, then carries its checks as comments (deal.II ignores them):
 
   # expect: <python boolean expression over summary.json>
       top-level keys are names (T_tr, a2, theory, effects, ...); all must hold.
+      `registry` is `granbath --registry` (the registered gas models and
+      tasks), so that expectations never copy those lists.
   # expect-error: <regex>
       the run must fail (non-zero exit), stderr must match, and the output
       directory must not exist afterwards or be left as it was (nothing half-written).
@@ -86,6 +88,8 @@ def main():
         names = {"__builtins__": {}, "math": math, "abs": abs, "min": min, "max": max,
                  "len": len, "any": any, "all": all}
         names.update(summary)
+        names["registry"] = json.loads(subprocess.run(
+            [granbath, "--registry"], capture_output=True, text=True, check=True).stdout)
         for e in expects:
             ok = bool(eval(e, names))
             print(("ok   " if ok else "FAIL ") + e)

@@ -1,6 +1,6 @@
 #pragma once
 // Build a Scene in memory from .prm text, for solver unit tests.
-#include <solver/scene.h>
+#include <app/scene.h>
 
 #include <deal.II/base/parameter_handler.h>
 

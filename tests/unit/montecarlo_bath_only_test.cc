@@ -6,7 +6,7 @@
 // the estimators themselves (FFT autocorrelation and its normalisation, the D_tr
 // integral with its end correction and fitted tail, the jackknife error, the
 // histogram normalisation) on a case with an exact answer.
-#include "solver/monte_carlo/monte_carlo.h"
+#include "monte_carlo/monte_carlo.h"
 
 #include <gtest/gtest.h>
 

@@ -10,7 +10,7 @@
 // wrong jump factor, a biased direction sampler or a wrong OU step would show.
 // The error bars are required to be a small fraction of the individual terms
 // (~1e-3 of 2<tr D2>), so "zero" is a sharp statement.
-#include "solver/monte_carlo/monte_carlo.h"
+#include "monte_carlo/monte_carlo.h"
 
 #include <kernels/gas.h>
 

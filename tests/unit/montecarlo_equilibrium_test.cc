@@ -7,7 +7,7 @@
 //
 // Error bars are those the engine reports (scatter of 20 independent batches of
 // walkers); the test prints them. Expected relative precision of T_tr: ~1e-3.
-#include "solver/monte_carlo/monte_carlo.h"
+#include "monte_carlo/monte_carlo.h"
 
 #include <gtest/gtest.h>
 

@@ -13,7 +13,7 @@
 // 0.25 relaxation times are strongly correlated, so naive per-sample errors would
 // be ~2x too small); the bath alone at M = 10 for D_tr = T_b/gamma_b, whose error
 // is a jackknife over the batches of a fitted integral.
-#include "solver/monte_carlo/monte_carlo.h"
+#include "monte_carlo/monte_carlo.h"
 
 #include <gtest/gtest.h>
 

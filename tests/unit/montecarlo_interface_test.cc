@@ -3,7 +3,7 @@
 // and histogram.csv with the documented fields; the bath bound's violation
 // counter works (it counts when the margin is deliberately removed, and stays at
 // zero with the default 12 standard deviations).
-#include "solver/monte_carlo/monte_carlo.h"
+#include "monte_carlo/monte_carlo.h"
 
 #include <nlohmann/json.hpp>
 

@@ -5,7 +5,7 @@
 // lowering of the vectors.
 // Walkers start mid-buffer, end segments at different events, take the
 // ziggurat's slow paths and the std::expm1 branch: every bookkeeping path runs.
-#include "solver/monte_carlo/lanes.h"
+#include "monte_carlo/lanes.h"
 
 #include <kernels/gas.h>
 

@@ -10,7 +10,7 @@
 // distribution is the same Maxwellian centred at u (mean = u exactly).
 //
 // Error bars: the engine's (20 batches); relative precision of T_tr ~ 6e-4.
-#include "solver/monte_carlo/monte_carlo.h"
+#include "monte_carlo/monte_carlo.h"
 
 #include <kernels/gas.h>
 

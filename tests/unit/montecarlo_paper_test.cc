@@ -21,7 +21,7 @@
 // The initial decay rate of C(t): -C'(0)/C(0) = gamma_b/M - <V.D1>/<|V|^2>, which
 // for the expanded D1 is Gamma/M - gamma_g/M eps^2 (1 - T/(2T_g)) = Gamma/M (1 -
 // 0.48%); the neglected terms are O(eps^4) ~ 1e-4 relative, we allow 1e-3.
-#include "solver/monte_carlo/monte_carlo.h"
+#include "monte_carlo/monte_carlo.h"
 
 #include <kernels/gas.h>
 #include <kernels/kramers_moyal.h>

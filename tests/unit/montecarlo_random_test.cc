@@ -2,7 +2,7 @@
 // published known-answer vector, the published ziggurat constants, and the normal
 // and exponential distributions (chi^2 over equiprobable bins, moments, tails),
 // for both counter-based streams (Philox4x64-10 and ARS-7).
-#include "solver/monte_carlo/random.h"
+#include "monte_carlo/random.h"
 
 #include <gtest/gtest.h>
 

@@ -4,8 +4,8 @@
 // which lane of the lock-step engine runs which walker, and when), with and
 // without the bath, and must change with the seed. The same holds for the
 // mt19937 engine (seeded per walker, scalar engine).
-#include "solver/monte_carlo/monte_carlo.h"
-#include "solver/monte_carlo/random.h"
+#include "monte_carlo/monte_carlo.h"
+#include "monte_carlo/random.h"
 
 #include <gtest/gtest.h>
 

@@ -10,7 +10,7 @@
 // times Lambda/sqrt(N)). Any bound B >= |V - u| must give the same answer, so every
 // case is run with the tight bound and with a loose one. A sampler with a 1% wrong
 // jump factor must fail the same comparison (the test can fail).
-#include "solver/monte_carlo/collision.h"
+#include "monte_carlo/collision.h"
 
 #include <kernels/gas.h>
 #include <kernels/kramers_moyal.h>

@@ -1,0 +1,150 @@
+// granbath: velocity distribution of a heavy intruder in a driven granular gas.
+//
+//   granbath SCENE.prm [--output DIR]   run a scene
+//   granbath --validate SCENE.prm       parse and check only
+//   granbath --print-parameters         every parameter with its documentation
+//   granbath --registry                 the registered effects and tasks (JSON)
+//
+// User errors go to stderr once, without stack traces, and exit with status 1.
+
+#include <app/run.h>
+#include <app/scene.h>
+#include <app/task_registry.h>
+#include <fe/effect_registry.h>
+
+#include <deal.II/base/exceptions.h>
+#include <deal.II/base/parameter_handler.h>
+
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace
+{
+  int
+  usage(std::ostream &out, const int status)
+  {
+    out << "usage: granbath SCENE.prm [--output DIR]\n"
+           "       granbath --validate SCENE.prm\n"
+           "       granbath --print-parameters\n"
+           "       granbath --registry\n";
+    return status;
+  }
+
+  std::string
+  message_of(const dealii::ExceptionBase &e)
+  {
+    std::ostringstream s;
+    e.print_info(s);
+    std::string m = s.str();
+    // deal.II indents its messages; trim for a one-paragraph error.
+    const auto first = m.find_first_not_of(" \n\t");
+    const auto last  = m.find_last_not_of(" \n\t");
+    if (first == std::string::npos)
+      return e.what();
+    // Fold deal.II's multi-line layout into one paragraph.
+    std::string folded;
+    for (const char c : m.substr(first, last - first + 1))
+      if (c == '\n' || c == '\t' || c == ' ')
+      {
+        if (!folded.empty() && folded.back() != ' ')
+          folded += ' ';
+      }
+      else
+        folded += c;
+    return folded;
+  }
+
+  /// The registries as JSON: what tests and scripts may rely on instead of
+  /// copies of the lists.
+  int
+  print_registry()
+  {
+    nlohmann::json gas_models = nlohmann::json::array(),
+                   tasks      = nlohmann::json::array();
+    for (const auto &e : granbath::effect_registry())
+      if (e.slot == granbath::EffectSlot::gas_model)
+        gas_models.push_back(e.name);
+    for (const auto &t : granbath::task_registry())
+      tasks.push_back(t.name);
+    const nlohmann::json j = {{"gas_models", gas_models},
+                              {"physics_gas_models", granbath::physics_gas_models()},
+                              {"tasks", tasks}};
+    std::cout << j.dump(2) << "\n";
+    return 0;
+  }
+} // namespace
+
+int
+main(int argc, char **argv)
+{
+  // deal.II would print its own banner for uncaught exceptions in Assert;
+  // user errors are caught below and reported once.
+  dealii::deal_II_exceptions::disable_abort_on_exception();
+
+  std::vector<std::string> args(argv + 1, argv + argc);
+  std::string              scene_file, output;
+  bool                     validate = false, print = false;
+  for (std::size_t i = 0; i < args.size(); ++i)
+  {
+    if (args[i] == "--output" && i + 1 < args.size())
+      output = args[++i];
+    else if (args[i] == "--validate")
+      validate = true;
+    else if (args[i] == "--print-parameters")
+      print = true;
+    else if (args[i] == "--registry")
+      return print_registry();
+    else if (args[i] == "--help" || args[i] == "-h")
+      return usage(std::cout, 0);
+    else if (!args[i].empty() && args[i][0] == '-')
+    {
+      std::cerr << "granbath: error: unknown option '" << args[i] << "'\n";
+      return usage(std::cerr, 2);
+    }
+    else if (scene_file.empty())
+      scene_file = args[i];
+    else
+      return usage(std::cerr, 2);
+  }
+
+  dealii::ParameterHandler prm;
+  granbath::declare_scene_parameters(prm);
+  if (print)
+  {
+    prm.print_parameters(std::cout, dealii::ParameterHandler::PRM);
+    return 0;
+  }
+  if (scene_file.empty())
+    return usage(std::cerr, 2);
+
+  try
+  {
+    const granbath::Scene scene = granbath::read_scene(prm, scene_file);
+    for (const auto &w : scene.warnings)
+      std::cerr << "granbath: warning: " << w << "\n";
+    if (validate)
+    {
+      std::cout << "granbath: " << scene_file << " is valid; effects:";
+      for (const auto &e : scene.active_effects())
+        std::cout << ' ' << e;
+      std::cout << "\n";
+      return 0;
+    }
+    granbath::RunOptions options;
+    options.output_directory = output;
+    granbath::run_scene(scene, options);
+  }
+  catch (const dealii::ExceptionBase &e)
+  {
+    std::cerr << "granbath: error in " << scene_file << ": " << message_of(e) << "\n";
+    return 1;
+  }
+  catch (const std::exception &e)
+  {
+    std::cerr << "granbath: error in " << scene_file << ": " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,127 @@
+#include "run.h"
+
+#include <app/output.h>
+#include <app/task_registry.h>
+
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+namespace granbath
+{
+  nlohmann::json
+  theory_summary(const Scene &scene)
+  {
+    const auto  gas    = scene.gas_state();
+    const auto  theory = scene.reference_theory();
+    const auto &p      = scene.physics;
+    return {{"T_g", gas.T_g},
+            {"chi", gas.chi},
+            {"g2", gas.g2},
+            {"omega0", theory.omega0},
+            {"gamma_g", theory.gamma_g},
+            {"gamma_b", theory.gamma_b},
+            {"Gamma", theory.Gamma},
+            {"T_g_prime", theory.T_g_prime},
+            {"T_tr", theory.T_tr},
+            {"D_tr", theory.D_tr},
+            {"relaxation_time", theory.relaxation_time()},
+            {"omega",
+             scene.gas_model == "none"
+                 ? 0.0
+                 : gas.chi * std::sqrt(2 * M_PI) *
+                       std::sqrt(gas.T_g / p.gas_mass + theory.T_tr / p.intruder_mass)},
+            {"mean_velocity", theory.mean_velocity}};
+  }
+
+  nlohmann::json
+  physics_summary(const Scene &scene)
+  {
+    const auto &p = scene.physics;
+    return {{"M", p.intruder_mass},
+            {"m", p.gas_mass},
+            {"R", p.intruder_radius},
+            {"r", p.gas_radius},
+            {"alpha", p.restitution},
+            {"phi", p.packing_fraction},
+            {"T_b", p.bath_temperature},
+            {"gamma_b", p.bath_drag},
+            {"u", p.gas_mean_velocity},
+            {"enskog", p.enskog_correction},
+            {"bath", scene.bath},
+            {"gas_model", scene.gas_model}};
+  }
+
+  nlohmann::json
+  number_or_null(const double x)
+  {
+    return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
+  }
+
+  RunRecord::RunRecord(const Scene &scene_, const RunOptions &options)
+      : scene(scene_), quiet(options.quiet),
+        progress_enabled(scene_.output.progress && !options.quiet)
+  {
+    const bool from_command_line = !options.output_directory.empty();
+    output_directory =
+        from_command_line ? options.output_directory : scene.output.directory;
+    prepare_output_directory(output_directory,
+                             from_command_line ? "--output" : "Output/Directory");
+    json["scene"]   = scene.file;
+    json["task"]    = scene.task;
+    json["physics"] = physics_summary(scene);
+    json["theory"]  = theory_summary(scene);
+  }
+
+  void
+  RunRecord::banner(const std::string &what) const
+  {
+    if (!quiet)
+      std::cout << "granbath: scene "
+                << (scene.file.empty() ? "(in memory)" : scene.file) << ", task "
+                << scene.task << what << "\n"
+                << std::flush;
+  }
+
+  void
+  RunRecord::warn(const std::string &warning)
+  {
+    warnings.push_back(warning);
+    std::cerr << "granbath: warning: " << warning << "\n";
+  }
+
+  void
+  RunRecord::add_file(const std::string &name, std::string content)
+  {
+    files.emplace_back(name, std::move(content));
+  }
+
+  std::string
+  RunRecord::path(const std::string &name) const
+  {
+    return (std::filesystem::path(output_directory) / name).string();
+  }
+
+  nlohmann::json
+  RunRecord::finish()
+  {
+    std::vector<std::string> all = scene.warnings;
+    all.insert(all.end(), warnings.begin(), warnings.end());
+    json["warnings"]    = all;
+    json["wall_time_s"] = stopwatch.seconds();
+    for (const auto &f : files)
+      write_file_atomically(path(f.first), f.second);
+    std::ostringstream prm_text;
+    scene.parameters->print_parameters(prm_text, dealii::ParameterHandler::ShortPRM);
+    write_file_atomically(path("parameters.prm"), prm_text.str());
+    write_file_atomically(path("summary.json"), json.dump(2) + "\n");
+    return json;
+  }
+
+  nlohmann::json
+  run_scene(const Scene &scene, const RunOptions &options)
+  {
+    return find_task(scene.task).run(scene, options);
+  }
+} // namespace granbath

@@ -1,0 +1,113 @@
+#pragma once
+// Running a scene: the task registry picks the task, the task does its work
+// through a RunRecord, which owns what every run writes: the output
+// directory, the banner, summary.json (one writer; tasks add sections), the
+// data files and the effective parameters (docs/architecture.md).
+
+#include <app/scene.h>
+
+#include <nlohmann/json.hpp>
+
+#include <kernels/stopwatch.h>
+
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace granbath
+{
+  struct RunOptions
+  {
+    std::string output_directory; ///< overrides Output/Directory when not empty
+    bool        quiet = false;    ///< no progress line, no report on stdout
+  };
+
+  /// The "theory" block of every summary.json: gas state and Langevin theory of
+  /// the active sources, and omega = chi sqrt(2 pi) sqrt(T_g/m + T_tr/M), the
+  /// collision frequency over the Langevin Gaussian (docs/physics.md).
+  nlohmann::json
+  theory_summary(const Scene &scene);
+
+  /// The "physics" block of every summary.json: the scene's physical parameters
+  /// under short names (M, m, alpha, phi, T_b, gamma_b, r, R, u, enskog), so that
+  /// expectations can state exact formulas.
+  nlohmann::json
+  physics_summary(const Scene &scene);
+
+  /// JSON has no NaN: absent values become null.
+  nlohmann::json
+  number_or_null(double x);
+
+  /// One run's outputs. Construction resolves and checks the output
+  /// directory (--output over Output/Directory) and so fails, with a message
+  /// naming the parameter, before anything is computed or written.
+  /// summary() starts with the blocks every run has (scene, task, physics,
+  /// theory); finish() writes the data files, parameters.prm and, last,
+  /// summary.json with the warnings and the wall time, each atomically: a
+  /// complete summary.json means a complete run.
+  class RunRecord
+  {
+  public:
+    RunRecord(const Scene &scene, const RunOptions &options);
+
+    const std::string &
+    directory() const
+    {
+      return output_directory;
+    }
+    /// Whether the task should report on stdout.
+    bool
+    talk() const
+    {
+      return !quiet;
+    }
+    /// Whether the task should show a progress line on stderr.
+    bool
+    progress() const
+    {
+      return progress_enabled;
+    }
+    /// "granbath: scene FILE, task NAME" + \p what, on stdout unless quiet.
+    void
+    banner(const std::string &what = "") const;
+
+    nlohmann::json &
+    summary()
+    {
+      return json;
+    }
+    /// A warning for summary.json's "warnings" (after the scene's own); also
+    /// printed on stderr.
+    void
+    warn(const std::string &warning);
+    /// A data file of the run, written by finish().
+    void
+    add_file(const std::string &name, std::string content);
+    /// Full path of \p name in the output directory (for writers that stream).
+    std::string
+    path(const std::string &name) const;
+
+    double
+    elapsed_seconds() const
+    {
+      return stopwatch.seconds();
+    }
+
+    /// Write everything; returns the summary.
+    nlohmann::json
+    finish();
+
+  private:
+    const Scene                                     &scene;
+    std::string                                      output_directory;
+    bool                                             quiet, progress_enabled;
+    nlohmann::json                                   json;
+    std::vector<std::string>                         warnings;
+    std::vector<std::pair<std::string, std::string>> files;
+    Stopwatch                                        stopwatch;
+  };
+
+  /// Run \p scene's task (app/task_registry.h); returns its summary.
+  nlohmann::json
+  run_scene(const Scene &scene, const RunOptions &options);
+} // namespace granbath

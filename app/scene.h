@@ -1,0 +1,57 @@
+#pragma once
+// A scene: everything a run needs, read from a deal.II .prm file.
+//
+// Validation happens in three layers: patterns for single values (deal.II
+// reports file, line, value and the expected pattern), each effect's own
+// consistency, and the cross-parameter checks of parse_scene() together with
+// the task's own (TaskEntry::validate, app/task_registry.h). User mistakes
+// throw with a message naming the parameter path, the value and the fix.
+
+#include <fe/settings.h>
+
+#include <deal.II/base/parameter_handler.h>
+
+#include <string>
+#include <vector>
+
+namespace granbath
+{
+  struct OutputSettings
+  {
+    std::string directory;
+    bool        snapshots;
+    bool        progress;
+  };
+
+  /// A parsed and validated scene: the FE layer's settings plus what only the
+  /// application needs.
+  struct Scene : FeSettings
+  {
+    std::string              file;
+    std::string              task = "evolve"; ///< a name in the task registry
+    OutputSettings           output;
+    std::vector<std::string> warnings;
+  };
+
+  /// Declare every parameter (scene, effects, tasks) in \p prm.
+  void
+  declare_scene_parameters(dealii::ParameterHandler &prm);
+
+  /// Read \p file into \p prm (already declared) and build the scene. Throws
+  /// dealii::ExceptionBase with a user-facing message on bad input.
+  Scene
+  read_scene(dealii::ParameterHandler &prm, const std::string &file);
+
+  /// Build the scene from an already parsed handler (tests use this).
+  Scene
+  parse_scene(dealii::ParameterHandler &prm);
+
+  /// Warn (into \p scene.warnings) for every non-default value below
+  /// \p path (a subsection or a single entry, e.g. {"Monte Carlo"}) of the
+  /// parsed handler: \p reason says why it is ignored. A silently ignored
+  /// parameter is the classic scene bug.
+  void
+  warn_if_set(Scene                          &scene,
+              const std::vector<std::string> &path,
+              const std::string              &reason);
+} // namespace granbath

@@ -1,0 +1,51 @@
+#pragma once
+// The one explicit list of tasks (Task = ... in a scene). A task declares its
+// own parameters, validates the scene for itself (its checks and the
+// warnings for parameters it ignores) and runs it through a RunRecord
+// (app/run.h). A new task is one file in app/tasks/ and one line here
+// (plus its declaration in app/tasks/tasks.h).
+
+#include <app/run.h>
+#include <app/scene.h>
+
+#include <deal.II/base/parameter_handler.h>
+
+#include <nlohmann/json.hpp>
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace granbath
+{
+  struct TaskEntry
+  {
+    std::string name;        ///< value of Task in the scene
+    std::string description; ///< for the documentation of Task
+    /// The task evolves from the initial condition (the automatic mesh must
+    /// cover it; FeSettings::starts_from_initial_condition).
+    bool starts_from_initial_condition = false;
+    /// Declare the task's own subsections (at the top level); may be empty.
+    std::function<void(dealii::ParameterHandler &)> declare_parameters;
+    /// Cross-parameter checks of the task (throw a user-facing
+    /// dealii::ExcMessage) and warnings for what it ignores (warn_if_set).
+    std::function<void(Scene &)>                                     validate;
+    std::function<nlohmann::json(const Scene &, const RunOptions &)> run;
+  };
+
+  const std::vector<TaskEntry> &
+  task_registry();
+
+  /// "evolve|stationary|..." (the Patterns::Selection of Task).
+  std::string
+  task_selection();
+
+  /// The documentation of Task: one sentence per task.
+  std::string
+  task_documentation();
+
+  /// The task called \p name (throws std::logic_error if unknown: the pattern
+  /// should have caught it).
+  const TaskEntry &
+  find_task(const std::string &name);
+} // namespace granbath

@@ -1,0 +1,332 @@
+// Task = evolve and Task = stationary: the FE problem of the scene's active
+// effects, evolved in time from the initial condition (ARKODE) or solved for
+// its stationary state directly; summary.json, timeseries.csv, optional VTU
+// snapshots.
+
+#include <app/output.h>
+#include <app/tasks/tasks.h>
+#include <fe/fokker_planck.h>
+#include <fe/time_integrator.h>
+
+#include <cmath>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <limits>
+#include <sstream>
+#include <unistd.h>
+
+namespace granbath::tasks
+{
+  namespace
+  {
+    std::string
+    csv_header()
+    {
+      return "t,t_relaxation,mass,mean_vx,mean_vy,T_tr,a2,min_P,negative_mass,"
+             "L1_stationary,L2_stationary,L1_exact,L2_exact,L2_exact_relative\n";
+    }
+
+    std::string
+    csv_row(const Diagnostics &d, const double t_scaled)
+    {
+      std::ostringstream s;
+      s << std::setprecision(16) << d.t << ',' << t_scaled << ',' << d.mass << ','
+        << d.mean_velocity[0] << ',' << d.mean_velocity[1] << ',' << d.T_tr << ','
+        << d.a2 << ',' << d.min_P << ',' << d.negative_mass << ',' << d.L1_stationary
+        << ',' << d.L2_stationary << ',' << d.L1_exact << ',' << d.L2_exact << ','
+        << d.L2_exact_relative << '\n';
+      return s.str();
+    }
+
+    /// Rate-limited progress line on stderr.
+    class Progress
+    {
+    public:
+      Progress(const bool enabled_, const double t_end_)
+          : enabled(enabled_), t_end(t_end_), tty(isatty(STDERR_FILENO))
+      {
+      }
+      void
+      update(const double t, const long steps)
+      {
+        const double elapsed = stopwatch.seconds();
+        if (!enabled || elapsed - last < 1.0)
+          return;
+        last              = elapsed;
+        const double frac = t / t_end;
+        const double left = frac > 0 ? elapsed * (1 - frac) / frac : 0;
+        std::cerr << (tty ? "\r" : "") << "granbath: t = " << std::setprecision(3) << t
+                  << " of " << t_end << " relaxation times (" << std::setprecision(3)
+                  << 100 * frac << "%), " << steps << " steps, " << elapsed
+                  << " s elapsed, ~" << left << " s left" << (tty ? "   " : "\n")
+                  << std::flush;
+        printed = true;
+      }
+      ~Progress()
+      {
+        if (printed && tty)
+          std::cerr << '\n';
+      }
+
+    private:
+      bool      enabled;
+      double    t_end;
+      bool      tty;
+      Stopwatch stopwatch;
+      double    last    = 0;
+      bool      printed = false;
+    };
+
+    /// What the run computed, for the summary.
+    struct Outcome
+    {
+      Diagnostics               last{};
+      TimeIntegrationStatistics stats;
+      double                    max_mass_drift = 0;
+      double                    solve_seconds  = 0;
+      std::string               timeseries     = csv_header();
+      std::vector<std::string>  snapshots;
+    };
+
+    void
+    announce(const RunRecord           &record,
+             const Scene               &scene,
+             const FokkerPlanckProblem &problem)
+    {
+      record.banner();
+      if (!record.talk())
+        return;
+      const auto gas = scene.gas_state();
+      for (const auto &s : problem.effect_summaries())
+        std::cout << "  effect " << s << "\n";
+      std::cout << "  gas: n = " << gas.n << ", g2 = " << gas.g2
+                << ", chi = " << gas.chi << ", T_g = " << gas.T_g << "\n"
+                << "  mesh: " << problem.n_cells() << " cells, Q" << scene.degree
+                << ", " << problem.n_dofs()
+                << " dofs, |v| <= " << problem.domain_half_width()
+                << " thermal speeds, unknown "
+                << (problem.unknown_kind() == Unknown::density ? "density"
+                                                               : "gaussian-ratio")
+                << ", assembly " << problem.assembly_time_s() << " s\n";
+    }
+
+    /// VTU snapshot \p index of \p state, when the scene asks for snapshots.
+    void
+    snapshot(const RunRecord              &record,
+             const Scene                  &scene,
+             const FokkerPlanckProblem    &problem,
+             const dealii::Vector<double> &state,
+             Outcome                      &outcome)
+    {
+      if (!scene.output.snapshots)
+        return;
+      std::ostringstream name;
+      name << "P-" << std::setw(4) << std::setfill('0') << outcome.snapshots.size()
+           << ".vtu";
+      const std::string path = record.path(name.str());
+      problem.write_vtu(state, path + ".tmp");
+      std::filesystem::rename(path + ".tmp", path);
+      outcome.snapshots.push_back(name.str());
+    }
+
+    Outcome
+    solve_stationary(const RunRecord           &record,
+                     const Scene               &scene,
+                     const FokkerPlanckProblem &problem)
+    {
+      Outcome         outcome;
+      const Stopwatch stopwatch;
+      const auto      h     = problem.stationary_solution();
+      outcome.solve_seconds = stopwatch.seconds();
+      outcome.last          = problem.diagnostics(h, 0.0);
+      outcome.last.t        = std::numeric_limits<double>::infinity();
+      outcome.timeseries +=
+          csv_row(outcome.last, std::numeric_limits<double>::infinity());
+      snapshot(record, scene, problem, h, outcome);
+      return outcome;
+    }
+
+    /// The output times, in relaxation times: every Output interval, and the end.
+    std::vector<double>
+    output_times(const TimeSteppingSettings &time)
+    {
+      const double t_end    = time.end_time;
+      const double interval = time.output_interval > 0 ? time.output_interval : t_end;
+      std::vector<double> times;
+      for (unsigned int k = 1; k * interval < t_end * (1 - 1e-12); ++k)
+        times.push_back(k * interval);
+      if (t_end > 0)
+        times.push_back(t_end);
+      return times;
+    }
+
+    Outcome
+    evolve_in_time(const RunRecord           &record,
+                   const Scene               &scene,
+                   const FokkerPlanckProblem &problem)
+    {
+      Outcome      outcome;
+      auto         h = problem.initial_condition();
+      Progress     progress(record.progress(), scene.time.end_time);
+      double       initial_mass = 0;
+      unsigned int index        = 0;
+      outcome.stats             = integrate_linear_system(
+          problem.mass_matrix(),
+          problem.discrete_operator(),
+          problem.time_settings(scene.time),
+          problem.dof_weights(),
+          0.0,
+          output_times(scene.time),
+          h,
+          [&](const double                     t,
+              const dealii::Vector<double>    &y,
+              const TimeIntegrationStatistics &s)
+          {
+            outcome.last = problem.diagnostics(y, t);
+            if (index++ == 0)
+              initial_mass = outcome.last.mass;
+            outcome.max_mass_drift =
+                std::max(outcome.max_mass_drift,
+                         std::abs(outcome.last.mass - initial_mass) / initial_mass);
+            outcome.timeseries += csv_row(outcome.last, t);
+            snapshot(record, scene, problem, y, outcome);
+            progress.update(t, s.n_steps);
+          });
+      return outcome;
+    }
+
+    /// Domain truncation: the outer shell of the domain (beyond 80% of the half
+    /// width) should carry a negligible share of the answer. For the power-law
+    /// tails of the kramers-moyal model the relative error of a2 is about 3
+    /// times the shell's share of the fourth moment (measured at M = 2:
+    /// docs/effect_kramers_moyal.md), so 3e-4 keeps a2 to about 1e-3; 1e-6 of
+    /// the probability in the shell bounds the error of T_tr and the mass.
+    void
+    check_domain(RunRecord &record, const Diagnostics &last)
+    {
+      if (last.boundary_fourth_moment_share <= 3e-4 &&
+          last.boundary_probability <= 1e-6)
+        return;
+      std::ostringstream w;
+      w << std::setprecision(3) << "the outer 20% of the velocity domain holds "
+        << last.boundary_probability << " of the probability and "
+        << last.boundary_fourth_moment_share
+        << " of <|V - <V>|^4>: T_tr and a2 may carry a domain-truncation error "
+           "of that order (a few times it for a power-law tail); enlarge "
+           "Mesh/Domain half width (or, for kramers-moyal, lower "
+           "Effects/Kramers-Moyal/Domain tail tolerance)";
+      record.warn(w.str());
+    }
+
+    void
+    add_results(nlohmann::json            &summary,
+                const Scene               &scene,
+                const FokkerPlanckProblem &problem,
+                const Outcome             &outcome)
+    {
+      const Diagnostics &last            = outcome.last;
+      const auto        &units           = problem.units();
+      const auto         time            = problem.time_settings(scene.time);
+      summary["effects"]                 = problem.effect_names();
+      summary["T_tr"]                    = last.T_tr;
+      summary["mass"]                    = last.mass;
+      summary["mass_drift"]              = outcome.max_mass_drift;
+      summary["min_P"]                   = last.min_P;
+      summary["negative_mass"]           = last.negative_mass;
+      summary["a2"]                      = last.a2;
+      summary["mean_velocity"]           = last.mean_velocity;
+      summary["energy_balance"]          = last.energy_balance;
+      summary["energy_balance_relative"] = last.energy_balance / last.energy_scale;
+      summary["L1_stationary"]           = last.L1_stationary;
+      summary["L2_stationary"]           = last.L2_stationary;
+      summary["L1_exact"]                = number_or_null(last.L1_exact);
+      summary["L2_exact"]                = number_or_null(last.L2_exact);
+      summary["L2_exact_relative"]       = number_or_null(last.L2_exact_relative);
+      summary["t_end"]                   = number_or_null(last.t);
+      summary["n_dofs"]                  = problem.n_dofs();
+      summary["n_cells"]                 = problem.n_cells();
+      summary["degree"]                  = scene.degree;
+      summary["unknown"] =
+          problem.unknown_kind() == Unknown::density ? "density" : "gaussian-ratio";
+      summary["domain_half_width"]            = problem.domain_half_width();
+      summary["assembly_time_s"]              = problem.assembly_time_s();
+      summary["coefficient_time_s"]           = problem.coefficient_time_s();
+      summary["stationary_solve_time_s"]      = outcome.solve_seconds;
+      summary["boundary_probability"]         = last.boundary_probability;
+      summary["boundary_fourth_moment_share"] = last.boundary_fourth_moment_share;
+      const auto &stats                       = outcome.stats;
+      summary["time_integration"]             = {{"method", time.method},
+                                                 {"order", time.order},
+                                                 {"preconditioner", time.preconditioner},
+                                                 {"steps", stats.n_steps},
+                                                 {"rhs_evaluations", stats.n_rhs_evaluations},
+                                                 {"linear_solves", stats.n_linear_solves},
+                                                 {"factorizations", stats.n_factorizations},
+                                                 {"krylov_iterations", stats.n_krylov_iterations},
+                                                 {"wall_time_s", stats.wall_time_s}};
+      summary["units"]                        = {
+                                 {"velocity", units.velocity}, {"time", units.time}, {"T_ref", units.T_ref}};
+      summary["snapshots"] = outcome.snapshots;
+    }
+
+    nlohmann::json
+    run(const Scene &scene, const RunOptions &options, const bool stationary)
+    {
+      RunRecord                 record(scene, options);
+      const FokkerPlanckProblem problem(scene);
+      announce(record, scene, problem);
+      const Outcome outcome = stationary ? solve_stationary(record, scene, problem)
+                                         : evolve_in_time(record, scene, problem);
+      check_domain(record, outcome.last);
+      add_results(record.summary(), scene, problem, outcome);
+      record.add_file("timeseries.csv", outcome.timeseries);
+      const double wall    = record.elapsed_seconds();
+      const auto   summary = record.finish();
+      if (record.talk())
+        std::cout << std::setprecision(10) << "granbath: T_tr = " << outcome.last.T_tr
+                  << " (Langevin theory " << scene.reference_theory().T_tr
+                  << "), a2 = " << outcome.last.a2 << ", mass = " << outcome.last.mass
+                  << ", " << problem.n_dofs() << " dofs, " << std::setprecision(3)
+                  << wall << " s; results in " << record.directory() << "\n";
+      return summary;
+    }
+  } // namespace
+
+  TaskEntry
+  evolve()
+  {
+    TaskEntry t;
+    t.name        = "evolve";
+    t.description = "integrates P(V,t) from the initial condition to the end time "
+                    "(ARKODE; subsections Initial condition, Time stepping)";
+    t.starts_from_initial_condition = true;
+    t.validate                      = [](Scene &s)
+    {
+      warn_if_set(s, {"Monte Carlo"}, "Task = evolve runs no Monte Carlo");
+      if (s.initial.type == "gaussian")
+        for (const auto *name : {"Function expression", "Function constants"})
+          warn_if_set(s, {"Initial condition", name}, "Type = gaussian");
+    };
+    t.run = [](const Scene &s, const RunOptions &o) { return run(s, o, false); };
+    return t;
+  }
+
+  TaskEntry
+  stationary()
+  {
+    TaskEntry t;
+    t.name        = "stationary";
+    t.description = "solves for the stationary state directly (null space of the "
+                    "operator)";
+    t.validate    = [](Scene &s)
+    {
+      warn_if_set(s, {"Monte Carlo"}, "Task = stationary runs no Monte Carlo");
+      warn_if_set(s, {"Time stepping"}, "Task = stationary does no time stepping");
+      warn_if_set(
+          s, {"Initial condition"}, "Task = stationary needs no initial condition");
+    };
+    t.run = [](const Scene &s, const RunOptions &o) { return run(s, o, true); };
+    return t;
+  }
+} // namespace granbath::tasks

@@ -1,0 +1,151 @@
+#include "discrete_operator.h"
+
+#include <deal.II/lac/sparsity_pattern.h>
+
+namespace granbath
+{
+  using dealii::Vector;
+
+  void
+  LowRank::vmult_add(Vector<double>       &dst,
+                     const Vector<double> &src,
+                     const double          factor) const
+  {
+    for (unsigned int k = 0; k < U.size(); ++k)
+      dst.add(factor * (V[k] * src), U[k]);
+  }
+
+  LowRank
+  LowRank::scaled(const double factor) const
+  {
+    LowRank r = *this;
+    for (auto &u : r.U)
+      u *= factor;
+    return r;
+  }
+
+  LowRank
+  LowRank::without_row(const unsigned int row) const
+  {
+    LowRank r = *this;
+    for (auto &u : r.U)
+      u(row) = 0.0;
+    return r;
+  }
+
+  LowRank
+  LowRank::padded(const unsigned int n_extra) const
+  {
+    LowRank r;
+    for (unsigned int k = 0; k < U.size(); ++k)
+    {
+      Vector<double> u(U[k].size() + n_extra), v(V[k].size() + n_extra);
+      for (unsigned int i = 0; i < U[k].size(); ++i)
+      {
+        u(i) = U[k](i);
+        v(i) = V[k](i);
+      }
+      r.U.push_back(u);
+      r.V.push_back(v);
+    }
+    return r;
+  }
+
+  void
+  DiscreteOperator::reinit(const dealii::SparsityPattern &sparsity)
+  {
+    sparse_part.reinit(sparsity);
+    low_rank_part = LowRank();
+  }
+
+  void
+  DiscreteOperator::vmult(Vector<double> &dst, const Vector<double> &src) const
+  {
+    sparse_part.vmult(dst, src);
+    low_rank_part.vmult_add(dst, src);
+  }
+
+  void
+  DiscreteOperator::Tvmult(Vector<double> &dst, const Vector<double> &src) const
+  {
+    sparse_part.Tvmult(dst, src);
+    for (unsigned int k = 0; k < low_rank_part.rank(); ++k)
+      dst.add(low_rank_part.U[k] * src, low_rank_part.V[k]);
+  }
+
+  dealii::LinearOperator<Vector<double>>
+  DiscreteOperator::linear_operator() const
+  {
+    dealii::LinearOperator<Vector<double>> op = dealii::linear_operator(sparse_part);
+    op.vmult = [this](Vector<double> &dst, const Vector<double> &src)
+    { vmult(dst, src); };
+    op.vmult_add = [this](Vector<double> &dst, const Vector<double> &src)
+    {
+      Vector<double> tmp(dst.size());
+      vmult(tmp, src);
+      dst += tmp;
+    };
+    op.Tvmult = [this](Vector<double> &dst, const Vector<double> &src)
+    { Tvmult(dst, src); };
+    op.Tvmult_add = [this](Vector<double> &dst, const Vector<double> &src)
+    {
+      Vector<double> tmp(dst.size());
+      Tvmult(tmp, src);
+      dst += tmp;
+    };
+    return op;
+  }
+
+  void
+  DirectSolver::initialize(const dealii::SparseMatrix<double> &sparse,
+                           const LowRank                      &low_rank)
+  {
+    factorization.initialize(sparse);
+    remainder = low_rank;
+    Z.clear();
+    if (remainder.empty())
+      return;
+    const unsigned int r = remainder.rank();
+    for (const auto &u : remainder.U)
+    {
+      Z.emplace_back(u.size());
+      factorization.vmult(Z.back(), u);
+    }
+    dealii::FullMatrix<double> capacitance(r, r);
+    for (unsigned int i = 0; i < r; ++i)
+      for (unsigned int j = 0; j < r; ++j)
+        capacitance(i, j) = (i == j ? 1.0 : 0.0) + remainder.V[i] * Z[j];
+    capacitance_inverse.reinit(r, r);
+    capacitance_inverse.invert(capacitance);
+  }
+
+  void
+  DirectSolver::correct(Vector<double> &y) const
+  {
+    if (remainder.empty())
+      return;
+    const unsigned int  r = remainder.rank();
+    std::vector<double> vy(r), t(r, 0.0);
+    for (unsigned int k = 0; k < r; ++k)
+      vy[k] = remainder.V[k] * y;
+    for (unsigned int i = 0; i < r; ++i)
+      for (unsigned int j = 0; j < r; ++j)
+        t[i] += capacitance_inverse(i, j) * vy[j];
+    for (unsigned int k = 0; k < r; ++k)
+      y.add(-t[k], Z[k]);
+  }
+
+  void
+  DirectSolver::vmult(Vector<double> &x, const Vector<double> &b) const
+  {
+    factorization.vmult(x, b);
+    correct(x);
+  }
+
+  void
+  DirectSolver::solve(Vector<double> &b) const
+  {
+    factorization.solve(b);
+    correct(b);
+  }
+} // namespace granbath

@@ -1,0 +1,168 @@
+#pragma once
+// The effect interface: one operator term of the intruder's evolution
+// equation dP/dt = sum over effects of L_e[P] (docs/architecture.md).
+//
+// An effect contributes any of three forms, each in physical units, and only
+// ever *adds* to what it is given:
+//  1. local fluxes: J = A(V) P - B(V) grad P (drift vector A, symmetric
+//     diffusion tensor B), L[P] = -div J (add_flux_coefficients);
+//  2. a local loss rate: L[P] = -r(V) P (add_loss_rate);
+//  3. a nonlocal gain integral: L[P](V) = int W(V' -> V) P(V') dV', here in
+//     separable form W(V' -> V) = sum_k target_k(V) source_k(V'), where each
+//     target_k is a probability density (integral 1): a jump process that, at
+//     the rate source_k(V'), sends the intruder to a velocity drawn from
+//     target_k (gain_terms()). Mass is conserved when the loss rate equals the
+//     sum of the source rates; the assembler keeps that exact discretely.
+// The assembler (fokker_planck.cc) converts to scaled units, applies the
+// choice of unknown (P itself or P over a Gaussian) and builds the discrete
+// operator (fe/discrete_operator.h) in one Galerkin loop. Adding an effect
+// therefore never touches solver internals: write the class and add one line
+// to effect_registry.cc.
+//
+// Why flux coefficients and not local matrices: all operator terms of the
+// Kramers-Moyal family share the same bilinear form, so evaluating their
+// coefficients once per quadrature point and integrating once is both cheaper
+// and the only way to apply the Gaussian-ratio transform consistently.
+//
+// An effect also declares its properties (EffectProperties): the solver picks
+// the unknown, the preconditioner and the domain sizing from them, never from
+// an effect's name.
+
+#include <kernels/gas.h>
+#include <kernels/kramers_moyal.h>
+#include <kernels/langevin.h>
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace dealii
+{
+  class ParameterHandler;
+}
+
+namespace granbath
+{
+  // The one 2-vector and 2x2 matrix of the project (kernels/).
+  using kernels::Mat2;
+  using kernels::Vec2;
+
+  /// Flux coefficients at a set of points, physical units: J = drift P -
+  /// diffusion grad P.
+  struct FluxCoefficients
+  {
+    std::vector<Vec2> drift;
+    std::vector<Mat2> diffusion;
+
+    void
+    reset(const std::size_t n_points)
+    {
+      drift.assign(n_points, Vec2{{0.0, 0.0}});
+      diffusion.assign(n_points, Mat2{{{{0.0, 0.0}}, {{0.0, 0.0}}}});
+    }
+  };
+
+  /// A distribution the automatic domain must cover: an isotropic Gaussian of
+  /// this mean and temperature (physical units).
+  struct CoveredGaussian
+  {
+    Vec2   mean;
+    double temperature;
+  };
+
+  /// What the solver may rely on; each effect declares its own.
+  struct EffectProperties
+  {
+    /// Linear drift and constant isotropic diffusion, and nothing else: a
+    /// Gaussian start then stays Gaussian (the exact transient exists), and
+    /// the Gaussian-ratio unknown makes the discrete equilibrium exact.
+    bool ornstein_uhlenbeck = false;
+    /// Contributes local fluxes (drift or diffusion).
+    bool has_fluxes = false;
+    /// Contributes a loss rate.
+    bool has_loss = false;
+    /// Contributes a nonlocal gain integral (gain_terms()).
+    bool has_gain = false;
+    /// Automatic domain sizing. 0: the stationary state decays like a
+    /// Gaussian and 'Mesh/Number of thermal speeds' suffices. A positive
+    /// value: the operator has heavier (e.g. power-law) tails, and the
+    /// automatic domain must leave out at most this share of <|V - <V>|^4>,
+    /// estimated from the zero-flux radial profile of the active effects'
+    /// fluxes (FokkerPlanckProblem::tail_radius; needs has_fluxes).
+    double tail_tolerance = 0.0;
+    /// Further distributions the automatic domain must cover (e.g. the
+    /// target of a relaxation kernel).
+    std::vector<CoveredGaussian> covered;
+  };
+
+  /// One separable term of a gain integral (see the file comment), evaluated
+  /// at a set of physical velocities.
+  class GainTerm
+  {
+  public:
+    virtual ~GainTerm() = default;
+    /// target(V), a probability density in V (physical units, integral 1).
+    virtual double
+    target(const Vec2 &velocity) const = 0;
+    /// source(V'), the rate (1/time) at which the intruder leaves V' by this term.
+    virtual double
+    source(const Vec2 &velocity) const = 0;
+  };
+
+  /// What an effect may know: the scene's physical constants and derived gas
+  /// state, never the FE problem.
+  struct EffectContext
+  {
+    const kernels::PhysicalParameters &physics;
+    const kernels::GasState           &gas;
+  };
+
+  class Effect
+  {
+  public:
+    virtual ~Effect() = default;
+
+    /// Registry name, e.g. "bath", "langevin".
+    virtual std::string
+    name() const = 0;
+
+    /// One line for the run summary: what is simulated, with its constants.
+    virtual std::string
+    summary() const = 0;
+
+    virtual EffectProperties
+    properties() const = 0;
+
+    /// This effect's contribution to d<|V|^2>/dt at velocity V (physical units):
+    /// int |V'|^2 L[delta_V] = 2 V.D1 + 2 tr D2 for a jump process, e.g.
+    /// -2 (gamma_b/M)|V|^2 + 2 d gamma_b T_b/M^2 for the bath. Averaged over the
+    /// stationary P the sum over effects vanishes (docs/physics.md, energy balance).
+    virtual double
+    energy_rate(const Vec2 &velocity) const = 0;
+
+    /// Add this effect's drift and diffusion at the given physical velocities
+    /// (properties().has_fluxes).
+    virtual void
+    add_flux_coefficients(const std::vector<Vec2> & /*velocities*/,
+                          FluxCoefficients & /*coefficients*/) const
+    {
+    }
+
+    /// Add this effect's loss rate r(V) (1/time) at the given physical
+    /// velocities (properties().has_loss).
+    virtual void
+    add_loss_rate(const std::vector<Vec2> & /*velocities*/,
+                  std::vector<double> & /*rates*/) const
+    {
+    }
+
+    /// The separable terms of this effect's gain integral
+    /// (properties().has_gain); they live as long as the effect.
+    virtual std::vector<const GainTerm *>
+    gain_terms() const
+    {
+      return {};
+    }
+  };
+} // namespace granbath

@@ -1,0 +1,915 @@
+#include "fokker_planck.h"
+
+#include <fe/effect_registry.h>
+#include <fe/velocity_mesh.h>
+#include <kernels/stopwatch.h>
+
+#include <deal.II/base/function_parser.h>
+#include <deal.II/base/parameter_handler.h>
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/fe/mapping_q1.h>
+#include <deal.II/lac/dynamic_sparsity_pattern.h>
+#include <deal.II/lac/full_matrix.h>
+#include <deal.II/lac/sparse_direct.h>
+#include <deal.II/numerics/data_out.h>
+#include <deal.II/numerics/data_postprocessor.h>
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+
+namespace granbath
+{
+  using namespace dealii;
+
+  namespace
+  {
+    /// Isotropic Gaussian density in scaled units.
+    double
+    gaussian(const Point<2> &v, const Vec2 &mean, const double variance)
+    {
+      const double dx = v[0] - mean[0], dy = v[1] - mean[1];
+      return std::exp(-(dx * dx + dy * dy) / (2 * variance)) / (2 * M_PI * variance);
+    }
+  } // namespace
+
+  namespace
+  {
+    /// The scene's active effects, in registry order, each reading its own
+    /// subsection Effects/<subsection> of the scene's parameters.
+    std::vector<std::unique_ptr<Effect>>
+    make_scene_effects(const FeSettings &scene)
+    {
+      const kernels::GasState              gas = scene.gas_state();
+      const EffectContext                  context{scene.physics, gas};
+      std::vector<std::unique_ptr<Effect>> effects;
+      for (const auto &name : scene.active_effects())
+        for (const auto &entry : effect_registry())
+          if (entry.name == name)
+          {
+            if (scene.parameters != nullptr)
+            {
+              scene.parameters->enter_subsection("Effects");
+              if (!entry.subsection.empty())
+                scene.parameters->enter_subsection(entry.subsection);
+            }
+            // Without a parsed handler (scenes built in code) the effect
+            // reads its declared defaults.
+            ParameterHandler dummy;
+            entry.declare_parameters(dummy);
+            effects.push_back(
+                entry.create(context, scene.parameters ? *scene.parameters : dummy));
+            if (scene.parameters != nullptr)
+            {
+              if (!entry.subsection.empty())
+                scene.parameters->leave_subsection();
+              scene.parameters->leave_subsection();
+            }
+          }
+      return effects;
+    }
+  } // namespace
+
+  namespace
+  {
+    /// The union of the effects' properties (see FokkerPlanckProblem::properties()).
+    EffectProperties
+    combine(const std::vector<std::unique_ptr<Effect>> &effects)
+    {
+      EffectProperties all;
+      all.ornstein_uhlenbeck = !effects.empty();
+      for (const auto &e : effects)
+      {
+        const EffectProperties p = e->properties();
+        all.ornstein_uhlenbeck   = all.ornstein_uhlenbeck && p.ornstein_uhlenbeck;
+        all.has_fluxes           = all.has_fluxes || p.has_fluxes;
+        all.has_loss             = all.has_loss || p.has_loss;
+        all.has_gain             = all.has_gain || p.has_gain;
+        if (p.tail_tolerance > 0)
+          all.tail_tolerance = all.tail_tolerance > 0
+                                   ? std::min(all.tail_tolerance, p.tail_tolerance)
+                                   : p.tail_tolerance;
+        all.covered.insert(all.covered.end(), p.covered.begin(), p.covered.end());
+      }
+      return all;
+    }
+
+    /// The unknown asked for; 'auto': the Gaussian ratio, exact for
+    /// Ornstein-Uhlenbeck operators only, else the density.
+    Unknown
+    resolve_unknown(const std::string &name, const EffectProperties &properties)
+    {
+      if (name == "density")
+        return Unknown::density;
+      if (name == "gaussian-ratio")
+        return Unknown::gaussian_ratio;
+      return properties.ornstein_uhlenbeck ? Unknown::gaussian_ratio : Unknown::density;
+    }
+  } // namespace
+
+  FokkerPlanckProblem::FokkerPlanckProblem(const FeSettings &settings)
+      : FokkerPlanckProblem(settings, make_scene_effects(settings))
+  {
+  }
+
+  FokkerPlanckProblem::FokkerPlanckProblem(
+      const FeSettings &settings, std::vector<std::unique_ptr<Effect>> effects_)
+      : scene(settings), gas(settings.gas_state()), theory(settings.reference_theory()),
+        effects(std::move(effects_)), combined(combine(effects)), fe(settings.degree),
+        dof_handler(triangulation)
+  {
+    unknown         = resolve_unknown(scene.unknown_name, combined);
+    scaled.T_ref    = theory.T_tr;
+    scaled.M        = scene.physics.intruder_mass;
+    scaled.velocity = std::sqrt(theory.T_tr / scaled.M);
+    scaled.time     = theory.relaxation_time();
+    for (unsigned int d = 0; d < 2; ++d)
+      reference_mean[d] = theory.mean_velocity[d] / scaled.velocity;
+
+    for (const auto &e : effects)
+      names.push_back(e->name());
+    exact_transient = combined.ornstein_uhlenbeck && scene.initial.type == "gaussian";
+
+    setup_mesh();
+    assemble();
+  }
+
+  FokkerPlanckProblem::~FokkerPlanckProblem()
+  {
+    dof_handler.clear();
+  }
+
+  TimeSteppingSettings
+  FokkerPlanckProblem::time_settings(const TimeSteppingSettings &time) const
+  {
+    TimeSteppingSettings resolved = time;
+    if (resolved.preconditioner == "auto")
+      resolved.preconditioner = combined.ornstein_uhlenbeck ? "ilu" : "direct";
+    return resolved;
+  }
+
+  std::vector<std::array<double, 3>>
+  FokkerPlanckProblem::covered_distributions() const
+  {
+    std::vector<std::array<double, 3>> covered = {
+        {{reference_mean[0], reference_mean[1], 1.0}}};
+    if (scene.starts_from_initial_condition && scene.initial.type == "gaussian")
+      covered.push_back({{scene.initial.mean[0] / scaled.velocity,
+                          scene.initial.mean[1] / scaled.velocity,
+                          std::sqrt(scene.initial.temperature / scaled.T_ref)}});
+    for (const auto &g : combined.covered)
+      covered.push_back({{g.mean[0] / scaled.velocity,
+                          g.mean[1] / scaled.velocity,
+                          std::sqrt(g.temperature / scaled.T_ref)}});
+    return covered;
+  }
+
+  std::vector<std::string>
+  FokkerPlanckProblem::effect_summaries() const
+  {
+    std::vector<std::string> s;
+    for (const auto &e : effects)
+      s.push_back(e->summary());
+    return s;
+  }
+
+  unsigned int
+  FokkerPlanckProblem::n_dofs() const
+  {
+    return dof_handler.n_dofs();
+  }
+
+  unsigned int
+  FokkerPlanckProblem::n_cells() const
+  {
+    return triangulation.n_active_cells();
+  }
+
+  double
+  FokkerPlanckProblem::domain_half_width() const
+  {
+    double r = 0;
+    for (const auto &v : triangulation.get_vertices())
+      r = std::max({r, std::abs(v[0]), std::abs(v[1])});
+    return r;
+  }
+
+  void
+  FokkerPlanckProblem::setup_mesh()
+  {
+    const auto                          &m = scene.mesh;
+    std::array<std::array<double, 2>, 2> domain;
+    if (m.half_width > 0)
+    {
+      for (unsigned int d = 0; d < 2; ++d)
+        domain[d] = {
+            {reference_mean[d] - m.half_width, reference_mean[d] + m.half_width}};
+    }
+    else
+    {
+      domain = meshes::covering_box(covered_distributions(), m.n_sigmas);
+      // Heavy-tailed effects (power laws): also cover the radius that leaves
+      // at most their tolerance of the fourth moment outside; the graded mesh
+      // keeps the far region cheap.
+      if (combined.tail_tolerance > 0)
+      {
+        const double radius = tail_radius(combined.tail_tolerance);
+        for (unsigned int d = 0; d < 2; ++d)
+          domain[d] = {{std::min(domain[d][0], reference_mean[d] - radius),
+                        std::max(domain[d][1], reference_mean[d] + radius)}};
+      }
+    }
+    // Uniform core: a fixed half width around the stationary mean if given,
+    // else the box covering 'Core thermal speeds' of every distribution above.
+    std::array<std::array<double, 2>, 2> core = domain;
+    if (m.core_half_width > 0)
+      for (unsigned int d = 0; d < 2; ++d)
+        core[d] = {{reference_mean[d] - m.core_half_width,
+                    reference_mean[d] + m.core_half_width}};
+    else if (m.half_width == 0 && m.core_sigmas < m.n_sigmas)
+      core = meshes::covering_box(covered_distributions(), m.core_sigmas);
+    std::array<meshes::AxisLayout, 2> axes;
+    for (unsigned int d = 0; d < 2; ++d)
+    {
+      axes[d].lower      = domain[d][0];
+      axes[d].upper      = domain[d][1];
+      axes[d].core_lower = core[d][0];
+      axes[d].core_upper = core[d][1];
+      // Resolve the narrowest distribution the run carries: a start colder
+      // than the stationary state needs proportionally smaller cells.
+      double narrowest = 1.0;
+      for (const auto &c : covered_distributions())
+        narrowest = std::min(narrowest, c[2]);
+      axes[d].cell_width = narrowest / m.cells_per_thermal_speed;
+      axes[d].grading    = m.grading;
+    }
+    meshes::make_velocity_mesh(triangulation, axes[0], axes[1]);
+    dof_handler.distribute_dofs(fe);
+    box = domain;
+
+    // 'auto' with an Ornstein-Uhlenbeck model: the Gaussian ratio makes the
+    // discrete equilibrium exact, but an initial condition hotter (or further
+    // off-centre) than the stationary state makes h = P0/G grow by many decades
+    // towards the boundary, which ruins the conditioning of the stage systems.
+    // Keep the ratio only while P0/G stays below 1e6 on the mesh vertices.
+    if (scene.unknown_name == "auto" && unknown == Unknown::gaussian_ratio &&
+        scene.starts_from_initial_condition)
+    {
+      const auto p0            = initial_density();
+      double     log_max_ratio = -1e300;
+      for (const auto &v : triangulation.get_vertices())
+        log_max_ratio = std::max(log_max_ratio,
+                                 std::log(std::max(p0(v), 1e-300)) -
+                                     std::log(gaussian(v, reference_mean, 1.0)));
+      if (log_max_ratio > std::log(1e6))
+        unknown = Unknown::density;
+    }
+
+    DynamicSparsityPattern dsp(dof_handler.n_dofs());
+    DoFTools::make_sparsity_pattern(dof_handler, dsp);
+    sparsity.copy_from(dsp);
+    mass.reinit(sparsity);
+    op.reinit(sparsity);
+    for (const auto &e : effects)
+      for (unsigned int k = 0; k < e->gain_terms().size(); ++k)
+      {
+        op.low_rank().U.emplace_back(dof_handler.n_dofs());
+        op.low_rank().V.emplace_back(dof_handler.n_dofs());
+      }
+    mass_functional.reinit(dof_handler.n_dofs());
+  }
+
+  double
+  FokkerPlanckProblem::tail_radius(const double tolerance) const
+  {
+    // Along a ray v = mean + s e the zero radial flux of J = A P - B grad P
+    // reads (A.e) P = (e.B e) dP/ds for a radial P, so
+    //   ln P(s) = int_0^s (A.e)/(e.B e) ds'.
+    // That is the exact stationary state of isotropic operators (the KM-2 gas
+    // at u = 0, with or without the bath); otherwise an estimate, which is all a
+    // domain size needs (the boundary diagnostic checks the result). The fourth
+    // moment beyond s is int_s^inf s'^5 P ds' (2D measure s ds times s^4); past
+    // the last grid point it is extrapolated from the local power law.
+    const double       s_min = 1e-3, s_max = max_tail_radius;
+    const unsigned int n            = 4000;
+    const double       drift_factor = scaled.time / scaled.velocity;
+    const double diffusion_factor   = scaled.time / (scaled.velocity * scaled.velocity);
+
+    std::vector<double> s(n + 1);
+    s[0] = 0;
+    for (unsigned int i = 1; i <= n; ++i)
+      s[i] = s_min * std::pow(s_max / s_min, (i - 1.0) / (n - 1.0));
+
+    double radius = 0;
+    for (const Vec2 e : {Vec2{{1, 0}}, Vec2{{-1, 0}}, Vec2{{0, 1}}, Vec2{{0, -1}}})
+    {
+      std::vector<Vec2> velocities(n + 1);
+      for (unsigned int i = 0; i <= n; ++i)
+        for (unsigned int d = 0; d < 2; ++d)
+          velocities[i][d] = (reference_mean[d] + s[i] * e[d]) * scaled.velocity;
+      FluxCoefficients c;
+      c.reset(n + 1);
+      for (const auto &effect : effects)
+        effect->add_flux_coefficients(velocities, c);
+      // g = d ln P/ds, scaled.
+      std::vector<double> g(n + 1), log_f(n + 1);
+      for (unsigned int i = 0; i <= n; ++i)
+      {
+        double a = 0, b = 0;
+        for (unsigned int k = 0; k < 2; ++k)
+        {
+          a += drift_factor * c.drift[i][k] * e[k];
+          for (unsigned int l = 0; l < 2; ++l)
+            b += diffusion_factor * e[k] * c.diffusion[i][k][l] * e[l];
+        }
+        AssertThrow(b > 0,
+                    ExcMessage("automatic domain sizing for heavy tails needs a "
+                               "diffusion along every ray, and the active effects "
+                               "have none at |v| = " +
+                               std::to_string(s[i]) +
+                               " thermal speeds. Set Mesh/Domain half width."));
+        g[i] = a / b;
+      }
+      // log of f = s^5 P, trapezoid for ln P; f(0) = 0.
+      double log_P = 0, log_f_max = -1e300;
+      log_f[0] = -1e300;
+      for (unsigned int i = 1; i <= n; ++i)
+      {
+        log_P += 0.5 * (g[i] + g[i - 1]) * (s[i] - s[i - 1]);
+        log_f[i]  = 5 * std::log(s[i]) + log_P;
+        log_f_max = std::max(log_f_max, log_f[i]);
+      }
+      // Beyond s_max: f ~ s^q with q = 5 + s g; finite only for q < -1.
+      const double q = 5 + s[n] * g[n];
+      if (!(q < -1))
+        return max_tail_radius;           // the fourth moment diverges: cap
+      std::vector<double> outside(n + 1); // int_{s_i}^inf f / f_max
+      outside[n] = std::exp(log_f[n] - log_f_max) * s[n] / (-1 - q);
+      for (unsigned int i = n; i-- > 0;)
+        outside[i] = outside[i + 1] + 0.5 *
+                                          (std::exp(log_f[i] - log_f_max) +
+                                           std::exp(log_f[i + 1] - log_f_max)) *
+                                          (s[i + 1] - s[i]);
+      unsigned int i = 0;
+      while (i < n && outside[i] > tolerance * outside[0])
+        ++i;
+      radius = std::max(radius, s[i]);
+    }
+    return radius;
+  }
+
+  double
+  FokkerPlanckProblem::weight(const Point<2> &v) const
+  {
+    return unknown == Unknown::gaussian_ratio ? gaussian(v, reference_mean, 1.0) : 1.0;
+  }
+
+  void
+  FokkerPlanckProblem::assemble()
+  {
+    const Stopwatch    stopwatch;
+    const QGauss<2>    quadrature(fe.degree + 2);
+    FEValues<2>        fe_values(fe,
+                          quadrature,
+                          update_values | update_gradients | update_quadrature_points |
+                              update_JxW_values);
+    const unsigned int n_q = quadrature.size(), n_dofs_cell = fe.n_dofs_per_cell();
+    FullMatrix<double> cell_mass(n_dofs_cell), cell_op(n_dofs_cell);
+    Vector<double>     cell_c(n_dofs_cell);
+    std::vector<types::global_dof_index> dofs(n_dofs_cell);
+    std::vector<Vec2>                    velocities(n_q);
+    FluxCoefficients                     coefficients;
+    std::vector<Tensor<1, 2>>            drift_scaled(n_q);
+    std::vector<Tensor<2, 2>>            diffusion_scaled(n_q);
+    std::vector<double>                  w(n_q), loss(n_q);
+    std::vector<const GainTerm *>        gains;
+    for (const auto &e : effects)
+      for (const GainTerm *g : e->gain_terms())
+        gains.push_back(g);
+    const unsigned int          n_gains = gains.size();
+    std::vector<Vector<double>> cell_target(n_gains, Vector<double>(n_dofs_cell)),
+        cell_source(n_gains, Vector<double>(n_dofs_cell));
+
+    // J' = (tau/v_s) A P' - (tau/v_s^2) B grad' P'; r' = tau r; the gain's
+    // target is a density (P' = P v_s^2), its source a rate (tau source).
+    const double drift_factor     = scaled.time / scaled.velocity;
+    const double diffusion_factor = scaled.time / (scaled.velocity * scaled.velocity);
+    const double density_factor   = scaled.velocity * scaled.velocity;
+
+    for (const auto &cell : dof_handler.active_cell_iterators())
+    {
+      fe_values.reinit(cell);
+      for (unsigned int q = 0; q < n_q; ++q)
+      {
+        const Point<2> &v = fe_values.quadrature_point(q);
+        velocities[q]     = {{v[0] * scaled.velocity, v[1] * scaled.velocity}};
+      }
+      const Stopwatch coefficient_stopwatch;
+      coefficients.reset(n_q);
+      for (const auto &e : effects)
+        e->add_flux_coefficients(velocities, coefficients);
+      if (combined.has_loss)
+      {
+        loss.assign(n_q, 0.0);
+        for (const auto &e : effects)
+          e->add_loss_rate(velocities, loss);
+      }
+      coefficient_seconds += coefficient_stopwatch.seconds();
+
+      for (unsigned int q = 0; q < n_q; ++q)
+      {
+        const Point<2> &v = fe_values.quadrature_point(q);
+        w[q]              = weight(v);
+        Tensor<2, 2> B;
+        Tensor<1, 2> a;
+        for (unsigned int i = 0; i < 2; ++i)
+        {
+          a[i] = drift_factor * coefficients.drift[q][i];
+          for (unsigned int j = 0; j < 2; ++j)
+            B[i][j] = diffusion_factor * coefficients.diffusion[q][i][j];
+        }
+        // A - B grad ln w, grad ln w = -(v - mean) for the Gaussian weight.
+        if (unknown == Unknown::gaussian_ratio)
+        {
+          Tensor<1, 2> c;
+          c[0] = v[0] - reference_mean[0];
+          c[1] = v[1] - reference_mean[1];
+          a += B * c;
+        }
+        drift_scaled[q]     = a;
+        diffusion_scaled[q] = B;
+      }
+
+      cell_mass = 0;
+      cell_op   = 0;
+      cell_c    = 0;
+      for (unsigned int k = 0; k < n_gains; ++k)
+      {
+        cell_target[k] = 0;
+        cell_source[k] = 0;
+        for (unsigned int q = 0; q < n_q; ++q)
+        {
+          const double target =
+              gains[k]->target(velocities[q]) * density_factor * fe_values.JxW(q);
+          const double source =
+              gains[k]->source(velocities[q]) * scaled.time * w[q] * fe_values.JxW(q);
+          for (unsigned int i = 0; i < n_dofs_cell; ++i)
+          {
+            cell_target[k](i) += fe_values.shape_value(i, q) * target;
+            cell_source[k](i) += fe_values.shape_value(i, q) * source;
+          }
+        }
+      }
+      for (unsigned int q = 0; q < n_q; ++q)
+      {
+        const double wJxW = w[q] * fe_values.JxW(q);
+        for (unsigned int i = 0; i < n_dofs_cell; ++i)
+        {
+          const double        phi_i      = fe_values.shape_value(i, q);
+          const Tensor<1, 2> &grad_phi_i = fe_values.shape_grad(i, q);
+          const Tensor<1, 2>  Bt_grad_i  = transpose(diffusion_scaled[q]) * grad_phi_i;
+          const double        a_grad_i   = drift_scaled[q] * grad_phi_i;
+          cell_c(i) += phi_i * wJxW;
+          for (unsigned int j = 0; j < n_dofs_cell; ++j)
+          {
+            const double phi_j = fe_values.shape_value(j, q);
+            cell_mass(i, j) += phi_i * phi_j * wJxW;
+            cell_op(i, j) +=
+                (a_grad_i * phi_j - Bt_grad_i * fe_values.shape_grad(j, q)) * wJxW;
+          }
+        }
+        if (combined.has_loss)
+        {
+          const double rate = scaled.time * loss[q] * wJxW;
+          for (unsigned int i = 0; i < n_dofs_cell; ++i)
+            for (unsigned int j = 0; j < n_dofs_cell; ++j)
+              cell_op(i, j) -=
+                  rate * fe_values.shape_value(i, q) * fe_values.shape_value(j, q);
+        }
+      }
+      cell->get_dof_indices(dofs);
+      mass.add(dofs, cell_mass);
+      op.sparse().add(dofs, cell_op);
+      for (unsigned int i = 0; i < n_dofs_cell; ++i)
+      {
+        mass_functional(dofs[i]) += cell_c(i);
+        for (unsigned int k = 0; k < n_gains; ++k)
+        {
+          op.low_rank().U[k](dofs[i]) += cell_target[k](i);
+          op.low_rank().V[k](dofs[i]) += cell_source[k](i);
+        }
+      }
+    }
+    normalise_gain();
+    assembly_seconds = stopwatch.seconds();
+  }
+
+  void
+  FokkerPlanckProblem::normalise_gain()
+  {
+    // sum_i U_ik = int target_k over the domain, 1 minus the part of the
+    // target outside it. Scaling the column to sum 1 puts that part back
+    // inside (in proportion to the target) and makes 1^T U V^T = V^T, the
+    // column sums of the loss when the loss rate is the sum of the sources:
+    // the discrete mass is then conserved to round-off.
+    for (auto &u : op.low_rank().U)
+    {
+      const double total = u.mean_value() * u.size();
+      AssertThrow(total > 0,
+                  ExcMessage("a gain term's target distribution lies outside the "
+                             "velocity domain; enlarge Mesh/Domain half width."));
+      u /= total;
+    }
+  }
+
+  Vector<double>
+  FokkerPlanckProblem::dof_weights() const
+  {
+    std::vector<Point<2>> points(dof_handler.n_dofs());
+    DoFTools::map_dofs_to_support_points(MappingQ1<2>(), dof_handler, points);
+    Vector<double> w(dof_handler.n_dofs());
+    for (unsigned int i = 0; i < points.size(); ++i)
+      w(i) = std::max(weight(points[i]), 1e-280);
+    return w;
+  }
+
+  std::function<double(const Point<2> &)>
+  FokkerPlanckProblem::initial_density() const
+  {
+    // P0' in scaled units.
+    const auto &ic = scene.initial;
+    if (ic.type == "gaussian")
+    {
+      const Vec2 mean = {{ic.mean[0] / scaled.velocity, ic.mean[1] / scaled.velocity}};
+      const double variance = ic.temperature / scaled.T_ref;
+      return [mean, variance](const Point<2> &v)
+      { return gaussian(v, mean, variance); };
+    }
+    else
+    {
+      auto                          parsed = std::make_shared<FunctionParser<2>>(1);
+      std::map<std::string, double> constants;
+      for (const auto &c : Utilities::split_string_list(ic.constants, ','))
+      {
+        const auto kv = Utilities::split_string_list(c, '=');
+        AssertThrow(kv.size() == 2,
+                    ExcMessage("Initial condition/Function constants: '" + c +
+                               "' is not of the form name=value"));
+        constants[kv[0]] = Utilities::string_to_double(kv[1]);
+      }
+      try
+      {
+        parsed->initialize("vx,vy", ic.expression, constants);
+      }
+      catch (...)
+      {
+        AssertThrow(false,
+                    ExcMessage("Initial condition/Function expression = '" +
+                               ic.expression +
+                               "' is not a valid muparser expression of vx, vy."));
+      }
+      const double vs = scaled.velocity;
+      return [parsed, vs](const Point<2> &v)
+      { return parsed->value(Point<2>(v[0] * vs, v[1] * vs)); };
+    }
+  }
+
+  Vector<double>
+  FokkerPlanckProblem::initial_condition() const
+  {
+    // Weighted L2 projection M h0 = int phi_i P0'.
+    const auto &ic = scene.initial;
+    const auto  p0 = initial_density();
+
+    const QGauss<2> quadrature(fe.degree + 3);
+    FEValues<2>     fe_values(
+        fe, quadrature, update_values | update_quadrature_points | update_JxW_values);
+    Vector<double> rhs(dof_handler.n_dofs()), cell_rhs(fe.n_dofs_per_cell());
+    std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
+    double                               total = 0, min_value = 0;
+    for (const auto &cell : dof_handler.active_cell_iterators())
+    {
+      fe_values.reinit(cell);
+      cell_rhs = 0;
+      for (unsigned int q = 0; q < quadrature.size(); ++q)
+      {
+        const double value = p0(fe_values.quadrature_point(q));
+        AssertThrow(std::isfinite(value),
+                    ExcMessage("Initial condition/Function expression is not finite "
+                               "somewhere on the velocity domain."));
+        min_value = std::min(min_value, value);
+        total += value * fe_values.JxW(q);
+        for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
+          cell_rhs(i) += fe_values.shape_value(i, q) * value * fe_values.JxW(q);
+      }
+      cell->get_dof_indices(dofs);
+      for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
+        rhs(dofs[i]) += cell_rhs(i);
+    }
+    AssertThrow(min_value >= 0 && total > 0,
+                ExcMessage("Initial condition: the distribution must be non-negative "
+                           "with positive mass on the domain."));
+    if (ic.type == "function")
+      rhs /= total; // normalise; the Gaussian keeps its (domain-truncated) mass
+    SparseDirectUMFPACK solver;
+    solver.initialize(mass);
+    Vector<double> h(dof_handler.n_dofs());
+    solver.vmult(h, rhs);
+    return h;
+  }
+
+  Vector<double>
+  FokkerPlanckProblem::constrained_solve(const Vector<double> &rhs,
+                                         const double          target_mass) const
+  {
+    // K h = rhs with c^T h = mass. The zero-flux K has zero column sums (1^T K =
+    // 0), so any one row is redundant, and the null space is the stationary
+    // state. Replace the row of the degree of freedom nearest the stationary
+    // mean (where P is largest) by h_r = 1 (homogeneous solution h0) or h_r = 0
+    // (particular solution hp, only with a source), solve both with one LU, and
+    // fix the mass with h = hp + t h0.
+    // Why not the bordered system [K c; c^T 0] [h; lambda] = [rhs; mass]: its
+    // multiplier, zero for a compatible right-hand side, comes out at round-off
+    // and acts as a source c_i lambda in every row. Where c_i (the cell area)
+    // is large and P tiny, the far field of a power-law tail (P ~ 1e-25 of its
+    // peak at 1e3 thermal speeds), that source swamps the solution: at M = 2,
+    // alpha = 1 it scattered a2 by 3e-4 between meshes.
+    const unsigned int    n = dof_handler.n_dofs();
+    std::vector<Point<2>> points(n);
+    DoFTools::map_dofs_to_support_points(MappingQ1<2>(), dof_handler, points);
+    const Point<2> centre(reference_mean[0], reference_mean[1]);
+    unsigned int   pinned = 0;
+    for (unsigned int i = 1; i < n; ++i)
+      if (points[i].distance_square(centre) < points[pinned].distance_square(centre))
+        pinned = i;
+
+    SparseMatrix<double> matrix(sparsity);
+    matrix.copy_from(op.sparse());
+    for (auto it = matrix.begin(pinned); it != matrix.end(pinned); ++it)
+      it->value() = (it->column() == pinned) ? 1.0 : 0.0;
+    DirectSolver solver;
+    solver.initialize(matrix, op.low_rank().without_row(pinned));
+
+    Vector<double> unit(n), h(n);
+    unit(pinned) = 1.0;
+    solver.vmult(h, unit);
+    const double c_h0 = mass_functional * h;
+    if (rhs.l2_norm() == 0)
+    {
+      h *= target_mass / c_h0;
+      return h;
+    }
+    Vector<double> source = rhs, hp(n);
+    source(pinned)        = 0.0;
+    solver.vmult(hp, source);
+    hp.add((target_mass - mass_functional * hp) / c_h0, h);
+    return hp;
+  }
+
+  Vector<double>
+  FokkerPlanckProblem::stationary_solution() const
+  {
+    return constrained_solve(Vector<double>(dof_handler.n_dofs()), 1.0);
+  }
+
+  Vector<double>
+  FokkerPlanckProblem::stationary_solution(
+      const std::function<double(const Point<2> &)> &source,
+      const double                                   target_mass) const
+  {
+    // 0 = K h + b with b_i = int phi_i s (the test functions are phi_i, the
+    // trial functions w phi_j).
+    const QGauss<2> quadrature(fe.degree + 3);
+    FEValues<2>     fe_values(
+        fe, quadrature, update_values | update_quadrature_points | update_JxW_values);
+    Vector<double> b(dof_handler.n_dofs()), cell_b(fe.n_dofs_per_cell());
+    std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
+    for (const auto &cell : dof_handler.active_cell_iterators())
+    {
+      fe_values.reinit(cell);
+      cell_b = 0;
+      for (unsigned int q = 0; q < quadrature.size(); ++q)
+      {
+        const double value = source(fe_values.quadrature_point(q)) * fe_values.JxW(q);
+        for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
+          cell_b(i) += fe_values.shape_value(i, q) * value;
+      }
+      cell->get_dof_indices(dofs);
+      for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
+        b(dofs[i]) -= cell_b(i);
+    }
+    return constrained_solve(b, target_mass);
+  }
+
+  double
+  FokkerPlanckProblem::l2_distance(
+      const Vector<double>                          &h,
+      const std::function<double(const Point<2> &)> &density) const
+  {
+    const QGauss<2> quadrature(fe.degree + 3);
+    FEValues<2>     fe_values(
+        fe, quadrature, update_values | update_quadrature_points | update_JxW_values);
+    std::vector<double> values(quadrature.size());
+    double              sum = 0;
+    for (const auto &cell : dof_handler.active_cell_iterators())
+    {
+      fe_values.reinit(cell);
+      fe_values.get_function_values(h, values);
+      for (unsigned int q = 0; q < quadrature.size(); ++q)
+      {
+        const Point<2> &v    = fe_values.quadrature_point(q);
+        const double    diff = weight(v) * values[q] - density(v);
+        sum += diff * diff * fe_values.JxW(q);
+      }
+    }
+    return std::sqrt(sum);
+  }
+
+  double
+  FokkerPlanckProblem::density(const Vector<double> &h, const Vec2 &V) const
+  {
+    // The cells are axis-aligned rectangles (subdivided_hyper_rectangle), so
+    // the map to the unit cell is affine per axis.
+    const Point<2> v(V[0] / scaled.velocity, V[1] / scaled.velocity);
+    std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
+    for (const auto &cell : dof_handler.active_cell_iterators())
+    {
+      const Point<2> lo = cell->vertex(0), hi = cell->vertex(3);
+      if (v[0] < lo[0] || v[0] > hi[0] || v[1] < lo[1] || v[1] > hi[1])
+        continue;
+      const Point<2> unit((v[0] - lo[0]) / (hi[0] - lo[0]),
+                          (v[1] - lo[1]) / (hi[1] - lo[1]));
+      cell->get_dof_indices(dofs);
+      double value = 0;
+      for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
+        value += h(dofs[i]) * fe.shape_value(i, unit);
+      return weight(v) * value / (scaled.velocity * scaled.velocity);
+    }
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+
+  Diagnostics
+  FokkerPlanckProblem::diagnostics(const Vector<double> &h, const double t) const
+  {
+    const QGauss<2> quadrature(fe.degree + 3);
+    FEValues<2>     fe_values(
+        fe, quadrature, update_values | update_quadrature_points | update_JxW_values);
+    std::vector<double> values(quadrature.size());
+
+    Diagnostics d{};
+    d.t = t * scaled.time;
+    // Exact OU transient in scaled units (a = -(v - mu), B = 1).
+    Vec2   exact_mean{{0, 0}};
+    double exact_variance = 1;
+    if (exact_transient)
+    {
+      const double decay = std::exp(-t);
+      for (unsigned int i = 0; i < 2; ++i)
+        exact_mean[i] =
+            reference_mean[i] +
+            (scene.initial.mean[i] / scaled.velocity - reference_mean[i]) * decay;
+      exact_variance =
+          1 + (scene.initial.temperature / scaled.T_ref - 1) * decay * decay;
+    }
+
+    // Pass 1: mass and mean.
+    double m0 = 0;
+    Vec2   m1{{0, 0}};
+    for (const auto &cell : dof_handler.active_cell_iterators())
+    {
+      fe_values.reinit(cell);
+      fe_values.get_function_values(h, values);
+      for (unsigned int q = 0; q < quadrature.size(); ++q)
+      {
+        const Point<2> &v = fe_values.quadrature_point(q);
+        const double    P = weight(v) * values[q] * fe_values.JxW(q);
+        m0 += P;
+        m1[0] += v[0] * P;
+        m1[1] += v[1] * P;
+      }
+    }
+    const Vec2 mean{{m1[0] / m0, m1[1] / m0}};
+
+    // Pass 2: central moments, positivity, distances.
+    double c2 = 0, c4 = 0, l1s = 0, l2s = 0, l1e = 0, l2e = 0, norm_exact = 0;
+    double energy = 0, energy_scale = 0, shell_mass = 0, shell_c4 = 0;
+    d.min_P = std::numeric_limits<double>::max();
+    // Outer shell: beyond 80% of the half width along some axis.
+    const auto in_shell = [this](const Point<2> &v)
+    {
+      for (unsigned int k = 0; k < 2; ++k)
+      {
+        const double mid  = 0.5 * (box[k][0] + box[k][1]);
+        const double half = 0.5 * (box[k][1] - box[k][0]);
+        if (std::abs(v[k] - mid) > 0.8 * half)
+          return true;
+      }
+      return false;
+    };
+    for (const auto &cell : dof_handler.active_cell_iterators())
+    {
+      fe_values.reinit(cell);
+      fe_values.get_function_values(h, values);
+      for (unsigned int q = 0; q < quadrature.size(); ++q)
+      {
+        const Point<2> &v  = fe_values.quadrature_point(q);
+        const double    P  = weight(v) * values[q];
+        const double    dx = fe_values.JxW(q);
+        const double    r2 =
+            (v[0] - mean[0]) * (v[0] - mean[0]) + (v[1] - mean[1]) * (v[1] - mean[1]);
+        c2 += r2 * P * dx;
+        c4 += r2 * r2 * P * dx;
+        if (in_shell(v))
+        {
+          shell_mass += std::abs(P) * dx;
+          shell_c4 += r2 * r2 * std::abs(P) * dx;
+        }
+        d.min_P = std::min(d.min_P, P);
+        if (P < 0)
+          d.negative_mass += P * dx;
+        {
+          const Vec2 V{{v[0] * scaled.velocity, v[1] * scaled.velocity}};
+          for (const auto &e : effects)
+          {
+            const double rate = e->energy_rate(V) * P * dx;
+            energy += rate;
+            energy_scale += std::abs(rate);
+          }
+        }
+        const double G = gaussian(v, reference_mean, 1.0);
+        l1s += std::abs(P - G) * dx;
+        l2s += (P - G) * (P - G) * dx;
+        if (exact_transient)
+        {
+          const double E = gaussian(v, exact_mean, exact_variance);
+          l1e += std::abs(P - E) * dx;
+          l2e += (P - E) * (P - E) * dx;
+          norm_exact += E * E * dx;
+        }
+      }
+    }
+    d.boundary_probability         = shell_mass / m0;
+    d.boundary_fourth_moment_share = shell_c4 / c4;
+    c2 /= m0;
+    c4 /= m0;
+    // The conserved discrete mass is c^T h (the assembly's quadrature); the
+    // moments above use a finer rule and are normalised by their own m0.
+    d.mass          = mass_functional * h;
+    d.mean_velocity = {{mean[0] * scaled.velocity, mean[1] * scaled.velocity}};
+    d.T_tr          = scaled.T_ref * c2 / 2.0;
+    d.a2            = c4 / (2.0 * c2 * c2) - 1.0;
+    d.L1_stationary = l1s;
+    // P' dv = P dV: the integrals above are already physical averages times m0.
+    d.energy_balance    = energy / m0;
+    d.energy_scale      = energy_scale / m0;
+    d.L2_stationary     = std::sqrt(l2s);
+    const double nan    = std::numeric_limits<double>::quiet_NaN();
+    d.L1_exact          = exact_transient ? l1e : nan;
+    d.L2_exact          = exact_transient ? std::sqrt(l2e) : nan;
+    d.L2_exact_relative = exact_transient ? std::sqrt(l2e / norm_exact) : nan;
+    return d;
+  }
+
+  namespace
+  {
+    /// P = w h in physical units, as a VTU field.
+    class DensityPostprocessor : public DataPostprocessorScalar<2>
+    {
+    public:
+      DensityPostprocessor(std::function<double(const Point<2> &)> weight_function,
+                           double                                  density_scale)
+          : DataPostprocessorScalar<2>("P", update_values | update_quadrature_points),
+            weight(std::move(weight_function)), scale(density_scale)
+      {
+      }
+      void
+      evaluate_scalar_field(const DataPostprocessorInputs::Scalar<2> &in,
+                            std::vector<Vector<double>> &out) const override
+      {
+        for (unsigned int q = 0; q < in.solution_values.size(); ++q)
+          out[q](0) = weight(in.evaluation_points[q]) * in.solution_values[q] * scale;
+      }
+
+    private:
+      std::function<double(const Point<2> &)> weight;
+      double                                  scale;
+    };
+  } // namespace
+
+  void
+  FokkerPlanckProblem::write_vtu(const Vector<double> &h,
+                                 const std::string    &filename) const
+  {
+    DensityPostprocessor post([this](const Point<2> &v) { return weight(v); },
+                              1.0 / (scaled.velocity * scaled.velocity));
+    DataOut<2>           data_out;
+    data_out.attach_dof_handler(dof_handler);
+    data_out.add_data_vector(h, "unknown");
+    data_out.add_data_vector(h, post);
+    data_out.build_patches(fe.degree);
+    std::ofstream out(filename);
+    data_out.write_vtu(out);
+  }
+} // namespace granbath

@@ -1,0 +1,281 @@
+#pragma once
+// The finite-element Fokker-Planck problem in 2D velocity space.
+//
+// Scaled units inside: velocity v = V / v_s with v_s = sqrt(T_ref/M), time
+// t' = t / tau with tau = M/Gamma_ref (T_ref, Gamma_ref: Langevin theory of the
+// active sources), density P' = P v_s^2. The unknown is either P' itself or
+// h = P'/G with G the scene's stationary Langevin Gaussian (see scene.h).
+//
+// Flux form dP/dt = -div J - r P + G[P], J = A P - B grad P, loss rate r,
+// gain G[P](V) = sum_k target_k(V) int source_k P; with P = w h:
+//   M_ij = int w phi_i phi_j,
+//   K_ij = int w [grad phi_i . (A - B grad ln w) phi_j - grad phi_i . B grad phi_j
+//                 - r phi_i phi_j] + sum_k U_ik V_jk,
+//   U_ik = int phi_i target_k / sum_i' int phi_i' target_k,  V_jk = int source_k w
+//   phi_j,
+// and M h' = K h (fe/discrete_operator.h: K = S + U V^T). The zero-flux
+// condition is the natural boundary condition and each U column sums to 1, so
+// the column sums of K vanish when the loss rate is the sum of the source
+// rates, and the discrete mass c^T h (c_i = int w phi_i) is conserved exactly.
+// For an Ornstein-Uhlenbeck operator with the Gaussian weight,
+// A - B grad ln w = 0 and h = 1 is the exact discrete stationary state.
+//
+// The solver's choices come from the properties the effects declare
+// (EffectProperties), never from their names: the unknown ('auto': the
+// Gaussian ratio when every effect is Ornstein-Uhlenbeck), the preconditioner
+// of the stage solves ('auto': ILU then, a direct factorisation otherwise),
+// the domain (heavy tails, covered distributions) and whether the exact
+// Ornstein-Uhlenbeck transient exists.
+
+#include <fe/discrete_operator.h>
+#include <fe/effect.h>
+#include <fe/settings.h>
+
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/fe/fe_q.h>
+#include <deal.II/grid/tria.h>
+#include <deal.II/lac/sparse_matrix.h>
+#include <deal.II/lac/sparsity_pattern.h>
+#include <deal.II/lac/vector.h>
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace granbath
+{
+  /// Conversion between physical and scaled units.
+  struct ScaledUnits
+  {
+    double velocity; ///< v_s = sqrt(T_ref/M)
+    double time;     ///< tau = M/Gamma_ref
+    double T_ref;
+    double M;
+  };
+
+  /// Observables of one FE state (physical units unless noted).
+  struct Diagnostics
+  {
+    double t;                 ///< physical time
+    double mass;              ///< int P
+    Vec2   mean_velocity;     ///< <V>
+    double T_tr;              ///< M <|V - <V>|^2>/d
+    double a2;                ///< <|c|^4>/(2 <|c|^2>^2) - 1, c = V - <V>
+    double min_P;             ///< min over quadrature points (scaled density)
+    double negative_mass;     ///< int min(P, 0)
+    double L1_stationary;     ///< || P - G_theory ||_1 (scaled)
+    double L2_stationary;     ///< || P - G_theory ||_2 (scaled)
+    double L1_exact;          ///< to the exact OU transient; NaN if none exists
+    double L2_exact;          ///< scaled, absolute; NaN if none exists
+    double L2_exact_relative; ///< L2_exact / ||P_exact||_2
+    double energy_balance; ///< sum over effects of <energy_rate(V)> (0 when stationary)
+    double
+        energy_scale; ///< sum of |<energy_rate>| terms' magnitudes, for relative checks
+    /// Probability in the outer shell of the domain (beyond 80% of the half
+    /// width along some axis): the truncation of the tails is felt there first.
+    double boundary_probability;
+    /// Share of <|V - <V>|^4> (the moment behind a2) carried by that shell.
+    double boundary_fourth_moment_share;
+  };
+
+  class FokkerPlanckProblem
+  {
+  public:
+    explicit FokkerPlanckProblem(const FeSettings &settings);
+    /// The operator of exactly \p effects (e.g. manufactured coefficients in
+    /// tests) on the mesh, units and unknown of \p settings, instead of the
+    /// scene's active effects.
+    FokkerPlanckProblem(const FeSettings                    &settings,
+                        std::vector<std::unique_ptr<Effect>> effects);
+    ~FokkerPlanckProblem();
+
+    const ScaledUnits &
+    units() const
+    {
+      return scaled;
+    }
+    unsigned int
+    n_dofs() const;
+    unsigned int
+    n_cells() const;
+    double
+    domain_half_width() const; ///< largest |v| on an axis, scaled
+    const std::vector<std::string> &
+    effect_names() const
+    {
+      return names;
+    }
+    std::vector<std::string>
+    effect_summaries() const;
+    double
+    assembly_time_s() const
+    {
+      return assembly_seconds;
+    }
+    double
+    coefficient_time_s() const
+    {
+      return coefficient_seconds;
+    }
+    bool
+    has_exact_transient() const
+    {
+      return exact_transient;
+    }
+
+    const dealii::SparseMatrix<double> &
+    mass_matrix() const
+    {
+      return mass;
+    }
+    /// K of M h' = K h: sparse local part plus the low-rank gain part.
+    const DiscreteOperator &
+    discrete_operator() const
+    {
+      return op;
+    }
+
+    /// \p time with 'auto' resolved from the effects' properties: ILU for
+    /// Ornstein-Uhlenbeck operators (2.5x faster there), a direct
+    /// factorisation otherwise (ILU stalls on the tail-sized Kramers-Moyal
+    /// meshes).
+    TimeSteppingSettings
+    time_settings(const TimeSteppingSettings &time) const;
+
+    /// The union of the active effects' properties: all Ornstein-Uhlenbeck,
+    /// any fluxes, loss or gain, the smallest positive tail tolerance, every
+    /// covered distribution.
+    const EffectProperties &
+    properties() const
+    {
+      return combined;
+    }
+
+    /// Read access for post-processing outside this class (fe/correlation.cc):
+    /// the DoF handler and element of the unknown h, and the weight w with
+    /// P' = w h at a scaled velocity \p v (1 for the density unknown).
+    const dealii::DoFHandler<2> &
+    get_dof_handler() const
+    {
+      return dof_handler;
+    }
+    const dealii::FE_Q<2> &
+    get_fe() const
+    {
+      return fe;
+    }
+    double
+    weight_at(const dealii::Point<2> &v) const
+    {
+      return weight(v);
+    }
+
+    /// Weight w at each degree of freedom's support point (1 for the density
+    /// unknown): ARKODE's error control uses atol / w_i so that it acts on P.
+    dealii::Vector<double>
+    dof_weights() const;
+
+    /// Weighted L2 projection of the scene's initial condition.
+    dealii::Vector<double>
+    initial_condition() const;
+
+    /// Direct solve of K h = 0 with c^T h = 1 (one row replaced by a pinned
+    /// value, UMFPACK plus Woodbury for a gain part, then normalised; see
+    /// constrained_solve).
+    dealii::Vector<double>
+    stationary_solution() const;
+
+    /// Stationary state with a source, 0 = -div J + s, of discrete mass
+    /// c^T h = \p mass (s must integrate to ~0: the dropped row absorbs the rest). \p
+    /// source is s' in scaled units (dP'/dt' = -div' J' + s'), a function of scaled v.
+    /// Manufactured-solution tests use it.
+    dealii::Vector<double>
+    stationary_solution(const std::function<double(const dealii::Point<2> &)> &source,
+                        double mass) const;
+
+    /// || w h - P ||_{L2} in scaled units, \p density = P' a function of scaled v
+    /// (Gauss rule of degree + 3 points per direction).
+    double
+    l2_distance(const dealii::Vector<double>                          &h,
+                const std::function<double(const dealii::Point<2> &)> &density) const;
+
+    /// P at the physical velocity \p V (physical units), from the FE state \p h;
+    /// NaN outside the domain.
+    double
+    density(const dealii::Vector<double> &h, const Vec2 &V) const;
+
+    /// Automatic sizing for heavy-tailed effects: the smallest radius (scaled)
+    /// around the stationary mean that leaves at most \p tolerance of the fourth
+    /// moment of the zero-flux radial profile of the active effects' fluxes
+    /// outside, the largest over the four axis directions; capped at
+    /// max_tail_radius. Throws when the fluxes have no diffusion along a ray
+    /// (the profile is then undefined).
+    double
+    tail_radius(double tolerance) const;
+
+    /// Cap of tail_radius() (scaled): beyond it P is far below round-off of
+    /// its peak for any tail the FE can resolve.
+    static constexpr double max_tail_radius = 1e4;
+
+    /// Diagnostics of the state \p h at scaled time \p t_scaled.
+    Diagnostics
+    diagnostics(const dealii::Vector<double> &h, double t_scaled) const;
+
+    /// Write P (physical units) to a VTU file.
+    void
+    write_vtu(const dealii::Vector<double> &h, const std::string &filename) const;
+
+    /// The unknown actually solved for ('auto' resolved).
+    Unknown
+    unknown_kind() const
+    {
+      return unknown;
+    }
+
+  private:
+    dealii::Vector<double>
+    constrained_solve(const dealii::Vector<double> &rhs, double mass) const;
+    void
+    setup_mesh();
+    /// Scaled (mean_x, mean_y, thermal speed) of every distribution the
+    /// automatic mesh must cover: the stationary reference, the initial
+    /// Gaussian of a run that starts from it, and the effects' own.
+    std::vector<std::array<double, 3>>
+    covered_distributions() const;
+    std::function<double(const dealii::Point<2> &)>
+    initial_density() const;
+    void
+    assemble();
+    /// Normalise each gain column of U to a discrete probability (column sum
+    /// 1), so that gain and loss conserve the discrete mass exactly.
+    void
+    normalise_gain();
+
+    double
+    weight(const dealii::Point<2> &v) const;
+
+    const FeSettings                    &scene;
+    kernels::GasState                    gas;
+    kernels::LangevinTheory              theory;
+    ScaledUnits                          scaled;
+    Unknown                              unknown;
+    Vec2                                 reference_mean; ///< scaled
+    std::vector<std::unique_ptr<Effect>> effects;
+    std::vector<std::string>             names;
+    EffectProperties                     combined;
+    bool                                 exact_transient = false;
+
+    dealii::Triangulation<2>             triangulation;
+    dealii::FE_Q<2>                      fe;
+    dealii::DoFHandler<2>                dof_handler;
+    dealii::SparsityPattern              sparsity;
+    dealii::SparseMatrix<double>         mass;
+    DiscreteOperator                     op;
+    dealii::Vector<double>               mass_functional; ///< c_i = int w phi_i
+    std::array<std::array<double, 2>, 2> box; ///< domain, scaled, per axis {lo, hi}
+    double                               assembly_seconds    = 0;
+    double                               coefficient_seconds = 0;
+  };
+} // namespace granbath

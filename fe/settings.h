@@ -1,0 +1,89 @@
+#pragma once
+// What the FE layer needs to know of a scene: the physics, the effects that
+// act, the initial condition, the mesh, the discretisation and the time
+// stepping. The application layer (app/scene.h) fills it from a .prm file and
+// adds what only it needs (task, output); the FE layer never sees those.
+
+#include <kernels/gas.h>
+#include <kernels/langevin.h>
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace dealii
+{
+  class ParameterHandler;
+}
+
+namespace granbath
+{
+  enum class Unknown
+  {
+    density,       ///< the unknown is P
+    gaussian_ratio ///< the unknown is h = P/G, G the scene's Langevin Gaussian
+  };
+
+  struct InitialConditionSettings
+  {
+    std::string           type        = "gaussian"; ///< gaussian | function
+    double                temperature = 2.0;        ///< physical units
+    std::array<double, 2> mean{{0.0, 0.0}};         ///< physical units
+    std::string           expression;               ///< of vx, vy (physical)
+    std::string           constants;
+  };
+
+  struct MeshSettings
+  {
+    double half_width;              ///< in reference thermal speeds; 0 = automatic
+    double n_sigmas;                ///< automatic sizing: thermal speeds covered
+    double cells_per_thermal_speed; ///< in the core of the mesh
+    double grading;         ///< growth ratio of cells beyond the core (1 = uniform)
+    double core_half_width; ///< uniform core; 0 = automatic
+    double core_sigmas;     ///< automatic core: thermal speeds covered
+  };
+
+  struct TimeSteppingSettings
+  {
+    double       end_time;        ///< in relaxation times M/Gamma
+    double       output_interval; ///< in relaxation times
+    std::string  method;          ///< implicit | explicit
+    unsigned int order;
+    double       relative_tolerance;
+    double       absolute_tolerance;
+    /// ilu | direct | auto (FokkerPlanckProblem::preconditioner() resolves it
+    /// from the effects' properties).
+    std::string preconditioner;
+  };
+
+  struct FeSettings
+  {
+    kernels::PhysicalParameters physics;
+    bool                        bath      = true;
+    std::string                 gas_model = "langevin";
+    InitialConditionSettings    initial;
+    /// The run starts from the initial condition (a task that evolves in
+    /// time): the automatic mesh then covers and resolves it too.
+    bool                 starts_from_initial_condition = true;
+    MeshSettings         mesh;
+    unsigned int         degree = 2;
+    std::string          unknown_name; ///< auto | density | gaussian-ratio
+    TimeSteppingSettings time;
+    /// The parsed handler (effects read their own subsections from it); null
+    /// for settings built in code, whose effects then read their defaults.
+    dealii::ParameterHandler *parameters = nullptr;
+
+    /// Names of the effects that act, in registry order.
+    std::vector<std::string>
+    active_effects() const;
+
+    /// Gas state (n, g2, chi, T_g) of the scene.
+    kernels::GasState
+    gas_state() const;
+
+    /// The Langevin-limit theory of the active sources: the reference for
+    /// scaling and for the exact Ornstein-Uhlenbeck comparisons.
+    kernels::LangevinTheory
+    reference_theory() const;
+  };
+} // namespace granbath

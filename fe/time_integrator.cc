@@ -1,0 +1,272 @@
+#include "time_integrator.h"
+
+#include <deal.II/lac/solver_control.h>
+#include <deal.II/lac/solver_gmres.h>
+#include <deal.II/lac/sparse_direct.h>
+#include <deal.II/lac/sparse_ilu.h>
+#include <deal.II/sundials/arkode.h>
+
+#include <arkode/arkode_arkstep.h>
+
+#include <kernels/stopwatch.h>
+
+#include <cmath>
+#include <memory>
+#include <stdexcept>
+
+namespace granbath
+{
+  using dealii::SparseMatrix;
+  using dealii::Vector;
+
+  namespace
+  {
+    /// Preconditioner for M - gamma K (ILU(0) of M - gamma S, or the exact
+    /// direct solve of M - gamma K), rebuilt only when gamma drifts by more
+    /// than 20%.
+    class ShiftedFactorization
+    {
+    public:
+      ShiftedFactorization(const SparseMatrix<double> &mass_matrix,
+                           const DiscreteOperator     &discrete_operator,
+                           const bool                  ilu_only,
+                           TimeIntegrationStatistics  &statistics)
+          : mass(mass_matrix), op(discrete_operator), use_ilu(ilu_only),
+            stats(statistics)
+      {
+      }
+
+      void
+      ensure(const double gamma)
+      {
+        if (factorized_gamma > 0 && std::abs(gamma / factorized_gamma - 1.0) <= 0.2)
+          return;
+        shifted.reinit(mass.get_sparsity_pattern());
+        shifted.copy_from(mass);
+        shifted.add(-gamma, op.sparse());
+        if (use_ilu)
+          ilu.initialize(shifted);
+        else
+          solver.initialize(shifted, op.low_rank().scaled(-gamma));
+        factorized_gamma = gamma;
+        ++stats.n_factorizations;
+      }
+
+      void
+      vmult(Vector<double> &dst, const Vector<double> &src) const
+      {
+        if (use_ilu)
+          ilu.vmult(dst, src);
+        else
+          solver.vmult(dst, src);
+      }
+
+    private:
+      const SparseMatrix<double> &mass;
+      const DiscreteOperator     &op;
+      const bool                  use_ilu;
+      TimeIntegrationStatistics  &stats;
+      SparseMatrix<double>        shifted;
+      DirectSolver                solver;
+      dealii::SparseILU<double>   ilu;
+      double                      factorized_gamma = -1.0;
+    };
+
+    /// Adapts a SUNDIALS operator/preconditioner to deal.II's solver interface.
+    template <class Sundials> struct AsMatrix
+    {
+      Sundials &wrapped;
+      void
+      vmult(Vector<double> &dst, const Vector<double> &src) const
+      {
+        wrapped.vmult(dst, src);
+      }
+    };
+  } // namespace
+
+  TimeIntegrationStatistics
+  integrate_linear_system(
+      const SparseMatrix<double> &mass,
+      const DiscreteOperator     &op,
+      const TimeSteppingSettings &settings,
+      const Vector<double>       &tolerance_weights,
+      const double                t0,
+      const std::vector<double>  &output_times,
+      Vector<double>             &y,
+      const std::function<void(
+          double, const Vector<double> &, const TimeIntegrationStatistics &)> &observer)
+  {
+    if (settings.preconditioner != "ilu" && settings.preconditioner != "direct")
+      throw std::logic_error("integrate_linear_system: preconditioner '" +
+                             settings.preconditioner +
+                             "' is not resolved (FokkerPlanckProblem::time_settings)");
+    TimeIntegrationStatistics stats;
+    const Stopwatch           stopwatch;
+    observer(t0, y, stats);
+    if (output_times.empty())
+      return stats;
+
+    const bool   implicit = settings.method == "implicit";
+    const double t_end    = output_times.back();
+
+    using ARKode = dealii::SUNDIALS::ARKode<Vector<double>>;
+    ARKode::AdditionalData data(t0,
+                                t_end,
+                                0.0,        // initial step: ARKODE estimates it
+                                t_end - t0, // one ARKStepEvolve per segment
+                                0.0,        // no minimum step
+                                settings.order,
+                                10,
+                                true, // linear
+                                true, // time independent
+                                true, // mass time independent
+                                3,
+                                settings.absolute_tolerance,
+                                settings.relative_tolerance);
+    ARKode                 ode(data);
+
+    Vector<double> absolute_tolerances(y.size());
+    for (unsigned int i = 0; i < y.size(); ++i)
+      absolute_tolerances(i) = settings.absolute_tolerance / tolerance_weights(i);
+    ode.get_local_tolerances = [&]() -> Vector<double> &
+    { return absolute_tolerances; };
+
+    dealii::SparseDirectUMFPACK mass_solver;
+    mass_solver.initialize(mass);
+    ShiftedFactorization shifted(mass, op, settings.preconditioner == "ilu", stats);
+
+    // c = 1^T M (the mass functional) for the mass-preserving correction.
+    Vector<double> ones(y.size()), column_sums(y.size());
+    ones = 1.0;
+    mass.Tvmult(column_sums, ones);
+    const double column_sum_total = column_sums * ones;
+
+    ode.mass_times_vector = [&](double, const Vector<double> &v, Vector<double> &Mv)
+    {
+      mass.vmult(Mv, v);
+      return 0;
+    };
+    ode.solve_mass = [&](dealii::SUNDIALS::SundialsOperator<Vector<double>> &,
+                         dealii::SUNDIALS::SundialsPreconditioner<Vector<double>> &,
+                         Vector<double>       &x,
+                         const Vector<double> &b,
+                         double)
+    {
+      mass_solver.vmult(x, b);
+      return 0;
+    };
+
+    const auto apply_op = [&](const Vector<double> &v, Vector<double> &Kv)
+    {
+      op.vmult(Kv, v);
+      ++stats.n_rhs_evaluations;
+      return 0;
+    };
+    if (implicit)
+    {
+      ode.implicit_function = [&](double, const Vector<double> &v, Vector<double> &f)
+      { return apply_op(v, f); };
+      ode.jacobian_times_vector = [&](const Vector<double> &v,
+                                      Vector<double>       &Jv,
+                                      double,
+                                      const Vector<double> &,
+                                      const Vector<double> &)
+      {
+        op.vmult(Jv, v);
+        return 0;
+      };
+      ode.jacobian_preconditioner_setup = [&](double,
+                                              const Vector<double> &,
+                                              const Vector<double> &,
+                                              int,
+                                              int   &jcur,
+                                              double gamma)
+      {
+        shifted.ensure(gamma);
+        jcur = 1;
+        return 0;
+      };
+      ode.jacobian_preconditioner_solve = [&](double,
+                                              const Vector<double> &,
+                                              const Vector<double> &,
+                                              const Vector<double> &r,
+                                              Vector<double>       &z,
+                                              double                gamma,
+                                              double,
+                                              int)
+      {
+        shifted.ensure(gamma);
+        shifted.vmult(z, r);
+        return 0;
+      };
+      ode.solve_linearized_system =
+          [&](dealii::SUNDIALS::SundialsOperator<Vector<double>>       &A,
+              dealii::SUNDIALS::SundialsPreconditioner<Vector<double>> &P,
+              Vector<double>                                           &x,
+              const Vector<double>                                     &b,
+              double)
+      {
+        ++stats.n_linear_solves;
+        x                   = 0;
+        const double norm_b = b.l2_norm();
+        if (norm_b == 0.0)
+          return 0;
+        dealii::SolverControl               control(200, 1e-10 * norm_b, false, false);
+        dealii::SolverGMRES<Vector<double>> gmres(control);
+        AsMatrix<dealii::SUNDIALS::SundialsOperator<Vector<double>>>       A_wrap{A};
+        AsMatrix<dealii::SUNDIALS::SundialsPreconditioner<Vector<double>>> P_wrap{P};
+        try
+        {
+          gmres.solve(A_wrap, x, b, P_wrap);
+        }
+        catch (const dealii::SolverControl::NoConvergence &)
+        {
+          stats.n_krylov_iterations += control.last_step();
+          return 1; // recoverable: ARKODE retries with a smaller step
+        }
+        stats.n_krylov_iterations += control.last_step();
+        // Column sums of K vanish (zero-flux boundary), so 1^T (M - gamma K)
+        // = 1^T M = c^T: the exact solution has c^T x = 1^T b. Restore that
+        // identity, which the Krylov tolerance would only meet to 1e-10, with a
+        // correction along the constant vector; the discrete mass then stays
+        // at round-off however loose the linear solve.
+        const double defect = b.mean_value() * b.size() - (column_sums * x);
+        x.add(defect / column_sum_total, ones);
+        return 0;
+      };
+    }
+    else
+      ode.explicit_function = [&](double, const Vector<double> &v, Vector<double> &f)
+      { return apply_op(v, f); };
+
+    // Land exactly on each output time: set ARKODE's stop time per segment.
+    std::size_t segment = 0;
+    ode.custom_setup    = [&](void *arkode_mem)
+    {
+      ARKStepSetStopTime(arkode_mem, output_times[segment]);
+      ARKStepSetMaxNumSteps(arkode_mem, 1000000);
+      if (!implicit)
+        ARKStepSetTableNum(arkode_mem,
+                           ARKODE_DIRK_NONE,
+                           settings.order <= 2   ? ARKODE_HEUN_EULER_2_1_2
+                           : settings.order == 3 ? ARKODE_BOGACKI_SHAMPINE_4_2_3
+                           : settings.order == 4 ? ARKODE_ZONNEVELD_5_3_4
+                           : settings.order == 5 ? ARKODE_DORMAND_PRINCE_7_4_5
+                           : settings.order == 6 ? ARKODE_VERNER_8_5_6
+                                                 : ARKODE_FEHLBERG_13_7_8);
+    };
+    for (segment = 0; segment < output_times.size(); ++segment)
+    {
+      if (segment > 0)
+        ARKStepSetStopTime(ode.get_arkode_memory(), output_times[segment]);
+      ode.solve_ode_incrementally(y, output_times[segment]);
+      long n = 0;
+      ARKStepGetNumSteps(ode.get_arkode_memory(), &n);
+      stats.n_steps     = n;
+      stats.wall_time_s = stopwatch.seconds();
+      observer(output_times[segment], y, stats);
+    }
+
+    return stats;
+  }
+} // namespace granbath

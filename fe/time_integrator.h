@@ -1,0 +1,64 @@
+#pragma once
+// Time integration of the linear, time-independent FE system M y' = K y with
+// SUNDIALS ARKODE. This is the one thin adapter around deal.II 9.4's
+// SUNDIALS::ARKode: its callbacks return int (9.5 changed them to void +
+// exceptions), and nothing outside time_integrator.cc sees them.
+//
+// Implicit (DIRK): ARKODE is told the right-hand side is linear and time
+// independent, so each stage is one linear solve with A = M - gamma K. We solve
+// it with GMRES (relative residual 1e-10; products with the whole K, gain part
+// included) preconditioned by ILU(0) of M - gamma0 S (S the sparse part of K)
+// or by the exact direct solve of M - gamma0 K (UMFPACK of M - gamma0 S plus
+// Woodbury for the low-rank gain part, fe/discrete_operator.h), rebuilt only
+// when gamma drifts by more than 20%. Measured on the M = 100 hot-start scene, ILU
+// needs ~8 iterations per stage and is 2.5x faster than the direct
+// factorisation (1 iteration, but each UMFPACK solve costs more); on the
+// tail-sized Kramers-Moyal meshes ILU stalls, so "auto" picks direct there. A rank-one
+// correction after each solve restores the exact discrete mass balance
+// (1^T (M - gamma K) = c^T), so the mass stays at round-off however loose the
+// Krylov tolerance.
+// Explicit (ERK): the mass matrix is solved with its factorisation.
+//
+// Output times are hit exactly (ARKODE stop times), never interpolated: the
+// dense-output interpolant is of lower order than the method and would pollute
+// the measured errors.
+
+#include <fe/discrete_operator.h>
+#include <fe/settings.h>
+
+#include <deal.II/lac/sparse_matrix.h>
+#include <deal.II/lac/vector.h>
+
+#include <functional>
+#include <vector>
+
+namespace granbath
+{
+  struct TimeIntegrationStatistics
+  {
+    long   n_steps             = 0;
+    long   n_rhs_evaluations   = 0;
+    long   n_linear_solves     = 0;
+    long   n_factorizations    = 0;
+    long   n_krylov_iterations = 0;
+    double wall_time_s         = 0;
+  };
+
+  /// Integrate M y' = K y from \p t0 (\p settings.preconditioner resolved:
+  /// ilu or direct, see FokkerPlanckProblem::time_settings) (\p tolerance_weights: the
+  /// absolute tolerance of component i is absolute_tolerance / tolerance_weights[i])
+  /// through \p output_times (increasing, all > t0), calling \p observer(t, y,
+  /// statistics so far) at t0 and at each output time.
+  TimeIntegrationStatistics
+  integrate_linear_system(
+      const dealii::SparseMatrix<double>                           &mass,
+      const DiscreteOperator                                       &op,
+      const TimeSteppingSettings                                   &settings,
+      const dealii::Vector<double>                                 &tolerance_weights,
+      double                                                        t0,
+      const std::vector<double>                                    &output_times,
+      dealii::Vector<double>                                       &y,
+      const std::function<void(double,
+                               const dealii::Vector<double> &,
+                               const TimeIntegrationStatistics &)> &observer);
+} // namespace granbath

@@ -1,1 +1,0 @@
-# Velocity-space meshes; built into the solver library (see solver/CMakeLists.txt).

@@ -1,0 +1,1027 @@
+// The walker engine: exact event-driven simulation of independent walkers,
+// partitioned into batches that threads claim; every batch's sums depend only on
+// (seed, walkers of the batch), so results are bit-for-bit identical for any
+// number of threads. With the gas on and a counter-based generator (ARS,
+// Philox), a thread runs the lock-step engine of lanes.h (LaneRunner); the
+// bath-only case and the mt19937 baseline run the scalar event loop (step(),
+// run_group()).
+
+#include "batch_sums.h"
+#include "collision.h"
+#include "lanes.h"
+#include "monte_carlo.h"
+#include "random.h"
+
+#include <kernels/kramers_moyal.h>
+#include <kernels/langevin.h>
+
+#include <fftw3.h>
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <deque>
+#include <exception>
+#include <limits>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <type_traits>
+#include <unistd.h>
+#include <vector>
+
+namespace granbath::monte_carlo
+{
+  namespace
+  {
+    /// The FFTW planner is not thread-safe; fftw_execute on distinct plans is.
+    std::mutex fftw_planner_mutex;
+
+    /// Everything a walker needs, fixed for the run.
+    /// The event's part (bath, sampler, OU transition, cap and margin) is what
+    /// the lock-step kernel takes.
+    struct Model : internal::EventModel
+    {
+      bool   gas          = false;
+      double u_norm       = 0; ///< |u|
+      double bound_sigmas = 0;
+      Vec2   initial_mean{{0, 0}};
+      double initial_deviation = 0;
+
+      /// How far |V - u| can move over a horizon h under the bath: the drift
+      /// towards 0 moves c = V - u by at most |u| (1 - e^{-a h}) (and contracts
+      /// it), the noise by bound_sigmas of its standard deviations.
+      double
+      margin_for(const double h) const
+      {
+        const double em1 = expm1_nonpositive(-ou.rate * h);
+        return u_norm * (-em1) +
+               bound_sigmas * std::sqrt(ou.variance * (-em1) * (2.0 + em1));
+      }
+    };
+
+    struct Plan
+    {
+      double        burn_in_time, burn_in_chunk, sample_interval;
+      std::uint64_t n_burn_in_chunks, n_samples;
+      unsigned int  n_lags, n_bins;
+      double        histogram_half_width;
+      std::size_t   fft_length;
+    };
+
+    struct Counters
+    {
+      std::uint64_t collisions = 0, measured_collisions = 0, candidates = 0,
+                    cap_events = 0, violations = 0;
+      double jump_squared = 0;
+    };
+
+    /// One walker: its own random stream, velocity and counters.
+    template <class Rng> struct Walker
+    {
+      Rng      rng;
+      Vec2     V;
+      Counters n;
+      internal::BatchSums
+          sums; ///< this walker's scalar sums (no histogram/correlation)
+
+      Walker(const std::uint64_t seed, const std::uint64_t index) : rng(seed, index)
+      {
+      }
+    };
+
+    /// One event of a walker within a segment of \p remaining time: a candidate
+    /// collision (thinning), or the end of a capped horizon, or the end of the
+    /// segment. Gas collisions by thinning, the bath by its exact transition; see
+    /// docs/monte_carlo.md for why this is exact. Returns true when the segment
+    /// is over (V is then at its end).
+    template <class Rng>
+    inline bool
+    step(const Model &m, Walker<Rng> &w, double &remaining, const bool measuring)
+    {
+      const CollisionSampler &s = m.sampler;
+      Vec2                    c{{w.V[0] - s.u[0], w.V[1] - s.u[1]}};
+      // The horizon: the cap, or what is left of the segment if that is shorter
+      // (then the margin is that of the shorter horizon). Without the bath V is
+      // constant between collisions: no cap, and B = |c| is exact.
+      const bool   last    = !(m.bath && m.cap < remaining);
+      const double horizon = last ? remaining : m.cap;
+      const double margin  = m.bath ? (last ? m.margin_for(remaining) : m.margin) : 0.0;
+      const double B       = std::sqrt(c[0] * c[0] + c[1] * c[1]) + margin;
+      const double lambda  = s.candidate_rate(B);
+      const double tau     = w.rng.exponential() / lambda;
+      if (tau >= horizon)
+      {
+        // No candidate before the horizon (memoryless: nothing is lost by
+        // redrawing after it with a fresh bound).
+        if (m.bath)
+          m.ou.advance(w.V, horizon, w.rng);
+        if (last)
+          return true;
+        remaining -= horizon;
+        ++w.n.cap_events;
+        return false;
+      }
+      remaining -= tau;
+      ++w.n.candidates;
+      if (m.bath)
+      {
+        m.ou.advance(w.V, tau, w.rng);
+        c = {{w.V[0] - s.u[0], w.V[1] - s.u[1]}};
+        if (c[0] * c[0] + c[1] * c[1] > B * B)
+          ++w.n.violations;
+      }
+      Vec2 dV;
+      if (s.try_collision(c, B, w.rng, dV))
+      {
+        w.V[0] += dV[0];
+        w.V[1] += dV[1];
+        ++w.n.collisions;
+        if (measuring)
+        {
+          ++w.n.measured_collisions;
+          w.n.jump_squared += dV[0] * dV[0] + dV[1] * dV[1];
+        }
+      }
+      return false;
+    }
+
+    /// Walkers advanced together. Each walker's event chain is serial (every
+    /// event needs the velocity the previous one left), so one walker per core
+    /// leaves the CPU waiting on latencies (sqrt, division, the OU step);
+    /// interleaving the events of a few independent walkers fills those gaps.
+    /// Every walker still draws from its own stream in its own order, so results
+    /// do not depend on the interleaving.
+    constexpr unsigned int n_lanes = 4;
+
+    /// Advance walkers lanes[0, n) by \p duration each.
+    template <class Rng>
+    void
+    advance_lanes(const Model       &m,
+                  Walker<Rng> *const lanes[],
+                  const unsigned int n,
+                  const double       duration,
+                  const bool         measuring)
+    {
+      if (!m.gas)
+      {
+        for (unsigned int k = 0; k < n; ++k)
+          m.ou.advance(lanes[k]->V, duration, lanes[k]->rng);
+        return;
+      }
+      double       remaining[n_lanes];
+      unsigned int active = 0;
+      for (unsigned int k = 0; k < n; ++k)
+      {
+        remaining[k] = duration;
+        active |= 1u << k;
+      }
+      while (active != 0)
+        for (unsigned int k = 0; k < n_lanes; ++k)
+          if ((active >> k) & 1u)
+            if (step(m, *lanes[k], remaining[k], measuring))
+              active &= ~(1u << k);
+    }
+
+    /// Per-thread scratch: the walker's velocity series and FFTW buffers/plans.
+    class Workspace
+    {
+    public:
+      Workspace(const std::size_t  n_samples,
+                const std::size_t  fft_length,
+                const unsigned int n_series = n_lanes)
+          : x(n_series), y(n_series), length(fft_length)
+      {
+        for (unsigned int k = 0; k < n_series; ++k)
+        {
+          x[k].resize(n_samples);
+          y[k].resize(n_samples);
+        }
+        buffer = fftw_alloc_complex(length);
+        std::lock_guard<std::mutex> lock(fftw_planner_mutex);
+        forward = fftw_plan_dft_1d(
+            static_cast<int>(length), buffer, buffer, FFTW_FORWARD, FFTW_ESTIMATE);
+        backward = fftw_plan_dft_1d(
+            static_cast<int>(length), buffer, buffer, FFTW_BACKWARD, FFTW_ESTIMATE);
+      }
+      ~Workspace()
+      {
+        std::lock_guard<std::mutex> lock(fftw_planner_mutex);
+        fftw_destroy_plan(forward);
+        fftw_destroy_plan(backward);
+        fftw_free(buffer);
+      }
+      Workspace(const Workspace &) = delete;
+      Workspace &
+      operator=(const Workspace &) = delete;
+
+      /// Adds sum_i (x_i x_{i+l} + y_i y_{i+l}), l = 0..n_lags, to \p out: the real
+      /// part of the autocorrelation of z = x + i y, zero-padded so the circular
+      /// correlation equals the linear one for every lag kept.
+      void
+      add_lagged_products(const unsigned int lane,
+                          double            *out,
+                          const std::size_t  n_out) const
+      {
+        const std::size_t n = x[lane].size();
+        for (std::size_t i = 0; i < n; ++i)
+        {
+          buffer[i][0] = x[lane][i];
+          buffer[i][1] = y[lane][i];
+        }
+        for (std::size_t i = n; i < length; ++i)
+          buffer[i][0] = buffer[i][1] = 0.0;
+        fftw_execute(forward);
+        for (std::size_t i = 0; i < length; ++i)
+        {
+          buffer[i][0] = buffer[i][0] * buffer[i][0] + buffer[i][1] * buffer[i][1];
+          buffer[i][1] = 0.0;
+        }
+        fftw_execute(backward);
+        const double scale = 1.0 / static_cast<double>(length);
+        for (std::size_t l = 0; l < n_out; ++l)
+          out[l] += buffer[l][0] * scale;
+      }
+
+      /// Velocity series of the walkers of the current group (one per lane).
+      std::vector<std::vector<double>> x, y;
+
+    private:
+      std::size_t   length;
+      fftw_complex *buffer;
+      fftw_plan     forward, backward;
+    };
+
+    /// Smallest 2^a 3^b 5^c 7^d >= n (FFTW is fast on these).
+    std::size_t
+    fft_friendly_length(const std::size_t n)
+    {
+      for (std::size_t m = std::max<std::size_t>(n, 1);; ++m)
+      {
+        std::size_t r = m;
+        for (const std::size_t f : {2, 3, 5, 7})
+          while (r % f == 0)
+            r /= f;
+        if (r == 1)
+          return m;
+      }
+    }
+
+    struct Progress
+    {
+      std::atomic<std::uint64_t> done{0};
+      std::uint64_t              total = 1;
+    };
+
+    /// The histogram bin of V, or -1 if V is outside [-L, L]^2.
+    std::int64_t
+    histogram_bin(const Plan &plan, const Vec2 &V)
+    {
+      const double L = plan.histogram_half_width, scale = plan.n_bins / (2.0 * L);
+      const double fx = (V[0] + L) * scale, fy = (V[1] + L) * scale;
+      if (fx >= 0.0 && fx < plan.n_bins && fy >= 0.0 && fy < plan.n_bins)
+        return static_cast<std::int64_t>(static_cast<std::size_t>(fx) * plan.n_bins +
+                                         static_cast<std::size_t>(fy));
+      return -1;
+    }
+
+    /// Sample \p i of a walker at velocity \p V: its series and its own sums
+    /// (\p local). The histogram is the caller's (histogram_bin()).
+    void
+    record_sample(const kernels::KramersMoyalCoefficients *moments,
+                  const Vec2                              &V,
+                  const std::uint64_t                      i,
+                  std::vector<double>                     &x,
+                  std::vector<double>                     &y,
+                  internal::BatchSums                     &local)
+    {
+      x[i]            = V[0];
+      y[i]            = V[1];
+      const double v2 = V[0] * V[0] + V[1] * V[1];
+      local.s1[0] += V[0];
+      local.s1[1] += V[1];
+      local.s2[0] += V[0] * V[0];
+      local.s2[1] += V[0] * V[1];
+      local.s2[2] += V[1] * V[1];
+      local.s3[0] += v2 * V[0];
+      local.s3[1] += v2 * V[1];
+      local.s4 += v2 * v2;
+      if (moments)
+      {
+        const kernels::JumpMoments j = (*moments)(V);
+        local.v_dot_D1 += V[0] * j.D1[0] + V[1] * j.D1[1];
+        local.trace_D2 += j.D2[0][0] + j.D2[1][1];
+        local.rate += j.rate;
+      }
+    }
+
+    /// Walkers [first, first + n) from their initial conditions to the end of the
+    /// measurement, interleaved; their contributions are added to \p sums in
+    /// walker order.
+    template <class Rng>
+    void
+    run_group(const Model                             &m,
+              const Plan                              &plan,
+              const kernels::KramersMoyalCoefficients *moments,
+              const std::uint64_t                      seed,
+              const std::uint64_t                      first,
+              const unsigned int                       n,
+              Workspace                               &ws,
+              internal::BatchSums                     &sums,
+              Progress                                &progress)
+    {
+      std::array<std::optional<Walker<Rng>>, n_lanes> storage;
+      Walker<Rng>                                    *lanes[n_lanes] = {};
+      for (unsigned int k = 0; k < n; ++k)
+      {
+        lanes[k]       = &storage[k].emplace(seed, first + k);
+        Walker<Rng> &w = *lanes[k];
+        w.V            = {{m.initial_mean[0] + m.initial_deviation * w.rng.normal(),
+                           m.initial_mean[1] + m.initial_deviation * w.rng.normal()}};
+      }
+
+      for (std::uint64_t i = 0; i < plan.n_burn_in_chunks; ++i)
+        advance_lanes(m, lanes, n, plan.burn_in_chunk, false);
+      progress.done.fetch_add(n * plan.n_burn_in_chunks, std::memory_order_relaxed);
+
+      std::uint64_t reported = 0;
+      for (std::uint64_t i = 0; i < plan.n_samples; ++i)
+      {
+        for (unsigned int k = 0; k < n; ++k)
+        {
+          // Counts are integers held exactly in doubles: their order is immaterial.
+          record_sample(moments, lanes[k]->V, i, ws.x[k], ws.y[k], lanes[k]->sums);
+          const std::int64_t bin = histogram_bin(plan, lanes[k]->V);
+          if (bin >= 0)
+            sums.histogram[bin] += 1.0;
+          else
+            sums.outside += 1.0;
+        }
+        advance_lanes(m, lanes, n, plan.sample_interval, true);
+        if ((i & 1023) == 1023)
+        {
+          progress.done.fetch_add(1024 * n, std::memory_order_relaxed);
+          reported += 1024;
+        }
+      }
+      progress.done.fetch_add(n * (plan.n_samples - reported),
+                              std::memory_order_relaxed);
+
+      for (unsigned int k = 0; k < n; ++k) // walker order: reproducible sums
+      {
+        Walker<Rng>         &w     = *lanes[k];
+        internal::BatchSums &local = w.sums;
+        local.n_walkers            = 1;
+        local.n_samples            = static_cast<double>(plan.n_samples);
+        local.time                 = plan.n_samples * plan.sample_interval;
+        local.measured_collisions  = static_cast<double>(w.n.measured_collisions);
+        local.jump_squared         = w.n.jump_squared;
+        local.collisions           = w.n.collisions;
+        local.candidates           = w.n.candidates;
+        local.cap_events           = w.n.cap_events;
+        local.violations           = w.n.violations;
+        sums.add(local);
+        if (!sums.correlation.empty())
+          ws.add_lagged_products(k, sums.correlation.data(), sums.correlation.size());
+      }
+    }
+
+    /// Lanes of the lock-step kernel (lanes.h): 4 doubles fill an AVX2
+    /// register, 2 an SSE2 one. Results do not depend on the choice.
+    bool
+    use_avx2(const Settings &settings)
+    {
+#if defined(__x86_64__)
+      return settings.allow_avx2 && __builtin_cpu_supports("avx2");
+#else
+      (void)settings;
+      return false;
+#endif
+    }
+
+    unsigned int
+    kernel_lanes(const Settings &settings)
+    {
+      return settings.lanes != 0 ? settings.lanes : use_avx2(settings) ? 4 : 2;
+    }
+
+    /// What one walker leaves for its batch: its own sums and lagged products.
+    struct WalkerResult
+    {
+      internal::BatchSums local;
+      std::vector<double> lagged;
+    };
+
+    /// A batch some of whose walkers are still running.
+    /// A batch some of whose walkers are still running, on any thread. Each
+    /// walker's result has its own slot; its histogram counts (integers, exact
+    /// in any order) are added when it is done, under the mutex; whoever
+    /// finishes the batch's last walker sums it in walker order.
+    struct PendingBatch
+    {
+      std::size_t               index;
+      std::uint64_t             begin, end;
+      std::vector<WalkerResult> results;
+      std::mutex                mutex;
+      std::vector<double>       histogram;   ///< guarded by mutex
+      double                    outside = 0; ///< guarded by mutex
+      std::uint64_t             n_done  = 0; ///< guarded by mutex
+    };
+
+    /// The work of the lock-step engine, shared by its threads: walkers are
+    /// claimed one at a time (threads finish within a walker of each other).
+    class SharedWork
+    {
+    public:
+      SharedWork(const Settings   &settings,
+                 const Plan       &plan,
+                 const std::size_t batch_count)
+          : n_walkers(settings.n_walkers), n_batches(batch_count), n_bins(plan.n_bins),
+            pending(batch_count)
+      {
+      }
+
+      /// The next walker, or n_walkers if none is left.
+      std::uint64_t
+      claim()
+      {
+        const std::uint64_t w = next.fetch_add(1, std::memory_order_relaxed);
+        return std::min(w, n_walkers);
+      }
+
+      std::uint64_t
+      begin(const std::size_t b) const
+      {
+        return b * n_walkers / n_batches;
+      }
+
+      /// The batch of walker w, created on first use.
+      PendingBatch &
+      batch_of(const std::uint64_t w)
+      {
+        std::size_t b = static_cast<std::size_t>(w * n_batches / n_walkers);
+        while (b + 1 < n_batches && begin(b + 1) <= w)
+          ++b;
+        while (begin(b) > w)
+          --b;
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!pending[b])
+        {
+          auto p   = std::make_unique<PendingBatch>();
+          p->index = b;
+          p->begin = begin(b);
+          p->end   = begin(b + 1);
+          p->results.resize(p->end - p->begin);
+          p->histogram.assign(static_cast<std::size_t>(n_bins) * n_bins, 0.0);
+          pending[b] = std::move(p);
+        }
+        return *pending[b];
+      }
+
+      /// No walker is handed out any more (after a failure).
+      void
+      stop()
+      {
+        next.store(n_walkers, std::memory_order_relaxed);
+      }
+
+      void
+      release(const std::size_t b)
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        pending[b].reset();
+      }
+
+    private:
+      std::uint64_t                              n_walkers;
+      std::size_t                                n_batches;
+      unsigned int                               n_bins;
+      std::atomic<std::uint64_t>                 next{0};
+      std::mutex                                 mutex;
+      std::vector<std::unique_ptr<PendingBatch>> pending;
+    };
+
+    /// One thread of the lock-step engine (gas on): lanes take walkers from the
+    /// batches this thread claims, in walker order; a batch is summed, in walker
+    /// order, once its last walker is done, so the result does not depend on
+    /// which lane or thread ran what.
+    template <class Blocks, unsigned int n_kernel_lanes> class LaneRunner
+    {
+    public:
+      LaneRunner(const Model                             &model,
+                 const Plan                              &run_plan,
+                 const kernels::KramersMoyalCoefficients *jump_moments,
+                 const Settings                          &run_settings,
+                 std::vector<internal::BatchSums>        &batch_sums,
+                 SharedWork                              &shared_work,
+                 Progress                                &progress_line)
+          : m(model), plan(run_plan), moments(jump_moments), settings(run_settings),
+            batches(batch_sums), work(shared_work), progress(progress_line),
+            lanes(run_settings.seed),
+            ws(run_plan.n_samples, run_plan.fft_length, n_kernel_lanes)
+      {
+      }
+
+      void
+      run()
+      {
+        unsigned int n_live = 0;
+        for (unsigned int k = 0; k < n_kernel_lanes; ++k)
+          n_live += take_walker(k);
+        if (m.bath)
+          loop<true>(n_live);
+        else
+          loop<false>(n_live);
+      }
+
+    private:
+      template <bool Bath>
+      void
+      loop(unsigned int n_live)
+      {
+#if defined(__x86_64__)
+        if (use_avx2(settings))
+          return loop_avx2<Bath>(n_live);
+#endif
+        loop_generic<Bath>(n_live);
+      }
+
+      // The same loop compiled twice; neither uses FMA, so both round alike.
+#if defined(__x86_64__)
+      template <bool Bath>
+      [[gnu::target("avx2"), gnu::noinline]] void
+      loop_avx2(unsigned int n_live)
+      {
+        loop_body<Bath>(n_live);
+      }
+#endif
+      template <bool Bath>
+      [[gnu::noinline]] void
+      loop_generic(unsigned int n_live)
+      {
+        loop_body<Bath>(n_live);
+      }
+
+      template <bool Bath>
+      [[gnu::always_inline]] inline void
+      loop_body(unsigned int n_live)
+      {
+        while (n_live > 0)
+        {
+          lanes.template event<Bath>(m);
+          for (unsigned int k = 0; k < n_kernel_lanes; ++k)
+            if (lanes.segment_over[k] != 0 && lanes.live[k])
+              n_live -= end_segment(k);
+        }
+      }
+
+      /// Give lane k the next walker. False if there is none (the lane stops).
+      [[gnu::noinline]] bool
+      take_walker(const unsigned int k)
+      {
+        const std::uint64_t next_walker = work.claim();
+        if (next_walker == settings.n_walkers)
+        {
+          lanes.stop(k);
+          return false;
+        }
+        batch_of[k] = &work.batch_of(next_walker);
+        lanes.start(k, next_walker);
+        local[k]                   = internal::BatchSums();
+        segment[k]                 = 0;
+        CounterStream<Blocks> &aux = lanes.auxiliary(k);
+        lanes.Vx[k] = m.initial_mean[0] + m.initial_deviation * aux.normal();
+        lanes.Vy[k] = m.initial_mean[1] + m.initial_deviation * aux.normal();
+        begin_segment(k);
+        return true;
+      }
+
+      void
+      begin_segment(const unsigned int k)
+      {
+        const std::uint64_t s = segment[k];
+        if (s < plan.n_burn_in_chunks)
+        {
+          lanes.remaining[k] = plan.burn_in_chunk;
+          lanes.measuring[k] = 0.0;
+          return;
+        }
+        // The histogram bin is taken from the series when the walker is done.
+        record_sample(moments,
+                      Vec2{{lanes.Vx[k], lanes.Vy[k]}},
+                      s - plan.n_burn_in_chunks,
+                      ws.x[k],
+                      ws.y[k],
+                      local[k]);
+        lanes.remaining[k] = plan.sample_interval;
+        lanes.measuring[k] = 1.0;
+      }
+
+      /// Lane k reached the end of a segment. Returns 1 if the lane stopped.
+      [[gnu::noinline]] unsigned int
+      end_segment(const unsigned int k)
+      {
+        if (++segment[k] < plan.n_burn_in_chunks + plan.n_samples)
+        {
+          if ((segment[k] & 1023) == 0) // the progress line moves within walkers
+            progress.done.fetch_add(1024, std::memory_order_relaxed);
+          begin_segment(k);
+          return 0;
+        }
+        finish_walker(k);
+        return take_walker(k) ? 0 : 1;
+      }
+
+      void
+      finish_walker(const unsigned int k)
+      {
+        PendingBatch        &p = *batch_of[k];
+        WalkerResult        &r = p.results[lanes.walker[k] - p.begin];
+        internal::BatchSums &l = local[k];
+        l.n_walkers            = 1;
+        l.n_samples            = static_cast<double>(plan.n_samples);
+        l.time                 = plan.n_samples * plan.sample_interval;
+        l.measured_collisions  = lanes.measured_collisions[k];
+        l.jump_squared         = lanes.jump_squared[k];
+        l.collisions           = static_cast<std::uint64_t>(lanes.collisions[k]);
+        l.candidates           = static_cast<std::uint64_t>(lanes.candidates[k]);
+        l.cap_events           = static_cast<std::uint64_t>(lanes.cap_events[k]);
+        l.violations           = static_cast<std::uint64_t>(lanes.violations[k]);
+        r.local                = l;
+        r.lagged.assign(plan.n_lags + 1, 0.0);
+        ws.add_lagged_products(k, r.lagged.data(), r.lagged.size());
+        const std::uint64_t n_segments = plan.n_burn_in_chunks + plan.n_samples;
+        progress.done.fetch_add(n_segments - 1024 * ((n_segments - 1) / 1024),
+                                std::memory_order_relaxed);
+        // Histogram counts from the series, in one locked pass per walker (an
+        // atomic add per sample made the threads fight over the central bins'
+        // cache lines). The last walker's thread sees every other result.
+        {
+          std::lock_guard<std::mutex> lock(p.mutex);
+          for (std::uint64_t i = 0; i < plan.n_samples; ++i)
+          {
+            const std::int64_t bin =
+                histogram_bin(plan, Vec2{{ws.x[k][i], ws.y[k][i]}});
+            if (bin >= 0)
+              p.histogram[bin] += 1.0;
+            else
+              p.outside += 1.0;
+          }
+          if (++p.n_done < p.end - p.begin)
+            return;
+        }
+        internal::BatchSums sums(plan.n_bins, plan.n_lags);
+        for (const WalkerResult &w : p.results) // walker order: reproducible sums
+        {
+          sums.add(w.local);
+          for (std::size_t i = 0; i < w.lagged.size(); ++i)
+            sums.correlation[i] += w.lagged[i];
+        }
+        sums.histogram   = std::move(p.histogram);
+        sums.outside     = p.outside;
+        batches[p.index] = std::move(sums);
+        work.release(p.index);
+      }
+
+      const Model                             &m;
+      const Plan                              &plan;
+      const kernels::KramersMoyalCoefficients *moments;
+      const Settings                          &settings;
+      std::vector<internal::BatchSums>        &batches;
+      SharedWork                              &work;
+      Progress                                &progress;
+      internal::Lanes<Blocks, n_kernel_lanes>  lanes;
+      Workspace                                ws;
+
+      PendingBatch       *batch_of[n_kernel_lanes] = {};
+      internal::BatchSums local[n_kernel_lanes];
+      std::uint64_t       segment[n_kernel_lanes] = {};
+    };
+
+    /// Cap of the candidate horizon with the bath on: trades the margin it forces
+    /// on the bound (wasted candidates) against the horizons that expire without
+    /// a candidate. Minimises the expected number of events per unit time, with an
+    /// expired horizon costing about half a candidate.
+    void
+    choose_cap(Model &m, const double typical_c, const double bound_sigmas)
+    {
+      const CollisionSampler &s       = m.sampler;
+      const double            u_norm  = std::hypot(s.u[0], s.u[1]);
+      const double            lambda0 = s.candidate_rate(typical_c);
+      m.u_norm                        = u_norm;
+      m.bound_sigmas                  = bound_sigmas;
+      const auto margin               = [&](const double h) { return m.margin_for(h); };
+      double     best_h               = 1.0 / lambda0,
+             best_cost                = std::numeric_limits<double>::infinity();
+      for (double x = 1e-4; x <= 1e3; x *= 1.05)
+      {
+        const double h      = x / lambda0;
+        const double lambda = s.candidate_rate(typical_c + margin(h));
+        const double p_exp  = std::exp(-lambda * h);
+        const double cost   = lambda * (1.0 + 0.5 * p_exp / (-std::expm1(-lambda * h)));
+        if (cost < best_cost)
+        {
+          best_cost = cost;
+          best_h    = h;
+        }
+      }
+      m.cap    = best_h;
+      m.margin = margin(best_h);
+    }
+
+    /// Runs the batches on \p n_threads threads. With a counter-based generator
+    /// (Blocks) and the gas on, each thread runs the lock-step engine; otherwise
+    /// (bath only, or the mt19937 baseline) walkers go n_lanes at a time through
+    /// the scalar event loop with streams of type Rng.
+    template <class Rng, class Blocks = void>
+    void
+    run_batches(const Model                             &m,
+                const Plan                              &plan,
+                const kernels::KramersMoyalCoefficients *moments,
+                const Settings                          &settings,
+                std::vector<internal::BatchSums>        &batches,
+                const unsigned int                       n_threads,
+                Progress                                &progress)
+    {
+      const std::uint64_t       n_walkers = settings.n_walkers;
+      const std::size_t         nb        = batches.size();
+      std::atomic<std::size_t>  next_batch{0};            // scalar engine: batches
+      SharedWork                work(settings, plan, nb); // lock-step: walkers
+      std::atomic<unsigned int> running{n_threads};
+      std::mutex                mutex;
+      std::condition_variable   finished;
+      std::exception_ptr        failure;
+
+      const auto worker = [&]()
+      {
+        try
+        {
+          bool lock_step = false;
+          if constexpr (!std::is_void_v<Blocks>)
+            if (m.gas)
+            {
+              lock_step = true;
+              if (kernel_lanes(settings) == 4)
+                std::make_unique<LaneRunner<Blocks, 4>>(
+                    m, plan, moments, settings, batches, work, progress)
+                    ->run();
+              else
+                std::make_unique<LaneRunner<Blocks, 2>>(
+                    m, plan, moments, settings, batches, work, progress)
+                    ->run();
+            }
+          if (!lock_step)
+          {
+            Workspace ws(plan.n_samples, plan.fft_length);
+            for (std::size_t b; (b = next_batch.fetch_add(1)) < nb;)
+            {
+              internal::BatchSums sums(plan.n_bins, plan.n_lags);
+              const std::uint64_t begin = b * n_walkers / nb;
+              const std::uint64_t end   = (b + 1) * n_walkers / nb;
+              for (std::uint64_t w = begin; w < end; w += n_lanes)
+              {
+                const auto n = static_cast<unsigned int>(
+                    std::min<std::uint64_t>(n_lanes, end - w));
+                run_group<Rng>(
+                    m, plan, moments, settings.seed, w, n, ws, sums, progress);
+              }
+              batches[b] = std::move(sums);
+            }
+          }
+        }
+        catch (...)
+        {
+          std::lock_guard<std::mutex> lock(mutex);
+          if (!failure)
+            failure = std::current_exception();
+          next_batch = nb; // stop the others early
+          work.stop();
+        }
+        {
+          std::lock_guard<std::mutex> lock(mutex);
+          --running;
+        }
+        finished.notify_all();
+      };
+
+      const auto               start = std::chrono::steady_clock::now();
+      std::vector<std::thread> threads;
+      for (unsigned int t = 0; t < n_threads; ++t)
+        threads.emplace_back(worker);
+
+      const bool tty        = isatty(fileno(stderr));
+      double     last_print = 0.0;
+      {
+        std::unique_lock<std::mutex> lock(mutex);
+        while (running > 0)
+        {
+          finished.wait_for(lock, std::chrono::seconds(1));
+          const double elapsed =
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+                  .count();
+          if (!settings.progress || running == 0 || elapsed - last_print < 0.9)
+            continue;
+          last_print            = elapsed;
+          const double fraction = static_cast<double>(progress.done.load()) /
+                                  static_cast<double>(progress.total);
+          const double left =
+              fraction > 0 ? elapsed * (1.0 - fraction) / fraction : 0.0;
+          std::fprintf(stderr,
+                       "%s[monte carlo] %.0f s elapsed, %5.1f%% done, ~%.0f s left%s",
+                       tty ? "\r" : "",
+                       elapsed,
+                       100.0 * fraction,
+                       left,
+                       tty ? "   " : "\n");
+          std::fflush(stderr);
+        }
+      }
+      for (auto &t : threads)
+        t.join();
+      if (settings.progress && tty)
+        std::fprintf(stderr, "\n");
+      if (failure)
+        std::rethrow_exception(failure);
+    }
+  } // namespace
+
+  Result
+  run_monte_carlo(const kernels::PhysicalParameters &p,
+                  const bool                         bath,
+                  const bool                         gas,
+                  const Settings                    &settings)
+  {
+    const auto fail = [](const std::string &what)
+    { throw std::invalid_argument("run_monte_carlo: " + what); };
+    if (!bath && !gas)
+      fail("at least one of the bath and the gas collisions must act");
+    if (p.dimension != 2)
+      fail("only d = 2 is implemented (dimension = " + std::to_string(p.dimension) +
+           ")");
+    if (!(p.intruder_mass > 0) || !(p.gas_mass > 0))
+      fail("masses must be positive");
+    if (bath && !(p.bath_drag > 0 && p.bath_temperature > 0))
+      fail("the bath needs a positive drag and temperature");
+    if (settings.n_batches < 20)
+      fail("n_batches must be >= 20 for meaningful error bars (got " +
+           std::to_string(settings.n_batches) + ")");
+    if (settings.n_walkers < settings.n_batches)
+      fail("n_walkers (" + std::to_string(settings.n_walkers) +
+           ") must be at least n_batches (" + std::to_string(settings.n_batches) + ")");
+    if (!(settings.burn_in_relaxation_times >= 0))
+      fail("burn_in_relaxation_times must be >= 0");
+    if (!(settings.sample_interval >= 0) || !(settings.max_lag >= 0) ||
+        !(settings.measurement_time >= 0) || !(settings.histogram_half_width >= 0))
+      fail("times and the histogram half width must be >= 0 (0 = automatic)");
+    if (settings.n_histogram_bins < 1)
+      fail("n_histogram_bins must be >= 1");
+    if (settings.lanes != 0 && settings.lanes != 2 && settings.lanes != 4)
+      fail("lanes must be 0 (automatic), 2 or 4 (got " +
+           std::to_string(settings.lanes) + ")");
+    if (!(settings.bound_sigmas >= 0))
+      fail("bound_sigmas must be >= 0");
+    if (!(settings.correlation_cutoff_relaxation_times > 0))
+      fail("correlation_cutoff_relaxation_times must be > 0");
+
+    const kernels::GasState       gs     = kernels::gas_state(p);
+    const kernels::LangevinTheory theory = kernels::langevin_theory(p, gs, bath, gas);
+    const double                  tau    = theory.relaxation_time();
+
+    Result r;
+    r.bath              = bath;
+    r.gas               = gas;
+    r.n_walkers         = settings.n_walkers;
+    r.seed              = settings.seed;
+    r.n_batches         = settings.n_batches;
+    RandomEngine engine = settings.random_engine;
+    if (engine == RandomEngine::automatic)
+      engine = cpu_has_aes_ni() ? RandomEngine::ars : RandomEngine::philox;
+    if (engine == RandomEngine::ars && !cpu_has_aes_ni())
+      fail("the ars random engine needs a CPU with AES-NI (use philox)");
+    r.random_engine = engine == RandomEngine::mt19937  ? "mt19937"
+                      : engine == RandomEngine::philox ? PhiloxBlocks::name
+#if R123_USE_AES_NI
+                                                       : ArsBlocks::name;
+#else
+                                                       : "";
+#endif
+    r.relaxation_time = tau;
+    r.centred = gas && (p.gas_mean_velocity[0] != 0.0 || p.gas_mean_velocity[1] != 0.0);
+
+    Plan plan{};
+    plan.sample_interval =
+        settings.sample_interval > 0 ? settings.sample_interval : 0.25 * tau;
+    const double measurement = settings.measurement_time > 0
+                                   ? settings.measurement_time
+                                   : settings.measurement_relaxation_times * tau;
+    if (!(measurement > 0))
+      fail("the measurement time must be positive");
+    plan.n_samples = std::max<std::uint64_t>(
+        1,
+        static_cast<std::uint64_t>(std::llround(measurement / plan.sample_interval)));
+    const double max_lag = settings.max_lag > 0 ? settings.max_lag : 8.0 * tau;
+    plan.n_lags          = static_cast<unsigned int>(
+        std::min<double>(static_cast<double>(plan.n_samples - 1),
+                         std::llround(max_lag / plan.sample_interval)));
+    plan.burn_in_time = settings.burn_in_relaxation_times * tau;
+    plan.n_burn_in_chunks =
+        plan.burn_in_time > 0
+            ? std::max<std::uint64_t>(
+                  1, std::ceil(plan.burn_in_time / plan.sample_interval))
+            : 0;
+    plan.burn_in_chunk =
+        plan.n_burn_in_chunks > 0 ? plan.burn_in_time / plan.n_burn_in_chunks : 0.0;
+    plan.n_bins = settings.n_histogram_bins;
+    const double mean_norm =
+        std::hypot(theory.mean_velocity[0], theory.mean_velocity[1]);
+    plan.histogram_half_width =
+        settings.histogram_half_width > 0
+            ? settings.histogram_half_width
+            : 5.0 * std::sqrt(theory.T_tr / p.intruder_mass) + mean_norm;
+    plan.fft_length = fft_friendly_length(plan.n_samples + plan.n_lags);
+
+    r.burn_in_time         = plan.burn_in_time;
+    r.sample_interval      = plan.sample_interval;
+    r.n_samples            = plan.n_samples;
+    r.measurement_time     = plan.n_samples * plan.sample_interval;
+    r.histogram_half_width = plan.histogram_half_width;
+    r.n_histogram_bins     = plan.n_bins;
+
+    Model m;
+    m.bath              = bath;
+    m.gas               = gas;
+    m.sampler           = CollisionSampler(p, gs);
+    m.ou                = BathTransition(p);
+    m.initial_mean      = theory.mean_velocity;
+    m.initial_deviation = std::sqrt(theory.T_tr / p.intruder_mass);
+    if (bath && gas)
+    {
+      const double du_x = theory.mean_velocity[0] - p.gas_mean_velocity[0];
+      const double du_y = theory.mean_velocity[1] - p.gas_mean_velocity[1];
+      choose_cap(
+          m,
+          std::sqrt(du_x * du_x + du_y * du_y + 2.0 * theory.T_tr / p.intruder_mass),
+          settings.bound_sigmas);
+    }
+
+    r.candidate_horizon = m.cap;
+    r.bound_margin      = m.margin;
+
+    const bool have_moments = gas && settings.evaluate_jump_moments;
+    std::optional<kernels::KramersMoyalCoefficients> km;
+    if (have_moments)
+      km.emplace(p, gs);
+    const kernels::KramersMoyalCoefficients *moments   = km ? &*km : nullptr;
+    unsigned int                             n_threads = settings.n_threads > 0
+                                                             ? settings.n_threads
+                                                             : std::max(1u, std::thread::hardware_concurrency());
+    n_threads   = std::min<unsigned int>(n_threads, settings.n_batches);
+    r.n_threads = n_threads;
+
+    std::vector<internal::BatchSums> batches(settings.n_batches);
+    Progress                         progress;
+    progress.total   = settings.n_walkers * (plan.n_burn_in_chunks + plan.n_samples);
+    const auto start = std::chrono::steady_clock::now();
+    switch (engine)
+    {
+#if R123_USE_AES_NI
+    case RandomEngine::ars:
+      run_batches<ArsStream, ArsBlocks>(
+          m, plan, moments, settings, batches, n_threads, progress);
+      break;
+#endif
+    case RandomEngine::mt19937:
+      run_batches<MersenneStream>(
+          m, plan, moments, settings, batches, n_threads, progress);
+      break;
+    default:
+      run_batches<PhiloxStream, PhiloxBlocks>(
+          m, plan, moments, settings, batches, n_threads, progress);
+    }
+    r.wall_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+    internal::AnalysisContext ctx{};
+    ctx.intruder_mass    = p.intruder_mass;
+    ctx.bath_rate        = bath ? p.bath_drag / p.intruder_mass : 0.0;
+    ctx.bath_temperature = p.bath_temperature;
+    ctx.centred          = r.centred;
+    // Without the gas the jump moments vanish identically: the estimators that use
+    // them are still defined (bath terms only).
+    ctx.have_jump_moments    = have_moments || !gas;
+    ctx.sample_interval      = plan.sample_interval;
+    ctx.n_samples_per_walker = plan.n_samples;
+    ctx.n_lags               = plan.n_lags;
+    ctx.cutoff_time          = settings.correlation_cutoff_relaxation_times * tau;
+    internal::analyse(batches, ctx, r);
+    r.collisions_per_second = r.collisions / r.wall_seconds;
+    return r;
+  }
+} // namespace granbath::monte_carlo

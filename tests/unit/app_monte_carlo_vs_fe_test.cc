@@ -1,0 +1,197 @@
+// The master-equation Monte Carlo against the FE solver, and the FE-side
+// post-processing of Task = compare (fe/correlation.h), on the paper's
+// setting (alpha = 0.8, phi = 0.00785, bath on).
+//
+// - M = 100: the Monte Carlo T_tr agrees with the FE stationary T_tr of every
+//   registered gas model (langevin, kramers-moyal) within 4 standard errors. At
+//   M = 100 the models differ from the exact master equation by ~1e-4 relative
+//   in T_tr (docs/monte_carlo.md, "finite-mass shift"), a tenth of the error bar.
+// - The Langevin (Ornstein-Uhlenbeck) operator has C(t) = (T_tr/M) e^{-Gamma t/M}
+//   exactly, hence -C'(0)/C(0) = Gamma/M and D_tr = T_tr/Gamma: the FE values
+//   must reproduce them to round-off (the Gaussian-ratio unknown makes the
+//   discrete stationary state exact), at M = 100 and M = 2.
+// - Kramers-Moyal (not an OU operator, no closed form): the Krylov C(t) must
+//   match an independent ARKODE integration of M y' = K y, and D_tr from the
+//   zero-mass Poisson solve must match the integral of that C(t).
+// - The histogram-bin probabilities of the Langevin FE state are those of the
+//   exact Gaussian (products of erf differences).
+#include <app/monte_carlo_scene.h>
+#include <fe/correlation.h>
+#include <fe/effect_registry.h>
+#include <fe/fokker_planck.h>
+#include <tests/support/scene_builder.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iostream>
+
+using namespace granbath;
+using granbath::testing::make_scene;
+
+namespace
+{
+  std::string
+  paper(const double M, const std::string &gas_model = "langevin")
+  {
+    return "set Task = compare\n"
+           "subsection Physics\n"
+           "  set Intruder mass           = " +
+           std::to_string(M) +
+           "\n"
+           "  set Restitution coefficient = 0.8\n"
+           "  set Packing fraction        = 0.00785\n"
+           "end\n"
+           "subsection Effects\n"
+           "  set Gas model = " +
+           gas_model +
+           "\n"
+           "end\n"
+           "subsection Monte Carlo\n"
+           "  set Walkers                      = 4000\n"
+           "  set Seed                         = 4711\n"
+           "  set Threads                      = 2\n"
+           "  set Measurement relaxation times = 250\n"
+           "end\n"
+           "subsection Output\n"
+           "  set Progress = false\n"
+           "end\n";
+  }
+
+  std::vector<double>
+  lags(const Scene &scene, const double step, const double end)
+  {
+    const double        tau = scene.reference_theory().relaxation_time();
+    std::vector<double> t;
+    for (double s = step; s <= end + 1e-12; s += step)
+      t.push_back(s * tau);
+    return t;
+  }
+} // namespace
+
+TEST(MonteCarloVsFe, PaperSceneM100TemperatureAgrees)
+{
+  auto       f        = make_scene(paper(100));
+  const auto settings = monte_carlo_settings(f.scene);
+  const auto mc       = run_scene_monte_carlo(f.scene, settings);
+  std::cout << "Monte Carlo: T_tr = " << mc.T_tr.value << " +- " << mc.T_tr.error
+            << "\n";
+  EXPECT_LT(mc.T_tr.error / mc.T_tr.value, 1.5e-3); // precise enough to mean something
+  EXPECT_EQ(mc.bound_violations, 0u);
+
+  unsigned int n_models = 0;
+  for (const auto &name : physics_gas_models())
+  {
+    Scene scene     = f.scene;
+    scene.gas_model = name;
+    FokkerPlanckProblem problem(scene);
+    const auto          d = problem.diagnostics(problem.stationary_solution(), 0.0);
+    const double        z = (mc.T_tr.value - d.T_tr) / mc.T_tr.error;
+    std::cout << "FE " << name << ": T_tr = " << d.T_tr << ", z = " << z << "\n";
+    EXPECT_LT(std::abs(z), 4.0) << name;
+    ++n_models;
+  }
+  EXPECT_GE(n_models, 1u);
+}
+
+TEST(FeCorrelation, OrnsteinUhlenbeckIsExact)
+{
+  for (const double M : {100.0, 2.0})
+  {
+    auto                f = make_scene(paper(M));
+    FokkerPlanckProblem problem(f.scene);
+    const auto          h      = problem.stationary_solution();
+    const auto          theory = f.scene.reference_theory();
+    const auto          t      = lags(f.scene, 0.25, 8);
+    const auto          c = fe_velocity_autocorrelation(problem, h, t, f.scene.time);
+    EXPECT_NEAR(c.C0 / (theory.T_tr / M), 1.0, 1e-9) << "M = " << M;
+    EXPECT_NEAR(c.initial_decay_rate / (theory.Gamma / M), 1.0, 1e-9) << "M = " << M;
+    EXPECT_NEAR(c.D_tr / theory.D_tr, 1.0, 1e-9) << "M = " << M;
+    ASSERT_EQ(c.C.size(), t.size() + 1);
+    double worst = 0;
+    for (std::size_t i = 0; i < c.t.size(); ++i)
+      worst = std::max(
+          worst, std::abs(c.C[i] - kernels::langevin_autocorrelation(theory, c.t[i])));
+    EXPECT_LT(worst, 1e-9 * c.C0) << "M = " << M;
+  }
+}
+
+TEST(FeCorrelation, KramersMoyalKrylovMatchesTimeIntegration)
+{
+  bool registered = false;
+  for (const auto &e : effect_registry())
+    registered =
+        registered || (e.slot == EffectSlot::gas_model && e.name == "kramers-moyal");
+  if (!registered)
+    GTEST_SKIP() << "gas model kramers-moyal is not registered";
+
+  auto f                          = make_scene(paper(100, "kramers-moyal"));
+  f.scene.time.relative_tolerance = 1e-10;
+  f.scene.time.absolute_tolerance = 1e-14;
+  FokkerPlanckProblem problem(f.scene);
+  const auto          h      = problem.stationary_solution();
+  const auto          t      = lags(f.scene, 0.25, 8);
+  const auto          krylov = fe_velocity_autocorrelation(problem, h, t, f.scene.time);
+  const auto          ode    = fe_velocity_autocorrelation(
+      problem, h, t, f.scene.time, CorrelationMethod::time_integration);
+  double worst = 0;
+  for (std::size_t i = 0; i < t.size() + 1; ++i)
+    worst = std::max(worst, std::abs(krylov.C[i] - ode.C[i]));
+  std::cout << "Kramers-Moyal M = 100: max |C_krylov - C_ode| / C(0) = "
+            << worst / krylov.C0 << ", Krylov error estimate "
+            << krylov.C_error / krylov.C0 << "\n";
+  EXPECT_LT(worst, 1e-7 * krylov.C0);
+  EXPECT_LT(krylov.C_error, 1e-7 * krylov.C0);
+  // Not the OU result: the exact coefficients shift the decay rate by -0.48%
+  // at M = 100 (docs/monte_carlo.md), far beyond the solver's accuracy.
+  const auto theory = f.scene.reference_theory();
+  EXPECT_LT(krylov.initial_decay_rate / (theory.Gamma / 100.0), 0.999);
+
+  // D_tr from the Poisson solve = int C dt (Simpson on a 1/16 grid to 30
+  // relaxation times, where C has fallen by e^-30; Simpson's relative error for
+  // e^-t on this grid is h^4/180 = 8.5e-8).
+  const auto   tf       = lags(f.scene, 1.0 / 16, 30);
+  const auto   long_c   = fe_velocity_autocorrelation(problem, h, tf, f.scene.time);
+  const double step     = tf[0];
+  double       integral = 0;
+  for (std::size_t i = 0; i < long_c.C.size(); ++i)
+  {
+    const double w = (i == 0 || i + 1 == long_c.C.size()) ? 1 : (i % 2 ? 4 : 2);
+    integral += w * long_c.C[i];
+  }
+  integral *= step / 3;
+  ASSERT_EQ(long_c.C.size() % 2, 1u); // Simpson needs an even number of intervals
+  std::cout << "D_tr: Poisson solve " << long_c.D_tr << ", int C dt " << integral
+            << "\n";
+  EXPECT_NEAR(integral / long_c.D_tr, 1.0, 1e-6);
+}
+
+TEST(FeCorrelation, BinProbabilitiesOfTheLangevinGaussian)
+{
+  auto                f = make_scene(paper(100));
+  FokkerPlanckProblem problem(f.scene);
+  const auto          h      = problem.stationary_solution();
+  const auto          theory = f.scene.reference_theory();
+  const double        sigma  = std::sqrt(theory.T_tr / 100.0);
+  const double        L = 5.5 * sigma; // bins not aligned with the cells on purpose
+  const unsigned int  n = 23;
+  const auto          p = fe_bin_probabilities(problem, h, L, n);
+  ASSERT_EQ(p.size(), n * n + 1);
+  const auto cdf = [&](const double x)
+  { return 0.5 * std::erfc(-x / (sigma * std::sqrt(2.0))); };
+  const double width = 2 * L / n;
+  double       worst = 0, inside = 0;
+  for (unsigned int i = 0; i < n; ++i)
+    for (unsigned int j = 0; j < n; ++j)
+    {
+      const double px = cdf(-L + (i + 1) * width) - cdf(-L + i * width);
+      const double py = cdf(-L + (j + 1) * width) - cdf(-L + j * width);
+      worst           = std::max(worst, std::abs(p[i * n + j] - px * py));
+      inside += px * py;
+    }
+  EXPECT_LT(worst, 1e-10);
+  EXPECT_NEAR(p.back(), 1 - inside, 1e-10);
+  // Point values: P(0) = 1/(2 pi sigma^2).
+  const auto P0 = fe_density_values(problem, h, {Vec2{{0.0, 0.0}}});
+  EXPECT_NEAR(P0[0] * 2 * M_PI * sigma * sigma, 1.0, 1e-9);
+}
