@@ -1,0 +1,111 @@
+#pragma once
+// The full linear-Boltzmann collision kernel of the intruder in a Gaussian gas,
+// d = 2: the transition rate density W(V -> V + D) of the master equation whose
+// zeroth, first and half second moments are r, D1 and D2 of kramers_moyal.h.
+// Pure functions of the physical parameters: no FE, no I/O. Physical units.
+//
+// The collision process (docs/physics.md, as in kramers_moyal.h): a gas grain of
+// velocity v, Gaussian with mean u and variance \f$ \sigma^2 = T_g/m \f$ per
+// component, hits the intruder along the unit vector s at rate density
+// \f$ \chi (g\cdot s)_+ p(v)\, ds\, dv \f$, \f$ g = V - v \f$, and the intruder
+// jumps by \f$ D = -k (g\cdot s) s \f$ with the exact \f$ k = (1+\alpha) m/(M+m) \f$.
+//
+// Derivation. A jump is \f$ D = -k a s \f$ with \f$ a = g\cdot s > 0 \f$, so s and a
+// are fixed by D: \f$ s = -\hat D \f$, \f$ a = q/k \f$, \f$ q = |D| \f$. At fixed s
+// only the component \f$ v\cdot s = V\cdot s - a \f$ of the gas velocity matters;
+// integrating the Gaussian over the other component leaves the 1D Gaussian
+// \f$ p_1(v\cdot s) = e^{-(v\cdot s - u\cdot s)^2/(2\sigma^2)}/(\sqrt{2\pi}\sigma) \f$,
+// i.e. the rate density \f$ \chi\, a\, p_1(V\cdot s - a)\, da\, ds \f$. In polar jump
+// coordinates \f$ d^2D = q\, dq\, d\theta = k^2 a\, da\, ds \f$, so the factor a
+// cancels and, with \f$ c = V - u \f$,
+//   \f$ W(V \to V + D) = \frac{\chi}{k^2\sqrt{2\pi}\,\sigma}
+//       \exp\left(-\frac{(c\cdot\hat D + q/k)^2}{2\sigma^2}\right) \f$
+// (\f$ (c\cdot D + q^2/k)^2/q^2 \f$ in the spec's form; written with \f$ \hat D \f$
+// there is no 0/0 as q -> 0). W depends on V only through c.
+//
+// Properties.
+//  - Bounded by \f$ W_{max} = \chi/(k^2\sqrt{2\pi}\sigma) \f$ for every V and D.
+//  - Not continuous at D = 0: \f$ W \to W_{max} e^{-(c\cdot\hat D)^2/(2\sigma^2)} \f$
+//    depends on the direction of approach. D = 0 itself is a point of measure
+//    zero; rate_density() returns the average over directions there,
+//    \f$ W_{max}\, e^{-y} I_0(y) \f$ with \f$ y = |c|^2/(4\sigma^2) \f$ (from
+//    \f$ \cos^2\theta = (1 + \cos 2\theta)/2 \f$), so that a quadrature node at
+//    D = 0 sees the value a small circle around it integrates to.
+//  - It does not decay uniformly in V: the exponent vanishes on the whole circle
+//    \f$ q = -k\, c\cdot\hat D \f$ (jumps \f$ D = -k (c\cdot s) s \f$ of a grain at
+//    rest in the gas frame), whose far point is the head-on jump D = -k c. A fast
+//    intruder jumps as far as k|c|; away from that circle W falls off like a
+//    Gaussian of width \f$ k\sigma \f$ in q.
+//  - Moments: \f$ \int W dD = r(V) \f$ (\f$ \simeq 2\chi|c| \f$ for
+//    \f$ |c| \gg \sigma \f$), \f$ \int D\, W dD = D^{(1)} \f$,
+//    \f$ \frac12\int D D^T W dD = D^{(2)} \f$ (KramersMoyalCoefficients).
+//
+// Reach. Since \f$ |D| = k a \f$ and, along any direction, a is distributed like
+// \f$ a\, e^{-(a + c\cdot\hat D)^2/(2\sigma^2)} \f$ with \f$ -c\cdot\hat D \le |c| \f$,
+// jumps longer than \f$ q_n = k(|c| + n\sigma) \f$ are Gaussian-tail rare. Bounding
+// \f$ a \le t + |c| \f$ with \f$ t = a + c\cdot\hat D \ge n\sigma \f$, integrating
+// over all directions and using \f$ r \ge \chi\sqrt{2\pi}\sigma \f$ (its value at
+// c = 0; r grows with |c|) and \f$ r = 2\chi E|g| \ge 2\chi|c| \f$ (Jensen):
+//   \f$ \frac1r\int_{|D| > q_n} W\, dD \le e^{-n^2/2} + \pi Q(n) \f$,
+// Q the standard normal upper tail; n = 8 gives 1.5e-14, for every V and M.
+
+#include "gas.h"
+#include "kramers_moyal.h"
+
+namespace granbath::kernels
+{
+  /// Exact (Gaussian gas, d = 2) transition rate density of the intruder's
+  /// velocity jumps, for all masses M.
+  class CollisionKernel
+  {
+  public:
+    /// Requires p.dimension == 2, gas.T_g > 0, p.gas_mass > 0 and gas.chi > 0.
+    CollisionKernel(const PhysicalParameters &p, const GasState &gas);
+
+    /// \f$ W(V \to V + D) = W_{max}\exp(-(c\cdot\hat D + |D|/k)^2/(2\sigma^2)) \f$,
+    /// physical units (rate per unit area of jumps). Relative error a few ulp
+    /// times (1 + the exponent) for every D != 0, however small (subnormal D is
+    /// rescaled before normalising); at D = 0 exactly the average over
+    /// directions \f$ W_{max} e^{-y} I_0(y) \f$, \f$ y = |c|^2/(4\sigma^2) \f$.
+    double
+    rate_density(const Vec2 &V, const Vec2 &D) const;
+
+    /// The same in polar jump coordinates, \f$ D = q(\cos\theta, \sin\theta) \f$,
+    /// q >= 0 (at q = 0 the limit along theta, not the average). For quadrature
+    /// remember \f$ d^2D = q\, dq\, d\theta \f$.
+    double
+    rate_density_polar(const Vec2 &V, double q, double theta) const;
+
+    /// \f$ W_{max} = \chi/(k^2\sqrt{2\pi}\sigma) \f$, the supremum over V and D.
+    double
+    max_rate_density() const;
+
+    /// \f$ q_n = k(|V - u| + n\sigma) \f$: the fraction of r(V) carried by jumps
+    /// longer than this is at most reach_tail_bound(n) (header comment).
+    double
+    reach(const Vec2 &V, double n_sigmas) const;
+
+    /// \f$ e^{-n^2/2} + \pi Q(n) \f$, the bound on the fraction beyond reach().
+    static double
+    reach_tail_bound(double n_sigmas);
+
+    /// \f$ k = (1+\alpha) m/(M+m) \f$, exact.
+    double
+    jump_factor() const;
+
+    /// \f$ \sigma = \sqrt{T_g/m} \f$.
+    double
+    sigma() const;
+
+  private:
+    /// \f$ W_{max} \exp(-(b + q/k)^2/(2\sigma^2)) \f$ with \f$ b = c\cdot\hat D \f$.
+    double
+    along(double b, double q) const;
+
+    Vec2   u;            ///< gas mean velocity
+    double sigma_;       ///< sqrt(T_g/m)
+    double k;            ///< jump factor
+    double w_max;        ///< chi/(k^2 sqrt(2 pi) sigma)
+    double half_over_s2; ///< 1/(2 sigma^2)
+  };
+} // namespace granbath::kernels
