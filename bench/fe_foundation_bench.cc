@@ -11,6 +11,7 @@
 // Prints a markdown table. Not a test: run it by hand (docs/benchmarks.md).
 #include <fe/fokker_planck.h>
 #include <fe/time_integrator.h>
+#include <kernels/stopwatch.h>
 #include <tests/support/scene_builder.h>
 
 #include <chrono>
@@ -22,14 +23,6 @@ using namespace granbath;
 
 namespace
 {
-  double
-  now()
-  {
-    return std::chrono::duration<double>(
-               std::chrono::steady_clock::now().time_since_epoch())
-        .count();
-  }
-
   std::string
   scene_text(const std::string &task,
              const unsigned int degree,
@@ -64,8 +57,8 @@ end
   void
   evolve_row(const char *label, const std::string &text, const double t_end)
   {
-    auto                f     = granbath::testing::make_scene(text);
-    const double        start = now();
+    auto                f = granbath::testing::make_scene(text);
+    const Stopwatch     stopwatch;
     FokkerPlanckProblem problem(f.scene);
     auto                h = problem.initial_condition();
     Diagnostics         last{};
@@ -80,7 +73,7 @@ end
                                                    const dealii::Vector<double> &y,
                                                    const TimeIntegrationStatistics &)
                                                { last = problem.diagnostics(y, t); });
-    const double        wall  = now() - start;
+    const double        wall  = stopwatch.seconds();
     std::printf("| %s | Q%u | %g | %s | %u | %s | %ld | %.2e | %.2e | %.2f |\n",
                 label,
                 f.scene.degree,
@@ -108,10 +101,10 @@ main()
        {std::pair{2u, 0.5}, std::pair{3u, 1.0}, std::pair{4u, 1.0}})
   {
     auto f = granbath::testing::make_scene(scene_text("stationary", degree, cells, ""));
-    const double        start = now();
+    const Stopwatch     stopwatch;
     FokkerPlanckProblem problem(f.scene);
     const auto          d    = problem.diagnostics(problem.stationary_solution(), 0.0);
-    const double        wall = now() - start;
+    const double        wall = stopwatch.seconds();
     std::printf("| Q%u | %g | %u | %.1e | %.3f |\n",
                 degree,
                 cells,

@@ -12,6 +12,7 @@
 // the minimum over the repeats (wall clock, one core).
 #include <app/scene.h>
 #include <fe/fokker_planck.h>
+#include <kernels/stopwatch.h>
 
 #include <deal.II/base/parameter_handler.h>
 
@@ -57,11 +58,9 @@ namespace
           unknown + "\nend\n");
       const granbath::Scene         scene = granbath::parse_scene(prm);
       granbath::FokkerPlanckProblem problem(scene);
-      const auto                    start = std::chrono::steady_clock::now();
+      const granbath::Stopwatch     stopwatch;
       const auto                    h     = problem.stationary_solution();
-      const double                  solve =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
-              .count();
+      const double                  solve = stopwatch.seconds();
       t.assembly    = std::min(t.assembly, problem.assembly_time_s());
       t.coefficient = std::min(t.coefficient, problem.coefficient_time_s());
       t.solve       = std::min(t.solve, solve);

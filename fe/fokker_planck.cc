@@ -750,16 +750,9 @@ namespace granbath
     return std::numeric_limits<double>::quiet_NaN();
   }
 
-  Diagnostics
-  FokkerPlanckProblem::diagnostics(const Vector<double> &h, const double t) const
+  std::pair<Vec2, double>
+  FokkerPlanckProblem::exact_gaussian(const double t) const
   {
-    const QGauss<2> quadrature(fe.degree + 3);
-    FEValues<2>     fe_values(
-        fe, quadrature, update_values | update_quadrature_points | update_JxW_values);
-    std::vector<double> values(quadrature.size());
-
-    Diagnostics d{};
-    d.t = t * scaled.time;
     // Exact OU transient in scaled units (a = -(v - mu), B = 1).
     Vec2   exact_mean{{0, 0}};
     double exact_variance = 1;
@@ -773,10 +766,18 @@ namespace granbath
       exact_variance =
           1 + (scene.initial.temperature / scaled.T_ref - 1) * decay * decay;
     }
+    return {exact_mean, exact_variance};
+  }
 
-    // Pass 1: mass and mean.
-    double m0 = 0;
-    Vec2   m1{{0, 0}};
+  std::pair<double, Vec2>
+  FokkerPlanckProblem::mass_and_mean(const Vector<double> &h) const
+  {
+    const QGauss<2> quadrature(fe.degree + 3);
+    FEValues<2>     fe_values(
+        fe, quadrature, update_values | update_quadrature_points | update_JxW_values);
+    std::vector<double> values(quadrature.size());
+    double              m0 = 0;
+    Vec2                m1{{0, 0}};
     for (const auto &cell : dof_handler.active_cell_iterators())
     {
       fe_values.reinit(cell);
@@ -790,9 +791,23 @@ namespace granbath
         m1[1] += v[1] * P;
       }
     }
-    const Vec2 mean{{m1[0] / m0, m1[1] / m0}};
+    return {m0, Vec2{{m1[0] / m0, m1[1] / m0}}};
+  }
 
-    // Pass 2: central moments, positivity, distances.
+  Diagnostics
+  FokkerPlanckProblem::diagnostics(const Vector<double> &h, const double t) const
+  {
+    const QGauss<2> quadrature(fe.degree + 3);
+    FEValues<2>     fe_values(
+        fe, quadrature, update_values | update_quadrature_points | update_JxW_values);
+    std::vector<double> values(quadrature.size());
+
+    Diagnostics d{};
+    d.t                                     = t * scaled.time;
+    const auto [exact_mean, exact_variance] = exact_gaussian(t);
+    // Pass 1: mass and mean; pass 2: central moments, positivity, distances.
+    const auto [m0, mean] = mass_and_mean(h);
+
     double c2 = 0, c4 = 0, l1s = 0, l2s = 0, l1e = 0, l2e = 0, norm_exact = 0;
     double energy = 0, energy_scale = 0, shell_mass = 0, shell_c4 = 0;
     d.min_P = std::numeric_limits<double>::max();

@@ -42,6 +42,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace granbath
@@ -248,6 +249,13 @@ namespace granbath
     initial_density() const;
     void
     assemble();
+    /// Mean and variance (scaled) of the exact Ornstein-Uhlenbeck transient
+    /// at scaled time \p t (the reference Gaussian when none exists).
+    std::pair<Vec2, double>
+    exact_gaussian(double t) const;
+    /// Mass and mean (scaled) of w h.
+    std::pair<double, Vec2>
+    mass_and_mean(const dealii::Vector<double> &h) const;
     /// Normalise each gain column of U to a discrete probability (column sum
     /// 1), so that gain and loss conserve the discrete mass exactly.
     void

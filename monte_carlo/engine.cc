@@ -14,6 +14,7 @@
 
 #include <kernels/kramers_moyal.h>
 #include <kernels/langevin.h>
+#include <kernels/stopwatch.h>
 
 #include <fftw3.h>
 
@@ -811,7 +812,7 @@ namespace granbath::monte_carlo
         finished.notify_all();
       };
 
-      const auto               start = std::chrono::steady_clock::now();
+      const Stopwatch          stopwatch;
       std::vector<std::thread> threads;
       for (unsigned int t = 0; t < n_threads; ++t)
         threads.emplace_back(worker);
@@ -823,9 +824,7 @@ namespace granbath::monte_carlo
         while (running > 0)
         {
           finished.wait_for(lock, std::chrono::seconds(1));
-          const double elapsed =
-              std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
-                  .count();
+          const double elapsed = stopwatch.seconds();
           if (!settings.progress || running == 0 || elapsed - last_print < 0.9)
             continue;
           last_print            = elapsed;
@@ -852,61 +851,187 @@ namespace granbath::monte_carlo
     }
   } // namespace
 
+  namespace
+  {
+    [[noreturn]] void
+    fail(const std::string &what)
+    {
+      throw std::invalid_argument("run_monte_carlo: " + what);
+    }
+
+    /// The consistency checks of run_monte_carlo's arguments.
+    void
+    check_arguments(const kernels::PhysicalParameters &p,
+                    const bool                         bath,
+                    const bool                         gas,
+                    const Settings                    &settings)
+    {
+      if (!bath && !gas)
+        fail("at least one of the bath and the gas collisions must act");
+      if (p.dimension != 2)
+        fail("only d = 2 is implemented (dimension = " + std::to_string(p.dimension) +
+             ")");
+      if (!(p.intruder_mass > 0) || !(p.gas_mass > 0))
+        fail("masses must be positive");
+      if (bath && !(p.bath_drag > 0 && p.bath_temperature > 0))
+        fail("the bath needs a positive drag and temperature");
+      if (settings.n_batches < 20)
+        fail("n_batches must be >= 20 for meaningful error bars (got " +
+             std::to_string(settings.n_batches) + ")");
+      if (settings.n_walkers < settings.n_batches)
+        fail("n_walkers (" + std::to_string(settings.n_walkers) +
+             ") must be at least n_batches (" + std::to_string(settings.n_batches) +
+             ")");
+      if (!(settings.burn_in_relaxation_times >= 0))
+        fail("burn_in_relaxation_times must be >= 0");
+      if (!(settings.sample_interval >= 0) || !(settings.max_lag >= 0) ||
+          !(settings.measurement_time >= 0) || !(settings.histogram_half_width >= 0))
+        fail("times and the histogram half width must be >= 0 (0 = automatic)");
+      if (settings.n_histogram_bins < 1)
+        fail("n_histogram_bins must be >= 1");
+      if (settings.lanes != 0 && settings.lanes != 2 && settings.lanes != 4)
+        fail("lanes must be 0 (automatic), 2 or 4 (got " +
+             std::to_string(settings.lanes) + ")");
+      if (!(settings.bound_sigmas >= 0))
+        fail("bound_sigmas must be >= 0");
+      if (!(settings.correlation_cutoff_relaxation_times > 0))
+        fail("correlation_cutoff_relaxation_times must be > 0");
+    }
+
+    /// The engine that runs: 'automatic' resolved by the CPU.
+    RandomEngine
+    resolve_engine(const RandomEngine requested)
+    {
+      RandomEngine engine = requested;
+      if (engine == RandomEngine::automatic)
+        engine = cpu_has_aes_ni() ? RandomEngine::ars : RandomEngine::philox;
+      if (engine == RandomEngine::ars && !cpu_has_aes_ni())
+        fail("the ars random engine needs a CPU with AES-NI (use philox)");
+      return engine;
+    }
+
+    /// Sampling, burn-in, lags and histogram of the run, in physical units.
+    Plan
+    make_plan(const kernels::PhysicalParameters &p,
+              const kernels::LangevinTheory     &theory,
+              const Settings                    &settings)
+    {
+      const double tau = theory.relaxation_time();
+      Plan         plan{};
+      plan.sample_interval =
+          settings.sample_interval > 0 ? settings.sample_interval : 0.25 * tau;
+      const double measurement = settings.measurement_time > 0
+                                     ? settings.measurement_time
+                                     : settings.measurement_relaxation_times * tau;
+      if (!(measurement > 0))
+        fail("the measurement time must be positive");
+      plan.n_samples = std::max<std::uint64_t>(
+          1,
+          static_cast<std::uint64_t>(std::llround(measurement / plan.sample_interval)));
+      const double max_lag = settings.max_lag > 0 ? settings.max_lag : 8.0 * tau;
+      plan.n_lags          = static_cast<unsigned int>(
+          std::min<double>(static_cast<double>(plan.n_samples - 1),
+                           std::llround(max_lag / plan.sample_interval)));
+      plan.burn_in_time = settings.burn_in_relaxation_times * tau;
+      plan.n_burn_in_chunks =
+          plan.burn_in_time > 0
+              ? std::max<std::uint64_t>(
+                    1, std::ceil(plan.burn_in_time / plan.sample_interval))
+              : 0;
+      plan.burn_in_chunk =
+          plan.n_burn_in_chunks > 0 ? plan.burn_in_time / plan.n_burn_in_chunks : 0.0;
+      plan.n_bins = settings.n_histogram_bins;
+      const double mean_norm =
+          std::hypot(theory.mean_velocity[0], theory.mean_velocity[1]);
+      plan.histogram_half_width =
+          settings.histogram_half_width > 0
+              ? settings.histogram_half_width
+              : 5.0 * std::sqrt(theory.T_tr / p.intruder_mass) + mean_norm;
+      plan.fft_length = fft_friendly_length(plan.n_samples + plan.n_lags);
+
+      return plan;
+    }
+
+    /// The walkers' dynamics: sampler, bath transition, start, candidate bound.
+    Model
+    make_model(const kernels::PhysicalParameters &p,
+               const kernels::GasState           &gs,
+               const kernels::LangevinTheory     &theory,
+               const bool                         bath,
+               const bool                         gas,
+               const Settings                    &settings)
+    {
+      Model m;
+      m.bath              = bath;
+      m.gas               = gas;
+      m.sampler           = CollisionSampler(p, gs);
+      m.ou                = BathTransition(p);
+      m.initial_mean      = theory.mean_velocity;
+      m.initial_deviation = std::sqrt(theory.T_tr / p.intruder_mass);
+      if (bath && gas)
+      {
+        const double du_x = theory.mean_velocity[0] - p.gas_mean_velocity[0];
+        const double du_y = theory.mean_velocity[1] - p.gas_mean_velocity[1];
+        choose_cap(
+            m,
+            std::sqrt(du_x * du_x + du_y * du_y + 2.0 * theory.T_tr / p.intruder_mass),
+            settings.bound_sigmas);
+      }
+
+      return m;
+    }
+
+    /// Run every batch with the stream type of \p engine.
+    void
+    run_engine(const RandomEngine                       engine,
+               const Model                             &m,
+               const Plan                              &plan,
+               const kernels::KramersMoyalCoefficients *moments,
+               const Settings                          &settings,
+               std::vector<internal::BatchSums>        &batches,
+               const unsigned int                       n_threads,
+               Progress                                &progress)
+    {
+      switch (engine)
+      {
+#if R123_USE_AES_NI
+      case RandomEngine::ars:
+        run_batches<ArsStream, ArsBlocks>(
+            m, plan, moments, settings, batches, n_threads, progress);
+        break;
+#endif
+      case RandomEngine::mt19937:
+        run_batches<MersenneStream>(
+            m, plan, moments, settings, batches, n_threads, progress);
+        break;
+      default:
+        run_batches<PhiloxStream, PhiloxBlocks>(
+            m, plan, moments, settings, batches, n_threads, progress);
+      }
+    }
+  } // namespace
+
   Result
   run_monte_carlo(const kernels::PhysicalParameters &p,
                   const bool                         bath,
                   const bool                         gas,
                   const Settings                    &settings)
   {
-    const auto fail = [](const std::string &what)
-    { throw std::invalid_argument("run_monte_carlo: " + what); };
-    if (!bath && !gas)
-      fail("at least one of the bath and the gas collisions must act");
-    if (p.dimension != 2)
-      fail("only d = 2 is implemented (dimension = " + std::to_string(p.dimension) +
-           ")");
-    if (!(p.intruder_mass > 0) || !(p.gas_mass > 0))
-      fail("masses must be positive");
-    if (bath && !(p.bath_drag > 0 && p.bath_temperature > 0))
-      fail("the bath needs a positive drag and temperature");
-    if (settings.n_batches < 20)
-      fail("n_batches must be >= 20 for meaningful error bars (got " +
-           std::to_string(settings.n_batches) + ")");
-    if (settings.n_walkers < settings.n_batches)
-      fail("n_walkers (" + std::to_string(settings.n_walkers) +
-           ") must be at least n_batches (" + std::to_string(settings.n_batches) + ")");
-    if (!(settings.burn_in_relaxation_times >= 0))
-      fail("burn_in_relaxation_times must be >= 0");
-    if (!(settings.sample_interval >= 0) || !(settings.max_lag >= 0) ||
-        !(settings.measurement_time >= 0) || !(settings.histogram_half_width >= 0))
-      fail("times and the histogram half width must be >= 0 (0 = automatic)");
-    if (settings.n_histogram_bins < 1)
-      fail("n_histogram_bins must be >= 1");
-    if (settings.lanes != 0 && settings.lanes != 2 && settings.lanes != 4)
-      fail("lanes must be 0 (automatic), 2 or 4 (got " +
-           std::to_string(settings.lanes) + ")");
-    if (!(settings.bound_sigmas >= 0))
-      fail("bound_sigmas must be >= 0");
-    if (!(settings.correlation_cutoff_relaxation_times > 0))
-      fail("correlation_cutoff_relaxation_times must be > 0");
+    check_arguments(p, bath, gas, settings);
 
     const kernels::GasState       gs     = kernels::gas_state(p);
     const kernels::LangevinTheory theory = kernels::langevin_theory(p, gs, bath, gas);
     const double                  tau    = theory.relaxation_time();
 
     Result r;
-    r.bath              = bath;
-    r.gas               = gas;
-    r.n_walkers         = settings.n_walkers;
-    r.seed              = settings.seed;
-    r.n_batches         = settings.n_batches;
-    RandomEngine engine = settings.random_engine;
-    if (engine == RandomEngine::automatic)
-      engine = cpu_has_aes_ni() ? RandomEngine::ars : RandomEngine::philox;
-    if (engine == RandomEngine::ars && !cpu_has_aes_ni())
-      fail("the ars random engine needs a CPU with AES-NI (use philox)");
-    r.random_engine = engine == RandomEngine::mt19937  ? "mt19937"
-                      : engine == RandomEngine::philox ? PhiloxBlocks::name
+    r.bath                    = bath;
+    r.gas                     = gas;
+    r.n_walkers               = settings.n_walkers;
+    r.seed                    = settings.seed;
+    r.n_batches               = settings.n_batches;
+    const RandomEngine engine = resolve_engine(settings.random_engine);
+    r.random_engine           = engine == RandomEngine::mt19937  ? "mt19937"
+                                : engine == RandomEngine::philox ? PhiloxBlocks::name
 #if R123_USE_AES_NI
                                                        : ArsBlocks::name;
 #else
@@ -915,38 +1040,7 @@ namespace granbath::monte_carlo
     r.relaxation_time = tau;
     r.centred = gas && (p.gas_mean_velocity[0] != 0.0 || p.gas_mean_velocity[1] != 0.0);
 
-    Plan plan{};
-    plan.sample_interval =
-        settings.sample_interval > 0 ? settings.sample_interval : 0.25 * tau;
-    const double measurement = settings.measurement_time > 0
-                                   ? settings.measurement_time
-                                   : settings.measurement_relaxation_times * tau;
-    if (!(measurement > 0))
-      fail("the measurement time must be positive");
-    plan.n_samples = std::max<std::uint64_t>(
-        1,
-        static_cast<std::uint64_t>(std::llround(measurement / plan.sample_interval)));
-    const double max_lag = settings.max_lag > 0 ? settings.max_lag : 8.0 * tau;
-    plan.n_lags          = static_cast<unsigned int>(
-        std::min<double>(static_cast<double>(plan.n_samples - 1),
-                         std::llround(max_lag / plan.sample_interval)));
-    plan.burn_in_time = settings.burn_in_relaxation_times * tau;
-    plan.n_burn_in_chunks =
-        plan.burn_in_time > 0
-            ? std::max<std::uint64_t>(
-                  1, std::ceil(plan.burn_in_time / plan.sample_interval))
-            : 0;
-    plan.burn_in_chunk =
-        plan.n_burn_in_chunks > 0 ? plan.burn_in_time / plan.n_burn_in_chunks : 0.0;
-    plan.n_bins = settings.n_histogram_bins;
-    const double mean_norm =
-        std::hypot(theory.mean_velocity[0], theory.mean_velocity[1]);
-    plan.histogram_half_width =
-        settings.histogram_half_width > 0
-            ? settings.histogram_half_width
-            : 5.0 * std::sqrt(theory.T_tr / p.intruder_mass) + mean_norm;
-    plan.fft_length = fft_friendly_length(plan.n_samples + plan.n_lags);
-
+    const Plan plan        = make_plan(p, theory, settings);
     r.burn_in_time         = plan.burn_in_time;
     r.sample_interval      = plan.sample_interval;
     r.n_samples            = plan.n_samples;
@@ -954,23 +1048,7 @@ namespace granbath::monte_carlo
     r.histogram_half_width = plan.histogram_half_width;
     r.n_histogram_bins     = plan.n_bins;
 
-    Model m;
-    m.bath              = bath;
-    m.gas               = gas;
-    m.sampler           = CollisionSampler(p, gs);
-    m.ou                = BathTransition(p);
-    m.initial_mean      = theory.mean_velocity;
-    m.initial_deviation = std::sqrt(theory.T_tr / p.intruder_mass);
-    if (bath && gas)
-    {
-      const double du_x = theory.mean_velocity[0] - p.gas_mean_velocity[0];
-      const double du_y = theory.mean_velocity[1] - p.gas_mean_velocity[1];
-      choose_cap(
-          m,
-          std::sqrt(du_x * du_x + du_y * du_y + 2.0 * theory.T_tr / p.intruder_mass),
-          settings.bound_sigmas);
-    }
-
+    const Model m       = make_model(p, gs, theory, bath, gas, settings);
     r.candidate_horizon = m.cap;
     r.bound_margin      = m.margin;
 
@@ -987,26 +1065,10 @@ namespace granbath::monte_carlo
 
     std::vector<internal::BatchSums> batches(settings.n_batches);
     Progress                         progress;
-    progress.total   = settings.n_walkers * (plan.n_burn_in_chunks + plan.n_samples);
-    const auto start = std::chrono::steady_clock::now();
-    switch (engine)
-    {
-#if R123_USE_AES_NI
-    case RandomEngine::ars:
-      run_batches<ArsStream, ArsBlocks>(
-          m, plan, moments, settings, batches, n_threads, progress);
-      break;
-#endif
-    case RandomEngine::mt19937:
-      run_batches<MersenneStream>(
-          m, plan, moments, settings, batches, n_threads, progress);
-      break;
-    default:
-      run_batches<PhiloxStream, PhiloxBlocks>(
-          m, plan, moments, settings, batches, n_threads, progress);
-    }
-    r.wall_seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    progress.total = settings.n_walkers * (plan.n_burn_in_chunks + plan.n_samples);
+    const Stopwatch stopwatch;
+    run_engine(engine, m, plan, moments, settings, batches, n_threads, progress);
+    r.wall_seconds = stopwatch.seconds();
 
     internal::AnalysisContext ctx{};
     ctx.intruder_mass    = p.intruder_mass;
