@@ -1,17 +1,17 @@
 #pragma once
 // Exact Kramers-Moyal coefficients of the intruder-gas collision operator for a
 // Gaussian gas in d = 2 (Sarracino et al., Sec. 3 and Appendix, Eqs. (coefficients)
-// and (results); PHYSICS.md "Jump moments"). Pure functions of the physical
+// and (results); docs/physics.md "Jump moments"). Pure functions of the physical
 // parameters: no FE, no I/O. Physical units throughout.
 //
-// The collision process (PHYSICS.md, the paper's Eq. (Wtr2d) with Eq. (colrule)): a
+// The collision process (docs/physics.md, the paper's Eq. (Wtr2d) with Eq. (colrule)): a
 // gas grain of velocity v, Gaussian with mean u and variance
 // \f$ \sigma^2 = T_g/m \f$ per component, hits the intruder along the unit vector s
 // at rate density \f$ \chi (g\cdot s)_+ p(v)\, ds\, dv \f$, \f$ g = V - v \f$, and
 // the intruder jumps by \f$ \Delta V = -k (g\cdot s) s \f$ with the exact
 // \f$ k = (1+\alpha) m/(M+m) \f$ (not the paper's large-mass
 // \f$(1+\alpha)\epsilon^2\f$). The paper's \f$ 1/l_0 \f$ is read as \f$ \chi = g_2/l_0
-// \f$ (PHYSICS.md misprint 1).
+// \f$ (docs/physics.md misprint 1).
 //
 // After the s-integrals (\f$ \int ds (g\cdot s)_+ = 2|g| \f$,
 // \f$ \int ds (g\cdot s)_+^2 s = \frac43 |g| g \f$,

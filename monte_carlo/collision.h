@@ -1,5 +1,5 @@
 #pragma once
-// The two exact ingredients of a walker's dynamics (PHYSICS.md, "The exact
+// The two exact ingredients of a walker's dynamics (docs/physics.md, "The exact
 // collision process"), shared by the engine and its unit tests.
 //
 // 1. Gas collisions. For intruder velocity V and gas velocity v (g = V - v) the

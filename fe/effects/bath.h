@@ -3,7 +3,7 @@
 // M dV = -gamma_b V dt + sqrt(2 gamma_b T_b) dW, i.e. the flux
 // \f$ J = -(\gamma_b/M) V P - (\gamma_b T_b/M^2) \nabla_V P \f$
 // (the paper's B_tr prints gamma_b T_b/M in front of the Laplacian: a misprint,
-// the units need M^2; PHYSICS.md misprint 3).
+// the units need M^2; docs/physics.md misprint 3).
 #include <fe/effect.h>
 
 namespace granbath::effects

@@ -1,7 +1,7 @@
 #pragma once
 // Gas collisions with the exact (all-mass) Kramers-Moyal coefficients, truncated
 // at second order (the paper's Eq. (FP) with the coefficients of Eq. (results),
-// Appendix; PHYSICS.md "Jump moments"):
+// Appendix; docs/physics.md "Jump moments"):
 //   \f$ \partial_t P = -\partial_i (D^{(1)}_i P) + \partial_i\partial_j (D^{(2)}_{ij}
 //   P) \f$,
 // written in flux form, \f$ J = (D^{(1)} - \nabla\cdot D^{(2)}) P - D^{(2)} \nabla P

@@ -59,7 +59,7 @@ TEST(Foundation, StationaryPaperSceneMatchesLangevinTheory)
   const auto          d      = problem.diagnostics(problem.stationary_solution(), 0.0);
   const auto          theory = f.scene.reference_theory();
   EXPECT_NEAR(d.T_tr / theory.T_tr, 1.0, 1e-6);
-  EXPECT_NEAR(d.T_tr / 0.460669, 1.0, 1e-6); // PHYSICS.md's quoted paper value
+  EXPECT_NEAR(d.T_tr / 0.460669, 1.0, 1e-6); // docs/physics.md's quoted paper value
   EXPECT_NEAR(d.mass, 1.0, 1e-12);
   EXPECT_NEAR(d.a2, 0.0, 1e-9);
   EXPECT_LT(d.L1_stationary, 1e-9);

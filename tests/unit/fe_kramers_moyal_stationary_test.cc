@@ -6,10 +6,10 @@
 //    d ln P/dc = (D1_r (1 + 3k/2) - (gamma_b/M) c)/(D_par + gamma_b T_b/M^2)
 //    ((div D2)_r = -(3k/2) D1_r, kernels/kramers_moyal.h), integrated here by
 //    Gauss-Legendre quadrature over the same square domain as the FE mesh;
-//  - the large-mass expansion of PHYSICS.md ("Large mass"), worked out to
+//  - the large-mass expansion of docs/physics.md ("Large mass"), worked out to
 //    O(eps^2) for T_tr and a2 (docs/effect_kramers_moyal.md);
 //  - the force balance of the exact drag for u != 0 at M -> infinity;
-//  - the energy balance of PHYSICS.md, and its flux-form twin int 2 V.J.
+//  - the energy balance of docs/physics.md, and its flux-form twin int 2 V.J.
 // Every FE number printed here is quoted in docs/effect_kramers_moyal.md.
 #include <app/run.h>
 #include <app/scene.h>
@@ -32,7 +32,7 @@ namespace
 {
   using namespace granbath;
 
-  /// The paper's Fig. 1 physics (PHYSICS.md example) with a kramers-moyal gas.
+  /// The paper's Fig. 1 physics (docs/physics.md example) with a kramers-moyal gas.
   std::string
   scene_text(const double       M,
              const std::string &extra_physics  = "",
@@ -287,7 +287,7 @@ TEST(KramersMoyalStationary, AutomaticDomainIsConvergedAndSmallDomainWarns)
   std::filesystem::remove_all(dir);
 }
 
-// Large M: the operator tends to the Langevin one, and from PHYSICS.md's
+// Large M: the operator tends to the Langevin one, and from docs/physics.md's
 // O(eps^2) coefficients the zero-flux slope is -(M c/T_L)[1 + eps^2 (a0 + a1 q^2)],
 // q^2 = M c^2/T_g, with
 //   a0 = (gamma_g/Gamma)(3(1+alpha)/2 - 1) + 2 gamma_g T_g'/N,

@@ -20,7 +20,7 @@ namespace
 
 TEST(GasState, PaperNumbers)
 {
-  // PHYSICS.md: n = 24.98733, g2 = 1.012398, chi = 0.5059423, T_g = 0.4737136.
+  // docs/physics.md: n = 24.98733, g2 = 1.012398, chi = 0.5059423, T_g = 0.4737136.
   const auto s = gas_state(paper_parameters());
   EXPECT_NEAR(s.n, 24.98733, 5e-5);
   EXPECT_NEAR(s.g2, 1.012398, 5e-7);
@@ -91,7 +91,7 @@ TEST(GasState, EnskogOffSetsG2ToOne)
 
 TEST(Langevin, PaperNumbers)
 {
-  // PHYSICS.md: omega0 = 0.872869, gamma_g = 1.571163, T_tr = 0.460669, D_tr =
+  // docs/physics.md: omega0 = 0.872869, gamma_g = 1.571163, T_tr = 0.460669, D_tr =
   // 0.275658.
   const auto p = paper_parameters();
   const auto t = langevin_theory(p, gas_state(p), true, true);

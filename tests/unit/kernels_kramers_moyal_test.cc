@@ -5,7 +5,7 @@
 //   D1 = chi  int dv int ds (g.s)_+ (-k (g.s) s) p(v),
 //   D2 = chi/2 int dv int ds (g.s)_+ k^2 (g.s)^2 s s^T p(v),     g = V - v,
 // done by numerical quadrature, not from the closed forms. The s-integrals are the
-// exact 2D identities of PHYSICS.md (checked numerically below); the remaining
+// exact 2D identities of docs/physics.md (checked numerically below); the remaining
 // v-integral is done in polar coordinates about v = V (w = v - V, |g| = |w|), with
 // Gauss-Legendre panels in |w| and the trapezoidal rule in the angle (periodic
 // and analytic, so it converges exponentially). Everything else checks limits:
@@ -159,7 +159,7 @@ namespace
     return a;
   }
 
-  /// The jump moments from the averages, with the s-integrals of PHYSICS.md.
+  /// The jump moments from the averages, with the s-integrals of docs/physics.md.
   JumpMoments
   quadrature_moments(const PhysicalParameters &p,
                      const GasState           &gas,
@@ -653,7 +653,7 @@ TEST(KramersMoyal, LargeVelocityAsymptotics)
 
 TEST(KramersMoyal, LargeMassExpansion)
 {
-  // q = V/sqrt(T_g/M) fixed, eps^2 = m/M -> 0 (PHYSICS.md, the paper's Eq.
+  // q = V/sqrt(T_g/M) fixed, eps^2 = m/M -> 0 (docs/physics.md, the paper's Eq.
   // (largemass) with the O(eps^2) relative corrections):
   //   D1    = -omega0 (1+alpha) eps^2 V [1 + eps^2 (q^2/8 - 1)],
   //   Dpar  = (omega0/2)(T_g/m)(1+alpha)^2 eps^4 [1 + eps^2 (9 q^2/8 - 2)],
@@ -751,7 +751,7 @@ TEST(KramersMoyal, DiffusionTensorIsPositiveDefinite)
 
 TEST(KramersMoyal, CollisionFrequencyOverGaussianIntruder)
 {
-  // PHYSICS.md: over a Gaussian P(V) of temperature T_tr (u = 0),
+  // docs/physics.md: over a Gaussian P(V) of temperature T_tr (u = 0),
   // omega = int P r dV = chi sqrt(2 pi) sqrt(T_g/m + T_tr/M): the relative
   // velocity of two Gaussians is Gaussian. Radial Gauss-Legendre panels in |V|.
   const GaussLegendre gl(20);

@@ -1,6 +1,6 @@
 // Stationarity identities of the master equation, measured on the walkers and
 // evaluated with the kernels' exact jump moments at the sampled velocities:
-//  - energy balance (PHYSICS.md): 2<V.D1> + 2<tr D2> - 2(gamma_b/M)<|V|^2>
+//  - energy balance (docs/physics.md): 2<V.D1> + 2<tr D2> - 2(gamma_b/M)<|V|^2>
 //    + 2 d gamma_b T_b/M^2 = 0 (bath terms only with the bath);
 //  - jump second moment: <|Delta V|^2> per unit time = 2 <tr D2(V)>;
 //  - collision rate: accepted collisions per unit time = <r(V)>.

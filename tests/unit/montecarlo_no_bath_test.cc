@@ -1,7 +1,7 @@
 // Intruder without a bath, gas collisions only (alpha = 0.8; the gas itself is
 // still at the bath-driven T_g). The master equation's stationary state is then
 // exactly Maxwellian with T_tr = (1+alpha) M T_g/(2M + (1-alpha) m) for any M
-// (the effective-mass argument, PHYSICS.md), so a2 = 0. At M = m = 1 this is
+// (the effective-mass argument, docs/physics.md), so a2 = 0. At M = m = 1 this is
 // (1+alpha)/(3-alpha) T_g = 0.3876, 9% below the Langevin T_g' = (1+alpha)T_g/2: the
 // test also requires the measurement to exclude the Langevin value, i.e. to see
 // the finite-mass physics of the exact jump factor.

@@ -2,7 +2,7 @@
 // bath on): the exact master equation against the Langevin theory.
 //
 // How far from Langevin should the exact T_tr be? The large-mass expansion of the
-// jump moments (PHYSICS.md) adds relative O(eps^2) = 1% corrections to D1 and D2,
+// jump moments (docs/physics.md) adds relative O(eps^2) = 1% corrections to D1 and D2,
 // but in the energy balance they nearly cancel: inserting them with a Gaussian
 // P(V) gives Gamma dT = gamma_g eps^2 [T - T^2/(2T_g) + T_g'(3T/(2T_g) - 2)],
 // i.e. dT = +5.5e-5 (1.2e-4 relative). The test computes the same shift without
