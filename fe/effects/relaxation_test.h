@@ -18,6 +18,7 @@
 #include <deal.II/base/parameter_handler.h>
 
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <sstream>
 
@@ -41,13 +42,16 @@ namespace granbath::effects
     static void
     declare_parameters(dealii::ParameterHandler &prm)
     {
+      // Positive: the smallest normal double as the pattern's lower bound, so
+      // that 0 fails at parse time, before anything is written.
+      const double positive = std::numeric_limits<double>::min();
       prm.declare_entry("Rate",
                         "1",
-                        dealii::Patterns::Double(0),
+                        dealii::Patterns::Double(positive),
                         "nu, the rate of the jumps (1/time), > 0.");
       prm.declare_entry("Temperature",
                         "1",
-                        dealii::Patterns::Double(0),
+                        dealii::Patterns::Double(positive),
                         "T_0 of the target Gaussian (energy units), > 0.");
       prm.declare_entry("Mean velocity",
                         "0, 0",
