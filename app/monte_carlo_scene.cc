@@ -249,7 +249,7 @@ namespace granbath
   {
     monte_carlo_settings(scene);
     AssertThrow(scene.gas_model == "none" ||
-                    find_effect(scene.gas_model).role == EffectRole::physics,
+                    find_effect(scene.gas_model).role != EffectRole::test,
                 ExcMessage("Effects/Gas model = " + scene.gas_model +
                            " is a solver test, not a collision process the Monte Carlo "
                            "could sample; use a physics model (e.g. langevin) with "

@@ -7,12 +7,17 @@
 //  1. local fluxes: J = A(V) P - B(V) grad P (drift vector A, symmetric
 //     diffusion tensor B), L[P] = -div J (add_flux_coefficients);
 //  2. a local loss rate: L[P] = -r(V) P (add_loss_rate);
-//  3. a nonlocal gain integral: L[P](V) = int W(V' -> V) P(V') dV', here in
-//     separable form W(V' -> V) = sum_k target_k(V) source_k(V'), where each
-//     target_k is a probability density (integral 1): a jump process that, at
-//     the rate source_k(V'), sends the intruder to a velocity drawn from
-//     target_k (gain_terms()). Mass is conserved when the loss rate equals the
-//     sum of the source rates; the assembler keeps that exact discretely.
+//  3. a nonlocal gain integral: L[P](V) = int W(V' -> V) P(V') dV', either
+//     in separable form W(V' -> V) = sum_k target_k(V) source_k(V'), where
+//     each target_k is a probability density (integral 1): a jump process
+//     that, at the rate source_k(V'), sends the intruder to a velocity drawn
+//     from target_k (gain_terms()); mass is conserved when the loss rate
+//     equals the sum of the source rates, and the assembler keeps that exact
+//     discretely. Or as a general jump kernel of finite reach, gain and loss
+//     together (jump_kernel(): L[P] = int W(V' -> V) P(V') dV' - r(V) P(V),
+//     r = int W(V -> V') dV'), assembled in the weak form
+//     int phi L[P] = int P(V') int W(V' -> V' + D) (phi(V' + D) - phi(V')) dD dV',
+//     which conserves mass by construction (fe/jump_assembly.h).
 // The assembler (fokker_planck.cc) converts to scaled units, applies the
 // choice of unknown (P itself or P over a Gaussian) and builds the discrete
 // operator (fe/discrete_operator.h) in one Galerkin loop. Adding an effect
@@ -35,6 +40,7 @@
 #include <array>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace dealii
@@ -84,6 +90,8 @@ namespace granbath
     bool has_loss = false;
     /// Contributes a nonlocal gain integral (gain_terms()).
     bool has_gain = false;
+    /// Contributes a general jump kernel, gain and loss (jump_kernel()).
+    bool has_jump_kernel = false;
     /// Automatic domain sizing. 0: the stationary state decays like a
     /// Gaussian and 'Mesh/Number of thermal speeds' suffices. A positive
     /// value: the operator has heavier (e.g. power-law) tails, and the
@@ -108,6 +116,33 @@ namespace granbath
     /// source(V'), the rate (1/time) at which the intruder leaves V' by this term.
     virtual double
     source(const Vec2 &velocity) const = 0;
+  };
+
+  /// A jump kernel W(V -> V + D) of finite reach (physical units: rate per
+  /// unit area of jumps).
+  class JumpKernel
+  {
+  public:
+    virtual ~JumpKernel() = default;
+    /// W(V -> V + D).
+    virtual double
+    rate_density(const Vec2 &velocity, const Vec2 &jump) const = 0;
+    /// Jumps from V longer than this carry a negligible share of the rate
+    /// (the effect states how small).
+    virtual double
+    reach(const Vec2 &velocity) const = 0;
+    /// The length on which W varies along a ray from V (its width in |D|),
+    /// which sets the quadrature panels.
+    virtual double
+    width() const = 0;
+    /// Number of angular quadrature points a full circle of jumps of length
+    /// up to reach(V) needs for W alone (W is analytic in the angle).
+    virtual unsigned int
+    angular_points(const Vec2 &velocity) const = 0;
+    /// The jump lengths [q_min, q_max] along the unit \p direction outside
+    /// which W is negligible (the same share of the rate as beyond reach()).
+    virtual std::pair<double, double>
+    ray_support(const Vec2 &velocity, const Vec2 &direction) const = 0;
   };
 
   /// What an effect may know: the scene's physical constants and derived gas
@@ -163,6 +198,14 @@ namespace granbath
     gain_terms() const
     {
       return {};
+    }
+
+    /// The effect's jump kernel (properties().has_jump_kernel), living as
+    /// long as the effect; null if none.
+    virtual const JumpKernel *
+    jump_kernel() const
+    {
+      return nullptr;
     }
   };
 } // namespace granbath

@@ -1,6 +1,7 @@
 #include "effect_registry.h"
 
 #include <fe/effects/bath.h>
+#include <fe/effects/boltzmann_gas.h>
 #include <fe/effects/kramers_moyal_gas.h>
 #include <fe/effects/langevin_gas.h>
 #include <fe/effects/relaxation_test.h>
@@ -54,6 +55,13 @@ namespace granbath
          effects::KramersMoyalGas::description,
          effects::KramersMoyalGas::declare_parameters,
          effects::KramersMoyalGas::create},
+        {"boltzmann",
+         S::gas_model,
+         R::experimental,
+         "",
+         effects::BoltzmannGas::description,
+         no_parameters,
+         make<effects::BoltzmannGas>},
         {"relaxation-test",
          S::gas_model,
          R::test,
@@ -86,6 +94,9 @@ namespace granbath
       text += "; '" + e.name + "' = " + e.description;
       if (e.role == EffectRole::test)
         text += " [solver test, not a physics model]";
+      if (e.role == EffectRole::experimental)
+        text +=
+            " [experimental: under validation, not compared; docs/effect_boltzmann.md]";
     }
     text += ". Task = compare runs every physics model.";
     return text;

@@ -27,8 +27,9 @@ namespace granbath
 
   enum class EffectRole
   {
-    physics, ///< a model of the paper's physics: compared, documented
-    test     ///< a closed-form check of the solver machinery (not compared)
+    physics,      ///< a model of the paper's physics: compared, documented
+    experimental, ///< physics still under validation: runs, not compared yet
+    test          ///< a closed-form check of the solver machinery (not compared)
   };
 
   struct EffectEntry

@@ -1,6 +1,7 @@
 #include "fokker_planck.h"
 
 #include <fe/effect_registry.h>
+#include <fe/jump_assembly.h>
 #include <fe/velocity_mesh.h>
 #include <kernels/stopwatch.h>
 
@@ -87,6 +88,7 @@ namespace granbath
         all.has_fluxes           = all.has_fluxes || p.has_fluxes;
         all.has_loss             = all.has_loss || p.has_loss;
         all.has_gain             = all.has_gain || p.has_gain;
+        all.has_jump_kernel      = all.has_jump_kernel || p.has_jump_kernel;
         if (p.tail_tolerance > 0)
           all.tail_tolerance = all.tail_tolerance > 0
                                    ? std::min(all.tail_tolerance, p.tail_tolerance)
@@ -269,6 +271,11 @@ namespace granbath
 
     DynamicSparsityPattern dsp(dof_handler.n_dofs());
     DoFTools::make_sparsity_pattern(dof_handler, dsp);
+    // A jump kernel couples every cell with those within its reach; the mass
+    // matrix shares the pattern, so that M - gamma K needs no second one.
+    for (const auto &e : effects)
+      if (e->jump_kernel() != nullptr)
+        add_jump_sparsity(dof_handler, *e->jump_kernel(), scaled.velocity, dsp);
     sparsity.copy_from(dsp);
     mass.reinit(sparsity);
     op.reinit(sparsity);
@@ -503,6 +510,16 @@ namespace granbath
       }
     }
     normalise_gain();
+    for (const auto &e : effects)
+      if (e->jump_kernel() != nullptr)
+        assemble_jump_kernel(
+            dof_handler,
+            fe,
+            *e->jump_kernel(),
+            scaled.velocity,
+            scaled.time,
+            [this](const Point<2> &v) { return weight(v); },
+            op.sparse());
     assembly_seconds = stopwatch.seconds();
   }
 

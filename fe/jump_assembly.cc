@@ -1,0 +1,477 @@
+#include "jump_assembly.h"
+
+#include <kernels/stopwatch.h>
+
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/lac/full_matrix.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <mutex>
+#include <stdexcept>
+#include <thread>
+#include <vector>
+
+namespace granbath
+{
+  using namespace dealii;
+
+  namespace
+  {
+    using Cell = DoFHandler<2>::active_cell_iterator;
+
+    /// The mesh as a tensor grid: breakpoints per axis and the cell at (ix, iy).
+    class TensorGrid
+    {
+    public:
+      explicit TensorGrid(const DoFHandler<2> &dof_handler)
+      {
+        for (const auto &v : dof_handler.get_triangulation().get_vertices())
+        {
+          x.push_back(v[0]);
+          y.push_back(v[1]);
+        }
+        for (auto *axis : {&x, &y})
+        {
+          std::sort(axis->begin(), axis->end());
+          axis->erase(std::unique(axis->begin(),
+                                  axis->end(),
+                                  [](double a, double b) {
+                                    return std::abs(a - b) <= 1e-12 * (1 + std::abs(a));
+                                  }),
+                      axis->end());
+        }
+        cells.resize((x.size() - 1) * (y.size() - 1));
+        for (const auto &cell : dof_handler.active_cell_iterators())
+        {
+          const Point<2> c  = cell->center();
+          const auto     ix = index(x, c[0]), iy = index(y, c[1]);
+          cells[ix + (x.size() - 1) * iy] = cell;
+        }
+        if (dof_handler.get_triangulation().n_active_cells() != cells.size())
+          throw std::logic_error("jump assembly: the mesh is not a tensor grid");
+      }
+
+      /// Cell indices [first, last] along \p axis overlapping [lo, hi].
+      static std::pair<unsigned int, unsigned int>
+      range(const std::vector<double> &axis, const double lo, const double hi)
+      {
+        return {index(axis, lo), index(axis, hi)};
+      }
+
+      const Cell &
+      at(const unsigned int ix, const unsigned int iy) const
+      {
+        return cells[ix + (x.size() - 1) * iy];
+      }
+
+      std::vector<double> x, y;
+
+    private:
+      static unsigned int
+      index(const std::vector<double> &axis, const double v)
+      {
+        const auto it = std::upper_bound(axis.begin(), axis.end(), v);
+        const long i  = static_cast<long>(it - axis.begin()) - 1;
+        const long n  = static_cast<long>(axis.size()) - 2;
+        return static_cast<unsigned int>(std::clamp(i, 0L, n));
+      }
+
+      std::vector<Cell> cells;
+    };
+
+    /// phi_i at a unit point as a tensor product of 1D Lagrange polynomials
+    /// on FE_Q's support points (checked against FE_Q::shape_value).
+    class TensorBasis
+    {
+    public:
+      explicit TensorBasis(const FE_Q<2> &fe) : n1(fe.degree + 1)
+      {
+        const auto &support = fe.get_unit_support_points();
+        for (const auto &p : support)
+          nodes.push_back(p[0]);
+        std::sort(nodes.begin(), nodes.end());
+        nodes.erase(std::unique(nodes.begin(),
+                                nodes.end(),
+                                [](double a, double b)
+                                { return std::abs(a - b) < 1e-12; }),
+                    nodes.end());
+        if (nodes.size() != n1)
+          throw std::logic_error("jump assembly: unexpected FE_Q support points");
+        const auto find = [this](const double v)
+        {
+          unsigned int best = 0;
+          for (unsigned int a = 1; a < n1; ++a)
+            if (std::abs(nodes[a] - v) < std::abs(nodes[best] - v))
+              best = a;
+          return best;
+        };
+        for (const auto &p : support)
+        {
+          ax.push_back(find(p[0]));
+          ay.push_back(find(p[1]));
+        }
+        std::vector<double> values(support.size());
+        for (const Point<2> test : {Point<2>(0.13, 0.71), Point<2>(0.92, 0.05)})
+        {
+          evaluate(test, values.data());
+          for (unsigned int i = 0; i < support.size(); ++i)
+            if (std::abs(values[i] - fe.shape_value(i, test)) > 1e-12)
+              throw std::logic_error("jump assembly: tensor basis differs from FE_Q");
+        }
+      }
+
+      unsigned int
+      size() const
+      {
+        return ax.size();
+      }
+
+      void
+      evaluate(const Point<2> &unit, double *out) const
+      {
+        double lx[16], ly[16];
+        lagrange(unit[0], lx);
+        lagrange(unit[1], ly);
+        for (unsigned int i = 0; i < ax.size(); ++i)
+          out[i] = lx[ax[i]] * ly[ay[i]];
+      }
+
+    private:
+      void
+      lagrange(const double t, double *out) const
+      {
+        for (unsigned int a = 0; a < n1; ++a)
+        {
+          double l = 1;
+          for (unsigned int b = 0; b < n1; ++b)
+            if (b != a)
+              l *= (t - nodes[b]) / (nodes[a] - nodes[b]);
+          out[a] = l;
+        }
+      }
+
+      unsigned int              n1;
+      std::vector<double>       nodes;
+      std::vector<unsigned int> ax, ay;
+    };
+
+    /// Gauss-Legendre rules on [0, 1], by point count.
+    class GaussTables
+    {
+    public:
+      const Quadrature<1> &
+      operator()(const unsigned int n)
+      {
+        if (rules.size() <= n)
+          rules.resize(n + 1);
+        if (rules[n].size() == 0)
+          rules[n] = QGauss<1>(n);
+        return rules[n];
+      }
+
+    private:
+      std::vector<Quadrature<1>> rules;
+    };
+
+    constexpr unsigned int n_radial      = 8;  ///< Gauss points per radial panel
+    constexpr unsigned int n_angular_min = 8;  ///< per angular segment
+    constexpr unsigned int n_strip       = 12; ///< outer points across an edge strip
+
+    /// Everything one thread needs.
+    struct Worker
+    {
+      const TensorGrid   &grid;
+      const TensorBasis  &basis;
+      const JumpKernel   &kernel;
+      double              vu, kernel_scale; ///< velocity unit; tau vu^2
+      GaussTables         gauss;
+      std::vector<double> phi;
+      unsigned long       evaluations = 0;
+
+      /// Add to g (indexed through row_of) the integral over the target cell
+      /// (ix, iy) within radius R of v of W' phi_i, and return the integral
+      /// of W' there.
+      double
+      target_cell(const Point<2>                       &v,
+                  const Vec2                           &V,
+                  const unsigned int                    ix,
+                  const unsigned int                    iy,
+                  const double                          R,
+                  const double                          width,
+                  const unsigned int                    n_full,
+                  const std::vector<int>               &row_of,
+                  std::vector<double>                  &g,
+                  std::vector<types::global_dof_index> &dofs)
+      {
+        const double x0 = grid.x[ix], x1 = grid.x[ix + 1], y0 = grid.y[iy],
+                     y1 = grid.y[iy + 1];
+        // Nearest point of the cell: beyond the reach nothing to do.
+        const double dx = std::max({x0 - v[0], 0.0, v[0] - x1});
+        const double dy = std::max({y0 - v[1], 0.0, v[1] - y1});
+        if (dx * dx + dy * dy >= R * R)
+          return 0.0;
+        const Cell &cell = grid.at(ix, iy);
+        cell->get_dof_indices(dofs);
+
+        const bool inside     = dx == 0.0 && dy == 0.0;
+        double     corners[4] = {std::atan2(y0 - v[1], x0 - v[0]),
+                                 std::atan2(y0 - v[1], x1 - v[0]),
+                                 std::atan2(y1 - v[1], x1 - v[0]),
+                                 std::atan2(y1 - v[1], x0 - v[0])};
+        std::vector<std::pair<double, double>> segments;
+        if (inside)
+        {
+          std::sort(corners, corners + 4);
+          for (unsigned int k = 0; k < 4; ++k)
+            segments.emplace_back(corners[k],
+                                  k < 3 ? corners[k + 1] : corners[0] + 2 * M_PI);
+        }
+        else
+        {
+          const double centre =
+              std::atan2(0.5 * (y0 + y1) - v[1], 0.5 * (x0 + x1) - v[0]);
+          for (auto &c : corners)
+            c = centre + std::remainder(c - centre, 2 * M_PI);
+          std::sort(corners, corners + 4);
+          for (unsigned int k = 0; k < 3; ++k)
+            segments.emplace_back(corners[k], corners[k + 1]);
+        }
+
+        double total = 0;
+        for (const auto &[a, b] : segments)
+        {
+          if (!(b > a))
+            continue;
+          const unsigned int n_theta = std::max(
+              n_angular_min,
+              static_cast<unsigned int>(std::ceil(n_full * (b - a) / (2 * M_PI))));
+          const Quadrature<1> &qt = gauss(std::min(n_theta, 96u));
+          for (unsigned int it = 0; it < qt.size(); ++it)
+          {
+            const double theta = a + (b - a) * qt.point(it)[0];
+            const double ex = std::cos(theta), ey = std::sin(theta);
+            double       t_lo = 0, t_hi = R;
+            if (ex != 0)
+            {
+              const double t1 = (x0 - v[0]) / ex, t2 = (x1 - v[0]) / ex;
+              t_lo = std::max(t_lo, std::min(t1, t2));
+              t_hi = std::min(t_hi, std::max(t1, t2));
+            }
+            if (ey != 0)
+            {
+              const double t1 = (y0 - v[1]) / ey, t2 = (y1 - v[1]) / ey;
+              t_lo = std::max(t_lo, std::min(t1, t2));
+              t_hi = std::min(t_hi, std::max(t1, t2));
+            }
+            // Only where W matters along this ray (exp(-49/2) of W_max outside).
+            const auto support = kernel.ray_support(V, Vec2{{ex, ey}});
+            t_lo               = std::max(t_lo, support.first / vu);
+            t_hi               = std::min(t_hi, support.second / vu);
+            if (!(t_hi > t_lo))
+              continue;
+            const unsigned int n_panels = std::max(
+                1u, static_cast<unsigned int>(std::ceil((t_hi - t_lo) / width)));
+            const double         panel   = (t_hi - t_lo) / n_panels;
+            const Quadrature<1> &qr      = gauss(n_radial);
+            const double         w_theta = (b - a) * qt.weight(it);
+            for (unsigned int pnl = 0; pnl < n_panels; ++pnl)
+              for (unsigned int ir = 0; ir < qr.size(); ++ir)
+              {
+                const double t = t_lo + panel * (pnl + qr.point(ir)[0]);
+                const double W =
+                    kernel.rate_density(V, Vec2{{t * vu * ex, t * vu * ey}}) *
+                    kernel_scale;
+                ++evaluations;
+                const double weight = w_theta * panel * qr.weight(ir) * t * W;
+                if (weight == 0)
+                  continue;
+                const Point<2> unit(
+                    std::clamp((v[0] + t * ex - x0) / (x1 - x0), 0.0, 1.0),
+                    std::clamp((v[1] + t * ey - y0) / (y1 - y0), 0.0, 1.0));
+                basis.evaluate(unit, phi.data());
+                for (unsigned int i = 0; i < dofs.size(); ++i)
+                  g[row_of[dofs[i]]] += weight * phi[i];
+                total += weight;
+              }
+          }
+        }
+        return total;
+      }
+    };
+
+    /// Outer rule in one axis of a source cell: Gauss in the core and, when
+    /// the reach is below half the cell, separate rules across the two edge
+    /// strips, where g varies on the kernel's scale (the jumps that cross
+    /// into the neighbour cell see its polynomial).
+    std::vector<std::pair<double, double>>
+    outer_rule(const double       lo,
+               const double       hi,
+               const double       R,
+               const unsigned int n_core,
+               GaussTables       &gauss)
+    {
+      std::vector<std::pair<double, double>> rule; // (point, weight)
+      const auto add = [&](const double a, const double b, const unsigned int n)
+      {
+        const Quadrature<1> &q = gauss(n);
+        for (unsigned int i = 0; i < q.size(); ++i)
+          rule.emplace_back(a + (b - a) * q.point(i)[0], (b - a) * q.weight(i));
+      };
+      if (2 * R < hi - lo)
+      {
+        add(lo, lo + R, n_strip);
+        add(lo + R, hi - R, n_core);
+        add(hi - R, hi, n_strip);
+      }
+      else
+        add(lo, hi, n_core);
+      return rule;
+    }
+
+    /// Largest reach (scaled) over a cell: the reach is convex in V, so at a corner.
+    double
+    cell_reach(const JumpKernel &kernel, const Cell &cell, const double vu)
+    {
+      double R = 0;
+      for (unsigned int k = 0; k < 4; ++k)
+      {
+        const Point<2> p = cell->vertex(k);
+        R                = std::max(R, kernel.reach(Vec2{{p[0] * vu, p[1] * vu}}) / vu);
+      }
+      return R;
+    }
+  } // namespace
+
+  void
+  add_jump_sparsity(const DoFHandler<2>    &dof_handler,
+                    const JumpKernel       &kernel,
+                    const double            velocity_unit,
+                    DynamicSparsityPattern &dsp)
+  {
+    const TensorGrid                     grid(dof_handler);
+    const unsigned int                   n = dof_handler.get_fe().n_dofs_per_cell();
+    std::vector<types::global_dof_index> source(n), target(n);
+    for (const auto &cell : dof_handler.active_cell_iterators())
+    {
+      const double   R  = cell_reach(kernel, cell, velocity_unit);
+      const Point<2> lo = cell->vertex(0), hi = cell->vertex(3);
+      const auto     rx = TensorGrid::range(grid.x, lo[0] - R, hi[0] + R);
+      const auto     ry = TensorGrid::range(grid.y, lo[1] - R, hi[1] + R);
+      cell->get_dof_indices(source);
+      for (unsigned int ix = rx.first; ix <= rx.second; ++ix)
+        for (unsigned int iy = ry.first; iy <= ry.second; ++iy)
+        {
+          grid.at(ix, iy)->get_dof_indices(target);
+          for (const auto i : target)
+            dsp.add_entries(i, source.begin(), source.end());
+        }
+    }
+  }
+
+  JumpAssemblyStatistics
+  assemble_jump_kernel(const DoFHandler<2>                           &dof_handler,
+                       const FE_Q<2>                                 &fe,
+                       const JumpKernel                              &kernel,
+                       const double                                   velocity_unit,
+                       const double                                   time_unit,
+                       const std::function<double(const Point<2> &)> &weight,
+                       SparseMatrix<double>                          &K)
+  {
+    const Stopwatch   stopwatch;
+    const TensorGrid  grid(dof_handler);
+    const TensorBasis basis(fe);
+    std::vector<Cell> cells;
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      cells.push_back(cell);
+
+    std::atomic<std::size_t>   next{0};
+    std::atomic<unsigned long> evaluations{0};
+    std::mutex                 add_mutex;
+    const auto                 work = [&]()
+    {
+      Worker                               w{grid,
+               basis,
+               kernel,
+               velocity_unit,
+               time_unit * velocity_unit * velocity_unit,
+               {},
+               std::vector<double>(basis.size()),
+               0};
+      std::vector<int>                     row_of(dof_handler.n_dofs(), -1);
+      std::vector<types::global_dof_index> rows, source(basis.size()),
+          target(basis.size());
+      const double width = kernel.width() / velocity_unit;
+      for (std::size_t c = next++; c < cells.size(); c = next++)
+      {
+        const Cell    &cell = cells[c];
+        const double   R    = cell_reach(kernel, cell, velocity_unit);
+        const Point<2> lo = cell->vertex(0), hi = cell->vertex(3);
+        cell->get_dof_indices(source);
+        // Rows: the dofs of every cell within reach (the source cell first).
+        rows.clear();
+        const auto rx = TensorGrid::range(grid.x, lo[0] - R, hi[0] + R);
+        const auto ry = TensorGrid::range(grid.y, lo[1] - R, hi[1] + R);
+        for (unsigned int ix = rx.first; ix <= rx.second; ++ix)
+          for (unsigned int iy = ry.first; iy <= ry.second; ++iy)
+          {
+            grid.at(ix, iy)->get_dof_indices(target);
+            for (const auto i : target)
+              if (row_of[i] < 0)
+              {
+                row_of[i] = rows.size();
+                rows.push_back(i);
+              }
+          }
+        const auto          qx = outer_rule(lo[0], hi[0], R, fe.degree + 2, w.gauss);
+        const auto          qy = outer_rule(lo[1], hi[1], R, fe.degree + 2, w.gauss);
+        FullMatrix<double>  local(rows.size(), source.size());
+        std::vector<double> g(rows.size()), phi_source(basis.size());
+        for (const auto &[px, wx] : qx)
+          for (const auto &[py, wy] : qy)
+          {
+            const Point<2> v(px, py);
+            const Vec2     V{{px * velocity_unit, py * velocity_unit}};
+            const double   Rv     = kernel.reach(V) / velocity_unit;
+            const auto     n_full = kernel.angular_points(V);
+            std::fill(g.begin(), g.end(), 0.0);
+            const auto tx   = TensorGrid::range(grid.x, px - Rv, px + Rv);
+            const auto ty   = TensorGrid::range(grid.y, py - Rv, py + Rv);
+            double     r_in = 0;
+            for (unsigned int ix = tx.first; ix <= tx.second; ++ix)
+              for (unsigned int iy = ty.first; iy <= ty.second; ++iy)
+                r_in +=
+                    w.target_cell(v, V, ix, iy, Rv, width, n_full, row_of, g, target);
+            const Point<2> unit((px - lo[0]) / (hi[0] - lo[0]),
+                                (py - lo[1]) / (hi[1] - lo[1]));
+            basis.evaluate(unit, phi_source.data());
+            for (unsigned int j = 0; j < source.size(); ++j)
+              g[row_of[source[j]]] -= r_in * phi_source[j];
+            const double Jw = wx * wy * weight(v);
+            for (unsigned int r = 0; r < rows.size(); ++r)
+              if (g[r] != 0)
+                for (unsigned int j = 0; j < source.size(); ++j)
+                  local(r, j) += g[r] * Jw * phi_source[j];
+          }
+        {
+          const std::lock_guard<std::mutex> lock(add_mutex);
+          K.add(rows, source, local);
+        }
+        for (const auto i : rows)
+          row_of[i] = -1;
+      }
+      evaluations += w.evaluations;
+    };
+    std::vector<std::thread> threads;
+    const unsigned int       n_threads =
+        std::max(1u, std::min(2u, std::thread::hardware_concurrency()));
+    for (unsigned int t = 1; t < n_threads; ++t)
+      threads.emplace_back(work);
+    work();
+    for (auto &t : threads)
+      t.join();
+    return {stopwatch.seconds(), evaluations.load()};
+  }
+} // namespace granbath
