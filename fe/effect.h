@@ -99,6 +99,11 @@ namespace granbath
     /// estimated from the zero-flux radial profile of the active effects'
     /// fluxes (FokkerPlanckProblem::tail_radius; needs has_fluxes).
     double tail_tolerance = 0.0;
+    /// The scene entry that sets tail_tolerance, e.g. "Effects/Kramers-Moyal/
+    /// Domain tail tolerance". In the union of the active effects
+    /// (FokkerPlanckProblem::properties()) it is the advice for a domain too
+    /// small: "for <effect>, lower <entry>" per heavy-tailed effect.
+    std::string tail_parameter;
     /// Further distributions the automatic domain must cover (e.g. the
     /// target of a relaxation kernel).
     std::vector<CoveredGaussian> covered;

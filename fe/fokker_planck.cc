@@ -89,6 +89,10 @@ namespace granbath
         all.has_loss             = all.has_loss || p.has_loss;
         all.has_gain             = all.has_gain || p.has_gain;
         all.has_jump_kernel      = all.has_jump_kernel || p.has_jump_kernel;
+        if (!p.tail_parameter.empty())
+          all.tail_parameter =
+              (all.tail_parameter.empty() ? "" : all.tail_parameter + ", ") + "for " +
+              e->name() + ", lower " + p.tail_parameter;
         if (p.tail_tolerance > 0)
           all.tail_tolerance = all.tail_tolerance > 0
                                    ? std::min(all.tail_tolerance, p.tail_tolerance)

@@ -198,12 +198,14 @@ namespace granbath::tasks
 
     /// Domain truncation: the outer shell of the domain (beyond 80% of the half
     /// width) should carry a negligible share of the answer. For the power-law
-    /// tails of the kramers-moyal model the relative error of a2 is about 3
+    /// tails of heavy-tailed models (kramers-moyal) the relative error of a2 is about 3
     /// times the shell's share of the fourth moment (measured at M = 2:
     /// docs/effect_kramers_moyal.md), so 3e-4 keeps a2 to about 1e-3; 1e-6 of
     /// the probability in the shell bounds the error of T_tr and the mass.
     void
-    check_domain(RunRecord &record, const Diagnostics &last)
+    check_domain(RunRecord                 &record,
+                 const FokkerPlanckProblem &problem,
+                 const Diagnostics         &last)
     {
       if (last.boundary_fourth_moment_share <= 3e-4 &&
           last.boundary_probability <= 1e-6)
@@ -214,8 +216,9 @@ namespace granbath::tasks
         << last.boundary_fourth_moment_share
         << " of <|V - <V>|^4>: T_tr and a2 may carry a domain-truncation error "
            "of that order (a few times it for a power-law tail); enlarge "
-           "Mesh/Domain half width (or, for kramers-moyal, lower "
-           "Effects/Kramers-Moyal/Domain tail tolerance)";
+           "Mesh/Domain half width";
+      if (!problem.properties().tail_parameter.empty())
+        w << " (or, " << problem.properties().tail_parameter << ")";
       record.warn(w.str());
     }
 
@@ -278,7 +281,7 @@ namespace granbath::tasks
       announce(record, scene, problem);
       const Outcome outcome = stationary ? solve_stationary(record, scene, problem)
                                          : evolve_in_time(record, scene, problem);
-      check_domain(record, outcome.last);
+      check_domain(record, problem, outcome.last);
       add_results(record.summary(), scene, problem, outcome);
       record.add_file("timeseries.csv", outcome.timeseries);
       const double wall    = record.elapsed_seconds();

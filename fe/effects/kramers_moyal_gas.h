@@ -47,6 +47,7 @@ namespace granbath::effects
       EffectProperties p;
       p.has_fluxes     = true;
       p.tail_tolerance = tolerance;
+      p.tail_parameter = "Effects/Kramers-Moyal/Domain tail tolerance";
       return p;
     }
     double
