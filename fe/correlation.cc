@@ -135,7 +135,7 @@ namespace granbath
     }
 
     /// C_k(t) = x^T M e^{tA} y0 at \p times (scaled) by shift-invert Arnoldi
-    /// (see fe_correlation.h); also with the first 3/4 of the basis, for the
+    /// (see correlation.h); also with the first 3/4 of the basis, for the
     /// error estimate.
     void
     krylov_correlation(const SparseMatrix<double> &M,
