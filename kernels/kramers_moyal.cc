@@ -188,6 +188,12 @@ namespace granbath::kernels
   }
 
   double
+  energy_rate(const Vec2 &V, const JumpMoments &m)
+  {
+    return 2.0 * (V[0] * m.D1[0] + V[1] * m.D1[1]) + 2.0 * (m.D2[0][0] + m.D2[1][1]);
+  }
+
+  double
   kramers_moyal_tail_exponent(const PhysicalParameters &p)
   {
     const double k = jump_factor(p);

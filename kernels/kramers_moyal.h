@@ -4,14 +4,13 @@
 // and (results); docs/physics.md "Jump moments"). Pure functions of the physical
 // parameters: no FE, no I/O. Physical units throughout.
 //
-// The collision process (docs/physics.md, the paper's Eq. (Wtr2d) with Eq. (colrule)): a
-// gas grain of velocity v, Gaussian with mean u and variance
-// \f$ \sigma^2 = T_g/m \f$ per component, hits the intruder along the unit vector s
-// at rate density \f$ \chi (g\cdot s)_+ p(v)\, ds\, dv \f$, \f$ g = V - v \f$, and
-// the intruder jumps by \f$ \Delta V = -k (g\cdot s) s \f$ with the exact
-// \f$ k = (1+\alpha) m/(M+m) \f$ (not the paper's large-mass
-// \f$(1+\alpha)\epsilon^2\f$). The paper's \f$ 1/l_0 \f$ is read as \f$ \chi = g_2/l_0
-// \f$ (docs/physics.md misprint 1).
+// The collision process (docs/physics.md, the paper's Eq. (Wtr2d) with Eq. (colrule)):
+// a gas grain of velocity v, Gaussian with mean u and variance \f$ \sigma^2 = T_g/m \f$
+// per component, hits the intruder along the unit vector s at rate density \f$ \chi
+// (g\cdot s)_+ p(v)\, ds\, dv \f$, \f$ g = V - v \f$, and the intruder jumps by \f$
+// \Delta V = -k (g\cdot s) s \f$ with the exact \f$ k = (1+\alpha) m/(M+m) \f$ (not the
+// paper's large-mass \f$(1+\alpha)\epsilon^2\f$). The paper's \f$ 1/l_0 \f$ is read as
+// \f$ \chi = g_2/l_0 \f$ (docs/physics.md misprint 1).
 //
 // After the s-integrals (\f$ \int ds (g\cdot s)_+ = 2|g| \f$,
 // \f$ \int ds (g\cdot s)_+^2 s = \frac43 |g| g \f$,
@@ -132,6 +131,12 @@ namespace granbath::kernels
     double drift_scale; ///< (2/3) k chi sqrt(pi/2) sigma
     double diff_scale;  ///< K = k^2 chi sqrt(pi/2) sigma^3
   };
+
+  /// The contribution of a jump process to d<|V|^2>/dt at velocity V:
+  /// \f$ \int |V'|^2 L[\delta_V] dV' = 2 V\cdot D^{(1)} + 2\,\mathrm{tr} D^{(2)} \f$
+  /// (docs/physics.md, energy balance), from the jump moments \p m at V.
+  double
+  energy_rate(const Vec2 &V, const JumpMoments &m);
 
   /// Large-|V| exponent of the stationary radial density of the KM-2 truncated
   /// Fokker-Planck operator (gas coefficients above plus the bath), u = 0,

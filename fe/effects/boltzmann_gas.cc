@@ -39,10 +39,8 @@ namespace granbath::effects
   double
   BoltzmannGas::energy_rate(const Vec2 &velocity) const
   {
-    // int |V'|^2 L[delta_V] dV' = 2 V.D1 + 2 tr D2, with the exact moments of W.
-    const kernels::JumpMoments m = moments(velocity);
-    return 2.0 * (velocity[0] * m.D1[0] + velocity[1] * m.D1[1]) +
-           2.0 * (m.D2[0][0] + m.D2[1][1]);
+    // With the exact moments of W.
+    return kernels::energy_rate(velocity, moments(velocity));
   }
 
   double

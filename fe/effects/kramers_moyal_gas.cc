@@ -58,10 +58,7 @@ namespace granbath::effects
   double
   KramersMoyalGas::energy_rate(const Vec2 &velocity) const
   {
-    // int |V'|^2 L[delta_V] dV' = 2 V.D1 + 2 tr D2 (docs/physics.md energy balance).
-    const kernels::JumpMoments m = coefficients(velocity);
-    return 2.0 * (velocity[0] * m.D1[0] + velocity[1] * m.D1[1]) +
-           2.0 * (m.D2[0][0] + m.D2[1][1]);
+    return kernels::energy_rate(velocity, coefficients(velocity));
   }
 
   void
