@@ -62,11 +62,9 @@ namespace granbath::effects
     static std::unique_ptr<Effect>
     create(const EffectContext &context, dealii::ParameterHandler &prm)
     {
+      // Positive by the patterns (declare_parameters).
       const double rate        = prm.get_double("Rate");
       const double temperature = prm.get_double("Temperature");
-      AssertThrow(rate > 0 && temperature > 0,
-                  dealii::ExcMessage("Effects/Relaxation test/Rate and Temperature "
-                                     "must be positive."));
       const auto parts = dealii::Utilities::split_string_list(prm.get("Mean velocity"));
       const Vec2 mean{{dealii::Utilities::string_to_double(parts[0]),
                        dealii::Utilities::string_to_double(parts[1])}};
