@@ -176,9 +176,18 @@ namespace granbath
       std::vector<Quadrature<1>> rules;
     };
 
-    constexpr unsigned int n_radial      = 8;  ///< Gauss points per radial panel
-    constexpr unsigned int n_angular_min = 8;  ///< per angular segment
-    constexpr unsigned int n_strip       = 12; ///< outer points across an edge strip
+    // Inner rule (measured in docs/effect_boltzmann.md, "Where the error
+    // came from"): the angular rule is what limits the accuracy, and only
+    // near the source point, where W's dependence on the direction of the
+    // jump (D = 0) meets the cell's edges: the cell holding the source point
+    // gets 32 points per angular segment, the cells within half a cell of it
+    // 16, the rest 6.
+    constexpr unsigned int n_radial        = 6;  ///< Gauss points per radial panel
+    constexpr unsigned int n_angular_own   = 32; ///< per segment, the source's cell
+    constexpr unsigned int n_angular_close = 16; ///< cells within half a cell
+    constexpr unsigned int n_angular_min   = 6;  ///< per segment, other cells
+    constexpr double       close_fraction  = 0.5;
+    constexpr unsigned int n_strip         = 12; ///< outer points across an edge strip
 
     /// Everything one thread needs.
     struct Worker
@@ -245,8 +254,10 @@ namespace granbath
         {
           if (!(b > a))
             continue;
+          const bool close = std::sqrt(dx * dx + dy * dy) <
+                             close_fraction * std::min(x1 - x0, y1 - y0);
           const unsigned int n_theta = std::max(
-              n_angular_min,
+              inside ? n_angular_own : (close ? n_angular_close : n_angular_min),
               static_cast<unsigned int>(std::ceil(n_full * (b - a) / (2 * M_PI))));
           const Quadrature<1> &qt = gauss(std::min(n_theta, 96u));
           for (unsigned int it = 0; it < qt.size(); ++it)

@@ -6,6 +6,12 @@
 //    and without the bath; the Gaussian-ratio unknown holds it exactly in the
 //    FE space (h = 1), so what is left is the quadrature of the operator.
 //  - No bath: the Maxwellian at T* = (1+alpha) M T_g/(2M + (1-alpha) m).
+// On a finite domain the jumps that would leave it are dropped from gain and
+// loss alike, so detailed balance W(V'->V) G(V') = W(V->V') G(V) makes the
+// Maxwellian restricted to the domain the exact stationary state of the
+// truncated problem (and the bath's zero-flux boundary holds it too): the
+// tests compare with its moments (truncated_maxwellian below), so what they
+// measure is the operator's quadrature, to 1e-8 in T_tr and 1e-7 in a2.
 // Small meshes (Q3, 6 thermal speeds) keep this test cheap; the accuracy on
 // the default mesh is in docs/effect_boltzmann.md.
 #include <fe/fokker_planck.h>
@@ -15,16 +21,34 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 using namespace granbath;
 
 namespace
 {
+  /// T_tr/T - 1 and a2 of the 2D Maxwellian at temperature T restricted to
+  /// the square |v_x|, |v_y| <= L thermal speeds sqrt(T/M) (product of two
+  /// truncated normals: <x^2> = I2/I0, <x^4> = I4/I0 with
+  /// I0 = sqrt(2 pi) erf(L/sqrt 2), I2 = I0 - 2 L e, I4 = 3 I2 - 2 L^3 e,
+  /// e = exp(-L^2/2)).
+  std::pair<double, double>
+  truncated_maxwellian(const double L)
+  {
+    const double e  = std::exp(-0.5 * L * L);
+    const double I0 = std::sqrt(2 * M_PI) * std::erf(L / std::sqrt(2.0));
+    const double I2 = I0 - 2 * L * e, I4 = 3 * I2 - 2 * L * L * L * e;
+    const double x2 = I2 / I0, x4 = I4 / I0;
+    const double v2 = 2 * x2, v4 = 2 * x4 + 2 * x2 * x2;
+    return {x2 - 1, v4 / (2 * v2 * v2) - 1};
+  }
+
   granbath::testing::SceneFixture
   boltzmann_scene(const double       M,
                   const double       alpha,
                   const bool         bath,
-                  const std::string &unknown)
+                  const std::string &unknown,
+                  const double       cells_per_thermal_speed = 1)
   {
     return granbath::testing::make_scene(R"(
 set Task = stationary
@@ -41,6 +65,8 @@ subsection Effects
 end
 subsection Mesh
   set Number of thermal speeds = 6
+  set Cells per thermal speed = )" + std::to_string(cells_per_thermal_speed) +
+                                         R"(
 end
 subsection Discretization
   set Element degree = 3
@@ -78,28 +104,71 @@ TEST(Boltzmann, ElasticGasKeepsTheBathMaxwellian)
   {
     const auto          f = boltzmann_scene(5, 1.0, bath, "gaussian-ratio");
     FokkerPlanckProblem problem(f.scene);
-    const auto          d = problem.diagnostics(problem.stationary_solution(), 0.0);
+    const auto          d     = problem.diagnostics(problem.stationary_solution(), 0.0);
+    const double        T_b   = 1.0;
+    const auto          exact = truncated_maxwellian(problem.domain_half_width() *
+                                            std::sqrt(problem.units().T_ref / T_b));
     std::cout << "alpha = 1, M = 5, bath " << bath << ": T_tr/T_b - 1 = " << d.T_tr - 1
-              << ", a2 = " << d.a2 << "\n";
-    EXPECT_NEAR(d.T_tr, 1.0, 2e-5);
-    EXPECT_NEAR(d.a2, 0.0, 2e-5);
+              << " (truncated Maxwellian " << exact.first << "), a2 = " << d.a2 << " ("
+              << exact.second << ")\n";
+    EXPECT_NEAR(d.T_tr / T_b - 1, exact.first, 1e-8);
+    EXPECT_NEAR(d.a2, exact.second, 1e-7);
     EXPECT_NEAR(d.mass, 1.0, 1e-12);
   }
 }
 
 TEST(Boltzmann, WithoutBathTheEffectiveMassMaxwellian)
 {
-  const double        M = 2, alpha = 0.8;
-  const auto          f = boltzmann_scene(M, alpha, false, "density");
-  FokkerPlanckProblem problem(f.scene);
-  const auto          d      = problem.diagnostics(problem.stationary_solution(), 0.0);
-  const double        T_g    = f.scene.gas_state().T_g;
-  const double        T_star = (1 + alpha) * M * T_g / (2 * M + (1 - alpha) * 1.0);
-  std::cout << "no bath, M = 2, alpha = 0.8: T_tr/T* - 1 = " << d.T_tr / T_star - 1
-            << ", a2 = " << d.a2 << ", Langevin T_g' = " << (1 + alpha) * T_g / 2
-            << "\n";
-  EXPECT_NEAR(d.T_tr / T_star, 1.0, 1e-4);
-  EXPECT_NEAR(d.a2, 0.0, 1e-4);
-  // Not the Langevin answer (T_g' = (1+alpha) T_g/2): 5% away at M = 2.
-  EXPECT_GT(std::abs(d.T_tr / ((1 + alpha) * T_g / 2) - 1), 0.02);
+  const double M = 2, alpha = 0.8;
+  for (const std::string unknown : {"gaussian-ratio"})
+  {
+    const auto          f = boltzmann_scene(M, alpha, false, unknown);
+    FokkerPlanckProblem problem(f.scene);
+    const auto          d   = problem.diagnostics(problem.stationary_solution(), 0.0);
+    const double        T_g = f.scene.gas_state().T_g;
+    const double        T_star = (1 + alpha) * M * T_g / (2 * M + (1 - alpha) * 1.0);
+    const auto          exact  = truncated_maxwellian(problem.domain_half_width() *
+                                            std::sqrt(problem.units().T_ref / T_star));
+    std::cout << "no bath, M = 2, alpha = 0.8, " << unknown
+              << ": T_tr/T* - 1 = " << d.T_tr / T_star - 1 << " (truncated "
+              << exact.first << "), a2 = " << d.a2 << " (" << exact.second
+              << "), Langevin T_g' = " << (1 + alpha) * T_g / 2 << "\n";
+    EXPECT_NEAR(d.T_tr / T_star - 1, exact.first, 1e-8) << unknown;
+    EXPECT_NEAR(d.a2, exact.second, 1e-7) << unknown;
+    // Not the Langevin answer (T_g' = (1+alpha) T_g/2): 5% away at M = 2.
+    EXPECT_GT(std::abs(d.T_tr / ((1 + alpha) * T_g / 2) - 1), 0.02);
+  }
+}
+
+// The density unknown holds the Maxwellian only up to the FE interpolation:
+// its error converges under refinement at least at the order of Q3's L2
+// error, h^4 (measured 6.7 and 9.0 here, 5.4-9.0 at M = 1, 2, 5:
+// docs/effect_boltzmann.md), to T_tr 1e-8 and a2 1e-7 at 2 cells per thermal
+// speed. M = 100 keeps it cheap (the kernel's reach is a few cells).
+TEST(Boltzmann, DensityUnknownConvergesToTheNoBathMaxwellian)
+{
+  const double        M = 100, alpha = 0.8;
+  std::vector<double> T_error, a2_error;
+  for (const double cells : {1.0, 2.0})
+  {
+    const auto          f = boltzmann_scene(M, alpha, false, "density", cells);
+    FokkerPlanckProblem problem(f.scene);
+    const auto          d   = problem.diagnostics(problem.stationary_solution(), 0.0);
+    const double        T_g = f.scene.gas_state().T_g;
+    const double        T_star = (1 + alpha) * M * T_g / (2 * M + (1 - alpha) * 1.0);
+    const auto          exact  = truncated_maxwellian(problem.domain_half_width() *
+                                            std::sqrt(problem.units().T_ref / T_star));
+    T_error.push_back(std::abs(d.T_tr / T_star - 1 - exact.first));
+    a2_error.push_back(std::abs(d.a2 - exact.second));
+    std::cout << cells << " cells per thermal speed, " << problem.n_dofs()
+              << " dofs: T_tr error " << T_error.back() << ", a2 error "
+              << a2_error.back() << ", assembly " << problem.assembly_time_s()
+              << " s\n";
+  }
+  std::cout << "observed orders: T_tr " << std::log2(T_error[0] / T_error[1]) << ", a2 "
+            << std::log2(a2_error[0] / a2_error[1]) << "\n";
+  EXPECT_GT(std::log2(T_error[0] / T_error[1]), 4.0);
+  EXPECT_GT(std::log2(a2_error[0] / a2_error[1]), 4.0);
+  EXPECT_LT(T_error[1], 1e-8);
+  EXPECT_LT(a2_error[1], 1e-7);
 }
