@@ -412,11 +412,15 @@ namespace granbath
         prm.declare_entry(
             "Preconditioner",
             "auto",
-            Selection("auto|ilu|direct"),
+            Selection("auto|ilu|direct|near-field"),
             "Preconditioner of the GMRES stage solves: ILU(0) or a sparse "
-            "direct (UMFPACK) factorisation of M - gamma K. 'auto': ILU for "
-            "the Ornstein-Uhlenbeck models (2.5x faster there), direct "
-            "otherwise (ILU stalls on the tail-sized Kramers-Moyal meshes).");
+            "direct (UMFPACK) factorisation of M - gamma K, or (near-field) "
+            "the direct factorisation of its entries on the mesh's neighbour "
+            "pattern only. 'auto': ILU for the Ornstein-Uhlenbeck models "
+            "(2.5x faster there), near-field for a jump kernel (boltzmann: "
+            "its pattern reaches every cell within the kernel's reach), "
+            "direct otherwise (ILU stalls on the tail-sized Kramers-Moyal "
+            "meshes).");
       }
       prm.leave_subsection();
     }

@@ -1,6 +1,11 @@
 #include "discrete_operator.h"
 
+#include <deal.II/lac/solver_control.h>
+#include <deal.II/lac/solver_gmres.h>
 #include <deal.II/lac/sparsity_pattern.h>
+
+#include <stdexcept>
+#include <string>
 
 namespace granbath
 {
@@ -147,5 +152,65 @@ namespace granbath
   {
     factorization.solve(b);
     correct(b);
+  }
+
+  void
+  restrict_to_pattern(const dealii::SparseMatrix<double> &sparse,
+                      const dealii::SparsityPattern      &near,
+                      dealii::SparseMatrix<double>       &restricted)
+  {
+    restricted.reinit(near);
+    for (unsigned int i = 0; i < near.n_rows(); ++i)
+      for (auto it = near.begin(i); it != near.end(i); ++it)
+        restricted.set(i, it->column(), sparse.el(i, it->column()));
+  }
+
+  void
+  NearFieldSolver::initialize(const dealii::SparseMatrix<double> &sparse,
+                              const LowRank                      &low_rank,
+                              const dealii::SparsityPattern      &near,
+                              const double                        relative_tolerance)
+  {
+    matrix    = &sparse;
+    remainder = low_rank;
+    tolerance = relative_tolerance;
+    restrict_to_pattern(sparse, near, near_matrix);
+    near_solver.initialize(near_matrix, low_rank);
+  }
+
+  void
+  NearFieldSolver::vmult(Vector<double> &x, const Vector<double> &b) const
+  {
+    struct Full
+    {
+      const NearFieldSolver &s;
+      void
+      vmult(Vector<double> &dst, const Vector<double> &src) const
+      {
+        s.matrix->vmult(dst, src);
+        s.remainder.vmult_add(dst, src);
+      }
+    };
+    near_solver.vmult(x, b); // the initial guess: the near field's answer
+    const double norm_b = b.l2_norm();
+    iterations          = 0;
+    if (norm_b == 0)
+      return;
+    dealii::SolverControl control(500, tolerance * norm_b, false, false);
+    // Right preconditioning: the tolerance is on the true residual.
+    dealii::SolverGMRES<Vector<double>>::AdditionalData data(100, true);
+    dealii::SolverGMRES<Vector<double>>                 gmres(control, data);
+    try
+    {
+      gmres.solve(Full{*this}, x, b, near_solver);
+    }
+    catch (const dealii::SolverControl::NoConvergence &e)
+    {
+      throw std::runtime_error(
+          "the near-field preconditioned GMRES did not converge: residual " +
+          std::to_string(e.last_residual / norm_b) + " of the right-hand side after " +
+          std::to_string(e.last_step) + " iterations");
+    }
+    iterations = control.last_step();
   }
 } // namespace granbath

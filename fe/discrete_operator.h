@@ -96,6 +96,19 @@ namespace granbath
       return sparse_part.n();
     }
 
+    /// The mesh's neighbour pattern, when the sparse part couples beyond it
+    /// (a jump kernel's reach): solvers then factorise only this near field
+    /// and iterate on the whole K (NearFieldSolver); nullptr when S is local.
+    void
+    set_near_field(const dealii::SparsityPattern *pattern)
+    {
+      near_pattern = pattern;
+    }
+    const dealii::SparsityPattern *
+    near_field() const
+    {
+      return near_pattern;
+    }
     /// dst = K src.
     void
     vmult(dealii::Vector<double> &dst, const dealii::Vector<double> &src) const;
@@ -108,8 +121,9 @@ namespace granbath
     linear_operator() const;
 
   private:
-    dealii::SparseMatrix<double> sparse_part;
-    LowRank                      low_rank_part;
+    dealii::SparseMatrix<double>   sparse_part;
+    LowRank                        low_rank_part;
+    const dealii::SparsityPattern *near_pattern = nullptr;
   };
 
   /// Exact solves with S + U V^T: UMFPACK for S, Woodbury for U V^T:
@@ -136,5 +150,47 @@ namespace granbath
     LowRank                             remainder;
     std::vector<dealii::Vector<double>> Z;
     dealii::FullMatrix<double>          capacitance_inverse;
+  };
+
+  /// The entries of \p sparse on the narrower pattern \p near (a subset of
+  /// its own): the near field of a jump kernel's operator, on the mesh's
+  /// neighbour pattern.
+  void
+  restrict_to_pattern(const dealii::SparseMatrix<double> &sparse,
+                      const dealii::SparsityPattern      &near,
+                      dealii::SparseMatrix<double>       &restricted);
+
+  /// Solves with A = S + U V^T when S couples far beyond the mesh's
+  /// neighbours (a jump kernel couples every cell within its reach, at small
+  /// M every cell of the domain): GMRES on A itself, whose products cost one
+  /// pass over S, preconditioned by the exact DirectSolver of S's near field
+  /// (its entries on the neighbour pattern) plus U V^T. The factorisation's
+  /// cost is then that of a local operator's, whatever the kernel's reach.
+  /// Throws std::runtime_error if GMRES does not reach the tolerance.
+  class NearFieldSolver
+  {
+  public:
+    void
+    initialize(const dealii::SparseMatrix<double> &sparse,
+               const LowRank                      &low_rank,
+               const dealii::SparsityPattern      &near,
+               double                              relative_tolerance = 1e-13);
+    /// x = A^{-1} b.
+    void
+    vmult(dealii::Vector<double> &x, const dealii::Vector<double> &b) const;
+    /// GMRES iterations of the last solve.
+    unsigned int
+    last_iterations() const
+    {
+      return iterations;
+    }
+
+  private:
+    const dealii::SparseMatrix<double> *matrix = nullptr;
+    LowRank                             remainder;
+    dealii::SparseMatrix<double>        near_matrix;
+    DirectSolver                        near_solver;
+    double                              tolerance  = 1e-13;
+    mutable unsigned int                iterations = 0;
   };
 } // namespace granbath

@@ -152,7 +152,9 @@ namespace granbath
   {
     TimeSteppingSettings resolved = time;
     if (resolved.preconditioner == "auto")
-      resolved.preconditioner = combined.ornstein_uhlenbeck ? "ilu" : "direct";
+      resolved.preconditioner = combined.has_jump_kernel      ? "near-field"
+                                : combined.ornstein_uhlenbeck ? "ilu"
+                                                              : "direct";
     return resolved;
   }
 
@@ -276,13 +278,18 @@ namespace granbath
     DynamicSparsityPattern dsp(dof_handler.n_dofs());
     DoFTools::make_sparsity_pattern(dof_handler, dsp);
     // A jump kernel couples every cell with those within its reach; the mass
-    // matrix shares the pattern, so that M - gamma K needs no second one.
+    // matrix shares the pattern, so that M - gamma K needs no second one. The
+    // neighbour pattern is kept as the operator's near field, which is what
+    // the solvers factorise (NearFieldSolver, fe/discrete_operator.h).
+    if (combined.has_jump_kernel)
+      near_sparsity.copy_from(dsp);
     for (const auto &e : effects)
       if (e->jump_kernel() != nullptr)
         add_jump_sparsity(dof_handler, *e->jump_kernel(), scaled.velocity, dsp);
     sparsity.copy_from(dsp);
     mass.reinit(sparsity);
     op.reinit(sparsity);
+    op.set_near_field(combined.has_jump_kernel ? &near_sparsity : nullptr);
     for (const auto &e : effects)
       for (unsigned int k = 0; k < e->gain_terms().size(); ++k)
       {
@@ -670,12 +677,26 @@ namespace granbath
     matrix.copy_from(op.sparse());
     for (auto it = matrix.begin(pinned); it != matrix.end(pinned); ++it)
       it->value() = (it->column() == pinned) ? 1.0 : 0.0;
-    DirectSolver solver;
-    solver.initialize(matrix, op.low_rank().without_row(pinned));
+    // A jump kernel's wide pattern: GMRES on the whole matrix, preconditioned
+    // by the factorised near field (at M = 2 the pattern is dense).
+    DirectSolver    direct;
+    NearFieldSolver near_field;
+    if (op.near_field() != nullptr)
+      near_field.initialize(
+          matrix, op.low_rank().without_row(pinned), *op.near_field());
+    else
+      direct.initialize(matrix, op.low_rank().without_row(pinned));
+    const auto solve = [&](Vector<double> &x, const Vector<double> &b)
+    {
+      if (op.near_field() != nullptr)
+        near_field.vmult(x, b);
+      else
+        direct.vmult(x, b);
+    };
 
     Vector<double> unit(n), h(n);
     unit(pinned) = 1.0;
-    solver.vmult(h, unit);
+    solve(h, unit);
     const double c_h0 = mass_functional * h;
     if (rhs.l2_norm() == 0)
     {
@@ -684,7 +705,7 @@ namespace granbath
     }
     Vector<double> source = rhs, hp(n);
     source(pinned)        = 0.0;
-    solver.vmult(hp, source);
+    solve(hp, source);
     hp.add((target_mass - mass_functional * hp) / c_h0, h);
     return hp;
   }

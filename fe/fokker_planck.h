@@ -275,14 +275,15 @@ namespace granbath
     EffectProperties                     combined;
     bool                                 exact_transient = false;
 
-    dealii::Triangulation<2>             triangulation;
-    dealii::FE_Q<2>                      fe;
-    dealii::DoFHandler<2>                dof_handler;
-    dealii::SparsityPattern              sparsity;
-    dealii::SparseMatrix<double>         mass;
-    DiscreteOperator                     op;
-    dealii::Vector<double>               mass_functional; ///< c_i = int w phi_i
-    std::array<std::array<double, 2>, 2> box; ///< domain, scaled, per axis {lo, hi}
+    dealii::Triangulation<2>     triangulation;
+    dealii::FE_Q<2>              fe;
+    dealii::DoFHandler<2>        dof_handler;
+    dealii::SparsityPattern      sparsity;
+    dealii::SparsityPattern      near_sparsity; ///< neighbour pattern (jump kernels)
+    dealii::SparseMatrix<double> mass;
+    DiscreteOperator             op;
+    dealii::Vector<double>       mass_functional; ///< c_i = int w phi_i
+    std::array<std::array<double, 2>, 2> box;     ///< domain, scaled, per axis {lo, hi}
     double                               assembly_seconds    = 0;
     double                               coefficient_seconds = 0;
   };

@@ -51,8 +51,8 @@ namespace granbath
     unsigned int order;
     double       relative_tolerance;
     double       absolute_tolerance;
-    /// ilu | direct | auto (FokkerPlanckProblem::preconditioner() resolves it
-    /// from the effects' properties).
+    /// ilu | direct | near-field | auto (FokkerPlanckProblem::time_settings() resolves
+    /// it from the effects' properties).
     std::string preconditioner;
   };
 

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <memory>
 #include <stdexcept>
+#include <string>
 
 namespace granbath
 {
@@ -21,19 +22,23 @@ namespace granbath
 
   namespace
   {
-    /// Preconditioner for M - gamma K (ILU(0) of M - gamma S, or the exact
-    /// direct solve of M - gamma K), rebuilt only when gamma drifts by more
-    /// than 20%.
+    /// Preconditioner for M - gamma K (ILU(0) of M - gamma S, the exact
+    /// direct solve of M - gamma K, or the direct solve of its near field:
+    /// the entries on the mesh's neighbour pattern plus the low-rank part),
+    /// rebuilt only when gamma drifts by more than 20%.
     class ShiftedFactorization
     {
     public:
       ShiftedFactorization(const SparseMatrix<double> &mass_matrix,
                            const DiscreteOperator     &discrete_operator,
-                           const bool                  ilu_only,
+                           const std::string          &kind,
                            TimeIntegrationStatistics  &statistics)
-          : mass(mass_matrix), op(discrete_operator), use_ilu(ilu_only),
-            stats(statistics)
+          : mass(mass_matrix), op(discrete_operator), use_ilu(kind == "ilu"),
+            near_field(kind == "near-field"), stats(statistics)
       {
+        if (near_field && op.near_field() == nullptr)
+          throw std::logic_error("near-field preconditioner for an operator without a "
+                                 "near field");
       }
 
       void
@@ -41,9 +46,19 @@ namespace granbath
       {
         if (factorized_gamma > 0 && std::abs(gamma / factorized_gamma - 1.0) <= 0.2)
           return;
-        shifted.reinit(mass.get_sparsity_pattern());
-        shifted.copy_from(mass);
-        shifted.add(-gamma, op.sparse());
+        if (near_field)
+        {
+          SparseMatrix<double> near_op;
+          restrict_to_pattern(mass, *op.near_field(), shifted);
+          restrict_to_pattern(op.sparse(), *op.near_field(), near_op);
+          shifted.add(-gamma, near_op);
+        }
+        else
+        {
+          shifted.reinit(mass.get_sparsity_pattern());
+          shifted.copy_from(mass);
+          shifted.add(-gamma, op.sparse());
+        }
         if (use_ilu)
           ilu.initialize(shifted);
         else
@@ -64,7 +79,7 @@ namespace granbath
     private:
       const SparseMatrix<double> &mass;
       const DiscreteOperator     &op;
-      const bool                  use_ilu;
+      const bool                  use_ilu, near_field;
       TimeIntegrationStatistics  &stats;
       SparseMatrix<double>        shifted;
       DirectSolver                solver;
@@ -96,7 +111,8 @@ namespace granbath
       const std::function<void(
           double, const Vector<double> &, const TimeIntegrationStatistics &)> &observer)
   {
-    if (settings.preconditioner != "ilu" && settings.preconditioner != "direct")
+    if (settings.preconditioner != "ilu" && settings.preconditioner != "direct" &&
+        settings.preconditioner != "near-field")
       throw std::logic_error("integrate_linear_system: preconditioner '" +
                              settings.preconditioner +
                              "' is not resolved (FokkerPlanckProblem::time_settings)");
@@ -133,7 +149,7 @@ namespace granbath
 
     dealii::SparseDirectUMFPACK mass_solver;
     mass_solver.initialize(mass);
-    ShiftedFactorization shifted(mass, op, settings.preconditioner == "ilu", stats);
+    ShiftedFactorization shifted(mass, op, settings.preconditioner, stats);
 
     // c = 1^T M (the mass functional) for the mass-preserving correction.
     Vector<double> ones(y.size()), column_sums(y.size());

@@ -13,7 +13,11 @@
 // when gamma drifts by more than 20%. Measured on the M = 100 hot-start scene, ILU
 // needs ~8 iterations per stage and is 2.5x faster than the direct
 // factorisation (1 iteration, but each UMFPACK solve costs more); on the
-// tail-sized Kramers-Moyal meshes ILU stalls, so "auto" picks direct there. A rank-one
+// tail-sized Kramers-Moyal meshes ILU stalls, so "auto" picks direct there.
+// A jump kernel (boltzmann) couples every cell within its reach (at M = 2 all
+// of them): "auto" then factorises only the near field, the entries of
+// M - gamma K on the mesh's neighbour pattern plus the low-rank part, and the
+// GMRES products with the whole K do the rest (docs/effect_boltzmann.md). A rank-one
 // correction after each solve restores the exact discrete mass balance
 // (1^T (M - gamma K) = c^T), so the mass stays at round-off however loose the
 // Krylov tolerance.
@@ -45,10 +49,10 @@ namespace granbath
   };
 
   /// Integrate M y' = K y from \p t0 (\p settings.preconditioner resolved:
-  /// ilu or direct, see FokkerPlanckProblem::time_settings) (\p tolerance_weights: the
-  /// absolute tolerance of component i is absolute_tolerance / tolerance_weights[i])
-  /// through \p output_times (increasing, all > t0), calling \p observer(t, y,
-  /// statistics so far) at t0 and at each output time.
+  /// ilu, direct or near-field, see FokkerPlanckProblem::time_settings) (\p
+  /// tolerance_weights: the absolute tolerance of component i is absolute_tolerance /
+  /// tolerance_weights[i]) through \p output_times (increasing, all > t0), calling \p
+  /// observer(t, y, statistics so far) at t0 and at each output time.
   TimeIntegrationStatistics
   integrate_linear_system(
       const dealii::SparseMatrix<double>                           &mass,
