@@ -84,7 +84,24 @@ namespace granbath
           bordered.set(i, n, c(i));
           bordered.set(n, i, c(i));
         }
-        solver.initialize(bordered, op.low_rank().padded(1));
+        // A jump kernel: the near field bordered the same way.
+        if (op.near_field() != nullptr)
+        {
+          const auto            &near = *op.near_field();
+          DynamicSparsityPattern near_dsp(n + 1);
+          for (unsigned int row = 0; row < n; ++row)
+            for (auto it = near.begin(row); it != near.end(row); ++it)
+              near_dsp.add(row, it->column());
+          for (unsigned int i = 0; i <= n; ++i)
+          {
+            near_dsp.add(i, n);
+            near_dsp.add(n, i);
+          }
+          near_sparsity.copy_from(near_dsp);
+        }
+        solver.initialize(bordered,
+                          op.low_rank().padded(1),
+                          op.near_field() != nullptr ? &near_sparsity : nullptr);
       }
 
       Vector<double>
@@ -102,9 +119,9 @@ namespace granbath
 
     private:
       unsigned int         n;
-      SparsityPattern      sparsity;
+      SparsityPattern      sparsity, near_sparsity;
       SparseMatrix<double> bordered;
-      DirectSolver         solver;
+      OperatorSolver       solver;
     };
 
     /// exp(B) of a small dense matrix: scaling so that |B/2^s|_1 <= 1/2, a

@@ -213,4 +213,37 @@ namespace granbath
     }
     iterations = control.last_step();
   }
+
+  void
+  OperatorSolver::initialize(const dealii::SparseMatrix<double> &sparse,
+                             const LowRank                      &low_rank,
+                             const dealii::SparsityPattern      *near)
+  {
+    use_near_field = near != nullptr;
+    if (use_near_field)
+      near_field.initialize(sparse, low_rank, *near);
+    else
+      direct.initialize(sparse, low_rank);
+  }
+
+  void
+  OperatorSolver::vmult(Vector<double> &x, const Vector<double> &b) const
+  {
+    if (use_near_field)
+      near_field.vmult(x, b);
+    else
+      direct.vmult(x, b);
+  }
+
+  void
+  OperatorSolver::solve(Vector<double> &b) const
+  {
+    if (use_near_field)
+    {
+      const Vector<double> rhs = b;
+      near_field.vmult(b, rhs);
+    }
+    else
+      direct.solve(b);
+  }
 } // namespace granbath

@@ -193,4 +193,27 @@ namespace granbath
     double                              tolerance  = 1e-13;
     mutable unsigned int                iterations = 0;
   };
+
+  /// The solver every FE solve uses for S + U V^T: the exact DirectSolver
+  /// when S is local (\p near = nullptr), the NearFieldSolver on \p near
+  /// when S is a jump kernel's wide pattern.
+  class OperatorSolver
+  {
+  public:
+    void
+    initialize(const dealii::SparseMatrix<double> &sparse,
+               const LowRank                      &low_rank,
+               const dealii::SparsityPattern      *near);
+    /// x = (S + U V^T)^{-1} b.
+    void
+    vmult(dealii::Vector<double> &x, const dealii::Vector<double> &b) const;
+    /// b = (S + U V^T)^{-1} b in place.
+    void
+    solve(dealii::Vector<double> &b) const;
+
+  private:
+    bool            use_near_field = false;
+    DirectSolver    direct;
+    NearFieldSolver near_field;
+  };
 } // namespace granbath

@@ -531,7 +531,61 @@ namespace granbath
             scaled.time,
             [this](const Point<2> &v) { return weight(v); },
             op.sparse());
+    if (combined.has_jump_kernel)
+      prune_far_field();
     assembly_seconds = stopwatch.seconds();
+  }
+
+  void
+  FokkerPlanckProblem::prune_far_field()
+  {
+    // The jump kernel's pattern holds every cell within the kernel's reach,
+    // but most far couplings carry W ~ exp(-(jump/width)^2/2): entries below
+    // 1e-15 of their column's diagonal are moved onto that diagonal (the mass
+    // that would jump that far stays put), which keeps every column sum, and
+    // so the discrete mass, exactly as assembled, and the pattern shrinks to
+    // what matters (every product and solve pays for the pattern).
+    constexpr double   threshold = 1e-15;
+    const unsigned int n         = dof_handler.n_dofs();
+    const auto        &S         = op.sparse();
+    Vector<double>     diagonal(n), moved(n);
+    for (unsigned int j = 0; j < n; ++j)
+      diagonal(j) = std::abs(S.diag_element(j));
+    DynamicSparsityPattern dsp(n);
+    for (unsigned int i = 0; i < n; ++i)
+      for (auto it = S.begin(i); it != S.end(i); ++it)
+      {
+        const unsigned int j = it->column();
+        if (near_sparsity.exists(i, j) ||
+            std::abs(it->value()) > threshold * diagonal(j))
+          dsp.add(i, j);
+        else
+          moved(j) += it->value();
+      }
+    SparsityPattern pruned;
+    pruned.copy_from(dsp);
+    n_pruned_entries = sparsity.n_nonzero_elements() - pruned.n_nonzero_elements();
+    SparseMatrix<double> S_new(pruned), mass_new(pruned);
+    for (unsigned int i = 0; i < n; ++i)
+    {
+      for (auto it = pruned.begin(i); it != pruned.end(i); ++it)
+      {
+        S_new.set(i, it->column(), S.el(i, it->column()));
+        mass_new.set(i, it->column(), mass.el(i, it->column()));
+      }
+      S_new.add(i, i, moved(i));
+    }
+    op.sparse().clear();
+    mass.clear();
+    sparsity.copy_from(pruned);
+    op.sparse().reinit(sparsity);
+    mass.reinit(sparsity);
+    for (unsigned int i = 0; i < n; ++i)
+      for (auto it = S_new.begin(i); it != S_new.end(i); ++it)
+      {
+        op.sparse().set(i, it->column(), it->value());
+        mass.set(i, it->column(), mass_new.el(i, it->column()));
+      }
   }
 
   void
@@ -641,8 +695,13 @@ namespace granbath
                            "with positive mass on the domain."));
     if (ic.type == "function")
       rhs /= total; // normalise; the Gaussian keeps its (domain-truncated) mass
+    // The mass matrix is local: with a jump kernel's wide pattern, factorise
+    // its entries on the neighbour pattern only (the others are zero).
+    SparseMatrix<double> near_mass;
+    if (op.near_field() != nullptr)
+      restrict_to_pattern(mass, *op.near_field(), near_mass);
     SparseDirectUMFPACK solver;
-    solver.initialize(mass);
+    solver.initialize(op.near_field() != nullptr ? near_mass : mass);
     Vector<double> h(dof_handler.n_dofs());
     solver.vmult(h, rhs);
     return h;
@@ -679,20 +738,10 @@ namespace granbath
       it->value() = (it->column() == pinned) ? 1.0 : 0.0;
     // A jump kernel's wide pattern: GMRES on the whole matrix, preconditioned
     // by the factorised near field (at M = 2 the pattern is dense).
-    DirectSolver    direct;
-    NearFieldSolver near_field;
-    if (op.near_field() != nullptr)
-      near_field.initialize(
-          matrix, op.low_rank().without_row(pinned), *op.near_field());
-    else
-      direct.initialize(matrix, op.low_rank().without_row(pinned));
+    OperatorSolver solver;
+    solver.initialize(matrix, op.low_rank().without_row(pinned), op.near_field());
     const auto solve = [&](Vector<double> &x, const Vector<double> &b)
-    {
-      if (op.near_field() != nullptr)
-        near_field.vmult(x, b);
-      else
-        direct.vmult(x, b);
-    };
+    { solver.vmult(x, b); };
 
     Vector<double> unit(n), h(n);
     unit(pinned) = 1.0;

@@ -103,6 +103,18 @@ namespace granbath
     n_cells() const;
     double
     domain_half_width() const; ///< largest |v| on an axis, scaled
+    /// Entries of the operator's sparse part (the jump kernel's far couplings
+    /// pruned, prune_far_field) and how many were pruned.
+    std::size_t
+    n_matrix_entries() const
+    {
+      return sparsity.n_nonzero_elements();
+    }
+    std::size_t
+    n_pruned_matrix_entries() const
+    {
+      return n_pruned_entries;
+    }
     const std::vector<std::string> &
     effect_names() const
     {
@@ -260,6 +272,10 @@ namespace granbath
     /// 1), so that gain and loss conserve the discrete mass exactly.
     void
     normalise_gain();
+    /// Drop the jump couplings below 1e-15 of their column's diagonal onto
+    /// the diagonal (column sums kept) and shrink the pattern to the rest.
+    void
+    prune_far_field();
 
     double
     weight(const dealii::Point<2> &v) const;
@@ -275,15 +291,16 @@ namespace granbath
     EffectProperties                     combined;
     bool                                 exact_transient = false;
 
-    dealii::Triangulation<2>     triangulation;
-    dealii::FE_Q<2>              fe;
-    dealii::DoFHandler<2>        dof_handler;
-    dealii::SparsityPattern      sparsity;
-    dealii::SparsityPattern      near_sparsity; ///< neighbour pattern (jump kernels)
-    dealii::SparseMatrix<double> mass;
-    DiscreteOperator             op;
-    dealii::Vector<double>       mass_functional; ///< c_i = int w phi_i
-    std::array<std::array<double, 2>, 2> box;     ///< domain, scaled, per axis {lo, hi}
+    dealii::Triangulation<2> triangulation;
+    dealii::FE_Q<2>          fe;
+    dealii::DoFHandler<2>    dof_handler;
+    dealii::SparsityPattern  sparsity;
+    dealii::SparsityPattern  near_sparsity; ///< neighbour pattern (jump kernels)
+    std::size_t n_pruned_entries = 0; ///< far jump couplings moved onto the diagonal
+    dealii::SparseMatrix<double>         mass;
+    DiscreteOperator                     op;
+    dealii::Vector<double>               mass_functional; ///< c_i = int w phi_i
+    std::array<std::array<double, 2>, 2> box; ///< domain, scaled, per axis {lo, hi}
     double                               assembly_seconds    = 0;
     double                               coefficient_seconds = 0;
   };

@@ -19,8 +19,8 @@ namespace granbath
     SparseMatrix<double> shifted(mass.get_sparsity_pattern());
     shifted.copy_from(op.sparse());
     shifted.add(-shift, mass);
-    DirectSolver inverse;
-    inverse.initialize(shifted, op.low_rank());
+    OperatorSolver inverse;
+    inverse.initialize(shifted, op.low_rank(), op.near_field());
 
     const unsigned int n_arnoldi = std::max(2 * n_modes + 2, 20u);
     SolverControl control(std::max<unsigned int>(op.m(), 1000), 1e-12, false, false);

@@ -148,7 +148,12 @@ namespace granbath
     { return absolute_tolerances; };
 
     dealii::SparseDirectUMFPACK mass_solver;
-    mass_solver.initialize(mass);
+    // The mass matrix is local: on a jump kernel's wide pattern factorise
+    // only its entries on the neighbour pattern (the others are zero).
+    SparseMatrix<double> near_mass;
+    if (op.near_field() != nullptr)
+      restrict_to_pattern(mass, *op.near_field(), near_mass);
+    mass_solver.initialize(op.near_field() != nullptr ? near_mass : mass);
     ShiftedFactorization shifted(mass, op, settings.preconditioner, stats);
 
     // c = 1^T M (the mass functional) for the mass-preserving correction.

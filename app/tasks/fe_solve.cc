@@ -108,7 +108,8 @@ namespace granbath::tasks
                 << " thermal speeds, unknown "
                 << (problem.unknown_kind() == Unknown::density ? "density"
                                                                : "gaussian-ratio")
-                << ", assembly " << problem.assembly_time_s() << " s\n";
+                << ", " << problem.n_matrix_entries() << " matrix entries, assembly "
+                << problem.assembly_time_s() << " s\n";
     }
 
     /// VTU snapshot \p index of \p state, when the scene asks for snapshots.
@@ -254,6 +255,8 @@ namespace granbath::tasks
           problem.unknown_kind() == Unknown::density ? "density" : "gaussian-ratio";
       summary["domain_half_width"]            = problem.domain_half_width();
       summary["assembly_time_s"]              = problem.assembly_time_s();
+      summary["matrix_entries"]               = problem.n_matrix_entries();
+      summary["matrix_entries_pruned"]        = problem.n_pruned_matrix_entries();
       summary["coefficient_time_s"]           = problem.coefficient_time_s();
       summary["stationary_solve_time_s"]      = outcome.solve_seconds;
       summary["boundary_probability"]         = last.boundary_probability;
