@@ -5,7 +5,9 @@
 //   granbath --print-parameters         every parameter with its documentation
 //   granbath --registry                 the registered effects and tasks (JSON)
 //
-// User errors go to stderr once, without stack traces, and exit with status 1.
+// User errors go to stderr once, without stack traces, and exit with status 1;
+// a run that wrote its outputs but some of whose parts failed (sweep points)
+// exits with status 3.
 
 #include <app/run.h>
 #include <app/scene.h>
@@ -30,30 +32,6 @@ namespace
            "       granbath --print-parameters\n"
            "       granbath --registry\n";
     return status;
-  }
-
-  std::string
-  message_of(const dealii::ExceptionBase &e)
-  {
-    std::ostringstream s;
-    e.print_info(s);
-    std::string m = s.str();
-    // deal.II indents its messages; trim for a one-paragraph error.
-    const auto first = m.find_first_not_of(" \n\t");
-    const auto last  = m.find_last_not_of(" \n\t");
-    if (first == std::string::npos)
-      return e.what();
-    // Fold deal.II's multi-line layout into one paragraph.
-    std::string folded;
-    for (const char c : m.substr(first, last - first + 1))
-      if (c == '\n' || c == '\t' || c == ' ')
-      {
-        if (!folded.empty() && folded.back() != ' ')
-          folded += ' ';
-      }
-      else
-        folded += c;
-    return folded;
   }
 
   /// The registries as JSON: what tests and scripts may rely on instead of
@@ -136,14 +114,15 @@ main(int argc, char **argv)
     options.output_directory = output;
     granbath::run_scene(scene, options);
   }
-  catch (const dealii::ExceptionBase &e)
+  catch (const granbath::RunIncomplete &e)
   {
-    std::cerr << "granbath: error in " << scene_file << ": " << message_of(e) << "\n";
-    return 1;
+    std::cerr << "granbath: " << e.what() << "\n";
+    return granbath::run_incomplete_exit_status;
   }
   catch (const std::exception &e)
   {
-    std::cerr << "granbath: error in " << scene_file << ": " << e.what() << "\n";
+    std::cerr << "granbath: error in " << scene_file << ": "
+              << granbath::user_message(e) << "\n";
     return 1;
   }
   return 0;

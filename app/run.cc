@@ -3,6 +3,8 @@
 #include <app/output.h>
 #include <app/task_registry.h>
 
+#include <deal.II/base/exceptions.h>
+
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -123,5 +125,30 @@ namespace granbath
   run_scene(const Scene &scene, const RunOptions &options)
   {
     return find_task(scene.task).run(scene, options);
+  }
+
+  std::string
+  user_message(const std::exception &e)
+  {
+    const auto *deal = dynamic_cast<const dealii::ExceptionBase *>(&e);
+    if (deal == nullptr)
+      return e.what();
+    std::ostringstream s;
+    deal->print_info(s);
+    const std::string m = s.str();
+    // deal.II indents its messages over several lines: fold them into one
+    // paragraph.
+    std::string folded;
+    for (const char c : m)
+      if (c == '\n' || c == '\t' || c == ' ')
+      {
+        if (!folded.empty() && folded.back() != ' ')
+          folded += ' ';
+      }
+      else
+        folded += c;
+    while (!folded.empty() && folded.back() == ' ')
+      folded.pop_back();
+    return folded.empty() ? std::string(e.what()) : folded;
   }
 } // namespace granbath

@@ -10,6 +10,7 @@
 
 #include <kernels/stopwatch.h>
 
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -107,7 +108,26 @@ namespace granbath
     Stopwatch                                        stopwatch;
   };
 
-  /// Run \p scene's task (app/task_registry.h); returns its summary.
+  /// Run \p scene's task (app/task_registry.h); returns its summary. Throws
+  /// RunIncomplete when the task wrote all its outputs but parts of it failed.
   nlohmann::json
   run_scene(const Scene &scene, const RunOptions &options);
+
+  /// A task finished and wrote all its outputs, but some of its parts failed
+  /// (a sweep's points): granbath reports what() in one line and exits with
+  /// run_incomplete_exit_status.
+  class RunIncomplete : public std::runtime_error
+  {
+  public:
+    using std::runtime_error::runtime_error;
+  };
+
+  /// Exit status of granbath after a RunIncomplete (1 is bad input, 2 a bad
+  /// command line).
+  constexpr int run_incomplete_exit_status = 3;
+
+  /// The user-facing one-paragraph message of \p e: a deal.II exception's
+  /// text (its multi-line layout folded, no stack trace), else what().
+  std::string
+  user_message(const std::exception &e);
 } // namespace granbath

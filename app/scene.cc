@@ -7,9 +7,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 
 namespace granbath
@@ -526,6 +528,15 @@ namespace granbath
                 s, {"Effects", e.subsection}, "effect '" + e.name + "' is not active");
         }
     }
+
+    /// Warnings for the own subsections of the tasks that do not run.
+    void
+    warn_inactive_tasks(Scene &s)
+    {
+      for (const auto &t : task_registry())
+        if (!t.subsection.empty() && t.name != s.task)
+          warn_if_set(s, {t.subsection}, "Task = " + s.task + ", not " + t.name);
+    }
   } // namespace
 
   void
@@ -568,14 +579,15 @@ namespace granbath
     s.output = parse_output(prm);
     check_scene(s);
     warn_inactive_effects(s);
+    warn_inactive_tasks(s);
     const TaskEntry &task           = find_task(s.task);
     s.starts_from_initial_condition = task.starts_from_initial_condition;
     task.validate(s);
     return s;
   }
 
-  Scene
-  read_scene(ParameterHandler &prm, const std::string &file)
+  void
+  read_scene_file(ParameterHandler &prm, const std::string &file)
   {
     AssertThrow(std::filesystem::exists(file),
                 dealii::ExcMessage("scene file '" + file + "' does not exist."));
@@ -605,9 +617,83 @@ namespace granbath
     }
     std::istringstream text(resolved.str());
     prm.parse_input(text, file);
+  }
+
+  Scene
+  read_scene(ParameterHandler &prm, const std::string &file)
+  {
+    read_scene_file(prm, file);
     Scene s = parse_scene(prm);
     s.file  = file;
     return s;
+  }
+
+  std::vector<std::string>
+  parameter_paths(const ParameterHandler &prm)
+  {
+    std::vector<std::string>                                               paths;
+    const std::function<void(const nlohmann::json &, const std::string &)> walk =
+        [&](const nlohmann::json &node, const std::string &prefix)
+    {
+      for (auto it = node.begin(); it != node.end(); ++it)
+        if (it->is_object())
+        {
+          const std::string name = prefix + demangle(it.key());
+          if (it->contains("value") && it->contains("default_value"))
+            paths.push_back(name);
+          else
+            walk(*it, name + "/");
+        }
+    };
+    walk(as_json(prm), "");
+    std::sort(paths.begin(), paths.end());
+    return paths;
+  }
+
+  void
+  set_parameter(ParameterHandler  &prm,
+                const std::string &path,
+                const std::string &value)
+  {
+    const auto parts = dealii::Utilities::split_string_list(path, '/');
+    AssertThrow(!parts.empty(), dealii::ExcMessage("empty parameter path"));
+    for (std::size_t i = 0; i + 1 < parts.size(); ++i)
+      prm.enter_subsection(parts[i]);
+    bool matches = true;
+    try
+    {
+      prm.set(parts.back(), value);
+    }
+    catch (const ParameterHandler::ExcValueDoesNotMatchPattern &)
+    {
+      matches = false;
+    }
+    catch (...)
+    {
+      for (std::size_t i = 0; i + 1 < parts.size(); ++i)
+        prm.leave_subsection();
+      throw;
+    }
+    for (std::size_t i = 0; i + 1 < parts.size(); ++i)
+      prm.leave_subsection();
+    if (matches)
+      return;
+    // The pattern's description, e.g. [Double 0...1 (inclusive)].
+    const auto            tree = as_json(prm);
+    const nlohmann::json *node = &tree;
+    for (const auto &p : parts)
+      for (auto it = node->begin(); it != node->end(); ++it)
+        if (demangle(it.key()) == p)
+        {
+          node = &(*it);
+          break;
+        }
+    const std::string pattern = node->contains("pattern_description")
+                                    ? (*node)["pattern_description"].get<std::string>()
+                                    : std::string("of the entry");
+    AssertThrow(false,
+                dealii::ExcMessage("'" + value + "' is not a valid value of " + path +
+                                   " (pattern " + pattern + ")"));
   }
 
 } // namespace granbath

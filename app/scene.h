@@ -42,9 +42,29 @@ namespace granbath
   Scene
   read_scene(dealii::ParameterHandler &prm, const std::string &file);
 
+  /// Read \p file into \p prm (already declared) without building the scene:
+  /// the first half of read_scene() (includes resolved relative to the file).
+  /// A sweep uses it to re-read its scene for every point.
+  void
+  read_scene_file(dealii::ParameterHandler &prm, const std::string &file);
+
   /// Build the scene from an already parsed handler (tests use this).
   Scene
   parse_scene(dealii::ParameterHandler &prm);
+
+  /// Every entry declared in \p prm as its scene path, subsections joined by
+  /// '/' ("Physics/Intruder mass", "Task"), sorted.
+  std::vector<std::string>
+  parameter_paths(const dealii::ParameterHandler &prm);
+
+  /// Set the entry at scene path \p path (as parameter_paths() spells it) to
+  /// \p value, as a `set` line in the scene would. Throws a user-facing
+  /// dealii::ExcMessage naming the path, the value and the entry's pattern if
+  /// the pattern rejects the value; \p path must name a declared entry.
+  void
+  set_parameter(dealii::ParameterHandler &prm,
+                const std::string        &path,
+                const std::string        &value);
 
   /// Warn (into \p scene.warnings) for every non-default value below
   /// \p path (a subsection or a single entry, e.g. {"Monte Carlo"}) of the

@@ -27,6 +27,11 @@ namespace granbath
     bool starts_from_initial_condition = false;
     /// Declare the task's own subsections (at the top level); may be empty.
     std::function<void(dealii::ParameterHandler &)> declare_parameters;
+    /// The top-level subsection that this task alone reads (e.g. Sweep), or
+    /// empty: parse_scene() warns about non-default values in it when another
+    /// task runs. (A subsection several tasks read, such as Monte Carlo, is
+    /// left empty and each task that ignores it warns in its validate.)
+    std::string subsection;
     /// Cross-parameter checks of the task (throw a user-facing
     /// dealii::ExcMessage) and warnings for what it ignores (warn_if_set).
     std::function<void(Scene &)>                                     validate;
