@@ -15,6 +15,7 @@ namespace granbath
         tasks::stationary(),
         tasks::monte_carlo(),
         tasks::compare(),
+        tasks::sweep(),
     };
     return registry;
   }

@@ -16,4 +16,8 @@ namespace granbath::tasks
   /// Task = compare: every FE gas model against the Monte Carlo (compare.cc).
   TaskEntry
   compare();
+  /// Task = sweep: the base task at every point of one or two swept scene
+  /// entries (sweep.cc, docs/sweeps.md).
+  TaskEntry
+  sweep();
 } // namespace granbath::tasks

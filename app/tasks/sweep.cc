@@ -1,0 +1,822 @@
+// Task = sweep: the scene's base task (Sweep/Base task) at every point of one
+// or two swept scene entries (their outer product). Every point is the scene
+// file read again by the scene parser with the swept values set, so it is
+// exactly the single run of the scene with those values written in; it runs
+// with its full outputs in OUT/point_NNN_<entry>=<value>/. One row per point
+// goes to sweep.csv and sweep.json (the values, every scalar of the point's
+// summary.json, status, error), a plot to sweep.png (scripts/plot_sweep.py).
+// A failed point is recorded and the sweep goes on; a point whose outputs are
+// complete (summary.json, written last, next to the same effective
+// parameters) is not recomputed, so an interrupted sweep resumes. docs/sweeps.md.
+
+#include <app/output.h>
+#include <app/tasks/tasks.h>
+#include <kernels/stopwatch.h>
+
+#include <deal.II/base/exceptions.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <optional>
+#include <sstream>
+#include <sys/wait.h>
+
+#ifndef GRANBATH_SCRIPTS_DIR
+#define GRANBATH_SCRIPTS_DIR "scripts"
+#endif
+
+namespace granbath::tasks
+{
+  namespace
+  {
+    namespace fs = std::filesystem;
+    using dealii::ExcMessage;
+
+    /// The entries of subsection Sweep (declared and reset from this table).
+    struct SweepEntry
+    {
+      const char *name;
+      const char *default_value;
+      const char *documentation;
+    };
+
+    const std::vector<SweepEntry> &
+    sweep_entries()
+    {
+      static const std::vector<SweepEntry> entries = {
+          {"Base task",
+           "stationary",
+           "The task run at every point: any registered task but sweep."},
+          {"Parameter",
+           "",
+           "The swept scene entry as its path, e.g. 'Physics/Packing fraction' "
+           "(granbath --print-parameters shows the paths)."},
+          {"Values",
+           "",
+           "The values of Parameter, a comma list ('2, 5, 25'); values that "
+           "contain commas (Physics/Gas mean velocity) are separated by ';'. "
+           "Each must match the entry's pattern. Give Values or Range."},
+          {"Range",
+           "",
+           "The values of Parameter as a range: 'linear FIRST LAST N' (N evenly "
+           "spaced values, both ends included) or 'log FIRST LAST N' (evenly "
+           "spaced in log, FIRST and LAST > 0); N >= 2, values rounded to 12 "
+           "significant digits. Give Values or Range."},
+          {"Parameter 2",
+           "",
+           "Optional second swept entry: the points are the outer product, "
+           "Parameter the outer loop."},
+          {"Values 2", "", "The values of Parameter 2 (as Values)."},
+          {"Range 2", "", "The values of Parameter 2 as a range (as Range)."},
+          {"Plot quantities",
+           "T_tr",
+           "summary.json keys plotted against Parameter in sweep.png (nested "
+           "keys joined by '.', e.g. theory.D_tr); empty = no plot."},
+      };
+      return entries;
+    }
+
+    struct SweptParameter
+    {
+      std::string              path;
+      std::vector<std::string> values; ///< exactly the text set in the scene
+      std::string              scale;  ///< list | linear | log
+    };
+
+    struct SweepSettings
+    {
+      std::string                 base_task;
+      std::vector<SweptParameter> parameters; ///< one or two
+      std::vector<std::string>    plot_quantities;
+    };
+
+    struct Point
+    {
+      unsigned int             index = 0;
+      std::vector<std::string> values; ///< one per swept parameter
+      std::string              directory;
+    };
+
+    std::string
+    trim(const std::string &s)
+    {
+      const auto first = s.find_first_not_of(" \t");
+      if (first == std::string::npos)
+        return "";
+      return s.substr(first, s.find_last_not_of(" \t") - first + 1);
+    }
+
+    std::string
+    join(const std::vector<std::string> &items, const std::string &separator)
+    {
+      std::string out;
+      for (const auto &i : items)
+        out += (out.empty() ? "" : separator) + i;
+      return out;
+    }
+
+    /// \p text as a number if all of it is one (and finite).
+    std::optional<double>
+    as_number(const std::string &text)
+    {
+      const std::string t = trim(text);
+      if (t.empty())
+        return std::nullopt;
+      char        *end = nullptr;
+      const double x   = std::strtod(t.c_str(), &end);
+      if (end != t.c_str() + t.size() || !std::isfinite(x))
+        return std::nullopt;
+      return x;
+    }
+
+    std::size_t
+    edit_distance(const std::string &a, const std::string &b)
+    {
+      std::vector<std::size_t> row(b.size() + 1);
+      for (std::size_t j = 0; j <= b.size(); ++j)
+        row[j] = j;
+      for (std::size_t i = 1; i <= a.size(); ++i)
+      {
+        std::size_t diagonal = row[0];
+        row[0]               = i;
+        for (std::size_t j = 1; j <= b.size(); ++j)
+        {
+          const std::size_t up   = row[j];
+          const bool        same = std::tolower(a[i - 1]) == std::tolower(b[j - 1]);
+          row[j]   = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (same ? 0 : 1)});
+          diagonal = up;
+        }
+      }
+      return row[b.size()];
+    }
+
+    /// The swept path must name a scene entry the sweep may set.
+    void
+    check_path(const dealii::ParameterHandler &prm,
+               const std::string              &path,
+               const std::string              &entry)
+    {
+      const auto paths = parameter_paths(prm);
+      if (std::find(paths.begin(), paths.end(), path) != paths.end())
+      {
+        AssertThrow(path != "Task",
+                    ExcMessage("Sweep/" + entry +
+                               " = Task: the task of every point is Sweep/Base "
+                               "task; sweep a parameter of the scene instead."));
+        AssertThrow(
+            path.rfind("Sweep/", 0) != 0,
+            ExcMessage("Sweep/" + entry + " = " + path +
+                       ": a sweep cannot sweep its own settings; name a "
+                       "parameter of the scene, e.g. 'Physics/Intruder mass'."));
+        AssertThrow(path != "Output/Directory",
+                    ExcMessage("Sweep/" + entry +
+                               " = Output/Directory: the sweep puts every point in "
+                               "its own subdirectory of the output directory; "
+                               "sweep a parameter of the scene instead."));
+        return;
+      }
+      // Not an entry: say which names exist where the path went wrong.
+      std::string closest;
+      std::size_t best = std::string::npos;
+      for (const auto &p : paths)
+        if (p != "Task" && p.rfind("Sweep/", 0) != 0 && edit_distance(p, path) < best)
+        {
+          best    = edit_distance(p, path);
+          closest = p;
+        }
+      std::string              prefix = path;
+      std::vector<std::string> names;
+      const auto               slash = [](const std::string &s) { return s.find('/'); };
+      while (true)
+      {
+        const auto cut         = prefix.rfind('/');
+        prefix                 = cut == std::string::npos ? "" : prefix.substr(0, cut);
+        const std::string head = prefix.empty() ? "" : prefix + "/";
+        for (const auto &p : paths)
+          if (p.rfind(head, 0) == 0)
+          {
+            const std::string rest = p.substr(head.size());
+            const std::string name = rest.substr(0, slash(rest));
+            if (names.empty() || names.back() != name)
+              names.push_back(name);
+          }
+        if (!names.empty() || prefix.empty())
+          break;
+      }
+      std::string message = "Sweep/" + entry + " = '" + path + "' names no scene entry";
+      if (!closest.empty() && best <= std::max<std::size_t>(3, path.size() / 4))
+        message += "; did you mean '" + closest + "'?";
+      message += (prefix.empty() ? std::string(" The top level has: ")
+                                 : " Subsection " + prefix + " has: ") +
+                 join(names, ", ") +
+                 ". Write the path as SUBSECTION/ENTRY (granbath --print-parameters).";
+      AssertThrow(false, ExcMessage(message));
+    }
+
+    /// 'linear FIRST LAST N' or 'log FIRST LAST N'.
+    SweptParameter
+    parse_range(const std::string &text, const std::string &entry)
+    {
+      std::istringstream       in(text);
+      std::vector<std::string> tokens;
+      for (std::string t; in >> t;)
+        tokens.push_back(t);
+      const std::string fix =
+          "; write 'linear FIRST LAST N' or 'log FIRST LAST N', e.g. 'log 1 1000 4'.";
+      AssertThrow(
+          tokens.size() == 4 && (tokens[0] == "linear" || tokens[0] == "log"),
+          ExcMessage("Sweep/" + entry + " = '" + text + "' does not parse" + fix));
+      const auto first = as_number(tokens[1]), last = as_number(tokens[2]);
+      const auto n = as_number(tokens[3]);
+      AssertThrow(first && last && n,
+                  ExcMessage("Sweep/" + entry + " = '" + text +
+                             "': FIRST, LAST and N must be numbers" + fix));
+      AssertThrow(*n >= 2 && *n <= 100000 && std::floor(*n) == *n,
+                  ExcMessage("Sweep/" + entry + " = '" + text +
+                             "': N must be a whole number of points >= 2" + fix));
+      const bool log = tokens[0] == "log";
+      AssertThrow(!log || (*first > 0 && *last > 0),
+                  ExcMessage("Sweep/" + entry + " = '" + text +
+                             "': a log range needs FIRST > 0 and LAST > 0; use "
+                             "'linear' for ranges through zero."));
+      SweptParameter p;
+      p.scale                = tokens[0];
+      const unsigned int n_x = static_cast<unsigned int>(*n);
+      for (unsigned int i = 0; i < n_x; ++i)
+      {
+        const double f = static_cast<double>(i) / (n_x - 1);
+        double       x =
+            log ? std::exp(std::log(*first) + f * (std::log(*last) - std::log(*first)))
+                      : *first + f * (*last - *first);
+        if (i == 0)
+          x = *first;
+        if (i == n_x - 1)
+          x = *last;
+        std::ostringstream s;
+        s << std::setprecision(12) << x;
+        p.values.push_back(s.str());
+      }
+      return p;
+    }
+
+    /// A comma list (';' when a value itself holds commas).
+    SweptParameter
+    parse_list(const std::string &text, const std::string &entry)
+    {
+      const char     separator = text.find(';') != std::string::npos ? ';' : ',';
+      SweptParameter p;
+      p.scale = "list";
+      std::string        item;
+      std::istringstream in(text);
+      while (std::getline(in, item, separator))
+      {
+        AssertThrow(!trim(item).empty(),
+                    ExcMessage("Sweep/" + entry + " = '" + text +
+                               "' has an empty item; write a comma list such as "
+                               "'2, 5, 25'."));
+        p.values.push_back(trim(item));
+      }
+      AssertThrow(text.back() != separator,
+                  ExcMessage("Sweep/" + entry + " = '" + text +
+                             "' ends with a separator; write a comma list such as "
+                             "'2, 5, 25'."));
+      return p;
+    }
+
+    std::string
+    get(dealii::ParameterHandler &prm, const std::string &name)
+    {
+      prm.enter_subsection("Sweep");
+      const std::string value = trim(prm.get(name));
+      prm.leave_subsection();
+      return value;
+    }
+
+    /// Subsection Sweep, checked; throws a user-facing message naming the entry.
+    SweepSettings
+    read_sweep(dealii::ParameterHandler &prm)
+    {
+      SweepSettings s;
+      s.base_task = get(prm, "Base task");
+      std::vector<std::string> tasks;
+      for (const auto &t : task_registry())
+        if (t.name != "sweep")
+          tasks.push_back(t.name);
+      AssertThrow(s.base_task != "sweep",
+                  ExcMessage("Sweep/Base task = sweep: a sweep runs another task at "
+                             "every point; choose one of " +
+                             join(tasks, ", ") + "."));
+      AssertThrow(std::find(tasks.begin(), tasks.end(), s.base_task) != tasks.end(),
+                  ExcMessage("Sweep/Base task = '" + s.base_task +
+                             "' is not a task; choose one of " + join(tasks, ", ") +
+                             "."));
+
+      // A scratch handler checks every value against its entry's pattern.
+      dealii::ParameterHandler scratch;
+      declare_scene_parameters(scratch);
+      for (const std::string suffix : {"", " 2"})
+      {
+        const std::string path   = get(prm, "Parameter" + suffix);
+        const std::string values = get(prm, "Values" + suffix);
+        const std::string range  = get(prm, "Range" + suffix);
+        if (path.empty())
+        {
+          AssertThrow(!suffix.empty(),
+                      ExcMessage("Sweep/Parameter is empty: name the scene entry to "
+                                 "sweep, e.g. 'Physics/Intruder mass' (granbath "
+                                 "--print-parameters lists them)."));
+          AssertThrow(values.empty() && range.empty(),
+                      ExcMessage("Sweep/" +
+                                 std::string(values.empty() ? "Range 2" : "Values 2") +
+                                 " is set but Sweep/Parameter 2 is empty: name the "
+                                 "second swept entry or remove the values."));
+          continue;
+        }
+        check_path(prm, path, "Parameter" + suffix);
+        AssertThrow(s.parameters.empty() || s.parameters[0].path != path,
+                    ExcMessage("Sweep/Parameter 2 = Sweep/Parameter = " + path +
+                               ": sweep two different entries (or one, with all "
+                               "its values in Sweep/Values)."));
+        AssertThrow(values.empty() != range.empty(),
+                    ExcMessage(values.empty()
+                                   ? "Sweep/Parameter" + suffix + " = " + path +
+                                         " has no values: set Sweep/Values" + suffix +
+                                         " (a comma list) or Sweep/Range" + suffix +
+                                         " (linear|log FIRST LAST N)."
+                                   : "Sweep/Values" + suffix + " and Sweep/Range" +
+                                         suffix +
+                                         " are both set: give the values one way."));
+        const std::string entry = (values.empty() ? "Range" : "Values") + suffix;
+        SweptParameter    p =
+            values.empty() ? parse_range(range, entry) : parse_list(values, entry);
+        p.path = path;
+        for (const auto &v : p.values)
+        {
+          try
+          {
+            set_parameter(scratch, path, v);
+          }
+          catch (const std::exception &e)
+          {
+            AssertThrow(false,
+                        ExcMessage("Sweep/" + entry + ": " + user_message(e) +
+                                   "; give values that " + path + " accepts."));
+          }
+        }
+        s.parameters.push_back(p);
+      }
+      for (const auto &q :
+           dealii::Utilities::split_string_list(get(prm, "Plot quantities"), ','))
+        if (!trim(q).empty())
+          s.plot_quantities.push_back(trim(q));
+      return s;
+    }
+
+    /// "point_007_Intruder_mass=25": index, then each entry's name and value
+    /// with everything but [A-Za-z0-9.+-] turned into '_'.
+    std::string
+    directory_name(const SweepSettings            &sweep,
+                   const unsigned int              index,
+                   const unsigned int              n_points,
+                   const std::vector<std::string> &values)
+    {
+      const auto clean = [](std::string s)
+      {
+        for (char &c : s)
+          if (!std::isalnum(static_cast<unsigned char>(c)) && c != '.' && c != '+' &&
+              c != '-')
+            c = '_';
+        return s;
+      };
+      const int          width = std::max<int>(3, std::to_string(n_points - 1).size());
+      std::ostringstream name;
+      name << "point_" << std::setw(width) << std::setfill('0') << index;
+      for (std::size_t k = 0; k < values.size(); ++k)
+      {
+        const std::string &path = sweep.parameters[k].path;
+        name << '_' << clean(path.substr(path.rfind('/') + 1)) << '='
+             << clean(values[k]);
+      }
+      return name.str();
+    }
+
+    std::vector<Point>
+    make_points(const SweepSettings &sweep)
+    {
+      const auto &first    = sweep.parameters[0].values;
+      const auto  second   = sweep.parameters.size() > 1 ? sweep.parameters[1].values
+                                                         : std::vector<std::string>{""};
+      const unsigned int n = first.size() * second.size();
+      std::vector<Point> points;
+      for (const auto &a : first)
+        for (const auto &b : second)
+        {
+          Point p;
+          p.index = points.size();
+          p.values.push_back(a);
+          if (sweep.parameters.size() > 1)
+            p.values.push_back(b);
+          p.directory = directory_name(sweep, p.index, n, p.values);
+          points.push_back(p);
+        }
+      return points;
+    }
+
+    /// The scalars of a summary, nested keys joined by '.'; short numeric
+    /// arrays (mean velocities) as key.0, key.1.
+    void
+    flatten(const nlohmann::json &node, const std::string &prefix, nlohmann::json &out)
+    {
+      for (auto it = node.begin(); it != node.end(); ++it)
+      {
+        const std::string key = prefix.empty() ? it.key() : prefix + "." + it.key();
+        if (it->is_object())
+          flatten(*it, key, out);
+        else if (it->is_array())
+        {
+          const bool numbers = it->size() <= 4 &&
+                               std::all_of(it->begin(),
+                                           it->end(),
+                                           [](const auto &x) { return x.is_number(); });
+          if (numbers)
+            for (std::size_t i = 0; i < it->size(); ++i)
+              out[key + "." + std::to_string(i)] = (*it)[i];
+        }
+        else
+          out[key] = *it;
+      }
+    }
+
+    /// The point's summary.json if its outputs are complete: summary.json
+    /// (written last) parses, belongs to \p task, and the parameters.prm
+    /// next to it is \p parameters (the point's effective parameters now).
+    std::optional<nlohmann::json>
+    complete_summary(const fs::path    &directory,
+                     const std::string &parameters,
+                     const std::string &task)
+    {
+      std::ifstream prm(directory / "parameters.prm", std::ios::binary);
+      std::ifstream summary(directory / "summary.json");
+      if (!prm || !summary)
+        return std::nullopt;
+      std::ostringstream text;
+      text << prm.rdbuf();
+      if (text.str() != parameters)
+        return std::nullopt;
+      try
+      {
+        nlohmann::json j = nlohmann::json::parse(summary);
+        if (j.is_object() && j.value("task", "") == task)
+          return j;
+      }
+      catch (const nlohmann::json::exception &)
+      {
+      }
+      return std::nullopt;
+    }
+
+    struct Row
+    {
+      std::string    status; ///< ok | failed
+      std::string    error;
+      nlohmann::json values  = nlohmann::json::object(); ///< flattened summary
+      bool           resumed = false;
+    };
+
+    /// The point's scene: the scene file parsed again, with Task = the base
+    /// task, subsection Sweep at its defaults and the swept values set.
+    void
+    point_parameters(dealii::ParameterHandler &prm,
+                     const Scene              &scene,
+                     const SweepSettings      &sweep,
+                     const Point              &point)
+    {
+      declare_scene_parameters(prm);
+      read_scene_file(prm, scene.file);
+      prm.set("Task", sweep.base_task);
+      prm.enter_subsection("Sweep");
+      for (const auto &e : sweep_entries())
+        prm.set(e.name, e.default_value);
+      prm.leave_subsection();
+      for (std::size_t k = 0; k < point.values.size(); ++k)
+        set_parameter(prm, sweep.parameters[k].path, point.values[k]);
+    }
+
+    Row
+    run_point(const Scene         &scene,
+              const SweepSettings &sweep,
+              const Point         &point,
+              const RunRecord     &record,
+              const RunOptions    &options)
+    {
+      Row             row;
+      const Stopwatch stopwatch;
+      const fs::path  directory = record.path(point.directory);
+      try
+      {
+        dealii::ParameterHandler prm;
+        point_parameters(prm, scene, sweep, point);
+        std::ostringstream text;
+        prm.print_parameters(text, dealii::ParameterHandler::ShortPRM);
+        auto summary = complete_summary(directory, text.str(), sweep.base_task);
+        row.resumed  = summary.has_value();
+        if (!summary)
+        {
+          // A stale summary.json must not mark a half-rewritten point complete.
+          fs::remove_all(directory);
+          Scene point_scene = parse_scene(prm);
+          point_scene.file  = scene.file;
+          for (const auto &w : point_scene.warnings)
+            std::cerr << "granbath: warning: " << point.directory << ": " << w << "\n";
+          RunOptions point_options       = options;
+          point_options.output_directory = directory.string();
+          run_scene(point_scene, point_options);
+          summary = complete_summary(directory, text.str(), sweep.base_task);
+          AssertThrow(summary,
+                      ExcMessage("the point's run finished without a complete "
+                                 "summary.json"));
+        }
+        flatten(*summary, "", row.values);
+        row.status = "ok";
+      }
+      catch (const std::exception &e)
+      {
+        row.status                = "failed";
+        row.error                 = user_message(e);
+        row.values["wall_time_s"] = stopwatch.seconds();
+      }
+      return row;
+    }
+
+    std::string
+    csv_field(const nlohmann::json &v)
+    {
+      std::string s;
+      if (v.is_null())
+        return "";
+      s = v.is_string() ? v.get<std::string>() : v.dump();
+      if (s.find_first_of(",\"\n\r") == std::string::npos)
+        return s;
+      std::string quoted = "\"";
+      for (const char c : s)
+        quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
+      return quoted + "\"";
+    }
+
+    /// The rows as they go into sweep.csv and sweep.json: the point, its
+    /// directory, the swept values, status, error, then every summary scalar.
+    nlohmann::json
+    table(const SweepSettings      &sweep,
+          const std::vector<Point> &points,
+          const std::vector<Row>   &rows,
+          std::vector<std::string> &columns)
+    {
+      columns = {"point", "directory"};
+      for (const auto &p : sweep.parameters)
+        columns.push_back(p.path);
+      columns.push_back("status");
+      columns.push_back("error");
+      std::vector<std::string> keys;
+      for (const auto &r : rows)
+        for (auto it = r.values.begin(); it != r.values.end(); ++it)
+          keys.push_back(it.key());
+      std::sort(keys.begin(), keys.end());
+      keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+      columns.insert(columns.end(), keys.begin(), keys.end());
+
+      nlohmann::json out = nlohmann::json::array();
+      for (std::size_t i = 0; i < rows.size(); ++i)
+      {
+        nlohmann::json j = nlohmann::json::object();
+        j["point"]       = points[i].index;
+        j["directory"]   = points[i].directory;
+        for (std::size_t k = 0; k < sweep.parameters.size(); ++k)
+        {
+          const auto x = as_number(points[i].values[k]);
+          j[sweep.parameters[k].path] =
+              x ? nlohmann::json(*x) : nlohmann::json(points[i].values[k]);
+        }
+        j["status"] = rows[i].status;
+        j["error"]  = rows[i].error;
+        for (const auto &k : keys)
+          j[k] = rows[i].values.contains(k) ? rows[i].values[k] : nlohmann::json();
+        out.push_back(j);
+      }
+      return out;
+    }
+
+    /// sweep.csv and sweep.json with the rows so far (rewritten after every
+    /// point, atomically, so that a long sweep can be watched).
+    void
+    write_tables(const RunRecord          &record,
+                 const Scene              &scene,
+                 const SweepSettings      &sweep,
+                 const std::vector<Point> &points,
+                 const std::vector<Row>   &rows)
+    {
+      std::vector<std::string> columns;
+      const nlohmann::json     points_json = table(sweep, points, rows, columns);
+
+      std::ostringstream csv;
+      for (std::size_t c = 0; c < columns.size(); ++c)
+        csv << (c ? "," : "") << csv_field(columns[c]);
+      csv << '\n';
+      for (std::size_t i = 0; i < rows.size(); ++i)
+      {
+        for (std::size_t c = 0; c < columns.size(); ++c)
+        {
+          const bool swept = c >= 2 && c < 2 + sweep.parameters.size();
+          // The swept values exactly as set in the scene.
+          csv << (c ? "," : "")
+              << (swept ? csv_field(points[i].values[c - 2])
+                        : csv_field(points_json[i][columns[c]]));
+        }
+        csv << '\n';
+      }
+      write_file_atomically(record.path("sweep.csv"), csv.str());
+
+      nlohmann::json parameters = nlohmann::json::array();
+      for (const auto &p : sweep.parameters)
+        parameters.push_back(
+            {{"path", p.path}, {"values", p.values}, {"scale", p.scale}});
+      const auto n_failed = std::count_if(
+          rows.begin(), rows.end(), [](const Row &r) { return r.status != "ok"; });
+      nlohmann::json j = {{"scene", scene.file},
+                          {"base_task", sweep.base_task},
+                          {"parameters", parameters},
+                          {"plot_quantities", sweep.plot_quantities},
+                          {"n_points", points.size()},
+                          {"n_done", rows.size()},
+                          {"n_failed", n_failed},
+                          {"columns", columns},
+                          {"points", points_json}};
+      write_file_atomically(record.path("sweep.json"), j.dump(2) + "\n");
+    }
+
+    std::string
+    shell_quote(const std::string &s)
+    {
+      std::string q = "'";
+      for (const char c : s)
+        q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+      return q + "'";
+    }
+
+    /// sweep.png by scripts/plot_sweep.py; "" on success, else why not.
+    std::string
+    plot(const RunRecord &record)
+    {
+      const char       *env     = std::getenv("GRANBATH_PYTHON");
+      const std::string python  = env != nullptr && *env ? env : "/usr/bin/python3";
+      const std::string script  = std::string(GRANBATH_SCRIPTS_DIR) + "/plot_sweep.py";
+      const std::string command = shell_quote(python) + " " + shell_quote(script) +
+                                  " " + shell_quote(record.path("sweep.json")) + " " +
+                                  shell_quote(record.path("sweep.png")) + " 2>&1";
+      FILE *pipe = popen(command.c_str(), "r");
+      if (pipe == nullptr)
+        return "could not start " + python;
+      std::string output;
+      char        buffer[512];
+      while (std::fgets(buffer, sizeof buffer, pipe) != nullptr)
+        output += buffer;
+      const int status = pclose(pipe);
+      if (status != -1 && WIFEXITED(status) && WEXITSTATUS(status) == 0)
+        return "";
+      // The last line says why (the script's own message, or the shell's).
+      std::istringstream lines(output);
+      std::string        last;
+      for (std::string line; std::getline(lines, line);)
+        if (!trim(line).empty())
+          last = trim(line);
+      return python + " " + script + " failed" +
+             (WIFEXITED(status) ? " (exit " + std::to_string(WEXITSTATUS(status)) + ")"
+                                : std::string()) +
+             (last.empty() ? "" : ": " + last);
+    }
+
+    nlohmann::json
+    run(const Scene &scene, const RunOptions &options)
+    {
+      AssertThrow(!scene.file.empty(),
+                  ExcMessage("Task = sweep reads its scene file again for every "
+                             "point; run it on a scene file."));
+      const SweepSettings sweep  = read_sweep(*scene.parameters);
+      const auto          points = make_points(sweep);
+      RunRecord           record(scene, options);
+      // The physics and theory of a single run: every point has its own.
+      record.summary().erase("physics");
+      record.summary().erase("theory");
+      std::string over;
+      for (const auto &p : sweep.parameters)
+        over +=
+            (over.empty() ? " over " : " x ") + p.path + " = " + join(p.values, ", ");
+      record.banner(": " + std::to_string(points.size()) +
+                    " points of Task = " + sweep.base_task + over);
+
+      std::vector<Row> rows;
+      unsigned int     n_failed = 0, n_resumed = 0;
+      std::string      first_failure;
+      for (const auto &point : points)
+      {
+        rows.push_back(run_point(scene, sweep, point, record, options));
+        const Row  &row = rows.back();
+        std::string what;
+        for (std::size_t k = 0; k < point.values.size(); ++k)
+          what += (k ? ", " : "") + sweep.parameters[k].path + " = " + point.values[k];
+        std::ostringstream line;
+        line << "granbath: sweep point " << point.index + 1 << "/" << points.size()
+             << " (" << what << "): ";
+        if (row.status == "ok")
+        {
+          n_resumed += row.resumed;
+          line << (row.resumed ? "complete, not recomputed" : "ok");
+          for (const auto &q : sweep.plot_quantities)
+            if (row.values.contains(q))
+              line << ", " << q << " = " << row.values[q].dump();
+          line << "; " << point.directory;
+          if (record.talk())
+            std::cout << line.str() << "\n" << std::flush;
+        }
+        else
+        {
+          ++n_failed;
+          if (first_failure.empty())
+            first_failure = point.directory + ": " + row.error;
+          std::cerr << line.str() << "failed: " << row.error << "\n";
+        }
+        write_tables(record, scene, sweep, points, rows);
+      }
+
+      std::vector<std::string> columns;
+      table(sweep, points, rows, columns);
+      std::vector<std::string> plotted;
+      for (const auto &q : sweep.plot_quantities)
+        if (std::find(columns.begin(), columns.end(), q) == columns.end())
+          record.warn("Sweep/Plot quantities: '" + q +
+                      "' is in no point's summary.json (e.g. T_tr, a2, theory.T_tr; "
+                      "see the columns of sweep.csv)");
+        else
+          plotted.push_back(q);
+      std::string plot_status = "not requested";
+      if (!plotted.empty())
+      {
+        const std::string failure = plot(record);
+        plot_status               = failure.empty() ? "sweep.png" : "skipped";
+        if (!failure.empty())
+          record.warn("no sweep.png: " + failure);
+      }
+
+      nlohmann::json parameters = nlohmann::json::array();
+      for (const auto &p : sweep.parameters)
+        parameters.push_back(
+            {{"path", p.path}, {"values", p.values}, {"scale", p.scale}});
+      record.summary()["sweep"] = {{"base_task", sweep.base_task},
+                                   {"parameters", parameters},
+                                   {"n_points", points.size()},
+                                   {"n_ok", points.size() - n_failed},
+                                   {"n_failed", n_failed},
+                                   {"n_not_recomputed", n_resumed},
+                                   {"plot", plot_status}};
+      const double wall         = record.elapsed_seconds();
+      const auto   summary      = record.finish();
+      if (n_failed > 0)
+        throw RunIncomplete(std::to_string(n_failed) + " of " +
+                            std::to_string(points.size()) +
+                            " sweep points failed (first: " + first_failure +
+                            "); every row is in " + record.path("sweep.csv"));
+      if (record.talk())
+        std::cout << "granbath: sweep of " << points.size() << " points done ("
+                  << n_resumed << " complete before, not recomputed), "
+                  << std::setprecision(3) << wall << " s; results in "
+                  << record.path("sweep.csv") << "\n";
+      return summary;
+    }
+  } // namespace
+
+  TaskEntry
+  sweep()
+  {
+    TaskEntry t;
+    t.name        = "sweep";
+    t.description = "runs Sweep/Base task at every value of one or two swept scene "
+                    "entries (subsection Sweep; docs/sweeps.md)";
+    t.subsection  = "Sweep";
+    t.declare_parameters = [](dealii::ParameterHandler &prm)
+    {
+      prm.enter_subsection("Sweep");
+      for (const auto &e : sweep_entries())
+        prm.declare_entry(
+            e.name, e.default_value, dealii::Patterns::Anything(), e.documentation);
+      prm.leave_subsection();
+    };
+    t.validate = [](Scene &s) { read_sweep(*s.parameters); };
+    t.run      = run;
+    return t;
+  }
+} // namespace granbath::tasks
