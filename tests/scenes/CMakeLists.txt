@@ -25,3 +25,17 @@ foreach(scene ${shipped_scenes})
   set_tests_properties(validate/${rel} PROPERTIES LABELS validate
                        FAIL_REGULAR_EXPRESSION "warning")
 endforeach()
+
+# Task = sweep (sweep_test.py): rows equal single runs, a failing point, resume
+# after deleted/corrupted markers and after a kill.
+foreach(case_scene IN ITEMS equals:alpha_stationary equals:mc_outer failing:failing_point
+                            resume:alpha_stationary interrupt:mass_slow)
+  string(REPLACE ":" ";" parts ${case_scene})
+  list(GET parts 0 case)
+  list(GET parts 1 scene)
+  add_test(NAME sweep/${case}_${scene}
+           COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/sweep_test.py
+                   $<TARGET_FILE:granbath> ${case}
+                   ${CMAKE_CURRENT_SOURCE_DIR}/sweep/${scene}.prm)
+  set_tests_properties(sweep/${case}_${scene} PROPERTIES LABELS sweep TIMEOUT 300)
+endforeach()
