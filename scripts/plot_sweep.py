@@ -31,10 +31,15 @@ def error_key(q, columns):
 
 
 def theory_key(q, columns):
+    """theory.<q>, or theory.<q without its leading blocks> (monte_carlo.T_tr)."""
     if q.startswith("theory."):
         return None
-    key = "theory." + q.split(".")[-1]
-    return key if key in columns else None
+    parts = q.split(".")
+    for i in range(len(parts)):
+        key = "theory." + ".".join(parts[i:])
+        if not parts[i].isdigit() and key in columns:
+            return key
+    return None
 
 
 def main():
@@ -74,6 +79,7 @@ def main():
                              squeeze=False)
     for ax, q in zip(axes[:, 0], quantities):
         err, theory = error_key(q, columns), theory_key(q, columns)
+        drawn = []
         for k, s in enumerate(series):
             pts = rows if s is None else [r for r in rows if _same(r[second["path"]], s)]
             pts = [r for r in pts if number(r.get(q)) is not None]
@@ -89,10 +95,13 @@ def main():
                         markersize=4, label=label + (" (error bars: 1 stderr)" if err else ""))
             if theory:
                 tp = [r for r in pts if number(r.get(theory)) is not None]
-                ax.plot([x_of(r) for r in tp], [r[theory] for r in tp], "-",
-                        color=colour, linewidth=1,
-                        label=f"Langevin theory {theory}" if s is None
-                        else f"theory, {second['path']} = {s}")
+                line = ([x_of(r) for r in tp], [r[theory] for r in tp])
+                if line in drawn:  # the same theory for several series: once
+                    continue
+                ax.plot(*line, "-", color="k" if s is None or not drawn else colour,
+                        linewidth=1, label=f"Langevin theory ({theory})" if not drawn
+                        else f"Langevin theory, {second['path']} = {s}")
+                drawn.append(line)
         ax.set_ylabel(q)
         ax.set_xlabel(first["path"])
         if first["scale"] == "log" and numeric:

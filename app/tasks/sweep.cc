@@ -16,6 +16,7 @@
 #include <deal.II/base/exceptions.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -190,7 +191,8 @@ namespace granbath::tasks
           best    = edit_distance(p, path);
           closest = p;
         }
-      std::string              prefix = path;
+      // From the path itself (a subsection?) up to the top level.
+      std::string              prefix = path + "/";
       std::vector<std::string> names;
       const auto               slash = [](const std::string &s) { return s.find('/'); };
       while (true)
@@ -209,7 +211,9 @@ namespace granbath::tasks
         if (!names.empty() || prefix.empty())
           break;
       }
-      std::string message = "Sweep/" + entry + " = '" + path + "' names no scene entry";
+      std::string message = "Sweep/" + entry + " = '" + path +
+                            "' names no scene entry" +
+                            (prefix == path ? " (it is a subsection)" : "");
       if (!closest.empty() && best <= std::max<std::size_t>(3, path.size() / 4))
         message += "; did you mean '" + closest + "'?";
       message += (prefix.empty() ? std::string(" The top level has: ")
@@ -714,8 +718,14 @@ namespace granbath::tasks
       record.summary().erase("theory");
       std::string over;
       for (const auto &p : sweep.parameters)
-        over +=
-            (over.empty() ? " over " : " x ") + p.path + " = " + join(p.values, ", ");
+      {
+        const bool commas = std::any_of(p.values.begin(),
+                                        p.values.end(),
+                                        [](const std::string &v)
+                                        { return v.find(',') != std::string::npos; });
+        over += (over.empty() ? " over " : " x ") + p.path + " = " +
+                join(p.values, commas ? "; " : ", ");
+      }
       record.banner(": " + std::to_string(points.size()) +
                     " points of Task = " + sweep.base_task + over);
 
