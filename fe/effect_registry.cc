@@ -57,7 +57,7 @@ namespace granbath
          effects::KramersMoyalGas::create},
         {"boltzmann",
          S::gas_model,
-         R::experimental,
+         R::physics,
          "",
          effects::BoltzmannGas::description,
          no_parameters,

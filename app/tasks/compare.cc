@@ -46,6 +46,8 @@ namespace granbath
       std::vector<Vec2>        profile_V;
       std::vector<double>      profile_P;
       std::vector<std::string> effects;
+      /// The operator has a jump kernel's wide pattern (fe/discrete_operator.h).
+      bool nonlocal = false;
     };
 
     FeOutcome
@@ -63,8 +65,9 @@ namespace granbath
           problem, h, with_curves ? lags : std::vector<double>{}, scene.time);
       out.bins = fe_bin_probabilities(
           problem, h, mc.histogram_half_width, mc.n_histogram_bins);
-      out.n_dofs  = problem.n_dofs();
-      out.effects = problem.effect_names();
+      out.n_dofs   = problem.n_dofs();
+      out.effects  = problem.effect_names();
+      out.nonlocal = problem.discrete_operator().near_field() != nullptr;
       if (with_curves)
       {
         // P along +V_x through the stationary mean, to the domain edge:
@@ -241,7 +244,11 @@ namespace granbath
     }
 
     /// One FE model's row: the scene's resolution and once refined, the
-    /// refined values with the change as error bar, and the verdicts.
+    /// refined values with the change as error bar, and the verdicts. A local
+    /// operator is refined in h (twice the cells per thermal speed); a jump
+    /// kernel's in p (one degree more), because its cost grows with the
+    /// square of the dofs where the kernel reaches across the domain (M = 2:
+    /// 16x for h, 2.4x for p; docs/effect_boltzmann.md).
     void
     compare_model(const Scene               &scene,
                   const std::string         &model,
@@ -254,13 +261,16 @@ namespace granbath
     {
       Scene coarse_scene     = scene;
       coarse_scene.gas_model = model;
-      Scene fine_scene       = coarse_scene;
-      fine_scene.mesh.cells_per_thermal_speed *= 2;
       if (record.talk())
         std::cout << "  FE " << model << ": stationary solve, autocorrelation, bins ..."
                   << std::flush;
-      const FeOutcome coarse = solve_fe(coarse_scene, mc, lags, false);
-      const FeOutcome fine   = solve_fe(fine_scene, mc, lags, true);
+      const FeOutcome coarse     = solve_fe(coarse_scene, mc, lags, false);
+      Scene           fine_scene = coarse_scene;
+      if (coarse.nonlocal)
+        fine_scene.degree += 1;
+      else
+        fine_scene.mesh.cells_per_thermal_speed *= 2;
+      const FeOutcome fine = solve_fe(fine_scene, mc, lags, true);
       if (record.talk())
         std::cout << " " << coarse.n_dofs << " and " << fine.n_dofs << " dofs, "
                   << std::setprecision(3) << coarse.seconds + fine.seconds << " s\n"
@@ -307,6 +317,8 @@ namespace granbath
           {"cells_per_thermal_speed",
            {coarse_scene.mesh.cells_per_thermal_speed,
             fine_scene.mesh.cells_per_thermal_speed}},
+          {"degree", {coarse_scene.degree, fine_scene.degree}},
+          {"refinement", coarse.nonlocal ? "p" : "h"},
           {"mass", fine.diagnostics.mass},
           {"min_P", fine.diagnostics.min_P},
           {"negative_mass", fine.diagnostics.negative_mass},

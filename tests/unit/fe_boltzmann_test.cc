@@ -1,4 +1,4 @@
-// The full linear Boltzmann operator (Gas model = boltzmann, experimental):
+// The full linear Boltzmann operator (Gas model = boltzmann):
 // exact facts of the master equation (docs/physics.md) it must reproduce.
 //  - Mass conservation by the discrete operator itself: 1^T K = 0 (the column
 //    sums of gain and loss cancel) for any P, to round-off.
