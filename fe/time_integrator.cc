@@ -153,18 +153,21 @@ namespace granbath
     SparseMatrix<double> near_mass;
     if (op.near_field() != nullptr)
       restrict_to_pattern(mass, *op.near_field(), near_mass);
-    mass_solver.initialize(op.near_field() != nullptr ? near_mass : mass);
+    // Products with M too: on the wide pattern each would cost a pass over
+    // as many (zero) entries as K has.
+    const SparseMatrix<double> &M_local = op.near_field() != nullptr ? near_mass : mass;
+    mass_solver.initialize(M_local);
     ShiftedFactorization shifted(mass, op, settings.preconditioner, stats);
 
     // c = 1^T M (the mass functional) for the mass-preserving correction.
     Vector<double> ones(y.size()), column_sums(y.size());
     ones = 1.0;
-    mass.Tvmult(column_sums, ones);
+    M_local.Tvmult(column_sums, ones);
     const double column_sum_total = column_sums * ones;
 
     ode.mass_times_vector = [&](double, const Vector<double> &v, Vector<double> &Mv)
     {
-      mass.vmult(Mv, v);
+      M_local.vmult(Mv, v);
       return 0;
     };
     ode.solve_mass = [&](dealii::SUNDIALS::SundialsOperator<Vector<double>> &,
