@@ -232,8 +232,15 @@ namespace granbath
       effects.push_back("bath");
     if (scene.gas_model != "none")
       effects.push_back("master-equation-collisions");
-    summary["effects"]            = effects;
-    summary["effect_summaries"]   = monte_carlo_effect_summaries(scene);
+    summary["effects"]          = effects;
+    summary["effect_summaries"] = monte_carlo_effect_summaries(scene);
+    // The paper's Fig. 2 quantity: the gas's share of the drag, from the
+    // measured initial decay rate of C(t), gamma_g = M (-C'(0)/C(0)) - gamma_b
+    // (the Langevin value is theory.gamma_g).
+    const double M                = scene.physics.intruder_mass;
+    const double gamma_b          = scene.bath ? scene.physics.bath_drag : 0.0;
+    summary["gamma_g"]            = M * result.initial_decay_rate.value - gamma_b;
+    summary["gamma_g_stderr"]     = M * result.initial_decay_rate.error;
     summary["gas_model_in_scene"] = scene.gas_model;
     summary["physics"]            = physics_summary(scene);
     summary["theory"]             = theory_summary(scene);
