@@ -125,5 +125,11 @@ main(int argc, char **argv)
               << granbath::user_message(e) << "\n";
     return 1;
   }
+  catch (...)
+  {
+    std::cerr << "granbath: error in " << scene_file
+              << ": an unknown exception stopped the run\n";
+    return 1;
+  }
   return 0;
 }

@@ -5,6 +5,7 @@
 
 #include <deal.II/base/exceptions.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -68,12 +69,44 @@ namespace granbath
     const bool from_command_line = !options.output_directory.empty();
     output_directory =
         from_command_line ? options.output_directory : scene.output.directory;
+    // The topmost directory that does not exist yet is ours to remove if the
+    // run fails.
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    for (fs::path d = fs::absolute(output_directory, ec).lexically_normal();
+         !d.empty() && !fs::exists(d, ec);
+         d = d.parent_path())
+    {
+      created_directory = d.string();
+      if (d == d.parent_path())
+        break;
+    }
     prepare_output_directory(output_directory,
                              from_command_line ? "--output" : "Output/Directory");
     json["scene"]   = scene.file;
     json["task"]    = scene.task;
     json["physics"] = physics_summary(scene);
     json["theory"]  = theory_summary(scene);
+  }
+
+  RunRecord::~RunRecord()
+  {
+    if (finished || keep_on_failure)
+      return;
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    if (!created_directory.empty())
+      fs::remove_all(created_directory, ec);
+    else
+    {
+      for (const auto &name : streamed)
+      {
+        fs::remove(path(name), ec);
+        fs::remove(path(name) + ".tmp", ec);
+      }
+      for (const auto &f : files)
+        fs::remove(path(f.first) + ".tmp", ec);
+    }
   }
 
   void
@@ -102,6 +135,8 @@ namespace granbath
   std::string
   RunRecord::path(const std::string &name) const
   {
+    if (std::find(streamed.begin(), streamed.end(), name) == streamed.end())
+      streamed.push_back(name);
     return (std::filesystem::path(output_directory) / name).string();
   }
 
@@ -118,6 +153,7 @@ namespace granbath
     scene.parameters->print_parameters(prm_text, dealii::ParameterHandler::ShortPRM);
     write_file_atomically(path("parameters.prm"), prm_text.str());
     write_file_atomically(path("summary.json"), json.dump(2) + "\n");
+    finished = true;
     return json;
   }
 
@@ -149,6 +185,18 @@ namespace granbath
         folded += c;
     while (!folded.empty() && folded.back() == ' ')
       folded.pop_back();
-    return folded.empty() ? std::string(e.what()) : folded;
+    if (folded.empty())
+      return e.what();
+    // A library's long explanation (UMFPACK's runs to 1,500 characters) is
+    // not for the user: keep its first sentence, the key phrase.
+    if (folded.size() > 300)
+    {
+      const auto end = folded.find(". ");
+      if (end != std::string::npos && end < 300)
+        folded = folded.substr(0, end + 1) + " (a library error: the scene is "
+                                             "probably numerically meaningless; "
+                                             "see docs/stability.md)";
+    }
+    return folded;
   }
 } // namespace granbath

@@ -45,11 +45,26 @@ namespace granbath
   /// summary() starts with the blocks every run has (scene, task, physics,
   /// theory); finish() writes the data files, parameters.prm and, last,
   /// summary.json with the warnings and the wall time, each atomically: a
-  /// complete summary.json means a complete run.
+  /// complete summary.json means a complete run. A record destroyed before
+  /// finish() (the run failed) removes what it wrote: the output directory if
+  /// it created it, else the files it named through path(); a failed run
+  /// writes nothing (docs/stability.md).
   class RunRecord
   {
   public:
     RunRecord(const Scene &scene, const RunOptions &options);
+    ~RunRecord();
+    RunRecord(const RunRecord &) = delete;
+    RunRecord &
+    operator=(const RunRecord &) = delete;
+
+    /// Keep what was written even if the run fails (a sweep: its complete
+    /// points are what a rerun resumes from).
+    void
+    keep_outputs_on_failure()
+    {
+      keep_on_failure = true;
+    }
 
     const std::string &
     directory() const
@@ -84,7 +99,8 @@ namespace granbath
     /// A data file of the run, written by finish().
     void
     add_file(const std::string &name, std::string content);
-    /// Full path of \p name in the output directory (for writers that stream).
+    /// Full path of \p name in the output directory (for writers that stream;
+    /// removed again if the run fails).
     std::string
     path(const std::string &name) const;
 
@@ -106,6 +122,11 @@ namespace granbath
     std::vector<std::string>                         warnings;
     std::vector<std::pair<std::string, std::string>> files;
     Stopwatch                                        stopwatch;
+    /// The topmost directory this record created (removed on failure), or empty.
+    std::string                      created_directory;
+    mutable std::vector<std::string> streamed; ///< names given by path()
+    bool                             finished        = false;
+    bool                             keep_on_failure = false;
   };
 
   /// Run \p scene's task (app/task_registry.h); returns its summary. Throws

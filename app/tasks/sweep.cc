@@ -713,6 +713,9 @@ namespace granbath::tasks
       const SweepSettings sweep  = read_sweep(*scene.parameters);
       const auto          points = make_points(sweep);
       RunRecord           record(scene, options);
+      // Complete points are what a rerun resumes from: keep them if the sweep
+      // itself fails.
+      record.keep_outputs_on_failure();
       // The physics and theory of a single run: every point has its own.
       record.summary().erase("physics");
       record.summary().erase("theory");
