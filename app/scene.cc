@@ -2,6 +2,7 @@
 
 #include <app/task_registry.h>
 #include <fe/effect_registry.h>
+#include <fe/fokker_planck.h>
 
 #include <deal.II/base/exceptions.h>
 
@@ -12,6 +13,10 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iomanip>
+#include <limits>
+#include <map>
+#include <numeric>
 #include <sstream>
 
 namespace granbath
@@ -38,6 +43,116 @@ namespace granbath
       for (unsigned int i = 0; i < 2; ++i)
         v[i] = dealii::Utilities::string_to_double(parts[i]);
       return v;
+    }
+
+    /// \p s without leading and trailing blanks, inner runs of blanks as one
+    /// space (how deal.II compares names).
+    std::string
+    normalized(const std::string &s)
+    {
+      std::string out;
+      for (const char c : s)
+        if (c == ' ' || c == '\t' || c == '\r')
+        {
+          if (!out.empty() && out.back() != ' ')
+            out += ' ';
+        }
+        else
+          out += c;
+      while (!out.empty() && out.back() == ' ')
+        out.pop_back();
+      return out;
+    }
+
+    /// Whether \p line starts with keyword \p word (lower or upper case, as
+    /// deal.II accepts) followed by a blank or the end; the rest goes to \p rest.
+    bool
+    keyword(const std::string &line, const std::string &word, std::string &rest)
+    {
+      std::string upper = word;
+      std::transform(upper.begin(), upper.end(), upper.begin(), ::toupper);
+      if (line.compare(0, word.size(), word) != 0 &&
+          line.compare(0, upper.size(), upper) != 0)
+        return false;
+      if (line.size() > word.size() && line[word.size()] != ' ')
+        return false;
+      rest = normalized(line.substr(word.size()));
+      return true;
+    }
+
+    /// Refuse an entry set twice in one file: deal.II's ParameterHandler
+    /// silently keeps the last value. \p stack is the subsection path at the
+    /// point of inclusion (an include is read inside the current
+    /// subsection). A value set in an included file and again in the
+    /// including one is a deliberate override and allowed.
+    void
+    check_duplicate_entries(const std::filesystem::path &file,
+                            std::vector<std::string>     stack,
+                            const std::string           &shown,
+                            unsigned int                 depth = 0)
+    {
+      std::ifstream in(file);
+      if (!in.good() || depth > 32)
+        return; // deal.II reports a missing or recursive include itself
+      std::map<std::string, unsigned int> first_line;
+      std::string                         logical;
+      unsigned int                        number = 0, start = 0;
+      for (std::string line; std::getline(in, line);)
+      {
+        ++number;
+        // comments: '#' up to the end of the line, unless escaped
+        for (std::size_t i = 0; i < line.size(); ++i)
+          if (line[i] == '#' && (i == 0 || line[i - 1] != '\\'))
+          {
+            line.erase(i);
+            break;
+          }
+        while (!line.empty() &&
+               (line.back() == ' ' || line.back() == '\t' || line.back() == '\r'))
+          line.pop_back();
+        if (logical.empty())
+          start = number;
+        if (!line.empty() && line.back() == '\\')
+        {
+          logical += line.substr(0, line.size() - 1);
+          continue;
+        }
+        logical += line;
+        const std::string text = normalized(logical);
+        logical.clear();
+        std::string rest;
+        if (keyword(text, "subsection", rest))
+          stack.push_back(rest);
+        else if (keyword(text, "end", rest) && rest.empty())
+        {
+          if (!stack.empty())
+            stack.pop_back();
+        }
+        else if (keyword(text, "set", rest))
+        {
+          const auto  eq = rest.find('=');
+          std::string path =
+              std::accumulate(stack.begin(),
+                              stack.end(),
+                              std::string(),
+                              [](auto a, const auto &b) { return a + b + "/"; });
+          path += normalized(rest.substr(0, eq));
+          const auto [it, fresh] = first_line.emplace(path, start);
+          AssertThrow(fresh,
+                      dealii::ExcMessage(
+                          path + " is set twice in " + shown + ", on lines " +
+                          std::to_string(it->second) + " and " + std::to_string(start) +
+                          " (deal.II would silently keep the last); remove one"));
+        }
+        else if (keyword(text, "include", rest) && !rest.empty())
+        {
+          std::filesystem::path target = rest;
+          if (target.is_relative() &&
+              std::filesystem::exists(file.parent_path() / target))
+            target = file.parent_path() / target;
+          check_duplicate_entries(target, stack, target.string(), depth + 1);
+        }
+      }
     }
 
     /// deal.II mangles entry names in JSON output (' ' -> %20 and so on).
@@ -327,6 +442,15 @@ namespace granbath
                           "1.3",
                           Double(1, 3),
                           "Growth ratio of successive cell widths outside the core.");
+        prm.declare_entry(
+            "Accept truncated domain",
+            "false",
+            Bool(),
+            "With a user-set Domain half width, a run whose outer 20% of the "
+            "domain holds more than 1e-6 of the probability or 3e-4 of the "
+            "fourth moment fails (the answer carries a truncation error of "
+            "that order); true turns that error into a warning. Automatic "
+            "domains are sized by the code and only warn.");
       }
       prm.leave_subsection();
     }
@@ -342,6 +466,7 @@ namespace granbath
       m.core_half_width         = prm.get_double("Core half width");
       m.core_sigmas             = prm.get_double("Core thermal speeds");
       m.grading                 = prm.get_double("Grading");
+      m.accept_truncated_domain = prm.get_bool("Accept truncated domain");
       prm.leave_subsection();
       return m;
     }
@@ -478,6 +603,91 @@ namespace granbath
       return o;
     }
 
+    /// Numerically meaningless scenes (docs/stability.md, "Numerically
+    /// meaningless scenes"): the solver works in scaled units, but it forms
+    /// each effect's coefficients in physical units first, drag rates
+    /// gamma/M and diffusion coefficients gamma T/M^2, and the diagnostics form
+    /// (T_ref/M)^2 (fourth moments) and the relaxation time M/Gamma. Each is
+    /// c M^p; when one leaves the normal doubles [DBL_MIN, DBL_MAX] the
+    /// operator holds inf or 0 and the factorisation fails. Checked in
+    /// log10 so that the check itself cannot overflow; the message gives the
+    /// range of M that keeps every combination normal for the other values.
+    void
+    check_double_range(const Scene &s)
+    {
+      using dealii::ExcMessage;
+      const auto  &p      = s.physics;
+      const auto   theory = s.reference_theory();
+      const double lo     = std::log10(std::numeric_limits<double>::min()),
+                   hi     = std::log10(std::numeric_limits<double>::max());
+      struct Combination
+      {
+        std::string what; // formula and why the code forms it
+        double      c;    // the combination is c M^power
+        int         power;
+      };
+      std::vector<Combination> all = {
+          {"M^2 (the diffusion coefficients divide by it)", 1.0, 2},
+          {"(T_ref/M)^2 = v_s^4 (fourth moments and a2 in physical units)",
+           theory.T_tr * theory.T_tr,
+           -2},
+          {"the relaxation time M/Gamma", 1.0 / theory.Gamma, 1}};
+      if (s.bath)
+      {
+        all.push_back({"the bath's drag rate gamma_b/M", p.bath_drag, -1});
+        all.push_back({"the bath's diffusion coefficient gamma_b T_b/M^2",
+                       p.bath_drag * p.bath_temperature,
+                       -2});
+      }
+      if (s.gas_model != "none")
+      {
+        all.push_back({"the gas's drag rate gamma_g/M", theory.gamma_g, -1});
+        all.push_back({"the gas's diffusion coefficient gamma_g T_g'/M^2",
+                       theory.gamma_g * theory.T_g_prime,
+                       -2});
+      }
+      // The range of log10 M that keeps every combination normal.
+      double min_log_m = -HUGE_VAL, max_log_m = HUGE_VAL;
+      for (const auto &k : all)
+      {
+        if (!(std::isfinite(k.c) && k.c > 0))
+        {
+          std::ostringstream m;
+          m << std::setprecision(3)
+            << "the scene's coefficients overflow or underflow double precision: "
+            << k.what << " has the factor " << k.c
+            << " (from Physics/Bath temperature, Bath drag, Packing fraction, "
+               "the masses and radii); use values of moderate size";
+          AssertThrow(false, ExcMessage(m.str()));
+        }
+        const double a = (lo - std::log10(k.c)) / k.power,
+                     b = (hi - std::log10(k.c)) / k.power;
+        min_log_m      = std::max(min_log_m, std::min(a, b));
+        max_log_m      = std::min(max_log_m, std::max(a, b));
+      }
+      const double log_m = std::log10(p.intruder_mass);
+      for (const auto &k : all)
+      {
+        const double value = std::log10(k.c) + k.power * log_m;
+        if (value >= lo && value <= hi)
+          continue;
+        std::ostringstream m;
+        m << std::setprecision(3) << "Physics/Intruder mass = " << p.intruder_mass
+          << ": " << k.what << " = 1e" << std::lround(value)
+          << (value > hi ? " overflows" : " underflows")
+          << " double precision (normal doubles lie in 2.2e-308..1.8e308), so the "
+             "operator would hold inf or 0; ";
+        if (min_log_m <= max_log_m)
+          m << "use M between " << std::pow(10.0, min_log_m) << " and "
+            << std::pow(10.0, max_log_m) << " for the scene's other values";
+        else
+          m << "no M keeps every coefficient finite for the scene's other "
+               "values: bring Physics/Bath temperature and Bath drag to moderate "
+               "sizes";
+        AssertThrow(false, ExcMessage(m.str()));
+      }
+    }
+
     /// The checks across parameters (the patterns have checked single values).
     void
     check_scene(const Scene &s)
@@ -514,8 +724,23 @@ namespace granbath
       AssertThrow(s.time.relative_tolerance > 0 && s.time.absolute_tolerance > 0,
                   ExcMessage("Time stepping/Relative tolerance and Absolute tolerance "
                              "must be positive."));
+      // ARKODE refuses a relative tolerance below about 100 unit roundoffs
+      // ("too much accuracy requested") and, inside deal.II's wrapper, retries
+      // without end; refuse it here.
+      {
+        const double       min_rtol = 100 * std::numeric_limits<double>::epsilon();
+        std::ostringstream m;
+        m << std::setprecision(3)
+          << "Time stepping/Relative tolerance = " << s.time.relative_tolerance
+          << " asks ARKODE for more accuracy than "
+          << "double precision holds (the smallest it accepts is about 100 unit "
+             "roundoffs, "
+          << min_rtol << "); use 1e-13 or more";
+        AssertThrow(s.time.relative_tolerance >= min_rtol, ExcMessage(m.str()));
+      }
       AssertThrow(!s.output.directory.empty(),
                   ExcMessage("Output/Directory must not be empty."));
+      check_double_range(s);
     }
 
     /// Warnings for the parameters of inactive effects.
@@ -586,6 +811,14 @@ namespace granbath
     warn_inactive_tasks(s);
     const TaskEntry &task           = find_task(s.task);
     s.starts_from_initial_condition = task.starts_from_initial_condition;
+    // A syntax error in the initial function is bad input: report it before
+    // the run creates its output directory.
+    if (s.starts_from_initial_condition && s.initial.type == "function")
+      parse_initial_function(s.initial);
+    if (s.mesh.accept_truncated_domain && s.mesh.half_width == 0)
+      s.warnings.push_back("parameter Mesh/Accept truncated domain = true is "
+                           "ignored: Mesh/Domain half width = 0 (automatic) "
+                           "is sized by the code");
     task.validate(s);
     return s;
   }
@@ -619,6 +852,7 @@ namespace granbath
       }
       resolved << line << '\n';
     }
+    check_duplicate_entries(file, {}, file);
     std::istringstream text(resolved.str());
     prm.parse_input(text, file);
   }

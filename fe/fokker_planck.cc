@@ -19,7 +19,10 @@
 
 #include <cmath>
 #include <fstream>
+#include <iostream>
 #include <limits>
+#include <map>
+#include <sstream>
 
 namespace granbath
 {
@@ -72,6 +75,81 @@ namespace granbath
       return effects;
     }
   } // namespace
+
+  std::shared_ptr<Function<2>>
+  parse_initial_function(const InitialConditionSettings &ic)
+  {
+    auto                          parsed = std::make_shared<FunctionParser<2>>(1);
+    std::map<std::string, double> constants;
+    for (const auto &c : Utilities::split_string_list(ic.constants, ','))
+    {
+      const auto kv = Utilities::split_string_list(c, '=');
+      bool       ok = kv.size() == 2 && !kv[0].empty();
+      if (ok)
+        try
+        {
+          constants[kv[0]] = Utilities::string_to_double(kv[1]);
+        }
+        catch (...)
+        {
+          ok = false;
+        }
+      AssertThrow(ok,
+                  ExcMessage("Initial condition/Function constants: '" + c +
+                             "' is not of the form name=number, e.g. 'a=1, b=2'"));
+    }
+    // deal.II prints muparser's own five-line report on std::cerr before it
+    // throws: keep it off the terminal and report its short reason in one line.
+    std::ostringstream swallowed;
+    std::streambuf    *cerr_buffer = std::cerr.rdbuf(swallowed.rdbuf());
+    std::string        reason;
+    try
+    {
+      parsed->initialize("vx,vy", ic.expression, constants);
+      // deal.II 9.4 parses on the first evaluation: force it here.
+      (void)parsed->value(Point<2>());
+    }
+    catch (const ExceptionBase &e)
+    {
+      std::ostringstream info;
+      e.print_info(info);
+      reason = info.str();
+    }
+    catch (const std::exception &e)
+    {
+      reason = e.what();
+    }
+    std::cerr.rdbuf(cerr_buffer);
+    if (reason.empty() && parsed->n_components != 1)
+      reason = "not one expression";
+    if (!reason.empty())
+    {
+      // fold deal.II's indentation and line breaks
+      std::string folded;
+      for (const char c : reason)
+        if (c == '\n' || c == '\t' || c == ' ')
+        {
+          if (!folded.empty() && folded.back() != ' ')
+            folded += ' ';
+        }
+        else
+          folded += c;
+      while (!folded.empty() && folded.back() == ' ')
+        folded.pop_back();
+      // deal.II's "Parsing Error at Column N" gives muparser's error code as
+      // N: keep muparser's own reason only.
+      const std::string said = "The parser said: ";
+      if (const auto at = folded.find(said); at != std::string::npos)
+        folded = "muparser: " + folded.substr(at + said.size());
+      AssertThrow(false,
+                  ExcMessage("Initial condition/Function expression = '" +
+                             ic.expression +
+                             "' is not a valid muparser expression of vx, "
+                             "vy (" +
+                             folded + "); fix its syntax, e.g. 'exp(-(vx^2+vy^2))'"));
+    }
+    return parsed;
+  }
 
   namespace
   {
@@ -631,28 +709,8 @@ namespace granbath
     }
     else
     {
-      auto                          parsed = std::make_shared<FunctionParser<2>>(1);
-      std::map<std::string, double> constants;
-      for (const auto &c : Utilities::split_string_list(ic.constants, ','))
-      {
-        const auto kv = Utilities::split_string_list(c, '=');
-        AssertThrow(kv.size() == 2,
-                    ExcMessage("Initial condition/Function constants: '" + c +
-                               "' is not of the form name=value"));
-        constants[kv[0]] = Utilities::string_to_double(kv[1]);
-      }
-      try
-      {
-        parsed->initialize("vx,vy", ic.expression, constants);
-      }
-      catch (...)
-      {
-        AssertThrow(false,
-                    ExcMessage("Initial condition/Function expression = '" +
-                               ic.expression +
-                               "' is not a valid muparser expression of vx, vy."));
-      }
-      const double vs = scaled.velocity;
+      const auto   parsed = parse_initial_function(ic);
+      const double vs     = scaled.velocity;
       return [parsed, vs](const Point<2> &v)
       { return parsed->value(Point<2>(v[0] * vs, v[1] * vs)); };
     }

@@ -31,6 +31,7 @@
 #include <fe/effect.h>
 #include <fe/settings.h>
 
+#include <deal.II/base/function.h>
 #include <deal.II/dofs/dof_handler.h>
 #include <deal.II/fe/fe_q.h>
 #include <deal.II/grid/tria.h>
@@ -80,6 +81,13 @@ namespace granbath
     /// Share of <|V - <V>|^4> (the moment behind a2) carried by that shell.
     double boundary_fourth_moment_share;
   };
+
+  /// The initial condition's muparser function of (vx, vy) in physical
+  /// units. Throws a one-line dealii::ExcMessage naming Initial
+  /// condition/Function expression (or Function constants), the expression
+  /// and muparser's short reason; deal.II's own report on stderr is swallowed.
+  std::shared_ptr<dealii::Function<2>>
+  parse_initial_function(const InitialConditionSettings &ic);
 
   class FokkerPlanckProblem
   {

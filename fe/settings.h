@@ -41,6 +41,9 @@ namespace granbath
     double grading;         ///< growth ratio of cells beyond the core (1 = uniform)
     double core_half_width; ///< uniform core; 0 = automatic
     double core_sigmas;     ///< automatic core: thermal speeds covered
+    /// A user-set half width whose boundary shell holds too much of the
+    /// answer is an error unless this is true (then a warning).
+    bool accept_truncated_domain = false;
   };
 
   struct TimeSteppingSettings

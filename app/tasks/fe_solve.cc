@@ -203,18 +203,36 @@ namespace granbath::tasks
     /// times the shell's share of the fourth moment (measured at M = 2:
     /// docs/effect_kramers_moyal.md), so 3e-4 keeps a2 to about 1e-3; 1e-6 of
     /// the probability in the shell bounds the error of T_tr and the mass.
+    /// An automatic domain is the code's choice: a warning. A half width the
+    /// user set is an error unless Mesh/Accept truncated domain = true
+    /// (docs/stability.md); the RunRecord then removes what the run wrote.
     void
     check_domain(RunRecord                 &record,
+                 const Scene               &scene,
                  const FokkerPlanckProblem &problem,
                  const Diagnostics         &last)
     {
-      if (last.boundary_fourth_moment_share <= 3e-4 &&
-          last.boundary_probability <= 1e-6)
+      constexpr double max_probability = 1e-6, max_fourth_moment = 3e-4;
+      if (last.boundary_fourth_moment_share <= max_fourth_moment &&
+          last.boundary_probability <= max_probability)
         return;
       std::ostringstream w;
-      w << std::setprecision(3) << "the outer 20% of the velocity domain holds "
-        << last.boundary_probability << " of the probability and "
-        << last.boundary_fourth_moment_share
+      w << std::setprecision(3);
+      const bool user_domain = scene.mesh.half_width > 0;
+      if (user_domain && !scene.mesh.accept_truncated_domain)
+      {
+        w << "Mesh/Domain half width = " << scene.mesh.half_width
+          << " is too small for this distribution: the outer 20% of the domain "
+             "holds "
+          << last.boundary_probability << " of the probability (limit "
+          << max_probability << ") and " << last.boundary_fourth_moment_share
+          << " of <|V - <V>|^4> (limit " << max_fourth_moment
+          << "); enlarge it, set it to 0 (automatic), or set Mesh/Accept "
+             "truncated domain = true to accept the truncation error";
+        AssertThrow(false, dealii::ExcMessage(w.str()));
+      }
+      w << "the outer 20% of the velocity domain holds " << last.boundary_probability
+        << " of the probability and " << last.boundary_fourth_moment_share
         << " of <|V - <V>|^4>: T_tr and a2 may carry a domain-truncation error "
            "of that order (a few times it for a power-law tail); enlarge "
            "Mesh/Domain half width";
@@ -284,7 +302,7 @@ namespace granbath::tasks
       announce(record, scene, problem);
       const Outcome outcome = stationary ? solve_stationary(record, scene, problem)
                                          : evolve_in_time(record, scene, problem);
-      check_domain(record, problem, outcome.last);
+      check_domain(record, scene, problem, outcome.last);
       add_results(record.summary(), scene, problem, outcome);
       record.add_file("timeseries.csv", outcome.timeseries);
       const double wall    = record.elapsed_seconds();

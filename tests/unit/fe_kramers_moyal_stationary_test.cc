@@ -267,14 +267,30 @@ TEST(KramersMoyalStationary, AutomaticDomainIsConvergedAndSmallDomainWarns)
     EXPECT_LT(fe.d.boundary_fourth_moment_share, 3e-4);
   }
 
-  // Same physics, the Langevin-sized domain: the run must warn.
+  // Same physics, the Langevin-sized domain set by the user: an error that
+  // names the domain and leaves no output (docs/stability.md), and with
+  // Accept truncated domain a warning.
   auto s = make_scene(
       scene_text(2, "", "  set Domain half width = 8\n  set Core half width = 5\n"));
   const auto dir = std::filesystem::temp_directory_path() / "granbath_km_small_domain";
+  std::filesystem::remove_all(dir);
   RunOptions options;
   options.output_directory = dir.string();
   options.quiet            = true;
-  const auto summary       = run_scene(s.scene, options);
+  bool refused             = false;
+  try
+  {
+    run_scene(s.scene, options);
+  }
+  catch (const std::exception &e)
+  {
+    refused = user_message(e).find("Mesh/Domain half width = 8 is too small") !=
+              std::string::npos;
+  }
+  EXPECT_TRUE(refused);
+  EXPECT_FALSE(std::filesystem::exists(dir));
+  s.scene.mesh.accept_truncated_domain = true;
+  const auto summary                   = run_scene(s.scene, options);
   std::printf("M = 2 on |v| <= 8: a2 = %.4f, boundary shell <c^4> share %.3e, "
               "warnings: %zu\n",
               summary["a2"].get<double>(),
