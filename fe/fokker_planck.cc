@@ -608,7 +608,8 @@ namespace granbath
             scaled.velocity,
             scaled.time,
             [this](const Point<2> &v) { return weight(v); },
-            op.sparse());
+            op.sparse(),
+            scene.progress);
     if (combined.has_jump_kernel)
       prune_far_field();
     assembly_seconds = stopwatch.seconds();

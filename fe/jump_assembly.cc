@@ -9,9 +9,12 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <iostream>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
+
+#include <unistd.h>
 #include <vector>
 
 namespace granbath
@@ -389,7 +392,8 @@ namespace granbath
                        const double                                   velocity_unit,
                        const double                                   time_unit,
                        const std::function<double(const Point<2> &)> &weight,
-                       SparseMatrix<double>                          &K)
+                       SparseMatrix<double>                          &K,
+                       const bool                                     progress)
   {
     const Stopwatch   stopwatch;
     const TensorGrid  grid(dof_handler);
@@ -401,7 +405,26 @@ namespace granbath
     std::atomic<std::size_t>   next{0};
     std::atomic<unsigned long> evaluations{0};
     std::mutex                 add_mutex;
-    const auto                 work = [&]()
+    const bool                 tty      = isatty(STDERR_FILENO);
+    const double               interval = tty ? 1.0 : 5.0;
+    double                     reported = 0;
+    bool                       printed  = false;
+    // Called by the main thread only, between its source cells.
+    const auto report = [&]()
+    {
+      const double elapsed = stopwatch.seconds();
+      if (!progress || elapsed - reported < interval)
+        return;
+      reported          = elapsed;
+      const double done = std::min<double>(next.load(), cells.size()) / cells.size();
+      std::cerr << (tty ? "\r" : "") << "granbath: jump-kernel assembly "
+                << static_cast<int>(100 * done) << "% of " << cells.size()
+                << " source cells, " << static_cast<int>(elapsed) << " s elapsed, ~"
+                << static_cast<int>(done > 0 ? elapsed * (1 - done) / done : 0)
+                << " s left" << (tty ? "   " : "\n") << std::flush;
+      printed = true;
+    };
+    const auto work = [&](const bool reporter)
     {
       Worker                               w{grid,
                basis,
@@ -472,6 +495,8 @@ namespace granbath
         }
         for (const auto i : rows)
           row_of[i] = -1;
+        if (reporter)
+          report();
       }
       evaluations += w.evaluations;
     };
@@ -479,10 +504,12 @@ namespace granbath
     const unsigned int       n_threads =
         std::max(1u, std::min(2u, std::thread::hardware_concurrency()));
     for (unsigned int t = 1; t < n_threads; ++t)
-      threads.emplace_back(work);
-    work();
+      threads.emplace_back(work, false);
+    work(true);
     for (auto &t : threads)
       t.join();
+    if (printed && tty)
+      std::cerr << '\n';
     return {stopwatch.seconds(), evaluations.load()};
   }
 } // namespace granbath

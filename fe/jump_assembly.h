@@ -55,7 +55,9 @@ namespace granbath
                     dealii::DynamicSparsityPattern &dsp);
 
   /// K += the kernel's gain and loss (scaled units: \p velocity_unit and
-  /// \p time_unit convert; \p weight is w at a scaled velocity).
+  /// \p time_unit convert; \p weight is w at a scaled velocity). With
+  /// \p progress, a line on stderr every second on a terminal, every 5 s
+  /// otherwise (source cells done, time elapsed and left).
   JumpAssemblyStatistics
   assemble_jump_kernel(const dealii::DoFHandler<2> &dof_handler,
                        const dealii::FE_Q<2>       &fe,
@@ -63,5 +65,6 @@ namespace granbath
                        double                       velocity_unit,
                        double                       time_unit,
                        const std::function<double(const dealii::Point<2> &)> &weight,
-                       dealii::SparseMatrix<double>                          &K);
+                       dealii::SparseMatrix<double>                          &K,
+                       bool progress = false);
 } // namespace granbath

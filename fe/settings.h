@@ -67,10 +67,14 @@ namespace granbath
     InitialConditionSettings    initial;
     /// The run starts from the initial condition (a task that evolves in
     /// time): the automatic mesh then covers and resolves it too.
-    bool                 starts_from_initial_condition = true;
-    MeshSettings         mesh;
-    unsigned int         degree = 2;
-    std::string          unknown_name; ///< auto | density | gaussian-ratio
+    bool         starts_from_initial_condition = true;
+    MeshSettings mesh;
+    unsigned int degree = 2;
+    std::string  unknown_name; ///< auto | density | gaussian-ratio
+    /// Print a progress line on stderr during long phases (the jump-kernel
+    /// assembly), every second on a terminal, every 5 s otherwise; the tasks
+    /// set it from the run's progress setting.
+    bool                 progress = false;
     TimeSteppingSettings time;
     /// The parsed handler (effects read their own subsections from it); null
     /// for settings built in code, whose effects then read their defaults.

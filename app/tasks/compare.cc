@@ -261,6 +261,7 @@ namespace granbath
     {
       Scene coarse_scene     = scene;
       coarse_scene.gas_model = model;
+      coarse_scene.progress  = record.progress();
       if (record.talk())
         std::cout << "  FE " << model << ": stationary solve, autocorrelation, bins ..."
                   << std::flush;

@@ -297,8 +297,10 @@ namespace granbath::tasks
     nlohmann::json
     run(const Scene &scene, const RunOptions &options, const bool stationary)
     {
-      RunRecord                 record(scene, options);
-      const FokkerPlanckProblem problem(scene);
+      RunRecord record(scene, options);
+      Scene     fe_scene = scene;
+      fe_scene.progress  = record.progress();
+      const FokkerPlanckProblem problem(fe_scene);
       announce(record, scene, problem);
       const Outcome outcome = stationary ? solve_stationary(record, scene, problem)
                                          : evolve_in_time(record, scene, problem);
