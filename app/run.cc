@@ -2,6 +2,7 @@
 
 #include <app/output.h>
 #include <app/task_registry.h>
+#include <kernels/text.h>
 
 #include <deal.II/base/exceptions.h>
 
@@ -174,17 +175,7 @@ namespace granbath
     const std::string m = s.str();
     // deal.II indents its messages over several lines: fold them into one
     // paragraph.
-    std::string folded;
-    for (const char c : m)
-      if (c == '\n' || c == '\t' || c == ' ')
-      {
-        if (!folded.empty() && folded.back() != ' ')
-          folded += ' ';
-      }
-      else
-        folded += c;
-    while (!folded.empty() && folded.back() == ' ')
-      folded.pop_back();
+    std::string folded = collapse_blanks(m);
     if (folded.empty())
       return e.what();
     // A library's long explanation (UMFPACK's runs to 1,500 characters) is

@@ -3,6 +3,7 @@
 #include <app/task_registry.h>
 #include <fe/effect_registry.h>
 #include <fe/fokker_planck.h>
+#include <kernels/text.h>
 
 #include <deal.II/base/exceptions.h>
 
@@ -45,25 +46,6 @@ namespace granbath
       return v;
     }
 
-    /// \p s without leading and trailing blanks, inner runs of blanks as one
-    /// space (how deal.II compares names).
-    std::string
-    normalized(const std::string &s)
-    {
-      std::string out;
-      for (const char c : s)
-        if (c == ' ' || c == '\t' || c == '\r')
-        {
-          if (!out.empty() && out.back() != ' ')
-            out += ' ';
-        }
-        else
-          out += c;
-      while (!out.empty() && out.back() == ' ')
-        out.pop_back();
-      return out;
-    }
-
     /// Whether \p line starts with keyword \p word (lower or upper case, as
     /// deal.II accepts) followed by a blank or the end; the rest goes to \p rest.
     bool
@@ -76,7 +58,7 @@ namespace granbath
         return false;
       if (line.size() > word.size() && line[word.size()] != ' ')
         return false;
-      rest = normalized(line.substr(word.size()));
+      rest = collapse_blanks(line.substr(word.size()));
       return true;
     }
 
@@ -118,7 +100,7 @@ namespace granbath
           continue;
         }
         logical += line;
-        const std::string text = normalized(logical);
+        const std::string text = collapse_blanks(logical);
         logical.clear();
         std::string rest;
         if (keyword(text, "subsection", rest))
@@ -136,7 +118,7 @@ namespace granbath
                               stack.end(),
                               std::string(),
                               [](auto a, const auto &b) { return a + b + "/"; });
-          path += normalized(rest.substr(0, eq));
+          path += collapse_blanks(rest.substr(0, eq));
           const auto [it, fresh] = first_line.emplace(path, start);
           AssertThrow(fresh,
                       dealii::ExcMessage(

@@ -65,16 +65,7 @@ namespace granbath
         // The sparse part is bordered and factorised; a gain part enters the
         // bordered system as the same low-rank term padded with zeros.
         const SparseMatrix<double> &K = op.sparse();
-        DynamicSparsityPattern      dsp(n + 1);
-        for (unsigned int row = 0; row < n; ++row)
-          for (auto it = K.begin(row); it != K.end(row); ++it)
-            dsp.add(row, it->column());
-        for (unsigned int i = 0; i <= n; ++i)
-        {
-          dsp.add(i, n);
-          dsp.add(n, i);
-        }
-        sparsity.copy_from(dsp);
+        bordered_pattern(K.get_sparsity_pattern(), sparsity);
         bordered.reinit(sparsity);
         for (unsigned int row = 0; row < n; ++row)
           for (auto it = K.begin(row); it != K.end(row); ++it)
@@ -86,19 +77,7 @@ namespace granbath
         }
         // A jump kernel: the near field bordered the same way.
         if (op.near_field() != nullptr)
-        {
-          const auto            &near = *op.near_field();
-          DynamicSparsityPattern near_dsp(n + 1);
-          for (unsigned int row = 0; row < n; ++row)
-            for (auto it = near.begin(row); it != near.end(row); ++it)
-              near_dsp.add(row, it->column());
-          for (unsigned int i = 0; i <= n; ++i)
-          {
-            near_dsp.add(i, n);
-            near_dsp.add(n, i);
-          }
-          near_sparsity.copy_from(near_dsp);
-        }
+          bordered_pattern(*op.near_field(), near_sparsity);
         solver.initialize(bordered,
                           op.low_rank().padded(1),
                           op.near_field() != nullptr ? &near_sparsity : nullptr);
@@ -118,6 +97,22 @@ namespace granbath
       }
 
     private:
+      /// \p pattern with one more row and column, full (the border).
+      void
+      bordered_pattern(const SparsityPattern &pattern, SparsityPattern &out) const
+      {
+        DynamicSparsityPattern dsp(n + 1);
+        for (unsigned int row = 0; row < n; ++row)
+          for (auto it = pattern.begin(row); it != pattern.end(row); ++it)
+            dsp.add(row, it->column());
+        for (unsigned int i = 0; i <= n; ++i)
+        {
+          dsp.add(i, n);
+          dsp.add(n, i);
+        }
+        out.copy_from(dsp);
+      }
+
       unsigned int         n;
       SparsityPattern      sparsity, near_sparsity;
       SparseMatrix<double> bordered;

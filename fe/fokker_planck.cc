@@ -4,6 +4,7 @@
 #include <fe/jump_assembly.h>
 #include <fe/velocity_mesh.h>
 #include <kernels/stopwatch.h>
+#include <kernels/text.h>
 
 #include <deal.II/base/function_parser.h>
 #include <deal.II/base/parameter_handler.h>
@@ -125,17 +126,7 @@ namespace granbath
     if (!reason.empty())
     {
       // fold deal.II's indentation and line breaks
-      std::string folded;
-      for (const char c : reason)
-        if (c == '\n' || c == '\t' || c == ' ')
-        {
-          if (!folded.empty() && folded.back() != ' ')
-            folded += ' ';
-        }
-        else
-          folded += c;
-      while (!folded.empty() && folded.back() == ' ')
-        folded.pop_back();
+      std::string folded = collapse_blanks(reason);
       // deal.II's "Parsing Error at Column N" gives muparser's error code as
       // N: keep muparser's own reason only.
       const std::string said = "The parser said: ";

@@ -25,7 +25,8 @@ namespace granbath
     /// Preconditioner for M - gamma K (ILU(0) of M - gamma S, the exact
     /// direct solve of M - gamma K, or the direct solve of its near field:
     /// the entries on the mesh's neighbour pattern plus the low-rank part),
-    /// rebuilt only when gamma drifts by more than 20%.
+    /// rebuilt only when gamma drifts by more than 20%. \p mass_matrix is on
+    /// the pattern the factorisation uses (the near field's for near-field).
     class ShiftedFactorization
     {
     public:
@@ -36,9 +37,13 @@ namespace granbath
           : mass(mass_matrix), op(discrete_operator), use_ilu(kind == "ilu"),
             near_field(kind == "near-field"), stats(statistics)
       {
-        if (near_field && op.near_field() == nullptr)
-          throw std::logic_error("near-field preconditioner for an operator without a "
-                                 "near field");
+        if (near_field)
+        {
+          if (op.near_field() == nullptr)
+            throw std::logic_error("near-field preconditioner for an operator without "
+                                   "a near field");
+          restrict_to_pattern(op.sparse(), *op.near_field(), near_op);
+        }
       }
 
       void
@@ -46,19 +51,9 @@ namespace granbath
       {
         if (factorized_gamma > 0 && std::abs(gamma / factorized_gamma - 1.0) <= 0.2)
           return;
-        if (near_field)
-        {
-          SparseMatrix<double> near_op;
-          restrict_to_pattern(mass, *op.near_field(), shifted);
-          restrict_to_pattern(op.sparse(), *op.near_field(), near_op);
-          shifted.add(-gamma, near_op);
-        }
-        else
-        {
-          shifted.reinit(mass.get_sparsity_pattern());
-          shifted.copy_from(mass);
-          shifted.add(-gamma, op.sparse());
-        }
+        shifted.reinit(mass.get_sparsity_pattern());
+        shifted.copy_from(mass);
+        shifted.add(-gamma, near_field ? near_op : op.sparse());
         if (use_ilu)
           ilu.initialize(shifted);
         else
@@ -81,6 +76,7 @@ namespace granbath
       const DiscreteOperator     &op;
       const bool                  use_ilu, near_field;
       TimeIntegrationStatistics  &stats;
+      SparseMatrix<double>        near_op; ///< S on the near field (near-field only)
       SparseMatrix<double>        shifted;
       DirectSolver                solver;
       dealii::SparseILU<double>   ilu;
@@ -157,7 +153,11 @@ namespace granbath
     // as many (zero) entries as K has.
     const SparseMatrix<double> &M_local = op.near_field() != nullptr ? near_mass : mass;
     mass_solver.initialize(M_local);
-    ShiftedFactorization shifted(mass, op, settings.preconditioner, stats);
+    ShiftedFactorization shifted(settings.preconditioner == "near-field" ? M_local
+                                                                         : mass,
+                                 op,
+                                 settings.preconditioner,
+                                 stats);
 
     // c = 1^T M (the mass functional) for the mass-preserving correction.
     Vector<double> ones(y.size()), column_sums(y.size());

@@ -43,6 +43,27 @@ namespace
     return {x2 - 1, v4 / (2 * v2 * v2) - 1};
   }
 
+  /// The no-bath exact state of a scene: T* = (1+alpha) M T_g/(2M + (1-alpha) m)
+  /// and the truncated Maxwellian's (T_tr/T* - 1, a2) on the problem's domain.
+  struct NoBathExact
+  {
+    double                    T_star;
+    std::pair<double, double> truncated;
+  };
+
+  NoBathExact
+  no_bath_exact(const granbath::testing::SceneFixture &f,
+                const FokkerPlanckProblem             &problem,
+                const double                           M,
+                const double                           alpha)
+  {
+    const double T_g    = f.scene.gas_state().T_g;
+    const double T_star = (1 + alpha) * M * T_g / (2 * M + (1 - alpha) * 1.0);
+    return {T_star,
+            truncated_maxwellian(problem.domain_half_width() *
+                                 std::sqrt(problem.units().T_ref / T_star))};
+  }
+
   granbath::testing::SceneFixture
   boltzmann_scene(const double       M,
                   const double       alpha,
@@ -119,25 +140,20 @@ TEST(Boltzmann, ElasticGasKeepsTheBathMaxwellian)
 
 TEST(Boltzmann, WithoutBathTheEffectiveMassMaxwellian)
 {
-  const double M = 2, alpha = 0.8;
-  for (const std::string unknown : {"gaussian-ratio"})
-  {
-    const auto          f = boltzmann_scene(M, alpha, false, unknown);
-    FokkerPlanckProblem problem(f.scene);
-    const auto          d   = problem.diagnostics(problem.stationary_solution(), 0.0);
-    const double        T_g = f.scene.gas_state().T_g;
-    const double        T_star = (1 + alpha) * M * T_g / (2 * M + (1 - alpha) * 1.0);
-    const auto          exact  = truncated_maxwellian(problem.domain_half_width() *
-                                            std::sqrt(problem.units().T_ref / T_star));
-    std::cout << "no bath, M = 2, alpha = 0.8, " << unknown
-              << ": T_tr/T* - 1 = " << d.T_tr / T_star - 1 << " (truncated "
-              << exact.first << "), a2 = " << d.a2 << " (" << exact.second
-              << "), Langevin T_g' = " << (1 + alpha) * T_g / 2 << "\n";
-    EXPECT_NEAR(d.T_tr / T_star - 1, exact.first, 1e-8) << unknown;
-    EXPECT_NEAR(d.a2, exact.second, 1e-7) << unknown;
-    // Not the Langevin answer (T_g' = (1+alpha) T_g/2): 5% away at M = 2.
-    EXPECT_GT(std::abs(d.T_tr / ((1 + alpha) * T_g / 2) - 1), 0.02);
-  }
+  const double        M = 2, alpha = 0.8;
+  const auto          f = boltzmann_scene(M, alpha, false, "gaussian-ratio");
+  FokkerPlanckProblem problem(f.scene);
+  const auto          d      = problem.diagnostics(problem.stationary_solution(), 0.0);
+  const auto          exact  = no_bath_exact(f, problem, M, alpha);
+  const double        T_star = exact.T_star, T_g = f.scene.gas_state().T_g;
+  std::cout << "no bath, M = 2, alpha = 0.8, gaussian-ratio: T_tr/T* - 1 = "
+            << d.T_tr / T_star - 1 << " (truncated " << exact.truncated.first
+            << "), a2 = " << d.a2 << " (" << exact.truncated.second
+            << "), Langevin T_g' = " << (1 + alpha) * T_g / 2 << "\n";
+  EXPECT_NEAR(d.T_tr / T_star - 1, exact.truncated.first, 1e-8);
+  EXPECT_NEAR(d.a2, exact.truncated.second, 1e-7);
+  // Not the Langevin answer (T_g' = (1+alpha) T_g/2): 5% away at M = 2.
+  EXPECT_GT(std::abs(d.T_tr / ((1 + alpha) * T_g / 2) - 1), 0.02);
 }
 
 // The density unknown holds the Maxwellian only up to the FE interpolation:
@@ -153,13 +169,10 @@ TEST(Boltzmann, DensityUnknownConvergesToTheNoBathMaxwellian)
   {
     const auto          f = boltzmann_scene(M, alpha, false, "density", cells);
     FokkerPlanckProblem problem(f.scene);
-    const auto          d   = problem.diagnostics(problem.stationary_solution(), 0.0);
-    const double        T_g = f.scene.gas_state().T_g;
-    const double        T_star = (1 + alpha) * M * T_g / (2 * M + (1 - alpha) * 1.0);
-    const auto          exact  = truncated_maxwellian(problem.domain_half_width() *
-                                            std::sqrt(problem.units().T_ref / T_star));
-    T_error.push_back(std::abs(d.T_tr / T_star - 1 - exact.first));
-    a2_error.push_back(std::abs(d.a2 - exact.second));
+    const auto          d     = problem.diagnostics(problem.stationary_solution(), 0.0);
+    const auto          exact = no_bath_exact(f, problem, M, alpha);
+    T_error.push_back(std::abs(d.T_tr / exact.T_star - 1 - exact.truncated.first));
+    a2_error.push_back(std::abs(d.a2 - exact.truncated.second));
     std::cout << cells << " cells per thermal speed, " << problem.n_dofs()
               << " dofs: T_tr error " << T_error.back() << ", a2 error "
               << a2_error.back() << ", assembly " << problem.assembly_time_s()
