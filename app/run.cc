@@ -167,9 +167,11 @@ namespace granbath
   std::string
   user_message(const std::exception &e)
   {
+    // Messages may echo the scene's bytes (a garbage line): keep them one
+    // printable line.
     const auto *deal = dynamic_cast<const dealii::ExceptionBase *>(&e);
     if (deal == nullptr)
-      return e.what();
+      return printable(e.what());
     std::ostringstream s;
     deal->print_info(s);
     const std::string m = s.str();
@@ -177,7 +179,7 @@ namespace granbath
     // paragraph.
     std::string folded = collapse_blanks(m);
     if (folded.empty())
-      return e.what();
+      return printable(e.what());
     // A library's long explanation (UMFPACK's runs to 1,500 characters) is
     // not for the user: keep its first sentence, the key phrase.
     if (folded.size() > 300)
@@ -188,6 +190,6 @@ namespace granbath
                                              "probably numerically meaningless; "
                                              "see docs/stability.md)";
     }
-    return folded;
+    return printable(folded);
   }
 } // namespace granbath

@@ -414,12 +414,14 @@ namespace granbath
             "speeds').");
         prm.declare_entry(
             "Core thermal speeds",
-            "5",
+            "6",
             Double(0),
             "Automatic core: covers this many thermal speeds of the "
             "stationary and initial distributions; cells grow by 'Grading' "
             "outside it. A value >= 'Number of thermal speeds' gives a "
-            "uniform mesh.");
+            "uniform mesh. 6 keeps a Gaussian density's undershoot in the "
+            "graded cells below 1e-8 of its peak (5 gave 5e-8: "
+            "docs/stability.md).");
         prm.declare_entry("Grading",
                           "1.3",
                           Double(1, 3),

@@ -952,6 +952,7 @@ namespace granbath
     double c2 = 0, c4 = 0, l1s = 0, l2s = 0, l1e = 0, l2e = 0, norm_exact = 0;
     double energy = 0, energy_scale = 0, shell_mass = 0, shell_c4 = 0;
     d.min_P = std::numeric_limits<double>::max();
+    d.max_P = -std::numeric_limits<double>::max();
     // Outer shell: beyond 80% of the half width along some axis.
     const auto in_shell = [this](const Point<2> &v)
     {
@@ -983,6 +984,7 @@ namespace granbath
           shell_c4 += r2 * r2 * std::abs(P) * dx;
         }
         d.min_P = std::min(d.min_P, P);
+        d.max_P = std::max(d.max_P, P);
         if (P < 0)
           d.negative_mass += P * dx;
         {

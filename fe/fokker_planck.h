@@ -66,6 +66,7 @@ namespace granbath
     double T_tr;              ///< M <|V - <V>|^2>/d
     double a2;                ///< <|c|^4>/(2 <|c|^2>^2) - 1, c = V - <V>
     double min_P;             ///< min over quadrature points (scaled density)
+    double max_P;             ///< max over quadrature points (scaled density)
     double negative_mass;     ///< int min(P, 0)
     double L1_stationary;     ///< || P - G_theory ||_1 (scaled)
     double L2_stationary;     ///< || P - G_theory ||_2 (scaled)

@@ -21,3 +21,4 @@ granbath_unit_tests(fe granbath_app)
 granbath_unit_tests(app granbath_app)
 
 add_subdirectory(scenes)
+add_subdirectory(stability)

@@ -24,7 +24,19 @@ namespace granbath::tasks
     csv_header()
     {
       return "t,t_relaxation,mass,mean_vx,mean_vy,T_tr,a2,min_P,negative_mass,"
-             "L1_stationary,L2_stationary,L1_exact,L2_exact,L2_exact_relative\n";
+             "L1_stationary,L2_stationary,L1_exact,L2_exact,L2_exact_relative,max_P\n";
+    }
+
+    /// A CSV field: empty for an absent value (NaN: no exact solution), so
+    /// that no output holds a NaN (docs/stability.md).
+    std::string
+    field(const double x)
+    {
+      if (std::isnan(x))
+        return "";
+      std::ostringstream s;
+      s << std::setprecision(16) << x;
+      return s.str();
     }
 
     std::string
@@ -34,8 +46,9 @@ namespace granbath::tasks
       s << std::setprecision(16) << d.t << ',' << t_scaled << ',' << d.mass << ','
         << d.mean_velocity[0] << ',' << d.mean_velocity[1] << ',' << d.T_tr << ','
         << d.a2 << ',' << d.min_P << ',' << d.negative_mass << ',' << d.L1_stationary
-        << ',' << d.L2_stationary << ',' << d.L1_exact << ',' << d.L2_exact << ','
-        << d.L2_exact_relative << '\n';
+        << ',' << d.L2_stationary << ',' << field(d.L1_exact) << ','
+        << field(d.L2_exact) << ',' << field(d.L2_exact_relative) << ',' << d.max_P
+        << '\n';
       return s.str();
     }
 
@@ -255,6 +268,7 @@ namespace granbath::tasks
       summary["mass"]                    = last.mass;
       summary["mass_drift"]              = outcome.max_mass_drift;
       summary["min_P"]                   = last.min_P;
+      summary["max_P"]                   = last.max_P;
       summary["negative_mass"]           = last.negative_mass;
       summary["a2"]                      = last.a2;
       summary["mean_velocity"]           = last.mean_velocity;

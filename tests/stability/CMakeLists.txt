@@ -1,0 +1,18 @@
+# The stability suite (stability.py, docs/stability.md): the extremes matrix,
+# one ctest test a group, and fixed-seed fuzzing of valid and invalid scenes.
+# Label `hard`; part of the default suite. The long sweep is run by hand:
+#   tests/stability/stability.py build/bin/granbath long 2000
+foreach(group IN ITEMS langevin_stationary langevin_evolve kramers_moyal boltzmann
+                       monte_carlo)
+  add_test(NAME hard/${group}
+           COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/stability.py
+                   $<TARGET_FILE:granbath> matrix ${group})
+  set_tests_properties(hard/${group} PROPERTIES LABELS hard TIMEOUT 900)
+endforeach()
+add_test(NAME hard/fuzz_valid
+         COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/stability.py
+                 $<TARGET_FILE:granbath> fuzz-valid 30 20261215)
+add_test(NAME hard/fuzz_invalid
+         COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/stability.py
+                 $<TARGET_FILE:granbath> fuzz-invalid 60 20261216)
+set_tests_properties(hard/fuzz_valid hard/fuzz_invalid PROPERTIES LABELS hard TIMEOUT 900)

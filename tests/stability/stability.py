@@ -1,0 +1,530 @@
+#!/usr/bin/python3
+"""The stability suite (docs/stability.md): granbath at the edges of the
+parameter space, and property-based fuzzing of valid and invalid scenes.
+
+Every case is a scene written from the paper's Fig. 1 setting with a few
+entries changed. A case must either finish and hold the invariants below, or,
+where the scene is meant to be refused, fail with a clear error. Anything else
+(a crash, a timeout, a raw library message, a NaN) is a failure.
+
+Invariants of a finished run
+  FE (stationary, evolve):
+    - summary.json's T_tr, a2, mass, min_P, max_P and mean velocity are finite,
+      and no data file holds a nan or inf;
+    - mass: |mass - 1| <= 1e-12 (stationary) or the drift <= 1e-12 per
+      relaxation time (evolve, at least 1e-12);
+    - positivity: min P >= -1e-8 max P over every output time;
+    - the exact answer where one exists, to the case's stated tolerance: the
+      Langevin theory for the langevin gas model (any M), T_tr = T_b for
+      alpha = 1 with the full operator (boltzmann, the Monte Carlo), the
+      no-bath Maxwellian T_tr = (1+alpha) M T_g/(2M + (1-alpha) m)
+      (docs/physics.md, "Exact facts").
+  Monte Carlo: finite values, 0 bound violations, and the exact T_tr (where
+  one exists) within 4 standard errors.
+A clear error: exit status 1, exactly one line on stderr, starting
+"granbath: error in", no stack trace, and no output directory left behind.
+
+Usage:
+  stability.py GRANBATH matrix GROUP     one group of the extremes matrix
+  stability.py GRANBATH fuzz-valid N SEED
+  stability.py GRANBATH fuzz-invalid N SEED
+  stability.py GRANBATH long [N]         every matrix group and N (default
+                                         2000) fuzz scenes of each kind; prints
+                                         the counts for docs/stability.md
+  stability.py GRANBATH list             the matrix groups and their cases
+"""
+import json
+import math
+import os
+import random
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+
+PAPER_PHYSICS = {
+    "Dimension": "2",
+    "Gas particle mass": "1",
+    "Gas particle radius": "0.01",
+    "Intruder radius": "0.01",
+    "Restitution coefficient": "0.8",
+    "Packing fraction": "0.00785",
+    "Bath temperature": "1",
+    "Bath drag": "0.1",
+    "Intruder mass": "100",
+}
+
+
+class Case:
+    """One scene: task, entries by (subsection, name), and what must happen."""
+
+    def __init__(self, name, task, entries, expect="ok", exact=None, tolerance=None,
+                 timeout=300, known=None):
+        self.name, self.task, self.entries = name, task, dict(entries)
+        # An open failure: the reason and the issue that tracks it. The default
+        # suite skips it; the long sweep runs it and counts it apart.
+        self.known = known
+        self.expect = expect          # "ok" | "error" | "ok-or-error"
+        self.exact = exact            # "langevin" | "maxwell-bath" | "maxwell-no-bath"
+        self.tolerance = tolerance    # relative tolerance of the exact T_tr
+        self.timeout = timeout
+
+    def text(self):
+        sections = {"Physics": dict(PAPER_PHYSICS)}
+        for (sub, key), value in self.entries.items():
+            sections.setdefault(sub, {})[key] = value
+        lines = [f"# stability case {self.name}", f"set Task = {self.task}"]
+        for sub, values in sections.items():
+            if sub == "":
+                lines += [f"set {k} = {v}" for k, v in values.items()]
+                continue
+            lines.append(f"subsection {sub}")
+            lines += [f"  set {k} = {v}" for k, v in values.items()]
+            lines.append("end")
+        return "\n".join(lines) + "\n"
+
+    def value(self, sub, key):
+        if (sub, key) in self.entries:
+            return self.entries[(sub, key)]
+        return PAPER_PHYSICS.get(key) if sub == "Physics" else None
+
+
+def physics(**kw):
+    names = {"M": "Intruder mass", "alpha": "Restitution coefficient",
+             "gamma_b": "Bath drag", "phi": "Packing fraction", "T_b": "Bath temperature",
+             "u": "Gas mean velocity"}
+    return {("Physics", names[k]): str(v) for k, v in kw.items()}
+
+
+def effects(gas, bath=True):
+    return {("Effects", "Gas model"): gas, ("Effects", "Bath"): "true" if bath else "false"}
+
+
+def evolve(end_time, **initial):
+    e = {("Time stepping", "End time"): str(end_time),
+         ("Time stepping", "Output interval"): str(end_time / 4)}
+    names = {"T": "Temperature", "mean": "Mean velocity", "type": "Type",
+             "expression": "Function expression", "constants": "Function constants"}
+    for k, v in initial.items():
+        e[("Initial condition", names[k])] = str(v)
+    return e
+
+
+def monte_carlo(walkers=4000, measured=20):
+    return {("Monte Carlo", "Walkers"): str(walkers),
+            ("Monte Carlo", "Burn-in relaxation times"): "5",
+            ("Monte Carlo", "Measurement relaxation times"): str(measured)}
+
+
+def matrix():
+    """The extremes, one group per ctest test (a few tens of seconds each)."""
+    g = {}
+    # The Langevin gas model is an Ornstein-Uhlenbeck process at every
+    # parameter: its stationary state is the Langevin theory's Gaussian.
+    g["langevin_stationary"] = [
+        Case(f"langevin_stationary_{k}", "stationary", {**effects("langevin"), **p},
+             exact="langevin", tolerance=1e-6)
+        for k, p in [("M0.5", physics(M=0.5)), ("M1", physics(M=1)), ("M1.2", physics(M=1.2)),
+                     ("M1e3", physics(M=1e3)), ("M1e4", physics(M=1e4)),
+                     ("M1e8", physics(M=1e8)), ("alpha0", physics(alpha=0)),
+                     ("alpha0.05", physics(alpha=0.05)), ("alpha1", physics(alpha=1)),
+                     ("gamma_b1e-4", physics(gamma_b=1e-4)),
+                     ("gamma_b1e-2", physics(gamma_b=1e-2)),
+                     ("gamma_b1e2", physics(gamma_b=1e2)),
+                     ("gamma_b1e4", physics(gamma_b=1e4)), ("phi1e-6", physics(phi=1e-6)),
+                     ("phi0.5", physics(phi=0.5)), ("phi0.7", physics(phi=0.7)),
+                     ("phi0.9", physics(phi=0.9)), ("T_b1e-3", physics(T_b=1e-3)),
+                     ("T_b1e3", physics(T_b=1e3))]]
+    # Starts far from equilibrium (the exact OU transient is known, L1_exact).
+    g["langevin_evolve"] = [
+        Case("langevin_evolve_hot", "evolve",
+             {**effects("langevin"), **evolve(3, T=50)}, exact="langevin-transient",
+             known="no answer in 300 s: one static mesh resolves and covers both ends "
+                   "(issue 11, a mesh that follows the distribution)"),
+        Case("langevin_evolve_offset30", "evolve",
+             {**effects("langevin"), **evolve(3, T=0.46, mean="2.03, 0")},
+             exact="langevin-transient",
+             known="90 s and min P = -3e-7 max P on the static mesh (issue 11, a mesh "
+                   "that follows the distribution)"),
+        Case("langevin_evolve_discontinuous", "evolve",
+             {**effects("langevin"),
+              **evolve(2, type="function",
+                       expression="(abs(vx) < 0.1 && abs(vy) < 0.1) ? 1 : 0")}),
+        Case("langevin_evolve_1e4_relaxation_times", "evolve",
+             {**effects("langevin"), **physics(M=1), **evolve(1e4, T=0.5)}),
+        Case("langevin_evolve_M1e8", "evolve", {**effects("langevin"), **physics(M=1e8),
+                                                **evolve(2, T=0.6)},
+             exact="langevin-transient"),
+    ]
+    # Exact-coefficient KM-2: no exact state, but conservation, positivity,
+    # and the energy balance (docs/physics.md) at the edges.
+    g["kramers_moyal"] = [
+        Case(f"kramers_moyal_{k}", "stationary", {**effects("kramers-moyal"), **p},
+             expect=expect)
+        for k, p, expect in [("M1e3", physics(M=1e3), "ok"), ("M1e4", physics(M=1e4), "ok"),
+                             ("M1e8", physics(M=1e8), "ok"), ("alpha0", physics(alpha=0), "ok"),
+                             ("alpha1", physics(alpha=1), "ok"),
+                             ("gamma_b1e2", physics(gamma_b=1e2), "ok"),
+                             ("phi0.7", physics(phi=0.7), "ok"),
+                             ("T_b1e3", physics(T_b=1e3), "ok")]]
+    # The full linear Boltzmann operator: Maxwellian exact states.
+    g["boltzmann"] = [
+        Case("boltzmann_alpha1_M5", "stationary",
+             {**effects("boltzmann"), **physics(M=5, alpha=1)}, exact="maxwell-bath",
+             tolerance=1e-7),
+        Case("boltzmann_no_bath_M2", "stationary",
+             {**effects("boltzmann", bath=False), **physics(M=2)},
+             exact="maxwell-no-bath", tolerance=1e-7,
+             known="min P = -9e-8 max P near the jump kernel's reach (issue 9, "
+                   "positivity of the full operator)"),
+        Case("boltzmann_alpha0_M5", "stationary", {**effects("boltzmann"), **physics(M=5, alpha=0)}),
+        Case("boltzmann_phi0.7_M5", "stationary",
+             {**effects("boltzmann"), **physics(M=5, phi=0.7)}),
+    ]
+    g["monte_carlo"] = [
+        Case("mc_alpha1_M1.2", "monte-carlo", {**physics(M=1.2, alpha=1), **monte_carlo()},
+             exact="maxwell-bath"),
+        Case("mc_no_bath_M0.5", "monte-carlo",
+             {**effects("langevin", bath=False), **physics(M=0.5), **monte_carlo()},
+             exact="maxwell-no-bath"),
+        Case("mc_alpha0", "monte-carlo", {**physics(M=5, alpha=0), **monte_carlo()}),
+        Case("mc_gamma_b1e-4", "monte-carlo", {**physics(M=5, gamma_b=1e-4), **monte_carlo()}),
+        Case("mc_phi0.7", "monte-carlo", {**physics(M=5, phi=0.7), **monte_carlo()}),
+        Case("mc_M0.1", "monte-carlo", {**physics(M=0.1), **monte_carlo()}),
+    ]
+    return g
+
+
+# ---------------------------------------------------------------------------
+# Running and checking one case
+
+def finite(x):
+    return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+
+
+def exact_T_tr(case, summary):
+    alpha = float(case.value("Physics", "Restitution coefficient"))
+    M = float(case.value("Physics", "Intruder mass"))
+    m = float(case.value("Physics", "Gas particle mass"))
+    T_b = float(case.value("Physics", "Bath temperature"))
+    if case.exact == "langevin":
+        return summary["theory"]["T_tr"]
+    if case.exact == "maxwell-bath":
+        return T_b
+    if case.exact == "maxwell-no-bath":
+        T_g = summary["theory"]["T_g"]
+        return (1 + alpha) * M * T_g / (2 * M + (1 - alpha) * m)
+    return None
+
+
+def check_fe(case, out, summary, problems):
+    for key in ("T_tr", "a2", "mass", "min_P", "max_P"):
+        if not finite(summary.get(key)):
+            problems.append(f"{key} = {summary.get(key)} is not a finite number")
+    if not all(finite(v) for v in summary.get("mean_velocity", [None])):
+        problems.append(f"mean_velocity = {summary.get('mean_velocity')}")
+    if problems:
+        return
+    rows = []
+    with open(os.path.join(out, "timeseries.csv")) as f:
+        header = f.readline().strip().split(",")
+        for line in f:
+            rows.append(dict(zip(header, line.strip().split(","))))
+    t_end = summary.get("t_end")
+    if case.task == "stationary":
+        if abs(summary["mass"] - 1) > 1e-12:
+            problems.append(f"mass {summary['mass']!r} is not 1 to 1e-12")
+    else:
+        relax = max(1.0, float(case.value("Time stepping", "End time")))
+        if summary["mass_drift"] > 1e-12 * relax:
+            problems.append(f"mass drift {summary['mass_drift']:.3g} > 1e-12 per relaxation "
+                            f"time over {relax:g}")
+    min_P = min(float(r["min_P"]) for r in rows)
+    max_P = max(float(r["max_P"]) for r in rows)
+    if min_P < -1e-8 * max_P:
+        problems.append(f"min P = {min_P:.3g} < -1e-8 max P (max P = {max_P:.3g})")
+    T_exact = exact_T_tr(case, summary)
+    if T_exact is not None and abs(summary["T_tr"] / T_exact - 1) > case.tolerance:
+        problems.append(f"T_tr = {summary['T_tr']!r}, exact {T_exact!r}: relative error "
+                        f"{summary['T_tr'] / T_exact - 1:.3g} > {case.tolerance:g}")
+    if case.exact == "langevin" and abs(summary["a2"]) > 1e-6:
+        problems.append(f"a2 = {summary['a2']:.3g}, exact 0")
+    if case.exact == "langevin-transient":
+        # Relative L2 distance to the exact Gaussian transient at every output time.
+        worst = max(float(r["L2_exact_relative"]) for r in rows)
+        if not worst <= 1e-3:
+            problems.append(f"L2 distance to the exact transient {worst:.3g} > 1e-3")
+
+
+def check_mc(case, summary, problems):
+    for key in ("T_tr", "T_tr_stderr", "a2", "a2_stderr"):
+        if not finite(summary.get(key)):
+            problems.append(f"{key} = {summary.get(key)} is not a finite number")
+    if problems:
+        return
+    if summary["bound_violations"] != 0:
+        problems.append(f"{summary['bound_violations']} bound violations")
+    T_exact = exact_T_tr(case, summary)
+    if T_exact is not None:
+        z = (summary["T_tr"] - T_exact) / summary["T_tr_stderr"]
+        if abs(z) > 4:
+            problems.append(f"T_tr = {summary['T_tr']:.6g} +- {summary['T_tr_stderr']:.2g}, "
+                            f"exact {T_exact:.6g}: {z:.1f} standard errors")
+
+
+def data_files_finite(case, out, problems):
+    """Every number of every data file is finite. JSON cannot hold NaN (the
+    writer puts null for an absent value), so a NaN or Infinity token there is
+    a bug; in a CSV every field must parse as a finite float, except the time
+    columns of a stationary solve, whose one row is t = inf by definition."""
+    for name in sorted(os.listdir(out)):
+        path = os.path.join(out, name)
+        if name.endswith(".json"):
+            with open(path) as f:
+                text = f.read()
+            for bad in ("NaN", "Infinity"):
+                if bad in text:
+                    problems.append(f"{name} holds {bad}")
+        elif name.endswith(".csv"):
+            with open(path) as f:
+                header = f.readline().strip().split(",")
+                for n, line in enumerate(f, 2):
+                    for key, field in zip(header, line.strip().split(",")):
+                        if case.task == "stationary" and key in ("t", "t_relaxation"):
+                            continue
+                        try:
+                            ok = math.isfinite(float(field))
+                        except ValueError:
+                            ok = True  # a label, not a number
+                        if not ok:
+                            problems.append(f"{name} line {n}: {key} = {field}")
+                            return
+
+
+def clear_error(run, out):
+    # Lines as a terminal shows them: split at newlines only, and no other
+    # control character may reach the terminal.
+    lines = [l for l in run.stderr.split("\n") if l.strip()]
+    problems = []
+    if any(ord(c) < 0x20 and c != "\n" or 0x7f <= ord(c) < 0xa0 for c in run.stderr):
+        problems.append(f"control characters on stderr: {run.stderr[:400]!r}")
+    if run.returncode != 1:
+        problems.append(f"exit status {run.returncode}, not 1")
+    errors = [l for l in lines if not l.startswith("granbath: warning:")]
+    if len(errors) != 1 or not errors[0].startswith("granbath: error in"):
+        problems.append(f"stderr is not one 'granbath: error in' line: {run.stderr[:400]!r}")
+    if "tacktrace" in run.stderr:
+        problems.append("a stack trace")
+    if os.path.exists(out):
+        problems.append("an output directory was left behind")
+    return problems
+
+
+def run_case(granbath, case, work):
+    """Returns (outcome, problems, seconds): outcome 'ok', 'error' or 'fail'."""
+    scene = os.path.join(work, case.name + ".prm")
+    out = os.path.join(work, case.name + ".out")
+    with open(scene, "w") as f:
+        f.write(case.text())
+    start = time.time()
+    try:
+        run = subprocess.run([granbath, scene, "--output", out], capture_output=True,
+                             text=True, errors="replace", timeout=case.timeout, cwd=work)
+    except subprocess.TimeoutExpired:
+        return "fail", [f"no answer within {case.timeout} s"], time.time() - start
+    seconds = time.time() - start
+    problems = []
+    if run.returncode != 0:
+        problems = clear_error(run, out)
+        outcome = "error" if not problems else "fail"
+        if outcome == "error" and case.expect == "ok":
+            outcome, problems = "fail", [f"unexpected clear error: {run.stderr.strip()}"]
+        return outcome, problems, seconds
+    if case.expect == "error":
+        return "fail", ["finished, but a clear error was expected"], seconds
+    with open(os.path.join(out, "summary.json")) as f:
+        summary = json.load(f)
+    data_files_finite(case, out, problems)
+    if case.task == "monte-carlo":
+        check_mc(case, summary, problems)
+    else:
+        check_fe(case, out, summary, problems)
+    shutil.rmtree(out, ignore_errors=True)
+    return ("ok" if not problems else "fail"), problems, seconds
+
+
+def run_cases(granbath, cases, quiet=False):
+    work = tempfile.mkdtemp(prefix="granbath-stability-")
+    counts = {"ok": 0, "error": 0, "fail": 0}
+    try:
+        for case in cases:
+            outcome, problems, seconds = run_case(granbath, case, work)
+            counts[outcome] += 1
+            if not quiet or outcome == "fail":
+                print(f"{outcome:5s} {seconds:6.1f} s  {case.name}")
+                for p in problems:
+                    print(f"        {p}")
+                if outcome == "fail":
+                    print("        scene:\n" + "".join("          " + l + "\n"
+                                                    for l in case.text().splitlines()))
+            sys.stdout.flush()
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+    print(f"{len(cases)} scenes: {counts['ok']} finished with the invariants, "
+          f"{counts['error']} clear errors, {counts['fail']} anything else")
+    return counts
+
+
+# ---------------------------------------------------------------------------
+# Fuzzing
+
+def log_uniform(rng, lo, hi):
+    return math.exp(rng.uniform(math.log(lo), math.log(hi)))
+
+
+def fuzz_valid(rng, index, heavy=False):
+    """A random valid scene across the ranges of docs/stability.md. The
+    stationary FE solves span the whole range; the costlier tasks (evolve, the
+    Monte Carlo) are kept to scenes that take seconds; the jump kernel
+    (boltzmann, 30-100 s a scene) only with heavy (the long sweep). Evolve
+    starts within a factor 5 of T_b: starts far from equilibrium are the
+    matrix's cases (docs/stability.md)."""
+    kinds = ["langevin-stationary", "langevin-stationary", "kramers-moyal",
+             "langevin-evolve", "monte-carlo"]
+    kind = rng.choice(kinds + (["boltzmann"] if heavy else []))
+    p = {"M": log_uniform(rng, 0.5, 1e8), "alpha": rng.choice([0, 0.05, 1, rng.random()]),
+         "gamma_b": log_uniform(rng, 1e-4, 1e4), "phi": rng.choice([1e-6, rng.uniform(0, 0.9)]),
+         "T_b": log_uniform(rng, 1e-3, 1e3)}
+    p["phi"] = max(p["phi"], 1e-6)
+    bath = rng.random() < 0.85
+    name = f"fuzz_valid_{index}_{kind}"
+    fmt = {k: f"{v:.6g}" for k, v in p.items()}
+    if kind == "langevin-stationary":
+        return Case(name, "stationary", {**effects("langevin", bath), **physics(**fmt)},
+                    exact="langevin", tolerance=1e-6)
+    if kind == "kramers-moyal":
+        fmt["M"] = f"{log_uniform(rng, 20, 1e8):.6g}"
+        return Case(name, "stationary", {**effects("kramers-moyal", bath), **physics(**fmt)})
+    if kind == "langevin-evolve":
+        T0 = float(fmt["T_b"]) * log_uniform(rng, 0.2, 5)
+        return Case(name, "evolve", {**effects("langevin", bath), **physics(**fmt),
+                                     **evolve(rng.uniform(0.5, 3), T=f"{T0:.4g}")},
+                    exact="langevin-transient")
+    if kind == "boltzmann":
+        fmt["M"] = f"{log_uniform(rng, 1, 100):.6g}"
+        exact = "maxwell-bath" if fmt["alpha"] == "1" and bath else (
+            "maxwell-no-bath" if not bath else None)
+        return Case(name, "stationary", {**effects("boltzmann", bath), **physics(**fmt)},
+                    exact=exact, tolerance=1e-6)
+    fmt["M"] = f"{log_uniform(rng, 0.1, 100):.6g}"
+    exact = "maxwell-bath" if fmt["alpha"] == "1" and bath else (
+        "maxwell-no-bath" if not bath else None)
+    return Case(name, "monte-carlo", {**effects("langevin", bath), **physics(**fmt),
+                                      **monte_carlo(2000, 10)}, exact=exact)
+
+
+GARBAGE = ["", "-1", "0", "nan", "inf", "1e400", "abc", "1,2", "0x1p3", "true", "\x00\x01",
+           "1e-400", "  ", "∞", "2..3"]
+
+
+class RawCase(Case):
+    """An invalid scene given by its text."""
+
+    def __init__(self, name, text):
+        super().__init__(name, "stationary", {}, expect="error", timeout=60)
+        self.raw = text
+
+    def text(self):
+        return self.raw
+
+
+def fuzz_invalid(rng, index):
+    base = Case("base", rng.choice(["stationary", "evolve", "monte-carlo"]),
+                monte_carlo(100, 1)).text().splitlines()
+    kind = rng.choice(["out-of-range", "malformed-value", "unknown-entry", "duplicate",
+                       "garbage-bytes", "missing-end", "unknown-subsection",
+                       "truncated"])
+    lines = list(base)
+    setters = [i for i, l in enumerate(lines) if l.strip().startswith("set ")]
+    i = rng.choice(setters)
+    key = lines[i].split("=")[0]
+    if kind == "out-of-range":
+        ranges = {"Restitution coefficient": ["1.5", "-0.1"], "Packing fraction": ["1", "-1e-3"],
+                  "Intruder mass": ["-3", "0", "1e300", "1e-300"], "Bath drag": ["-1"],
+                  "Bath temperature": ["-2", "0"], "Walkers": ["-5", "0"]}
+        target = rng.choice(list(ranges))
+        j = next((k for k in setters if target in lines[k]), None)
+        if j is None:
+            lines.insert(1, f"subsection Physics\n  set {target} = 1\nend")
+            j = 1
+            lines[j] = lines[j].replace("= 1", f"= {rng.choice(ranges[target])}")
+        else:
+            lines[j] = lines[j].split("=")[0] + "= " + rng.choice(ranges[target])
+    elif kind == "malformed-value":
+        lines[i] = key + "= " + rng.choice(GARBAGE[2:])
+    elif kind == "unknown-entry":
+        lines.insert(i, "  set Intruder colour = blue")
+    elif kind == "duplicate":
+        lines.insert(i + 1, lines[i])
+    elif kind == "garbage-bytes":
+        junk = "".join(chr(rng.randrange(1, 256)) for _ in range(rng.randrange(1, 40)))
+        lines.insert(rng.randrange(len(lines)), junk)
+    elif kind == "missing-end":
+        ends = [k for k, l in enumerate(lines) if l.strip() == "end"]
+        del lines[rng.choice(ends)]
+    elif kind == "unknown-subsection":
+        lines.insert(1, "subsection Physicks\n  set Intruder mass = 5\nend")
+    elif kind == "truncated":
+        lines = lines[: rng.randrange(2, len(lines))]
+        if lines[-1].strip() == "end" or not any(l.startswith("subsection") for l in lines):
+            lines.append("subsection Physics")
+    return RawCase(f"fuzz_invalid_{index}_{kind}", "\n".join(lines) + "\n")
+
+
+def main():
+    if len(sys.argv) < 3:
+        print(__doc__)
+        return 2
+    granbath, mode = os.path.abspath(sys.argv[1]), sys.argv[2]
+    groups = matrix()
+    if mode == "list":
+        for name, cases in groups.items():
+            print(name + ": " + ", ".join(c.name for c in cases))
+        return 0
+    if mode == "matrix":
+        cases = groups[sys.argv[3]]
+        for c in cases:
+            if c.known:
+                print(f"skip           {c.name} (open: {c.known})")
+        counts = run_cases(granbath, [c for c in cases if not c.known])
+    elif mode in ("fuzz-valid", "fuzz-invalid"):
+        n, seed = int(sys.argv[3]), int(sys.argv[4])
+        rng = random.Random(seed)
+        make = fuzz_valid if mode == "fuzz-valid" else fuzz_invalid
+        counts = run_cases(granbath, [make(rng, k) for k in range(n)])
+    elif mode == "long":
+        n = int(sys.argv[3]) if len(sys.argv) > 3 else 2000
+        total = {"ok": 0, "error": 0, "fail": 0}
+        known = [c for cases in groups.values() for c in cases if c.known]
+        for name, cases in groups.items():
+            for k, v in run_cases(granbath, [c for c in cases if not c.known]).items():
+                total[k] += v
+        print("open failures (known, docs/stability.md):")
+        run_cases(granbath, known)
+        heavy_valid = lambda rng, i: fuzz_valid(rng, i, heavy=True)
+        for make, seed in ((heavy_valid, 20261215), (fuzz_invalid, 20261216)):
+            rng = random.Random(seed)
+            for k, v in run_cases(granbath, [make(rng, i) for i in range(n)], quiet=True).items():
+                total[k] += v
+        print(f"long sweep: {sum(total.values())} scenes tried, {total['ok']} passed, "
+              f"{total['error']} clear errors, {total['fail']} anything else")
+        counts = total
+    else:
+        print(__doc__)
+        return 2
+    return 0 if counts["fail"] == 0 else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
