@@ -16,6 +16,7 @@ namespace granbath
         tasks::monte_carlo(),
         tasks::compare(),
         tasks::sweep(),
+        tasks::convergence(),
     };
     return registry;
   }

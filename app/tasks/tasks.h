@@ -20,4 +20,9 @@ namespace granbath::tasks
   /// entries (sweep.cc, docs/sweeps.md).
   TaskEntry
   sweep();
+  /// Task = convergence: a base task over a ladder of resolutions, errors and
+  /// observed orders in work_precision.csv/.json/.png (convergence.cc,
+  /// docs/accuracy.md).
+  TaskEntry
+  convergence();
 } // namespace granbath::tasks

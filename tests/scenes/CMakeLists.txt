@@ -39,3 +39,13 @@ foreach(case_scene IN ITEMS equals:alpha_stationary equals:mc_outer failing:fail
                    ${CMAKE_CURRENT_SOURCE_DIR}/sweep/${scene}.prm)
   set_tests_properties(sweep/${case}_${scene} PROPERTIES LABELS sweep TIMEOUT 300)
 endforeach()
+
+# Task = convergence (convergence_test.py): work_precision.csv == .json, errors
+# against the reference they name, the PNG; without python a warning, no PNG.
+foreach(case IN ITEMS files noplot)
+  add_test(NAME convergence/${case}
+           COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/convergence_test.py
+                   $<TARGET_FILE:granbath> ${case}
+                   ${CMAKE_CURRENT_SOURCE_DIR}/convergence/files.prm)
+  set_tests_properties(convergence/${case} PROPERTIES LABELS convergence TIMEOUT 300)
+endforeach()
