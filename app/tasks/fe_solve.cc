@@ -5,6 +5,7 @@
 
 #include <app/output.h>
 #include <app/tasks/tasks.h>
+#include <fe/accuracy.h>
 #include <fe/fokker_planck.h>
 #include <fe/time_integrator.h>
 
@@ -13,6 +14,7 @@
 #include <iomanip>
 #include <iostream>
 #include <limits>
+#include <memory>
 #include <sstream>
 #include <unistd.h>
 
@@ -87,6 +89,7 @@ namespace granbath::tasks
       double                    solve_seconds  = 0;
       std::string               timeseries     = csv_header();
       std::vector<std::string>  snapshots;
+      dealii::Vector<double>    final_state; ///< the state at the end
     };
 
     void
@@ -145,6 +148,7 @@ namespace granbath::tasks
       outcome.timeseries +=
           csv_row(outcome.last, std::numeric_limits<double>::infinity());
       snapshot(record, scene, problem, h, outcome);
+      outcome.final_state = h;
       return outcome;
     }
 
@@ -194,6 +198,7 @@ namespace granbath::tasks
             snapshot(record, scene, problem, y, outcome);
             progress.update(t, s.n_steps);
           });
+      outcome.final_state = h;
       return outcome;
     }
 
@@ -294,27 +299,363 @@ namespace granbath::tasks
       summary["snapshots"] = outcome.snapshots;
     }
 
+    /// Subsection Accuracy (docs/accuracy.md): error estimates and the
+    /// target accuracy.
+    struct AccuracyOptions
+    {
+      std::string              estimate = "auto"; ///< auto | on | off
+      double                   target   = 0;      ///< relative error; 0 = off
+      std::vector<std::string> quantities{"T_tr"};
+      double                   dof_budget = 1e6;
+      unsigned int             max_levels = 6;
+    };
+
+    void
+    declare_accuracy(dealii::ParameterHandler &prm)
+    {
+      using namespace dealii::Patterns;
+      prm.enter_subsection("Accuracy");
+      {
+        prm.declare_entry(
+            "Error estimate",
+            "auto",
+            Selection("auto|on|off"),
+            "Task = stationary and evolve: estimate the discretisation error of "
+            "T_tr, a2, the mean velocity and P (L1), in space (a second solve "
+            "one Element degree higher on the same mesh) and in time (evolve: "
+            "a second integration with both tolerances 10 times looser); "
+            "summary.json *_error keys and the error_estimate block. 'auto' = "
+            "on, except for a jump kernel (boltzmann), whose assembly one "
+            "degree higher costs about twice the run's (tens of s at large "
+            "M): set 'on' there, or a target accuracy, to have it.");
+        prm.declare_entry(
+            "Target relative error",
+            "0",
+            Double(0),
+            "0 = off. Otherwise refine (cells per thermal speed, element "
+            "degree, time tolerances) until the estimated relative error of "
+            "each of 'Target quantities' is below this value: T_tr_error/T_tr, "
+            "a2_error, mean_velocity_error/sqrt(T_tr/M), P_L1_error.");
+        prm.declare_entry("Target quantities",
+                          "T_tr",
+                          MultipleSelection("T_tr|a2|mean velocity|P"),
+                          "The quantities whose estimate must meet 'Target "
+                          "relative error' (P: its L1 error).");
+        prm.declare_entry(
+            "Dof budget",
+            "1000000",
+            Double(100),
+            "The target accuracy stops with an error (exit status 1, nothing "
+            "written) instead of solving a level with more degrees of freedom "
+            "than this (predicted from the level before; the memory of the "
+            "direct solver grows with it).");
+        prm.declare_entry("Maximum levels",
+                          "6",
+                          Integer(1, 20),
+                          "The target accuracy stops with an error (exit status 1, "
+                          "nothing written) after this many solves without reaching "
+                          "the target.");
+      }
+      prm.leave_subsection();
+    }
+
+    AccuracyOptions
+    parse_accuracy(const Scene &scene)
+    {
+      AccuracyOptions a;
+      if (scene.parameters == nullptr)
+        return a;
+      auto &prm = *scene.parameters;
+      prm.enter_subsection("Accuracy");
+      a.estimate   = prm.get("Error estimate");
+      a.target     = prm.get_double("Target relative error");
+      a.dof_budget = prm.get_double("Dof budget");
+      a.max_levels = prm.get_integer("Maximum levels");
+      a.quantities.clear();
+      for (const auto &q :
+           dealii::Utilities::split_string_list(prm.get("Target quantities")))
+        a.quantities.push_back(q == "mean velocity" ? "mean_velocity"
+                               : q == "P"           ? "P_L1"
+                                                    : q);
+      prm.leave_subsection();
+      return a;
+    }
+
+    void
+    validate_accuracy(Scene &scene)
+    {
+      const auto a = parse_accuracy(scene);
+      if (a.target > 0)
+      {
+        AssertThrow(a.estimate != "off",
+                    dealii::ExcMessage(
+                        "Accuracy/Target relative error needs the error estimate: "
+                        "set Accuracy/Error estimate = auto or on (or the target to "
+                        "0)"));
+        AssertThrow(!a.quantities.empty(),
+                    dealii::ExcMessage("Accuracy/Target quantities is empty: name at "
+                                       "least one of T_tr, a2, mean velocity, P"));
+      }
+      else
+        warn_if_set(scene,
+                    {"Accuracy", "Target quantities"},
+                    "Accuracy/Target relative error = 0 (off)");
+    }
+
+    double
+    get(const QuantityErrors &e, const std::string &quantity)
+    {
+      return quantity == "T_tr"            ? e.T_tr
+             : quantity == "a2"            ? e.a2
+             : quantity == "mean_velocity" ? e.mean_velocity
+                                           : e.P_L1;
+    }
+
+    nlohmann::json
+    to_json(const QuantityErrors &e)
+    {
+      return {{"T_tr", e.T_tr},
+              {"a2", e.a2},
+              {"mean_velocity", e.mean_velocity},
+              {"P_L1", e.P_L1}};
+    }
+
+    nlohmann::json
+    to_json(const ErrorPart &p)
+    {
+      if (!p.estimated)
+        return nullptr;
+      return {{"method", p.method},
+              {"error", to_json(p.error)},
+              {"difference", to_json(p.difference)},
+              {"factor", p.factor},
+              {"n_dofs", p.n_dofs},
+              {"cost_time_s", p.cost_s}};
+    }
+
+    void
+    add_estimate(nlohmann::json &summary, const ErrorEstimate *estimate)
+    {
+      const auto total = estimate ? estimate->total() : QuantityErrors{};
+      const auto value = [&](const double x)
+      { return estimate ? nlohmann::json(x) : nlohmann::json(nullptr); };
+      summary["T_tr_error"]          = value(total.T_tr);
+      summary["a2_error"]            = value(total.a2);
+      summary["mean_velocity_error"] = value(total.mean_velocity);
+      summary["P_L1_error"]          = value(total.P_L1);
+      if (!estimate)
+      {
+        summary["error_estimate"] = nullptr;
+        return;
+      }
+      summary["error_estimate"] = {{"space", to_json(estimate->space)},
+                                   {"time", to_json(estimate->time)},
+                                   {"cost_time_s", estimate->cost_s()}};
+    }
+
+    /// One rung of the target accuracy's ladder.
+    struct Level
+    {
+      Resolution     resolution;
+      unsigned int   n_dofs;
+      QuantityErrors relative;
+      double         wall_s;
+    };
+
+    nlohmann::json
+    to_json(const Level &l)
+    {
+      return {{"cells_per_thermal_speed", l.resolution.cells_per_thermal_speed},
+              {"degree", l.resolution.degree},
+              {"relative_tolerance", l.resolution.relative_tolerance},
+              {"absolute_tolerance", l.resolution.absolute_tolerance},
+              {"n_dofs", l.n_dofs},
+              {"relative_error", to_json(l.relative)},
+              {"wall_time_s", l.wall_s}};
+    }
+
+    Resolution
+    resolution_of(const Scene &s)
+    {
+      return {s.mesh.cells_per_thermal_speed,
+              s.degree,
+              s.time.relative_tolerance,
+              s.time.absolute_tolerance};
+    }
+
+    void
+    apply(const Resolution &r, Scene &s)
+    {
+      s.mesh.cells_per_thermal_speed = r.cells_per_thermal_speed;
+      s.degree                       = r.degree;
+      s.time.relative_tolerance      = r.relative_tolerance;
+      s.time.absolute_tolerance      = r.absolute_tolerance;
+    }
+
+    /// Degrees of freedom of \p r predicted from the level just solved: the
+    /// dofs per axis scale with cells times degree.
+    double
+    predicted_dofs(const Resolution  &now,
+                   const unsigned int n_dofs,
+                   const Resolution  &r)
+    {
+      const double per_axis = (r.cells_per_thermal_speed * r.degree) /
+                              (now.cells_per_thermal_speed * now.degree);
+      return n_dofs * per_axis * per_axis;
+    }
+
     nlohmann::json
     run(const Scene &scene, const RunOptions &options, const bool stationary)
     {
-      RunRecord record(scene, options);
-      Scene     fe_scene = scene;
-      fe_scene.progress  = record.progress();
-      const FokkerPlanckProblem problem(fe_scene);
-      announce(record, scene, problem);
-      const Outcome outcome = stationary ? solve_stationary(record, scene, problem)
-                                         : evolve_in_time(record, scene, problem);
-      check_domain(record, scene, problem, outcome.last);
-      add_results(record.summary(), scene, problem, outcome);
+      RunRecord             record(scene, options);
+      const AccuracyOptions accuracy = parse_accuracy(scene);
+      const bool            targeted = accuracy.target > 0;
+      // The level's scene outlives its problem (which keeps a reference).
+      auto fe_scene      = std::make_unique<Scene>(scene);
+      fe_scene->progress = record.progress();
+      std::unique_ptr<FokkerPlanckProblem> problem;
+      Outcome                              outcome;
+      std::unique_ptr<ErrorEstimate>       estimate;
+      std::vector<Level>                   levels;
+      const std::vector<double>            times = output_times(scene.time);
+      // Below about 100 roundoffs ARKODE refuses the tolerance (app/scene.cc).
+      constexpr double min_rtol = 1e-13;
+      // The largest Discretization/Element degree a scene accepts.
+      constexpr unsigned int max_degree = 6;
+      for (unsigned int level = 0;; ++level)
+      {
+        const Stopwatch level_watch;
+        problem = std::make_unique<FokkerPlanckProblem>(*fe_scene);
+        if (level == 0)
+          announce(record, *fe_scene, *problem);
+        outcome = stationary ? solve_stationary(record, *fe_scene, *problem)
+                             : evolve_in_time(record, *fe_scene, *problem);
+        if (accuracy.estimate == "on" || targeted ||
+            (accuracy.estimate == "auto" && !problem->properties().has_jump_kernel))
+          estimate =
+              std::make_unique<ErrorEstimate>(estimate_errors(*fe_scene,
+                                                              *problem,
+                                                              outcome.final_state,
+                                                              outcome.last,
+                                                              stationary,
+                                                              times,
+                                                              {true, true}));
+        if (!targeted)
+          break;
+        const double M = scene.physics.intruder_mass;
+        Level        l{resolution_of(*fe_scene),
+                problem->n_dofs(),
+                relative_errors(estimate->total(), outcome.last, M),
+                level_watch.seconds()};
+        levels.push_back(l);
+        const auto space  = relative_errors(estimate->space.error, outcome.last, M),
+                   time   = relative_errors(estimate->time.error, outcome.last, M);
+        double      worst = 0, worst_space = 0, worst_time = 0;
+        std::string worst_name;
+        for (const auto &name : accuracy.quantities)
+        {
+          if (get(l.relative, name) >= worst)
+          {
+            worst      = get(l.relative, name);
+            worst_name = name;
+          }
+          worst_space = std::max(worst_space, get(space, name));
+          worst_time  = std::max(worst_time, get(time, name));
+        }
+        if (worst <= accuracy.target)
+          break;
+        std::ostringstream why;
+        why << std::setprecision(3)
+            << "Accuracy/Target relative error = " << accuracy.target
+            << " not reached: the estimate of " << worst_name << " is " << worst
+            << " (space " << worst_space << ", time " << worst_time << ") at "
+            << problem->n_dofs() << " dofs after " << levels.size() << " level(s); ";
+        if (levels.size() >= accuracy.max_levels)
+        {
+          why << "Accuracy/Maximum levels = " << accuracy.max_levels
+              << " reached; raise it or the target";
+          AssertThrow(false, dealii::ExcMessage(why.str()));
+        }
+        const Resolution next = next_resolution(
+            l.resolution, worst_space, worst_time, accuracy.target, max_degree);
+        const double dofs = predicted_dofs(l.resolution, problem->n_dofs(), next);
+        if (dofs > accuracy.dof_budget)
+        {
+          why << "the next level (Cells per thermal speed "
+              << next.cells_per_thermal_speed << ", degree " << next.degree
+              << ") needs about " << dofs
+              << " dofs, above Accuracy/Dof budget = " << accuracy.dof_budget
+              << "; raise the budget or the target";
+          AssertThrow(false, dealii::ExcMessage(why.str()));
+        }
+        if (!stationary && next.relative_tolerance < min_rtol)
+        {
+          why << "the time error needs Time stepping/Relative tolerance below "
+              << min_rtol << ", the smallest ARKODE accepts; raise the target";
+          AssertThrow(false, dealii::ExcMessage(why.str()));
+        }
+        if (record.talk())
+          std::cout << std::setprecision(3) << "granbath: level " << levels.size()
+                    << ": " << problem->n_dofs() << " dofs, relative error of "
+                    << worst_name << " " << worst << " > " << accuracy.target
+                    << "; next: Cells per thermal speed "
+                    << next.cells_per_thermal_speed << ", degree " << next.degree
+                    << ", Relative tolerance " << next.relative_tolerance << "\n";
+        // The next level's scene; the old problem (which references the old
+        // scene) goes first.
+        problem.reset();
+        auto next_scene = std::make_unique<Scene>(*fe_scene);
+        apply(next, *next_scene);
+        fe_scene = std::move(next_scene);
+      }
+      check_domain(record, *fe_scene, *problem, outcome.last);
+      add_results(record.summary(), *fe_scene, *problem, outcome);
+      add_estimate(record.summary(), estimate.get());
+      if (targeted)
+      {
+        nlohmann::json levels_json = nlohmann::json::array();
+        for (const auto &l : levels)
+          levels_json.push_back(to_json(l));
+        record.summary()["target"] = {{"relative_error", accuracy.target},
+                                      {"quantities", accuracy.quantities},
+                                      {"levels", levels_json},
+                                      {"dof_budget", accuracy.dof_budget}};
+      }
       record.add_file("timeseries.csv", outcome.timeseries);
       const double wall    = record.elapsed_seconds();
       const auto   summary = record.finish();
       if (record.talk())
-        std::cout << std::setprecision(10) << "granbath: T_tr = " << outcome.last.T_tr
-                  << " (Langevin theory " << scene.reference_theory().T_tr
-                  << "), a2 = " << outcome.last.a2 << ", mass = " << outcome.last.mass
-                  << ", " << problem.n_dofs() << " dofs, " << std::setprecision(3)
-                  << wall << " s; results in " << record.directory() << "\n";
+      {
+        std::cout << std::setprecision(10) << "granbath: T_tr = " << outcome.last.T_tr;
+        if (estimate)
+          std::cout << std::setprecision(2) << " +- " << estimate->total().T_tr
+                    << " (discretisation)";
+        std::cout << std::setprecision(10) << " (Langevin theory "
+                  << scene.reference_theory().T_tr << "), a2 = " << outcome.last.a2;
+        if (estimate)
+          std::cout << std::setprecision(2) << " +- " << estimate->total().a2;
+        if (estimate)
+        {
+          std::cout << ", |<V>| error " << estimate->total().mean_velocity
+                    << ", P L1 error " << estimate->total().P_L1 << " (T_tr: space "
+                    << estimate->space.error.T_tr;
+          if (estimate->time.estimated)
+            std::cout << ", time " << estimate->time.error.T_tr;
+          std::cout << "; estimate " << std::setprecision(3) << estimate->cost_s()
+                    << " s)";
+        }
+        std::cout << std::setprecision(10) << ", mass = " << outcome.last.mass << ", "
+                  << problem->n_dofs() << " dofs, " << std::setprecision(3) << wall
+                  << " s; results in " << record.directory() << "\n";
+        if (targeted)
+          std::cout << std::setprecision(3) << "granbath: target relative error "
+                    << accuracy.target << " reached in " << levels.size()
+                    << " level(s): Cells per thermal speed "
+                    << fe_scene->mesh.cells_per_thermal_speed << ", degree "
+                    << fe_scene->degree << ", Relative tolerance "
+                    << fe_scene->time.relative_tolerance << ", " << problem->n_dofs()
+                    << " dofs\n";
+      }
       return summary;
     }
   } // namespace
@@ -327,8 +668,11 @@ namespace granbath::tasks
     t.description = "integrates P(V,t) from the initial condition to the end time "
                     "(ARKODE; subsections Initial condition, Time stepping)";
     t.starts_from_initial_condition = true;
-    t.validate                      = [](Scene &s)
+    // Subsection Accuracy, read by evolve and stationary (declared once).
+    t.declare_parameters = declare_accuracy;
+    t.validate           = [](Scene &s)
     {
+      validate_accuracy(s);
       warn_if_set(s, {"Monte Carlo"}, "Task = evolve runs no Monte Carlo");
       if (s.initial.type == "gaussian")
         for (const auto *name : {"Function expression", "Function constants"})
@@ -347,6 +691,7 @@ namespace granbath::tasks
                     "operator)";
     t.validate    = [](Scene &s)
     {
+      validate_accuracy(s);
       warn_if_set(s, {"Monte Carlo"}, "Task = stationary runs no Monte Carlo");
       warn_if_set(s, {"Time stepping"}, "Task = stationary does no time stepping");
       warn_if_set(

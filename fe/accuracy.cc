@@ -1,0 +1,257 @@
+#include "accuracy.h"
+
+#include <fe/time_integrator.h>
+
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/fe/fe_values.h>
+
+#include <kernels/stopwatch.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <sstream>
+
+namespace granbath
+{
+  using dealii::Point;
+  using dealii::Vector;
+
+  QuantityErrors
+  ErrorEstimate::total() const
+  {
+    return {space.error.T_tr + time.error.T_tr,
+            space.error.a2 + time.error.a2,
+            space.error.mean_velocity + time.error.mean_velocity,
+            space.error.P_L1 + time.error.P_L1};
+  }
+
+  Vector<double>
+  final_state(const FokkerPlanckProblem  &problem,
+              const TimeSteppingSettings &time,
+              const bool                  stationary,
+              const std::vector<double>  &output_times)
+  {
+    if (stationary)
+      return problem.stationary_solution();
+    auto h = problem.initial_condition();
+    integrate_linear_system(problem.mass_matrix(),
+                            problem.discrete_operator(),
+                            problem.time_settings(time),
+                            problem.dof_weights(),
+                            0.0,
+                            output_times,
+                            h,
+                            [](double, const Vector<double> &, const auto &) {});
+    return h;
+  }
+
+  namespace
+  {
+    /// Point evaluation of P' = w h on a tensor-product velocity mesh (the
+    /// cells are axis-aligned rectangles on grid lines shared by whole rows
+    /// and columns: subdivided_hyper_rectangle): binary search per axis.
+    class TensorMeshField
+    {
+    public:
+      TensorMeshField(const FokkerPlanckProblem &p, const Vector<double> &h_)
+          : problem(p), h(h_), dofs(p.get_fe().n_dofs_per_cell())
+      {
+        for (const auto &cell : p.get_dof_handler().active_cell_iterators())
+          for (unsigned int k = 0; k < 2; ++k)
+          {
+            lines[k].push_back(cell->vertex(0)[k]);
+            lines[k].push_back(cell->vertex(3)[k]);
+          }
+        for (auto &l : lines)
+        {
+          std::sort(l.begin(), l.end());
+          l.erase(std::unique(l.begin(), l.end()), l.end());
+        }
+        const std::size_t nx = lines[0].size() - 1;
+        cells.resize(nx * (lines[1].size() - 1));
+        for (const auto &cell : p.get_dof_handler().active_cell_iterators())
+        {
+          const auto c                          = cell->center();
+          cells[index(c, 1) * nx + index(c, 0)] = cell;
+        }
+      }
+
+      double
+      value(const Point<2> &v) const
+      {
+        for (unsigned int k = 0; k < 2; ++k)
+          if (v[k] < lines[k].front() || v[k] > lines[k].back())
+            return 0;
+        const std::size_t ix = index(v, 0), iy = index(v, 1);
+        const auto       &cell = cells[iy * (lines[0].size() - 1) + ix];
+        const Point<2> unit((v[0] - lines[0][ix]) / (lines[0][ix + 1] - lines[0][ix]),
+                            (v[1] - lines[1][iy]) / (lines[1][iy + 1] - lines[1][iy]));
+        cell->get_dof_indices(dofs);
+        double value = 0;
+        for (unsigned int i = 0; i < dofs.size(); ++i)
+          value += h(dofs[i]) * problem.get_fe().shape_value(i, unit);
+        return problem.weight_at(v) * value;
+      }
+
+    private:
+      std::size_t
+      index(const Point<2> &v, const unsigned int k) const
+      {
+        const auto &l  = lines[k];
+        const auto  it = std::upper_bound(l.begin(), l.end(), v[k]);
+        const auto  i = static_cast<std::size_t>(std::max<long>(it - l.begin() - 1, 0));
+        return std::min(i, l.size() - 2);
+      }
+
+      const FokkerPlanckProblem                               &problem;
+      const Vector<double>                                    &h;
+      std::array<std::vector<double>, 2>                       lines;
+      std::vector<dealii::DoFHandler<2>::active_cell_iterator> cells;
+      mutable std::vector<dealii::types::global_dof_index>     dofs;
+    };
+
+    QuantityErrors
+    differences(const Diagnostics &a, const Diagnostics &b)
+    {
+      QuantityErrors e;
+      e.T_tr          = std::abs(a.T_tr - b.T_tr);
+      e.a2            = std::abs(a.a2 - b.a2);
+      e.mean_velocity = std::hypot(a.mean_velocity[0] - b.mean_velocity[0],
+                                   a.mean_velocity[1] - b.mean_velocity[1]);
+      return e;
+    }
+
+    void
+    scale(ErrorPart &part, const double factor)
+    {
+      part.factor              = factor;
+      part.error.T_tr          = factor * part.difference.T_tr;
+      part.error.a2            = factor * part.difference.a2;
+      part.error.mean_velocity = factor * part.difference.mean_velocity;
+      part.error.P_L1          = factor * part.difference.P_L1;
+      part.estimated           = true;
+    }
+  } // namespace
+
+  double
+  l1_distance(const FokkerPlanckProblem &a,
+              const Vector<double>      &h_a,
+              const FokkerPlanckProblem &b,
+              const Vector<double>      &h_b)
+  {
+    const TensorMeshField   field_b(b, h_b);
+    const dealii::QGauss<2> quadrature(a.get_fe().degree + 3);
+    dealii::FEValues<2>     fe_values(a.get_fe(),
+                                  quadrature,
+                                  dealii::update_values |
+                                      dealii::update_quadrature_points |
+                                      dealii::update_JxW_values);
+    std::vector<double>     values(quadrature.size());
+    double                  sum = 0;
+    for (const auto &cell : a.get_dof_handler().active_cell_iterators())
+    {
+      fe_values.reinit(cell);
+      fe_values.get_function_values(h_a, values);
+      for (unsigned int q = 0; q < quadrature.size(); ++q)
+      {
+        const Point<2> &v = fe_values.quadrature_point(q);
+        sum +=
+            std::abs(a.weight_at(v) * values[q] - field_b.value(v)) * fe_values.JxW(q);
+      }
+    }
+    return sum;
+  }
+
+  ErrorEstimate
+  estimate_errors(const FeSettings          &settings,
+                  const FokkerPlanckProblem &problem,
+                  const Vector<double>      &h,
+                  const Diagnostics         &d,
+                  const bool                 stationary,
+                  const std::vector<double> &output_times,
+                  const EstimateSettings    &which)
+  {
+    ErrorEstimate estimate;
+    const double  t_end = stationary ? 0.0 : output_times.back();
+    if (which.space)
+    {
+      // One degree higher on the same mesh, with the unknown the fine
+      // problem resolved (its 'auto' choice looks at the mesh vertices).
+      const Stopwatch stopwatch;
+      FeSettings      enriched = settings;
+      enriched.degree          = settings.degree + 1;
+      enriched.progress        = false;
+      enriched.unknown_name =
+          problem.unknown_kind() == Unknown::density ? "density" : "gaussian-ratio";
+      const FokkerPlanckProblem second(enriched);
+      const auto h_s  = final_state(second, settings.time, stationary, output_times);
+      auto      &part = estimate.space;
+      part.difference = differences(d, second.diagnostics(h_s, t_end));
+      part.difference.P_L1 = l1_distance(second, h_s, problem, h);
+      part.n_dofs          = second.n_dofs();
+      part.method          = "second solve with Discretization/Element degree = " +
+                    std::to_string(enriched.degree) + " on the same mesh";
+      scale(part, space_estimate_factor);
+      part.cost_s = stopwatch.seconds();
+    }
+    if (which.time && !stationary)
+    {
+      // Same problem (assembly shared), both tolerances looser by f.
+      const Stopwatch stopwatch;
+      auto            loose = settings.time;
+      loose.relative_tolerance *= time_estimate_tolerance_factor;
+      loose.absolute_tolerance *= time_estimate_tolerance_factor;
+      const auto h_t       = final_state(problem, loose, false, output_times);
+      auto      &part      = estimate.time;
+      part.difference      = differences(d, problem.diagnostics(h_t, t_end));
+      part.difference.P_L1 = l1_distance(problem, h, problem, h_t);
+      part.n_dofs          = problem.n_dofs();
+      std::ostringstream m;
+      m << "tolerance proportionality, second integration with Time stepping/"
+           "Relative tolerance = "
+        << loose.relative_tolerance
+        << ", Absolute tolerance = " << loose.absolute_tolerance;
+      part.method = m.str();
+      scale(part, time_estimate_factor);
+      part.cost_s = stopwatch.seconds();
+    }
+    return estimate;
+  }
+
+  QuantityErrors
+  relative_errors(const QuantityErrors &e, const Diagnostics &d, const double M)
+  {
+    return {e.T_tr / std::abs(d.T_tr),
+            e.a2,
+            e.mean_velocity / std::sqrt(std::abs(d.T_tr) / M),
+            e.P_L1};
+  }
+
+  Resolution
+  next_resolution(const Resolution  &current,
+                  const double       space_error,
+                  const double       time_error,
+                  const double       target,
+                  const unsigned int max_degree)
+  {
+    Resolution   next = current;
+    const double aim  = target / 4;
+    if (space_error > target / 2)
+    {
+      if (current.degree < max_degree)
+        next.degree = current.degree + 1;
+      else
+        next.cells_per_thermal_speed *= std::clamp(
+            std::pow(space_error / aim, 1.0 / (current.degree + 1)), 1.5, 4.0);
+    }
+    if (time_error > target / 2)
+    {
+      const double factor = std::clamp(aim / time_error, 1e-4, 0.5);
+      next.relative_tolerance *= factor;
+      next.absolute_tolerance *= factor;
+    }
+    return next;
+  }
+} // namespace granbath
