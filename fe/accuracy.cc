@@ -198,21 +198,22 @@ namespace granbath
     }
     if (which.time && !stationary)
     {
-      // Same problem (assembly shared), both tolerances looser by f.
+      // Same problem (assembly shared), both tolerances tighter.
       const Stopwatch stopwatch;
-      auto            loose = settings.time;
-      loose.relative_tolerance *= time_estimate_tolerance_factor;
-      loose.absolute_tolerance *= time_estimate_tolerance_factor;
-      const auto h_t       = final_state(problem, loose, false, output_times);
+      auto            tight = settings.time;
+      const double    f     = std::max(time_estimate_tolerance_factor,
+                                time_estimate_min_tolerance / tight.relative_tolerance);
+      tight.relative_tolerance *= f;
+      tight.absolute_tolerance *= f;
+      const auto h_t       = final_state(problem, tight, false, output_times);
       auto      &part      = estimate.time;
       part.difference      = differences(d, problem.diagnostics(h_t, t_end));
       part.difference.P_L1 = l1_distance(problem, h, problem, h_t);
       part.n_dofs          = problem.n_dofs();
       std::ostringstream m;
-      m << "tolerance proportionality, second integration with Time stepping/"
-           "Relative tolerance = "
-        << loose.relative_tolerance
-        << ", Absolute tolerance = " << loose.absolute_tolerance;
+      m << "second integration with Time stepping/Relative tolerance = "
+        << tight.relative_tolerance
+        << ", Absolute tolerance = " << tight.absolute_tolerance;
       part.method = m.str();
       scale(part, time_estimate_factor);
       part.cost_s = stopwatch.seconds();

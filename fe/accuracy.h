@@ -9,10 +9,13 @@
 // the moments: T_tr and a2 converge at observed orders between 3 and 15 on
 // the meshes users run (docs/accuracy.md), so no fixed order bounds them.
 // Time (evolve only): a second integration on the same problem (the
-// assembly is shared) with both ARKODE tolerances multiplied by f = 10, and
-// e_tol = |Q_tol - Q_{f tol}|, which bounds e_tol whenever the looser run's
-// error is at least twice as large (tolerance proportionality e ~ tol^q
-// with q >= log10 2) and is at most (f^q + 1) e_tol <= 11 e_tol for q <= 1.
+// assembly is shared) with both ARKODE tolerances divided by 100 (not below
+// 1e-13), and e_tol = 2 |Q_tol - Q_{tol/100}|, which bounds e_tol whenever
+// the tighter run is at least twice as accurate, and is at most 3 e_tol then.
+// A looser second run would be cheaper, but ARKODE's global error is not
+// monotone in the tolerance at a few steps per relaxation time (measured:
+// rtol 1e-5 gave a larger error than 1e-4), so a looser run can agree with
+// the fine one by accident.
 // The answer stays the fine solve's; the second solves only measure it.
 
 #include <fe/fokker_planck.h>
@@ -68,13 +71,16 @@ namespace granbath
   };
 
   /// error = factor * |Q - Q_second| of the space part (one degree higher:
-  /// saturation e_{p+1} <= e_p/2) and of the time part (tolerances 10 times
-  /// looser: e_{10 tol} >= 2 e_tol).
+  /// saturation e_{p+1} <= e_p/2) and of the time part (tolerances 100 times
+  /// tighter: e_{tol/100} <= e_tol/2).
   constexpr double space_estimate_factor = 2;
-  constexpr double time_estimate_factor  = 1;
+  constexpr double time_estimate_factor  = 2;
 
-  /// Tolerance ratio of the time estimate's second integration.
-  constexpr double time_estimate_tolerance_factor = 10;
+  /// Tolerance ratio of the time estimate's second integration, and the
+  /// smallest relative tolerance it uses (ARKODE refuses less than about
+  /// 100 roundoffs).
+  constexpr double time_estimate_tolerance_factor = 0.01;
+  constexpr double time_estimate_min_tolerance    = 1e-13;
 
   /// The state at the end of the run: the stationary solution, or \p problem's
   /// initial condition integrated with \p time through \p output_times (scaled).

@@ -323,7 +323,7 @@ namespace granbath::tasks
             "Task = stationary and evolve: estimate the discretisation error of "
             "T_tr, a2, the mean velocity and P (L1), in space (a second solve "
             "one Element degree higher on the same mesh) and in time (evolve: "
-            "a second integration with both tolerances 10 times looser); "
+            "a second integration with both tolerances 100 times tighter); "
             "summary.json *_error keys and the error_estimate block. 'auto' = "
             "on, except for a jump kernel (boltzmann), whose assembly one "
             "degree higher costs about twice the run's (tens of s at large "
@@ -521,7 +521,14 @@ namespace granbath::tasks
       // Below about 100 roundoffs ARKODE refuses the tolerance (app/scene.cc).
       constexpr double min_rtol = 1e-13;
       // The largest Discretization/Element degree a scene accepts.
-      constexpr unsigned int max_degree = 6;
+      constexpr unsigned int max_degree     = 6;
+      const auto             tolerance_text = [stationary](const double rtol)
+      {
+        std::ostringstream t;
+        if (!stationary)
+          t << std::setprecision(3) << ", Relative tolerance " << rtol;
+        return t.str();
+      };
       for (unsigned int level = 0;; ++level)
       {
         const Stopwatch level_watch;
@@ -567,9 +574,29 @@ namespace granbath::tasks
         std::ostringstream why;
         why << std::setprecision(3)
             << "Accuracy/Target relative error = " << accuracy.target
-            << " not reached: the estimate of " << worst_name << " is " << worst
-            << " (space " << worst_space << ", time " << worst_time << ") at "
-            << problem->n_dofs() << " dofs after " << levels.size() << " level(s); ";
+            << " not reached: the estimate of "
+            << (worst_name == "P_L1"            ? "P (L1)"
+                : worst_name == "mean_velocity" ? "mean velocity"
+                                                : worst_name)
+            << " is " << worst << " (space " << worst_space << ", time " << worst_time
+            << ") at " << problem->n_dofs() << " dofs after " << levels.size()
+            << " level(s); ";
+        // A level that did not lower the estimate by 10% meets a floor the
+        // refinement does not reach (round-off, a truncated domain): stop
+        // rather than refine on.
+        if (levels.size() >= 2)
+        {
+          double before = 0;
+          for (const auto &name : accuracy.quantities)
+            before = std::max(before, get(levels[levels.size() - 2].relative, name));
+          if (worst > 0.9 * before)
+          {
+            why << "the last refinement lowered it only from " << before
+                << ": a floor (round-off or the domain) the refinement does not "
+                   "reach; raise the target";
+            AssertThrow(false, dealii::ExcMessage(why.str()));
+          }
+        }
         if (levels.size() >= accuracy.max_levels)
         {
           why << "Accuracy/Maximum levels = " << accuracy.max_levels
@@ -600,7 +627,7 @@ namespace granbath::tasks
                     << worst_name << " " << worst << " > " << accuracy.target
                     << "; next: Cells per thermal speed "
                     << next.cells_per_thermal_speed << ", degree " << next.degree
-                    << ", Relative tolerance " << next.relative_tolerance << "\n";
+                    << tolerance_text(next.relative_tolerance) << "\n";
         // The next level's scene; the old problem (which references the old
         // scene) goes first.
         problem.reset();
@@ -652,9 +679,9 @@ namespace granbath::tasks
                     << accuracy.target << " reached in " << levels.size()
                     << " level(s): Cells per thermal speed "
                     << fe_scene->mesh.cells_per_thermal_speed << ", degree "
-                    << fe_scene->degree << ", Relative tolerance "
-                    << fe_scene->time.relative_tolerance << ", " << problem->n_dofs()
-                    << " dofs\n";
+                    << fe_scene->degree
+                    << tolerance_text(fe_scene->time.relative_tolerance) << ", "
+                    << problem->n_dofs() << " dofs\n";
       }
       return summary;
     }
