@@ -2,6 +2,8 @@
 //
 //   granbath SCENE.prm [--output DIR]   run a scene
 //   granbath --validate SCENE.prm       parse and check only
+//   granbath --check SCENE.prm          run, compare with the scene's expectations
+//   granbath --record SCENE.prm         run, write the values as the new baseline
 //   granbath --print-parameters         every parameter with its documentation
 //   granbath --registry                 the registered effects and tasks (JSON)
 //
@@ -9,6 +11,7 @@
 // a run that wrote its outputs but some of whose parts failed (sweep points)
 // exits with status 3.
 
+#include <app/check.h>
 #include <app/run.h>
 #include <app/scene.h>
 #include <app/task_registry.h>
@@ -17,6 +20,7 @@
 #include <deal.II/base/exceptions.h>
 #include <deal.II/base/parameter_handler.h>
 
+#include <algorithm>
 #include <iostream>
 #include <sstream>
 #include <string>
@@ -29,6 +33,8 @@ namespace
   {
     out << "usage: granbath SCENE.prm [--output DIR]\n"
            "       granbath --validate SCENE.prm\n"
+           "       granbath --check SCENE.prm [--output DIR]\n"
+           "       granbath --record SCENE.prm [--output DIR]\n"
            "       granbath --print-parameters\n"
            "       granbath --registry\n";
     return status;
@@ -63,13 +69,17 @@ main(int argc, char **argv)
 
   std::vector<std::string> args(argv + 1, argv + argc);
   std::string              scene_file, output;
-  bool                     validate = false, print = false;
+  bool validate = false, print = false, check = false, record = false;
   for (std::size_t i = 0; i < args.size(); ++i)
   {
     if (args[i] == "--output" && i + 1 < args.size())
       output = args[++i];
     else if (args[i] == "--validate")
       validate = true;
+    else if (args[i] == "--check")
+      check = true;
+    else if (args[i] == "--record")
+      record = true;
     else if (args[i] == "--print-parameters")
       print = true;
     else if (args[i] == "--registry")
@@ -94,7 +104,7 @@ main(int argc, char **argv)
     prm.print_parameters(std::cout, dealii::ParameterHandler::PRM);
     return 0;
   }
-  if (scene_file.empty())
+  if (scene_file.empty() || (check && record))
     return usage(std::cerr, 2);
 
   try
@@ -110,9 +120,36 @@ main(int argc, char **argv)
       std::cout << "\n";
       return 0;
     }
+    // --check and --record: the scene's regression checks (app/check.h).
+    if (check || record)
+    {
+      AssertThrow(!scene.expectations.empty(),
+                  dealii::ExcMessage(
+                      std::string(check ? "--check" : "--record") +
+                      ": the scene has no expectations; add subsection "
+                      "Expectations with set Checks = QUANTITY = EXPECTED +- "
+                      "TOLERANCE, ... (docs/accuracy.md, \"Regression checks\")"));
+      if (record)
+        granbath::check_recordable(scene_file);
+    }
     granbath::RunOptions options;
     options.output_directory = output;
-    granbath::run_scene(scene, options);
+    const auto summary       = granbath::run_scene(scene, options);
+    if (check || record)
+    {
+      const auto results = granbath::evaluate_expectations(scene.expectations, summary);
+      if (record)
+      {
+        granbath::record_expectations(scene_file, results);
+        std::cout << "granbath: recorded " << results.size() << " values into "
+                  << scene_file << " (tolerances kept)\n";
+        return 0;
+      }
+      granbath::print_check_table(results, std::cout);
+      if (std::any_of(
+              results.begin(), results.end(), [](const auto &r) { return !r.pass; }))
+        return 1;
+    }
   }
   catch (const granbath::RunIncomplete &e)
   {

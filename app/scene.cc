@@ -770,6 +770,7 @@ namespace granbath
     declare_discretization(prm);
     declare_time_stepping(prm);
     declare_output(prm);
+    declare_expectation_parameters(prm);
     for (const auto &t : task_registry())
       if (t.declare_parameters)
         t.declare_parameters(prm);
@@ -843,8 +844,9 @@ namespace granbath
   read_scene(ParameterHandler &prm, const std::string &file)
   {
     read_scene_file(prm, file);
-    Scene s = parse_scene(prm);
-    s.file  = file;
+    Scene s        = parse_scene(prm);
+    s.file         = file;
+    s.expectations = parse_expectations(prm, s.task);
     return s;
   }
 

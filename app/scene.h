@@ -7,6 +7,7 @@
 // the task's own (TaskEntry::validate, app/task_registry.h). User mistakes
 // throw with a message naming the parameter path, the value and the fix.
 
+#include <app/check.h>
 #include <fe/settings.h>
 
 #include <deal.II/base/parameter_handler.h>
@@ -31,6 +32,8 @@ namespace granbath
     std::string              task = "evolve"; ///< a name in the task registry
     OutputSettings           output;
     std::vector<std::string> warnings;
+    /// Expectations/Checks, parsed and validated by read_scene() (app/check.h).
+    std::vector<Expectation> expectations;
   };
 
   /// Declare every parameter (scene, effects, tasks) in \p prm.

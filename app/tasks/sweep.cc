@@ -494,7 +494,8 @@ namespace granbath::tasks
     };
 
     /// The point's scene: the scene file parsed again, with Task = the base
-    /// task, subsection Sweep at its defaults and the swept values set.
+    /// task, subsections Sweep and Expectations at their defaults and the
+    /// swept values set.
     void
     point_parameters(dealii::ParameterHandler &prm,
                      const Scene              &scene,
@@ -507,6 +508,12 @@ namespace granbath::tasks
       prm.enter_subsection("Sweep");
       for (const auto &e : sweep_entries())
         prm.set(e.name, e.default_value);
+      prm.leave_subsection();
+      // The sweep's expectations are the sweep's (granbath --check): a point
+      // checks nothing, and --record rewriting them must not make the
+      // complete points look stale.
+      prm.enter_subsection("Expectations");
+      prm.set("Checks", "");
       prm.leave_subsection();
       for (std::size_t k = 0; k < point.values.size(); ++k)
         set_parameter(prm, sweep.parameters[k].path, point.values[k]);
@@ -767,7 +774,9 @@ namespace granbath::tasks
       }
 
       std::vector<std::string> columns;
-      table(sweep, points, rows, columns);
+      // The rows go into summary.json too, so that granbath --check can
+      // name a point's value (sweep/points/0/T_tr; docs/accuracy.md).
+      const nlohmann::json     point_rows = table(sweep, points, rows, columns);
       std::vector<std::string> plotted;
       for (const auto &q : sweep.plot_quantities)
         if (std::find(columns.begin(), columns.end(), q) == columns.end())
@@ -795,7 +804,8 @@ namespace granbath::tasks
                                    {"n_ok", points.size() - n_failed},
                                    {"n_failed", n_failed},
                                    {"n_not_recomputed", n_resumed},
-                                   {"plot", plot_status}};
+                                   {"plot", plot_status},
+                                   {"points", point_rows}};
       const double wall         = record.elapsed_seconds();
       const auto   summary      = record.finish();
       if (n_failed > 0)

@@ -39,3 +39,22 @@ foreach(case_scene IN ITEMS equals:alpha_stationary equals:mc_outer failing:fail
                    ${CMAKE_CURRENT_SOURCE_DIR}/sweep/${scene}.prm)
   set_tests_properties(sweep/${case}_${scene} PROPERTIES LABELS sweep TIMEOUT 300)
 endforeach()
+
+# granbath --check / --record (check_test.py): a wrong expectation fails and
+# names the quantity, --record then --check passes, no expectations is an
+# error, malformed expectations fail --validate; every numeric summary key of
+# each task is a known quantity (all-quantities, on a quick scene per task).
+foreach(case IN ITEMS wrong record no-expectations validate)
+  add_test(NAME check/${case}
+           COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_test.py
+                   $<TARGET_FILE:granbath> ${case})
+  set_tests_properties(check/${case} PROPERTIES LABELS check TIMEOUT 300)
+endforeach()
+foreach(scene IN ITEMS bath_only mc_elastic_bath_M2 check/evolve_short sweep/alpha_stationary)
+  string(REPLACE "/" "_" name ${scene})
+  add_test(NAME check/all-quantities_${name}
+           COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/check_test.py
+                   $<TARGET_FILE:granbath> all-quantities
+                   ${CMAKE_CURRENT_SOURCE_DIR}/${scene}.prm)
+  set_tests_properties(check/all-quantities_${name} PROPERTIES LABELS check TIMEOUT 300)
+endforeach()

@@ -16,6 +16,12 @@ it expects, then carries its checks as comments (deal.II ignores them):
   # run-scene: <path> (optional) run granbath on this path instead of the test
       file itself (to test a missing scene file).
 
+A scene whose text sets `Checks` in `subsection Expectations` (value +-
+tolerance checks, docs/accuracy.md "Regression checks") is run through
+`granbath --check`: its table must pass (exit 0), then the `# expect:` lines
+(relations, formulas, one-sided bounds, non-numeric keys) are evaluated as well.
+A scene with expectations needs no `# expect:` line.
+
 Usage: run_scene_test.py GRANBATH SCENE.prm
 """
 import json
@@ -45,14 +51,20 @@ def main():
             m = re.match(r"#\s*run-scene:\s*(.+)$", line)
             if m:
                 target = m.group(1).strip()
-    if not expects and not errors:
-        print(f"{scene}: no '# expect:' or '# expect-error:' lines: a test must check something")
+    with open(scene) as f:
+        checks = re.search(r"^\s*subsection\s+Expectations\s*$(?:(?!^\s*end\b).)*?^\s*set\s+Checks\s*=\s*\S",
+                           f.read(), re.M | re.S) is not None
+    if not expects and not errors and not checks:
+        print(f"{scene}: no '# expect:' or '# expect-error:' lines and no Expectations: "
+              "a test must check something")
         return 1
 
     work = tempfile.mkdtemp(prefix="granbath-scene-")
     outdir = output if output else os.path.join(work, "out")
     before = sorted(os.listdir(outdir)) if os.path.isdir(outdir) else None
     cmd = [granbath, target if target else os.path.abspath(scene), "--output", outdir]
+    if checks:
+        cmd.insert(1, "--check")
     run = subprocess.run(cmd, capture_output=True, text=True, cwd=work)
     sys.stdout.write(run.stdout)
     sys.stderr.write(run.stderr)
@@ -81,8 +93,13 @@ def main():
             return status
 
         if run.returncode != 0:
-            print(f"FAIL: granbath exited {run.returncode}")
+            print(f"FAIL: granbath {'--check ' if checks else ''}exited {run.returncode}")
             return 1
+        if checks:
+            if "check passed" not in run.stdout:
+                print("FAIL: granbath --check printed no verdict")
+                return 1
+            print("ok   granbath --check: " + run.stdout.strip().splitlines()[-1])
         with open(os.path.join(outdir, "summary.json")) as f:
             summary = json.load(f)
         names = {"__builtins__": {}, "math": math, "abs": abs, "min": min, "max": max,

@@ -1,0 +1,773 @@
+#include "check.h"
+
+#include <app/monte_carlo_scene.h>
+#include <app/output.h>
+#include <app/run.h>
+#include <kernels/text.h>
+
+#include <deal.II/base/exceptions.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+namespace granbath
+{
+  using dealii::ExcMessage;
+
+  namespace
+  {
+    const std::string entry_path = "Expectations/Checks";
+
+    std::string
+    trim(const std::string &s)
+    {
+      const auto a = s.find_first_not_of(" \t\r\n");
+      if (a == std::string::npos)
+        return "";
+      return s.substr(a, s.find_last_not_of(" \t\r\n") + 1 - a);
+    }
+
+    std::vector<std::string>
+    split(const std::string &s, const char separator)
+    {
+      std::vector<std::string> parts;
+      std::string              part;
+      std::istringstream       in(s);
+      while (std::getline(in, part, separator))
+        parts.push_back(part);
+      return parts;
+    }
+
+    /// \p text as a double if all of it (blanks aside) is one number.
+    bool
+    to_number(const std::string &text, double &x)
+    {
+      const std::string t = trim(text);
+      if (t.empty())
+        return false;
+      char *end = nullptr;
+      x         = std::strtod(t.c_str(), &end);
+      return end == t.c_str() + t.size() && std::isfinite(x);
+    }
+
+    /// The summary keys of the FE tasks (app/tasks/fe_solve.cc) below the
+    /// top level; theory/ and physics/ come from the scene itself.
+    const std::vector<std::string> fe_quantities = {
+        "T_tr",
+        "a2",
+        "mass",
+        "mass_drift",
+        "min_P",
+        "negative_mass",
+        "mean_velocity/*",
+        "energy_balance",
+        "energy_balance_relative",
+        "L1_stationary",
+        "L2_stationary",
+        "L1_exact",
+        "L2_exact",
+        "L2_exact_relative",
+        "t_end",
+        "n_dofs",
+        "n_cells",
+        "degree",
+        "domain_half_width",
+        "assembly_time_s",
+        "matrix_entries",
+        "matrix_entries_pruned",
+        "coefficient_time_s",
+        "stationary_solve_time_s",
+        "boundary_probability",
+        "boundary_fourth_moment_share",
+        "time_integration/steps",
+        "time_integration/order",
+        "time_integration/rhs_evaluations",
+        "time_integration/linear_solves",
+        "time_integration/factorizations",
+        "time_integration/krylov_iterations",
+        "time_integration/wall_time_s",
+        "units/velocity",
+        "units/time",
+        "units/T_ref",
+        "wall_time_s"};
+
+    /// The compare task's blocks (app/tasks/compare.cc): one row per
+    /// quantity and model; the monte_carlo/ block is the Monte Carlo summary.
+    const std::vector<std::string> compare_quantities = {
+        "comparison/*/*/value",
+        "comparison/*/*/error",
+        "comparison/*/*/stderr",
+        "comparison/*/*/z",
+        "comparison/*/*/noise_floor",
+        "comparison/*/*/noise_sd",
+        "comparison/*/langevin_theory",
+        "fe/*/mass",
+        "fe/*/min_P",
+        "fe/*/negative_mass",
+        "fe/*/energy_balance",
+        "fe/*/boundary_probability",
+        "fe/*/boundary_fourth_moment_share",
+        "fe/*/C0",
+        "fe/*/C_krylov_error",
+        "fe/*/krylov_dimension",
+        "fe/*/outside_histogram",
+        "fe/*/wall_time_s",
+        "fe/*/n_dofs/*",
+        "fe/*/cells_per_thermal_speed/*",
+        "fe/*/degree/*",
+        "wall_time_s"};
+
+    const std::vector<std::string> sweep_quantities = {"sweep/n_points",
+                                                       "sweep/n_ok",
+                                                       "sweep/n_failed",
+                                                       "sweep/n_not_recomputed",
+                                                       "sweep/points/*/*",
+                                                       "sweep/points/*/*/*",
+                                                       "wall_time_s"};
+
+    /// Every numeric leaf of \p node as a path ("a/b", array elements "a/*").
+    void
+    numeric_leaves(const nlohmann::json     &node,
+                   const std::string        &prefix,
+                   std::vector<std::string> &out)
+    {
+      if (node.is_object())
+        for (auto it = node.begin(); it != node.end(); ++it)
+          numeric_leaves(*it, prefix + it.key() + "/", out);
+      else if (node.is_array())
+      {
+        if (!node.empty() && node[0].is_number())
+          out.push_back(prefix + "*");
+      }
+      else if (node.is_number())
+        out.push_back(prefix.substr(0, prefix.size() - 1));
+    }
+
+    std::vector<std::string>
+    with_prefix(const std::vector<std::string> &paths, const std::string &prefix)
+    {
+      std::vector<std::string> out;
+      for (const auto &p : paths)
+        out.push_back(prefix + p);
+      return out;
+    }
+
+    /// The pattern table of \p task; false for a task it does not know (its
+    /// quantities are then checked after the run only).
+    bool
+    task_quantities(const std::string &task, std::vector<std::string> &patterns)
+    {
+      patterns = {"theory/*", "physics/*", "theory/*/*", "physics/*/*"};
+      std::vector<std::string> mc;
+      numeric_leaves(monte_carlo::summary_json(monte_carlo::Result{}), "", mc);
+      mc.insert(mc.end(), {"gamma_g", "gamma_g_stderr", "wall_time_s"});
+      if (task == "evolve" || task == "stationary")
+        patterns.insert(patterns.end(), fe_quantities.begin(), fe_quantities.end());
+      else if (task == "monte-carlo")
+        patterns.insert(patterns.end(), mc.begin(), mc.end());
+      else if (task == "compare")
+      {
+        patterns.insert(
+            patterns.end(), compare_quantities.begin(), compare_quantities.end());
+        for (const auto &p : with_prefix(mc, "monte_carlo/"))
+          patterns.push_back(p);
+        patterns.insert(patterns.end(),
+                        {"monte_carlo/theory/*",
+                         "monte_carlo/physics/*",
+                         "monte_carlo/theory/*/*",
+                         "monte_carlo/physics/*/*"});
+      }
+      else if (task == "sweep")
+        patterns = sweep_quantities;
+      else
+        return false;
+      return true;
+    }
+
+    bool
+    matches(const std::string &pattern, const std::string &path)
+    {
+      const auto p = split(pattern, '/'), q = split(path, '/');
+      if (p.size() != q.size())
+        return false;
+      for (std::size_t i = 0; i < p.size(); ++i)
+        if (p[i] != "*" && p[i] != q[i])
+          return false;
+      return true;
+    }
+
+    unsigned int
+    edit_distance(const std::string &a, const std::string &b)
+    {
+      std::vector<unsigned int> row(b.size() + 1);
+      for (std::size_t j = 0; j <= b.size(); ++j)
+        row[j] = j;
+      for (std::size_t i = 1; i <= a.size(); ++i)
+      {
+        unsigned int diagonal = row[0];
+        row[0]                = i;
+        for (std::size_t j = 1; j <= b.size(); ++j)
+        {
+          const unsigned int up = row[j];
+          row[j] =
+              std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] != b[j - 1])});
+          diagonal = up;
+        }
+      }
+      return row[b.size()];
+    }
+
+    /// The keys that may hold the error estimate of \p quantity, in the order
+    /// they are tried: QUANTITY_error, QUANTITY_stderr; for a `value` key its
+    /// siblings error, stderr; for an array element the same of the array, at
+    /// the element's index.
+    std::vector<std::vector<std::string>>
+    estimate_keys(const std::string &quantity)
+    {
+      auto       path    = split(quantity, '/');
+      const bool element = path.size() >= 2 && path.back().find_first_not_of(
+                                                   "0123456789") == std::string::npos;
+      const std::size_t name = element ? path.size() - 2 : path.size() - 1;
+      const std::string base = path[name];
+      // a sweep row's flattened compare key: comparison.T_tr.boltzmann.value
+      const bool dotted =
+          base.size() > 6 && base.compare(base.size() - 6, 6, ".value") == 0;
+      const std::string stem = dotted ? base.substr(0, base.size() - 5) : "";
+      const std::vector<std::string> names =
+          base == "value" ? std::vector<std::string>{"error", "stderr"}
+          : dotted        ? std::vector<std::string>{stem + "error", stem + "stderr"}
+                          : std::vector<std::string>{base + "_error", base + "_stderr"};
+      std::vector<std::vector<std::string>> keys;
+      for (const auto &c : names)
+      {
+        path[name] = c;
+        keys.push_back(path);
+      }
+      return keys;
+    }
+
+    std::string
+    join(const std::vector<std::string> &path)
+    {
+      std::string s;
+      for (const auto &p : path)
+        s += (s.empty() ? "" : "/") + p;
+      return s;
+    }
+
+    /// The item spans of the text of Expectations/Checks: [begin, end) of the
+    /// item and of its EXPECTED number, in characters of \p checks.
+    struct Span
+    {
+      std::size_t item_begin, item_end, number_begin, number_end;
+    };
+
+    /// Parse one item (\p checks[span.item_begin, span.item_end)); fills the
+    /// number's span. \p index counts from 1 for the messages.
+    Expectation
+    parse_item(const std::string &checks,
+               Span              &span,
+               const unsigned int index,
+               const std::string &task)
+    {
+      const std::string raw =
+          checks.substr(span.item_begin, span.item_end - span.item_begin);
+      Expectation e;
+      e.text = collapse_blanks(raw);
+      const std::string head =
+          entry_path + " item " + std::to_string(index) + " '" + e.text + "'";
+      const std::string form = "write QUANTITY = EXPECTED +- TOLERANCE, TOLERANCE one "
+                               "of X (absolute), X relative, auto, K auto "
+                               "(docs/accuracy.md, \"Regression checks\")";
+      AssertThrow(!e.text.empty(),
+                  ExcMessage(entry_path + " item " + std::to_string(index) +
+                             " is empty (a stray comma?); " + form));
+      const auto eq = raw.find('='), pm = raw.find("+-");
+      AssertThrow(eq != std::string::npos && pm != std::string::npos && eq < pm,
+                  ExcMessage(head + " does not parse; " + form));
+      e.quantity = trim(raw.substr(0, eq));
+      AssertThrow(!e.quantity.empty() &&
+                      e.quantity.find_first_of(" \t") == std::string::npos,
+                  ExcMessage(head +
+                             ": the quantity must be one summary.json key "
+                             "path without blanks, e.g. T_tr or theory/T_tr; " +
+                             form));
+      const std::string number = raw.substr(eq + 1, pm - eq - 1);
+      AssertThrow(to_number(number, e.expected),
+                  ExcMessage(head + ": the expected value '" + trim(number) +
+                             "' is not a number; " + form));
+      const auto first      = number.find_first_not_of(" \t\r\n");
+      span.number_begin     = span.item_begin + eq + 1 + first;
+      span.number_end       = span.number_begin + trim(number).size();
+      const auto tolerance  = split(collapse_blanks(raw.substr(pm + 2)), ' ');
+      const auto n          = tolerance.size();
+      double     x          = 0;
+      const bool auto_alone = n == 1 && tolerance[0] == "auto";
+      const bool auto_times =
+          n == 2 && tolerance[1] == "auto" && to_number(tolerance[0], x);
+      const bool absolute = n == 1 && to_number(tolerance[0], x);
+      const bool relative =
+          n == 2 && tolerance[1] == "relative" && to_number(tolerance[0], x);
+      std::string shown = collapse_blanks(raw.substr(pm + 2));
+      AssertThrow(
+          auto_alone || auto_times || absolute || relative,
+          ExcMessage(head + ": the tolerance '" + shown + "' does not parse; " + form));
+      AssertThrow(x >= 0 && (!auto_times || x > 0),
+                  ExcMessage(head + ": the tolerance '" + shown +
+                             "' must be non-negative (a multiple of auto positive)"));
+      e.kind   = (auto_alone || auto_times) ? Expectation::Tolerance::automatic
+                 : relative                 ? Expectation::Tolerance::relative
+                                            : Expectation::Tolerance::absolute;
+      e.amount = auto_alone ? auto_multiple : x;
+
+      if (!known_quantity(task, e.quantity))
+      {
+        std::vector<std::string> patterns;
+        task_quantities(task, patterns);
+        std::string  best;
+        unsigned int best_distance = 4;
+        for (const auto &p : patterns)
+          if (p.find('*') == std::string::npos &&
+              edit_distance(p, e.quantity) < best_distance)
+          {
+            best          = p;
+            best_distance = edit_distance(p, e.quantity);
+          }
+        AssertThrow(false,
+                    ExcMessage(head + ": '" + e.quantity +
+                               "' is not a summary.json quantity of Task = " + task +
+                               (best.empty() ? std::string()
+                                             : " (did you mean '" + best + "'?)") +
+                               "; the keys are those of the task's summary.json, "
+                               "nested ones joined by '/'"));
+      }
+      if (e.kind == Expectation::Tolerance::automatic)
+      {
+        const auto keys = estimate_keys(e.quantity);
+        AssertThrow(
+            std::any_of(keys.begin(),
+                        keys.end(),
+                        [&](const auto &k) { return known_quantity(task, join(k)); }),
+            ExcMessage(head + ": auto needs the run's error estimate of '" +
+                       e.quantity + "' (" + join(keys[0]) + " or " + join(keys[1]) +
+                       "), which Task = " + task +
+                       " does not write; give an absolute or relative tolerance"));
+      }
+      return e;
+    }
+
+    std::vector<Expectation>
+    parse_all(const std::string &checks,
+              const std::string &task,
+              std::vector<Span> &spans)
+    {
+      std::vector<Expectation> out;
+      spans.clear();
+      if (trim(checks).empty())
+        return out;
+      std::size_t begin = 0;
+      for (unsigned int index = 1;; ++index)
+      {
+        const auto comma = checks.find(',', begin);
+        const auto end   = comma == std::string::npos ? checks.size() : comma;
+        Span       span{begin, end, 0, 0};
+        out.push_back(parse_item(checks, span, index, task));
+        spans.push_back(span);
+        if (comma == std::string::npos)
+          break;
+        begin = comma + 1;
+      }
+      for (std::size_t i = 0; i < out.size(); ++i)
+        for (std::size_t j = 0; j < i; ++j)
+          AssertThrow(out[i].quantity != out[j].quantity,
+                      ExcMessage(entry_path + ": quantity '" + out[i].quantity +
+                                 "' is checked twice (items " + std::to_string(j + 1) +
+                                 " and " + std::to_string(i + 1) + "); keep one"));
+      return out;
+    }
+
+    /// The node at \p path in \p summary, or nullptr.
+    const nlohmann::json *
+    find(const nlohmann::json &summary, const std::vector<std::string> &path)
+    {
+      const nlohmann::json *node = &summary;
+      for (const auto &p : path)
+      {
+        if (node->is_object() && node->contains(p))
+          node = &(*node)[p];
+        else if (node->is_array() && !p.empty() &&
+                 p.find_first_not_of("0123456789") == std::string::npos &&
+                 std::stoul(p) < node->size())
+          node = &(*node)[std::stoul(p)];
+        else
+          return nullptr;
+      }
+      return node;
+    }
+
+    /// The run's own error estimate of \p quantity: QUANTITY_error, else
+    /// QUANTITY_stderr; for a `value` key its siblings error, stderr; for an
+    /// array element the same of the array, at the element's index.
+    const nlohmann::json *
+    find_estimate(const nlohmann::json &summary,
+                  const std::string    &quantity,
+                  std::string          &key)
+    {
+      for (const auto &path : estimate_keys(quantity))
+      {
+        const auto *node = find(summary, path);
+        if (node != nullptr && node->is_number())
+        {
+          key = join(path);
+          return node;
+        }
+      }
+      return nullptr;
+    }
+
+    std::string
+    format(const double x, const int digits)
+    {
+      char buffer[64];
+      std::snprintf(buffer, sizeof(buffer), "%.*g", digits, x);
+      return buffer;
+    }
+
+    /// \p x with the fewest digits (at least 6) that keep it within a
+    /// thousandth of \p tolerance (all 17 for a zero tolerance).
+    std::string
+    shortest(const double x, const double tolerance)
+    {
+      for (int digits = 6; digits < 17; ++digits)
+      {
+        const std::string s = format(x, digits);
+        if (tolerance > 0 &&
+            std::abs(std::strtod(s.c_str(), nullptr) - x) <= 1e-3 * tolerance)
+          return s;
+      }
+      return format(x, 17);
+    }
+
+    /// Expectations/Checks as the scene file itself writes it: the entry's
+    /// value with, for each of its characters, its offset in the file.
+    struct Located
+    {
+      bool                     found = false;
+      std::string              value;
+      std::vector<std::size_t> offsets;
+      unsigned int             line = 0;
+    };
+
+    bool
+    keyword(const std::string &text, const std::string &word, std::string &rest)
+    {
+      std::string upper = word;
+      std::transform(upper.begin(), upper.end(), upper.begin(), ::toupper);
+      if (text.compare(0, word.size(), word) != 0 &&
+          text.compare(0, upper.size(), upper) != 0)
+        return false;
+      if (text.size() > word.size() && text[word.size()] != ' ' &&
+          text[word.size()] != '\t')
+        return false;
+      rest = text.substr(word.size());
+      return true;
+    }
+
+    /// Scan the text of a scene file as deal.II reads it (comments, '\'
+    /// continuations, subsections) for Expectations/Checks.
+    Located
+    locate_checks(const std::string &content)
+    {
+      Located                  result;
+      std::vector<std::string> stack;
+      std::string              logical;
+      std::vector<std::size_t> offsets;
+      std::size_t              position = 0;
+      unsigned int             number = 0, start = 0;
+      while (position <= content.size())
+      {
+        auto end = content.find('\n', position);
+        if (end == std::string::npos)
+          end = content.size();
+        std::string line = content.substr(position, end - position);
+        ++number;
+        for (std::size_t i = 0; i < line.size(); ++i)
+          if (line[i] == '#' && (i == 0 || line[i - 1] != '\\'))
+          {
+            line.erase(i);
+            break;
+          }
+        while (!line.empty() &&
+               (line.back() == ' ' || line.back() == '\t' || line.back() == '\r'))
+          line.pop_back();
+        if (logical.empty())
+          start = number;
+        const bool continued = !line.empty() && line.back() == '\\';
+        if (continued)
+          line.pop_back();
+        for (std::size_t i = 0; i < line.size(); ++i)
+        {
+          logical += line[i];
+          offsets.push_back(position + i);
+        }
+        position = end + 1;
+        if (continued && position <= content.size())
+          continue;
+        const auto  first = logical.find_first_not_of(" \t");
+        std::string rest;
+        if (first != std::string::npos)
+        {
+          const std::string text = logical.substr(first);
+          if (keyword(text, "subsection", rest))
+            stack.push_back(collapse_blanks(rest));
+          else if (keyword(text, "end", rest) && trim(rest).empty())
+          {
+            if (!stack.empty())
+              stack.pop_back();
+          }
+          else if (keyword(text, "set", rest) && stack.size() == 1 &&
+                   stack[0] == "Expectations")
+          {
+            const auto eq = rest.find('=');
+            if (eq != std::string::npos &&
+                collapse_blanks(rest.substr(0, eq)) == "Checks")
+            {
+              const std::size_t value_begin =
+                  first + (text.size() - rest.size()) + eq + 1;
+              result.found = true;
+              result.value = logical.substr(value_begin);
+              result.offsets.assign(offsets.begin() + value_begin, offsets.end());
+              result.line = start;
+            }
+          }
+        }
+        logical.clear();
+        offsets.clear();
+      }
+      return result;
+    }
+
+    std::string
+    read_text(const std::string &file)
+    {
+      std::ifstream in(file, std::ios::binary);
+      AssertThrow(in.good(), ExcMessage("scene file '" + file + "' cannot be read."));
+      std::ostringstream s;
+      s << in.rdbuf();
+      return s.str();
+    }
+  } // namespace
+
+  void
+  declare_expectation_parameters(dealii::ParameterHandler &prm)
+  {
+    prm.enter_subsection("Expectations");
+    prm.declare_entry(
+        "Checks",
+        "",
+        dealii::Patterns::Anything(),
+        "Regression checks of the run's results, read by granbath --check and "
+        "rewritten by --record: a comma-separated list of QUANTITY = EXPECTED +- "
+        "TOLERANCE, QUANTITY a summary.json key (nested keys joined by '/', "
+        "e.g. theory/T_tr), TOLERANCE X (absolute), X relative, auto (4 times "
+        "the run's own error estimate QUANTITY_error or QUANTITY_stderr) or K "
+        "auto (K times it). Empty: no checks.");
+    prm.leave_subsection();
+  }
+
+  std::vector<Expectation>
+  parse_expectations(const std::string &checks, const std::string &task)
+  {
+    std::vector<Span> spans;
+    return parse_all(checks, task, spans);
+  }
+
+  std::vector<Expectation>
+  parse_expectations(dealii::ParameterHandler &prm, const std::string &task)
+  {
+    prm.enter_subsection("Expectations");
+    const std::string checks = prm.get("Checks");
+    prm.leave_subsection();
+    return parse_expectations(checks, task);
+  }
+
+  bool
+  known_quantity(const std::string &task, const std::string &quantity)
+  {
+    std::vector<std::string> patterns;
+    if (!task_quantities(task, patterns))
+      return true; // a task without a table: checked after the run
+    const auto is_known = [&](const std::string &q)
+    {
+      return std::any_of(patterns.begin(),
+                         patterns.end(),
+                         [&](const std::string &p) { return matches(p, q); });
+    };
+    return is_known(quantity);
+  }
+
+  std::vector<CheckResult>
+  evaluate_expectations(const std::vector<Expectation> &expectations,
+                        const nlohmann::json           &summary)
+  {
+    std::vector<CheckResult> results;
+    for (std::size_t i = 0; i < expectations.size(); ++i)
+    {
+      const auto       &e = expectations[i];
+      const std::string head =
+          entry_path + " item " + std::to_string(i + 1) + " '" + e.text + "'";
+      const auto *node = find(summary, split(e.quantity, '/'));
+      AssertThrow(node != nullptr,
+                  ExcMessage(head + ": this run's summary.json has no '" + e.quantity +
+                             "'; check the spelling against the run's summary.json"));
+      AssertThrow(!node->is_null(),
+                  ExcMessage(head + ": '" + e.quantity +
+                             "' is null in this run's summary.json (not computed for "
+                             "this scene); check another quantity"));
+      AssertThrow(
+          node->is_number(),
+          ExcMessage(head + ": '" + e.quantity + "' is " + node->type_name() +
+                     ", not a number; --check compares numbers (nested keys "
+                     "with '/', array elements by index, e.g. mean_velocity/0)"));
+      CheckResult r{&e, node->get<double>(), 0, 0, false};
+      switch (e.kind)
+      {
+      case Expectation::Tolerance::absolute:
+        r.tolerance = e.amount;
+        break;
+      case Expectation::Tolerance::relative:
+        r.tolerance = e.amount * std::abs(e.expected);
+        break;
+      case Expectation::Tolerance::automatic:
+      {
+        std::string key;
+        const auto *estimate = find_estimate(summary, e.quantity, key);
+        AssertThrow(estimate != nullptr,
+                    ExcMessage(head + ": auto needs the run's error estimate of '" +
+                               e.quantity + "' (" + e.quantity + "_error or " +
+                               e.quantity +
+                               "_stderr), and this run's summary.json has none; "
+                               "give an absolute or relative tolerance"));
+        r.tolerance = e.amount * std::abs(estimate->get<double>());
+        break;
+      }
+      }
+      const double difference = std::abs(r.value - e.expected);
+      r.deviation             = r.tolerance > 0   ? difference / r.tolerance
+                                : difference == 0 ? 0.0
+                                                  : HUGE_VAL;
+      r.pass                  = difference <= r.tolerance;
+      results.push_back(r);
+    }
+    return results;
+  }
+
+  void
+  print_check_table(const std::vector<CheckResult> &results, std::ostream &out)
+  {
+    std::size_t width = 8;
+    for (const auto &r : results)
+      width = std::max(width, r.expectation->quantity.size());
+    std::ostringstream table;
+    table << std::left << std::setw(width + 2) << "quantity" << std::setw(19) << "value"
+          << std::setw(19) << "expected" << std::setw(24) << "tolerance"
+          << std::setw(11) << "deviation"
+          << "result\n";
+    std::vector<std::string> failed;
+    for (const auto &r : results)
+    {
+      const auto &e         = *r.expectation;
+      std::string tolerance = format(r.tolerance, 3);
+      if (e.kind == Expectation::Tolerance::relative)
+        tolerance += " (" + format(e.amount, 3) + " rel)";
+      else if (e.kind == Expectation::Tolerance::automatic)
+        tolerance += " (" + format(e.amount, 3) + " x est.)";
+      std::ostringstream deviation;
+      deviation << std::fixed << std::setprecision(2) << r.deviation;
+      table << std::setw(width + 2) << e.quantity << std::setw(19)
+            << format(r.value, 12) << std::setw(19) << format(e.expected, 12)
+            << std::setw(24) << tolerance << std::setw(11) << deviation.str()
+            << (r.pass ? "pass" : "FAIL") << "\n";
+      if (!r.pass)
+        failed.push_back(e.quantity);
+    }
+    out << table.str();
+    if (failed.empty())
+      out << "granbath: check passed: all " << results.size() << " expectations hold\n";
+    else
+    {
+      out << "granbath: check FAILED: ";
+      for (std::size_t i = 0; i < failed.size(); ++i)
+        out << (i ? ", " : "") << failed[i];
+      out << " (" << failed.size() << " of " << results.size()
+          << " expectations outside their tolerance)\n";
+    }
+  }
+
+  void
+  check_recordable(const std::string &scene_file)
+  {
+    const Located located = locate_checks(read_text(scene_file));
+    AssertThrow(located.found,
+                ExcMessage(entry_path + " is not set in " + scene_file +
+                           " itself (an included file sets it); --record rewrites "
+                           "only the scene file: move the entry into it"));
+    std::ofstream probe(scene_file, std::ios::app);
+    AssertThrow(probe.good(),
+                ExcMessage("--record: scene file '" + scene_file +
+                           "' is not writable; make it writable or copy it"));
+    const auto dir = std::filesystem::absolute(scene_file).parent_path();
+    const auto tmp = dir / (".granbath-record-probe");
+    {
+      std::ofstream t(tmp);
+      AssertThrow(t.good(),
+                  ExcMessage("--record: the directory of '" + scene_file +
+                             "' is not writable (the scene is replaced atomically "
+                             "through a temporary file beside it)"));
+    }
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+  }
+
+  void
+  record_expectations(const std::string              &scene_file,
+                      const std::vector<CheckResult> &results)
+  {
+    std::string   content = read_text(scene_file);
+    const Located located = locate_checks(content);
+    AssertThrow(located.found,
+                ExcMessage(entry_path + " is not set in " + scene_file + " itself"));
+    std::vector<Span> spans;
+    parse_all(located.value, "", spans);
+    AssertThrow(spans.size() == results.size(),
+                ExcMessage(entry_path + " in " + scene_file +
+                           " changed during the run; run --record again"));
+    // Replace from the last item to the first so that earlier offsets stay.
+    for (std::size_t i = spans.size(); i-- > 0;)
+    {
+      const auto &s = spans[i];
+      AssertThrow(s.number_end > s.number_begin &&
+                      located.offsets[s.number_end - 1] -
+                              located.offsets[s.number_begin] ==
+                          s.number_end - 1 - s.number_begin,
+                  ExcMessage(entry_path + " item " + std::to_string(i + 1) +
+                             ": its expected value is split over two lines; keep it "
+                             "on one"));
+      const auto &r = results[i];
+      // A relative tolerance applies to the new value.
+      const double tolerance = r.expectation->kind == Expectation::Tolerance::relative
+                                   ? r.expectation->amount * std::abs(r.value)
+                                   : r.tolerance;
+      content.replace(located.offsets[s.number_begin],
+                      s.number_end - s.number_begin,
+                      shortest(r.value, tolerance));
+    }
+    write_file_atomically(scene_file, content);
+  }
+} // namespace granbath
