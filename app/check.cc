@@ -282,9 +282,10 @@ namespace granbath
       e.text = collapse_blanks(raw);
       const std::string head =
           entry_path + " item " + std::to_string(index) + " '" + e.text + "'";
+      // Messages stay one sentence: user_message() shortens a long one at
+      // its first ". ".
       const std::string form = "write QUANTITY = EXPECTED +- TOLERANCE, TOLERANCE one "
-                               "of X (absolute), X relative, auto, K auto "
-                               "(docs/accuracy.md, \"Regression checks\")";
+                               "of X, X relative, auto, K auto (docs/accuracy.md)";
       AssertThrow(!e.text.empty(),
                   ExcMessage(entry_path + " item " + std::to_string(index) +
                              " is empty (a stray comma?); " + form));
@@ -292,12 +293,11 @@ namespace granbath
       AssertThrow(eq != std::string::npos && pm != std::string::npos && eq < pm,
                   ExcMessage(head + " does not parse; " + form));
       e.quantity = trim(raw.substr(0, eq));
-      AssertThrow(!e.quantity.empty() &&
-                      e.quantity.find_first_of(" \t") == std::string::npos,
-                  ExcMessage(head +
-                             ": the quantity must be one summary.json key "
-                             "path without blanks, e.g. T_tr or theory/T_tr; " +
-                             form));
+      AssertThrow(
+          !e.quantity.empty() && e.quantity.find_first_of(" \t") == std::string::npos,
+          ExcMessage(head + ": the quantity must be one summary.json key "
+                            "path without blanks or '/' in a key, such as T_tr or "
+                            "theory/T_tr"));
       const std::string number = raw.substr(eq + 1, pm - eq - 1);
       AssertThrow(to_number(number, e.expected),
                   ExcMessage(head + ": the expected value '" + trim(number) +
@@ -634,7 +634,7 @@ namespace granbath
           node->is_number(),
           ExcMessage(head + ": '" + e.quantity + "' is " + node->type_name() +
                      ", not a number; --check compares numbers (nested keys "
-                     "with '/', array elements by index, e.g. mean_velocity/0)"));
+                     "with '/', array elements by index, such as mean_velocity/0)"));
       CheckResult r{&e, node->get<double>(), 0, 0, false};
       switch (e.kind)
       {

@@ -165,10 +165,15 @@ TIMING = re.compile(r"time_s$|wall|seconds|per_second")
 def leaves(node, prefix=""):
     if isinstance(node, dict):
         for k, v in node.items():
-            yield from leaves(v, prefix + k + "/")
+            # a sweep row's swept-parameter column (Physics/Intruder mass) is
+            # an input and cannot be named in a path
+            if "/" not in k and " " not in k:
+                yield from leaves(v, prefix + k + "/")
     elif isinstance(node, list):
         for i, v in enumerate(node):
-            if isinstance(v, (int, float)) and not isinstance(v, bool):
+            if isinstance(v, (dict, list)):
+                yield from leaves(v, prefix + str(i) + "/")
+            elif isinstance(v, (int, float)) and not isinstance(v, bool):
                 yield prefix + str(i)
     elif isinstance(node, (int, float)) and not isinstance(node, bool):
         yield prefix[:-1]
