@@ -8,13 +8,9 @@
 
 #include <arkode/arkode_arkstep.h>
 
-#include <fe/sparse_lu.h>
 #include <kernels/stopwatch.h>
 
-#include <algorithm>
 #include <cmath>
-#include <limits>
-#include <list>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -26,28 +22,20 @@ namespace granbath
 
   namespace
   {
-    /// Preconditioners for M - gamma K (ILU(0) of M - gamma S, the exact
+    /// Preconditioner for M - gamma K (ILU(0) of M - gamma S, the exact
     /// direct solve of M - gamma K, or the direct solve of its near field:
     /// the entries on the mesh's neighbour pattern plus the low-rank part),
-    /// each built at one gamma_f and used for every stage of every step
-    /// whose gamma is within 20% of it; GMRES on the true M - gamma K absorbs
-    /// the mismatch. The last three are cached: an output time cuts a step
-    /// short (a new gamma for one step), and the run then returns to the
-    /// gamma it had. Direct factorisations are SparseLU's (fe/sparse_lu.h:
-    /// one ordering for all of them, solves without iterative refinement).
-    /// With \p reuse false: the former rule (one preconditioner, deal.II's
-    /// UMFPACK wrapper), the benchmarks' baseline. \p mass_matrix is on the
-    /// pattern the factorisation uses (the near field's for near-field).
-    class ShiftedFactorizations
+    /// rebuilt only when gamma drifts by more than 20%. \p mass_matrix is on
+    /// the pattern the factorisation uses (the near field's for near-field).
+    class ShiftedFactorization
     {
     public:
-      ShiftedFactorizations(const SparseMatrix<double> &mass_matrix,
-                            const DiscreteOperator     &discrete_operator,
-                            const std::string          &kind,
-                            const bool                  reuse_,
-                            TimeIntegrationStatistics  &statistics)
+      ShiftedFactorization(const SparseMatrix<double> &mass_matrix,
+                           const DiscreteOperator     &discrete_operator,
+                           const std::string          &kind,
+                           TimeIntegrationStatistics  &statistics)
           : mass(mass_matrix), op(discrete_operator), use_ilu(kind == "ilu"),
-            near_field(kind == "near-field"), reuse(reuse_), stats(statistics)
+            near_field(kind == "near-field"), stats(statistics)
       {
         if (near_field)
         {
@@ -58,83 +46,41 @@ namespace granbath
         }
       }
 
-      /// Makes the preconditioner for \p gamma the current one, building it
-      /// unless one cached is within 20%.
       void
-      select(const double gamma)
+      ensure(const double gamma)
       {
-        Entry *best = nullptr;
-        for (auto &e : entries)
-          if (best == nullptr || distance(e, gamma) < distance(*best, gamma))
-            best = &e;
-        if (best == nullptr || std::abs(gamma / best->gamma - 1.0) > 0.2)
-          best = &build(gamma);
-        current        = best;
-        best->last_use = ++uses;
+        if (factorized_gamma > 0 && std::abs(gamma / factorized_gamma - 1.0) <= 0.2)
+          return;
+        shifted.reinit(mass.get_sparsity_pattern());
+        shifted.copy_from(mass);
+        shifted.add(-gamma, near_field ? near_op : op.sparse());
+        if (use_ilu)
+          ilu.initialize(shifted);
+        else
+          solver.initialize(shifted, op.low_rank().scaled(-gamma));
+        factorized_gamma = gamma;
+        ++stats.n_factorizations;
       }
 
       void
       vmult(Vector<double> &dst, const Vector<double> &src) const
       {
         if (use_ilu)
-          current->ilu.vmult(dst, src);
-        else if (reuse)
-          current->lu.vmult(dst, src);
+          ilu.vmult(dst, src);
         else
-          current->umfpack.vmult(dst, src);
+          solver.vmult(dst, src);
       }
 
     private:
-      struct Entry
-      {
-        double                    gamma = 0;
-        PreconditionerLU          lu;
-        DirectSolver              umfpack; ///< the former rule's
-        dealii::SparseILU<double> ilu;
-        long                      last_use = 0;
-      };
-
-      static double
-      distance(const Entry &e, const double gamma)
-      {
-        return std::abs(std::log(gamma / e.gamma));
-      }
-
-      Entry &
-      build(const double gamma)
-      {
-        const Stopwatch   stopwatch;
-        const std::size_t capacity = reuse ? 3 : 1;
-        if (entries.size() < capacity)
-          entries.emplace_back();
-        Entry &e = *std::min_element(entries.begin(),
-                                     entries.end(),
-                                     [](const Entry &a, const Entry &b)
-                                     { return a.last_use < b.last_use; });
-        shifted.reinit(mass.get_sparsity_pattern());
-        shifted.copy_from(mass);
-        shifted.add(-gamma, near_field ? near_op : op.sparse());
-        if (use_ilu)
-          e.ilu.initialize(shifted);
-        else if (reuse)
-          e.lu.initialize(shifted, op.low_rank().scaled(-gamma));
-        else
-          e.umfpack.initialize(shifted, op.low_rank().scaled(-gamma));
-        e.gamma = gamma;
-        ++stats.n_factorizations;
-        stats.factorization_time_s += stopwatch.seconds();
-        return e;
-      }
-
       const SparseMatrix<double> &mass;
       const DiscreteOperator     &op;
-      const bool                  use_ilu, near_field, reuse;
+      const bool                  use_ilu, near_field;
       TimeIntegrationStatistics  &stats;
       SparseMatrix<double>        near_op; ///< S on the near field (near-field only)
       SparseMatrix<double>        shifted;
-      std::list<Entry>            entries;
-      Entry                      *current = nullptr;
-      long                        uses    = 0;
+      DirectSolver                solver;
+      dealii::SparseILU<double>   ilu;
+      double                      factorized_gamma = -1.0;
     };
 
     /// Adapts a SUNDIALS operator/preconditioner to deal.II's solver interface.
@@ -159,8 +105,7 @@ namespace granbath
       const std::vector<double>  &output_times,
       Vector<double>             &y,
       const std::function<void(
-          double, const Vector<double> &, const TimeIntegrationStatistics &)> &observer,
-      const bool reuse_factorizations)
+          double, const Vector<double> &, const TimeIntegrationStatistics &)> &observer)
   {
     if (settings.preconditioner != "ilu" && settings.preconditioner != "direct" &&
         settings.preconditioner != "near-field")
@@ -198,10 +143,7 @@ namespace granbath
     ode.get_local_tolerances = [&]() -> Vector<double> &
     { return absolute_tolerances; };
 
-    // The mass matrix is well conditioned: SparseLU's solve without
-    // iterative refinement is accurate to round-off (the former rule: deal.II's).
-    SparseLU                    mass_solver;
-    dealii::SparseDirectUMFPACK former_mass_solver;
+    dealii::SparseDirectUMFPACK mass_solver;
     // The mass matrix is local: on a jump kernel's wide pattern factorise
     // only its entries on the neighbour pattern (the others are zero).
     SparseMatrix<double> near_mass;
@@ -210,16 +152,12 @@ namespace granbath
     // Products with M too: on the wide pattern each would cost a pass over
     // as many (zero) entries as K has.
     const SparseMatrix<double> &M_local = op.near_field() != nullptr ? near_mass : mass;
-    if (reuse_factorizations)
-      mass_solver.initialize(M_local);
-    else
-      former_mass_solver.initialize(M_local);
-    ShiftedFactorizations shifted(settings.preconditioner == "near-field" ? M_local
-                                                                          : mass,
-                                  op,
-                                  settings.preconditioner,
-                                  reuse_factorizations,
-                                  stats);
+    mass_solver.initialize(M_local);
+    ShiftedFactorization shifted(settings.preconditioner == "near-field" ? M_local
+                                                                         : mass,
+                                 op,
+                                 settings.preconditioner,
+                                 stats);
 
     // c = 1^T M (the mass functional) for the mass-preserving correction.
     Vector<double> ones(y.size()), column_sums(y.size());
@@ -238,10 +176,7 @@ namespace granbath
                          const Vector<double> &b,
                          double)
     {
-      if (reuse_factorizations)
-        mass_solver.vmult(x, b);
-      else
-        former_mass_solver.vmult(x, b);
+      mass_solver.vmult(x, b);
       return 0;
     };
 
@@ -264,14 +199,35 @@ namespace granbath
         op.vmult(Jv, v);
         return 0;
       };
-      // The stage preconditioner is ours (ShiftedFactorizations, chosen
-      // here from ARKODE's current gamma), not ARKODE's setup/solve pair:
-      // ARKODE would call its setup whenever gamma moves by 20%.
+      ode.jacobian_preconditioner_setup = [&](double,
+                                              const Vector<double> &,
+                                              const Vector<double> &,
+                                              int,
+                                              int   &jcur,
+                                              double gamma)
+      {
+        shifted.ensure(gamma);
+        jcur = 1;
+        return 0;
+      };
+      ode.jacobian_preconditioner_solve = [&](double,
+                                              const Vector<double> &,
+                                              const Vector<double> &,
+                                              const Vector<double> &r,
+                                              Vector<double>       &z,
+                                              double                gamma,
+                                              double,
+                                              int)
+      {
+        shifted.ensure(gamma);
+        shifted.vmult(z, r);
+        return 0;
+      };
       ode.solve_linearized_system =
-          [&](dealii::SUNDIALS::SundialsOperator<Vector<double>> &A,
-              dealii::SUNDIALS::SundialsPreconditioner<Vector<double>> &,
-              Vector<double>       &x,
-              const Vector<double> &b,
+          [&](dealii::SUNDIALS::SundialsOperator<Vector<double>>       &A,
+              dealii::SUNDIALS::SundialsPreconditioner<Vector<double>> &P,
+              Vector<double>                                           &x,
+              const Vector<double>                                     &b,
               double)
       {
         ++stats.n_linear_solves;
@@ -279,25 +235,19 @@ namespace granbath
         const double norm_b = b.l2_norm();
         if (norm_b == 0.0)
           return 0;
-        double gamma = 0;
-        ARKStepGetCurrentGamma(ode.get_arkode_memory(), &gamma);
-        shifted.select(gamma);
-        const Stopwatch       solve_watch;
-        dealii::SolverControl control(200, 1e-10 * norm_b, false, false);
-        dealii::SolverGMRES<Vector<double>>::AdditionalData gmres_data(60);
-        dealii::SolverGMRES<Vector<double>>                 gmres(control, gmres_data);
-        AsMatrix<dealii::SUNDIALS::SundialsOperator<Vector<double>>> A_wrap{A};
+        dealii::SolverControl               control(200, 1e-10 * norm_b, false, false);
+        dealii::SolverGMRES<Vector<double>> gmres(control);
+        AsMatrix<dealii::SUNDIALS::SundialsOperator<Vector<double>>>       A_wrap{A};
+        AsMatrix<dealii::SUNDIALS::SundialsPreconditioner<Vector<double>>> P_wrap{P};
         try
         {
-          gmres.solve(A_wrap, x, b, shifted);
+          gmres.solve(A_wrap, x, b, P_wrap);
         }
         catch (const dealii::SolverControl::NoConvergence &)
         {
           stats.n_krylov_iterations += control.last_step();
-          stats.linear_solve_time_s += solve_watch.seconds();
           return 1; // recoverable: ARKODE retries with a smaller step
         }
-        stats.linear_solve_time_s += solve_watch.seconds();
         stats.n_krylov_iterations += control.last_step();
         // Column sums of K vanish (zero-flux boundary), so 1^T (M - gamma K)
         // = 1^T M = c^T: the exact solution has c^T x = 1^T b. Restore that

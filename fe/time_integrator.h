@@ -7,20 +7,13 @@
 // Implicit (DIRK): ARKODE is told the right-hand side is linear and time
 // independent, so each stage is one linear solve with A = M - gamma K. We solve
 // it with GMRES (relative residual 1e-10; products with the whole K, gain part
-// included) preconditioned by ILU(0) of M - gamma_f S (S the sparse part of K)
-// or by the exact direct solve of M - gamma_f K (UMFPACK of M - gamma_f S plus
-// Woodbury for the low-rank gain part). K does not change, and gamma = h a_ii
-// changes only with the step size (the DIRK tables have one diagonal
-// coefficient), so a preconditioner built at gamma_f serves every stage and
-// step within 20% of it (GMRES on the true M - gamma K absorbs the mismatch);
-// the last three are cached, so a step cut short by an output time and the
-// return to the run's step size cost no factorisation. The direct
-// factorisations reuse one fill-reducing ordering and solve without UMFPACK's
-// iterative refinement (fe/sparse_lu.h). A wider band with GMRES absorbing
-// more was measured and lost: the step-size ramp forces as many
-// factorisations, and the iterations grow (docs/benchmarks.md).
-// On the tail-sized Kramers-Moyal meshes ILU stalls, so "auto" picks direct
-// there (docs/benchmarks.md has the measured factorisations per step).
+// included) preconditioned by ILU(0) of M - gamma0 S (S the sparse part of K)
+// or by the exact direct solve of M - gamma0 K (UMFPACK of M - gamma0 S plus
+// Woodbury for the low-rank gain part, fe/discrete_operator.h), rebuilt only
+// when gamma drifts by more than 20%. Measured on the M = 100 hot-start scene, ILU
+// needs ~8 iterations per stage and is 2.5x faster than the direct
+// factorisation (1 iteration, but each UMFPACK solve costs more); on the
+// tail-sized Kramers-Moyal meshes ILU stalls, so "auto" picks direct there.
 // A jump kernel (boltzmann) couples every cell within its reach (at M = 2 all
 // of them): "auto" then factorises only the near field, the entries of
 // M - gamma K on the mesh's neighbour pattern plus the low-rank part, and the
@@ -53,10 +46,6 @@ namespace granbath
     long   n_factorizations    = 0;
     long   n_krylov_iterations = 0;
     double wall_time_s         = 0;
-    /// Of the wall time: building stage preconditioners, and the stage
-    /// solves (GMRES with its products and preconditioner applications).
-    double factorization_time_s = 0;
-    double linear_solve_time_s  = 0;
   };
 
   /// Integrate M y' = K y from \p t0 (\p settings.preconditioner resolved:
@@ -64,10 +53,6 @@ namespace granbath
   /// tolerance_weights: the absolute tolerance of component i is absolute_tolerance /
   /// tolerance_weights[i]) through \p output_times (increasing, all > t0), calling \p
   /// observer(t, y, statistics so far) at t0 and at each output time.
-  /// \p reuse_factorizations: keep stage preconditioners across stages and
-  /// steps while that pays (below); false restores the former rule, one
-  /// factorisation rebuilt whenever gamma drifts by 20%, kept as the
-  /// benchmarks' baseline (docs/benchmarks.md).
   TimeIntegrationStatistics
   integrate_linear_system(
       const dealii::SparseMatrix<double>                           &mass,
@@ -79,6 +64,5 @@ namespace granbath
       dealii::Vector<double>                                       &y,
       const std::function<void(double,
                                const dealii::Vector<double> &,
-                               const TimeIntegrationStatistics &)> &observer,
-      bool reuse_factorizations = true);
+                               const TimeIntegrationStatistics &)> &observer);
 } // namespace granbath
