@@ -1,13 +1,15 @@
 // granbath: velocity distribution of a heavy intruder in a driven granular gas.
 //
 //   granbath SCENE.prm [--output DIR]   run a scene
+//   granbath --resume DIR               continue an interrupted run
 //   granbath --validate SCENE.prm       parse and check only
 //   granbath --print-parameters         every parameter with its documentation
 //   granbath --registry                 the registered effects and tasks (JSON)
 //
 // User errors go to stderr once, without stack traces, and exit with status 1;
 // a run that wrote its outputs but some of whose parts failed (sweep points)
-// exits with status 3.
+// exits with status 3; a run stopped by SIGINT/SIGTERM writes what was
+// complete and a checkpoint, and exits with 128 + signal (130, 143).
 
 #include <app/run.h>
 #include <app/scene.h>
@@ -28,6 +30,7 @@ namespace
   usage(std::ostream &out, const int status)
   {
     out << "usage: granbath SCENE.prm [--output DIR]\n"
+           "       granbath --resume DIR\n"
            "       granbath --validate SCENE.prm\n"
            "       granbath --print-parameters\n"
            "       granbath --registry\n";
@@ -62,12 +65,14 @@ main(int argc, char **argv)
   dealii::deal_II_exceptions::disable_abort_on_exception();
 
   std::vector<std::string> args(argv + 1, argv + argc);
-  std::string              scene_file, output;
+  std::string              scene_file, output, resume;
   bool                     validate = false, print = false;
   for (std::size_t i = 0; i < args.size(); ++i)
   {
     if (args[i] == "--output" && i + 1 < args.size())
       output = args[++i];
+    else if (args[i] == "--resume" && i + 1 < args.size())
+      resume = args[++i];
     else if (args[i] == "--validate")
       validate = true;
     else if (args[i] == "--print-parameters")
@@ -94,12 +99,24 @@ main(int argc, char **argv)
     prm.print_parameters(std::cout, dealii::ParameterHandler::PRM);
     return 0;
   }
-  if (scene_file.empty())
+  if (!resume.empty() && (!scene_file.empty() || !output.empty() || validate))
+    return usage(std::cerr, 2);
+  if (scene_file.empty() && resume.empty())
     return usage(std::cerr, 2);
 
   try
   {
-    const granbath::Scene scene = granbath::read_scene(prm, scene_file);
+    // --resume DIR: the scene the checkpoint names, read again (the run checks
+    // that its effective parameters are the checkpoint's).
+    std::string read_from = scene_file;
+    if (!resume.empty())
+    {
+      const nlohmann::json checkpoint = granbath::read_checkpoint(resume);
+      scene_file                      = checkpoint["scene_file"].get<std::string>();
+      read_from = checkpoint.value("scene_file_absolute", scene_file);
+    }
+    granbath::Scene scene = granbath::read_scene(prm, read_from);
+    scene.file            = scene_file;
     for (const auto &w : scene.warnings)
       std::cerr << "granbath: warning: " << w << "\n";
     if (validate)
@@ -111,8 +128,14 @@ main(int argc, char **argv)
       return 0;
     }
     granbath::RunOptions options;
-    options.output_directory = output;
+    options.output_directory = resume.empty() ? output : resume;
+    options.resume           = !resume.empty();
     granbath::run_scene(scene, options);
+  }
+  catch (const granbath::RunInterrupted &e)
+  {
+    std::cerr << "granbath: " << e.what() << "\n";
+    return 128 + e.signal;
   }
   catch (const granbath::RunIncomplete &e)
   {
@@ -121,8 +144,8 @@ main(int argc, char **argv)
   }
   catch (const std::exception &e)
   {
-    std::cerr << "granbath: error in " << scene_file << ": "
-              << granbath::user_message(e) << "\n";
+    std::cerr << "granbath: error in " << (scene_file.empty() ? resume : scene_file)
+              << ": " << granbath::user_message(e) << "\n";
     return 1;
   }
   catch (...)

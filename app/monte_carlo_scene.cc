@@ -2,6 +2,7 @@
 
 #include <app/run.h>
 #include <fe/effect_registry.h>
+#include <fe/resources.h>
 
 #include <deal.II/base/exceptions.h>
 
@@ -169,7 +170,43 @@ namespace granbath
         s.correlation_cutoff_relaxation_times > 0,
         ExcMessage("Monte Carlo/Correlation cutoff = 0: D_tr integrates the "
                    "measured C(t) up to this time; use a positive value (e.g. 5)."));
+    // Resource guard (docs/stability.md): before anything is allocated.
+    if (scene.memory_budget > 0 && (scene.bath || scene.gas_model != "none"))
+    {
+      std::string what;
+      double      bytes = 0;
+      try
+      {
+        bytes = monte_carlo::memory_estimate(
+            scene.physics, scene.bath, scene.gas_model != "none", s, &what);
+      }
+      catch (const std::invalid_argument &)
+      {
+        // the engine's own checks report it when the run starts
+      }
+      AssertThrow(bytes <= scene.memory_budget,
+                  ExcMessage("the Monte Carlo would need about " + what +
+                             ", more than the memory budget of " +
+                             format_bytes(scene.memory_budget) + " (" +
+                             scene.memory_budget_origin +
+                             "); lower Monte Carlo/Walkers, Measurement relaxation "
+                             "times or Histogram bins, or raise Batches, or raise "
+                             "Resources/Memory budget if the machine has the memory"));
+    }
     return s;
+  }
+
+  void
+  set_checkpoints(RunRecord             &record,
+                  const Scene           &scene,
+                  monte_carlo::Settings &settings)
+  {
+    if (const auto &r = record.resumed_state(); !r.is_null())
+      settings.resume_batches = r.at("batches");
+    settings.checkpoint_interval_s = 60 * scene.output.checkpoint_interval_minutes;
+    settings.checkpoint            = [&record](const nlohmann::json &batches) {
+      record.checkpoint({{"batches", batches}});
+    };
   }
 
   monte_carlo::Result

@@ -15,6 +15,7 @@
 // reference thermal speeds sqrt(T_ref/M) (the FE domain convention, T_ref the
 // Langevin T_tr of the active sources).
 
+#include <app/run.h>
 #include <app/scene.h>
 #include <monte_carlo/monte_carlo.h>
 
@@ -38,6 +39,14 @@ namespace granbath
   /// decides.
   monte_carlo::Settings
   monte_carlo_settings(const Scene &scene);
+
+  /// Checkpoints of the Monte Carlo in \p record (checkpoint.json
+  /// {"batches": ...} every Output/Checkpoint interval), and the batches of
+  /// the checkpoint \p record resumes from, if any.
+  void
+  set_checkpoints(RunRecord             &record,
+                  const Scene           &scene,
+                  monte_carlo::Settings &settings);
 
   /// Run the Monte Carlo of \p scene with \p settings (the sources that act:
   /// Effects/Bath and Effects/Gas model != none).

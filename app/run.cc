@@ -2,13 +2,16 @@
 
 #include <app/output.h>
 #include <app/task_registry.h>
+#include <kernels/interrupt.h>
 #include <kernels/text.h>
 
 #include <deal.II/base/exceptions.h>
 
 #include <algorithm>
 #include <cmath>
+#include <csignal>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <sstream>
 
@@ -63,9 +66,80 @@ namespace granbath
     return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
   }
 
+  namespace
+  {
+    std::string
+    effective_parameters(const Scene &scene)
+    {
+      std::ostringstream text;
+      scene.parameters->print_parameters(text, dealii::ParameterHandler::ShortPRM);
+      return text.str();
+    }
+
+    std::string
+    signal_name(const int signal)
+    {
+      return signal == SIGINT    ? "SIGINT"
+             : signal == SIGTERM ? "SIGTERM"
+                                 : "signal " + std::to_string(signal);
+    }
+  } // namespace
+
+  nlohmann::json
+  read_checkpoint(const std::string &directory)
+  {
+    namespace fs = std::filesystem;
+    const fs::path dir(directory);
+    AssertThrow(fs::is_directory(dir),
+                dealii::ExcMessage("--resume " + directory +
+                                   ": no such directory; give the output directory "
+                                   "of an interrupted run"));
+    std::ifstream in(dir / checkpoint_file_name);
+    if (!in)
+    {
+      std::ifstream summary(dir / "summary.json");
+      bool          complete = false;
+      try
+      {
+        complete = summary && nlohmann::json::parse(summary).value("complete", true);
+      }
+      catch (const nlohmann::json::exception &)
+      {
+      }
+      AssertThrow(!complete,
+                  dealii::ExcMessage("--resume " + directory +
+                                     ": the run there is complete (summary.json), "
+                                     "nothing to resume; run the scene again to "
+                                     "recompute it"));
+      AssertThrow(false,
+                  dealii::ExcMessage(
+                      "--resume " + directory + ": no " + checkpoint_file_name +
+                      " there, so it is not an interrupted granbath run (evolve, "
+                      "monte-carlo and compare write one on SIGINT/SIGTERM and every "
+                      "Output/Checkpoint interval; a sweep continues when its scene "
+                      "is run again)"));
+    }
+    nlohmann::json j;
+    try
+    {
+      j = nlohmann::json::parse(in);
+    }
+    catch (const nlohmann::json::exception &)
+    {
+    }
+    AssertThrow(j.is_object() && j.contains("scene_file") && j.contains("parameters") &&
+                    j.contains("state"),
+                dealii::ExcMessage("--resume " + directory + ": " +
+                                   checkpoint_file_name +
+                                   " is not a granbath checkpoint (damaged?); run "
+                                   "the scene again"));
+    return j;
+  }
+
   RunRecord::RunRecord(const Scene &scene_, const RunOptions &options)
       : scene(scene_), quiet(options.quiet),
-        progress_enabled(scene_.output.progress && !options.quiet)
+        progress_enabled(scene_.output.progress && !options.quiet),
+        checkpoint_interval_s(60 * scene_.output.checkpoint_interval_minutes)
   {
     const bool from_command_line = !options.output_directory.empty();
     output_directory =
@@ -84,6 +158,17 @@ namespace granbath
     }
     prepare_output_directory(output_directory,
                              from_command_line ? "--output" : "Output/Directory");
+    if (options.resume)
+    {
+      const nlohmann::json j = read_checkpoint(output_directory);
+      AssertThrow(j.value("task", "") == scene.task &&
+                      j["parameters"].get<std::string>() == effective_parameters(scene),
+                  dealii::ExcMessage(
+                      "--resume " + output_directory + ": the scene " + scene.file +
+                      " has changed since the checkpoint (its effective parameters "
+                      "differ); restore it or run it afresh"));
+      resumed = j["state"];
+    }
     json["scene"]   = scene.file;
     json["task"]    = scene.task;
     json["physics"] = physics_summary(scene);
@@ -141,8 +226,57 @@ namespace granbath
     return (std::filesystem::path(output_directory) / name).string();
   }
 
+  bool
+  RunRecord::checkpoint_due() const
+  {
+    return checkpoint_interval_s > 0 &&
+           since_checkpoint.seconds() >= checkpoint_interval_s;
+  }
+
+  void
+  RunRecord::checkpoint(const nlohmann::json &state)
+  {
+    const nlohmann::json j = {
+        {"task", scene.task},
+        {"scene_file", scene.file},
+        {"scene_file_absolute", std::filesystem::absolute(scene.file).string()},
+        {"parameters", effective_parameters(scene)},
+        {"state", state}};
+    write_file_atomically(
+        (std::filesystem::path(output_directory) / checkpoint_file_name).string(),
+        j.dump() + "\n");
+    since_checkpoint.restart();
+  }
+
+  void
+  RunRecord::finish_interrupted(const nlohmann::json &state)
+  {
+    checkpoint(state);
+    const int signal    = interrupt_signal();
+    json["complete"]    = false;
+    json["interrupted"] = signal_name(signal);
+    write_outputs();
+    throw RunInterrupted("interrupted by " + signal_name(signal) +
+                             "; what was complete is in " + output_directory +
+                             " (summary.json \"complete\": false); continue with "
+                             "granbath --resume " +
+                             output_directory,
+                         signal);
+  }
+
   nlohmann::json
   RunRecord::finish()
+  {
+    json["complete"] = true;
+    write_outputs();
+    std::error_code ec;
+    std::filesystem::remove(
+        std::filesystem::path(output_directory) / checkpoint_file_name, ec);
+    return json;
+  }
+
+  void
+  RunRecord::write_outputs()
   {
     std::vector<std::string> all = scene.warnings;
     all.insert(all.end(), warnings.begin(), warnings.end());
@@ -155,7 +289,6 @@ namespace granbath
     write_file_atomically(path("parameters.prm"), prm_text.str());
     write_file_atomically(path("summary.json"), json.dump(2) + "\n");
     finished = true;
-    return json;
   }
 
   nlohmann::json

@@ -21,6 +21,9 @@ namespace granbath
   {
     std::string output_directory; ///< overrides Output/Directory when not empty
     bool        quiet = false;    ///< no progress line, no report on stdout
+    /// Continue the interrupted run in output_directory from its
+    /// checkpoint.json (granbath --resume DIR).
+    bool resume = false;
   };
 
   /// The "theory" block of every summary.json: gas state and Langevin theory of
@@ -110,11 +113,37 @@ namespace granbath
       return stopwatch.seconds();
     }
 
-    /// Write everything; returns the summary.
+    /// Write everything; returns the summary (with "complete": true). Removes
+    /// the run's checkpoint.json.
     nlohmann::json
     finish();
 
+    /// Interruption and resume (docs/stability.md). The state of the task's
+    /// checkpoint this run continues (--resume), or null.
+    const nlohmann::json &
+    resumed_state() const
+    {
+      return resumed;
+    }
+    /// Whether Output/Checkpoint interval has passed since the last
+    /// checkpoint (or the start); false when the interval is 0.
+    bool
+    checkpoint_due() const;
+    /// Write checkpoint.json atomically: the task's \p state (complete
+    /// values only: doubles round-trip exactly through JSON), with the scene
+    /// file and the effective parameters a resume checks against.
+    void
+    checkpoint(const nlohmann::json &state);
+    /// The run was interrupted: write \p state as the checkpoint, the data
+    /// files and summary.json with "complete": false and the signal, keep
+    /// them, and throw RunInterrupted.
+    [[noreturn]] void
+    finish_interrupted(const nlohmann::json &state);
+
   private:
+    void
+    write_outputs();
+
     const Scene                                     &scene;
     std::string                                      output_directory;
     bool                                             quiet, progress_enabled;
@@ -127,6 +156,9 @@ namespace granbath
     mutable std::vector<std::string> streamed; ///< names given by path()
     bool                             finished        = false;
     bool                             keep_on_failure = false;
+    nlohmann::json                   resumed;
+    double                           checkpoint_interval_s;
+    Stopwatch                        since_checkpoint;
   };
 
   /// Run \p scene's task (app/task_registry.h); returns its summary. Throws
@@ -146,6 +178,30 @@ namespace granbath
   /// Exit status of granbath after a RunIncomplete (1 is bad input, 2 a bad
   /// command line).
   constexpr int run_incomplete_exit_status = 3;
+
+  /// A SIGINT or SIGTERM stopped the run; what was complete is written and
+  /// flagged incomplete, with a checkpoint to resume from. granbath exits with
+  /// 128 + signal (130, 143): the shell's status of a process killed by that
+  /// signal, so scripts and drivers see an interruption, not a failure (1) or
+  /// a partly failed sweep (3).
+  class RunInterrupted : public std::runtime_error
+  {
+  public:
+    RunInterrupted(const std::string &what, const int signal_number)
+        : std::runtime_error(what), signal(signal_number)
+    {
+    }
+    int signal;
+  };
+
+  /// The name of checkpoint files in an output directory.
+  inline constexpr const char *checkpoint_file_name = "checkpoint.json";
+
+  /// Read DIR/checkpoint.json for granbath --resume DIR: its scene file (as the
+  /// run named it) and its effective parameters. Throws a one-line error when
+  /// DIR holds a complete run or no checkpoint.
+  nlohmann::json
+  read_checkpoint(const std::string &directory);
 
   /// The user-facing one-paragraph message of \p e: a deal.II exception's
   /// text (its multi-line layout folded, no stack trace), else what().

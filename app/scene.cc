@@ -569,8 +569,29 @@ namespace granbath
             "true",
             Bool(),
             "Show a progress line on stderr for runs longer than a moment.");
+        prm.declare_entry(
+            "Checkpoint interval",
+            "0",
+            dealii::Patterns::Double(0),
+            "Minutes between checkpoints (checkpoint.json in the output directory) of "
+            "Task = evolve, monte-carlo and compare, from which granbath --resume DIR "
+            "continues; 0 = none on a timer. A SIGINT or SIGTERM always writes one "
+            "(docs/stability.md).");
       }
       prm.leave_subsection();
+    }
+
+    /// MemAvailable of /proc/meminfo in bytes, 0 if unknown.
+    double
+    available_memory_bytes()
+    {
+      std::ifstream meminfo("/proc/meminfo");
+      std::string   key, unit;
+      double        kb = 0;
+      while (meminfo >> key >> kb >> unit)
+        if (key == "MemAvailable:")
+          return kb * 1024;
+      return 0;
     }
 
     OutputSettings
@@ -578,9 +599,10 @@ namespace granbath
     {
       OutputSettings o;
       prm.enter_subsection("Output");
-      o.directory = prm.get("Directory");
-      o.snapshots = prm.get_bool("Snapshots");
-      o.progress  = prm.get_bool("Progress");
+      o.directory                   = prm.get("Directory");
+      o.snapshots                   = prm.get_bool("Snapshots");
+      o.progress                    = prm.get_bool("Progress");
+      o.checkpoint_interval_minutes = prm.get_double("Checkpoint interval");
       prm.leave_subsection();
       return o;
     }
@@ -770,6 +792,16 @@ namespace granbath
     declare_discretization(prm);
     declare_time_stepping(prm);
     declare_output(prm);
+    prm.enter_subsection("Resources");
+    prm.declare_entry(
+        "Memory budget",
+        "0",
+        dealii::Patterns::Double(0),
+        "Memory in GB a run may need (FE matrices and factorisations, the Monte "
+        "Carlo's buffers), estimated before anything is allocated; a scene above it "
+        "stops at once with the estimate. 0 = 80% of the machine's available memory "
+        "(MemAvailable in /proc/meminfo) (docs/stability.md).");
+    prm.leave_subsection();
     for (const auto &t : task_registry())
       if (t.declare_parameters)
         t.declare_parameters(prm);
@@ -788,6 +820,20 @@ namespace granbath
     parse_discretization(prm, s);
     s.time   = parse_time_stepping(prm);
     s.output = parse_output(prm);
+    prm.enter_subsection("Resources");
+    const double budget_gb = prm.get_double("Memory budget");
+    prm.leave_subsection();
+    if (budget_gb > 0)
+    {
+      s.memory_budget        = budget_gb * 1e9;
+      s.memory_budget_origin = "Resources/Memory budget";
+    }
+    else if (const double available = available_memory_bytes(); available > 0)
+    {
+      s.memory_budget        = 0.8 * available;
+      s.memory_budget_origin = "80% of the " + format_bytes(available) +
+                               " available, Resources/Memory budget = 0";
+    }
     check_scene(s);
     warn_inactive_effects(s);
     warn_inactive_tasks(s);

@@ -21,6 +21,7 @@ namespace granbath
     std::string directory;
     bool        snapshots;
     bool        progress;
+    double      checkpoint_interval_minutes = 0; ///< 0: only on a signal
   };
 
   /// A parsed and validated scene: the FE layer's settings plus what only the

@@ -274,6 +274,48 @@ namespace granbath
   }
 
   void
+  FokkerPlanckProblem::check_memory(const std::array<meshes::AxisLayout, 2> &axes)
+  {
+    // A jump kernel couples each cell to those within its reach: the mean
+    // share of the domain within reach (plus a cell), sampled on a grid.
+    double coupled = 0;
+    if (combined.has_jump_kernel)
+    {
+      const double           width  = axes[0].upper - axes[0].lower;
+      const double           height = axes[1].upper - axes[1].lower;
+      const double           cell = std::hypot(axes[0].cell_width, axes[1].cell_width);
+      constexpr unsigned int n_samples = 8;
+      for (const auto &e : effects)
+        if (const auto *kernel = e->jump_kernel(); kernel != nullptr)
+          for (unsigned int i = 0; i < n_samples; ++i)
+            for (unsigned int j = 0; j < n_samples; ++j)
+            {
+              const Vec2 V{
+                  {(axes[0].lower + (i + 0.5) / n_samples * width) * scaled.velocity,
+                   (axes[1].lower + (j + 0.5) / n_samples * height) * scaled.velocity}};
+              const double R = kernel->reach(V) / scaled.velocity + cell;
+              coupled += std::min(1.0, M_PI * R * R / (width * height)) /
+                         (n_samples * n_samples);
+            }
+      coupled = std::min(1.0, coupled);
+    }
+    memory =
+        estimate_fe_memory(static_cast<double>(meshes::cell_widths(axes[0]).size()),
+                           static_cast<double>(meshes::cell_widths(axes[1]).size()),
+                           scene.degree,
+                           coupled);
+    AssertThrow(scene.memory_budget <= 0 || memory.bytes <= scene.memory_budget,
+                dealii::ExcMessage(
+                    "the FE problem would need about " + memory.description() +
+                    ", more than the memory budget of " +
+                    format_bytes(scene.memory_budget) + " (" +
+                    scene.memory_budget_origin +
+                    "); lower Mesh/Cells per thermal speed, Discretization/Element "
+                    "degree or Mesh/Number of thermal speeds, or raise "
+                    "Resources/Memory budget if the machine has the memory"));
+  }
+
+  void
   FokkerPlanckProblem::setup_mesh()
   {
     const auto                          &m = scene.mesh;
@@ -322,6 +364,7 @@ namespace granbath
       axes[d].cell_width = narrowest / m.cells_per_thermal_speed;
       axes[d].grading    = m.grading;
     }
+    check_memory(axes);
     meshes::make_velocity_mesh(triangulation, axes[0], axes[1]);
     dof_handler.distribute_dofs(fe);
     box = domain;

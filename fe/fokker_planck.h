@@ -29,7 +29,9 @@
 
 #include <fe/discrete_operator.h>
 #include <fe/effect.h>
+#include <fe/resources.h>
 #include <fe/settings.h>
+#include <fe/velocity_mesh.h>
 
 #include <deal.II/base/function.h>
 #include <deal.II/dofs/dof_handler.h>
@@ -122,6 +124,13 @@ namespace granbath
     n_pruned_matrix_entries() const
     {
       return n_pruned_entries;
+    }
+    /// The memory estimate the problem was checked against before it
+    /// allocated anything (fe/resources.h).
+    const MemoryEstimate &
+    memory_estimate() const
+    {
+      return memory;
     }
     const std::vector<std::string> &
     effect_names() const
@@ -260,6 +269,10 @@ namespace granbath
     constrained_solve(const dealii::Vector<double> &rhs, double mass) const;
     void
     setup_mesh();
+    /// Estimate the memory of the mesh \p axes would give; throw if it
+    /// exceeds the scene's budget.
+    void
+    check_memory(const std::array<meshes::AxisLayout, 2> &axes);
     /// Scaled (mean_x, mean_y, thermal speed) of every distribution the
     /// automatic mesh must cover: the stationary reference, the initial
     /// Gaussian of a run that starts from it, and the effects' own.
@@ -304,7 +317,8 @@ namespace granbath
     dealii::DoFHandler<2>    dof_handler;
     dealii::SparsityPattern  sparsity;
     dealii::SparsityPattern  near_sparsity; ///< neighbour pattern (jump kernels)
-    std::size_t n_pruned_entries = 0; ///< far jump couplings moved onto the diagonal
+    std::size_t    n_pruned_entries = 0; ///< far jump couplings moved onto the diagonal
+    MemoryEstimate memory; ///< checked before the mesh is built (check_memory)
     dealii::SparseMatrix<double>         mass;
     DiscreteOperator                     op;
     dealii::Vector<double>               mass_functional; ///< c_i = int w phi_i

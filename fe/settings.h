@@ -74,7 +74,11 @@ namespace granbath
     /// Print a progress line on stderr during long phases (the jump-kernel
     /// assembly), every second on a terminal, every 5 s otherwise; the tasks
     /// set it from the run's progress setting.
-    bool                 progress = false;
+    bool progress = false;
+    /// Bytes the problem may need (fe/resources.h), 0: unchecked; the tasks
+    /// set it from Resources/Memory budget, with where it came from.
+    double               memory_budget = 0;
+    std::string          memory_budget_origin;
     TimeSteppingSettings time;
     /// The parsed handler (effects read their own subsections from it); null
     /// for settings built in code, whose effects then read their defaults.

@@ -5,9 +5,12 @@
 #include <deal.II/lac/sparse_direct.h>
 #include <deal.II/lac/sparse_ilu.h>
 #include <deal.II/sundials/arkode.h>
+#include <deal.II/sundials/n_vector.h>
+#include <deal.II/sundials/n_vector.templates.h>
 
 #include <arkode/arkode_arkstep.h>
 
+#include <kernels/interrupt.h>
 #include <kernels/stopwatch.h>
 
 #include <cmath>
@@ -51,15 +54,23 @@ namespace granbath
       {
         if (factorized_gamma > 0 && std::abs(gamma / factorized_gamma - 1.0) <= 0.2)
           return;
-        shifted.reinit(mass.get_sparsity_pattern());
-        shifted.copy_from(mass);
-        shifted.add(-gamma, near_field ? near_op : op.sparse());
-        if (use_ilu)
-          ilu.initialize(shifted);
-        else
-          solver.initialize(shifted, op.low_rank().scaled(-gamma));
-        factorized_gamma = gamma;
+        factorize(gamma);
         ++stats.n_factorizations;
+      }
+
+      /// The factorisation an earlier run had at \p gamma, re-created (not
+      /// counted: the earlier run counted it).
+      void
+      restore(const double gamma)
+      {
+        if (gamma > 0)
+          factorize(gamma);
+      }
+
+      double
+      gamma() const
+      {
+        return factorized_gamma;
       }
 
       void
@@ -72,6 +83,19 @@ namespace granbath
       }
 
     private:
+      void
+      factorize(const double gamma)
+      {
+        shifted.reinit(mass.get_sparsity_pattern());
+        shifted.copy_from(mass);
+        shifted.add(-gamma, near_field ? near_op : op.sparse());
+        if (use_ilu)
+          ilu.initialize(shifted);
+        else
+          solver.initialize(shifted, op.low_rank().scaled(-gamma));
+        factorized_gamma = gamma;
+      }
+
       const SparseMatrix<double> &mass;
       const DiscreteOperator     &op;
       const bool                  use_ilu, near_field;
@@ -105,16 +129,20 @@ namespace granbath
       const std::vector<double>  &output_times,
       Vector<double>             &y,
       const std::function<void(
-          double, const Vector<double> &, const TimeIntegrationStatistics &)> &observer)
+          double, const Vector<double> &, const TimeIntegrationStatistics &)> &observer,
+      const IntegrationStart                                                  &start)
   {
     if (settings.preconditioner != "ilu" && settings.preconditioner != "direct" &&
         settings.preconditioner != "near-field")
       throw std::logic_error("integrate_linear_system: preconditioner '" +
                              settings.preconditioner +
                              "' is not resolved (FokkerPlanckProblem::time_settings)");
-    TimeIntegrationStatistics stats;
-    const Stopwatch           stopwatch;
-    observer(t0, y, stats);
+    TimeIntegrationStatistics stats = start.statistics;
+    stats.interrupted               = false;
+    const double    wall_before     = stats.wall_time_s;
+    const Stopwatch stopwatch;
+    if (start.observe_start)
+      observer(t0, y, stats);
     if (output_times.empty())
       return stats;
 
@@ -124,9 +152,9 @@ namespace granbath
     using ARKode = dealii::SUNDIALS::ARKode<Vector<double>>;
     ARKode::AdditionalData data(t0,
                                 t_end,
-                                0.0,        // initial step: ARKODE estimates it
-                                t_end - t0, // one ARKStepEvolve per segment
-                                0.0,        // no minimum step
+                                stats.next_step, // 0: ARKODE estimates it
+                                t_end - t0,      // one ARKStepEvolve per segment
+                                0.0,             // no minimum step
                                 settings.order,
                                 10,
                                 true, // linear
@@ -158,6 +186,7 @@ namespace granbath
                                  op,
                                  settings.preconditioner,
                                  stats);
+    shifted.restore(stats.factorized_gamma);
 
     // c = 1^T M (the mass functional) for the mass-preserving correction.
     Vector<double> ones(y.size()), column_sums(y.size());
@@ -180,8 +209,11 @@ namespace granbath
       return 0;
     };
 
+    // An interruption makes ARKODE fail unrecoverably at its next call back.
     const auto apply_op = [&](const Vector<double> &v, Vector<double> &Kv)
     {
+      if (interrupt_requested())
+        return -1;
       op.vmult(Kv, v);
       ++stats.n_rhs_evaluations;
       return 0;
@@ -230,6 +262,8 @@ namespace granbath
               const Vector<double>                                     &b,
               double)
       {
+        if (interrupt_requested())
+          return -1;
         ++stats.n_linear_solves;
         x                   = 0;
         const double norm_b = b.l2_norm();
@@ -269,6 +303,10 @@ namespace granbath
     {
       ARKStepSetStopTime(arkode_mem, output_times[segment]);
       ARKStepSetMaxNumSteps(arkode_mem, 1000000);
+      // ARKODE's own error text is not for the user: a failure is an
+      // interruption or reported in one line below.
+      ARKStepSetErrHandlerFn(
+          arkode_mem, [](int, const char *, const char *, char *, void *) {}, nullptr);
       if (!implicit)
         ARKStepSetTableNum(arkode_mem,
                            ARKODE_DIRK_NONE,
@@ -279,15 +317,62 @@ namespace granbath
                            : settings.order == 6 ? ARKODE_VERNER_8_5_6
                                                  : ARKODE_FEHLBERG_13_7_8);
     };
+    // ARKODE restarts at every output time from the step it would try next
+    // (its controller history and predictor start afresh), so that the state
+    // at an output time determines the rest of the run (time_integrator.h).
+    // ARKStepEvolve is called here rather than through deal.II 9.4's
+    // solve_ode_incrementally, whose loop only Asserts ARKODE's status (a
+    // no-op in release) and so retries a failed step without end; a failure
+    // is then either the interruption (the callbacks return -1) or reported.
+#if DEAL_II_SUNDIALS_VERSION_GTE(6, 0, 0)
+    struct Context
+    {
+      SUNContext context = nullptr;
+      Context()
+      {
+        SUNContext_Create(nullptr, &context);
+      }
+      ~Context()
+      {
+        SUNContext_Free(&context);
+      }
+    } vector_context;
+    auto y_view =
+        dealii::SUNDIALS::internal::make_nvector_view(y, vector_context.context);
+#else
+    auto y_view = dealii::SUNDIALS::internal::make_nvector_view(y);
+#endif
+    double t_start = t0;
     for (segment = 0; segment < output_times.size(); ++segment)
     {
-      if (segment > 0)
-        ARKStepSetStopTime(ode.get_arkode_memory(), output_times[segment]);
-      ode.solve_ode_incrementally(y, output_times[segment]);
-      long n = 0;
+      ode.reset(t_start, stats.next_step, y);
+      double    t_reached = t_start;
+      const int status    = ARKStepEvolve(ode.get_arkode_memory(),
+                                       output_times[segment],
+                                       y_view,
+                                       &t_reached,
+                                       ARK_NORMAL);
+      if (status < 0 && interrupt_requested())
+      {
+        stats.interrupted = true;
+        stats.wall_time_s = wall_before + stopwatch.seconds();
+        return stats;
+      }
+      if (status < 0)
+        throw std::runtime_error(
+            "the time integration (ARKODE) failed with status " +
+            std::to_string(status) + " at t = " + std::to_string(t_reached) +
+            " relaxation times; tighten or loosen Time stepping/Relative tolerance, "
+            "or try Time stepping/Method = implicit");
+      long   n = 0;
+      double h = 0;
       ARKStepGetNumSteps(ode.get_arkode_memory(), &n);
-      stats.n_steps     = n;
-      stats.wall_time_s = stopwatch.seconds();
+      ARKStepGetCurrentStep(ode.get_arkode_memory(), &h);
+      stats.n_steps += n;
+      stats.next_step        = h;
+      stats.factorized_gamma = shifted.gamma();
+      stats.wall_time_s      = wall_before + stopwatch.seconds();
+      t_start                = output_times[segment];
       observer(output_times[segment], y, stats);
     }
 

@@ -25,7 +25,12 @@
 //
 // Output times are hit exactly (ARKODE stop times), never interpolated: the
 // dense-output interpolant is of lower order than the method and would pollute
-// the measured errors.
+// the measured errors. ARKODE is restarted at every output time, from the step
+// size it would have tried next, with the stage factorisation kept: the state
+// at an output time (y, that step size, the factorisation's gamma, the counts)
+// then determines the rest of the run, so a run continued from a checkpoint
+// at an output time takes exactly the uninterrupted run's steps
+// (docs/stability.md, "Interruption and resume").
 
 #include <fe/discrete_operator.h>
 #include <fe/settings.h>
@@ -46,13 +51,31 @@ namespace granbath
     long   n_factorizations    = 0;
     long   n_krylov_iterations = 0;
     double wall_time_s         = 0;
+    /// The step ARKODE would try next (the next segment starts with it).
+    double next_step = 0;
+    /// The gamma of the stage factorisation in use (-1: none yet).
+    double factorized_gamma = -1;
+    /// The integration stopped early because interrupt_requested()
+    /// (kernels/interrupt.h): y is not at an output time.
+    bool interrupted = false;
+  };
+
+  /// Where an integration starts when it continues an earlier one from its
+  /// state at an output time (a checkpoint); the defaults start afresh.
+  struct IntegrationStart
+  {
+    TimeIntegrationStatistics statistics;           ///< counts so far, next step, gamma
+    bool                      observe_start = true; ///< call the observer at t0
   };
 
   /// Integrate M y' = K y from \p t0 (\p settings.preconditioner resolved:
   /// ilu, direct or near-field, see FokkerPlanckProblem::time_settings) (\p
   /// tolerance_weights: the absolute tolerance of component i is absolute_tolerance /
   /// tolerance_weights[i]) through \p output_times (increasing, all > t0), calling \p
-  /// observer(t, y, statistics so far) at t0 and at each output time.
+  /// observer(t, y, statistics so far) at t0 and at each output time. Polls
+  /// interrupt_requested() in every right-hand side and linear solve and then
+  /// returns at once with statistics.interrupted set (y is then not a state of
+  /// the run; the last observed one is).
   TimeIntegrationStatistics
   integrate_linear_system(
       const dealii::SparseMatrix<double>                           &mass,
@@ -64,5 +87,6 @@ namespace granbath
       dealii::Vector<double>                                       &y,
       const std::function<void(double,
                                const dealii::Vector<double> &,
-                               const TimeIntegrationStatistics &)> &observer);
+                               const TimeIntegrationStatistics &)> &observer,
+      const IntegrationStart                                       &start = {});
 } // namespace granbath

@@ -5,6 +5,8 @@
 
 #include "monte_carlo.h"
 
+#include <nlohmann/json.hpp>
+
 #include <cstdint>
 #include <vector>
 
@@ -42,6 +44,12 @@ namespace granbath::monte_carlo::internal
     void
     add(const BatchSums &o, double sign = 1.0);
   };
+
+  /// A batch's sums as JSON (its doubles round-trip exactly) and back.
+  nlohmann::json
+  batch_to_json(const BatchSums &b);
+  BatchSums
+  batch_from_json(const nlohmann::json &j);
 
   /// What the analysis needs to know about the run.
   struct AnalysisContext

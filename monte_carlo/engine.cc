@@ -12,6 +12,7 @@
 #include "monte_carlo.h"
 #include "random.h"
 
+#include <kernels/interrupt.h>
 #include <kernels/kramers_moyal.h>
 #include <kernels/langevin.h>
 #include <kernels/stopwatch.h>
@@ -436,6 +437,55 @@ namespace granbath::monte_carlo
       std::uint64_t             n_done  = 0; ///< guarded by mutex
     };
 
+    /// The batches of a run: those an interrupted run completed (never run
+    /// again) and those completed now, guarded for the checkpoints the
+    /// controlling thread takes while the workers run.
+    class BatchStore
+    {
+    public:
+      BatchStore(std::vector<internal::BatchSums> &batch_sums,
+                 const std::vector<char>          &resumed_batches)
+          : batches(batch_sums), resumed(resumed_batches), done(resumed_batches)
+      {
+      }
+      /// Whether batch b came from the interrupted run (fixed during a run).
+      bool
+      resumed_batch(const std::size_t b) const
+      {
+        return resumed[b] != 0;
+      }
+      void
+      put(const std::size_t b, internal::BatchSums &&sums)
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        batches[b] = std::move(sums);
+        done[b]    = 1;
+      }
+      std::vector<char>
+      completed() const
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        return done;
+      }
+      /// The completed batches as a checkpoint state.
+      nlohmann::json
+      state() const
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        nlohmann::json              j = nlohmann::json::object();
+        for (std::size_t b = 0; b < batches.size(); ++b)
+          if (done[b])
+            j[std::to_string(b)] = internal::batch_to_json(batches[b]);
+        return j;
+      }
+
+    private:
+      std::vector<internal::BatchSums> &batches;
+      const std::vector<char>          &resumed;
+      std::vector<char>                 done;
+      mutable std::mutex                mutex;
+    };
+
     /// The work of the lock-step engine, shared by its threads: walkers are
     /// claimed one at a time (threads finish within a walker of each other).
     class SharedWork
@@ -443,18 +493,31 @@ namespace granbath::monte_carlo
     public:
       SharedWork(const Settings   &settings,
                  const Plan       &plan,
-                 const std::size_t batch_count)
+                 const std::size_t batch_count,
+                 const BatchStore &batch_store)
           : n_walkers(settings.n_walkers), n_batches(batch_count), n_bins(plan.n_bins),
-            pending(batch_count)
+            store(batch_store), pending(batch_count)
       {
       }
 
-      /// The next walker, or n_walkers if none is left.
+      /// The next walker (none of a batch resumed from a checkpoint), or
+      /// n_walkers if none is left or the run is interrupted.
       std::uint64_t
       claim()
       {
-        const std::uint64_t w = next.fetch_add(1, std::memory_order_relaxed);
-        return std::min(w, n_walkers);
+        while (true)
+        {
+          if (interrupt_requested())
+          {
+            stop();
+            return n_walkers;
+          }
+          const std::uint64_t w = next.fetch_add(1, std::memory_order_relaxed);
+          if (w >= n_walkers)
+            return n_walkers;
+          if (!store.resumed_batch(index_of(w)))
+            return w;
+        }
       }
 
       std::uint64_t
@@ -463,15 +526,23 @@ namespace granbath::monte_carlo
         return b * n_walkers / n_batches;
       }
 
-      /// The batch of walker w, created on first use.
-      PendingBatch &
-      batch_of(const std::uint64_t w)
+      /// The index of walker w's batch.
+      std::size_t
+      index_of(const std::uint64_t w) const
       {
         std::size_t b = static_cast<std::size_t>(w * n_batches / n_walkers);
         while (b + 1 < n_batches && begin(b + 1) <= w)
           ++b;
         while (begin(b) > w)
           --b;
+        return b;
+      }
+
+      /// The batch of walker w, created on first use.
+      PendingBatch &
+      batch_of(const std::uint64_t w)
+      {
+        const std::size_t           b = index_of(w);
         std::lock_guard<std::mutex> lock(mutex);
         if (!pending[b])
         {
@@ -504,6 +575,7 @@ namespace granbath::monte_carlo
       std::uint64_t                              n_walkers;
       std::size_t                                n_batches;
       unsigned int                               n_bins;
+      const BatchStore                          &store;
       std::atomic<std::uint64_t>                 next{0};
       std::mutex                                 mutex;
       std::vector<std::unique_ptr<PendingBatch>> pending;
@@ -520,7 +592,7 @@ namespace granbath::monte_carlo
                  const Plan                              &run_plan,
                  const kernels::KramersMoyalCoefficients *jump_moments,
                  const Settings                          &run_settings,
-                 std::vector<internal::BatchSums>        &batch_sums,
+                 BatchStore                              &batch_sums,
                  SharedWork                              &shared_work,
                  Progress                                &progress_line)
           : m(model), plan(run_plan), moments(jump_moments), settings(run_settings),
@@ -632,7 +704,14 @@ namespace granbath::monte_carlo
         if (++segment[k] < plan.n_burn_in_chunks + plan.n_samples)
         {
           if ((segment[k] & 1023) == 0) // the progress line moves within walkers
+          {
             progress.done.fetch_add(1024, std::memory_order_relaxed);
+            if (interrupt_requested()) // the walker's batch stays incomplete
+            {
+              lanes.stop(k);
+              return 1;
+            }
+          }
           begin_segment(k);
           return 0;
         }
@@ -685,9 +764,9 @@ namespace granbath::monte_carlo
           for (std::size_t i = 0; i < w.lagged.size(); ++i)
             sums.correlation[i] += w.lagged[i];
         }
-        sums.histogram   = std::move(p.histogram);
-        sums.outside     = p.outside;
-        batches[p.index] = std::move(sums);
+        sums.histogram = std::move(p.histogram);
+        sums.outside   = p.outside;
+        batches.put(p.index, std::move(sums));
         work.release(p.index);
       }
 
@@ -695,7 +774,7 @@ namespace granbath::monte_carlo
       const Plan                              &plan;
       const kernels::KramersMoyalCoefficients *moments;
       const Settings                          &settings;
-      std::vector<internal::BatchSums>        &batches;
+      BatchStore                              &batches;
       SharedWork                              &work;
       Progress                                &progress;
       internal::Lanes<Blocks, n_kernel_lanes>  lanes;
@@ -747,14 +826,14 @@ namespace granbath::monte_carlo
                 const Plan                              &plan,
                 const kernels::KramersMoyalCoefficients *moments,
                 const Settings                          &settings,
-                std::vector<internal::BatchSums>        &batches,
+                BatchStore                              &batches,
+                const std::size_t                        nb,
                 const unsigned int                       n_threads,
                 Progress                                &progress)
     {
       const std::uint64_t       n_walkers = settings.n_walkers;
-      const std::size_t         nb        = batches.size();
-      std::atomic<std::size_t>  next_batch{0};            // scalar engine: batches
-      SharedWork                work(settings, plan, nb); // lock-step: walkers
+      std::atomic<std::size_t>  next_batch{0};                     // scalar engine
+      SharedWork                work(settings, plan, nb, batches); // lock-step
       std::atomic<unsigned int> running{n_threads};
       std::mutex                mutex;
       std::condition_variable   finished;
@@ -783,17 +862,25 @@ namespace granbath::monte_carlo
             Workspace ws(plan.n_samples, plan.fft_length);
             for (std::size_t b; (b = next_batch.fetch_add(1)) < nb;)
             {
+              if (interrupt_requested())
+                break;
+              if (batches.resumed_batch(b))
+                continue;
               internal::BatchSums sums(plan.n_bins, plan.n_lags);
               const std::uint64_t begin = b * n_walkers / nb;
               const std::uint64_t end   = (b + 1) * n_walkers / nb;
-              for (std::uint64_t w = begin; w < end; w += n_lanes)
+              bool                whole = true;
+              for (std::uint64_t w = begin; w < end && whole; w += n_lanes)
               {
                 const auto n = static_cast<unsigned int>(
                     std::min<std::uint64_t>(n_lanes, end - w));
                 run_group<Rng>(
                     m, plan, moments, settings.seed, w, n, ws, sums, progress);
+                whole = !interrupt_requested();
               }
-              batches[b] = std::move(sums);
+              if (!whole) // interrupted: the batch stays incomplete
+                break;
+              batches.put(b, std::move(sums));
             }
           }
         }
@@ -817,26 +904,45 @@ namespace granbath::monte_carlo
       for (unsigned int t = 0; t < n_threads; ++t)
         threads.emplace_back(worker);
 
-      const bool tty        = isatty(fileno(stderr));
-      double     last_print = 0.0;
+      const bool tty             = isatty(fileno(stderr));
+      double     last_print      = 0.0;
+      double     last_checkpoint = 0.0;
       {
         std::unique_lock<std::mutex> lock(mutex);
         while (running > 0)
         {
           finished.wait_for(lock, std::chrono::seconds(1));
           const double elapsed = stopwatch.seconds();
-          if (!settings.progress || running == 0 || elapsed - last_print < 0.9)
+          if (settings.checkpoint && settings.checkpoint_interval_s > 0 &&
+              running > 0 &&
+              elapsed - last_checkpoint >= settings.checkpoint_interval_s)
+          {
+            last_checkpoint = elapsed;
+            lock.unlock();
+            settings.checkpoint(batches.state());
+            lock.lock();
+          }
+          if (!settings.progress || running == 0 ||
+              elapsed - last_print < (tty ? 0.9 : 4.9))
             continue;
-          last_print            = elapsed;
+          last_print             = elapsed;
+          const auto n_completed = [](const BatchStore &store)
+          {
+            const auto done = store.completed();
+            return static_cast<std::size_t>(std::count(done.begin(), done.end(), 1));
+          };
           const double fraction = static_cast<double>(progress.done.load()) /
                                   static_cast<double>(progress.total);
           const double left =
               fraction > 0 ? elapsed * (1.0 - fraction) / fraction : 0.0;
           std::fprintf(stderr,
-                       "%s[monte carlo] %.0f s elapsed, %5.1f%% done, ~%.0f s left%s",
+                       "%s[monte carlo] %.0f s elapsed, %5.1f%% done (%zu of %zu "
+                       "batches), ~%.0f s left%s",
                        tty ? "\r" : "",
                        elapsed,
                        100.0 * fraction,
+                       n_completed(batches),
+                       nb,
                        left,
                        tty ? "   " : "\n");
           std::fflush(stderr);
@@ -988,7 +1094,8 @@ namespace granbath::monte_carlo
                const Plan                              &plan,
                const kernels::KramersMoyalCoefficients *moments,
                const Settings                          &settings,
-               std::vector<internal::BatchSums>        &batches,
+               BatchStore                              &batches,
+               const std::size_t                        nb,
                const unsigned int                       n_threads,
                Progress                                &progress)
     {
@@ -997,19 +1104,81 @@ namespace granbath::monte_carlo
 #if R123_USE_AES_NI
       case RandomEngine::ars:
         run_batches<ArsStream, ArsBlocks>(
-            m, plan, moments, settings, batches, n_threads, progress);
+            m, plan, moments, settings, batches, nb, n_threads, progress);
         break;
 #endif
       case RandomEngine::mt19937:
         run_batches<MersenneStream>(
-            m, plan, moments, settings, batches, n_threads, progress);
+            m, plan, moments, settings, batches, nb, n_threads, progress);
         break;
       default:
         run_batches<PhiloxStream, PhiloxBlocks>(
-            m, plan, moments, settings, batches, n_threads, progress);
+            m, plan, moments, settings, batches, nb, n_threads, progress);
       }
     }
   } // namespace
+
+  namespace
+  {
+    unsigned int
+    resolve_threads(const Settings &settings)
+    {
+      const unsigned int n = settings.n_threads > 0
+                                 ? settings.n_threads
+                                 : std::max(1u, std::thread::hardware_concurrency());
+      return std::min<unsigned int>(n, settings.n_batches);
+    }
+
+    double
+    estimate_bytes(const Plan &plan, const Settings &settings, std::string *what)
+    {
+      const double n_threads = resolve_threads(settings);
+      const double lanes     = 4;
+      const double per_thread =
+          lanes * (2.0 * 8 * plan.n_samples + 2.0 * 16 * plan.fft_length);
+      const double walkers_per_batch =
+          std::ceil(static_cast<double>(settings.n_walkers) / settings.n_batches);
+      const double per_walker =
+          sizeof(internal::BatchSums) + 8.0 * (plan.n_lags + 1) + 64;
+      const double pending = (n_threads + 1) * walkers_per_batch * per_walker;
+      const double per_batch =
+          (8.0 + 40.0) * (double(plan.n_bins) * plan.n_bins + plan.n_lags + 1);
+      const double bytes =
+          n_threads * per_thread + pending + settings.n_batches * per_batch;
+      if (what != nullptr)
+      {
+        char text[320];
+        std::snprintf(text,
+                      sizeof text,
+                      "%.3g GB (%.0f threads x %.3g MB of velocity series and FFT "
+                      "buffers for %llu samples; %.3g walkers per batch in progress x "
+                      "%.0f bytes; %u batches x %.3g MB of histogram and C(t))",
+                      bytes / 1e9,
+                      n_threads,
+                      per_thread / 1e6,
+                      static_cast<unsigned long long>(plan.n_samples),
+                      walkers_per_batch,
+                      per_walker,
+                      settings.n_batches,
+                      per_batch / 1e6);
+        *what = text;
+      }
+      return bytes;
+    }
+  } // namespace
+
+  double
+  memory_estimate(const kernels::PhysicalParameters &p,
+                  const bool                         bath,
+                  const bool                         gas,
+                  const Settings                    &settings,
+                  std::string                       *what)
+  {
+    check_arguments(p, bath, gas, settings);
+    const kernels::GasState       gs     = kernels::gas_state(p);
+    const kernels::LangevinTheory theory = kernels::langevin_theory(p, gs, bath, gas);
+    return estimate_bytes(make_plan(p, theory, settings), settings, what);
+  }
 
   Result
   run_monte_carlo(const kernels::PhysicalParameters &p,
@@ -1057,18 +1226,51 @@ namespace granbath::monte_carlo
     if (have_moments)
       km.emplace(p, gs);
     const kernels::KramersMoyalCoefficients *moments   = km ? &*km : nullptr;
-    unsigned int                             n_threads = settings.n_threads > 0
-                                                             ? settings.n_threads
-                                                             : std::max(1u, std::thread::hardware_concurrency());
-    n_threads   = std::min<unsigned int>(n_threads, settings.n_batches);
-    r.n_threads = n_threads;
+    const unsigned int                       n_threads = resolve_threads(settings);
+    r.n_threads                                        = n_threads;
 
+    // Batches an interrupted run completed (Settings::resume_batches).
     std::vector<internal::BatchSums> batches(settings.n_batches);
-    Progress                         progress;
+    std::vector<char>                resumed(settings.n_batches, 0);
+    if (settings.resume_batches.is_object())
+      for (auto it = settings.resume_batches.begin();
+           it != settings.resume_batches.end();
+           ++it)
+      {
+        const std::size_t b = std::stoul(it.key());
+        if (b >= batches.size())
+          fail("resume_batches names batch " + it.key() + " of a run with " +
+               std::to_string(batches.size()) + " batches");
+        batches[b] = internal::batch_from_json(it.value());
+        resumed[b] = 1;
+      }
+    BatchStore store(batches, resumed);
+    Progress   progress;
     progress.total = settings.n_walkers * (plan.n_burn_in_chunks + plan.n_samples);
+    for (std::size_t b = 0; b < batches.size(); ++b)
+      if (resumed[b])
+        progress.done += ((b + 1) * settings.n_walkers / batches.size() -
+                          b * settings.n_walkers / batches.size()) *
+                         (plan.n_burn_in_chunks + plan.n_samples);
     const Stopwatch stopwatch;
-    run_engine(engine, m, plan, moments, settings, batches, n_threads, progress);
+    run_engine(
+        engine, m, plan, moments, settings, store, batches.size(), n_threads, progress);
     r.wall_seconds = stopwatch.seconds();
+
+    // The analysis of the completed batches (all of them unless interrupted).
+    const std::vector<char> completed = store.completed();
+    r.batches_state                   = store.state();
+    r.n_batches_done =
+        static_cast<unsigned int>(std::count(completed.begin(), completed.end(), 1));
+    r.complete = r.n_batches_done == batches.size();
+    if (!r.complete)
+    {
+      std::vector<internal::BatchSums> done;
+      for (std::size_t b = 0; b < batches.size(); ++b)
+        if (completed[b])
+          done.push_back(std::move(batches[b]));
+      batches = std::move(done);
+    }
 
     internal::AnalysisContext ctx{};
     ctx.intruder_mass    = p.intruder_mass;
@@ -1082,7 +1284,8 @@ namespace granbath::monte_carlo
     ctx.n_samples_per_walker = plan.n_samples;
     ctx.n_lags               = plan.n_lags;
     ctx.cutoff_time          = settings.correlation_cutoff_relaxation_times * tau;
-    internal::analyse(batches, ctx, r);
+    if (!batches.empty())
+      internal::analyse(batches, ctx, r);
     r.collisions_per_second = r.collisions / r.wall_seconds;
     return r;
   }

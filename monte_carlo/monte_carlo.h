@@ -16,6 +16,7 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -73,6 +74,20 @@ namespace granbath::monte_carlo
 
     bool         progress      = true; ///< progress line on stderr, ~1/s
     RandomEngine random_engine = RandomEngine::automatic;
+
+    /// Interruption and resume (docs/stability.md). The run polls
+    /// interrupt_requested() (kernels/interrupt.h) before each walker and
+    /// within walkers, and then stops: its result is the batches completed so
+    /// far (Result::complete false). A batch's sums depend only on (seed, its
+    /// walkers), so a run given the completed batches of an interrupted one
+    /// (Result::batches_state, here) runs only the others and ends bitwise
+    /// equal to an uninterrupted run.
+    nlohmann::json resume_batches;
+    /// Called with the state of the batches done so far (for resume_batches)
+    /// about every checkpoint_interval_s seconds (0: never), on the calling
+    /// thread.
+    std::function<void(const nlohmann::json &)> checkpoint;
+    double                                      checkpoint_interval_s = 0;
   };
 
   /// A value with its standard error (one standard deviation).
@@ -139,7 +154,26 @@ namespace granbath::monte_carlo
     unsigned int        n_histogram_bins     = 0;
     std::vector<double> histogram, histogram_error;
     double              histogram_outside_fraction = 0;
+
+    /// False if an interruption stopped the run: the estimates are those of
+    /// the n_batches_done batches completed.
+    bool         complete       = true;
+    unsigned int n_batches_done = 0;
+    nlohmann::json
+        batches_state; ///< the completed batches, for Settings::resume_batches
   };
+
+  /// The memory a run needs, in bytes: each thread's velocity series and
+  /// FFT buffers (n_samples, the FFT length, per lane), the walker results of
+  /// the batches in progress (n_walkers / n_batches per batch, one per thread
+  /// and one more), the batches' histograms and correlations, and their
+  /// checkpoint JSON. \p what gets the breakdown in words.
+  double
+  memory_estimate(const kernels::PhysicalParameters &p,
+                  bool                               bath,
+                  bool                               gas,
+                  const Settings                    &settings,
+                  std::string                       *what = nullptr);
 
   /// Whether the ars engine can run here (AES-NI in this build and this CPU).
   bool

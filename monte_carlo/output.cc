@@ -68,6 +68,7 @@ namespace granbath::monte_carlo
     j["seed"]                       = r.seed;
     j["threads"]                    = r.n_threads;
     j["batches"]                    = r.n_batches;
+    j["batches_done"]               = r.n_batches_done;
     j["random_engine"]              = r.random_engine;
     j["bath"]                       = r.bath;
     j["gas"]                        = r.gas;

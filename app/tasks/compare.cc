@@ -1,10 +1,12 @@
 #include "compare.h"
 
 #include <app/monte_carlo_scene.h>
+#include <app/progress.h>
 #include <app/tasks/tasks.h>
 #include <fe/correlation.h>
 #include <fe/effect_registry.h>
 #include <fe/fokker_planck.h>
+#include <kernels/interrupt.h>
 #include <kernels/stopwatch.h>
 
 #include <deal.II/base/exceptions.h>
@@ -50,18 +52,24 @@ namespace granbath
       bool nonlocal = false;
     };
 
+    /// \p row: "row 2 of 3 (kramers-moyal), refined", for the progress line.
     FeOutcome
     solve_fe(const Scene               &scene,
              const monte_carlo::Result &mc,
              const std::vector<double> &lags,
-             const bool                 with_curves)
+             const bool                 with_curves,
+             const std::string         &row)
     {
       const Stopwatch     stopwatch;
+      Heartbeat           progress(scene.progress, "compare " + row + ": assembly");
       FokkerPlanckProblem problem(scene);
       FeOutcome           out;
-      const auto          h = problem.stationary_solution();
-      out.diagnostics       = problem.diagnostics(h, 0.0);
-      out.correlation       = fe_velocity_autocorrelation(
+      progress.set("compare " + row + ": stationary solve, " +
+                   std::to_string(problem.n_dofs()) + " dofs");
+      const auto h    = problem.stationary_solution();
+      out.diagnostics = problem.diagnostics(h, 0.0);
+      progress.set("compare " + row + ": velocity autocorrelation");
+      out.correlation = fe_velocity_autocorrelation(
           problem, h, with_curves ? lags : std::vector<double>{}, scene.time);
       out.bins = fe_bin_probabilities(
           problem, h, mc.histogram_half_width, mc.n_histogram_bins);
@@ -249,15 +257,82 @@ namespace granbath
     /// kernel's in p (one degree more), because its cost grows with the
     /// square of the dofs where the kernel reaches across the domain (M = 2:
     /// 16x for h, 2.4x for p; docs/effect_boltzmann.md).
+    /// A double in a checkpoint: JSON has no NaN or infinity.
+    nlohmann::json
+    encode(const double x)
+    {
+      if (std::isfinite(x))
+        return x;
+      return std::isnan(x) ? "nan" : x > 0 ? "inf" : "-inf";
+    }
+    double
+    decode(const nlohmann::json &j)
+    {
+      if (j.is_number())
+        return j.get<double>();
+      const auto s = j.get<std::string>();
+      return s == "nan"   ? nan
+             : s == "inf" ? std::numeric_limits<double>::infinity()
+                          : -std::numeric_limits<double>::infinity();
+    }
+
+    /// The row of model \p m of \p c, its details and files, as checkpoint state.
+    nlohmann::json
+    row_state(const Comparison                                       &c,
+              const std::size_t                                       m,
+              const nlohmann::json                                   &fe_details,
+              const std::vector<std::pair<std::string, std::string>> &files)
+    {
+      nlohmann::json values   = nlohmann::json::array(),
+                     verdicts = nlohmann::json::array();
+      for (const auto &v : c.fe[m])
+        values.push_back({encode(v.value), encode(v.error)});
+      for (const auto &v : c.verdicts[m])
+        verdicts.push_back({encode(v.z), v.agrees});
+      nlohmann::json file_json = nlohmann::json::array();
+      for (const auto &f : files)
+        file_json.push_back({f.first, f.second});
+      return {{"model", c.models[m]},
+              {"values", values},
+              {"verdicts", verdicts},
+              {"details", fe_details[c.models[m]]},
+              {"files", file_json}};
+    }
+
+    /// A row of an interrupted run back into \p c, \p fe_details and \p record.
     void
-    compare_model(const Scene               &scene,
-                  const std::string         &model,
-                  const monte_carlo::Result &mc,
-                  const std::vector<double> &mc_bins,
-                  const std::vector<double> &lags,
-                  RunRecord                 &record,
-                  Comparison                &c,
-                  nlohmann::json            &fe_details)
+    restore_row(const nlohmann::json &j,
+                RunRecord            &record,
+                Comparison           &c,
+                nlohmann::json       &fe_details)
+    {
+      const std::string          model = j.at("model");
+      std::vector<ComparedValue> row;
+      std::vector<Verdict>       verdict;
+      for (const auto &v : j.at("values"))
+        row.push_back({decode(v.at(0)), decode(v.at(1))});
+      for (const auto &v : j.at("verdicts"))
+        verdict.push_back({decode(v.at(0)), v.at(1).get<bool>()});
+      c.models.push_back(model);
+      c.fe.push_back(row);
+      c.verdicts.push_back(verdict);
+      fe_details[model] = j.at("details");
+      for (const auto &f : j.at("files"))
+        record.add_file(f.at(0).get<std::string>(), f.at(1).get<std::string>());
+    }
+
+    /// Returns false (and adds nothing) if an interruption stopped the row.
+    bool
+    compare_model(const Scene                                      &scene,
+                  const std::string                                &model,
+                  const monte_carlo::Result                        &mc,
+                  const std::vector<double>                        &mc_bins,
+                  const std::vector<double>                        &lags,
+                  RunRecord                                        &record,
+                  Comparison                                       &c,
+                  nlohmann::json                                   &fe_details,
+                  std::vector<std::pair<std::string, std::string>> &files,
+                  const std::string                                &row_name)
     {
       Scene coarse_scene     = scene;
       coarse_scene.gas_model = model;
@@ -265,13 +340,18 @@ namespace granbath
       if (record.talk())
         std::cout << "  FE " << model << ": stationary solve, autocorrelation, bins ..."
                   << std::flush;
-      const FeOutcome coarse     = solve_fe(coarse_scene, mc, lags, false);
-      Scene           fine_scene = coarse_scene;
+      const FeOutcome coarse = solve_fe(coarse_scene, mc, lags, false, row_name);
+      if (interrupt_requested())
+        return false;
+      Scene fine_scene = coarse_scene;
       if (coarse.nonlocal)
         fine_scene.degree += 1;
       else
         fine_scene.mesh.cells_per_thermal_speed *= 2;
-      const FeOutcome fine = solve_fe(fine_scene, mc, lags, true);
+      const FeOutcome fine =
+          solve_fe(fine_scene, mc, lags, true, row_name + ", refined");
+      if (interrupt_requested())
+        return false;
       if (record.talk())
         std::cout << " " << coarse.n_dofs << " and " << fine.n_dofs << " dofs, "
                   << std::setprecision(3) << coarse.seconds + fine.seconds << " s\n"
@@ -332,21 +412,34 @@ namespace granbath
           {"krylov_dimension", fine.correlation.krylov_dimension},
           {"outside_histogram", fine.bins.back()},
           {"wall_time_s", coarse.seconds + fine.seconds}};
-      record.add_file("fe_autocorrelation_" + model + ".csv",
-                      csv_of(fine.correlation.t, fine.correlation.C, "t,C"));
       std::vector<double> profile_x;
       for (const auto &V : fine.profile_V)
         profile_x.push_back(V[0]);
-      record.add_file("fe_profile_" + model + ".csv",
-                      csv_of(profile_x, fine.profile_P, "vx,P"));
+      files = {
+          {"fe_autocorrelation_" + model + ".csv",
+           csv_of(fine.correlation.t, fine.correlation.C, "t,C")},
+          {"fe_profile_" + model + ".csv", csv_of(profile_x, fine.profile_P, "vx,P")}};
+      for (const auto &f : files)
+        record.add_file(f.first, f.second);
+      return true;
     }
 
     nlohmann::json
     run(const Scene &scene, const RunOptions &options)
     {
       monte_carlo::Settings settings = monte_carlo_settings(scene);
-      RunRecord             record(scene, options);
-      settings.progress                     = record.progress();
+      install_interrupt_handlers();
+      RunRecord record(scene, options);
+      settings.progress = record.progress();
+      // Checkpoints: the Monte Carlo's batches, then the rows done
+      // (docs/stability.md, "Interruption and resume").
+      set_checkpoints(record, scene, settings);
+      nlohmann::json rows = nlohmann::json::array();
+      if (const auto &r = record.resumed_state(); !r.is_null() && r.contains("rows"))
+        rows = r.at("rows");
+      settings.checkpoint = [&](const nlohmann::json &batches) {
+        record.checkpoint({{"batches", batches}, {"rows", rows}});
+      };
       const std::vector<std::string> models = physics_gas_models();
       std::string                    names;
       for (const auto &m : models)
@@ -367,6 +460,13 @@ namespace granbath
                   << " collisions, " << std::setprecision(3) << mc.wall_seconds
                   << " s\n"
                   << std::flush;
+      if (!mc.complete) // the batches done, with their error bars; no rows
+      {
+        record.summary()["monte_carlo"] = monte_carlo_summary(scene, mc);
+        monte_carlo::write_autocorrelation_csv(mc, record.path("autocorrelation.csv"));
+        monte_carlo::write_histogram_csv(mc, record.path("histogram.csv"));
+        record.finish_interrupted({{"batches", mc.batches_state}, {"rows", rows}});
+      }
       std::vector<double> lags;
       for (std::size_t l = 1; l < mc.lag_time.size(); ++l)
         lags.push_back(mc.lag_time[l]);
@@ -374,12 +474,40 @@ namespace granbath
       std::vector<double> mc_bins;
       set_monte_carlo_reference(scene, mc, c, mc_bins);
 
-      // 2. The FE models, each at the scene's resolution and once refined.
+      // 2. The FE models, each at the scene's resolution and once refined
+      // (or as an interrupted run left them).
       nlohmann::json fe_details;
-      for (const auto &model : models)
-        compare_model(scene, model, mc, mc_bins, lags, record, c, fe_details);
+      bool           complete = true;
+      for (std::size_t m = 0; m < models.size() && complete; ++m)
+      {
+        if (m < rows.size())
+        {
+          restore_row(rows[m], record, c, fe_details);
+          continue;
+        }
+        std::vector<std::pair<std::string, std::string>> files;
+        complete =
+            !interrupt_requested() &&
+            compare_model(scene,
+                          models[m],
+                          mc,
+                          mc_bins,
+                          lags,
+                          record,
+                          c,
+                          fe_details,
+                          files,
+                          "row " + std::to_string(m + 1) + " of " +
+                              std::to_string(models.size()) + " (" + models[m] + ")");
+        if (complete)
+        {
+          rows.push_back(row_state(c, m, fe_details, files));
+          if (record.checkpoint_due())
+            record.checkpoint({{"batches", mc.batches_state}, {"rows", rows}});
+        }
+      }
 
-      // 3. Outputs.
+      // 3. Outputs (of the rows done, if interrupted).
       const std::string table         = comparison_markdown(scene, c);
       record.summary()["comparison"]  = comparison_json(c);
       record.summary()["fe"]          = fe_details;
@@ -388,6 +516,8 @@ namespace granbath
       monte_carlo::write_histogram_csv(mc, record.path("histogram.csv"));
       record.add_file("compare.md", table);
       record.add_file("compare.json", comparison_json(c).dump(2) + "\n");
+      if (!complete)
+        record.finish_interrupted({{"batches", mc.batches_state}, {"rows", rows}});
       const auto summary = record.finish();
       if (record.talk())
         std::cout << "\n"

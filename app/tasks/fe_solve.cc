@@ -4,9 +4,11 @@
 // snapshots.
 
 #include <app/output.h>
+#include <app/progress.h>
 #include <app/tasks/tasks.h>
 #include <fe/fokker_planck.h>
 #include <fe/time_integrator.h>
+#include <kernels/interrupt.h>
 
 #include <cmath>
 #include <filesystem>
@@ -51,7 +53,7 @@ namespace granbath::tasks
       update(const double t, const long steps)
       {
         const double elapsed = stopwatch.seconds();
-        if (!enabled || elapsed - last < 1.0)
+        if (!enabled || elapsed - last < (tty ? 1.0 : 5.0))
           return;
         last              = elapsed;
         const double frac = t / t_end;
@@ -87,7 +89,57 @@ namespace granbath::tasks
       double                    solve_seconds  = 0;
       std::string               timeseries     = csv_header();
       std::vector<std::string>  snapshots;
+      /// Evolve: the state at the last output time and what continues from
+      /// it (docs/stability.md, "Interruption and resume").
+      double                 t            = 0;
+      unsigned int           n_observed   = 0; ///< output times done, t0 included
+      double                 initial_mass = 0;
+      dealii::Vector<double> y;
+      bool                   interrupted = false;
     };
+
+    nlohmann::json
+    statistics_json(const TimeIntegrationStatistics &s)
+    {
+      return {{"steps", s.n_steps},
+              {"rhs_evaluations", s.n_rhs_evaluations},
+              {"linear_solves", s.n_linear_solves},
+              {"factorizations", s.n_factorizations},
+              {"krylov_iterations", s.n_krylov_iterations},
+              {"wall_time_s", s.wall_time_s},
+              {"next_step", s.next_step},
+              {"factorized_gamma", s.factorized_gamma}};
+    }
+
+    TimeIntegrationStatistics
+    statistics_from_json(const nlohmann::json &j)
+    {
+      TimeIntegrationStatistics s;
+      s.n_steps             = j.at("steps");
+      s.n_rhs_evaluations   = j.at("rhs_evaluations");
+      s.n_linear_solves     = j.at("linear_solves");
+      s.n_factorizations    = j.at("factorizations");
+      s.n_krylov_iterations = j.at("krylov_iterations");
+      s.wall_time_s         = j.at("wall_time_s");
+      s.next_step           = j.at("next_step");
+      s.factorized_gamma    = j.at("factorized_gamma");
+      return s;
+    }
+
+    /// The evolve checkpoint: everything at the last output time (JSON
+    /// doubles round-trip exactly).
+    nlohmann::json
+    evolve_state(const Outcome &o)
+    {
+      return {{"t", o.t},
+              {"n_observed", o.n_observed},
+              {"initial_mass", o.initial_mass},
+              {"max_mass_drift", o.max_mass_drift},
+              {"statistics", statistics_json(o.stats)},
+              {"timeseries", o.timeseries},
+              {"snapshots", o.snapshots},
+              {"y", std::vector<double>(o.y.begin(), o.y.end())}};
+    }
 
     void
     announce(const RunRecord           &record,
@@ -138,7 +190,13 @@ namespace granbath::tasks
     {
       Outcome         outcome;
       const Stopwatch stopwatch;
-      const auto      h     = problem.stationary_solution();
+      const auto      h = [&]
+      {
+        const Heartbeat progress(record.progress(),
+                                 "stationary solve, " +
+                                     std::to_string(problem.n_dofs()) + " dofs");
+        return problem.stationary_solution();
+      }();
       outcome.solve_seconds = stopwatch.seconds();
       outcome.last          = problem.diagnostics(h, 0.0);
       outcome.last.t        = std::numeric_limits<double>::infinity();
@@ -162,38 +220,76 @@ namespace granbath::tasks
       return times;
     }
 
+    /// Evolve from the initial condition, or from the checkpoint of an
+    /// interrupted run (--resume): the integrator restarts at output times
+    /// (fe/time_integrator.h), so the continued run takes the same steps.
+    /// A checkpoint is written at an output time when one is due; on an
+    /// interruption the outcome is the state at the last output time.
     Outcome
-    evolve_in_time(const RunRecord           &record,
+    evolve_in_time(RunRecord                 &record,
                    const Scene               &scene,
                    const FokkerPlanckProblem &problem)
     {
-      Outcome      outcome;
-      auto         h = problem.initial_condition();
-      Progress     progress(record.progress(), scene.time.end_time);
-      double       initial_mass = 0;
-      unsigned int index        = 0;
-      outcome.stats             = integrate_linear_system(
+      Outcome          outcome;
+      auto             h     = problem.initial_condition();
+      auto             times = output_times(scene.time);
+      IntegrationStart start;
+      if (const auto &r = record.resumed_state(); !r.is_null())
+      {
+        outcome.t              = r.at("t");
+        outcome.n_observed     = r.at("n_observed");
+        outcome.initial_mass   = r.at("initial_mass");
+        outcome.max_mass_drift = r.at("max_mass_drift");
+        outcome.stats          = statistics_from_json(r.at("statistics"));
+        outcome.timeseries     = r.at("timeseries").get<std::string>();
+        outcome.snapshots      = r.at("snapshots").get<std::vector<std::string>>();
+        const auto y           = r.at("y").get<std::vector<double>>();
+        AssertThrow(y.size() == h.size() && outcome.n_observed >= 1 &&
+                        outcome.n_observed - 1 <= times.size(),
+                    dealii::ExcMessage("the checkpoint does not fit this scene's "
+                                       "mesh; run the scene afresh"));
+        std::copy(y.begin(), y.end(), h.begin());
+        times.erase(times.begin(), times.begin() + (outcome.n_observed - 1));
+        outcome.last        = problem.diagnostics(h, outcome.t);
+        outcome.y           = h;
+        start.statistics    = outcome.stats;
+        start.observe_start = false;
+      }
+      Progress   progress(record.progress(), scene.time.end_time);
+      const auto stats = integrate_linear_system(
           problem.mass_matrix(),
           problem.discrete_operator(),
           problem.time_settings(scene.time),
           problem.dof_weights(),
-          0.0,
-          output_times(scene.time),
+          outcome.t,
+          times,
           h,
           [&](const double                     t,
               const dealii::Vector<double>    &y,
               const TimeIntegrationStatistics &s)
           {
             outcome.last = problem.diagnostics(y, t);
-            if (index++ == 0)
-              initial_mass = outcome.last.mass;
+            if (outcome.n_observed++ == 0)
+              outcome.initial_mass = outcome.last.mass;
             outcome.max_mass_drift =
                 std::max(outcome.max_mass_drift,
-                         std::abs(outcome.last.mass - initial_mass) / initial_mass);
+                         std::abs(outcome.last.mass - outcome.initial_mass) /
+                             outcome.initial_mass);
             outcome.timeseries += csv_row(outcome.last, t);
             snapshot(record, scene, problem, y, outcome);
+            outcome.t     = t;
+            outcome.y     = y;
+            outcome.stats = s;
+            if (record.checkpoint_due())
+              record.checkpoint(evolve_state(outcome));
             progress.update(t, s.n_steps);
-          });
+          },
+          start);
+      outcome.interrupted = stats.interrupted;
+      if (!stats.interrupted)
+        outcome.stats = stats;
+      else // the counts at the last output time, as the checkpoint has them
+        outcome.stats.wall_time_s = stats.wall_time_s;
       return outcome;
     }
 
@@ -275,6 +371,7 @@ namespace granbath::tasks
       summary["assembly_time_s"]              = problem.assembly_time_s();
       summary["matrix_entries"]               = problem.n_matrix_entries();
       summary["matrix_entries_pruned"]        = problem.n_pruned_matrix_entries();
+      summary["memory_estimate_bytes"]        = problem.memory_estimate().bytes;
       summary["coefficient_time_s"]           = problem.coefficient_time_s();
       summary["stationary_solve_time_s"]      = outcome.solve_seconds;
       summary["boundary_probability"]         = last.boundary_probability;
@@ -297,6 +394,8 @@ namespace granbath::tasks
     nlohmann::json
     run(const Scene &scene, const RunOptions &options, const bool stationary)
     {
+      if (!stationary)
+        install_interrupt_handlers();
       RunRecord record(scene, options);
       Scene     fe_scene = scene;
       fe_scene.progress  = record.progress();
@@ -304,6 +403,14 @@ namespace granbath::tasks
       announce(record, scene, problem);
       const Outcome outcome = stationary ? solve_stationary(record, scene, problem)
                                          : evolve_in_time(record, scene, problem);
+      if (outcome.interrupted)
+      {
+        // What is complete: the state and the timeseries at the last output
+        // time (t_end in the summary says which).
+        add_results(record.summary(), scene, problem, outcome);
+        record.add_file("timeseries.csv", outcome.timeseries);
+        record.finish_interrupted(evolve_state(outcome));
+      }
       check_domain(record, scene, problem, outcome.last);
       add_results(record.summary(), scene, problem, outcome);
       record.add_file("timeseries.csv", outcome.timeseries);

@@ -4,6 +4,7 @@
 #include <app/monte_carlo_scene.h>
 #include <app/tasks/tasks.h>
 #include <fe/effect_registry.h>
+#include <kernels/interrupt.h>
 
 #include <iomanip>
 #include <iostream>
@@ -58,14 +59,18 @@ namespace granbath::tasks
     {
       // Settings first: a bad value must fail before anything is created.
       monte_carlo::Settings settings = monte_carlo_settings(scene);
-      RunRecord             record(scene, options);
+      install_interrupt_handlers();
+      RunRecord record(scene, options);
       settings.progress = record.progress();
+      set_checkpoints(record, scene, settings);
       announce(record, scene, settings);
       const monte_carlo::Result result = run_scene_monte_carlo(scene, settings);
       record.summary().update(monte_carlo_summary(scene, result));
       monte_carlo::write_autocorrelation_csv(result,
                                              record.path("autocorrelation.csv"));
       monte_carlo::write_histogram_csv(result, record.path("histogram.csv"));
+      if (!result.complete) // the batches done, with their error bars
+        record.finish_interrupted({{"batches", result.batches_state}});
       const auto summary = record.finish();
       report(record, scene, result);
       return summary;

@@ -476,7 +476,8 @@ namespace granbath::tasks
       try
       {
         nlohmann::json j = nlohmann::json::parse(summary);
-        if (j.is_object() && j.value("task", "") == task)
+        // An interrupted point wrote a summary flagged incomplete.
+        if (j.is_object() && j.value("task", "") == task && j.value("complete", true))
           return j;
       }
       catch (const nlohmann::json::exception &)
@@ -532,14 +533,26 @@ namespace granbath::tasks
         row.resumed  = summary.has_value();
         if (!summary)
         {
-          // A stale summary.json must not mark a half-rewritten point complete.
-          fs::remove_all(directory);
+          // An interrupted point with a checkpoint of the same parameters
+          // continues from it; anything else is recomputed (a stale
+          // summary.json must not mark a half-rewritten point complete).
+          bool resume = false;
+          try
+          {
+            resume = read_checkpoint(directory.string())["parameters"] == text.str();
+          }
+          catch (const std::exception &)
+          {
+          }
+          if (!resume)
+            fs::remove_all(directory);
           Scene point_scene = parse_scene(prm);
           point_scene.file  = scene.file;
           for (const auto &w : point_scene.warnings)
             std::cerr << "granbath: warning: " << point.directory << ": " << w << "\n";
           RunOptions point_options       = options;
           point_options.output_directory = directory.string();
+          point_options.resume           = resume;
           run_scene(point_scene, point_options);
           summary = complete_summary(directory, text.str(), sweep.base_task);
           AssertThrow(summary,
@@ -548,6 +561,10 @@ namespace granbath::tasks
         }
         flatten(*summary, "", row.values);
         row.status = "ok";
+      }
+      catch (const RunInterrupted &)
+      {
+        throw; // the sweep stops; a rerun resumes the point
       }
       catch (const std::exception &e)
       {
@@ -737,7 +754,19 @@ namespace granbath::tasks
       std::string      first_failure;
       for (const auto &point : points)
       {
-        rows.push_back(run_point(scene, sweep, point, record, options));
+        try
+        {
+          rows.push_back(run_point(scene, sweep, point, record, options));
+        }
+        catch (const RunInterrupted &e)
+        {
+          throw RunInterrupted(
+              "sweep interrupted by a signal in point " + point.directory +
+                  " (its complete part and checkpoint are kept; the complete points "
+                  "too); run the sweep's scene again to continue: complete points are "
+                  "not recomputed and the interrupted one resumes",
+              e.signal);
+        }
         const Row  &row = rows.back();
         std::string what;
         for (std::size_t k = 0; k < point.values.size(); ++k)

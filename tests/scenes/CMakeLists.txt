@@ -39,3 +39,26 @@ foreach(case_scene IN ITEMS equals:alpha_stationary equals:mc_outer failing:fail
                    ${CMAKE_CURRENT_SOURCE_DIR}/sweep/${scene}.prm)
   set_tests_properties(sweep/${case}_${scene} PROPERTIES LABELS sweep TIMEOUT 300)
 endforeach()
+
+# Interruption and resume (interrupt_test.py): SIGINT/SIGTERM mid-run gives the
+# partial outputs flagged incomplete and exit 128 + signal; --resume ends
+# bitwise equal to an uninterrupted run; timer checkpoints survive SIGKILL.
+foreach(case_scene_signal IN ITEMS signal:evolve_M100:INT signal:monte_carlo_M100:TERM
+                                   signal:compare_M100:INT checkpoint:evolve_M100:KILL
+                                   checkpoint:monte_carlo_M100:KILL)
+  string(REPLACE ":" ";" parts ${case_scene_signal})
+  list(GET parts 0 case)
+  list(GET parts 1 scene)
+  list(GET parts 2 signal)
+  add_test(NAME interrupt/${case}_${scene}
+           COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/interrupt_test.py
+                   $<TARGET_FILE:granbath> ${case}
+                   ${CMAKE_CURRENT_SOURCE_DIR}/interrupt/${scene}.prm ${signal})
+  set_tests_properties(interrupt/${case}_${scene} PROPERTIES LABELS interrupt TIMEOUT 900)
+endforeach()
+
+# Resource guards stop before allocating: seconds, where the run would take
+# minutes and swap (docs/stability.md, "Resource guards").
+set_tests_properties(scene/bad_memory_fine_mesh scene/bad_memory_budget
+                     scene/bad_memory_jump_kernel scene/bad_memory_monte_carlo
+                     PROPERTIES TIMEOUT 30)

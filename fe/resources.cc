@@ -1,0 +1,67 @@
+#include "resources.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace granbath
+{
+  namespace
+  {
+    /// Fill of a sparse LU of a 2D FE matrix per n log2(n) (2p+1): measured,
+    /// docs/stability.md ("Resource guards").
+    constexpr double lu_fill_constant        = 1.0;
+    constexpr double bytes_per_pattern_entry = 34;
+    constexpr double bytes_per_lu_entry      = 12;
+    constexpr double vectors                 = 40;
+  } // namespace
+
+  std::string
+  format_bytes(const double bytes)
+  {
+    char text[64];
+    if (bytes >= 1e9)
+      std::snprintf(text, sizeof text, "%.3g GB", bytes / 1e9);
+    else
+      std::snprintf(text, sizeof text, "%.3g MB", bytes / 1e6);
+    return text;
+  }
+
+  MemoryEstimate
+  estimate_fe_memory(const double       n_x,
+                     const double       n_y,
+                     const unsigned int degree,
+                     const double       coupled_fraction)
+  {
+    MemoryEstimate e;
+    const double   p   = degree;
+    e.n_cells          = n_x * n_y;
+    e.n_dofs           = (p * n_x + 1) * (p * n_y + 1);
+    e.local_entries    = e.n_dofs * (2 * p + 1) * (2 * p + 1);
+    e.operator_entries = std::max(
+        e.local_entries, std::min(1.0, coupled_fraction) * e.n_dofs * e.n_dofs);
+    e.factor_entries =
+        lu_fill_constant * e.n_dofs * std::log2(std::max(2.0, e.n_dofs)) * (2 * p + 1);
+    e.bytes = bytes_per_pattern_entry * e.operator_entries +
+              2 * bytes_per_lu_entry * e.factor_entries + 8 * vectors * e.n_dofs;
+    return e;
+  }
+
+  std::string
+  MemoryEstimate::description() const
+  {
+    char text[256];
+    std::snprintf(text,
+                  sizeof text,
+                  "%.3g dofs on %.3g cells, %.3g matrix entries (%s), sparse LU ~%.3g "
+                  "entries (%s): %s in all",
+                  n_dofs,
+                  n_cells,
+                  operator_entries,
+                  format_bytes(bytes_per_pattern_entry * operator_entries).c_str(),
+                  factor_entries,
+                  format_bytes(2 * bytes_per_lu_entry * factor_entries).c_str(),
+                  format_bytes(bytes).c_str());
+    return text;
+  }
+} // namespace granbath

@@ -1,0 +1,209 @@
+#!/usr/bin/python3
+"""Interruption and resume (docs/stability.md, "Interruption and resume"), one
+ctest test per case:
+
+  signal SCENE SIG   run SCENE once uninterrupted (the reference); run it again
+                     and send SIG (INT or TERM) mid-run: exit status 128 + SIG,
+                     one line on stderr naming --resume, summary.json with
+                     "complete": false and the signal, the partial outputs (evolve:
+                     timeseries.csv equal, bytewise, to the reference's first
+                     rows, one per output time reached; monte-carlo: the batches
+                     done, 0 < batches_done < batches, with finite error bars;
+                     compare: the Monte Carlo or the rows done) and checkpoint.json.
+                     Then granbath --resume DIR: exit 0, checkpoint.json gone,
+                     every data file bytewise equal to the reference's and
+                     summary.json equal in every value but wall times. Resuming
+                     again is a one-line error (complete run), exit 1, and so is
+                     resuming a directory that holds no run.
+  checkpoint SCENE   the same with Output/Checkpoint interval = 0.01 minutes and
+                     SIGKILL (no chance to write anything at the end): the timer
+                     checkpoints alone let --resume end equal to the reference.
+
+The signal is sent after a delay that is a fraction of the reference's wall
+time; if the run ends before it, or is stopped before anything is complete,
+the delay is adjusted and the case retried (a few times), so a loaded machine
+changes only how often it retries.
+
+Usage: interrupt_test.py GRANBATH CASE SCENE [SIG]
+"""
+import csv
+import json
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+TIMING = re.compile(r"(time_s|seconds|per_second)$")
+
+
+def fail(message):
+    print("FAIL: " + message)
+    sys.exit(1)
+
+
+def strip_timings(node):
+    if isinstance(node, dict):
+        return {k: strip_timings(v) for k, v in node.items() if not TIMING.search(k)}
+    if isinstance(node, list):
+        return [strip_timings(v) for v in node]
+    return node
+
+
+def data_files(directory):
+    """Every file of a run but summary.json (compared without timings)."""
+    return sorted(f for f in os.listdir(directory)
+                  if f != "summary.json" and not f.endswith(".tmp"))
+
+
+def read(path):
+    with open(path, "rb") as f:
+        return f.read()
+
+
+def summary(directory):
+    with open(os.path.join(directory, "summary.json")) as f:
+        return json.load(f)
+
+
+def scene_with(scene, extra, directory):
+    """SCENE with extra lines, in \\p directory (includes resolved absolutely)."""
+    text = open(scene).read()
+    base = os.path.dirname(os.path.abspath(scene))
+    text = re.sub(r"^include\s+(\S+)",
+                  lambda m: "include " + os.path.normpath(os.path.join(base, m.group(1))),
+                  text, flags=re.M)
+    path = os.path.join(directory, "scene.prm")
+    with open(path, "w") as f:
+        f.write(text + extra)
+    return path
+
+
+def progress_made(task, out):
+    """Whether an interrupted run in \\p out had completed anything."""
+    s = summary(out)
+    if task == "evolve":
+        rows = read(os.path.join(out, "timeseries.csv")).decode().splitlines()
+        return len(rows) >= 3  # header, t = 0 and at least one output time
+    mc = s if task == "monte-carlo" else s["monte_carlo"]
+    return mc["batches_done"] >= 2
+
+
+def check_partial(task, out, reference, sig):
+    s = summary(out)
+    if s.get("complete") is not False or s.get("interrupted") != sig:
+        fail(f"partial summary.json: complete = {s.get('complete')}, "
+             f"interrupted = {s.get('interrupted')} (want false, {sig})")
+    if not os.path.exists(os.path.join(out, "checkpoint.json")):
+        fail("no checkpoint.json after the interruption")
+    if task == "evolve":
+        part = read(os.path.join(out, "timeseries.csv")).decode().splitlines()
+        full = read(os.path.join(reference, "timeseries.csv")).decode().splitlines()
+        if not 2 <= len(part) < len(full) or full[:len(part)] != part:
+            fail(f"partial timeseries.csv ({len(part)} lines) is not the first rows of "
+                 f"the uninterrupted one ({len(full)} lines)")
+        t_last = float(part[-1].split(",")[0])
+        if s["t_end"] != t_last:
+            fail(f"partial summary t_end = {s['t_end']}, last timeseries row t = {t_last}")
+        return f"{len(part) - 2} of {len(full) - 2} output times"
+    mc = s if task == "monte-carlo" else s["monte_carlo"]
+    n, total = mc["batches_done"], mc["batches"]
+    if not 0 <= n <= total:
+        fail(f"batches_done = {n} of {total}")
+    if task == "monte-carlo":
+        if not 0 < n < total:
+            fail(f"batches_done = {n} of {total}: not a partial Monte Carlo")
+        if n >= 2 and not (mc["T_tr_stderr"] > 0 and abs(mc["T_tr"] - s["theory"]["T_tr"])
+                           < 5 * mc["T_tr_stderr"]):
+            fail(f"partial T_tr = {mc['T_tr']} +- {mc['T_tr_stderr']} against "
+                 f"{s['theory']['T_tr']}")
+        return f"{n} of {total} batches"
+    rows = s.get("comparison", {}).get("models", [])
+    return f"{n} of {total} batches, rows {rows}"
+
+
+def main():
+    granbath, case, scene = sys.argv[1:4]
+    sig_name = sys.argv[4] if len(sys.argv) > 4 else "INT"
+    sig = {"INT": signal.SIGINT, "TERM": signal.SIGTERM, "KILL": signal.SIGKILL}[sig_name]
+    with tempfile.TemporaryDirectory() as tmp:
+        task = re.search(r"^set Task\s*=\s*(\S+)", open(scene).read(), re.M).group(1)
+        if case == "checkpoint":
+            scene = scene_with(scene, "\nsubsection Output\n  set Checkpoint interval "
+                               "= 0.01\nend\n", tmp)
+        reference = os.path.join(tmp, "reference")
+        start = time.time()
+        r = subprocess.run([granbath, scene, "--output", reference],
+                           capture_output=True, text=True)
+        wall = time.time() - start
+        if r.returncode != 0:
+            fail(f"uninterrupted run exit {r.returncode}: {r.stderr}")
+        if os.path.exists(os.path.join(reference, "checkpoint.json")):
+            fail("a complete run left checkpoint.json behind")
+        print(f"uninterrupted: {wall:.2f} s")
+
+        out = os.path.join(tmp, "interrupted")
+        fraction = 0.5
+        for attempt in range(6):
+            shutil.rmtree(out, ignore_errors=True)
+            p = subprocess.Popen([granbath, scene, "--output", out],
+                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+            time.sleep(fraction * wall)
+            p.send_signal(signal.SIGKILL if case == "checkpoint" else sig)
+            stdout, stderr = p.communicate()
+            if p.returncode == 0:  # finished before the signal
+                fraction *= 0.6
+                continue
+            if case == "checkpoint":
+                if p.returncode != -signal.SIGKILL:
+                    fail(f"exit {p.returncode} after SIGKILL")
+                if os.path.exists(os.path.join(out, "checkpoint.json")):
+                    break
+                fraction = min(0.9, fraction * 1.4)
+                continue
+            if p.returncode != 128 + sig:
+                fail(f"exit status {p.returncode} after SIG{sig_name}, want {128 + sig}: "
+                     f"{stderr}")
+            lines = [l for l in stderr.splitlines() if l.strip()]
+            if len(lines) != 1 or "--resume " + out not in lines[0]:
+                fail(f"want one line on stderr naming --resume {out}, got: {stderr!r}")
+            if progress_made(task, out):
+                print(f"attempt {attempt + 1}: signal after {fraction * wall:.2f} s: "
+                      + check_partial(task, out, reference, "SIG" + sig_name))
+                break
+            fraction = min(0.9, fraction * 1.4)
+        else:
+            fail("could not interrupt the run mid-way in 6 attempts")
+
+        r = subprocess.run([granbath, "--resume", out], capture_output=True, text=True)
+        if r.returncode != 0:
+            fail(f"--resume exit {r.returncode}: {r.stderr}")
+        if os.path.exists(os.path.join(out, "checkpoint.json")):
+            fail("the resumed run left checkpoint.json behind")
+        if data_files(out) != data_files(reference):
+            fail(f"files {data_files(out)} != {data_files(reference)}")
+        for f in data_files(reference):
+            if read(os.path.join(out, f)) != read(os.path.join(reference, f)):
+                fail(f"{f} differs from the uninterrupted run's")
+        a, b = strip_timings(summary(out)), strip_timings(summary(reference))
+        if a != b:
+            diff = [k for k in set(a) | set(b) if a.get(k) != b.get(k)]
+            fail(f"summary.json differs from the uninterrupted run's in {diff}")
+        print(f"resumed: {len(data_files(out))} files and summary.json equal")
+
+        for directory, pattern in ((out, "complete"), (tmp, "no checkpoint.json")):
+            r = subprocess.run([granbath, "--resume", directory], capture_output=True,
+                               text=True)
+            lines = [l for l in r.stderr.splitlines() if l.strip()]
+            if r.returncode != 1 or len(lines) != 1 or pattern not in lines[0]:
+                fail(f"--resume {directory}: exit {r.returncode}, {r.stderr!r}; want "
+                     f"one line with '{pattern}', exit 1")
+        print("resuming a complete run or a foreign directory: one-line errors")
+    print("PASS")
+
+
+if __name__ == "__main__":
+    main()
