@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <condition_variable>
 #include <iostream>
 #include <mutex>
 #include <stdexcept>
@@ -405,10 +406,12 @@ namespace granbath
     std::atomic<std::size_t>   next{0};
     std::atomic<unsigned long> evaluations{0};
     std::mutex                 add_mutex;
-    const bool                 tty      = isatty(STDERR_FILENO);
-    const double               interval = tty ? 1.0 : 5.0;
-    double                     reported = 0;
-    bool                       printed  = false;
+    std::condition_variable    added;
+    std::size_t                next_to_add = 0; ///< guarded by add_mutex
+    const bool                 tty         = isatty(STDERR_FILENO);
+    const double               interval    = tty ? 1.0 : 5.0;
+    double                     reported    = 0;
+    bool                       printed     = false;
     // Called by the main thread only, between its source cells.
     const auto report = [&]()
     {
@@ -490,9 +493,15 @@ namespace granbath
                   local(r, j) += g[r] * Jw * phi_source[j];
           }
         {
-          const std::lock_guard<std::mutex> lock(add_mutex);
+          // Added in source-cell order, whichever thread finished first: an
+          // entry's sum of contributions is then the same in every run
+          // (bitwise equal resumed runs, docs/stability.md).
+          std::unique_lock<std::mutex> lock(add_mutex);
+          added.wait(lock, [&] { return next_to_add == c; });
           K.add(rows, source, local);
+          ++next_to_add;
         }
+        added.notify_all();
         for (const auto i : rows)
           row_of[i] = -1;
         if (reporter)
