@@ -414,14 +414,12 @@ namespace granbath
             "speeds').");
         prm.declare_entry(
             "Core thermal speeds",
-            "6",
+            "5",
             Double(0),
             "Automatic core: covers this many thermal speeds of the "
             "stationary and initial distributions; cells grow by 'Grading' "
             "outside it. A value >= 'Number of thermal speeds' gives a "
-            "uniform mesh. 6 keeps a Gaussian density's undershoot in the "
-            "graded cells below 1e-8 of its peak (5 gave 5e-8: "
-            "docs/stability.md).");
+            "uniform mesh.");
         prm.declare_entry("Grading",
                           "1.3",
                           Double(1, 3),

@@ -39,15 +39,17 @@ namespace granbath::tasks
       if (std::isnan(x))
         return "";
       std::ostringstream s;
-      s << std::setprecision(16) << x;
+      s << std::setprecision(17) << x;
       return s.str();
     }
 
     std::string
     csv_row(const Diagnostics &d, const double t_scaled)
     {
+      // 17 digits: every double round-trips (the interrupted run's t_end in
+      // summary.json equals the last row's t).
       std::ostringstream s;
-      s << std::setprecision(16) << d.t << ',' << t_scaled << ',' << d.mass << ','
+      s << std::setprecision(17) << d.t << ',' << t_scaled << ',' << d.mass << ','
         << d.mean_velocity[0] << ',' << d.mean_velocity[1] << ',' << d.T_tr << ','
         << d.a2 << ',' << d.min_P << ',' << d.negative_mass << ',' << d.L1_stationary
         << ',' << d.L2_stationary << ',' << field(d.L1_exact) << ','
