@@ -352,7 +352,12 @@ namespace granbath
                                        y_view,
                                        &t_reached,
                                        ARK_NORMAL);
-      if (status < 0 && interrupt_requested())
+      // A segment during which the flag was set is discarded whatever ARKODE
+      // returned: a callback's -1 may have been taken as a recoverable
+      // failure and the step retried, so the state would no longer be the
+      // uninterrupted run's (interrupt/signal_evolve_M100 caught a row at
+      // 1e-4 off). The run stops at the last output time.
+      if (interrupt_requested())
       {
         stats.interrupted = true;
         stats.wall_time_s = wall_before + stopwatch.seconds();

@@ -670,6 +670,15 @@ namespace granbath::tasks
                                                               stationary,
                                                               times,
                                                               {true, true}));
+        if (!stationary && interrupt_requested())
+        {
+          // Interrupted during the error estimate: the evolution itself is
+          // complete and its checkpoint holds every output time, so --resume
+          // integrates nothing and estimates again.
+          add_results(record.summary(), *fe_scene, *problem, outcome);
+          record.add_file("timeseries.csv", outcome.timeseries);
+          record.finish_interrupted(evolve_state(outcome));
+        }
         if (!targeted)
           break;
         const double M = scene.physics.intruder_mass;

@@ -72,7 +72,8 @@ endforeach()
 # partial outputs flagged incomplete and exit 128 + signal; --resume ends
 # bitwise equal to an uninterrupted run; timer checkpoints survive SIGKILL.
 foreach(case_scene_signal IN ITEMS signal:evolve_M100:INT signal:monte_carlo_M100:TERM
-                                   signal:compare_M100:INT checkpoint:evolve_M100:KILL
+                                   signal:compare_M100:INT signal:evolve_M100_estimate:INT
+                                   checkpoint:evolve_M100:KILL
                                    checkpoint:monte_carlo_M100:KILL)
   string(REPLACE ":" ";" parts ${case_scene_signal})
   list(GET parts 0 case)

@@ -7,7 +7,8 @@ ctest test per case:
                      one line on stderr naming --resume, summary.json with
                      "complete": false and the signal, the partial outputs (evolve:
                      timeseries.csv equal, bytewise, to the reference's first
-                     rows, one per output time reached; monte-carlo: the batches
+                     rows, one per output time reached (all of them when the
+                     signal came during the error estimate); monte-carlo: the batches
                      done, 0 < batches_done < batches, with finite error bars;
                      compare: the Monte Carlo or the rows done) and checkpoint.json.
                      Then granbath --resume DIR: exit 0, checkpoint.json gone,
@@ -102,13 +103,20 @@ def check_partial(task, out, reference, sig):
     if task == "evolve":
         part = read(os.path.join(out, "timeseries.csv")).decode().splitlines()
         full = read(os.path.join(reference, "timeseries.csv")).decode().splitlines()
-        if not 2 <= len(part) < len(full) or full[:len(part)] != part:
+        # All rows: the signal came during the error estimate, after the last
+        # output time (the resume then estimates again).
+        if not 2 <= len(part) <= len(full) or full[:len(part)] != part:
+            first = next((i for i, (a, b) in enumerate(zip(part, full)) if a != b), None)
+            where = ("" if first is None else
+                     f"; line {first + 1} differs:\n  partial   {part[first]}\n"
+                     f"  reference {full[first]}")
             fail(f"partial timeseries.csv ({len(part)} lines) is not the first rows of "
-                 f"the uninterrupted one ({len(full)} lines)")
+                 f"the uninterrupted one ({len(full)} lines){where}")
         t_last = float(part[-1].split(",")[0])
         if s["t_end"] != t_last:
             fail(f"partial summary t_end = {s['t_end']}, last timeseries row t = {t_last}")
-        return f"{len(part) - 2} of {len(full) - 2} output times"
+        return (f"{len(part) - 2} of {len(full) - 2} output times"
+                + (" (in the error estimate)" if len(part) == len(full) else ""))
     mc = s if task == "monte-carlo" else s["monte_carlo"]
     n, total = mc["batches_done"], mc["batches"]
     if not 0 <= n <= total:
