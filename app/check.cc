@@ -142,6 +142,7 @@ namespace granbath
                                                        "sweep/n_ok",
                                                        "sweep/n_failed",
                                                        "sweep/n_not_recomputed",
+                                                       "sweep/mpi_ranks",
                                                        "sweep/points/*/*",
                                                        "sweep/points/*/*/*",
                                                        "wall_time_s"};
@@ -181,7 +182,7 @@ namespace granbath
       patterns = {"theory/*", "physics/*", "theory/*/*", "physics/*/*"};
       std::vector<std::string> mc;
       numeric_leaves(monte_carlo::summary_json(monte_carlo::Result{}), "", mc);
-      mc.insert(mc.end(), {"gamma_g", "gamma_g_stderr", "wall_time_s"});
+      mc.insert(mc.end(), {"gamma_g", "gamma_g_stderr", "wall_time_s", "mpi_ranks"});
       if (task == "evolve" || task == "stationary")
         patterns.insert(patterns.end(), fe_quantities.begin(), fe_quantities.end());
       else if (task == "monte-carlo")

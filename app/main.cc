@@ -14,6 +14,7 @@
 // complete and a checkpoint, and exits with 128 + signal (130, 143).
 
 #include <app/check.h>
+#include <app/parallel.h>
 #include <app/run.h>
 #include <app/scene.h>
 #include <app/task_registry.h>
@@ -102,6 +103,32 @@ main(int argc, char **argv)
       return usage(std::cerr, 2);
   }
 
+  // MPI when mpirun started us (app/parallel.h); rank 0 writes and talks.
+  const granbath::Parallel parallel;
+  const bool               root    = granbath::rank() == 0;
+  bool                     running = false; // past the checks every rank shares
+  // An error in the run on one rank may leave the others waiting in a
+  // collective call: stop them all.
+  const auto exit_status = [&](const int status)
+  {
+    if (running && status != 0 && granbath::n_ranks() > 1)
+      granbath::abort_all(status);
+    return status;
+  };
+  // Each rank reads the same scene, so the errors before the run are the
+  // same on every rank: rank 0 alone says them; errors in the run say which
+  // rank.
+  const auto error_stream = [&]() -> std::ostream &
+  {
+    static std::ostringstream discard;
+    if (root)
+      return std::cerr;
+    if (!running)
+      return discard;
+    std::cerr << "[rank " << granbath::rank() << "] ";
+    return std::cerr;
+  };
+
   dealii::ParameterHandler prm;
   granbath::declare_scene_parameters(prm);
   if (print)
@@ -128,8 +155,9 @@ main(int argc, char **argv)
     }
     granbath::Scene scene = granbath::read_scene(prm, read_from);
     scene.file            = scene_file;
-    for (const auto &w : scene.warnings)
-      std::cerr << "granbath: warning: " << w << "\n";
+    if (root)
+      for (const auto &w : scene.warnings)
+        std::cerr << "granbath: warning: " << w << "\n";
     if (validate)
     {
       std::cout << "granbath: " << scene_file << " is valid; effects:";
@@ -153,8 +181,11 @@ main(int argc, char **argv)
     granbath::RunOptions options;
     options.output_directory = resume.empty() ? output : resume;
     options.resume           = !resume.empty();
+    options.distributed      = granbath::n_ranks() > 1;
+    options.writer           = root;
+    running                  = true;
     const auto summary       = granbath::run_scene(scene, options);
-    if (check || record)
+    if ((check || record) && root)
     {
       const auto results = granbath::evaluate_expectations(scene.expectations, summary);
       if (record)
@@ -172,25 +203,28 @@ main(int argc, char **argv)
   }
   catch (const granbath::RunInterrupted &e)
   {
-    std::cerr << "granbath: " << e.what() << "\n";
-    return 128 + e.signal;
+    if (root)
+      std::cerr << "granbath: " << e.what() << "\n";
+    return exit_status(128 + e.signal);
   }
   catch (const granbath::RunIncomplete &e)
   {
-    std::cerr << "granbath: " << e.what() << "\n";
+    if (root)
+      std::cerr << "granbath: " << e.what() << "\n";
     return granbath::run_incomplete_exit_status;
   }
   catch (const std::exception &e)
   {
-    std::cerr << "granbath: error in " << (scene_file.empty() ? resume : scene_file)
-              << ": " << granbath::user_message(e) << "\n";
-    return 1;
+    error_stream() << "granbath: error in "
+                   << (scene_file.empty() ? resume : scene_file) << ": "
+                   << granbath::user_message(e) << "\n";
+    return exit_status(1);
   }
   catch (...)
   {
-    std::cerr << "granbath: error in " << scene_file
-              << ": an unknown exception stopped the run\n";
-    return 1;
+    error_stream() << "granbath: error in " << scene_file
+                   << ": an unknown exception stopped the run\n";
+    return exit_status(1);
   }
   return 0;
 }

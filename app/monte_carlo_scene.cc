@@ -1,11 +1,13 @@
 #include "monte_carlo_scene.h"
 
+#include <app/parallel.h>
 #include <app/run.h>
 #include <fe/effect_registry.h>
 #include <fe/resources.h>
 
 #include <deal.II/base/exceptions.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -13,6 +15,7 @@
 #include <iostream>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 namespace granbath
 {
@@ -49,7 +52,8 @@ namespace granbath
       prm.declare_entry("Threads",
                         "0",
                         Integer(0, 1024),
-                        "Worker threads; 0 = all cores. Results are bitwise "
+                        "Worker threads; 0 = all cores (shared among the MPI ranks on "
+                        "a machine). Results are bitwise "
                         "identical for any number.");
       prm.declare_entry("Burn-in relaxation times",
                         "10",
@@ -110,14 +114,17 @@ namespace granbath
 
     monte_carlo::Settings s;
     prm.enter_subsection("Monte Carlo");
-    s.n_walkers                    = prm.get_integer("Walkers");
-    s.seed                         = prm.get_integer("Seed");
-    const std::string engine       = prm.get("Random engine");
-    s.random_engine                = engine == "ars" ? monte_carlo::RandomEngine::ars
-                                     : engine == "philox" ? monte_carlo::RandomEngine::philox
-                                     : engine == "mt19937" ? monte_carlo::RandomEngine::mt19937
-                                                           : monte_carlo::RandomEngine::automatic;
-    s.n_threads                    = prm.get_integer("Threads");
+    s.n_walkers              = prm.get_integer("Walkers");
+    s.seed                   = prm.get_integer("Seed");
+    const std::string engine = prm.get("Random engine");
+    s.random_engine          = engine == "ars"       ? monte_carlo::RandomEngine::ars
+                               : engine == "philox"  ? monte_carlo::RandomEngine::philox
+                               : engine == "mt19937" ? monte_carlo::RandomEngine::mt19937
+                                                     : monte_carlo::RandomEngine::automatic;
+    s.n_threads              = prm.get_integer("Threads");
+    // All cores, shared among the MPI ranks on this machine (app/parallel.h).
+    if (s.n_threads == 0 && n_local_ranks() > 1)
+      s.n_threads = std::max(1u, std::thread::hardware_concurrency() / n_local_ranks());
     s.burn_in_relaxation_times     = prm.get_double("Burn-in relaxation times");
     s.measurement_relaxation_times = prm.get_double("Measurement relaxation times");
     const double interval          = prm.get_double("Sample interval");

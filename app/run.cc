@@ -1,6 +1,7 @@
 #include "run.h"
 
 #include <app/output.h>
+#include <app/parallel.h>
 #include <app/task_registry.h>
 #include <kernels/interrupt.h>
 #include <kernels/text.h>
@@ -137,8 +138,9 @@ namespace granbath
   }
 
   RunRecord::RunRecord(const Scene &scene_, const RunOptions &options)
-      : scene(scene_), quiet(options.quiet),
-        progress_enabled(scene_.output.progress && !options.quiet),
+      : scene(scene_), quiet(options.quiet || !options.writer),
+        progress_enabled(scene_.output.progress && !options.quiet && options.writer),
+        writer(options.writer),
         checkpoint_interval_s(60 * scene_.output.checkpoint_interval_minutes)
   {
     const bool from_command_line = !options.output_directory.empty();
@@ -149,15 +151,16 @@ namespace granbath
     namespace fs = std::filesystem;
     std::error_code ec;
     for (fs::path d = fs::absolute(output_directory, ec).lexically_normal();
-         !d.empty() && !fs::exists(d, ec);
+         writer && !d.empty() && !fs::exists(d, ec);
          d = d.parent_path())
     {
       created_directory = d.string();
       if (d == d.parent_path())
         break;
     }
-    prepare_output_directory(output_directory,
-                             from_command_line ? "--output" : "Output/Directory");
+    if (writer)
+      prepare_output_directory(output_directory,
+                               from_command_line ? "--output" : "Output/Directory");
     if (options.resume)
     {
       const nlohmann::json j = read_checkpoint(output_directory);
@@ -177,7 +180,7 @@ namespace granbath
 
   RunRecord::~RunRecord()
   {
-    if (finished || keep_on_failure)
+    if (finished || keep_on_failure || !writer)
       return;
     namespace fs = std::filesystem;
     std::error_code ec;
@@ -209,7 +212,8 @@ namespace granbath
   RunRecord::warn(const std::string &warning)
   {
     warnings.push_back(warning);
-    std::cerr << "granbath: warning: " << warning << "\n";
+    if (writer)
+      std::cerr << "granbath: warning: " << warning << "\n";
   }
 
   void
@@ -236,6 +240,8 @@ namespace granbath
   void
   RunRecord::checkpoint(const nlohmann::json &state)
   {
+    if (!writer)
+      return;
     const nlohmann::json j = {
         {"task", scene.task},
         {"scene_file", scene.file},
@@ -270,8 +276,9 @@ namespace granbath
     json["complete"] = true;
     write_outputs();
     std::error_code ec;
-    std::filesystem::remove(
-        std::filesystem::path(output_directory) / checkpoint_file_name, ec);
+    if (writer)
+      std::filesystem::remove(
+          std::filesystem::path(output_directory) / checkpoint_file_name, ec);
     return json;
   }
 
@@ -282,19 +289,36 @@ namespace granbath
     all.insert(all.end(), warnings.begin(), warnings.end());
     json["warnings"]    = all;
     json["wall_time_s"] = stopwatch.seconds();
+    finished            = true;
+    if (!writer)
+      return;
     for (const auto &f : files)
       write_file_atomically(path(f.first), f.second);
     std::ostringstream prm_text;
     scene.parameters->print_parameters(prm_text, dealii::ParameterHandler::ShortPRM);
     write_file_atomically(path("parameters.prm"), prm_text.str());
     write_file_atomically(path("summary.json"), json.dump(2) + "\n");
-    finished = true;
   }
 
   nlohmann::json
   run_scene(const Scene &scene, const RunOptions &options)
   {
-    return find_task(scene.task).run(scene, options);
+    const TaskEntry &task = find_task(scene.task);
+    if (!options.distributed || task.parallel)
+      return task.run(scene, options);
+    // A serial task: rank 0 runs it, the others wait for it (so that the
+    // launcher sees every rank end together).
+    nlohmann::json summary;
+    if (rank() == 0)
+    {
+      RunOptions serial  = options;
+      serial.distributed = false;
+      serial.writer      = true;
+      use_all_cores(); // the others sleep: the serial run's threads, bitwise
+      summary = task.run(scene, serial);
+    }
+    barrier();
+    return summary;
   }
 
   std::string

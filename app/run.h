@@ -24,6 +24,14 @@ namespace granbath
     /// Continue the interrupted run in output_directory from its
     /// checkpoint.json (granbath --resume DIR).
     bool resume = false;
+    /// Several processes run this scene together (app/parallel.h): a task
+    /// registered as parallel shares the work among them; any other runs on
+    /// rank 0 alone.
+    bool distributed = false;
+    /// This process writes the run's files and talks (rank 0 of a
+    /// distributed run, or a serial run). A record that does not write
+    /// computes paths but creates, prints and removes nothing.
+    bool writer = true;
   };
 
   /// The "theory" block of every summary.json: gas state and Langevin theory of
@@ -146,7 +154,7 @@ namespace granbath
 
     const Scene                                     &scene;
     std::string                                      output_directory;
-    bool                                             quiet, progress_enabled;
+    bool                                             quiet, progress_enabled, writer;
     nlohmann::json                                   json;
     std::vector<std::string>                         warnings;
     std::vector<std::pair<std::string, std::string>> files;

@@ -25,6 +25,9 @@ namespace granbath
     /// The task evolves from the initial condition (the automatic mesh must
     /// cover it; FeSettings::starts_from_initial_condition).
     bool starts_from_initial_condition = false;
+    /// The task shares its work among the ranks of a distributed run
+    /// (RunOptions::distributed, app/parallel.h); otherwise rank 0 runs it.
+    bool parallel = false;
     /// Declare the task's own subsections (at the top level); may be empty.
     std::function<void(dealii::ParameterHandler &)> declare_parameters;
     /// The top-level subsection that this task alone reads (e.g. Sweep), or

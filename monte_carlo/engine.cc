@@ -443,12 +443,16 @@ namespace granbath::monte_carlo
     class BatchStore
     {
     public:
+      /// \p skipped: the batches not to run here (those resumed and, in a
+      /// run shared among processes, the other parts'); \p resumed: those
+      /// complete from the start.
       BatchStore(std::vector<internal::BatchSums> &batch_sums,
+                 const std::vector<char>          &skipped,
                  const std::vector<char>          &resumed_batches)
-          : batches(batch_sums), resumed(resumed_batches), done(resumed_batches)
+          : batches(batch_sums), resumed(skipped), done(resumed_batches)
       {
       }
-      /// Whether batch b came from the interrupted run (fixed during a run).
+      /// Whether batch b is not run here (fixed during a run).
       bool
       resumed_batch(const std::size_t b) const
       {
@@ -1244,11 +1248,19 @@ namespace granbath::monte_carlo
         batches[b] = internal::batch_from_json(it.value());
         resumed[b] = 1;
       }
-    BatchStore store(batches, resumed);
+    if (settings.n_parts == 0 || settings.part >= settings.n_parts ||
+        (settings.n_parts > 1 && !settings.exchange))
+      fail("part " + std::to_string(settings.part) + " of " +
+           std::to_string(settings.n_parts) + " parts (with an exchange)");
+    std::vector<char> skipped = resumed;
+    for (std::size_t b = 0; b < batches.size(); ++b)
+      if (b % settings.n_parts != settings.part)
+        skipped[b] = 1;
+    BatchStore store(batches, skipped, resumed);
     Progress   progress;
     progress.total = settings.n_walkers * (plan.n_burn_in_chunks + plan.n_samples);
     for (std::size_t b = 0; b < batches.size(); ++b)
-      if (resumed[b])
+      if (skipped[b])
         progress.done += ((b + 1) * settings.n_walkers / batches.size() -
                           b * settings.n_walkers / batches.size()) *
                          (plan.n_burn_in_chunks + plan.n_samples);
@@ -1257,9 +1269,21 @@ namespace granbath::monte_carlo
         engine, m, plan, moments, settings, store, batches.size(), n_threads, progress);
     r.wall_seconds = stopwatch.seconds();
 
-    // The analysis of the completed batches (all of them unless interrupted).
-    const std::vector<char> completed = store.completed();
-    r.batches_state                   = store.state();
+    // The analysis of the completed batches (all of them unless interrupted),
+    // of every part when the run is shared.
+    std::vector<char> completed = store.completed();
+    r.batches_state             = store.state();
+    if (settings.n_parts > 1)
+    {
+      r.batches_state = settings.exchange(r.batches_state);
+      std::fill(completed.begin(), completed.end(), 0);
+      for (auto it = r.batches_state.begin(); it != r.batches_state.end(); ++it)
+      {
+        const std::size_t b = std::stoul(it.key());
+        batches[b]          = internal::batch_from_json(it.value());
+        completed[b]        = 1;
+      }
+    }
     r.n_batches_done =
         static_cast<unsigned int>(std::count(completed.begin(), completed.end(), 1));
     r.complete = r.n_batches_done == batches.size();

@@ -88,6 +88,16 @@ namespace granbath::monte_carlo
     /// thread.
     std::function<void(const nlohmann::json &)> checkpoint;
     double                                      checkpoint_interval_s = 0;
+
+    /// Several processes share the run (docs/parallel.md): this one runs
+    /// the batches b with b % n_parts == part, then exchange() is given the
+    /// state of the batches it has (as Result::batches_state) and returns
+    /// the union over all parts (the application passes an MPI all-gather),
+    /// which every part analyses. Since a batch's sums depend only on (seed,
+    /// its walkers), the result is bitwise that of one process. exchange
+    /// is required when n_parts > 1.
+    unsigned int                                          part = 0, n_parts = 1;
+    std::function<nlohmann::json(const nlohmann::json &)> exchange;
   };
 
   /// A value with its standard error (one standard deviation).

@@ -7,6 +7,7 @@ packages=(
   libdeal.ii-dev
   libeigen3-dev libgtest-dev libbenchmark-dev
   librandom123-dev libfftw3-dev nlohmann-json3-dev libgsl-dev libboost-dev
+  openmpi-bin
   python3-matplotlib python3-numpy
 )
 missing=()

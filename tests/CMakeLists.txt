@@ -22,3 +22,4 @@ granbath_unit_tests(app granbath_app)
 
 add_subdirectory(scenes)
 add_subdirectory(stability)
+add_subdirectory(mpi)

@@ -2,6 +2,7 @@
 // (app/monte_carlo_scene.h): summary.json, autocorrelation.csv, histogram.csv.
 
 #include <app/monte_carlo_scene.h>
+#include <app/parallel.h>
 #include <app/tasks/tasks.h>
 #include <fe/effect_registry.h>
 #include <kernels/interrupt.h>
@@ -54,6 +55,30 @@ namespace granbath::tasks
                 << "\n";
     }
 
+    /// A run shared among the ranks (docs/parallel.md): batches round-robin
+    /// (monte_carlo_settings divides the threads of a machine), the batch sums
+    /// exchanged by an all-gather. A timer checkpoint would hold one rank's
+    /// batches: it is off (a signal still writes every rank's).
+    void
+    share_among_ranks(RunRecord &record, monte_carlo::Settings &settings)
+    {
+      settings.part     = rank();
+      settings.n_parts  = n_ranks();
+      settings.exchange = [](const nlohmann::json &mine)
+      {
+        nlohmann::json all = nlohmann::json::object();
+        for (const auto &text : all_gather(mine.dump()))
+          all.update(nlohmann::json::parse(text));
+        return all;
+      };
+      if (settings.checkpoint_interval_s > 0)
+        record.warn("Output/Checkpoint interval is ignored with " +
+                    std::to_string(n_ranks()) +
+                    " MPI ranks (a timer checkpoint would hold one rank's batches); "
+                    "SIGINT/SIGTERM still checkpoint every rank's");
+      settings.checkpoint_interval_s = 0;
+    }
+
     nlohmann::json
     run(const Scene &scene, const RunOptions &options)
     {
@@ -63,12 +88,19 @@ namespace granbath::tasks
       RunRecord record(scene, options);
       settings.progress = record.progress();
       set_checkpoints(record, scene, settings);
+      if (options.distributed)
+        share_among_ranks(record, settings);
       announce(record, scene, settings);
       const monte_carlo::Result result = run_scene_monte_carlo(scene, settings);
       record.summary().update(monte_carlo_summary(scene, result));
-      monte_carlo::write_autocorrelation_csv(result,
-                                             record.path("autocorrelation.csv"));
-      monte_carlo::write_histogram_csv(result, record.path("histogram.csv"));
+      if (options.distributed)
+        record.summary()["mpi_ranks"] = n_ranks();
+      if (options.writer)
+      {
+        monte_carlo::write_autocorrelation_csv(result,
+                                               record.path("autocorrelation.csv"));
+        monte_carlo::write_histogram_csv(result, record.path("histogram.csv"));
+      }
       if (!result.complete) // the batches done, with their error bars
         record.finish_interrupted({{"batches", result.batches_state}});
       const auto summary = record.finish();
@@ -97,7 +129,8 @@ namespace granbath::tasks
                       {"Effects", e.subsection},
                       "Task = monte-carlo samples the exact collision process");
     };
-    t.run = run;
+    t.parallel = true;
+    t.run      = run;
     return t;
   }
 } // namespace granbath::tasks

@@ -10,6 +10,7 @@
 // parameters) is not recomputed, so an interrupted sweep resumes. docs/sweeps.md.
 
 #include <app/output.h>
+#include <app/parallel.h>
 #include <app/tasks/tasks.h>
 #include <kernels/stopwatch.h>
 
@@ -560,6 +561,10 @@ namespace granbath::tasks
           RunOptions point_options       = options;
           point_options.output_directory = directory.string();
           point_options.resume           = resume;
+          // A point is one rank's (the sweep shares out the points).
+          point_options.distributed = false;
+          point_options.writer      = true;
+          point_options.quiet       = options.quiet || !options.writer;
           run_scene(point_scene, point_options);
           summary = complete_summary(directory, text.str(), sweep.base_task);
           AssertThrow(summary,
@@ -756,25 +761,15 @@ namespace granbath::tasks
       record.banner(": " + std::to_string(points.size()) +
                     " points of Task = " + sweep.base_task + over);
 
+      // A distributed sweep (app/parallel.h): rank r runs the points
+      // r, r + n, ...; the rows are then exchanged and rank 0 writes them.
+      const unsigned int n_parts = options.distributed ? n_ranks() : 1,
+                         part    = options.distributed ? rank() : 0;
       std::vector<Row> rows;
       unsigned int     n_failed = 0, n_resumed = 0;
       std::string      first_failure;
-      for (const auto &point : points)
+      const auto       report = [&](const Point &point, const Row &row)
       {
-        try
-        {
-          rows.push_back(run_point(scene, sweep, point, record, options));
-        }
-        catch (const RunInterrupted &e)
-        {
-          throw RunInterrupted(
-              "sweep interrupted by a signal in point " + point.directory +
-                  " (its complete part and checkpoint are kept; the complete points "
-                  "too); run the sweep's scene again to continue: complete points are "
-                  "not recomputed and the interrupted one resumes",
-              e.signal);
-        }
-        const Row  &row = rows.back();
         std::string what;
         for (std::size_t k = 0; k < point.values.size(); ++k)
           what += (k ? ", " : "") + sweep.parameters[k].path + " = " + point.values[k];
@@ -797,9 +792,56 @@ namespace granbath::tasks
           ++n_failed;
           if (first_failure.empty())
             first_failure = point.directory + ": " + row.error;
-          std::cerr << line.str() << "failed: " << row.error << "\n";
+          if (options.writer)
+            std::cerr << line.str() << "failed: " << row.error << "\n";
         }
-        write_tables(record, scene, sweep, points, rows);
+      };
+      std::vector<Row> mine;
+      for (const auto &point : points)
+      {
+        if (point.index % n_parts != part)
+          continue;
+        try
+        {
+          mine.push_back(run_point(scene, sweep, point, record, options));
+        }
+        catch (const RunInterrupted &e)
+        {
+          throw RunInterrupted(
+              "sweep interrupted by a signal in point " + point.directory +
+                  " (its complete part and checkpoint are kept; the complete points "
+                  "too); run the sweep's scene again to continue: complete points are "
+                  "not recomputed and the interrupted one resumes",
+              e.signal);
+        }
+        if (n_parts == 1)
+        {
+          rows.push_back(mine.back());
+          report(point, rows.back());
+          write_tables(record, scene, sweep, points, rows);
+        }
+      }
+      if (n_parts > 1)
+      {
+        // Every rank's rows, in point order: rank r's k-th row is point
+        // r + k n.
+        nlohmann::json own = nlohmann::json::array();
+        for (const auto &r : mine)
+          own.push_back({{"status", r.status},
+                         {"error", r.error},
+                         {"values", r.values},
+                         {"resumed", r.resumed}});
+        std::vector<nlohmann::json> all;
+        for (const auto &text : all_gather(own.dump()))
+          all.push_back(nlohmann::json::parse(text));
+        for (const auto &point : points)
+        {
+          const auto &j = all[point.index % n_parts][point.index / n_parts];
+          rows.push_back({j["status"], j["error"], j["values"], j["resumed"]});
+          report(point, rows.back());
+        }
+        if (options.writer)
+          write_tables(record, scene, sweep, points, rows);
       }
 
       std::vector<std::string> columns;
@@ -815,7 +857,7 @@ namespace granbath::tasks
         else
           plotted.push_back(q);
       std::string plot_status = "not requested";
-      if (!plotted.empty())
+      if (!plotted.empty() && options.writer)
       {
         const std::string failure = plot(record);
         plot_status               = failure.empty() ? "sweep.png" : "skipped";
@@ -834,6 +876,7 @@ namespace granbath::tasks
                                    {"n_failed", n_failed},
                                    {"n_not_recomputed", n_resumed},
                                    {"plot", plot_status},
+                                   {"mpi_ranks", n_parts},
                                    {"points", point_rows}};
       const double wall         = record.elapsed_seconds();
       const auto   summary      = record.finish();
@@ -868,6 +911,7 @@ namespace granbath::tasks
       prm.leave_subsection();
     };
     t.validate = [](Scene &s) { read_sweep(*s.parameters); };
+    t.parallel = true;
     t.run      = run;
     return t;
   }
