@@ -5,10 +5,9 @@ file(GLOB app_sources CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/tasks/*.cc)
 list(REMOVE_ITEM app_sources ${CMAKE_CURRENT_SOURCE_DIR}/main.cc)
 add_library(granbath_app STATIC ${app_sources})
-# The sweep and convergence tasks draw their plots with scripts/plot_*.py from
-# the source tree.
-set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/tasks/sweep.cc
-  ${CMAKE_CURRENT_SOURCE_DIR}/tasks/convergence.cc PROPERTIES
+# Every task draws its plot with scripts/plot_*.py from the source tree
+# (run_plot_script, output.cc).
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/output.cc PROPERTIES
   COMPILE_DEFINITIONS "GRANBATH_SCRIPTS_DIR=\"${CMAKE_SOURCE_DIR}/scripts\"")
 target_include_directories(granbath_app PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(granbath_app

@@ -1,11 +1,20 @@
 #include "output.h"
 
+#include <kernels/text.h>
+
 #include <deal.II/base/exceptions.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
+#include <sys/wait.h>
 #include <system_error>
+
+#ifndef GRANBATH_SCRIPTS_DIR
+#define GRANBATH_SCRIPTS_DIR "scripts"
+#endif
 
 namespace granbath
 {
@@ -45,5 +54,52 @@ namespace granbath
     AssertThrow(!ec,
                 dealii::ExcMessage("could not rename '" + tmp + "' to '" + path +
                                    "': " + ec.message()));
+  }
+
+  namespace
+  {
+    std::string
+    shell_quote(const std::string &s)
+    {
+      std::string q = "'";
+      for (const char c : s)
+        q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+      return q + "'";
+    }
+  } // namespace
+
+  std::string
+  run_plot_script(const std::string              &script,
+                  const std::vector<std::string> &inputs,
+                  const std::string              &png)
+  {
+    const char       *env     = std::getenv("GRANBATH_PYTHON");
+    const std::string python  = env != nullptr && *env ? env : "/usr/bin/python3";
+    const std::string path    = std::string(GRANBATH_SCRIPTS_DIR) + "/" + script;
+    std::string       command = shell_quote(python) + " " + shell_quote(path);
+    for (const auto &input : inputs)
+      command += " " + shell_quote(input);
+    command += " " + shell_quote(png) + " 2>&1";
+    FILE *pipe = popen(command.c_str(), "r");
+    if (pipe == nullptr)
+      return "could not start " + python;
+    std::string output;
+    char        buffer[512];
+    while (std::fgets(buffer, sizeof buffer, pipe) != nullptr)
+      output += buffer;
+    const int status = pclose(pipe);
+    if (status != -1 && WIFEXITED(status) && WEXITSTATUS(status) == 0)
+      return "";
+    // The last line says why (the script's own message, or the shell's).
+    std::istringstream lines(output);
+    std::string        last;
+    for (std::string line; std::getline(lines, line);)
+      if (!collapse_blanks(line).empty())
+        last = collapse_blanks(line);
+    return python + " scripts/" + script + " failed" +
+           (status != -1 && WIFEXITED(status)
+                ? " (exit " + std::to_string(WEXITSTATUS(status)) + ")"
+                : std::string()) +
+           (last.empty() ? "" : ": " + printable(last));
   }
 } // namespace granbath

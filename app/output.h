@@ -4,6 +4,7 @@
 // half-written file and never clobbers a previous good one.
 
 #include <string>
+#include <vector>
 
 namespace granbath
 {
@@ -15,4 +16,14 @@ namespace granbath
   /// Write \p content to \p path atomically.
   void
   write_file_atomically(const std::string &path, const std::string &content);
+
+  /// Run scripts/\p script (the repository's, by /usr/bin/python3 or the
+  /// interpreter GRANBATH_PYTHON names) as `python SCRIPT INPUTS... PNG`.
+  /// Returns "" on success, else why not in one line: the last line the
+  /// script printed (its own message, or Python's ModuleNotFoundError for a
+  /// missing matplotlib). A plot never fails a run (docs/plots.md).
+  std::string
+  run_plot_script(const std::string              &script,
+                  const std::vector<std::string> &inputs,
+                  const std::string              &png);
 } // namespace granbath

@@ -226,6 +226,41 @@ namespace granbath
     return (std::filesystem::path(output_directory) / name).string();
   }
 
+  void
+  RunRecord::plot(const std::string       &script,
+                  std::vector<std::string> inputs,
+                  const std::string       &png)
+  {
+    plot_request = {script, std::move(inputs), png};
+  }
+
+  std::string
+  RunRecord::draw_plot()
+  {
+    const PlotRequest &r = plot_request;
+    if (r.script.empty())
+      return "skipped: " + r.png;
+    if (!scene.output.plot)
+      return "skipped: Output/Plot = false";
+    // The scripts read the summary as it will be written (theory, measured
+    // values); summary.json itself comes last, so they get a copy.
+    const std::string        summary_copy = path(".summary-for-plot.json");
+    std::vector<std::string> inputs;
+    for (const auto &name : r.inputs)
+      inputs.push_back(name == "summary.json" ? summary_copy : path(name));
+    json["plot"] = r.png;
+    if (std::find(r.inputs.begin(), r.inputs.end(), "summary.json") != r.inputs.end())
+      write_file_atomically(summary_copy, json.dump(2) + "\n");
+    const std::string failure = run_plot_script(r.script, inputs, path(r.png));
+    std::error_code   ec;
+    std::filesystem::remove(summary_copy, ec);
+    if (failure.empty())
+      return r.png;
+    std::filesystem::remove(path(r.png), ec);
+    warn("no " + r.png + ": " + failure);
+    return "skipped: " + failure;
+  }
+
   bool
   RunRecord::checkpoint_due() const
   {
@@ -255,7 +290,7 @@ namespace granbath
     const int signal    = interrupt_signal();
     json["complete"]    = false;
     json["interrupted"] = signal_name(signal);
-    write_outputs();
+    write_outputs(false);
     throw RunInterrupted("interrupted by " + signal_name(signal) +
                              "; what was complete is in " + output_directory +
                              " (summary.json \"complete\": false); continue with "
@@ -268,7 +303,7 @@ namespace granbath
   RunRecord::finish()
   {
     json["complete"] = true;
-    write_outputs();
+    write_outputs(true);
     std::error_code ec;
     std::filesystem::remove(
         std::filesystem::path(output_directory) / checkpoint_file_name, ec);
@@ -276,17 +311,19 @@ namespace granbath
   }
 
   void
-  RunRecord::write_outputs()
+  RunRecord::write_outputs(const bool draw)
   {
-    std::vector<std::string> all = scene.warnings;
-    all.insert(all.end(), warnings.begin(), warnings.end());
-    json["warnings"]    = all;
-    json["wall_time_s"] = stopwatch.seconds();
     for (const auto &f : files)
       write_file_atomically(path(f.first), f.second);
     std::ostringstream prm_text;
     scene.parameters->print_parameters(prm_text, dealii::ParameterHandler::ShortPRM);
     write_file_atomically(path("parameters.prm"), prm_text.str());
+    // The plot after the data files it draws, before summary.json.
+    json["plot"] = draw ? draw_plot() : "skipped: the run is incomplete";
+    std::vector<std::string> all = scene.warnings;
+    all.insert(all.end(), warnings.begin(), warnings.end());
+    json["warnings"]    = all;
+    json["wall_time_s"] = stopwatch.seconds();
     write_file_atomically(path("summary.json"), json.dump(2) + "\n");
     finished = true;
   }

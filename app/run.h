@@ -106,6 +106,22 @@ namespace granbath
     /// removed again if the run fails).
     std::string
     path(const std::string &name) const;
+    /// The run's plot (docs/plots.md): finish() runs scripts/\p script with
+    /// \p inputs (names in the output directory; "summary.json" is the
+    /// summary as it is about to be written) and the path of \p png, after
+    /// the data files and before summary.json, whose "plot" then holds \p png
+    /// or "skipped: <reason>" (Output/Plot = false, no matplotlib, a failing
+    /// script: a warning, never a failed run).
+    void
+    plot(const std::string       &script,
+         std::vector<std::string> inputs,
+         const std::string       &png);
+    /// No plot this time, and why (summary.json "plot": "skipped: \p reason").
+    void
+    skip_plot(const std::string &reason)
+    {
+      plot_request = {"", {}, reason};
+    }
 
     double
     elapsed_seconds() const
@@ -142,7 +158,17 @@ namespace granbath
 
   private:
     void
-    write_outputs();
+    write_outputs(bool draw);
+    /// Draw the requested plot; what summary.json's "plot" says.
+    std::string
+    draw_plot();
+
+    struct PlotRequest
+    {
+      std::string              script; ///< empty: no plot, png says why
+      std::vector<std::string> inputs;
+      std::string              png;
+    };
 
     const Scene                                     &scene;
     std::string                                      output_directory;
@@ -157,8 +183,9 @@ namespace granbath
     bool                             finished        = false;
     bool                             keep_on_failure = false;
     nlohmann::json                   resumed;
-    double                           checkpoint_interval_s;
-    Stopwatch                        since_checkpoint;
+    PlotRequest plot_request{"", {}, "Task = " + scene.task + " draws no plot"};
+    double      checkpoint_interval_s;
+    Stopwatch   since_checkpoint;
   };
 
   /// Run \p scene's task (app/task_registry.h); returns its summary. Throws

@@ -569,6 +569,13 @@ namespace granbath
             "true",
             Bool(),
             "Show a progress line on stderr for runs longer than a moment.");
+        prm.declare_entry("Plot",
+                          "true",
+                          Bool(),
+                          "Draw a PNG of the run's result after its data files "
+                          "(scripts/plot_<task>.py with /usr/bin/python3 and "
+                          "matplotlib; where they fail, a warning, never a failed "
+                          "run; docs/plots.md).");
         prm.declare_entry(
             "Checkpoint interval",
             "0",
@@ -602,6 +609,7 @@ namespace granbath
       o.directory                   = prm.get("Directory");
       o.snapshots                   = prm.get_bool("Snapshots");
       o.progress                    = prm.get_bool("Progress");
+      o.plot                        = prm.get_bool("Plot");
       o.checkpoint_interval_minutes = prm.get_double("Checkpoint interval");
       prm.leave_subsection();
       return o;

@@ -22,6 +22,7 @@ namespace granbath
     std::string directory;
     bool        snapshots;
     bool        progress;
+    bool        plot = true;                     ///< draw the run's PNG (docs/plots.md)
     double      checkpoint_interval_minutes = 0; ///< 0: only on a signal
   };
 

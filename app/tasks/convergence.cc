@@ -48,11 +48,6 @@
 #include <optional>
 #include <sstream>
 #include <sys/resource.h>
-#include <sys/wait.h>
-
-#ifndef GRANBATH_SCRIPTS_DIR
-#define GRANBATH_SCRIPTS_DIR "scripts"
-#endif
 
 namespace granbath::tasks
 {
@@ -494,46 +489,6 @@ namespace granbath::tasks
       return v.is_string() ? v.get<std::string>() : v.dump();
     }
 
-    std::string
-    shell_quote(const std::string &s)
-    {
-      std::string q = "'";
-      for (const char ch : s)
-        q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
-      return q + "'";
-    }
-
-    /// work_precision.png by scripts/plot_work_precision.py; "" on success,
-    /// else why not.
-    std::string
-    plot(const RunRecord &record)
-    {
-      const char       *env    = std::getenv("GRANBATH_PYTHON");
-      const std::string python = env != nullptr && *env ? env : "/usr/bin/python3";
-      const std::string script =
-          std::string(GRANBATH_SCRIPTS_DIR) + "/plot_work_precision.py";
-      const std::string command =
-          shell_quote(python) + " " + shell_quote(script) + " " +
-          shell_quote(record.path("work_precision.json")) + " " +
-          shell_quote(record.path("work_precision.png")) + " 2>&1";
-      FILE *pipe = popen(command.c_str(), "r");
-      if (pipe == nullptr)
-        return "could not start " + python;
-      std::string output;
-      char        buffer[512];
-      while (std::fgets(buffer, sizeof buffer, pipe) != nullptr)
-        output += buffer;
-      const int status = pclose(pipe);
-      if (status != -1 && WIFEXITED(status) && WEXITSTATUS(status) == 0)
-        return "";
-      std::istringstream lines(output);
-      std::string        last;
-      for (std::string line; std::getline(lines, line);)
-        if (!trim(line).empty())
-          last = trim(line);
-      return python + " " + script + " failed" + (last.empty() ? "" : ": " + last);
-    }
-
     nlohmann::json
     run(const Scene &scene, const RunOptions &options)
     {
@@ -666,9 +621,8 @@ namespace granbath::tasks
       }
       write_file_atomically(record.path("work_precision.csv"), csv.str());
       write_file_atomically(record.path("work_precision.json"), table.dump(2) + "\n");
-      const std::string failure = plot(record);
-      if (!failure.empty())
-        record.warn("no work_precision.png: " + failure);
+      record.plot(
+          "plot_work_precision.py", {"work_precision.json"}, "work_precision.png");
 
       // summary.json: the ladder and, per quantity, errors and orders as lists.
       nlohmann::json per_quantity;
@@ -701,16 +655,14 @@ namespace granbath::tasks
       nlohmann::json times = nlohmann::json::array();
       for (const auto &r : rungs)
         times.push_back(r.wall_time_s);
-      record.summary()["convergence"] = {
-          {"base_task", c.base_task},
-          {"solver", table["solver"]},
-          {"ladder", c.ladder},
-          {"entry", entry},
-          {"values", c.values},
-          {"wall_time_s", times},
-          {"quantities", per_quantity},
-          {"plot", failure.empty() ? "work_precision.png" : "skipped"}};
-      const auto summary = record.finish();
+      record.summary()["convergence"] = {{"base_task", c.base_task},
+                                         {"solver", table["solver"]},
+                                         {"ladder", c.ladder},
+                                         {"entry", entry},
+                                         {"values", c.values},
+                                         {"wall_time_s", times},
+                                         {"quantities", per_quantity}};
+      const auto summary              = record.finish();
       if (record.talk())
       {
         std::cout << "  quantity   reference            error (coarsest -> finest)\n";

@@ -26,11 +26,6 @@
 #include <iostream>
 #include <optional>
 #include <sstream>
-#include <sys/wait.h>
-
-#ifndef GRANBATH_SCRIPTS_DIR
-#define GRANBATH_SCRIPTS_DIR "scripts"
-#endif
 
 namespace granbath::tasks
 {
@@ -687,47 +682,6 @@ namespace granbath::tasks
       write_file_atomically(record.path("sweep.json"), j.dump(2) + "\n");
     }
 
-    std::string
-    shell_quote(const std::string &s)
-    {
-      std::string q = "'";
-      for (const char c : s)
-        q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-      return q + "'";
-    }
-
-    /// sweep.png by scripts/plot_sweep.py; "" on success, else why not.
-    std::string
-    plot(const RunRecord &record)
-    {
-      const char       *env     = std::getenv("GRANBATH_PYTHON");
-      const std::string python  = env != nullptr && *env ? env : "/usr/bin/python3";
-      const std::string script  = std::string(GRANBATH_SCRIPTS_DIR) + "/plot_sweep.py";
-      const std::string command = shell_quote(python) + " " + shell_quote(script) +
-                                  " " + shell_quote(record.path("sweep.json")) + " " +
-                                  shell_quote(record.path("sweep.png")) + " 2>&1";
-      FILE *pipe = popen(command.c_str(), "r");
-      if (pipe == nullptr)
-        return "could not start " + python;
-      std::string output;
-      char        buffer[512];
-      while (std::fgets(buffer, sizeof buffer, pipe) != nullptr)
-        output += buffer;
-      const int status = pclose(pipe);
-      if (status != -1 && WIFEXITED(status) && WEXITSTATUS(status) == 0)
-        return "";
-      // The last line says why (the script's own message, or the shell's).
-      std::istringstream lines(output);
-      std::string        last;
-      for (std::string line; std::getline(lines, line);)
-        if (!trim(line).empty())
-          last = trim(line);
-      return python + " " + script + " failed" +
-             (WIFEXITED(status) ? " (exit " + std::to_string(WEXITSTATUS(status)) + ")"
-                                : std::string()) +
-             (last.empty() ? "" : ": " + last);
-    }
-
     nlohmann::json
     run(const Scene &scene, const RunOptions &options)
     {
@@ -814,14 +768,10 @@ namespace granbath::tasks
                       "see the columns of sweep.csv)");
         else
           plotted.push_back(q);
-      std::string plot_status = "not requested";
-      if (!plotted.empty())
-      {
-        const std::string failure = plot(record);
-        plot_status               = failure.empty() ? "sweep.png" : "skipped";
-        if (!failure.empty())
-          record.warn("no sweep.png: " + failure);
-      }
+      if (plotted.empty())
+        record.skip_plot("no Sweep/Plot quantities");
+      else
+        record.plot("plot_sweep.py", {"sweep.json"}, "sweep.png");
 
       nlohmann::json parameters = nlohmann::json::array();
       for (const auto &p : sweep.parameters)
@@ -833,7 +783,6 @@ namespace granbath::tasks
                                    {"n_ok", points.size() - n_failed},
                                    {"n_failed", n_failed},
                                    {"n_not_recomputed", n_resumed},
-                                   {"plot", plot_status},
                                    {"points", point_rows}};
       const double wall         = record.elapsed_seconds();
       const auto   summary      = record.finish();

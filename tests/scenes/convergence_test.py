@@ -70,6 +70,9 @@ def check_files(out):
     with open(os.path.join(out, "work_precision.png"), "rb") as f:
         if f.read(8) != b"\x89PNG\r\n\x1a\n":
             failures.append("work_precision.png is not a PNG")
+    with open(os.path.join(out, "summary.json")) as f:
+        if json.load(f).get("plot") != "work_precision.png":
+            failures.append("summary.json plot is not work_precision.png")
     return failures
 
 
@@ -96,6 +99,9 @@ def main():
             failures.append("work_precision.png written without python")
         if r.stderr.count("no work_precision.png") != 1:
             failures.append("expected one warning 'no work_precision.png' on stderr")
+        with open(os.path.join(out, "summary.json")) as f:
+            if not json.load(f).get("plot", "").startswith("skipped: "):
+                failures.append("summary.json plot is not 'skipped: ...'")
     else:
         failures.append(f"unknown case {case}")
     for f in failures:

@@ -177,6 +177,9 @@ def case_equals(granbath, scene, work):
                 return fail("sweep.png is not a PNG")
         print("ok   sweep.png is a PNG")
     summary = load(os.path.join(out, "summary.json"))
+    if summary.get("plot") != ("sweep.png" if sweep["plot_quantities"] else
+                               "skipped: no Sweep/Plot quantities"):
+        return fail(f"summary.json plot = {summary.get('plot')!r}")
     if summary["task"] != "sweep" or summary["sweep"]["n_ok"] != n:
         return fail("the sweep's summary.json does not report all points ok")
     return status
