@@ -27,6 +27,7 @@
 // the domain (heavy tails, covered distributions) and whether the exact
 // Ornstein-Uhlenbeck transient exists.
 
+#include <fe/density_slice.h>
 #include <fe/discrete_operator.h>
 #include <fe/effect.h>
 #include <fe/resources.h>
@@ -236,6 +237,12 @@ namespace granbath
     /// NaN outside the domain.
     double
     density(const dealii::Vector<double> &h, const Vec2 &V) const;
+
+    /// P of the FE state \p h on the line V_y = 0 (fe/density_slice.cc):
+    /// 2 degree + 1 equally spaced points in every cell the line crosses
+    /// (cell ends shared), increasing V_x over the whole domain.
+    DensitySlice
+    density_slice(const dealii::Vector<double> &h) const;
 
     /// Automatic sizing for heavy-tailed effects: the smallest radius (scaled)
     /// around the stationary mean that leaves at most \p tolerance of the fourth
