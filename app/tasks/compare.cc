@@ -516,6 +516,9 @@ namespace granbath
       monte_carlo::write_histogram_csv(mc, record.path("histogram.csv"));
       record.add_file("compare.md", table);
       record.add_file("compare.json", comparison_json(c).dump(2) + "\n");
+      record.plot("plot_compare.py",
+                  {"summary.json", "histogram.csv", "autocorrelation.csv"},
+                  "compare.png");
       if (!complete)
         record.finish_interrupted({{"batches", mc.batches_state}, {"rows", rows}});
       const auto summary = record.finish();

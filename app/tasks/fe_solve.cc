@@ -412,6 +412,29 @@ namespace granbath::tasks
       summary["snapshots"] = outcome.snapshots;
     }
 
+    /// P_slice.csv (evolve: with the initial condition) and the run's PNG
+    /// drawn from it (docs/plots.md).
+    void
+    add_plot(RunRecord                    &record,
+             const FokkerPlanckProblem    &problem,
+             const dealii::Vector<double> &h,
+             const bool                    stationary)
+    {
+      const DensitySlice slice = problem.density_slice(h);
+      if (stationary)
+      {
+        record.add_file("P_slice.csv", density_slice_csv(slice));
+        record.plot(
+            "plot_stationary.py", {"summary.json", "P_slice.csv"}, "stationary.png");
+        return;
+      }
+      const DensitySlice initial = problem.density_slice(problem.initial_condition());
+      record.add_file("P_slice.csv", density_slice_csv(slice, &initial));
+      record.plot("plot_evolve.py",
+                  {"summary.json", "timeseries.csv", "P_slice.csv"},
+                  "evolve.png");
+    }
+
     /// Subsection Accuracy (docs/accuracy.md): error estimates and the
     /// target accuracy.
     struct AccuracyOptions
@@ -781,6 +804,7 @@ namespace granbath::tasks
                                       {"dof_budget", accuracy.dof_budget}};
       }
       record.add_file("timeseries.csv", outcome.timeseries);
+      add_plot(record, *problem, outcome.final_state, stationary);
       const double wall    = record.elapsed_seconds();
       const auto   summary = record.finish();
       if (record.talk())

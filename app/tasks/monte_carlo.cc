@@ -69,6 +69,9 @@ namespace granbath::tasks
       monte_carlo::write_autocorrelation_csv(result,
                                              record.path("autocorrelation.csv"));
       monte_carlo::write_histogram_csv(result, record.path("histogram.csv"));
+      record.plot("plot_monte_carlo.py",
+                  {"summary.json", "histogram.csv", "autocorrelation.csv"},
+                  "monte_carlo.png");
       if (!result.complete) // the batches done, with their error bars
         record.finish_interrupted({{"batches", result.batches_state}});
       const auto summary = record.finish();

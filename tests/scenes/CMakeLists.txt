@@ -49,6 +49,27 @@ foreach(case IN ITEMS files noplot)
                    ${CMAKE_CURRENT_SOURCE_DIR}/convergence/files.prm)
   set_tests_properties(convergence/${case} PROPERTIES LABELS convergence TIMEOUT 300)
 endforeach()
+# The plot of every run (plots_test.py, docs/plots.md): each task's PNG, the
+# data the plots show against exact answers, Output/Plot = false, and no
+# matplotlib (a warning, exit 0).
+foreach(case_scene_png IN ITEMS png:stationary_langevin:stationary.png
+                                png:evolve_bath:evolve.png
+                                png:monte_carlo_bath:monte_carlo.png
+                                png:compare_M100:compare.png
+                                stationary:stationary_langevin:- stationary:stationary_density:-
+                                evolve:evolve_bath:- monte-carlo:monte_carlo_bath:-
+                                off:plot_off:- nomatplotlib:stationary_langevin:stationary.png)
+  string(REPLACE ":" ";" parts ${case_scene_png})
+  list(GET parts 0 case)
+  list(GET parts 1 scene)
+  list(GET parts 2 png)
+  add_test(NAME plots/${case}_${scene}
+           COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/plots_test.py
+                   $<TARGET_FILE:granbath> ${case}
+                   ${CMAKE_CURRENT_SOURCE_DIR}/plots/${scene}.prm ${png})
+  set_tests_properties(plots/${case}_${scene} PROPERTIES LABELS plots TIMEOUT 120)
+endforeach()
+
 # granbath --check / --record (check_test.py): a wrong expectation fails and
 # names the quantity, --record then --check passes, no expectations is an
 # error, malformed expectations fail --validate; every numeric summary key of

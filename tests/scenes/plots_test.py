@@ -1,0 +1,288 @@
+#!/usr/bin/python3
+"""The plot of every run (docs/plots.md) and the data it shows.
+
+Usage: plots_test.py GRANBATH CASE SCENE [PNG]
+
+  png SCENE PNG     the run exits 0 with summary.json "plot" = PNG, a PNG file of
+                    nonzero size, and no warning about it.
+  stationary SCENE  (a Langevin stationary run) P_slice.csv: its Gaussian column
+                    is the Langevin Gaussian at the theory's T_tr (1e-13), its
+                    trapezoid integral in V_x is the exact slice integral
+                    sqrt(M/(2 pi T_tr)) and P(0, 0) is M/(2 pi T_tr), both
+                    within the run's relative error estimate of P (P_L1_error),
+                    never below 1e-12 (round-off of the sum).
+  evolve SCENE      (bath alone from a Gaussian at the scene's Initial
+                    condition/Temperature T0) P_slice.csv: P_initial is the
+                    Gaussian at T0 and P the exact Gaussian at T(t_end) = T_b +
+                    (T0 - T_b) exp(-2 t_end/tau), within the run's error
+                    estimate (P_L1_error, relative to the peak); timeseries.csv's
+                    T_tr(t), drawn against that curve, within T_tr_error of it at
+                    t_end.
+  monte-carlo SCENE (bath alone: Maxwellian at T_b, C(t) = C(0) exp(-t/tau))
+                    histogram.csv and its outside fraction sum to 1; the bins
+                    against the exact bin averages of the Gaussian at the
+                    measured T_tr: chi^2 per bin below 1.5; autocorrelation.csv:
+                    C(t)/C(0) within 4 standard errors of exp(-t/tau) at every
+                    lag up to 3 tau.
+  off SCENE         (Output/Plot = false) exit 0, no PNG, P_slice.csv written,
+                    "plot" = "skipped: Output/Plot = false", no warning.
+  nomatplotlib SCENE PNG
+                    GRANBATH_PYTHON = an interpreter without matplotlib
+                    (/usr/bin/python3 -S): exit 0, no PNG, "plot" =
+                    "skipped: ..." naming matplotlib, one warning line on stderr
+                    and in summary.json.
+"""
+import csv
+import json
+import math
+import os
+import re
+import subprocess
+import sys
+import tempfile
+
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+
+
+def run(granbath, scene, out, env=None):
+    return subprocess.run([granbath, scene, "--output", out], capture_output=True,
+                          text=True, env=env)
+
+
+def columns(path):
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    return {name: [float(r[i]) if r[i] != "" else None for r in rows[1:]]
+            for i, name in enumerate(rows[0])}
+
+
+def summary(out):
+    with open(os.path.join(out, "summary.json")) as f:
+        return json.load(f)
+
+
+def pngs(out):
+    return sorted(f for f in os.listdir(out) if f.endswith(".png"))
+
+
+def trapezoid(x, y):
+    return sum((x[i + 1] - x[i]) * (y[i + 1] + y[i]) / 2 for i in range(len(x) - 1))
+
+
+def parameter(out, subsection, name):
+    """A value of parameters.prm (ShortPRM) in \\p subsection."""
+    text = open(os.path.join(out, "parameters.prm")).read()
+    block = re.search(r"subsection " + subsection + r"\n(.*?)\n\s*end", text, re.S)
+    return float(re.search(r"set " + name + r"\s*=\s*(\S+)", block.group(1)).group(1))
+
+
+def check_png(out, s, png, stderr):
+    failures = []
+    if s.get("plot") != png:
+        failures.append(f"summary.json plot = {s.get('plot')!r}, expected {png!r}")
+    path = os.path.join(out, png)
+    if not os.path.isfile(path) or os.path.getsize(path) == 0:
+        failures.append(f"{png} missing or empty")
+    else:
+        with open(path, "rb") as f:
+            if f.read(8) != PNG_SIGNATURE:
+                failures.append(f"{png} is not a PNG")
+    if "no " + png in stderr:
+        failures.append("a warning about the plot: " + stderr)
+    if os.path.exists(os.path.join(out, ".summary-for-plot.json")):
+        failures.append("the summary copy for the plot was left behind")
+    return failures
+
+
+def check_stationary(out, s):
+    failures = []
+    M, T = s["physics"]["M"], s["theory"]["T_tr"]
+    mean = s["theory"]["mean_velocity"]
+    d = columns(os.path.join(out, "P_slice.csv"))
+    x, P, G = d["V_x"], d["P"], d["P_gaussian"]
+    if any(b <= a for a, b in zip(x, x[1:])):
+        failures.append("V_x is not increasing")
+    for v, g in zip(x, G):
+        exact = M / (2 * math.pi * T) * math.exp(-M * ((v - mean[0]) ** 2 + mean[1] ** 2)
+                                                 / (2 * T))
+        if abs(g - exact) > 1e-13 * M / (2 * math.pi * T):
+            failures.append(f"P_gaussian({v}) = {g}, the Gaussian at T_tr is {exact}")
+            break
+    # The FE error: the trapezoid sum of P against that of the exact Gaussian
+    # on the same points, within the run's estimate.
+    tol = max(s["P_L1_error"], 1e-12)
+    exact_on_points = [M / (2 * math.pi * T) * math.exp(-M * (v - mean[0]) ** 2 / (2 * T))
+                       for v in x] if mean == [0, 0] or mean == [0.0, 0.0] else G
+    integral, reference = trapezoid(x, P), trapezoid(x, exact_on_points)
+    print(f"slice integral {integral!r}, of the exact Gaussian on the same points "
+          f"{reference!r}: relative {abs(integral / reference - 1):.3g}, error estimate "
+          f"{tol:.3g}")
+    if abs(integral / reference - 1) > tol:
+        failures.append(f"slice integral {integral} != {reference} within {tol:.3g}")
+    # The quadrature: the trapezoid sum of the exact slice against its
+    # integral sqrt(M/(2 pi T_tr)), within the trapezoid rule's error bound
+    # sum h^3/12 max|G''| (the points are graded, so no spectral accuracy), plus
+    # the tails beyond the domain.
+    exact = math.sqrt(M / (2 * math.pi * T))
+    s2 = T / M
+
+    def g2(v):  # |d^2/dv^2| of the exact slice
+        return abs((v * v / s2 - 1) / s2) * M / (2 * math.pi * T) * math.exp(-v * v / (2 * s2))
+
+    bound = sum((b - a) ** 3 / 12 * max(g2(a), g2(b), g2((a + b) / 2),
+                                        g2(0) if a < 0 < b else 0)
+                for a, b in zip(x, x[1:]))
+    tails = exact * math.erfc(min(-x[0], x[-1]) / math.sqrt(2 * s2))
+    print(f"trapezoid of the exact slice {reference!r}, its integral {exact!r}: "
+          f"{abs(reference - exact):.3g}, bound {bound + tails:.3g}")
+    if mean == [0, 0] and abs(reference - exact) > bound + tails + 1e-14 * exact:
+        failures.append(f"the slice points do not integrate the exact slice: "
+                        f"{reference} != {exact} within {bound + tails:.3g}")
+    zero = [p for v, p in zip(x, P) if v == 0]
+    if len(zero) != 1:
+        failures.append("V_x = 0 is not a slice point")
+    else:
+        peak = M / (2 * math.pi * T)
+        print(f"P(0, 0) = {zero[0]!r}, M/(2 pi T_tr) = {peak!r}, relative "
+              f"{abs(zero[0] / peak - 1):.3g}")
+        if abs(zero[0] / peak - 1) > tol:
+            failures.append(f"P(0, 0) = {zero[0]} != M/(2 pi T_tr) = {peak} within {tol:.3g}")
+    return failures
+
+
+def check_evolve(out, s):
+    failures = []
+    M, Tb, tau = s["physics"]["M"], s["physics"]["T_b"], s["theory"]["relaxation_time"]
+    T0 = parameter(out, "Initial condition", "Temperature")
+    ts = columns(os.path.join(out, "timeseries.csv"))
+    t_end = ts["t_relaxation"][-1]
+    T_end = Tb + (T0 - Tb) * math.exp(-2 * t_end)
+    d = columns(os.path.join(out, "P_slice.csv"))
+    tol = max(s["P_L1_error"], 1e-12)
+    for name, T in (("P_initial", T0), ("P", T_end)):
+        peak = M / (2 * math.pi * T)
+        worst = max(abs(p - peak * math.exp(-M * v * v / (2 * T))) for v, p in zip(d["V_x"], d[name]))
+        print(f"{name}: max deviation from the Gaussian at T = {T:.6g}: "
+              f"{worst / peak:.3g} of the peak (estimate {tol:.3g})")
+        if worst > tol * peak:
+            failures.append(f"{name} is not the Gaussian at T = {T} within {tol:.3g}")
+    exact = [Tb + (T0 - Tb) * math.exp(-2 * t) for t in ts["t_relaxation"]]
+    worst = max(abs(a - b) for a, b in zip(ts["T_tr"], exact))
+    print(f"T_tr(t) against the exact relaxation: max deviation {worst:.3g}, T_tr_error "
+          f"{s['T_tr_error']:.3g}, at t_end {abs(ts['T_tr'][-1] - exact[-1]):.3g}")
+    if abs(ts["T_tr"][-1] - exact[-1]) > max(s["T_tr_error"], 1e-12):
+        failures.append("T_tr(t_end) is not the exact relaxation within T_tr_error")
+    if s["T_tr"] != ts["T_tr"][-1]:
+        failures.append("summary T_tr is not the last timeseries row")
+    return failures
+
+
+def gaussian_bin(vx, vy, width, T, M, mean):
+    """Average of the Maxwellian at T over the square bin centred at (vx, vy)."""
+    s = math.sqrt(2 * T / M)
+
+    def axis(c, m):
+        return (math.erf((c + width / 2 - m) / s) - math.erf((c - width / 2 - m) / s)) / 2
+
+    return axis(vx, mean[0]) * axis(vy, mean[1]) / (width * width)
+
+
+def check_monte_carlo(out, s):
+    failures = []
+    M, T = s["physics"]["M"], s["T_tr"]
+    mean = s["mean_velocity"]
+    h = columns(os.path.join(out, "histogram.csv"))
+    xs = sorted(set(h["vx"]))
+    width = xs[1] - xs[0]
+    total = sum(h["density"]) * width * width
+    outside = s.get("histogram_outside_fraction")
+    if outside is not None and abs(total + outside - 1) > 1e-12:
+        failures.append(f"histogram mass {total} + outside {outside} != 1")
+    chi2, n = 0.0, 0
+    for vx, vy, rho, err in zip(h["vx"], h["vy"], h["density"], h["stderr"]):
+        if err > 0 and rho > 0:
+            chi2 += ((rho - gaussian_bin(vx, vy, width, T, M, mean)) / err) ** 2
+            n += 1
+    print(f"histogram: chi^2 per bin {chi2 / n:.3f} over {n} bins against the Gaussian "
+          f"at the measured T_tr = {T:.6g}")
+    if n < 100 or chi2 / n > 1.5:
+        failures.append(f"histogram is not the Gaussian at T_tr: chi^2/bin {chi2 / n:.3f}")
+    c = columns(os.path.join(out, "autocorrelation.csv"))
+    tau = s["theory"]["relaxation_time"]
+    C0 = c["C"][0]
+    worst, n_lags = 0.0, 0
+    for t, C, err in zip(c["t"], c["C"], c["stderr"]):
+        if t > 3 * tau:
+            break
+        z = abs(C / C0 - math.exp(-t / tau)) / max(err / C0, 1e-300) if t > 0 else 0
+        worst, n_lags = max(worst, z), n_lags + 1
+    print(f"C(t)/C(0) against exp(-t/tau) up to 3 tau: {n_lags} lags, worst "
+          f"{worst:.2f} standard errors")
+    if n_lags < 10 or worst > 4:
+        failures.append(f"C(t)/C(0) is not exp(-t/tau): {worst:.2f} standard errors")
+    return failures
+
+
+def main():
+    granbath, case, scene = os.path.abspath(sys.argv[1]), sys.argv[2], sys.argv[3]
+    png = sys.argv[4] if len(sys.argv) > 4 else None
+    work = tempfile.mkdtemp(prefix="granbath-plots-")
+    out = os.path.join(work, "out")
+    env = dict(os.environ)
+    if case == "nomatplotlib":
+        # Python without its site directories: no matplotlib, for sure.
+        wrapper = os.path.join(work, "python-without-matplotlib")
+        with open(wrapper, "w") as f:
+            f.write('#!/bin/sh\nexec /usr/bin/python3 -S "$@"\n')
+        os.chmod(wrapper, 0o755)
+        env["GRANBATH_PYTHON"] = wrapper
+    r = run(granbath, scene, out, env)
+    sys.stdout.write(r.stdout)
+    sys.stderr.write(r.stderr)
+    if r.returncode != 0:
+        print(f"FAIL: exit {r.returncode}")
+        return 1
+    s = summary(out)
+    failures = []
+    if case == "png":
+        failures = check_png(out, s, png, r.stderr)
+    elif case == "stationary":
+        failures = check_stationary(out, s)
+    elif case == "evolve":
+        failures = check_evolve(out, s)
+    elif case == "monte-carlo":
+        failures = check_monte_carlo(out, s)
+    elif case == "off":
+        if pngs(out):
+            failures.append(f"PNG written with Output/Plot = false: {pngs(out)}")
+        if s.get("plot") != "skipped: Output/Plot = false":
+            failures.append(f"plot = {s.get('plot')!r}")
+        if not os.path.isfile(os.path.join(out, "P_slice.csv")):
+            failures.append("P_slice.csv missing")
+        if "warning" in r.stderr:
+            failures.append("a warning: " + r.stderr)
+    elif case == "nomatplotlib":
+        if pngs(out):
+            failures.append(f"PNG written without matplotlib: {pngs(out)}")
+        plot = s.get("plot", "")
+        if not plot.startswith("skipped: ") or "matplotlib" not in plot:
+            failures.append(f"plot = {plot!r}, expected 'skipped: ...matplotlib...'")
+        lines = [l for l in r.stderr.splitlines() if "warning: no " + png in l]
+        if len(lines) != 1 or len(r.stderr.strip().splitlines()) != 1:
+            failures.append(f"expected one line 'warning: no {png}' on stderr: {r.stderr!r}")
+        if not any(w.startswith("no " + png) for w in s["warnings"]):
+            failures.append("the warning is not in summary.json")
+        for name in ("summary.json", "parameters.prm"):
+            if not os.path.isfile(os.path.join(out, name)):
+                failures.append(name + " missing")
+    else:
+        failures.append(f"unknown case {case}")
+    for f in failures:
+        print("FAIL:", f)
+    if not failures:
+        print(f"PASS: {case}")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
