@@ -433,6 +433,18 @@ namespace granbath
             "fourth moment fails (the answer carries a truncation error of "
             "that order); true turns that error into a warning. Automatic "
             "domains are sized by the code and only warn.");
+        prm.declare_entry(
+            "Adapt in time",
+            "auto",
+            Selection("auto|true|false"),
+            "Task = evolve: split the evolution into stages, each on an automatic "
+            "mesh designed from the measured mean and temperature of P at the stage "
+            "start and their predicted values at its end, P projected between "
+            "stages with its mass restored (docs/stability.md). auto = when the "
+            "start is far from the stationary state: a Gaussian start whose static "
+            "mesh core would be more than 3 times wider, per axis, than the "
+            "stationary state's at the same cell width, no jump kernel and the "
+            "automatic domain.");
       }
       prm.leave_subsection();
     }
@@ -449,6 +461,7 @@ namespace granbath
       m.core_sigmas             = prm.get_double("Core thermal speeds");
       m.grading                 = prm.get_double("Grading");
       m.accept_truncated_domain = prm.get_bool("Accept truncated domain");
+      m.adapt_in_time           = prm.get("Adapt in time");
       prm.leave_subsection();
       return m;
     }

@@ -184,17 +184,40 @@ namespace granbath
     }
   } // namespace
 
+  EffectProperties
+  scene_effect_properties(const FeSettings &settings)
+  {
+    return combine(make_scene_effects(settings));
+  }
+
   FokkerPlanckProblem::FokkerPlanckProblem(const FeSettings &settings)
-      : FokkerPlanckProblem(settings, make_scene_effects(settings))
+      : FokkerPlanckProblem(settings, make_scene_effects(settings), std::nullopt)
   {
   }
 
   FokkerPlanckProblem::FokkerPlanckProblem(
       const FeSettings &settings, std::vector<std::unique_ptr<Effect>> effects_)
-      : scene(settings), gas(settings.gas_state()), theory(settings.reference_theory()),
-        effects(std::move(effects_)), combined(combine(effects)), fe(settings.degree),
-        dof_handler(triangulation)
+      : FokkerPlanckProblem(settings, std::move(effects_), std::nullopt)
   {
+  }
+
+  FokkerPlanckProblem::FokkerPlanckProblem(const FeSettings &settings,
+                                           const MeshDesign &design_)
+      : FokkerPlanckProblem(settings, make_scene_effects(settings), design_)
+  {
+  }
+
+  FokkerPlanckProblem::FokkerPlanckProblem(
+      const FeSettings                    &settings,
+      std::vector<std::unique_ptr<Effect>> effects_,
+      std::optional<MeshDesign>            design_)
+      : scene(settings), gas(settings.gas_state()), theory(settings.reference_theory()),
+        effects(std::move(effects_)), combined(combine(effects)),
+        design(std::move(design_)), fe(settings.degree), dof_handler(triangulation)
+  {
+    Assert(!design ||
+               (settings.mesh.half_width == 0 && settings.mesh.core_half_width == 0),
+           ExcMessage("a mesh design needs the automatic domain and core"));
     unknown         = resolve_unknown(scene.unknown_name, combined);
     scaled.T_ref    = theory.T_tr;
     scaled.M        = scene.physics.intruder_mass;
@@ -230,6 +253,8 @@ namespace granbath
   std::vector<std::array<double, 3>>
   FokkerPlanckProblem::covered_distributions() const
   {
+    if (design)
+      return design->covered;
     std::vector<std::array<double, 3>> covered = {
         {{reference_mean[0], reference_mean[1], 1.0}}};
     if (scene.starts_from_initial_condition && scene.initial.type == "gaussian")
@@ -316,7 +341,9 @@ namespace granbath
       axes[d].core_upper = core[d][1];
       // Resolve the narrowest distribution the run carries: a start colder
       // than the stationary state needs proportionally smaller cells.
-      double narrowest = 1.0;
+      // (A designed stage mesh resolves only what it covers: a hot stage
+      // gets cells as wide as its own narrowest width.)
+      double narrowest = design ? std::numeric_limits<double>::max() : 1.0;
       for (const auto &c : covered_distributions())
         narrowest = std::min(narrowest, c[2]);
       axes[d].cell_width = narrowest / m.cells_per_thermal_speed;
@@ -334,8 +361,13 @@ namespace granbath
     if (scene.unknown_name == "auto" && unknown == Unknown::gaussian_ratio &&
         scene.starts_from_initial_condition)
     {
-      const auto p0            = initial_density();
-      double     log_max_ratio = -1e300;
+      const auto p0 =
+          design ? std::function<double(const Point<2> &)>(
+                       [start = design->start](const Point<2> &v) {
+                         return gaussian(v, Vec2{{start[0], start[1]}}, start[2]);
+                       })
+                 : initial_density();
+      double log_max_ratio = -1e300;
       for (const auto &v : triangulation.get_vertices())
         log_max_ratio = std::max(log_max_ratio,
                                  std::log(std::max(p0(v), 1e-300)) -
@@ -745,6 +777,38 @@ namespace granbath
                            "with positive mass on the domain."));
     if (ic.type == "function")
       rhs /= total; // normalise; the Gaussian keeps its (domain-truncated) mass
+    return solve_mass(rhs);
+  }
+
+  Vector<double>
+  FokkerPlanckProblem::project_density(const std::function<double(const Point<2> &)> &p,
+                                       const unsigned int n_points) const
+  {
+    const QGauss<2> quadrature(n_points);
+    FEValues<2>     fe_values(
+        fe, quadrature, update_values | update_quadrature_points | update_JxW_values);
+    Vector<double> rhs(dof_handler.n_dofs()), cell_rhs(fe.n_dofs_per_cell());
+    std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
+    for (const auto &cell : dof_handler.active_cell_iterators())
+    {
+      fe_values.reinit(cell);
+      cell_rhs = 0;
+      for (unsigned int q = 0; q < quadrature.size(); ++q)
+      {
+        const double value = p(fe_values.quadrature_point(q)) * fe_values.JxW(q);
+        for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
+          cell_rhs(i) += fe_values.shape_value(i, q) * value;
+      }
+      cell->get_dof_indices(dofs);
+      for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
+        rhs(dofs[i]) += cell_rhs(i);
+    }
+    return solve_mass(rhs);
+  }
+
+  Vector<double>
+  FokkerPlanckProblem::solve_mass(const Vector<double> &rhs) const
+  {
     // The mass matrix is local: with a jump kernel's wide pattern, factorise
     // its entries on the neighbour pattern only (the others are zero).
     SparseMatrix<double> near_mass;
@@ -952,6 +1016,7 @@ namespace granbath
     double c2 = 0, c4 = 0, l1s = 0, l2s = 0, l1e = 0, l2e = 0, norm_exact = 0;
     double energy = 0, energy_scale = 0, shell_mass = 0, shell_c4 = 0;
     d.min_P = std::numeric_limits<double>::max();
+    d.max_P = -std::numeric_limits<double>::max();
     // Outer shell: beyond 80% of the half width along some axis.
     const auto in_shell = [this](const Point<2> &v)
     {
@@ -983,6 +1048,7 @@ namespace granbath
           shell_c4 += r2 * r2 * std::abs(P) * dx;
         }
         d.min_P = std::min(d.min_P, P);
+        d.max_P = std::max(d.max_P, P);
         if (P < 0)
           d.negative_mass += P * dx;
         {

@@ -66,6 +66,7 @@ namespace granbath
     double T_tr;              ///< M <|V - <V>|^2>/d
     double a2;                ///< <|c|^4>/(2 <|c|^2>^2) - 1, c = V - <V>
     double min_P;             ///< min over quadrature points (scaled density)
+    double max_P;             ///< max over quadrature points (scaled density)
     double negative_mass;     ///< int min(P, 0)
     double L1_stationary;     ///< || P - G_theory ||_1 (scaled)
     double L2_stationary;     ///< || P - G_theory ||_2 (scaled)
@@ -89,6 +90,24 @@ namespace granbath
   std::shared_ptr<dealii::Function<2>>
   parse_initial_function(const InitialConditionSettings &ic);
 
+  /// The union of the properties of the scene's active effects, without
+  /// assembling anything (the effects are created and dropped).
+  EffectProperties
+  scene_effect_properties(const FeSettings &settings);
+
+  /// An explicit design of the automatic mesh, for a mesh that follows the
+  /// distribution in time (fe/adaptive_evolution.h): the distributions to
+  /// cover and resolve replace the scene's (stationary reference, initial
+  /// Gaussian), and the Gaussian-ratio check of 'Unknown = auto' looks at
+  /// \p start instead of the initial condition. All in scaled units.
+  struct MeshDesign
+  {
+    /// (mean_x, mean_y, thermal speed) of each distribution to cover.
+    std::vector<std::array<double, 3>> covered;
+    /// (mean_x, mean_y, variance) of the Gaussian the stage starts from.
+    std::array<double, 3> start;
+  };
+
   class FokkerPlanckProblem
   {
   public:
@@ -98,6 +117,9 @@ namespace granbath
     /// scene's active effects.
     FokkerPlanckProblem(const FeSettings                    &settings,
                         std::vector<std::unique_ptr<Effect>> effects);
+    /// The scene's operator on the automatic mesh of \p design instead of the
+    /// scene's (Mesh/Domain half width and Core half width must be 0).
+    FokkerPlanckProblem(const FeSettings &settings, const MeshDesign &design);
     ~FokkerPlanckProblem();
 
     const ScaledUnits &
@@ -202,6 +224,20 @@ namespace granbath
     dealii::Vector<double>
     initial_condition() const;
 
+    /// Weighted L2 projection of the scaled density \p density (a function of
+    /// scaled v) onto this mesh, with a Gauss rule of \p n_points per direction:
+    /// M h = int phi_i P'.
+    dealii::Vector<double>
+    project_density(const std::function<double(const dealii::Point<2> &)> &density,
+                    unsigned int n_points) const;
+
+    /// The conserved discrete mass c^T h (c_i = int w phi_i).
+    double
+    discrete_mass(const dealii::Vector<double> &h) const
+    {
+      return mass_functional * h;
+    }
+
     /// Direct solve of K h = 0 with c^T h = 1 (one row replaced by a pinned
     /// value, UMFPACK plus Woodbury for a gain part, then normalised; see
     /// constrained_solve).
@@ -256,6 +292,12 @@ namespace granbath
     }
 
   private:
+    FokkerPlanckProblem(const FeSettings                    &settings,
+                        std::vector<std::unique_ptr<Effect>> effects,
+                        std::optional<MeshDesign>            design);
+    /// M h = rhs (the mass matrix factorised on the neighbour pattern).
+    dealii::Vector<double>
+    solve_mass(const dealii::Vector<double> &rhs) const;
     dealii::Vector<double>
     constrained_solve(const dealii::Vector<double> &rhs, double mass) const;
     void
@@ -298,6 +340,7 @@ namespace granbath
     std::vector<std::string>             names;
     EffectProperties                     combined;
     bool                                 exact_transient = false;
+    std::optional<MeshDesign>            design; ///< replaces the scene's mesh design
 
     dealii::Triangulation<2> triangulation;
     dealii::FE_Q<2>          fe;

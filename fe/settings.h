@@ -44,6 +44,10 @@ namespace granbath
     /// A user-set half width whose boundary shell holds too much of the
     /// answer is an error unless this is true (then a warning).
     bool accept_truncated_domain = false;
+    /// auto | true | false: evolve on stage meshes that follow the
+    /// distribution (fe/adaptive_evolution.h); auto = when the start is far
+    /// from the stationary state (far_from_stationary).
+    std::string adapt_in_time = "auto";
   };
 
   struct TimeSteppingSettings

@@ -5,6 +5,7 @@
 
 #include <app/output.h>
 #include <app/tasks/tasks.h>
+#include <fe/adaptive_evolution.h>
 #include <fe/fokker_planck.h>
 #include <fe/time_integrator.h>
 
@@ -13,8 +14,10 @@
 #include <iomanip>
 #include <iostream>
 #include <limits>
+#include <memory>
 #include <sstream>
 #include <unistd.h>
+#include <utility>
 
 namespace granbath::tasks
 {
@@ -24,7 +27,19 @@ namespace granbath::tasks
     csv_header()
     {
       return "t,t_relaxation,mass,mean_vx,mean_vy,T_tr,a2,min_P,negative_mass,"
-             "L1_stationary,L2_stationary,L1_exact,L2_exact,L2_exact_relative\n";
+             "L1_stationary,L2_stationary,L1_exact,L2_exact,L2_exact_relative,max_P\n";
+    }
+
+    /// A CSV field: empty for an absent value (NaN: no exact solution), so
+    /// that no output holds a NaN (docs/stability.md).
+    std::string
+    field(const double x)
+    {
+      if (std::isnan(x))
+        return "";
+      std::ostringstream s;
+      s << std::setprecision(16) << x;
+      return s.str();
     }
 
     std::string
@@ -34,8 +49,9 @@ namespace granbath::tasks
       s << std::setprecision(16) << d.t << ',' << t_scaled << ',' << d.mass << ','
         << d.mean_velocity[0] << ',' << d.mean_velocity[1] << ',' << d.T_tr << ','
         << d.a2 << ',' << d.min_P << ',' << d.negative_mass << ',' << d.L1_stationary
-        << ',' << d.L2_stationary << ',' << d.L1_exact << ',' << d.L2_exact << ','
-        << d.L2_exact_relative << '\n';
+        << ',' << d.L2_stationary << ',' << field(d.L1_exact) << ','
+        << field(d.L2_exact) << ',' << field(d.L2_exact_relative) << ',' << d.max_P
+        << '\n';
       return s.str();
     }
 
@@ -197,6 +213,81 @@ namespace granbath::tasks
       return outcome;
     }
 
+    /// Evolution on stage meshes that follow the distribution
+    /// (fe/adaptive_evolution.h); \p problem becomes the last stage's.
+    Outcome
+    evolve_in_stages(const RunRecord                      &record,
+                     const Scene                          &scene,
+                     const FeSettings                     &fe_scene,
+                     std::unique_ptr<FokkerPlanckProblem> &problem,
+                     nlohmann::json                       &stages)
+    {
+      Outcome  outcome;
+      Progress progress(record.progress(), scene.time.end_time);
+      double   initial_mass = 0, max_exact = 0, min_ratio = 1, initial_ratio = 1;
+      bool     first  = true;
+      auto     result = evolve_adaptively(
+          fe_scene,
+          AdaptiveEvolutionSettings{},
+          output_times(scene.time),
+          [&](const FokkerPlanckProblem       &stage,
+              const double                     t,
+              const dealii::Vector<double>    &y,
+              const TimeIntegrationStatistics &s)
+          {
+            outcome.last = stage.diagnostics(y, t);
+            if (std::exchange(first, false))
+              initial_mass = outcome.last.mass;
+            outcome.max_mass_drift =
+                std::max(outcome.max_mass_drift,
+                         std::abs(outcome.last.mass - initial_mass) / initial_mass);
+            outcome.timeseries += csv_row(outcome.last, t);
+            if (!std::isnan(outcome.last.L2_exact_relative))
+              max_exact = std::max(max_exact, outcome.last.L2_exact_relative);
+            // t = 0 is the projection of the initial condition, the same on
+            // a static mesh; t > 0 is what the evolution did.
+            (t == 0 ? initial_ratio : min_ratio) =
+                std::min(t == 0 ? initial_ratio : min_ratio,
+                         outcome.last.min_P / outcome.last.max_P);
+            snapshot(record, scene, stage, y, outcome);
+            progress.update(t, s.n_steps);
+          });
+      outcome.stats             = result.stats;
+      problem                   = std::move(result.problem);
+      double max_transfer_error = 0, max_mass_defect = 0;
+      stages = nlohmann::json::array();
+      for (const auto &st : result.stages)
+      {
+        max_transfer_error = std::max(max_transfer_error, st.transfer_error);
+        max_mass_defect = std::max(max_mass_defect, std::abs(st.transfer_mass_defect));
+        stages.push_back({{"t_start", st.t_start},
+                          {"t_end", st.t_end},
+                          {"n_dofs", st.n_dofs},
+                          {"n_cells", st.n_cells},
+                          {"start_mean", {st.start[0], st.start[1]}},
+                          {"start_width", st.start[2]},
+                          {"transfer_error", st.transfer_error},
+                          {"transfer_mass_defect", st.transfer_mass_defect},
+                          {"assembly_time_s", st.assembly_time_s},
+                          {"steps", st.n_steps}});
+      }
+      stages = {{"count", result.stages.size()},
+                {"max_transfer_error", max_transfer_error},
+                {"max_transfer_mass_defect", max_mass_defect},
+                // over all output times, for the invariants of the whole run
+                {"max_L2_exact_relative",
+                 problem->has_exact_transient() ? nlohmann::json(max_exact)
+                                                : nlohmann::json()},
+                {"min_P_over_max_P", min_ratio},
+                {"initial_min_P_over_max_P", initial_ratio},
+                {"stages", stages}};
+      if (record.talk())
+        std::cout << "  mesh followed the distribution in " << result.stages.size()
+                  << " stages; largest transfer error " << std::setprecision(3)
+                  << max_transfer_error << "\n";
+      return outcome;
+    }
+
     /// Domain truncation: the outer shell of the domain (beyond 80% of the half
     /// width) should carry a negligible share of the answer. For the power-law
     /// tails of heavy-tailed models (kramers-moyal) the relative error of a2 is about 3
@@ -241,6 +332,39 @@ namespace granbath::tasks
       record.warn(w.str());
     }
 
+    /// Resolution: a resolved P stays above -1e-8 of its peak (the invariant
+    /// of docs/stability.md), and where the exact Ornstein-Uhlenbeck transient
+    /// exists its relative L2 error is the run's own error estimate. A run
+    /// that breaks either at the end is under-resolved (e.g. Element degree = 1
+    /// at the default 1 cell per thermal speed): a warning with the numbers and
+    /// the fix, since a user may want a cheap rough run.
+    void
+    check_resolution(RunRecord &record, const Scene &scene, const Diagnostics &last)
+    {
+      constexpr double min_relative_P = -1e-8, max_exact_error = 1e-2;
+      const double     ratio    = last.min_P / last.max_P;
+      const bool       negative = ratio < min_relative_P;
+      // (an evolve run's: the stationary task's t is infinite)
+      const bool inaccurate =
+          std::isfinite(last.t) && last.L2_exact_relative > max_exact_error;
+      if (!negative && !inaccurate)
+        return;
+      std::ostringstream w;
+      w << std::setprecision(3)
+        << "the mesh under-resolves P at Discretization/Element "
+        << "degree = " << scene.degree
+        << " with Mesh/Cells per thermal speed = " << scene.mesh.cells_per_thermal_speed
+        << ": ";
+      if (negative)
+        w << "min P = " << ratio << " of max P (a resolved P stays above "
+          << min_relative_P << ")";
+      if (inaccurate)
+        w << (negative ? ", " : "") << "relative L2 error to the exact transient "
+          << last.L2_exact_relative << " (above " << max_exact_error << ")";
+      w << "; raise Element degree or Cells per thermal speed (docs/stability.md)";
+      record.warn(w.str());
+    }
+
     void
     add_results(nlohmann::json            &summary,
                 const Scene               &scene,
@@ -255,6 +379,7 @@ namespace granbath::tasks
       summary["mass"]                    = last.mass;
       summary["mass_drift"]              = outcome.max_mass_drift;
       summary["min_P"]                   = last.min_P;
+      summary["max_P"]                   = last.max_P;
       summary["negative_mass"]           = last.negative_mass;
       summary["a2"]                      = last.a2;
       summary["mean_velocity"]           = last.mean_velocity;
@@ -300,12 +425,32 @@ namespace granbath::tasks
       RunRecord record(scene, options);
       Scene     fe_scene = scene;
       fe_scene.progress  = record.progress();
-      const FokkerPlanckProblem problem(fe_scene);
-      announce(record, scene, problem);
-      const Outcome outcome = stationary ? solve_stationary(record, scene, problem)
-                                         : evolve_in_time(record, scene, problem);
+      // Mesh/Adapt in time: stage meshes that follow the distribution; the
+      // summary then describes the last stage's mesh and lists the stages.
+      const bool adapt =
+          !stationary &&
+          (scene.mesh.adapt_in_time == "true" ||
+           (scene.mesh.adapt_in_time == "auto" && far_from_stationary(fe_scene)));
+      std::unique_ptr<FokkerPlanckProblem> staged;
+      nlohmann::json                       stages;
+      Outcome                              outcome;
+      if (adapt)
+      {
+        record.banner();
+        outcome = evolve_in_stages(record, scene, fe_scene, staged, stages);
+      }
+      const FokkerPlanckProblem &problem =
+          adapt ? *staged : *(staged = std::make_unique<FokkerPlanckProblem>(fe_scene));
+      if (!adapt)
+      {
+        announce(record, scene, problem);
+        outcome = stationary ? solve_stationary(record, scene, problem)
+                             : evolve_in_time(record, scene, problem);
+      }
       check_domain(record, scene, problem, outcome.last);
+      check_resolution(record, scene, outcome.last);
       add_results(record.summary(), scene, problem, outcome);
+      record.summary()["mesh_stages"] = adapt ? stages : nlohmann::json();
       record.add_file("timeseries.csv", outcome.timeseries);
       const double wall    = record.elapsed_seconds();
       const auto   summary = record.finish();
@@ -330,6 +475,19 @@ namespace granbath::tasks
     t.validate                      = [](Scene &s)
     {
       warn_if_set(s, {"Monte Carlo"}, "Task = evolve runs no Monte Carlo");
+      if (s.mesh.adapt_in_time == "true")
+      {
+        AssertThrow(s.initial.type == "gaussian",
+                    dealii::ExcMessage(
+                        "Mesh/Adapt in time = true needs Initial condition/Type = "
+                        "gaussian (the first stage's mesh is designed from its mean "
+                        "and temperature); set Adapt in time = false or auto"));
+        AssertThrow(s.mesh.half_width == 0 && s.mesh.core_half_width == 0,
+                    dealii::ExcMessage(
+                        "Mesh/Adapt in time = true designs each stage's domain: set "
+                        "Mesh/Domain half width = 0 and Mesh/Core half width = 0, or "
+                        "Adapt in time = false or auto"));
+      }
       if (s.initial.type == "gaussian")
         for (const auto *name : {"Function expression", "Function constants"})
           warn_if_set(s, {"Initial condition", name}, "Type = gaussian");

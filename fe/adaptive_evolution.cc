@@ -1,0 +1,336 @@
+#include "adaptive_evolution.h"
+
+#include <fe/velocity_mesh.h>
+
+#include <deal.II/base/exceptions.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+
+namespace granbath
+{
+  using namespace dealii;
+
+  namespace
+  {
+    /// (mean_x, mean_y, variance) in scaled units.
+    using Moments = std::array<double, 3>;
+
+    /// The stationary reference in scaled units: mean and unit variance.
+    Moments
+    reference_moments(const FeSettings &settings)
+    {
+      const auto   theory = settings.reference_theory();
+      const double vs     = std::sqrt(theory.T_tr / settings.physics.intruder_mass);
+      return {{theory.mean_velocity[0] / vs, theory.mean_velocity[1] / vs, 1.0}};
+    }
+
+    Moments
+    initial_moments(const FeSettings &settings)
+    {
+      const auto   theory = settings.reference_theory();
+      const double vs     = std::sqrt(theory.T_tr / settings.physics.intruder_mass);
+      return {{settings.initial.mean[0] / vs,
+               settings.initial.mean[1] / vs,
+               settings.initial.temperature / theory.T_tr}};
+    }
+
+    /// Ornstein-Uhlenbeck relaxation of \p now towards \p ref over \p dt.
+    Moments
+    predict(const Moments &now, const Moments &ref, const double dt)
+    {
+      const double decay = std::exp(-dt);
+      return {{ref[0] + (now[0] - ref[0]) * decay,
+               ref[1] + (now[1] - ref[1]) * decay,
+               1.0 + (now[2] - 1.0) * decay * decay}};
+    }
+
+    /// The longest stage (at most \p remaining) over which the predicted
+    /// width changes by at most the ratio and the mean moves by at most the
+    /// shift. Both conditions hold for all shorter stages (the width and the
+    /// mean move monotonically), so bisection finds the edge.
+    double
+    stage_length(const Moments                   &now,
+                 const Moments                   &ref,
+                 const double                     remaining,
+                 const AdaptiveEvolutionSettings &a)
+    {
+      const auto fits = [&](const double dt)
+      {
+        const Moments end = predict(now, ref, dt);
+        const double  s0 = std::sqrt(now[2]), s1 = std::sqrt(end[2]);
+        const double  shift = std::hypot(end[0] - now[0], end[1] - now[1]);
+        return s1 <= a.max_width_ratio * s0 && s0 <= a.max_width_ratio * s1 &&
+               shift <= a.max_mean_shift * std::min(s0, s1);
+      };
+      // Near the stationary state 'Unknown = auto' can take the Gaussian
+      // ratio (exact discrete equilibrium, positive tails): when the rest of
+      // the run fits one stage but only ends near it, start a last stage
+      // where it gets near.
+      const auto near = [&](const Moments &m)
+      {
+        return std::hypot(m[0] - ref[0], m[1] - ref[1]) <= 0.5 && m[2] >= 0.7 &&
+               m[2] <= 1.1;
+      };
+      if (fits(remaining))
+      {
+        if (near(now) || !near(predict(now, ref, remaining)))
+          return remaining;
+        double lo = 0, hi = remaining;
+        for (unsigned int k = 0; k < 60; ++k)
+        {
+          const double mid                         = 0.5 * (lo + hi);
+          (near(predict(now, ref, mid)) ? hi : lo) = mid;
+        }
+        return hi < 0.8 * remaining ? hi : remaining;
+      }
+      double lo = 0, hi = remaining;
+      for (unsigned int k = 0; k < 60; ++k)
+      {
+        const double mid      = 0.5 * (lo + hi);
+        (fits(mid) ? lo : hi) = mid;
+      }
+      // A last stage shorter than a fifth of this one is merged into it.
+      return remaining - lo < 0.2 * lo ? remaining : lo;
+    }
+
+    /// Evaluates the scaled density w h of a problem at arbitrary scaled
+    /// velocities. The meshes are tensor grids of axis-aligned rectangles
+    /// (subdivided_hyper_rectangle), so the cell holding a point is found by
+    /// two binary searches; outside the domain P = 0.
+    class DensityEvaluator
+    {
+    public:
+      DensityEvaluator(const FokkerPlanckProblem &problem, const Vector<double> &h_)
+          : p(problem), h(h_), fe(problem.get_fe())
+      {
+        for (const auto &v :
+             problem.get_dof_handler().get_triangulation().get_vertices())
+        {
+          xs.push_back(v[0]);
+          ys.push_back(v[1]);
+        }
+        for (auto *axis : {&xs, &ys})
+        {
+          std::sort(axis->begin(), axis->end());
+          axis->erase(std::unique(axis->begin(),
+                                  axis->end(),
+                                  [](const double a, const double b) {
+                                    return std::abs(a - b) <= 1e-12 * (1 + std::abs(a));
+                                  }),
+                      axis->end());
+        }
+        const unsigned int nx = xs.size() - 1, ny = ys.size() - 1;
+        const unsigned int n_local = fe.n_dofs_per_cell();
+        dofs.resize(std::size_t(nx) * ny * n_local);
+        std::vector<types::global_dof_index> local(n_local);
+        for (const auto &cell : problem.get_dof_handler().active_cell_iterators())
+        {
+          const Point<2> c = cell->center();
+          const auto     i = index(xs, c[0]), j = index(ys, c[1]);
+          cell->get_dof_indices(local);
+          std::copy(local.begin(),
+                    local.end(),
+                    dofs.begin() + (std::size_t(j) * nx + i) * n_local);
+        }
+      }
+
+      double
+      operator()(const Point<2> &v) const
+      {
+        if (v[0] < xs.front() || v[0] > xs.back() || v[1] < ys.front() ||
+            v[1] > ys.back())
+          return 0.0;
+        const unsigned int i = index(xs, v[0]), j = index(ys, v[1]);
+        const Point<2>     unit((v[0] - xs[i]) / (xs[i + 1] - xs[i]),
+                            (v[1] - ys[j]) / (ys[j + 1] - ys[j]));
+        const unsigned int n_local = fe.n_dofs_per_cell();
+        const auto        *cell_dofs =
+            dofs.data() + (std::size_t(j) * (xs.size() - 1) + i) * n_local;
+        double value = 0;
+        for (unsigned int k = 0; k < n_local; ++k)
+          value += h(cell_dofs[k]) * fe.shape_value(k, unit);
+        return p.weight_at(v) * value;
+      }
+
+    private:
+      static unsigned int
+      index(const std::vector<double> &axis, const double x)
+      {
+        const auto it = std::upper_bound(axis.begin(), axis.end(), x);
+        const long k  = static_cast<long>(it - axis.begin()) - 1;
+        return static_cast<unsigned int>(
+            std::clamp(k, 0L, static_cast<long>(axis.size()) - 2));
+      }
+
+      const FokkerPlanckProblem           &p;
+      const Vector<double>                &h;
+      const FE_Q<2>                       &fe;
+      std::vector<double>                  xs, ys;
+      std::vector<types::global_dof_index> dofs;
+    };
+
+    void
+    add(TimeIntegrationStatistics &total, const TimeIntegrationStatistics &s)
+    {
+      total.n_steps += s.n_steps;
+      total.n_rhs_evaluations += s.n_rhs_evaluations;
+      total.n_linear_solves += s.n_linear_solves;
+      total.n_factorizations += s.n_factorizations;
+      total.n_krylov_iterations += s.n_krylov_iterations;
+      total.wall_time_s += s.wall_time_s;
+    }
+  } // namespace
+
+  bool
+  far_from_stationary(const FeSettings &settings, const double max_static_ratio)
+  {
+    const auto &m = settings.mesh;
+    if (!settings.starts_from_initial_condition ||
+        settings.initial.type != "gaussian" || m.half_width > 0 ||
+        m.core_half_width > 0)
+      return false;
+    if (scene_effect_properties(settings).has_jump_kernel)
+      return false;
+    const Moments ref = reference_moments(settings), start = initial_moments(settings);
+    const double  s0 = std::sqrt(start[2]);
+    const double  sigmas =
+        m.core_sigmas > 0 ? std::min(m.core_sigmas, m.n_sigmas) : m.n_sigmas;
+    const auto box = meshes::covering_box(
+        {{{ref[0], ref[1], 1.0}}, {{start[0], start[1], s0}}}, sigmas);
+    const double narrowest = std::min(1.0, s0);
+    double       ratio     = 0;
+    for (unsigned int d = 0; d < 2; ++d)
+      ratio = std::max(ratio, (box[d][1] - box[d][0]) / (2 * sigmas * narrowest));
+    return ratio > max_static_ratio;
+  }
+
+  AdaptiveEvolution
+  evolve_adaptively(const FeSettings                &settings,
+                    const AdaptiveEvolutionSettings &adaptive,
+                    const std::vector<double>       &output_times,
+                    const StageObserver             &observer)
+  {
+    AssertThrow(settings.initial.type == "gaussian",
+                ExcMessage("Mesh/Adapt in time = true needs Initial condition/Type = "
+                           "gaussian (the first stage's mesh is designed from its "
+                           "mean and temperature); set Adapt in time = false"));
+    AssertThrow(settings.mesh.half_width == 0 && settings.mesh.core_half_width == 0,
+                ExcMessage("Mesh/Adapt in time = true designs each stage's domain: "
+                           "set Mesh/Domain half width = 0 and Mesh/Core half width = "
+                           "0, or Adapt in time = false"));
+    AdaptiveEvolution result;
+    if (output_times.empty())
+      return result;
+    const Moments ref   = reference_moments(settings);
+    Moments       now   = initial_moments(settings);
+    const double  t_end = output_times.back();
+    double        t     = 0;
+    while (t < t_end)
+    {
+      const double dt = stage_length(now, ref, t_end - t, adaptive);
+      double       t1 = t + dt;
+      if (t_end - t1 <= 1e-12 * t_end)
+        t1 = t_end;
+      // A stage end within round-off of an output time is that output time.
+      for (const double o : output_times)
+        if (std::abs(o - t1) <= 1e-9 * std::max(1.0, o))
+          t1 = o;
+      const Moments    end = predict(now, ref, t1 - t);
+      const MeshDesign design{{{{now[0], now[1], std::sqrt(now[2])}},
+                               {{end[0], end[1], std::sqrt(end[2])}}},
+                              now};
+      auto problem = std::make_unique<FokkerPlanckProblem>(settings, design);
+
+      EvolutionStage stage;
+      stage.t_start         = t;
+      stage.t_end           = t1;
+      stage.n_dofs          = problem->n_dofs();
+      stage.n_cells         = problem->n_cells();
+      stage.start           = {{now[0], now[1], std::sqrt(now[2])}};
+      stage.assembly_time_s = problem->assembly_time_s();
+      Vector<double> h;
+      if (result.problem == nullptr)
+        h = problem->initial_condition();
+      else
+      {
+        // L2 projection of P onto the new mesh, then the mass restored.
+        const DensityEvaluator old_density(*result.problem, result.state);
+        const auto            &old = *result.problem;
+        h = problem->project_density(old_density, problem->get_fe().degree + 2);
+        const double old_mass = old.discrete_mass(result.state);
+        const double new_mass = problem->discrete_mass(h);
+        const double old_norm =
+            old.l2_distance(result.state, [](const Point<2> &) { return 0.0; });
+        stage.transfer_error       = problem->l2_distance(h, old_density) / old_norm;
+        stage.transfer_mass_defect = 1 - new_mass / old_mass;
+        h *= old_mass / new_mass;
+      }
+      if (settings.progress)
+        std::cerr << "granbath: mesh stage " << result.stages.size() + 1
+                  << " from t = " << std::setprecision(4) << t << " to " << t1
+                  << " relaxation times: " << stage.n_dofs << " dofs, width "
+                  << std::sqrt(now[2]) << " thermal speeds at " << now[0] << ", "
+                  << now[1] << std::endl;
+
+      // This stage's output times, and its end (which may not be one).
+      std::vector<double> times;
+      std::vector<bool>   is_output;
+      for (const double o : output_times)
+        if (o > t && o < t1)
+        {
+          times.push_back(o);
+          is_output.push_back(true);
+        }
+      times.push_back(t1);
+      is_output.push_back(std::find(output_times.begin(), output_times.end(), t1) !=
+                          output_times.end());
+
+      // The absolute tolerance acts on P': for a start colder than the
+      // stationary state (peak 1/var times higher) scale it with the peak, so
+      // that it asks the same accuracy relative to the distribution as at the
+      // stationary state (unscaled, a width 0.015 start asked for 1e-15 of its
+      // peak in the tails and stage 1 took ~600 steps).
+      TimeSteppingSettings time = problem->time_settings(settings.time);
+      time.absolute_tolerance *= std::max(1.0, 1.0 / std::min(now[2], end[2]));
+      const bool                      first  = result.problem == nullptr;
+      const TimeIntegrationStatistics before = result.stats;
+      unsigned int                    call   = 0;
+      const auto                      stats =
+          integrate_linear_system(problem->mass_matrix(),
+                                  problem->discrete_operator(),
+                                  time,
+                                  problem->dof_weights(),
+                                  t,
+                                  times,
+                                  h,
+                                  [&](const double                     tt,
+                                      const Vector<double>            &y,
+                                      const TimeIntegrationStatistics &s)
+                                  {
+                                    const unsigned int k = call++;
+                                    if (k == 0 ? !first : !is_output[k - 1])
+                                      return;
+                                    TimeIntegrationStatistics so_far = before;
+                                    add(so_far, s);
+                                    observer(*problem, tt, y, so_far);
+                                  });
+      add(result.stats, stats);
+      stage.n_steps = stats.n_steps;
+      result.stages.push_back(stage);
+
+      // Measure where the distribution went: the next mesh follows it.
+      const Diagnostics d = problem->diagnostics(h, t1);
+      const auto       &u = problem->units();
+      now                 = {{d.mean_velocity[0] / u.velocity,
+                              d.mean_velocity[1] / u.velocity,
+                              d.T_tr / u.T_ref}};
+      result.problem      = std::move(problem);
+      result.state        = std::move(h);
+      t                   = t1;
+    }
+    return result;
+  }
+} // namespace granbath
