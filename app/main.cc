@@ -1,14 +1,19 @@
 // granbath: velocity distribution of a heavy intruder in a driven granular gas.
 //
 //   granbath SCENE.prm [--output DIR]   run a scene
+//   granbath --resume DIR               continue an interrupted run
 //   granbath --validate SCENE.prm       parse and check only
+//   granbath --check SCENE.prm          run, compare with the scene's expectations
+//   granbath --record SCENE.prm         run, write the values as the new baseline
 //   granbath --print-parameters         every parameter with its documentation
 //   granbath --registry                 the registered effects and tasks (JSON)
 //
 // User errors go to stderr once, without stack traces, and exit with status 1;
 // a run that wrote its outputs but some of whose parts failed (sweep points)
-// exits with status 3.
+// exits with status 3; a run stopped by SIGINT/SIGTERM writes what was
+// complete and a checkpoint, and exits with 128 + signal (130, 143).
 
+#include <app/check.h>
 #include <app/run.h>
 #include <app/scene.h>
 #include <app/task_registry.h>
@@ -17,6 +22,7 @@
 #include <deal.II/base/exceptions.h>
 #include <deal.II/base/parameter_handler.h>
 
+#include <algorithm>
 #include <iostream>
 #include <sstream>
 #include <string>
@@ -28,7 +34,10 @@ namespace
   usage(std::ostream &out, const int status)
   {
     out << "usage: granbath SCENE.prm [--output DIR]\n"
+           "       granbath --resume DIR\n"
            "       granbath --validate SCENE.prm\n"
+           "       granbath --check SCENE.prm [--output DIR]\n"
+           "       granbath --record SCENE.prm [--output DIR]\n"
            "       granbath --print-parameters\n"
            "       granbath --registry\n";
     return status;
@@ -62,14 +71,20 @@ main(int argc, char **argv)
   dealii::deal_II_exceptions::disable_abort_on_exception();
 
   std::vector<std::string> args(argv + 1, argv + argc);
-  std::string              scene_file, output;
-  bool                     validate = false, print = false;
+  std::string              scene_file, output, resume;
+  bool validate = false, print = false, check = false, record = false;
   for (std::size_t i = 0; i < args.size(); ++i)
   {
     if (args[i] == "--output" && i + 1 < args.size())
       output = args[++i];
+    else if (args[i] == "--resume" && i + 1 < args.size())
+      resume = args[++i];
     else if (args[i] == "--validate")
       validate = true;
+    else if (args[i] == "--check")
+      check = true;
+    else if (args[i] == "--record")
+      record = true;
     else if (args[i] == "--print-parameters")
       print = true;
     else if (args[i] == "--registry")
@@ -94,12 +109,25 @@ main(int argc, char **argv)
     prm.print_parameters(std::cout, dealii::ParameterHandler::PRM);
     return 0;
   }
-  if (scene_file.empty())
+  if (!resume.empty() &&
+      (!scene_file.empty() || !output.empty() || validate || check || record))
+    return usage(std::cerr, 2);
+  if ((scene_file.empty() && resume.empty()) || (check && record))
     return usage(std::cerr, 2);
 
   try
   {
-    const granbath::Scene scene = granbath::read_scene(prm, scene_file);
+    // --resume DIR: the scene the checkpoint names, read again (the run checks
+    // that its effective parameters are the checkpoint's).
+    std::string read_from = scene_file;
+    if (!resume.empty())
+    {
+      const nlohmann::json checkpoint = granbath::read_checkpoint(resume);
+      scene_file                      = checkpoint["scene_file"].get<std::string>();
+      read_from = checkpoint.value("scene_file_absolute", scene_file);
+    }
+    granbath::Scene scene = granbath::read_scene(prm, read_from);
+    scene.file            = scene_file;
     for (const auto &w : scene.warnings)
       std::cerr << "granbath: warning: " << w << "\n";
     if (validate)
@@ -110,9 +138,42 @@ main(int argc, char **argv)
       std::cout << "\n";
       return 0;
     }
+    // --check and --record: the scene's regression checks (app/check.h).
+    if (check || record)
+    {
+      AssertThrow(!scene.expectations.empty(),
+                  dealii::ExcMessage(
+                      std::string(check ? "--check" : "--record") +
+                      ": the scene has no expectations; add subsection "
+                      "Expectations with set Checks = QUANTITY = EXPECTED +- "
+                      "TOLERANCE, ... (docs/accuracy.md, \"Regression checks\")"));
+      if (record)
+        granbath::check_recordable(scene_file);
+    }
     granbath::RunOptions options;
-    options.output_directory = output;
-    granbath::run_scene(scene, options);
+    options.output_directory = resume.empty() ? output : resume;
+    options.resume           = !resume.empty();
+    const auto summary       = granbath::run_scene(scene, options);
+    if (check || record)
+    {
+      const auto results = granbath::evaluate_expectations(scene.expectations, summary);
+      if (record)
+      {
+        granbath::record_expectations(scene_file, results);
+        std::cout << "granbath: recorded " << results.size() << " values into "
+                  << scene_file << " (tolerances kept)\n";
+        return 0;
+      }
+      granbath::print_check_table(results, std::cout);
+      if (std::any_of(
+              results.begin(), results.end(), [](const auto &r) { return !r.pass; }))
+        return 1;
+    }
+  }
+  catch (const granbath::RunInterrupted &e)
+  {
+    std::cerr << "granbath: " << e.what() << "\n";
+    return 128 + e.signal;
   }
   catch (const granbath::RunIncomplete &e)
   {
@@ -121,8 +182,8 @@ main(int argc, char **argv)
   }
   catch (const std::exception &e)
   {
-    std::cerr << "granbath: error in " << scene_file << ": "
-              << granbath::user_message(e) << "\n";
+    std::cerr << "granbath: error in " << (scene_file.empty() ? resume : scene_file)
+              << ": " << granbath::user_message(e) << "\n";
     return 1;
   }
   catch (...)

@@ -1,6 +1,8 @@
 #include "adaptive_evolution.h"
 
 #include <fe/velocity_mesh.h>
+#include <kernels/interrupt.h>
+#include <kernels/stopwatch.h>
 
 #include <deal.II/base/exceptions.h>
 
@@ -8,6 +10,7 @@
 #include <cmath>
 #include <iomanip>
 #include <iostream>
+#include <sstream>
 
 namespace granbath
 {
@@ -211,7 +214,8 @@ namespace granbath
   evolve_adaptively(const FeSettings                &settings,
                     const AdaptiveEvolutionSettings &adaptive,
                     const std::vector<double>       &output_times,
-                    const StageObserver             &observer)
+                    const StageObserver             &observer,
+                    const StagedStart               &start)
   {
     AssertThrow(settings.initial.type == "gaussian",
                 ExcMessage("Mesh/Adapt in time = true needs Initial condition/Type = "
@@ -224,69 +228,123 @@ namespace granbath
     AdaptiveEvolution result;
     if (output_times.empty())
       return result;
-    const Moments ref   = reference_moments(settings);
-    Moments       now   = initial_moments(settings);
-    const double  t_end = output_times.back();
-    double        t     = 0;
+    const Moments ref      = reference_moments(settings);
+    Moments       now      = initial_moments(settings);
+    const double  t_end    = output_times.back();
+    double        t        = 0;
+    bool          resuming = start.resume != nullptr;
+    if (resuming)
+    {
+      const auto &r = *start.resume;
+      AssertThrow(!r.stages.empty() && start.resume_y != nullptr,
+                  ExcMessage("the checkpoint holds no mesh stage; run the scene "
+                             "afresh"));
+      result.stages.assign(r.stages.begin(), r.stages.end() - 1);
+      result.stats = r.completed;
+      t            = r.stages.back().t_start;
+    }
+    // The previous stage (the transfer's source) and the stage of the last
+    // output time observed (what an interrupted run reports).
+    std::shared_ptr<const FokkerPlanckProblem> previous, observed;
     while (t < t_end)
     {
-      const double dt = stage_length(now, ref, t_end - t, adaptive);
-      double       t1 = t + dt;
-      if (t_end - t1 <= 1e-12 * t_end)
-        t1 = t_end;
-      // A stage end within round-off of an output time is that output time.
-      for (const double o : output_times)
-        if (std::abs(o - t1) <= 1e-9 * std::max(1.0, o))
-          t1 = o;
-      const Moments    end = predict(now, ref, t1 - t);
-      const MeshDesign design{{{{now[0], now[1], std::sqrt(now[2])}},
-                               {{end[0], end[1], std::sqrt(end[2])}}},
-                              now};
-      auto problem = std::make_unique<FokkerPlanckProblem>(settings, design);
-
+      // At a stage boundary an interruption stops before the next assembly.
+      if (observed != nullptr && interrupt_requested())
+      {
+        result.interrupted = true;
+        result.problem     = observed;
+        return result;
+      }
       EvolutionStage stage;
-      stage.t_start         = t;
-      stage.t_end           = t1;
+      if (resuming)
+        stage = start.resume->stages.back();
+      else if (start.replay != nullptr)
+      {
+        AssertThrow(result.stages.size() < start.replay->size(),
+                    ExcMessage("internal: the replayed stages end before the run"));
+        const auto &r = (*start.replay)[result.stages.size()];
+        stage.t_start = r.t_start;
+        stage.t_end   = r.t_end;
+        stage.from    = r.from;
+        stage.to      = r.to;
+      }
+      else
+      {
+        const double dt = stage_length(now, ref, t_end - t, adaptive);
+        double       t1 = t + dt;
+        if (t_end - t1 <= 1e-12 * t_end)
+          t1 = t_end;
+        // A stage end within round-off of an output time is that output time.
+        for (const double o : output_times)
+          if (std::abs(o - t1) <= 1e-9 * std::max(1.0, o))
+            t1 = o;
+        stage.t_start = t;
+        stage.t_end   = t1;
+        stage.from    = now;
+        stage.to      = predict(now, ref, t1 - t);
+      }
+      const double       t1   = stage.t_end;
+      const auto        &from = stage.from, &to = stage.to;
+      std::ostringstream label;
+      label << "mesh stage " << result.stages.size() + 1
+            << " (t = " << std::setprecision(3) << stage.t_start << " to " << t1
+            << " relaxation times)";
+      const MeshDesign design{{{{from[0], from[1], std::sqrt(from[2])}},
+                               {{to[0], to[1], std::sqrt(to[2])}}},
+                              from,
+                              label.str()};
+      const auto       problem =
+          std::make_shared<const FokkerPlanckProblem>(settings, design);
+
       stage.n_dofs          = problem->n_dofs();
       stage.n_cells         = problem->n_cells();
-      stage.start           = {{now[0], now[1], std::sqrt(now[2])}};
+      stage.start           = {{from[0], from[1], std::sqrt(from[2])}};
       stage.assembly_time_s = problem->assembly_time_s();
       Vector<double> h;
-      if (result.problem == nullptr)
+      if (resuming)
+      {
+        h = *start.resume_y;
+        AssertThrow(h.size() == problem->n_dofs(),
+                    ExcMessage("the checkpoint does not fit this scene's mesh stage; "
+                               "run the scene afresh"));
+      }
+      else if (previous == nullptr)
         h = problem->initial_condition();
       else
       {
         // L2 projection of P onto the new mesh, then the mass restored.
-        const DensityEvaluator old_density(*result.problem, result.state);
-        const auto            &old = *result.problem;
+        const DensityEvaluator old_density(*previous, result.state);
         h = problem->project_density(old_density, problem->get_fe().degree + 2);
-        const double old_mass = old.discrete_mass(result.state);
+        const double old_mass = previous->discrete_mass(result.state);
         const double new_mass = problem->discrete_mass(h);
         const double old_norm =
-            old.l2_distance(result.state, [](const Point<2> &) { return 0.0; });
+            previous->l2_distance(result.state, [](const Point<2> &) { return 0.0; });
         stage.transfer_error       = problem->l2_distance(h, old_density) / old_norm;
         stage.transfer_mass_defect = 1 - new_mass / old_mass;
         h *= old_mass / new_mass;
       }
       if (settings.progress)
-        std::cerr << "granbath: mesh stage " << result.stages.size() + 1
-                  << " from t = " << std::setprecision(4) << t << " to " << t1
-                  << " relaxation times: " << stage.n_dofs << " dofs, width "
-                  << std::sqrt(now[2]) << " thermal speeds at " << now[0] << ", "
-                  << now[1] << std::endl;
+        std::cerr << "granbath: " << label.str() << ": " << stage.n_dofs
+                  << " dofs, width " << std::setprecision(4) << std::sqrt(from[2])
+                  << " thermal speeds at " << from[0] << ", " << from[1] << std::endl;
 
-      // This stage's output times, and its end (which may not be one).
+      // This stage's output times after where it starts (or resumes), and
+      // its end (which may not be one).
+      const double        t0 = resuming ? start.resume->t : stage.t_start;
       std::vector<double> times;
       std::vector<bool>   is_output;
       for (const double o : output_times)
-        if (o > t && o < t1)
+        if (o > t0 && o < t1)
         {
           times.push_back(o);
           is_output.push_back(true);
         }
-      times.push_back(t1);
-      is_output.push_back(std::find(output_times.begin(), output_times.end(), t1) !=
-                          output_times.end());
+      if (t1 > t0)
+      {
+        times.push_back(t1);
+        is_output.push_back(std::find(output_times.begin(), output_times.end(), t1) !=
+                            output_times.end());
+      }
 
       // The absolute tolerance acts on P': for a start colder than the
       // stationary state (peak 1/var times higher) scale it with the peak, so
@@ -294,29 +352,49 @@ namespace granbath
       // stationary state (unscaled, a width 0.015 start asked for 1e-15 of its
       // peak in the tails and stage 1 took ~600 steps).
       TimeSteppingSettings time = problem->time_settings(settings.time);
-      time.absolute_tolerance *= std::max(1.0, 1.0 / std::min(now[2], end[2]));
-      const bool                      first  = result.problem == nullptr;
+      time.absolute_tolerance *= std::max(1.0, 1.0 / std::min(from[2], to[2]));
+      IntegrationStart integration;
+      // t = 0 is observed once, on the first stage of a fresh run.
+      integration.observe_start = !resuming && previous == nullptr;
+      if (resuming)
+        integration.statistics = start.resume->stage;
       const TimeIntegrationStatistics before = result.stats;
       unsigned int                    call   = 0;
-      const auto                      stats =
-          integrate_linear_system(problem->mass_matrix(),
-                                  problem->discrete_operator(),
-                                  time,
-                                  problem->dof_weights(),
-                                  t,
-                                  times,
-                                  h,
-                                  [&](const double                     tt,
-                                      const Vector<double>            &y,
-                                      const TimeIntegrationStatistics &s)
-                                  {
-                                    const unsigned int k = call++;
-                                    if (k == 0 ? !first : !is_output[k - 1])
-                                      return;
-                                    TimeIntegrationStatistics so_far = before;
-                                    add(so_far, s);
-                                    observer(*problem, tt, y, so_far);
-                                  });
+      TimeIntegrationStatistics       stats  = integration.statistics;
+      if (!times.empty())
+        stats = integrate_linear_system(
+            problem->mass_matrix(),
+            problem->discrete_operator(),
+            time,
+            problem->dof_weights(),
+            t0,
+            times,
+            h,
+            [&](const double                     tt,
+                const Vector<double>            &y,
+                const TimeIntegrationStatistics &s)
+            {
+              const unsigned int k = call++;
+              if (!(integration.observe_start && k == 0) &&
+                  !is_output[k - (integration.observe_start ? 1 : 0)])
+                return;
+              TimeIntegrationStatistics so_far = before;
+              add(so_far, s);
+              StagedState where{tt, result.stages, before, s};
+              where.stages.push_back(stage);
+              where.stages.back().n_steps = s.n_steps;
+              observed                    = problem;
+              observer(*problem, tt, y, so_far, where);
+            },
+            integration);
+      if (stats.interrupted)
+      {
+        // The segment the signal came in is discarded: the run stands at
+        // its last output time, which the observer has seen.
+        result.interrupted = true;
+        result.problem     = observed;
+        return result;
+      }
       add(result.stats, stats);
       stage.n_steps = stats.n_steps;
       result.stages.push_back(stage);
@@ -327,10 +405,79 @@ namespace granbath
       now                 = {{d.mean_velocity[0] / u.velocity,
                               d.mean_velocity[1] / u.velocity,
                               d.T_tr / u.T_ref}};
-      result.problem      = std::move(problem);
+      previous            = problem;
       result.state        = std::move(h);
       t                   = t1;
+      resuming            = false;
     }
+    result.problem = previous;
     return result;
+  }
+
+  ErrorEstimate
+  estimate_staged_errors(const FeSettings          &settings,
+                         const AdaptiveEvolution   &fine,
+                         const Diagnostics         &d,
+                         const std::vector<double> &output_times)
+  {
+    ErrorEstimate       estimate;
+    const double        t_end = output_times.back();
+    const StagedStart   replay{nullptr, nullptr, &fine.stages};
+    const StageObserver none = [](const FokkerPlanckProblem &,
+                                  double,
+                                  const Vector<double> &,
+                                  const TimeIntegrationStatistics &,
+                                  const StagedState &) {};
+    {
+      // The same stage meshes one degree higher.
+      const Stopwatch stopwatch;
+      FeSettings      enriched = settings;
+      enriched.degree          = settings.degree + 1;
+      enriched.progress        = false;
+      const auto second        = evolve_adaptively(
+          enriched, AdaptiveEvolutionSettings{}, output_times, none, replay);
+      if (second.interrupted)
+        return estimate;
+      auto &part = estimate.space;
+      part.difference =
+          quantity_differences(d, second.problem->diagnostics(second.state, t_end));
+      part.difference.P_L1 =
+          l1_distance(*second.problem, second.state, *fine.problem, fine.state);
+      part.n_dofs = second.problem->n_dofs();
+      part.method = "second staged run with Discretization/Element degree = " +
+                    std::to_string(enriched.degree) + " on the same stage meshes";
+      scale_to_error(part, space_estimate_factor);
+      part.cost_s = stopwatch.seconds();
+    }
+    {
+      // The same stage meshes, both tolerances tighter.
+      const Stopwatch stopwatch;
+      FeSettings      tight = settings;
+      tight.progress        = false;
+      const double f =
+          std::max(time_estimate_tolerance_factor,
+                   time_estimate_min_tolerance / settings.time.relative_tolerance);
+      tight.time.relative_tolerance *= f;
+      tight.time.absolute_tolerance *= f;
+      const auto second = evolve_adaptively(
+          tight, AdaptiveEvolutionSettings{}, output_times, none, replay);
+      if (second.interrupted)
+        return estimate;
+      auto &part = estimate.time;
+      part.difference =
+          quantity_differences(d, second.problem->diagnostics(second.state, t_end));
+      part.difference.P_L1 =
+          l1_distance(*fine.problem, fine.state, *second.problem, second.state);
+      part.n_dofs = fine.problem->n_dofs();
+      std::ostringstream m;
+      m << "second staged run with Time stepping/Relative tolerance = "
+        << tight.time.relative_tolerance
+        << ", Absolute tolerance = " << tight.time.absolute_tolerance
+        << " on the same stage meshes";
+      part.method = m.str();
+      scale_to_error(part, time_estimate_factor);
+      part.cost_s = stopwatch.seconds();
+    }
+    return estimate;
   }
 } // namespace granbath

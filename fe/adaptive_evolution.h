@@ -20,6 +20,7 @@
 // rescale (the relative L2 change of P and the mass outside the new mesh are
 // reported), and ARKODE restarts from it.
 
+#include <fe/accuracy.h>
 #include <fe/fokker_planck.h>
 #include <fe/settings.h>
 #include <fe/time_integrator.h>
@@ -58,22 +59,56 @@ namespace granbath
     std::array<double, 3> start{{0, 0, 0}};
     double                assembly_time_s = 0;
     long                  n_steps         = 0;
+    /// The stage's design (scaled mean_x, mean_y, variance): measured at its
+    /// start, predicted at its end. With t_start and t_end they rebuild the
+    /// stage's mesh exactly (a checkpoint, the error estimate's replay).
+    std::array<double, 3> from{{0, 0, 1}}, to{{0, 0, 1}};
+  };
+
+  /// Where a staged evolution stands at an output time: with the state there
+  /// (on the current stage's mesh), what a checkpoint needs to rebuild the
+  /// stage and continue it with the uninterrupted run's steps
+  /// (docs/stability.md, "Interruption and resume").
+  struct StagedState
+  {
+    double t = 0; ///< the output time (scaled)
+    /// The stages done and, last, the current one (its n_steps not final).
+    std::vector<EvolutionStage> stages;
+    TimeIntegrationStatistics   completed; ///< summed over the stages done
+    /// The current stage's own counts, next step and factorisation gamma.
+    TimeIntegrationStatistics stage;
+  };
+
+  /// How evolve_adaptively starts: afresh (the defaults), from a checkpoint
+  /// (\p resume and the state \p resume_y at resume->t), or replaying the
+  /// stages of an earlier run (\p replay: the same stage meshes, for the
+  /// error estimate's second runs at another degree or tolerance).
+  struct StagedStart
+  {
+    const StagedState                 *resume   = nullptr;
+    const dealii::Vector<double>      *resume_y = nullptr;
+    const std::vector<EvolutionStage> *replay   = nullptr;
   };
 
   struct AdaptiveEvolution
   {
-    std::vector<EvolutionStage>          stages;
-    TimeIntegrationStatistics            stats;   ///< summed over the stages
-    std::unique_ptr<FokkerPlanckProblem> problem; ///< the last stage's
-    dealii::Vector<double>               state;   ///< on the last stage's mesh
+    std::vector<EvolutionStage>                stages;
+    TimeIntegrationStatistics                  stats;   ///< summed over the stages
+    std::shared_ptr<const FokkerPlanckProblem> problem; ///< the last stage's
+    dealii::Vector<double>                     state;   ///< on the last stage's mesh
+    /// Stopped by interrupt_requested() (kernels/interrupt.h): problem and
+    /// state are then those of the last output time observed, not the end.
+    bool interrupted = false;
   };
 
-  /// Called at t = 0 and at each output time with the stage's problem, the
-  /// scaled time and the state on that problem's mesh.
+  /// Called at t = 0 (not on a resume) and at each output time with the
+  /// stage's problem, the scaled time, the state on that problem's mesh, the
+  /// statistics of the whole run so far and where the run stands.
   using StageObserver = std::function<void(const FokkerPlanckProblem &,
                                            double,
                                            const dealii::Vector<double> &,
-                                           const TimeIntegrationStatistics &)>;
+                                           const TimeIntegrationStatistics &,
+                                           const StagedState &)>;
 
   /// 'Mesh/Adapt in time = auto': on when the start is far from the
   /// stationary state, i.e. when a Gaussian start with the automatic domain
@@ -86,9 +121,25 @@ namespace granbath
 
   /// Evolve the scene's initial condition (a Gaussian; automatic domain)
   /// through \p output_times (relaxation times, increasing, > 0) in stages.
+  /// Each stage's mesh passes the memory guard (fe/resources.h) before it is
+  /// built. An interruption stops at the last output time (the integrator
+  /// discards the segment it came in).
   AdaptiveEvolution
   evolve_adaptively(const FeSettings                &settings,
                     const AdaptiveEvolutionSettings &adaptive,
                     const std::vector<double>       &output_times,
-                    const StageObserver             &observer);
+                    const StageObserver             &observer,
+                    const StagedStart               &start = {});
+
+  /// The error estimate of a staged run \p fine (complete; diagnostics \p d
+  /// at the last output time), as fe/accuracy.h's for one mesh but with the
+  /// second runs replaying \p fine's stages: space, the same stage meshes
+  /// one Element degree higher; time, the same stage meshes with both
+  /// tolerances 100 times tighter. Stops early (result partial) when
+  /// interrupt_requested().
+  ErrorEstimate
+  estimate_staged_errors(const FeSettings          &settings,
+                         const AdaptiveEvolution   &fine,
+                         const Diagnostics         &d,
+                         const std::vector<double> &output_times);
 } // namespace granbath

@@ -4,10 +4,13 @@
 // snapshots.
 
 #include <app/output.h>
+#include <app/progress.h>
 #include <app/tasks/tasks.h>
+#include <fe/accuracy.h>
 #include <fe/adaptive_evolution.h>
 #include <fe/fokker_planck.h>
 #include <fe/time_integrator.h>
+#include <kernels/interrupt.h>
 
 #include <cmath>
 #include <filesystem>
@@ -38,15 +41,17 @@ namespace granbath::tasks
       if (std::isnan(x))
         return "";
       std::ostringstream s;
-      s << std::setprecision(16) << x;
+      s << std::setprecision(17) << x;
       return s.str();
     }
 
     std::string
     csv_row(const Diagnostics &d, const double t_scaled)
     {
+      // 17 digits: every double round-trips (the interrupted run's t_end in
+      // summary.json equals the last row's t).
       std::ostringstream s;
-      s << std::setprecision(16) << d.t << ',' << t_scaled << ',' << d.mass << ','
+      s << std::setprecision(17) << d.t << ',' << t_scaled << ',' << d.mass << ','
         << d.mean_velocity[0] << ',' << d.mean_velocity[1] << ',' << d.T_tr << ','
         << d.a2 << ',' << d.min_P << ',' << d.negative_mass << ',' << d.L1_stationary
         << ',' << d.L2_stationary << ',' << field(d.L1_exact) << ','
@@ -67,7 +72,7 @@ namespace granbath::tasks
       update(const double t, const long steps)
       {
         const double elapsed = stopwatch.seconds();
-        if (!enabled || elapsed - last < 1.0)
+        if (!enabled || elapsed - last < (tty ? 1.0 : 5.0))
           return;
         last              = elapsed;
         const double frac = t / t_end;
@@ -103,7 +108,70 @@ namespace granbath::tasks
       double                    solve_seconds  = 0;
       std::string               timeseries     = csv_header();
       std::vector<std::string>  snapshots;
+      dealii::Vector<double>    final_state; ///< the state at the end
+      /// Evolve: the state at the last output time and what continues from
+      /// it (docs/stability.md, "Interruption and resume").
+      double                 t            = 0;
+      unsigned int           n_observed   = 0; ///< output times done, t0 included
+      double                 initial_mass = 0;
+      dealii::Vector<double> y;
+      bool                   interrupted = false;
+      /// A staged evolution's part of the checkpoint (null on one mesh).
+      nlohmann::json staged;
     };
+
+    nlohmann::json
+    statistics_json(const TimeIntegrationStatistics &s)
+    {
+      return {{"steps", s.n_steps},
+              {"rhs_evaluations", s.n_rhs_evaluations},
+              {"linear_solves", s.n_linear_solves},
+              {"factorizations", s.n_factorizations},
+              {"krylov_iterations", s.n_krylov_iterations},
+              {"wall_time_s", s.wall_time_s},
+              {"next_step", s.next_step},
+              {"factorized_gamma", s.factorized_gamma}};
+    }
+
+    TimeIntegrationStatistics
+    statistics_from_json(const nlohmann::json &j)
+    {
+      TimeIntegrationStatistics s;
+      s.n_steps             = j.at("steps");
+      s.n_rhs_evaluations   = j.at("rhs_evaluations");
+      s.n_linear_solves     = j.at("linear_solves");
+      s.n_factorizations    = j.at("factorizations");
+      s.n_krylov_iterations = j.at("krylov_iterations");
+      s.wall_time_s         = j.at("wall_time_s");
+      s.next_step           = j.at("next_step");
+      s.factorized_gamma    = j.at("factorized_gamma");
+      return s;
+    }
+
+    /// The evolve checkpoint: everything at the last output time (JSON
+    /// doubles round-trip exactly).
+    nlohmann::json
+    plain_evolve_state(const Outcome &o)
+    {
+      return {{"t", o.t},
+              {"n_observed", o.n_observed},
+              {"initial_mass", o.initial_mass},
+              {"max_mass_drift", o.max_mass_drift},
+              {"statistics", statistics_json(o.stats)},
+              {"timeseries", o.timeseries},
+              {"snapshots", o.snapshots},
+              {"y", std::vector<double>(o.y.begin(), o.y.end())}};
+    }
+
+    /// The evolve checkpoint: on one mesh, or ("staged") on stage meshes.
+    nlohmann::json
+    evolve_state(const Outcome &o)
+    {
+      auto state = plain_evolve_state(o);
+      if (!o.staged.is_null())
+        state["staged"] = o.staged;
+      return state;
+    }
 
     void
     announce(const RunRecord           &record,
@@ -154,13 +222,20 @@ namespace granbath::tasks
     {
       Outcome         outcome;
       const Stopwatch stopwatch;
-      const auto      h     = problem.stationary_solution();
+      const auto      h = [&]
+      {
+        const Heartbeat progress(record.progress(),
+                                 "stationary solve, " +
+                                     std::to_string(problem.n_dofs()) + " dofs");
+        return problem.stationary_solution();
+      }();
       outcome.solve_seconds = stopwatch.seconds();
       outcome.last          = problem.diagnostics(h, 0.0);
       outcome.last.t        = std::numeric_limits<double>::infinity();
       outcome.timeseries +=
           csv_row(outcome.last, std::numeric_limits<double>::infinity());
       snapshot(record, scene, problem, h, outcome);
+      outcome.final_state = h;
       return outcome;
     }
 
@@ -178,111 +253,259 @@ namespace granbath::tasks
       return times;
     }
 
+    /// Evolve from the initial condition, or from the checkpoint of an
+    /// interrupted run (--resume): the integrator restarts at output times
+    /// (fe/time_integrator.h), so the continued run takes the same steps.
+    /// A checkpoint is written at an output time when one is due; on an
+    /// interruption the outcome is the state at the last output time.
     Outcome
-    evolve_in_time(const RunRecord           &record,
+    evolve_in_time(RunRecord                 &record,
                    const Scene               &scene,
                    const FokkerPlanckProblem &problem)
     {
-      Outcome      outcome;
-      auto         h = problem.initial_condition();
-      Progress     progress(record.progress(), scene.time.end_time);
-      double       initial_mass = 0;
-      unsigned int index        = 0;
-      outcome.stats             = integrate_linear_system(
+      Outcome          outcome;
+      auto             h     = problem.initial_condition();
+      auto             times = output_times(scene.time);
+      IntegrationStart start;
+      if (const auto &r = record.resumed_state(); !r.is_null())
+      {
+        outcome.t              = r.at("t");
+        outcome.n_observed     = r.at("n_observed");
+        outcome.initial_mass   = r.at("initial_mass");
+        outcome.max_mass_drift = r.at("max_mass_drift");
+        outcome.stats          = statistics_from_json(r.at("statistics"));
+        outcome.timeseries     = r.at("timeseries").get<std::string>();
+        outcome.snapshots      = r.at("snapshots").get<std::vector<std::string>>();
+        const auto y           = r.at("y").get<std::vector<double>>();
+        AssertThrow(y.size() == h.size() && outcome.n_observed >= 1 &&
+                        outcome.n_observed - 1 <= times.size(),
+                    dealii::ExcMessage("the checkpoint does not fit this scene's "
+                                       "mesh; run the scene afresh"));
+        std::copy(y.begin(), y.end(), h.begin());
+        times.erase(times.begin(), times.begin() + (outcome.n_observed - 1));
+        outcome.last        = problem.diagnostics(h, outcome.t);
+        outcome.y           = h;
+        start.statistics    = outcome.stats;
+        start.observe_start = false;
+      }
+      Progress   progress(record.progress(), scene.time.end_time);
+      const auto stats = integrate_linear_system(
           problem.mass_matrix(),
           problem.discrete_operator(),
           problem.time_settings(scene.time),
           problem.dof_weights(),
-          0.0,
-          output_times(scene.time),
+          outcome.t,
+          times,
           h,
           [&](const double                     t,
               const dealii::Vector<double>    &y,
               const TimeIntegrationStatistics &s)
           {
             outcome.last = problem.diagnostics(y, t);
-            if (index++ == 0)
-              initial_mass = outcome.last.mass;
+            if (outcome.n_observed++ == 0)
+              outcome.initial_mass = outcome.last.mass;
             outcome.max_mass_drift =
                 std::max(outcome.max_mass_drift,
-                         std::abs(outcome.last.mass - initial_mass) / initial_mass);
+                         std::abs(outcome.last.mass - outcome.initial_mass) /
+                             outcome.initial_mass);
             outcome.timeseries += csv_row(outcome.last, t);
             snapshot(record, scene, problem, y, outcome);
+            outcome.t     = t;
+            outcome.y     = y;
+            outcome.stats = s;
+            if (record.checkpoint_due())
+              record.checkpoint(evolve_state(outcome));
             progress.update(t, s.n_steps);
-          });
+          },
+          start);
+      outcome.final_state = h;
+      outcome.interrupted = stats.interrupted;
+      if (!stats.interrupted)
+        outcome.stats = stats;
+      else // the counts at the last output time, as the checkpoint has them
+        outcome.stats.wall_time_s = stats.wall_time_s;
       return outcome;
     }
 
-    /// Evolution on stage meshes that follow the distribution
-    /// (fe/adaptive_evolution.h); \p problem becomes the last stage's.
-    Outcome
-    evolve_in_stages(const RunRecord                      &record,
-                     const Scene                          &scene,
-                     const FeSettings                     &fe_scene,
-                     std::unique_ptr<FokkerPlanckProblem> &problem,
-                     nlohmann::json                       &stages)
+    nlohmann::json
+    to_json(const EvolutionStage &st)
     {
-      Outcome  outcome;
-      Progress progress(record.progress(), scene.time.end_time);
-      double   initial_mass = 0, max_exact = 0, min_ratio = 1, initial_ratio = 1;
-      bool     first  = true;
-      auto     result = evolve_adaptively(
-          fe_scene,
+      return {{"t_start", st.t_start},
+              {"t_end", st.t_end},
+              {"n_dofs", st.n_dofs},
+              {"n_cells", st.n_cells},
+              {"start_mean", {st.start[0], st.start[1]}},
+              {"start_width", st.start[2]},
+              {"transfer_error", st.transfer_error},
+              {"transfer_mass_defect", st.transfer_mass_defect},
+              {"assembly_time_s", st.assembly_time_s},
+              {"steps", st.n_steps},
+              {"design_from", st.from},
+              {"design_to", st.to}};
+    }
+
+    EvolutionStage
+    stage_from_json(const nlohmann::json &j)
+    {
+      EvolutionStage st;
+      st.t_start              = j.at("t_start");
+      st.t_end                = j.at("t_end");
+      st.n_dofs               = j.at("n_dofs");
+      st.n_cells              = j.at("n_cells");
+      st.start                = {{j.at("start_mean")[0],
+                                  j.at("start_mean")[1],
+                                  j.at("start_width").get<double>()}};
+      st.transfer_error       = j.at("transfer_error");
+      st.transfer_mass_defect = j.at("transfer_mass_defect");
+      st.assembly_time_s      = j.at("assembly_time_s");
+      st.n_steps              = j.at("steps");
+      st.from                 = j.at("design_from");
+      st.to                   = j.at("design_to");
+      return st;
+    }
+
+    /// The running extremes a staged run reports over all output times.
+    struct StagedExtremes
+    {
+      double max_exact = 0, min_ratio = 1, initial_ratio = 1;
+    };
+
+    /// A staged run's part of the evolve checkpoint: where it stands
+    /// (fe/adaptive_evolution.h, StagedState: the stages so far, the current
+    /// one's design and start, the counts) and the running extremes.
+    nlohmann::json
+    staged_json(const StagedState &s, const StagedExtremes &e)
+    {
+      nlohmann::json stages = nlohmann::json::array();
+      for (const auto &st : s.stages)
+        stages.push_back(to_json(st));
+      return {{"t", s.t},
+              {"stages", stages},
+              {"completed", statistics_json(s.completed)},
+              {"stage", statistics_json(s.stage)},
+              {"max_L2_exact_relative", e.max_exact},
+              {"min_P_over_max_P", e.min_ratio},
+              {"initial_min_P_over_max_P", e.initial_ratio}};
+    }
+
+    /// Evolution on stage meshes that follow the distribution
+    /// (fe/adaptive_evolution.h), from the initial condition or from the
+    /// checkpoint of an interrupted staged run (\p may_resume: the first
+    /// level); \p problem becomes the stage of the last output time, \p
+    /// evolution what the error estimate replays, \p stages the summary's
+    /// mesh_stages block.
+    Outcome
+    evolve_in_stages(RunRecord                                  &record,
+                     const Scene                                &scene,
+                     const bool                                  may_resume,
+                     std::shared_ptr<const FokkerPlanckProblem> &problem,
+                     AdaptiveEvolution                          &evolution,
+                     nlohmann::json                             &stages)
+    {
+      Outcome                outcome;
+      StagedExtremes         extremes;
+      StagedState            resume;
+      dealii::Vector<double> resume_y;
+      StagedStart            start;
+      if (const auto &r = record.resumed_state(); may_resume && !r.is_null())
+      {
+        AssertThrow(r.contains("staged"),
+                    dealii::ExcMessage("the checkpoint is of a run on one mesh, and "
+                                       "this scene evolves on stage meshes "
+                                       "(Mesh/Adapt in time); run the scene afresh"));
+        outcome.t              = r.at("t");
+        outcome.n_observed     = r.at("n_observed");
+        outcome.initial_mass   = r.at("initial_mass");
+        outcome.max_mass_drift = r.at("max_mass_drift");
+        outcome.stats          = statistics_from_json(r.at("statistics"));
+        outcome.timeseries     = r.at("timeseries").get<std::string>();
+        outcome.snapshots      = r.at("snapshots").get<std::vector<std::string>>();
+        const auto &j          = r.at("staged");
+        resume.t               = j.at("t");
+        for (const auto &st : j.at("stages"))
+          resume.stages.push_back(stage_from_json(st));
+        resume.completed       = statistics_from_json(j.at("completed"));
+        resume.stage           = statistics_from_json(j.at("stage"));
+        extremes.max_exact     = j.at("max_L2_exact_relative");
+        extremes.min_ratio     = j.at("min_P_over_max_P");
+        extremes.initial_ratio = j.at("initial_min_P_over_max_P");
+        const auto y           = r.at("y").get<std::vector<double>>();
+        resume_y.reinit(y.size());
+        std::copy(y.begin(), y.end(), resume_y.begin());
+        outcome.y      = resume_y;
+        outcome.staged = j;
+        start.resume   = &resume;
+        start.resume_y = &resume_y;
+      }
+      const unsigned int n_observed_before = outcome.n_observed;
+      Progress           progress(record.progress(), scene.time.end_time);
+      evolution = evolve_adaptively(
+          scene,
           AdaptiveEvolutionSettings{},
           output_times(scene.time),
           [&](const FokkerPlanckProblem       &stage,
               const double                     t,
               const dealii::Vector<double>    &y,
-              const TimeIntegrationStatistics &s)
+              const TimeIntegrationStatistics &s,
+              const StagedState               &where)
           {
             outcome.last = stage.diagnostics(y, t);
-            if (std::exchange(first, false))
-              initial_mass = outcome.last.mass;
+            if (outcome.n_observed++ == 0)
+              outcome.initial_mass = outcome.last.mass;
             outcome.max_mass_drift =
                 std::max(outcome.max_mass_drift,
-                         std::abs(outcome.last.mass - initial_mass) / initial_mass);
+                         std::abs(outcome.last.mass - outcome.initial_mass) /
+                             outcome.initial_mass);
             outcome.timeseries += csv_row(outcome.last, t);
             if (!std::isnan(outcome.last.L2_exact_relative))
-              max_exact = std::max(max_exact, outcome.last.L2_exact_relative);
+              extremes.max_exact =
+                  std::max(extremes.max_exact, outcome.last.L2_exact_relative);
             // t = 0 is the projection of the initial condition, the same on
             // a static mesh; t > 0 is what the evolution did.
-            (t == 0 ? initial_ratio : min_ratio) =
-                std::min(t == 0 ? initial_ratio : min_ratio,
-                         outcome.last.min_P / outcome.last.max_P);
+            double &ratio = t == 0 ? extremes.initial_ratio : extremes.min_ratio;
+            ratio         = std::min(ratio, outcome.last.min_P / outcome.last.max_P);
             snapshot(record, scene, stage, y, outcome);
+            outcome.t      = t;
+            outcome.y      = y;
+            outcome.stats  = s;
+            outcome.staged = staged_json(where, extremes);
+            if (record.checkpoint_due())
+              record.checkpoint(evolve_state(outcome));
             progress.update(t, s.n_steps);
-          });
-      outcome.stats             = result.stats;
-      problem                   = std::move(result.problem);
+          },
+          start);
+      problem = evolution.problem;
+      // Resumed where nothing was left to observe (e.g. in the error
+      // estimate): the state at the checkpoint's output time.
+      if (outcome.n_observed == n_observed_before)
+        outcome.last = problem->diagnostics(outcome.y, outcome.t);
+      if (evolution.interrupted)
+      {
+        outcome.interrupted = true;
+        return outcome;
+      }
+      outcome.stats             = evolution.stats;
+      outcome.final_state       = evolution.state;
       double max_transfer_error = 0, max_mass_defect = 0;
       stages = nlohmann::json::array();
-      for (const auto &st : result.stages)
+      for (const auto &st : evolution.stages)
       {
         max_transfer_error = std::max(max_transfer_error, st.transfer_error);
         max_mass_defect = std::max(max_mass_defect, std::abs(st.transfer_mass_defect));
-        stages.push_back({{"t_start", st.t_start},
-                          {"t_end", st.t_end},
-                          {"n_dofs", st.n_dofs},
-                          {"n_cells", st.n_cells},
-                          {"start_mean", {st.start[0], st.start[1]}},
-                          {"start_width", st.start[2]},
-                          {"transfer_error", st.transfer_error},
-                          {"transfer_mass_defect", st.transfer_mass_defect},
-                          {"assembly_time_s", st.assembly_time_s},
-                          {"steps", st.n_steps}});
+        stages.push_back(to_json(st));
       }
-      stages = {{"count", result.stages.size()},
+      stages = {{"count", evolution.stages.size()},
                 {"max_transfer_error", max_transfer_error},
                 {"max_transfer_mass_defect", max_mass_defect},
                 // over all output times, for the invariants of the whole run
                 {"max_L2_exact_relative",
-                 problem->has_exact_transient() ? nlohmann::json(max_exact)
+                 problem->has_exact_transient() ? nlohmann::json(extremes.max_exact)
                                                 : nlohmann::json()},
-                {"min_P_over_max_P", min_ratio},
-                {"initial_min_P_over_max_P", initial_ratio},
+                {"min_P_over_max_P", extremes.min_ratio},
+                {"initial_min_P_over_max_P", extremes.initial_ratio},
                 {"stages", stages}};
       if (record.talk())
-        std::cout << "  mesh followed the distribution in " << result.stages.size()
+        std::cout << "  mesh followed the distribution in " << evolution.stages.size()
                   << " stages; largest transfer error " << std::setprecision(3)
                   << max_transfer_error << "\n";
       return outcome;
@@ -400,6 +623,7 @@ namespace granbath::tasks
       summary["assembly_time_s"]              = problem.assembly_time_s();
       summary["matrix_entries"]               = problem.n_matrix_entries();
       summary["matrix_entries_pruned"]        = problem.n_pruned_matrix_entries();
+      summary["memory_estimate_bytes"]        = problem.memory_estimate().bytes;
       summary["coefficient_time_s"]           = problem.coefficient_time_s();
       summary["stationary_solve_time_s"]      = outcome.solve_seconds;
       summary["boundary_probability"]         = last.boundary_probability;
@@ -419,47 +643,435 @@ namespace granbath::tasks
       summary["snapshots"] = outcome.snapshots;
     }
 
+    /// Subsection Accuracy (docs/accuracy.md): error estimates and the
+    /// target accuracy.
+    struct AccuracyOptions
+    {
+      std::string              estimate = "auto"; ///< auto | on | off
+      double                   target   = 0;      ///< relative error; 0 = off
+      std::vector<std::string> quantities{"T_tr"};
+      double                   dof_budget = 1e6;
+      unsigned int             max_levels = 6;
+    };
+
+    void
+    declare_accuracy(dealii::ParameterHandler &prm)
+    {
+      using namespace dealii::Patterns;
+      prm.enter_subsection("Accuracy");
+      {
+        prm.declare_entry(
+            "Error estimate",
+            "auto",
+            Selection("auto|on|off"),
+            "Task = stationary and evolve: estimate the discretisation error of "
+            "T_tr, a2, the mean velocity and P (L1), in space (a second solve "
+            "one Element degree higher on the same mesh) and in time (evolve: "
+            "a second integration with both tolerances 100 times tighter); "
+            "summary.json *_error keys and the error_estimate block. 'auto' = "
+            "on, except for a jump kernel (boltzmann), whose assembly one "
+            "degree higher costs about twice the run's (tens of s at large "
+            "M): set 'on' there, or a target accuracy, to have it.");
+        prm.declare_entry(
+            "Target relative error",
+            "0",
+            Double(0),
+            "0 = off. Otherwise refine (cells per thermal speed, element "
+            "degree, time tolerances) until the estimated relative error of "
+            "each of 'Target quantities' is below this value: T_tr_error/T_tr, "
+            "a2_error, mean_velocity_error/sqrt(T_tr/M), P_L1_error.");
+        prm.declare_entry("Target quantities",
+                          "T_tr",
+                          MultipleSelection("T_tr|a2|mean velocity|P"),
+                          "The quantities whose estimate must meet 'Target "
+                          "relative error' (P: its L1 error).");
+        prm.declare_entry(
+            "Dof budget",
+            "1000000",
+            Double(100),
+            "The target accuracy stops with an error (exit status 1, nothing "
+            "written) instead of solving a level with more degrees of freedom "
+            "than this (predicted from the level before; the memory of the "
+            "direct solver grows with it).");
+        prm.declare_entry("Maximum levels",
+                          "6",
+                          Integer(1, 20),
+                          "The target accuracy stops with an error (exit status 1, "
+                          "nothing written) after this many solves without reaching "
+                          "the target.");
+      }
+      prm.leave_subsection();
+    }
+
+    AccuracyOptions
+    parse_accuracy(const Scene &scene)
+    {
+      AccuracyOptions a;
+      if (scene.parameters == nullptr)
+        return a;
+      auto &prm = *scene.parameters;
+      prm.enter_subsection("Accuracy");
+      a.estimate   = prm.get("Error estimate");
+      a.target     = prm.get_double("Target relative error");
+      a.dof_budget = prm.get_double("Dof budget");
+      a.max_levels = prm.get_integer("Maximum levels");
+      a.quantities.clear();
+      for (const auto &q :
+           dealii::Utilities::split_string_list(prm.get("Target quantities")))
+        a.quantities.push_back(q == "mean velocity" ? "mean_velocity"
+                               : q == "P"           ? "P_L1"
+                                                    : q);
+      prm.leave_subsection();
+      return a;
+    }
+
+    void
+    validate_accuracy(Scene &scene)
+    {
+      const auto a = parse_accuracy(scene);
+      if (a.target > 0)
+      {
+        AssertThrow(a.estimate != "off",
+                    dealii::ExcMessage(
+                        "Accuracy/Target relative error needs the error estimate: "
+                        "set Accuracy/Error estimate = auto or on (or the target to "
+                        "0)"));
+        AssertThrow(!a.quantities.empty(),
+                    dealii::ExcMessage("Accuracy/Target quantities is empty: name at "
+                                       "least one of T_tr, a2, mean velocity, P"));
+      }
+      else
+        warn_if_set(scene,
+                    {"Accuracy", "Target quantities"},
+                    "Accuracy/Target relative error = 0 (off)");
+    }
+
+    double
+    get(const QuantityErrors &e, const std::string &quantity)
+    {
+      return quantity == "T_tr"            ? e.T_tr
+             : quantity == "a2"            ? e.a2
+             : quantity == "mean_velocity" ? e.mean_velocity
+                                           : e.P_L1;
+    }
+
+    nlohmann::json
+    to_json(const QuantityErrors &e)
+    {
+      return {{"T_tr", e.T_tr},
+              {"a2", e.a2},
+              {"mean_velocity", e.mean_velocity},
+              {"P_L1", e.P_L1}};
+    }
+
+    nlohmann::json
+    to_json(const ErrorPart &p)
+    {
+      if (!p.estimated)
+        return nullptr;
+      return {{"method", p.method},
+              {"error", to_json(p.error)},
+              {"difference", to_json(p.difference)},
+              {"factor", p.factor},
+              {"n_dofs", p.n_dofs},
+              {"cost_time_s", p.cost_s}};
+    }
+
+    void
+    add_estimate(nlohmann::json &summary, const ErrorEstimate *estimate)
+    {
+      const auto total = estimate ? estimate->total() : QuantityErrors{};
+      const auto value = [&](const double x)
+      { return estimate ? nlohmann::json(x) : nlohmann::json(nullptr); };
+      summary["T_tr_error"]          = value(total.T_tr);
+      summary["a2_error"]            = value(total.a2);
+      summary["mean_velocity_error"] = value(total.mean_velocity);
+      summary["P_L1_error"]          = value(total.P_L1);
+      if (!estimate)
+      {
+        summary["error_estimate"] = nullptr;
+        return;
+      }
+      summary["error_estimate"] = {{"space", to_json(estimate->space)},
+                                   {"time", to_json(estimate->time)},
+                                   {"cost_time_s", estimate->cost_s()}};
+    }
+
+    /// One rung of the target accuracy's ladder.
+    struct Level
+    {
+      Resolution     resolution;
+      unsigned int   n_dofs;
+      QuantityErrors relative;
+      double         wall_s;
+    };
+
+    nlohmann::json
+    to_json(const Level &l)
+    {
+      return {{"cells_per_thermal_speed", l.resolution.cells_per_thermal_speed},
+              {"degree", l.resolution.degree},
+              {"relative_tolerance", l.resolution.relative_tolerance},
+              {"absolute_tolerance", l.resolution.absolute_tolerance},
+              {"n_dofs", l.n_dofs},
+              {"relative_error", to_json(l.relative)},
+              {"wall_time_s", l.wall_s}};
+    }
+
+    Resolution
+    resolution_of(const Scene &s)
+    {
+      return {s.mesh.cells_per_thermal_speed,
+              s.degree,
+              s.time.relative_tolerance,
+              s.time.absolute_tolerance};
+    }
+
+    void
+    apply(const Resolution &r, Scene &s)
+    {
+      s.mesh.cells_per_thermal_speed = r.cells_per_thermal_speed;
+      s.degree                       = r.degree;
+      s.time.relative_tolerance      = r.relative_tolerance;
+      s.time.absolute_tolerance      = r.absolute_tolerance;
+    }
+
+    /// Degrees of freedom of \p r predicted from the level just solved: the
+    /// dofs per axis scale with cells times degree.
+    double
+    predicted_dofs(const Resolution  &now,
+                   const unsigned int n_dofs,
+                   const Resolution  &r)
+    {
+      const double per_axis = (r.cells_per_thermal_speed * r.degree) /
+                              (now.cells_per_thermal_speed * now.degree);
+      return n_dofs * per_axis * per_axis;
+    }
+
     nlohmann::json
     run(const Scene &scene, const RunOptions &options, const bool stationary)
     {
-      RunRecord record(scene, options);
-      Scene     fe_scene = scene;
-      fe_scene.progress  = record.progress();
+      if (!stationary)
+        install_interrupt_handlers();
+      RunRecord             record(scene, options);
+      const AccuracyOptions accuracy = parse_accuracy(scene);
+      const bool            targeted = accuracy.target > 0;
+      // The level's scene outlives its problem (which keeps a reference).
+      auto fe_scene      = std::make_unique<Scene>(scene);
+      fe_scene->progress = record.progress();
+      std::shared_ptr<const FokkerPlanckProblem> problem;
+      Outcome                                    outcome;
+      std::unique_ptr<ErrorEstimate>             estimate;
+      std::vector<Level>                         levels;
+      const std::vector<double>                  times = output_times(scene.time);
+      // Below about 100 roundoffs ARKODE refuses the tolerance (app/scene.cc).
+      constexpr double min_rtol = 1e-13;
+      // The largest Discretization/Element degree a scene accepts.
+      constexpr unsigned int max_degree     = 6;
+      const auto             tolerance_text = [stationary](const double rtol)
+      {
+        std::ostringstream t;
+        if (!stationary)
+          t << std::setprecision(3) << ", Relative tolerance " << rtol;
+        return t.str();
+      };
       // Mesh/Adapt in time: stage meshes that follow the distribution; the
       // summary then describes the last stage's mesh and lists the stages.
-      const bool adapt =
+      const bool staged =
           !stationary &&
           (scene.mesh.adapt_in_time == "true" ||
-           (scene.mesh.adapt_in_time == "auto" && far_from_stationary(fe_scene)));
-      std::unique_ptr<FokkerPlanckProblem> staged;
-      nlohmann::json                       stages;
-      Outcome                              outcome;
-      if (adapt)
+           (scene.mesh.adapt_in_time == "auto" && far_from_stationary(*fe_scene)));
+      nlohmann::json    stages;
+      AdaptiveEvolution evolution;
+      for (unsigned int level = 0;; ++level)
       {
-        record.banner();
-        outcome = evolve_in_stages(record, scene, fe_scene, staged, stages);
+        const Stopwatch level_watch;
+        if (staged)
+        {
+          if (level == 0)
+            record.banner();
+          outcome = evolve_in_stages(
+              record, *fe_scene, level == 0, problem, evolution, stages);
+        }
+        else
+        {
+          problem = std::make_unique<FokkerPlanckProblem>(*fe_scene);
+          if (level == 0)
+            announce(record, *fe_scene, *problem);
+          outcome = stationary ? solve_stationary(record, *fe_scene, *problem)
+                               : evolve_in_time(record, *fe_scene, *problem);
+        }
+        if (outcome.interrupted)
+        {
+          // What is complete: the state and the timeseries at the last output
+          // time (t_end in the summary says which).
+          add_results(record.summary(), *fe_scene, *problem, outcome);
+          record.add_file("timeseries.csv", outcome.timeseries);
+          record.finish_interrupted(evolve_state(outcome));
+        }
+        const bool estimated =
+            accuracy.estimate == "on" || targeted ||
+            (accuracy.estimate == "auto" && !problem->properties().has_jump_kernel);
+        // A staged run's second runs replay its stage meshes.
+        if (estimated && staged)
+          estimate = std::make_unique<ErrorEstimate>(
+              estimate_staged_errors(*fe_scene, evolution, outcome.last, times));
+        else if (estimated)
+          estimate =
+              std::make_unique<ErrorEstimate>(estimate_errors(*fe_scene,
+                                                              *problem,
+                                                              outcome.final_state,
+                                                              outcome.last,
+                                                              stationary,
+                                                              times,
+                                                              {true, true}));
+        if (!stationary && interrupt_requested())
+        {
+          // Interrupted during the error estimate: the evolution itself is
+          // complete and its checkpoint holds every output time, so --resume
+          // integrates nothing and estimates again.
+          add_results(record.summary(), *fe_scene, *problem, outcome);
+          record.add_file("timeseries.csv", outcome.timeseries);
+          record.finish_interrupted(evolve_state(outcome));
+        }
+        if (!targeted)
+          break;
+        const double M = scene.physics.intruder_mass;
+        Level        l{resolution_of(*fe_scene),
+                problem->n_dofs(),
+                relative_errors(estimate->total(), outcome.last, M),
+                level_watch.seconds()};
+        levels.push_back(l);
+        const auto space  = relative_errors(estimate->space.error, outcome.last, M),
+                   time   = relative_errors(estimate->time.error, outcome.last, M);
+        double      worst = 0, worst_space = 0, worst_time = 0;
+        std::string worst_name;
+        for (const auto &name : accuracy.quantities)
+        {
+          if (get(l.relative, name) >= worst)
+          {
+            worst      = get(l.relative, name);
+            worst_name = name;
+          }
+          worst_space = std::max(worst_space, get(space, name));
+          worst_time  = std::max(worst_time, get(time, name));
+        }
+        if (worst <= accuracy.target)
+          break;
+        std::ostringstream why;
+        why << std::setprecision(3)
+            << "Accuracy/Target relative error = " << accuracy.target
+            << " not reached: the estimate of "
+            << (worst_name == "P_L1"            ? "P (L1)"
+                : worst_name == "mean_velocity" ? "mean velocity"
+                                                : worst_name)
+            << " is " << worst << " (space " << worst_space << ", time " << worst_time
+            << ") at " << problem->n_dofs() << " dofs after " << levels.size()
+            << " level(s); ";
+        // A level that did not lower the estimate by 10% meets a floor the
+        // refinement does not reach (round-off, a truncated domain): stop
+        // rather than refine on.
+        if (levels.size() >= 2)
+        {
+          double before = 0;
+          for (const auto &name : accuracy.quantities)
+            before = std::max(before, get(levels[levels.size() - 2].relative, name));
+          if (worst > 0.9 * before)
+          {
+            why << "the last refinement lowered it only from " << before
+                << ": a floor (round-off or the domain) the refinement does not "
+                   "reach; raise the target";
+            AssertThrow(false, dealii::ExcMessage(why.str()));
+          }
+        }
+        if (levels.size() >= accuracy.max_levels)
+        {
+          why << "Accuracy/Maximum levels = " << accuracy.max_levels
+              << " reached; raise it or the target";
+          AssertThrow(false, dealii::ExcMessage(why.str()));
+        }
+        const Resolution next = next_resolution(
+            l.resolution, worst_space, worst_time, accuracy.target, max_degree);
+        const double dofs = predicted_dofs(l.resolution, problem->n_dofs(), next);
+        if (dofs > accuracy.dof_budget)
+        {
+          why << "the next level (Cells per thermal speed "
+              << next.cells_per_thermal_speed << ", degree " << next.degree
+              << ") needs about " << dofs
+              << " dofs, above Accuracy/Dof budget = " << accuracy.dof_budget
+              << "; raise the budget or the target";
+          AssertThrow(false, dealii::ExcMessage(why.str()));
+        }
+        if (!stationary && next.relative_tolerance < min_rtol)
+        {
+          why << "the time error needs Time stepping/Relative tolerance below "
+              << min_rtol << ", the smallest ARKODE accepts; raise the target";
+          AssertThrow(false, dealii::ExcMessage(why.str()));
+        }
+        if (record.talk())
+          std::cout << std::setprecision(3) << "granbath: level " << levels.size()
+                    << ": " << problem->n_dofs() << " dofs, relative error of "
+                    << worst_name << " " << worst << " > " << accuracy.target
+                    << "; next: Cells per thermal speed "
+                    << next.cells_per_thermal_speed << ", degree " << next.degree
+                    << tolerance_text(next.relative_tolerance) << "\n";
+        // The next level's scene; the old problem (which references the old
+        // scene) goes first.
+        problem.reset();
+        auto next_scene = std::make_unique<Scene>(*fe_scene);
+        apply(next, *next_scene);
+        fe_scene = std::move(next_scene);
       }
-      const FokkerPlanckProblem &problem =
-          adapt ? *staged : *(staged = std::make_unique<FokkerPlanckProblem>(fe_scene));
-      if (!adapt)
+      check_domain(record, *fe_scene, *problem, outcome.last);
+      check_resolution(record, *fe_scene, outcome.last);
+      add_results(record.summary(), *fe_scene, *problem, outcome);
+      add_estimate(record.summary(), estimate.get());
+      record.summary()["mesh_stages"] = staged ? stages : nlohmann::json();
+      if (targeted)
       {
-        announce(record, scene, problem);
-        outcome = stationary ? solve_stationary(record, scene, problem)
-                             : evolve_in_time(record, scene, problem);
+        nlohmann::json levels_json = nlohmann::json::array();
+        for (const auto &l : levels)
+          levels_json.push_back(to_json(l));
+        record.summary()["target"] = {{"relative_error", accuracy.target},
+                                      {"quantities", accuracy.quantities},
+                                      {"levels", levels_json},
+                                      {"dof_budget", accuracy.dof_budget}};
       }
-      check_domain(record, scene, problem, outcome.last);
-      check_resolution(record, scene, outcome.last);
-      add_results(record.summary(), scene, problem, outcome);
-      record.summary()["mesh_stages"] = adapt ? stages : nlohmann::json();
       record.add_file("timeseries.csv", outcome.timeseries);
       const double wall    = record.elapsed_seconds();
       const auto   summary = record.finish();
       if (record.talk())
-        std::cout << std::setprecision(10) << "granbath: T_tr = " << outcome.last.T_tr
-                  << " (Langevin theory " << scene.reference_theory().T_tr
-                  << "), a2 = " << outcome.last.a2 << ", mass = " << outcome.last.mass
-                  << ", " << problem.n_dofs() << " dofs, " << std::setprecision(3)
-                  << wall << " s; results in " << record.directory() << "\n";
+      {
+        std::cout << std::setprecision(10) << "granbath: T_tr = " << outcome.last.T_tr;
+        if (estimate)
+          std::cout << std::setprecision(2) << " +- " << estimate->total().T_tr
+                    << " (discretisation)";
+        std::cout << std::setprecision(10) << " (Langevin theory "
+                  << scene.reference_theory().T_tr << "), a2 = " << outcome.last.a2;
+        if (estimate)
+          std::cout << std::setprecision(2) << " +- " << estimate->total().a2;
+        if (estimate)
+        {
+          std::cout << ", |<V>| error " << estimate->total().mean_velocity
+                    << ", P L1 error " << estimate->total().P_L1 << " (T_tr: space "
+                    << estimate->space.error.T_tr;
+          if (estimate->time.estimated)
+            std::cout << ", time " << estimate->time.error.T_tr;
+          std::cout << "; estimate " << std::setprecision(3) << estimate->cost_s()
+                    << " s)";
+        }
+        std::cout << std::setprecision(10) << ", mass = " << outcome.last.mass << ", "
+                  << problem->n_dofs() << " dofs, " << std::setprecision(3) << wall
+                  << " s; results in " << record.directory() << "\n";
+        if (targeted)
+          std::cout << std::setprecision(3) << "granbath: target relative error "
+                    << accuracy.target << " reached in " << levels.size()
+                    << " level(s): Cells per thermal speed "
+                    << fe_scene->mesh.cells_per_thermal_speed << ", degree "
+                    << fe_scene->degree
+                    << tolerance_text(fe_scene->time.relative_tolerance) << ", "
+                    << problem->n_dofs() << " dofs\n";
+      }
       return summary;
     }
   } // namespace
@@ -472,8 +1084,11 @@ namespace granbath::tasks
     t.description = "integrates P(V,t) from the initial condition to the end time "
                     "(ARKODE; subsections Initial condition, Time stepping)";
     t.starts_from_initial_condition = true;
-    t.validate                      = [](Scene &s)
+    // Subsection Accuracy, read by evolve and stationary (declared once).
+    t.declare_parameters = declare_accuracy;
+    t.validate           = [](Scene &s)
     {
+      validate_accuracy(s);
       warn_if_set(s, {"Monte Carlo"}, "Task = evolve runs no Monte Carlo");
       if (s.mesh.adapt_in_time == "true")
       {
@@ -505,6 +1120,7 @@ namespace granbath::tasks
                     "operator)";
     t.validate    = [](Scene &s)
     {
+      validate_accuracy(s);
       warn_if_set(s, {"Monte Carlo"}, "Task = stationary runs no Monte Carlo");
       warn_if_set(s, {"Time stepping"}, "Task = stationary does no time stepping");
       warn_if_set(

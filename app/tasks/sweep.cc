@@ -476,7 +476,8 @@ namespace granbath::tasks
       try
       {
         nlohmann::json j = nlohmann::json::parse(summary);
-        if (j.is_object() && j.value("task", "") == task)
+        // An interrupted point wrote a summary flagged incomplete.
+        if (j.is_object() && j.value("task", "") == task && j.value("complete", true))
           return j;
       }
       catch (const nlohmann::json::exception &)
@@ -494,7 +495,8 @@ namespace granbath::tasks
     };
 
     /// The point's scene: the scene file parsed again, with Task = the base
-    /// task, subsection Sweep at its defaults and the swept values set.
+    /// task, subsections Sweep and Expectations at their defaults and the
+    /// swept values set.
     void
     point_parameters(dealii::ParameterHandler &prm,
                      const Scene              &scene,
@@ -507,6 +509,12 @@ namespace granbath::tasks
       prm.enter_subsection("Sweep");
       for (const auto &e : sweep_entries())
         prm.set(e.name, e.default_value);
+      prm.leave_subsection();
+      // The sweep's expectations are the sweep's (granbath --check): a point
+      // checks nothing, and --record rewriting them must not make the
+      // complete points look stale.
+      prm.enter_subsection("Expectations");
+      prm.set("Checks", "");
       prm.leave_subsection();
       for (std::size_t k = 0; k < point.values.size(); ++k)
         set_parameter(prm, sweep.parameters[k].path, point.values[k]);
@@ -532,14 +540,26 @@ namespace granbath::tasks
         row.resumed  = summary.has_value();
         if (!summary)
         {
-          // A stale summary.json must not mark a half-rewritten point complete.
-          fs::remove_all(directory);
+          // An interrupted point with a checkpoint of the same parameters
+          // continues from it; anything else is recomputed (a stale
+          // summary.json must not mark a half-rewritten point complete).
+          bool resume = false;
+          try
+          {
+            resume = read_checkpoint(directory.string())["parameters"] == text.str();
+          }
+          catch (const std::exception &)
+          {
+          }
+          if (!resume)
+            fs::remove_all(directory);
           Scene point_scene = parse_scene(prm);
           point_scene.file  = scene.file;
           for (const auto &w : point_scene.warnings)
             std::cerr << "granbath: warning: " << point.directory << ": " << w << "\n";
           RunOptions point_options       = options;
           point_options.output_directory = directory.string();
+          point_options.resume           = resume;
           run_scene(point_scene, point_options);
           summary = complete_summary(directory, text.str(), sweep.base_task);
           AssertThrow(summary,
@@ -548,6 +568,10 @@ namespace granbath::tasks
         }
         flatten(*summary, "", row.values);
         row.status = "ok";
+      }
+      catch (const RunInterrupted &)
+      {
+        throw; // the sweep stops; a rerun resumes the point
       }
       catch (const std::exception &e)
       {
@@ -737,7 +761,19 @@ namespace granbath::tasks
       std::string      first_failure;
       for (const auto &point : points)
       {
-        rows.push_back(run_point(scene, sweep, point, record, options));
+        try
+        {
+          rows.push_back(run_point(scene, sweep, point, record, options));
+        }
+        catch (const RunInterrupted &e)
+        {
+          throw RunInterrupted(
+              "sweep interrupted by a signal in point " + point.directory +
+                  " (its complete part and checkpoint are kept; the complete points "
+                  "too); run the sweep's scene again to continue: complete points are "
+                  "not recomputed and the interrupted one resumes",
+              e.signal);
+        }
         const Row  &row = rows.back();
         std::string what;
         for (std::size_t k = 0; k < point.values.size(); ++k)
@@ -767,7 +803,9 @@ namespace granbath::tasks
       }
 
       std::vector<std::string> columns;
-      table(sweep, points, rows, columns);
+      // The rows go into summary.json too, so that granbath --check can
+      // name a point's value (sweep/points/0/T_tr; docs/accuracy.md).
+      const nlohmann::json     point_rows = table(sweep, points, rows, columns);
       std::vector<std::string> plotted;
       for (const auto &q : sweep.plot_quantities)
         if (std::find(columns.begin(), columns.end(), q) == columns.end())
@@ -795,7 +833,8 @@ namespace granbath::tasks
                                    {"n_ok", points.size() - n_failed},
                                    {"n_failed", n_failed},
                                    {"n_not_recomputed", n_resumed},
-                                   {"plot", plot_status}};
+                                   {"plot", plot_status},
+                                   {"points", point_rows}};
       const double wall         = record.elapsed_seconds();
       const auto   summary      = record.finish();
       if (n_failed > 0)
