@@ -73,7 +73,8 @@ endforeach()
 # bitwise equal to an uninterrupted run; timer checkpoints survive SIGKILL.
 foreach(case_scene_signal IN ITEMS signal:evolve_M100:INT signal:monte_carlo_M100:TERM
                                    signal:compare_M100:INT signal:evolve_M100_estimate:INT
-                                   checkpoint:evolve_M100:KILL
+                                   signal:evolve_staged:INT signal:evolve_staged_estimate:INT
+                                   checkpoint:evolve_M100:KILL checkpoint:evolve_staged:KILL
                                    checkpoint:monte_carlo_M100:KILL)
   string(REPLACE ":" ";" parts ${case_scene_signal})
   list(GET parts 0 case)
@@ -90,4 +91,5 @@ endforeach()
 # minutes and swap (docs/stability.md, "Resource guards").
 set_tests_properties(scene/bad_memory_fine_mesh scene/bad_memory_budget
                      scene/bad_memory_jump_kernel scene/bad_memory_monte_carlo
+                     scene/bad_memory_stage
                      PROPERTIES TIMEOUT 30)
