@@ -147,13 +147,16 @@ def matrix():
     g["langevin_evolve"] = [
         Case("langevin_evolve_hot", "evolve",
              {**effects("langevin"), **evolve(3, T=50)}, exact="langevin-transient",
-             known="no answer in 300 s: one static mesh resolves and covers both ends "
-                   "(issue 11, a mesh that follows the distribution)"),
+             known="positivity: on stage meshes (Mesh/Adapt in time = auto) it "
+                   "finishes in 32 s, L2 error to the exact transient 1e-4, but min P = "
+                   "-3.8e-8 max P at the end (-8e-7 just after a stage transfer); the "
+                   "static mesh gave no answer in 300 s (issue 11, docs/stability.md)"),
         Case("langevin_evolve_offset30", "evolve",
              {**effects("langevin"), **evolve(3, T=0.46, mean="2.03, 0")},
              exact="langevin-transient",
-             known="90 s and min P = -3e-7 max P on the static mesh (issue 11, a mesh "
-                   "that follows the distribution)"),
+             known="positivity: on stage meshes it finishes in 29 s (static: 90 s) "
+                   "but min P = -1.2e-7 max P at the end (static: -3e-7): the density "
+                   "unknown's tails and the stage transfers (issue 11, docs/stability.md)"),
         Case("langevin_evolve_discontinuous", "evolve",
              {**effects("langevin"),
               **evolve(2, type="function",
