@@ -303,7 +303,10 @@ namespace granbath
       Vector<double> h;
       if (resuming)
       {
-        h = *start.resume_y;
+        // The checkpoint's state is this stage's: the last one observed
+        // until the run reaches its next output time.
+        observed = problem;
+        h        = *start.resume_y;
         AssertThrow(h.size() == problem->n_dofs(),
                     ExcMessage("the checkpoint does not fit this scene's mesh stage; "
                                "run the scene afresh"));
