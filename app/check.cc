@@ -80,6 +80,10 @@ namespace granbath
         "target/levels/*",
         "target/levels/*/*",
         "target/levels/*/*/*",
+        // Mesh/Adapt in time: the stage meshes (fe/adaptive_evolution.h).
+        "mesh_stages/*",
+        "mesh_stages/stages/*/*",
+        "mesh_stages/stages/*/*/*",
         "energy_balance",
         "energy_balance_relative",
         "L1_stationary",

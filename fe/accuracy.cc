@@ -112,28 +112,29 @@ namespace granbath
       mutable std::vector<dealii::types::global_dof_index>     dofs;
     };
 
-    QuantityErrors
-    differences(const Diagnostics &a, const Diagnostics &b)
-    {
-      QuantityErrors e;
-      e.T_tr          = std::abs(a.T_tr - b.T_tr);
-      e.a2            = std::abs(a.a2 - b.a2);
-      e.mean_velocity = std::hypot(a.mean_velocity[0] - b.mean_velocity[0],
-                                   a.mean_velocity[1] - b.mean_velocity[1]);
-      return e;
-    }
-
-    void
-    scale(ErrorPart &part, const double factor)
-    {
-      part.factor              = factor;
-      part.error.T_tr          = factor * part.difference.T_tr;
-      part.error.a2            = factor * part.difference.a2;
-      part.error.mean_velocity = factor * part.difference.mean_velocity;
-      part.error.P_L1          = factor * part.difference.P_L1;
-      part.estimated           = true;
-    }
   } // namespace
+
+  QuantityErrors
+  quantity_differences(const Diagnostics &a, const Diagnostics &b)
+  {
+    QuantityErrors e;
+    e.T_tr          = std::abs(a.T_tr - b.T_tr);
+    e.a2            = std::abs(a.a2 - b.a2);
+    e.mean_velocity = std::hypot(a.mean_velocity[0] - b.mean_velocity[0],
+                                 a.mean_velocity[1] - b.mean_velocity[1]);
+    return e;
+  }
+
+  void
+  scale_to_error(ErrorPart &part, const double factor)
+  {
+    part.factor              = factor;
+    part.error.T_tr          = factor * part.difference.T_tr;
+    part.error.a2            = factor * part.difference.a2;
+    part.error.mean_velocity = factor * part.difference.mean_velocity;
+    part.error.P_L1          = factor * part.difference.P_L1;
+    part.estimated           = true;
+  }
 
   double
   l1_distance(const FokkerPlanckProblem &a,
@@ -188,12 +189,12 @@ namespace granbath
       const FokkerPlanckProblem second(enriched);
       const auto h_s  = final_state(second, settings.time, stationary, output_times);
       auto      &part = estimate.space;
-      part.difference = differences(d, second.diagnostics(h_s, t_end));
+      part.difference = quantity_differences(d, second.diagnostics(h_s, t_end));
       part.difference.P_L1 = l1_distance(second, h_s, problem, h);
       part.n_dofs          = second.n_dofs();
       part.method          = "second solve with Discretization/Element degree = " +
                     std::to_string(enriched.degree) + " on the same mesh";
-      scale(part, space_estimate_factor);
+      scale_to_error(part, space_estimate_factor);
       part.cost_s = stopwatch.seconds();
     }
     if (which.time && !stationary)
@@ -207,7 +208,7 @@ namespace granbath
       tight.absolute_tolerance *= f;
       const auto h_t       = final_state(problem, tight, false, output_times);
       auto      &part      = estimate.time;
-      part.difference      = differences(d, problem.diagnostics(h_t, t_end));
+      part.difference      = quantity_differences(d, problem.diagnostics(h_t, t_end));
       part.difference.P_L1 = l1_distance(problem, h, problem, h_t);
       part.n_dofs          = problem.n_dofs();
       std::ostringstream m;
@@ -215,7 +216,7 @@ namespace granbath
         << tight.relative_tolerance
         << ", Absolute tolerance = " << tight.absolute_tolerance;
       part.method = m.str();
-      scale(part, time_estimate_factor);
+      scale_to_error(part, time_estimate_factor);
       part.cost_s = stopwatch.seconds();
     }
     return estimate;

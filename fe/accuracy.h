@@ -90,6 +90,15 @@ namespace granbath
               bool                        stationary,
               const std::vector<double>  &output_times);
 
+  /// |Q_a - Q_b| of T_tr, a2 and |<V>| (P_L1 left 0: it needs the meshes).
+  QuantityErrors
+  quantity_differences(const Diagnostics &a, const Diagnostics &b);
+
+  /// error = \p factor * difference for every quantity of \p part, which is
+  /// then estimated.
+  void
+  scale_to_error(ErrorPart &part, double factor);
+
   /// || P_a - P_b ||_1 of the densities of \p h_a on \p a and \p h_b on \p b
   /// (the same scene on two meshes: same scaled units), by a's quadrature
   /// (Gauss, degree + 3 points per direction); P_b = 0 outside b's domain.

@@ -7,6 +7,7 @@
 #include <app/progress.h>
 #include <app/tasks/tasks.h>
 #include <fe/accuracy.h>
+#include <fe/adaptive_evolution.h>
 #include <fe/fokker_planck.h>
 #include <fe/time_integrator.h>
 #include <kernels/interrupt.h>
@@ -19,6 +20,7 @@
 #include <memory>
 #include <sstream>
 #include <unistd.h>
+#include <utility>
 
 namespace granbath::tasks
 {
@@ -114,6 +116,8 @@ namespace granbath::tasks
       double                 initial_mass = 0;
       dealii::Vector<double> y;
       bool                   interrupted = false;
+      /// A staged evolution's part of the checkpoint (null on one mesh).
+      nlohmann::json staged;
     };
 
     nlohmann::json
@@ -147,7 +151,7 @@ namespace granbath::tasks
     /// The evolve checkpoint: everything at the last output time (JSON
     /// doubles round-trip exactly).
     nlohmann::json
-    evolve_state(const Outcome &o)
+    plain_evolve_state(const Outcome &o)
     {
       return {{"t", o.t},
               {"n_observed", o.n_observed},
@@ -157,6 +161,16 @@ namespace granbath::tasks
               {"timeseries", o.timeseries},
               {"snapshots", o.snapshots},
               {"y", std::vector<double>(o.y.begin(), o.y.end())}};
+    }
+
+    /// The evolve checkpoint: on one mesh, or ("staged") on stage meshes.
+    nlohmann::json
+    evolve_state(const Outcome &o)
+    {
+      auto state = plain_evolve_state(o);
+      if (!o.staged.is_null())
+        state["staged"] = o.staged;
+      return state;
     }
 
     void
@@ -313,6 +327,190 @@ namespace granbath::tasks
       return outcome;
     }
 
+    nlohmann::json
+    to_json(const EvolutionStage &st)
+    {
+      return {{"t_start", st.t_start},
+              {"t_end", st.t_end},
+              {"n_dofs", st.n_dofs},
+              {"n_cells", st.n_cells},
+              {"start_mean", {st.start[0], st.start[1]}},
+              {"start_width", st.start[2]},
+              {"transfer_error", st.transfer_error},
+              {"transfer_mass_defect", st.transfer_mass_defect},
+              {"assembly_time_s", st.assembly_time_s},
+              {"steps", st.n_steps},
+              {"design_from", st.from},
+              {"design_to", st.to}};
+    }
+
+    EvolutionStage
+    stage_from_json(const nlohmann::json &j)
+    {
+      EvolutionStage st;
+      st.t_start              = j.at("t_start");
+      st.t_end                = j.at("t_end");
+      st.n_dofs               = j.at("n_dofs");
+      st.n_cells              = j.at("n_cells");
+      st.start                = {{j.at("start_mean")[0],
+                                  j.at("start_mean")[1],
+                                  j.at("start_width").get<double>()}};
+      st.transfer_error       = j.at("transfer_error");
+      st.transfer_mass_defect = j.at("transfer_mass_defect");
+      st.assembly_time_s      = j.at("assembly_time_s");
+      st.n_steps              = j.at("steps");
+      st.from                 = j.at("design_from");
+      st.to                   = j.at("design_to");
+      return st;
+    }
+
+    /// The running extremes a staged run reports over all output times.
+    struct StagedExtremes
+    {
+      double max_exact = 0, min_ratio = 1, initial_ratio = 1;
+    };
+
+    /// A staged run's part of the evolve checkpoint: where it stands
+    /// (fe/adaptive_evolution.h, StagedState: the stages so far, the current
+    /// one's design and start, the counts) and the running extremes.
+    nlohmann::json
+    staged_json(const StagedState &s, const StagedExtremes &e)
+    {
+      nlohmann::json stages = nlohmann::json::array();
+      for (const auto &st : s.stages)
+        stages.push_back(to_json(st));
+      return {{"t", s.t},
+              {"stages", stages},
+              {"completed", statistics_json(s.completed)},
+              {"stage", statistics_json(s.stage)},
+              {"max_L2_exact_relative", e.max_exact},
+              {"min_P_over_max_P", e.min_ratio},
+              {"initial_min_P_over_max_P", e.initial_ratio}};
+    }
+
+    /// Evolution on stage meshes that follow the distribution
+    /// (fe/adaptive_evolution.h), from the initial condition or from the
+    /// checkpoint of an interrupted staged run (\p may_resume: the first
+    /// level); \p problem becomes the stage of the last output time, \p
+    /// evolution what the error estimate replays, \p stages the summary's
+    /// mesh_stages block.
+    Outcome
+    evolve_in_stages(RunRecord                                  &record,
+                     const Scene                                &scene,
+                     const bool                                  may_resume,
+                     std::shared_ptr<const FokkerPlanckProblem> &problem,
+                     AdaptiveEvolution                          &evolution,
+                     nlohmann::json                             &stages)
+    {
+      Outcome                outcome;
+      StagedExtremes         extremes;
+      StagedState            resume;
+      dealii::Vector<double> resume_y;
+      StagedStart            start;
+      if (const auto &r = record.resumed_state(); may_resume && !r.is_null())
+      {
+        AssertThrow(r.contains("staged"),
+                    dealii::ExcMessage("the checkpoint is of a run on one mesh, and "
+                                       "this scene evolves on stage meshes "
+                                       "(Mesh/Adapt in time); run the scene afresh"));
+        outcome.t              = r.at("t");
+        outcome.n_observed     = r.at("n_observed");
+        outcome.initial_mass   = r.at("initial_mass");
+        outcome.max_mass_drift = r.at("max_mass_drift");
+        outcome.stats          = statistics_from_json(r.at("statistics"));
+        outcome.timeseries     = r.at("timeseries").get<std::string>();
+        outcome.snapshots      = r.at("snapshots").get<std::vector<std::string>>();
+        const auto &j          = r.at("staged");
+        resume.t               = j.at("t");
+        for (const auto &st : j.at("stages"))
+          resume.stages.push_back(stage_from_json(st));
+        resume.completed       = statistics_from_json(j.at("completed"));
+        resume.stage           = statistics_from_json(j.at("stage"));
+        extremes.max_exact     = j.at("max_L2_exact_relative");
+        extremes.min_ratio     = j.at("min_P_over_max_P");
+        extremes.initial_ratio = j.at("initial_min_P_over_max_P");
+        const auto y           = r.at("y").get<std::vector<double>>();
+        resume_y.reinit(y.size());
+        std::copy(y.begin(), y.end(), resume_y.begin());
+        outcome.y      = resume_y;
+        outcome.staged = j;
+        start.resume   = &resume;
+        start.resume_y = &resume_y;
+      }
+      const unsigned int n_observed_before = outcome.n_observed;
+      Progress           progress(record.progress(), scene.time.end_time);
+      evolution = evolve_adaptively(
+          scene,
+          AdaptiveEvolutionSettings{},
+          output_times(scene.time),
+          [&](const FokkerPlanckProblem       &stage,
+              const double                     t,
+              const dealii::Vector<double>    &y,
+              const TimeIntegrationStatistics &s,
+              const StagedState               &where)
+          {
+            outcome.last = stage.diagnostics(y, t);
+            if (outcome.n_observed++ == 0)
+              outcome.initial_mass = outcome.last.mass;
+            outcome.max_mass_drift =
+                std::max(outcome.max_mass_drift,
+                         std::abs(outcome.last.mass - outcome.initial_mass) /
+                             outcome.initial_mass);
+            outcome.timeseries += csv_row(outcome.last, t);
+            if (!std::isnan(outcome.last.L2_exact_relative))
+              extremes.max_exact =
+                  std::max(extremes.max_exact, outcome.last.L2_exact_relative);
+            // t = 0 is the projection of the initial condition, the same on
+            // a static mesh; t > 0 is what the evolution did.
+            double &ratio = t == 0 ? extremes.initial_ratio : extremes.min_ratio;
+            ratio         = std::min(ratio, outcome.last.min_P / outcome.last.max_P);
+            snapshot(record, scene, stage, y, outcome);
+            outcome.t      = t;
+            outcome.y      = y;
+            outcome.stats  = s;
+            outcome.staged = staged_json(where, extremes);
+            if (record.checkpoint_due())
+              record.checkpoint(evolve_state(outcome));
+            progress.update(t, s.n_steps);
+          },
+          start);
+      problem = evolution.problem;
+      // Resumed where nothing was left to observe (e.g. in the error
+      // estimate): the state at the checkpoint's output time.
+      if (outcome.n_observed == n_observed_before)
+        outcome.last = problem->diagnostics(outcome.y, outcome.t);
+      if (evolution.interrupted)
+      {
+        outcome.interrupted = true;
+        return outcome;
+      }
+      outcome.stats             = evolution.stats;
+      outcome.final_state       = evolution.state;
+      double max_transfer_error = 0, max_mass_defect = 0;
+      stages = nlohmann::json::array();
+      for (const auto &st : evolution.stages)
+      {
+        max_transfer_error = std::max(max_transfer_error, st.transfer_error);
+        max_mass_defect = std::max(max_mass_defect, std::abs(st.transfer_mass_defect));
+        stages.push_back(to_json(st));
+      }
+      stages = {{"count", evolution.stages.size()},
+                {"max_transfer_error", max_transfer_error},
+                {"max_transfer_mass_defect", max_mass_defect},
+                // over all output times, for the invariants of the whole run
+                {"max_L2_exact_relative",
+                 problem->has_exact_transient() ? nlohmann::json(extremes.max_exact)
+                                                : nlohmann::json()},
+                {"min_P_over_max_P", extremes.min_ratio},
+                {"initial_min_P_over_max_P", extremes.initial_ratio},
+                {"stages", stages}};
+      if (record.talk())
+        std::cout << "  mesh followed the distribution in " << evolution.stages.size()
+                  << " stages; largest transfer error " << std::setprecision(3)
+                  << max_transfer_error << "\n";
+      return outcome;
+    }
+
     /// Domain truncation: the outer shell of the domain (beyond 80% of the half
     /// width) should carry a negligible share of the answer. For the power-law
     /// tails of heavy-tailed models (kramers-moyal) the relative error of a2 is about 3
@@ -354,6 +552,39 @@ namespace granbath::tasks
            "Mesh/Domain half width";
       if (!problem.properties().tail_parameter.empty())
         w << " (or, " << problem.properties().tail_parameter << ")";
+      record.warn(w.str());
+    }
+
+    /// Resolution: a resolved P stays above -1e-8 of its peak (the invariant
+    /// of docs/stability.md), and where the exact Ornstein-Uhlenbeck transient
+    /// exists its relative L2 error is the run's own error estimate. A run
+    /// that breaks either at the end is under-resolved (e.g. Element degree = 1
+    /// at the default 1 cell per thermal speed): a warning with the numbers and
+    /// the fix, since a user may want a cheap rough run.
+    void
+    check_resolution(RunRecord &record, const Scene &scene, const Diagnostics &last)
+    {
+      constexpr double min_relative_P = -1e-8, max_exact_error = 1e-2;
+      const double     ratio    = last.min_P / last.max_P;
+      const bool       negative = ratio < min_relative_P;
+      // (an evolve run's: the stationary task's t is infinite)
+      const bool inaccurate =
+          std::isfinite(last.t) && last.L2_exact_relative > max_exact_error;
+      if (!negative && !inaccurate)
+        return;
+      std::ostringstream w;
+      w << std::setprecision(3)
+        << "the mesh under-resolves P at Discretization/Element "
+        << "degree = " << scene.degree
+        << " with Mesh/Cells per thermal speed = " << scene.mesh.cells_per_thermal_speed
+        << ": ";
+      if (negative)
+        w << "min P = " << ratio << " of max P (a resolved P stays above "
+          << min_relative_P << ")";
+      if (inaccurate)
+        w << (negative ? ", " : "") << "relative L2 error to the exact transient "
+          << last.L2_exact_relative << " (above " << max_exact_error << ")";
+      w << "; raise Element degree or Cells per thermal speed (docs/stability.md)";
       record.warn(w.str());
     }
 
@@ -651,11 +882,11 @@ namespace granbath::tasks
       // The level's scene outlives its problem (which keeps a reference).
       auto fe_scene      = std::make_unique<Scene>(scene);
       fe_scene->progress = record.progress();
-      std::unique_ptr<FokkerPlanckProblem> problem;
-      Outcome                              outcome;
-      std::unique_ptr<ErrorEstimate>       estimate;
-      std::vector<Level>                   levels;
-      const std::vector<double>            times = output_times(scene.time);
+      std::shared_ptr<const FokkerPlanckProblem> problem;
+      Outcome                                    outcome;
+      std::unique_ptr<ErrorEstimate>             estimate;
+      std::vector<Level>                         levels;
+      const std::vector<double>                  times = output_times(scene.time);
       // Below about 100 roundoffs ARKODE refuses the tolerance (app/scene.cc).
       constexpr double min_rtol = 1e-13;
       // The largest Discretization/Element degree a scene accepts.
@@ -667,14 +898,32 @@ namespace granbath::tasks
           t << std::setprecision(3) << ", Relative tolerance " << rtol;
         return t.str();
       };
+      // Mesh/Adapt in time: stage meshes that follow the distribution; the
+      // summary then describes the last stage's mesh and lists the stages.
+      const bool staged =
+          !stationary &&
+          (scene.mesh.adapt_in_time == "true" ||
+           (scene.mesh.adapt_in_time == "auto" && far_from_stationary(*fe_scene)));
+      nlohmann::json    stages;
+      AdaptiveEvolution evolution;
       for (unsigned int level = 0;; ++level)
       {
         const Stopwatch level_watch;
-        problem = std::make_unique<FokkerPlanckProblem>(*fe_scene);
-        if (level == 0)
-          announce(record, *fe_scene, *problem);
-        outcome = stationary ? solve_stationary(record, *fe_scene, *problem)
-                             : evolve_in_time(record, *fe_scene, *problem);
+        if (staged)
+        {
+          if (level == 0)
+            record.banner();
+          outcome = evolve_in_stages(
+              record, *fe_scene, level == 0, problem, evolution, stages);
+        }
+        else
+        {
+          problem = std::make_unique<FokkerPlanckProblem>(*fe_scene);
+          if (level == 0)
+            announce(record, *fe_scene, *problem);
+          outcome = stationary ? solve_stationary(record, *fe_scene, *problem)
+                               : evolve_in_time(record, *fe_scene, *problem);
+        }
         if (outcome.interrupted)
         {
           // What is complete: the state and the timeseries at the last output
@@ -683,8 +932,14 @@ namespace granbath::tasks
           record.add_file("timeseries.csv", outcome.timeseries);
           record.finish_interrupted(evolve_state(outcome));
         }
-        if (accuracy.estimate == "on" || targeted ||
-            (accuracy.estimate == "auto" && !problem->properties().has_jump_kernel))
+        const bool estimated =
+            accuracy.estimate == "on" || targeted ||
+            (accuracy.estimate == "auto" && !problem->properties().has_jump_kernel);
+        // A staged run's second runs replay its stage meshes.
+        if (estimated && staged)
+          estimate = std::make_unique<ErrorEstimate>(
+              estimate_staged_errors(*fe_scene, evolution, outcome.last, times));
+        else if (estimated)
           estimate =
               std::make_unique<ErrorEstimate>(estimate_errors(*fe_scene,
                                                               *problem,
@@ -791,8 +1046,10 @@ namespace granbath::tasks
         fe_scene = std::move(next_scene);
       }
       check_domain(record, *fe_scene, *problem, outcome.last);
+      check_resolution(record, *fe_scene, outcome.last);
       add_results(record.summary(), *fe_scene, *problem, outcome);
       add_estimate(record.summary(), estimate.get());
+      record.summary()["mesh_stages"] = staged ? stages : nlohmann::json();
       if (targeted)
       {
         nlohmann::json levels_json = nlohmann::json::array();
@@ -857,6 +1114,19 @@ namespace granbath::tasks
     {
       validate_accuracy(s);
       warn_if_set(s, {"Monte Carlo"}, "Task = evolve runs no Monte Carlo");
+      if (s.mesh.adapt_in_time == "true")
+      {
+        AssertThrow(s.initial.type == "gaussian",
+                    dealii::ExcMessage(
+                        "Mesh/Adapt in time = true needs Initial condition/Type = "
+                        "gaussian (the first stage's mesh is designed from its mean "
+                        "and temperature); set Adapt in time = false or auto"));
+        AssertThrow(s.mesh.half_width == 0 && s.mesh.core_half_width == 0,
+                    dealii::ExcMessage(
+                        "Mesh/Adapt in time = true designs each stage's domain: set "
+                        "Mesh/Domain half width = 0 and Mesh/Core half width = 0, or "
+                        "Adapt in time = false or auto"));
+      }
       if (s.initial.type == "gaussian")
         for (const auto *name : {"Function expression", "Function constants"})
           warn_if_set(s, {"Initial condition", name}, "Type = gaussian");
