@@ -56,9 +56,13 @@ def main(summary_path, series_path, slice_path, png):
     d = pc.columns(slice_path)
     x = [v / v_s for v in d["V_x"]]
     scale = v_s * v_s
-    P0, P = [p * scale for p in d["P_initial"]], [p * scale for p in d["P"]]
+    # No P_initial after a run on stage meshes (the last mesh need not hold
+    # the start).
+    P0 = [p * scale for p in d.get("P_initial", [])]
+    P = [p * scale for p in d["P"]]
     for ax, log in zip((axes[1][1], axes[1][2]), (False, True)):
-        ax.plot(x, pc.positive(P0) if log else P0, label="t = 0")
+        if P0:
+            ax.plot(x, pc.positive(P0) if log else P0, label="t = 0")
         ax.plot(x, pc.positive(P) if log else P, label=f"t = {t[-1]:.3g} tau")
         ax.plot(x, [g * scale for g in d["P_gaussian"]], "k--", lw=1,
                 label="stationary Langevin Gaussian")

@@ -649,7 +649,8 @@ namespace granbath::tasks
     add_plot(RunRecord                    &record,
              const FokkerPlanckProblem    &problem,
              const dealii::Vector<double> &h,
-             const bool                    stationary)
+             const bool                    stationary,
+             const bool                    staged)
     {
       const DensitySlice slice = problem.density_slice(h);
       if (stationary)
@@ -659,8 +660,15 @@ namespace granbath::tasks
             "plot_stationary.py", {"summary.json", "P_slice.csv"}, "stationary.png");
         return;
       }
-      const DensitySlice initial = problem.density_slice(problem.initial_condition());
-      record.add_file("P_slice.csv", density_slice_csv(slice, &initial));
+      // On stage meshes the last stage's mesh need not hold the start at all
+      // (an offset cold start has moved off it): the end slice alone.
+      if (staged)
+        record.add_file("P_slice.csv", density_slice_csv(slice));
+      else
+      {
+        const DensitySlice initial = problem.density_slice(problem.initial_condition());
+        record.add_file("P_slice.csv", density_slice_csv(slice, &initial));
+      }
       record.plot("plot_evolve.py",
                   {"summary.json", "timeseries.csv", "P_slice.csv"},
                   "evolve.png");
@@ -1061,7 +1069,7 @@ namespace granbath::tasks
                                       {"dof_budget", accuracy.dof_budget}};
       }
       record.add_file("timeseries.csv", outcome.timeseries);
-      add_plot(record, *problem, outcome.final_state, stationary);
+      add_plot(record, *problem, outcome.final_state, stationary, staged);
       const double wall    = record.elapsed_seconds();
       const auto   summary = record.finish();
       if (record.talk())
