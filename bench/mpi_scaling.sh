@@ -20,7 +20,7 @@ trap 'rm -rf "$tmp"' EXIT
 wall() { # wall time of a command, in seconds
   local start end
   start=$(date +%s.%N)
-  "$@" > "$tmp/log" 2>&1 || { cat "$tmp/log"; exit 1; }
+  "$@" > "$tmp/log" 2>&1 || { cat "$tmp/log" >&2; exit 1; }
   end=$(date +%s.%N)
   /usr/bin/python3 -c "print($end - $start)"
 }
@@ -28,7 +28,10 @@ wall() { # wall time of a command, in seconds
 pair() { # name scene [extra scene lines]
   local name=$1 scene=$2 extra=${3:-}
   local s="$tmp/$name.prm"
-  { echo "include $(realpath "$scene")"; printf '%b' "$extra"; } > "$s"
+  # the scene with its includes made absolute, then the extra lines
+  local dir
+  dir=$(cd "$(dirname "$scene")" && pwd)
+  { sed "s|^include  *\([^/].*\)|include $dir/\1|" "$scene"; printf '%b' "$extra"; } > "$s"
   local t1 t2
   t1=$(wall "$granbath" "$s" --output "$tmp/$name-1")
   t2=$(wall mpirun -np 2 --oversubscribe "$granbath" "$s" --output "$tmp/$name-2")
