@@ -277,12 +277,14 @@ namespace granbath
   {
     if (!writer)
       return;
-    const nlohmann::json j = {
+    nlohmann::json j = {
         {"task", scene.task},
         {"scene_file", scene.file},
         {"scene_file_absolute", std::filesystem::absolute(scene.file).string()},
         {"parameters", effective_parameters(scene)},
         {"state", state}};
+    if (j["state"].is_object())
+      j["state"].update(checkpoint_context);
     write_file_atomically(
         (std::filesystem::path(output_directory) / checkpoint_file_name).string(),
         j.dump() + "\n");

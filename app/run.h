@@ -158,6 +158,13 @@ namespace granbath
     /// file and the effective parameters a resume checks against.
     void
     checkpoint(const nlohmann::json &state);
+    /// Entries added to every checkpoint's state from now on (e.g. the
+    /// accuracy level a run is at), whoever writes the checkpoint.
+    void
+    set_checkpoint_context(const nlohmann::json &context)
+    {
+      checkpoint_context = context;
+    }
     /// The run was interrupted: write \p state as the checkpoint, the data
     /// files and summary.json with "complete": false and the signal, keep
     /// them, and throw RunInterrupted.
@@ -178,11 +185,12 @@ namespace granbath
       std::string              png;
     };
 
-    const Scene                                     &scene;
-    std::string                                      output_directory;
-    bool                                             quiet, progress_enabled, writer;
-    nlohmann::json                                   json;
-    std::vector<std::string>                         warnings;
+    const Scene             &scene;
+    std::string              output_directory;
+    bool                     quiet, progress_enabled, writer;
+    nlohmann::json           json;
+    nlohmann::json           checkpoint_context = nlohmann::json::object();
+    std::vector<std::string> warnings;
     std::vector<std::pair<std::string, std::string>> files;
     Stopwatch                                        stopwatch;
     /// The topmost directory this record created (removed on failure), or empty.

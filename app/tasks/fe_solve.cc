@@ -261,13 +261,14 @@ namespace granbath::tasks
     Outcome
     evolve_in_time(RunRecord                 &record,
                    const Scene               &scene,
-                   const FokkerPlanckProblem &problem)
+                   const FokkerPlanckProblem &problem,
+                   const bool                 may_resume)
     {
       Outcome          outcome;
       auto             h     = problem.initial_condition();
       auto             times = output_times(scene.time);
       IntegrationStart start;
-      if (const auto &r = record.resumed_state(); !r.is_null())
+      if (const auto &r = record.resumed_state(); may_resume && !r.is_null())
       {
         outcome.t              = r.at("t");
         outcome.n_observed     = r.at("n_observed");
@@ -914,9 +915,22 @@ namespace granbath::tasks
            (scene.mesh.adapt_in_time == "auto" && far_from_stationary(*fe_scene)));
       nlohmann::json    stages;
       AdaptiveEvolution evolution;
+      // A checkpoint says which accuracy level it is of; --resume continues
+      // the first level only (the later levels' resolutions come from the
+      // estimates of the earlier ones, which the checkpoint does not hold).
+      if (const auto &r = record.resumed_state();
+          !r.is_null() && r.value("accuracy_level", 0u) != 0)
+        AssertThrow(
+            false,
+            dealii::ExcMessage("--resume " + record.directory() +
+                               ": the run was interrupted at accuracy level " +
+                               std::to_string(r.value("accuracy_level", 0u) + 1) +
+                               " of Accuracy/Target relative error; --resume continues "
+                               "the first level only: run the scene afresh"));
       for (unsigned int level = 0;; ++level)
       {
         const Stopwatch level_watch;
+        record.set_checkpoint_context({{"accuracy_level", level}});
         if (staged)
         {
           if (level == 0)
@@ -929,8 +943,9 @@ namespace granbath::tasks
           problem = std::make_unique<FokkerPlanckProblem>(*fe_scene);
           if (level == 0)
             announce(record, *fe_scene, *problem);
-          outcome = stationary ? solve_stationary(record, *fe_scene, *problem)
-                               : evolve_in_time(record, *fe_scene, *problem);
+          outcome = stationary
+                        ? solve_stationary(record, *fe_scene, *problem)
+                        : evolve_in_time(record, *fe_scene, *problem, level == 0);
         }
         if (outcome.interrupted)
         {
