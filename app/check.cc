@@ -24,13 +24,11 @@ namespace granbath
   {
     const std::string entry_path = "Expectations/Checks";
 
+    /// Blanks of a scene line, its line ends included.
     std::string
-    trim(const std::string &s)
+    trim_line(const std::string &s)
     {
-      const auto a = s.find_first_not_of(" \t\r\n");
-      if (a == std::string::npos)
-        return "";
-      return s.substr(a, s.find_last_not_of(" \t\r\n") + 1 - a);
+      return trim(s, " \t\r\n");
     }
 
     std::vector<std::string>
@@ -48,7 +46,7 @@ namespace granbath
     bool
     to_number(const std::string &text, double &x)
     {
-      const std::string t = trim(text);
+      const std::string t = trim_line(text);
       if (t.empty())
         return false;
       char *end = nullptr;
@@ -312,7 +310,7 @@ namespace granbath
       const auto eq = raw.find('='), pm = raw.find("+-");
       AssertThrow(eq != std::string::npos && pm != std::string::npos && eq < pm,
                   ExcMessage(head + " does not parse; " + form));
-      e.quantity = trim(raw.substr(0, eq));
+      e.quantity = trim_line(raw.substr(0, eq));
       AssertThrow(
           !e.quantity.empty() && e.quantity.find_first_of(" \t") == std::string::npos,
           ExcMessage(head + ": the quantity must be one summary.json key "
@@ -320,11 +318,11 @@ namespace granbath
                             "theory/T_tr"));
       const std::string number = raw.substr(eq + 1, pm - eq - 1);
       AssertThrow(to_number(number, e.expected),
-                  ExcMessage(head + ": the expected value '" + trim(number) +
+                  ExcMessage(head + ": the expected value '" + trim_line(number) +
                              "' is not a number; " + form));
       const auto first      = number.find_first_not_of(" \t\r\n");
       span.number_begin     = span.item_begin + eq + 1 + first;
-      span.number_end       = span.number_begin + trim(number).size();
+      span.number_end       = span.number_begin + trim_line(number).size();
       const auto tolerance  = split(collapse_blanks(raw.substr(pm + 2)), ' ');
       const auto n          = tolerance.size();
       double     x          = 0;
@@ -389,7 +387,7 @@ namespace granbath
     {
       std::vector<Expectation> out;
       spans.clear();
-      if (trim(checks).empty())
+      if (trim_line(checks).empty())
         return out;
       std::size_t begin = 0;
       for (unsigned int index = 1;; ++index)
@@ -546,7 +544,7 @@ namespace granbath
           const std::string text = logical.substr(first);
           if (keyword(text, "subsection", rest))
             stack.push_back(collapse_blanks(rest));
-          else if (keyword(text, "end", rest) && trim(rest).empty())
+          else if (keyword(text, "end", rest) && trim_line(rest).empty())
           {
             if (!stack.empty())
               stack.pop_back();

@@ -9,6 +9,16 @@
 
 namespace granbath
 {
+  /// \p s without leading and trailing \p blanks.
+  inline std::string
+  trim(const std::string &s, const char *blanks = " \t")
+  {
+    const auto first = s.find_first_not_of(blanks);
+    if (first == std::string::npos)
+      return "";
+    return s.substr(first, s.find_last_not_of(blanks) - first + 1);
+  }
+
   /// \p s with every run of blanks (space, tab, CR, LF) made one space and no
   /// leading or trailing blank.
   inline std::string

@@ -33,6 +33,7 @@
 #include <fe/fokker_planck.h>
 #include <fe/time_integrator.h>
 #include <kernels/stopwatch.h>
+#include <kernels/text.h>
 
 #include <deal.II/base/exceptions.h>
 
@@ -86,15 +87,6 @@ namespace granbath::tasks
     resolution(const std::string &ladder, const double value)
     {
       return ladder == "tolerance" ? 1 / value : value;
-    }
-
-    std::string
-    trim(const std::string &s)
-    {
-      const auto first = s.find_first_not_of(" \t");
-      if (first == std::string::npos)
-        return "";
-      return s.substr(first, s.find_last_not_of(" \t") - first + 1);
     }
 
     /// The scene's own value of the refined entry (the first automatic rung).

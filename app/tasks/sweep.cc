@@ -13,6 +13,7 @@
 #include <app/parallel.h>
 #include <app/tasks/tasks.h>
 #include <kernels/stopwatch.h>
+#include <kernels/text.h>
 
 #include <deal.II/base/exceptions.h>
 
@@ -99,15 +100,6 @@ namespace granbath::tasks
       std::vector<std::string> values; ///< one per swept parameter
       std::string              directory;
     };
-
-    std::string
-    trim(const std::string &s)
-    {
-      const auto first = s.find_first_not_of(" \t");
-      if (first == std::string::npos)
-        return "";
-      return s.substr(first, s.find_last_not_of(" \t") - first + 1);
-    }
 
     std::string
     join(const std::vector<std::string> &items, const std::string &separator)
