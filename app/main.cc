@@ -203,9 +203,15 @@ main(int argc, char **argv)
   }
   catch (const granbath::RunInterrupted &e)
   {
+    // Rank 0 has written what was complete. The ranks a launcher signalled
+    // together (every rank of a shared Monte Carlo stops after the same
+    // exchange) end MPI cleanly; a rank still in a collective call of the
+    // run (a sweep's rank that finished its points) is aborted after a wait.
     if (root)
       std::cerr << "granbath: " << e.what() << "\n";
-    return exit_status(128 + e.signal);
+    if (granbath::n_ranks() > 1 && !granbath::all_arrive_within(10))
+      granbath::abort_all(128 + e.signal);
+    return 128 + e.signal;
   }
   catch (const granbath::RunIncomplete &e)
   {

@@ -209,7 +209,13 @@ namespace granbath
                   monte_carlo::Settings &settings)
   {
     if (const auto &r = record.resumed_state(); !r.is_null())
+    {
       settings.resume_batches = r.at("batches");
+      // A distributed run's timer checkpoints: every rank's own batches.
+      for (const auto &share : record.resumed_shares())
+        if (share.contains("batches"))
+          settings.resume_batches.update(share["batches"]);
+    }
     settings.checkpoint_interval_s = 60 * scene.output.checkpoint_interval_minutes;
     settings.checkpoint            = [&record](const nlohmann::json &batches) {
       record.checkpoint({{"batches", batches}});

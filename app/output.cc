@@ -73,10 +73,15 @@ namespace granbath
                   const std::vector<std::string> &inputs,
                   const std::string              &png)
   {
-    const char       *env     = std::getenv("GRANBATH_PYTHON");
-    const std::string python  = env != nullptr && *env ? env : "/usr/bin/python3";
-    const std::string path    = std::string(GRANBATH_SCRIPTS_DIR) + "/" + script;
-    std::string       command = shell_quote(python) + " " + shell_quote(path);
+    const char       *env    = std::getenv("GRANBATH_PYTHON");
+    const std::string python = env != nullptr && *env ? env : "/usr/bin/python3";
+    const std::string path   = std::string(GRANBATH_SCRIPTS_DIR) + "/" + script;
+    // The plot ignores SIGINT and SIGTERM (inherited through exec; Python
+    // keeps an ignored SIGINT): a signal to the run's process group (Ctrl-C,
+    // mpirun forwarding one to its ranks) must not kill the plot of a point
+    // or run that is complete. It takes a second or two.
+    std::string command =
+        "trap '' INT TERM; exec " + shell_quote(python) + " " + shell_quote(path);
     for (const auto &input : inputs)
       command += " " + shell_quote(input);
     command += " " + shell_quote(png) + " 2>&1";

@@ -25,6 +25,10 @@ namespace granbath
 
     bool         initialised = false;
     unsigned int local_ranks = 1;
+    /// A copy of MPI_COMM_WORLD for all_arrive_within() alone: a rank may
+    /// call it while another is still in a collective call of the run, and
+    /// collectives of different communicators never match each other.
+    MPI_Comm exit_communicator = MPI_COMM_NULL;
   } // namespace
 
   struct Parallel::Implementation
@@ -53,10 +57,13 @@ namespace granbath
     MPI_Comm_size(local, &size);
     MPI_Comm_free(&local);
     local_ranks = static_cast<unsigned int>(size);
+    MPI_Comm_dup(MPI_COMM_WORLD, &exit_communicator);
   }
 
   Parallel::~Parallel()
   {
+    if (exit_communicator != MPI_COMM_NULL)
+      MPI_Comm_free(&exit_communicator);
     initialised = false;
   }
 
@@ -98,6 +105,26 @@ namespace granbath
       MPI_Test(&request, &done, MPI_STATUS_IGNORE);
       if (done)
         return;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  }
+
+  bool
+  all_arrive_within(const double seconds)
+  {
+    if (!initialised || n_ranks() == 1)
+      return true;
+    MPI_Request request;
+    MPI_Ibarrier(exit_communicator, &request);
+    const auto until =
+        std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    for (int done = 0;;)
+    {
+      MPI_Test(&request, &done, MPI_STATUS_IGNORE);
+      if (done)
+        return true;
+      if (std::chrono::steady_clock::now() > until)
+        return false; // the request is left pending: the caller aborts
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
   }

@@ -47,6 +47,13 @@ namespace granbath
   void
   barrier();
 
+  /// Whether every rank calls this within \p seconds (collective, but safe
+  /// to call while other ranks are still in another collective call: it
+  /// has a communicator of its own). After an interruption: the ranks that
+  /// stopped together end MPI cleanly, and the others are aborted.
+  bool
+  all_arrive_within(double seconds);
+
   /// Give this process's deal.II threads every core, as in a serial run
   /// (deal.II's vector reductions are split by the thread count, so the
   /// count changes results at round-off): for the task rank 0 runs alone.

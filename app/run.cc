@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <regex>
 #include <sstream>
 
 namespace granbath
@@ -171,6 +172,30 @@ namespace granbath
                       " has changed since the checkpoint (its effective parameters "
                       "differ); restore it or run it afresh"));
       resumed = j["state"];
+      // The other ranks' shares of a distributed run's timer checkpoints.
+      namespace fs = std::filesystem;
+      for (const auto &e : fs::directory_iterator(output_directory, ec))
+      {
+        if (!is_checkpoint_share(e.path().filename().string()))
+          continue;
+        nlohmann::json share;
+        try
+        {
+          std::ifstream in(e.path());
+          share = nlohmann::json::parse(in);
+        }
+        catch (const nlohmann::json::exception &)
+        {
+        }
+        if (share.is_object() && share.value("task", "") == scene.task &&
+            share.value("parameters", "") == j["parameters"].get<std::string>() &&
+            share.contains("state"))
+          shares.push_back(share["state"]);
+        else if (writer)
+          std::cerr << "granbath: warning: --resume " << output_directory
+                    << ": ignoring " << e.path().filename().string()
+                    << " (not a share of this run's checkpoint)\n";
+      }
     }
     json["scene"]   = scene.file;
     json["task"]    = scene.task;
@@ -272,11 +297,40 @@ namespace granbath
            since_checkpoint.seconds() >= checkpoint_interval_s;
   }
 
+  namespace
+  {
+    /// checkpoint.rank-R.json: rank R's share (RunRecord::checkpoint_share).
+    std::string
+    share_file_name(const unsigned int r)
+    {
+      return "checkpoint.rank-" + std::to_string(r) + ".json";
+    }
+  } // namespace
+
+  bool
+  is_checkpoint_share(const std::string &name)
+  {
+    static const std::regex share(R"(checkpoint\.rank-[0-9]+\.json)");
+    return std::regex_match(name, share);
+  }
+
   void
   RunRecord::checkpoint(const nlohmann::json &state)
   {
-    if (!writer)
-      return;
+    if (writer)
+      write_checkpoint(checkpoint_file_name, state);
+  }
+
+  void
+  RunRecord::checkpoint_share(const nlohmann::json &state)
+  {
+    write_checkpoint(
+        writer ? std::string(checkpoint_file_name) : share_file_name(rank()), state);
+  }
+
+  void
+  RunRecord::write_checkpoint(const std::string &name, const nlohmann::json &state)
+  {
     nlohmann::json j = {
         {"task", scene.task},
         {"scene_file", scene.file},
@@ -285,9 +339,8 @@ namespace granbath
         {"state", state}};
     if (j["state"].is_object())
       j["state"].update(checkpoint_context);
-    write_file_atomically(
-        (std::filesystem::path(output_directory) / checkpoint_file_name).string(),
-        j.dump() + "\n");
+    write_file_atomically((std::filesystem::path(output_directory) / name).string(),
+                          j.dump() + "\n");
     since_checkpoint.restart();
   }
 
@@ -314,8 +367,13 @@ namespace granbath
     write_outputs(true);
     std::error_code ec;
     if (writer)
-      std::filesystem::remove(
-          std::filesystem::path(output_directory) / checkpoint_file_name, ec);
+    {
+      namespace fs = std::filesystem;
+      fs::remove(fs::path(output_directory) / checkpoint_file_name, ec);
+      for (const auto &e : fs::directory_iterator(output_directory, ec))
+        if (is_checkpoint_share(e.path().filename().string()))
+          fs::remove(e.path(), ec);
+    }
     return json;
   }
 

@@ -158,6 +158,21 @@ namespace granbath
     /// file and the effective parameters a resume checks against.
     void
     checkpoint(const nlohmann::json &state);
+    /// One rank's share of the checkpoint, for a distributed task whose
+    /// ranks cannot meet to write one (the Monte Carlo's timer checkpoints:
+    /// every rank its own batches, on its own clock). Rank 0 writes
+    /// checkpoint.json, rank r > 0 checkpoint.rank-r.json; a resume reads
+    /// them all (resumed_shares()), with one process or several.
+    void
+    checkpoint_share(const nlohmann::json &state);
+    /// When resuming: the states of the other ranks' shares
+    /// (checkpoint.rank-*.json of the same task and effective parameters);
+    /// empty otherwise.
+    const std::vector<nlohmann::json> &
+    resumed_shares() const
+    {
+      return shares;
+    }
     /// Entries added to every checkpoint's state from now on (e.g. the
     /// accuracy level a run is at), whoever writes the checkpoint.
     void
@@ -174,6 +189,8 @@ namespace granbath
   private:
     void
     write_outputs(bool draw);
+    void
+    write_checkpoint(const std::string &name, const nlohmann::json &state);
     /// Draw the requested plot; what summary.json's "plot" says.
     std::string
     draw_plot();
@@ -199,6 +216,7 @@ namespace granbath
     bool                             finished        = false;
     bool                             keep_on_failure = false;
     nlohmann::json                   resumed;
+    std::vector<nlohmann::json>      shares;
     PlotRequest plot_request{"", {}, "Task = " + scene.task + " draws no plot"};
     double      checkpoint_interval_s;
     Stopwatch   since_checkpoint;
@@ -239,6 +257,10 @@ namespace granbath
 
   /// The name of checkpoint files in an output directory.
   inline constexpr const char *checkpoint_file_name = "checkpoint.json";
+
+  /// Whether \p name is a rank's share of a checkpoint (RunRecord::checkpoint_share).
+  bool
+  is_checkpoint_share(const std::string &name);
 
   /// Read DIR/checkpoint.json for granbath --resume DIR: its scene file (as the
   /// run named it) and its effective parameters. Throws a one-line error when

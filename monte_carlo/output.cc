@@ -116,6 +116,9 @@ namespace granbath::monte_carlo
                        const unsigned int n     = r.n_histogram_bins;
                        const double       width = 2.0 * r.histogram_half_width / n;
                        out << "vx,vy,density,stderr\n";
+                       // No batch complete (interrupted at once): no estimate.
+                       if (r.histogram.size() != static_cast<std::size_t>(n) * n)
+                         return;
                        for (unsigned int i = 0; i < n; ++i)
                          for (unsigned int k = 0; k < n; ++k)
                          {

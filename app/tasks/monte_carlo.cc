@@ -57,8 +57,10 @@ namespace granbath::tasks
 
     /// A run shared among the ranks (docs/parallel.md): batches round-robin
     /// (monte_carlo_settings divides the threads of a machine), the batch sums
-    /// exchanged by an all-gather. A timer checkpoint would hold one rank's
-    /// batches: it is off (a signal still writes every rank's).
+    /// exchanged by an all-gather. The ranks cannot meet for a timer
+    /// checkpoint, so each writes its own batches on its own clock
+    /// (RunRecord::checkpoint_share); a resume gathers the shares. A signal
+    /// checkpoints every rank's batches in checkpoint.json.
     void
     share_among_ranks(RunRecord &record, monte_carlo::Settings &settings)
     {
@@ -71,12 +73,9 @@ namespace granbath::tasks
           all.update(nlohmann::json::parse(text));
         return all;
       };
-      if (settings.checkpoint_interval_s > 0)
-        record.warn("Output/Checkpoint interval is ignored with " +
-                    std::to_string(n_ranks()) +
-                    " MPI ranks (a timer checkpoint would hold one rank's batches); "
-                    "SIGINT/SIGTERM still checkpoint every rank's");
-      settings.checkpoint_interval_s = 0;
+      settings.checkpoint = [&record](const nlohmann::json &batches) {
+        record.checkpoint_share({{"batches", batches}});
+      };
     }
 
     nlohmann::json

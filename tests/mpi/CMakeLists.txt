@@ -24,3 +24,25 @@ foreach(case_scene IN ITEMS same:monte_carlo:mc_elastic_bath_M2:shares:0
   set_tests_properties(mpi/${case}_${name} PROPERTIES LABELS mpi TIMEOUT 300
                        PROCESSORS 2)
 endforeach()
+
+# Interruption under mpirun (tests/scenes/interrupt_test.py with MPIRUN): a
+# signal to mpirun stops every rank of a shared Monte Carlo, rank 0 writes the
+# batches of all; SIGKILL to mpirun and the ranks leaves the ranks' own timer
+# checkpoints (checkpoint.json, checkpoint.rank-1.json); --resume with 2 ranks
+# (and, after the kill, with 1 process) ends bitwise equal to the serial run.
+# A sweep under mpirun: the complete points are kept, the scene run again
+# with 2 ranks ends equal to the serial sweep.
+foreach(case_scene_signal IN ITEMS signal:monte_carlo_M100:INT
+                                   checkpoint:monte_carlo_M100:KILL
+                                   sweep:sweep_monte_carlo:INT)
+  string(REPLACE ":" ";" parts ${case_scene_signal})
+  list(GET parts 0 case)
+  list(GET parts 1 scene)
+  list(GET parts 2 signal)
+  add_test(NAME mpi/interrupt_${case}_${scene}
+           COMMAND ${SYSTEM_PYTHON3} ${CMAKE_SOURCE_DIR}/tests/scenes/interrupt_test.py
+                   $<TARGET_FILE:granbath> ${case}
+                   ${scenes}/interrupt/${scene}.prm ${signal} ${GRANBATH_MPIRUN})
+  set_tests_properties(mpi/interrupt_${case}_${scene} PROPERTIES
+                       LABELS "mpi;interrupt" TIMEOUT 600 PROCESSORS 2)
+endforeach()

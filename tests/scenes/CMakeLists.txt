@@ -96,7 +96,8 @@ foreach(case_scene_signal IN ITEMS signal:evolve_M100:INT signal:monte_carlo_M10
                                    signal:compare_M100:INT signal:evolve_M100_estimate:INT
                                    signal:evolve_staged:INT signal:evolve_staged_estimate:INT
                                    checkpoint:evolve_M100:KILL checkpoint:evolve_staged:KILL
-                                   checkpoint:monte_carlo_M100:KILL)
+                                   checkpoint:monte_carlo_M100:KILL
+                                   sweep:sweep_monte_carlo:TERM)
   string(REPLACE ":" ";" parts ${case_scene_signal})
   list(GET parts 0 case)
   list(GET parts 1 scene)

@@ -20,12 +20,26 @@ ctest test per case:
                      SIGKILL (no chance to write anything at the end): the timer
                      checkpoints alone let --resume end equal to the reference.
 
+  sweep SCENE SIG    a Task = sweep scene: SIG mid-sweep gives exit 128 + SIG and
+                     one line saying to run the scene again; running it again
+                     completes the sweep, and every point's data files equal the
+                     uninterrupted sweep's byte for byte (summary.json in every
+                     value but wall times).
+
+With MPIRUN (docs/parallel.md), the interrupted run and the resume run under
+`MPIRUN -np 2` (the reference stays serial: a shared Monte Carlo is bitwise the
+serial one). Open MPI's mpirun forwards SIGINT and SIGTERM to the ranks as
+SIGTERM and exits 1, so the summary says SIGTERM and any non-zero exit is
+accepted; SIGKILL goes to mpirun and every rank at once (a lost machine). The
+checkpoint case then also resumes a copy with one process: the ranks' shares
+(checkpoint.json and checkpoint.rank-1.json) do not depend on the rank count.
+
 The signal is sent after a delay that is a fraction of the reference's wall
 time; if the run ends before it, or is stopped before anything is complete,
 the delay is adjusted and the case retried (a few times), so a loaded machine
 changes only how often it retries.
 
-Usage: interrupt_test.py GRANBATH CASE SCENE [SIG]
+Usage: interrupt_test.py GRANBATH CASE SCENE [SIG [MPIRUN]]
 """
 import csv
 import json
@@ -39,6 +53,8 @@ import tempfile
 import time
 
 TIMING = re.compile(r"(time_s|seconds|per_second)$")
+# With MPIRUN, also what the rank count changes.
+RANKS = re.compile(r"(time_s|seconds|per_second)$|^(threads|mpi_ranks)$")
 
 
 def fail(message):
@@ -46,12 +62,40 @@ def fail(message):
     sys.exit(1)
 
 
-def strip_timings(node):
+def strip_timings(node, volatile=TIMING):
     if isinstance(node, dict):
-        return {k: strip_timings(v) for k, v in node.items() if not TIMING.search(k)}
+        return {k: strip_timings(v, volatile) for k, v in node.items()
+                if not volatile.search(k)}
     if isinstance(node, list):
-        return [strip_timings(v) for v in node]
+        return [strip_timings(v, volatile) for v in node]
     return node
+
+
+def descendants(pid):
+    """Every process below \\p pid (mpirun's ranks), from /proc."""
+    children = {}
+    for d in os.listdir("/proc"):
+        if d.isdigit():
+            try:
+                with open(f"/proc/{d}/stat") as f:
+                    ppid = int(f.read().rsplit(")", 1)[1].split()[1])
+            except (OSError, IndexError, ValueError):
+                continue
+            children.setdefault(ppid, []).append(int(d))
+    out, todo = [], [pid]
+    while todo:
+        for c in children.get(todo.pop(), []):
+            out.append(c)
+            todo.append(c)
+    return out
+
+
+def kill_tree(p):
+    for pid in descendants(p.pid) + [p.pid]:
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
 
 
 def data_files(directory):
@@ -133,12 +177,94 @@ def check_partial(task, out, reference, sig):
     return f"{n} of {total} batches, rows {rows}"
 
 
+def point_files(directory):
+    return sorted(os.path.join(d, f) for d in os.listdir(directory)
+                  if os.path.isdir(os.path.join(directory, d))
+                  for f in data_files(os.path.join(directory, d)) if not f.endswith(".png"))
+
+
+def sweep_case(launch, env, scene, sig, mpirun, tmp):
+    """The sweep case (see the module's text)."""
+    reference = os.path.join(tmp, "reference")
+    start = time.time()
+    r = subprocess.run([launch[-1], scene, "--output", reference], capture_output=True,
+                       text=True)
+    wall = time.time() - start
+    if r.returncode != 0:
+        fail(f"uninterrupted sweep exit {r.returncode}: {r.stderr}")
+    print(f"uninterrupted: {wall:.2f} s, {len(point_files(reference))} point files")
+    out = os.path.join(tmp, "interrupted")
+    fraction = 0.4
+    for attempt in range(6):
+        shutil.rmtree(out, ignore_errors=True)
+        p = subprocess.Popen(launch + [scene, "--output", out], env=env,
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        time.sleep(fraction * wall)
+        p.send_signal(sig)
+        _, stderr = p.communicate()
+        whole = os.path.exists(os.path.join(out, "summary.json"))
+        if p.returncode == 0 or whole:  # finished before the signal
+            fraction *= 0.6
+            continue
+        done = [d for d in os.listdir(out)
+                if os.path.exists(os.path.join(out, d, "summary.json"))]
+        if not done:
+            fraction = min(0.9, fraction * 1.4)
+            continue
+        if not mpirun:  # mpirun SIGKILLs its ranks 1 s after forwarding SIGTERM
+            lines = [l for l in stderr.splitlines() if l.strip()]
+            if p.returncode != 128 + sig or len(lines) != 1 or \
+                    "run the sweep's scene again" not in lines[0]:
+                fail(f"exit {p.returncode} (want {128 + sig}), stderr {stderr!r}: want "
+                     "one line saying to run the scene again")
+        elif p.returncode == 0:
+            fail("mpirun exit 0 after the signal")
+        print(f"attempt {attempt + 1}: signal after {fraction * wall:.2f} s: "
+              f"{len(done)} points complete, exit {p.returncode}")
+        break
+    else:
+        fail("could not interrupt the sweep mid-way in 6 attempts")
+    r = subprocess.run(launch + [scene, "--output", out], capture_output=True, text=True,
+                       env=env)
+    if r.returncode != 0:
+        fail(f"the sweep run again: exit {r.returncode}: {r.stderr}")
+    files = point_files(reference)
+    if point_files(out) != files:
+        fail(f"point files {point_files(out)} != {files}")
+    for f in files:
+        if read(os.path.join(out, f)) != read(os.path.join(reference, f)):
+            fail(f"{f} differs from the uninterrupted sweep's")
+    volatile = RANKS if mpirun else TIMING
+    for d in sorted(os.listdir(reference)):
+        if os.path.isdir(os.path.join(reference, d)):
+            a = strip_timings(summary(os.path.join(out, d)), volatile)
+            b = strip_timings(summary(os.path.join(reference, d)), volatile)
+            if a != b:
+                fail(f"{d}/summary.json differs in "
+                     f"{[k for k in set(a) | set(b) if a.get(k) != b.get(k)]}")
+    s = summary(out)["sweep"]
+    if s["n_ok"] != s["n_points"] or s["n_not_recomputed"] < 1:
+        fail(f"sweep summary after the rerun: {s['n_ok']} of {s['n_points']} ok, "
+             f"{s['n_not_recomputed']} not recomputed")
+    print(f"run again: {s['n_not_recomputed']} of {s['n_points']} points not "
+          f"recomputed; {len(files)} point files and every point's summary equal")
+    print("PASS")
+
+
 def main():
     granbath, case, scene = sys.argv[1:4]
     sig_name = sys.argv[4] if len(sys.argv) > 4 else "INT"
     sig = {"INT": signal.SIGINT, "TERM": signal.SIGTERM, "KILL": signal.SIGKILL}[sig_name]
+    mpirun = sys.argv[5] if len(sys.argv) > 5 else None
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
+               OMPI_MCA_rmaps_base_oversubscribe="1")
+    launch = [mpirun, "-np", "2", "--oversubscribe", granbath] if mpirun else [granbath]
+    # What the summary says: mpirun forwards SIGINT and SIGTERM as SIGTERM.
+    reported = "TERM" if mpirun else sig_name
     with tempfile.TemporaryDirectory() as tmp:
         task = re.search(r"^set Task\s*=\s*(\S+)", open(scene).read(), re.M).group(1)
+        if case == "sweep":
+            return sweep_case(launch, env, scene, sig, mpirun, tmp)
         if case == "checkpoint":
             scene = scene_with(scene, "\nsubsection Output\n  set Checkpoint interval "
                                "= 0.01\nend\n", tmp)
@@ -157,12 +283,18 @@ def main():
         fraction = 0.5
         for attempt in range(6):
             shutil.rmtree(out, ignore_errors=True)
-            p = subprocess.Popen([granbath, scene, "--output", out],
+            p = subprocess.Popen(launch + [scene, "--output", out], env=env,
                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
             time.sleep(fraction * wall)
-            p.send_signal(signal.SIGKILL if case == "checkpoint" else sig)
+            if case == "checkpoint":
+                kill_tree(p)
+            else:
+                p.send_signal(sig)
             stdout, stderr = p.communicate()
-            if p.returncode == 0:  # finished before the signal
+            # Finished before the signal (mpirun exits 1 after a signal even
+            # when the ranks had completed the run).
+            if p.returncode == 0 or (mpirun and p.returncode > 0 and os.path.exists(
+                    os.path.join(out, "summary.json")) and summary(out).get("complete")):
                 fraction *= 0.6
                 continue
             if case == "checkpoint":
@@ -172,7 +304,7 @@ def main():
                     break
                 fraction = min(0.9, fraction * 1.4)
                 continue
-            if p.returncode != 128 + sig:
+            if p.returncode != 128 + sig and not (mpirun and p.returncode > 0):
                 fail(f"exit status {p.returncode} after SIG{sig_name}, want {128 + sig}: "
                      f"{stderr}")
             lines = [l for l in stderr.splitlines() if l.strip()]
@@ -180,32 +312,47 @@ def main():
                 fail(f"want one line on stderr naming --resume {out}, got: {stderr!r}")
             if progress_made(task, out):
                 print(f"attempt {attempt + 1}: signal after {fraction * wall:.2f} s: "
-                      + check_partial(task, out, reference, "SIG" + sig_name))
+                      + check_partial(task, out, reference, "SIG" + reported))
                 break
             fraction = min(0.9, fraction * 1.4)
         else:
             fail("could not interrupt the run mid-way in 6 attempts")
 
-        r = subprocess.run([granbath, "--resume", out], capture_output=True, text=True)
-        if r.returncode != 0:
-            fail(f"--resume exit {r.returncode}: {r.stderr}")
-        if os.path.exists(os.path.join(out, "checkpoint.json")):
-            fail("the resumed run left checkpoint.json behind")
-        if data_files(out) != data_files(reference):
-            fail(f"files {data_files(out)} != {data_files(reference)}")
-        for f in data_files(reference):
-            if read(os.path.join(out, f)) != read(os.path.join(reference, f)):
-                fail(f"{f} differs from the uninterrupted run's")
-        a, b = strip_timings(summary(out)), strip_timings(summary(reference))
-        if a != b:
-            diff = [k for k in set(a) | set(b) if a.get(k) != b.get(k)]
-            fail(f"summary.json differs from the uninterrupted run's in {diff}")
-        print(f"resumed: {len(data_files(out))} files and summary.json equal")
+        resumes = [(launch, out)]
+        if mpirun and case == "checkpoint":
+            shares = sorted(f for f in os.listdir(out) if f.startswith("checkpoint"))
+            print(f"timer checkpoints of the 2 ranks: {shares}")
+            shutil.copytree(out, out + "-serial")
+            resumes.append(([granbath], out + "-serial"))
+        for command, directory in resumes:
+            r = subprocess.run(command + ["--resume", directory], capture_output=True,
+                               text=True, env=env)
+            if r.returncode != 0:
+                fail(f"--resume exit {r.returncode}: {r.stderr}")
+            left = [f for f in os.listdir(directory) if f.startswith("checkpoint")]
+            if left:
+                fail(f"the resumed run left {left} behind")
+            if data_files(directory) != data_files(reference):
+                fail(f"files {data_files(directory)} != {data_files(reference)}")
+            for f in data_files(reference):
+                if read(os.path.join(directory, f)) != read(os.path.join(reference, f)):
+                    fail(f"{f} differs from the uninterrupted run's")
+            volatile = RANKS if mpirun else TIMING
+            a = strip_timings(summary(directory), volatile)
+            b = strip_timings(summary(reference), volatile)
+            if a != b:
+                diff = [k for k in set(a) | set(b) if a.get(k) != b.get(k)]
+                fail(f"summary.json differs from the uninterrupted run's in {diff}")
+            print(f"resumed ({len(command) > 1 and '2 ranks' or '1 process'}): "
+                  f"{len(data_files(directory))} files and summary.json equal")
 
         for directory, pattern in ((out, "complete"), (tmp, "no checkpoint.json")):
-            r = subprocess.run([granbath, "--resume", directory], capture_output=True,
-                               text=True)
-            lines = [l for l in r.stderr.splitlines() if l.strip()]
+            r = subprocess.run(launch + ["--resume", directory], capture_output=True,
+                               text=True, env=env)
+            # mpirun adds its own block on a rank's non-zero exit: granbath's
+            # lines are the ones asserted.
+            lines = [l for l in r.stderr.splitlines()
+                     if l.strip() and (not mpirun or l.startswith("granbath"))]
             if r.returncode != 1 or len(lines) != 1 or pattern not in lines[0]:
                 fail(f"--resume {directory}: exit {r.returncode}, {r.stderr!r}; want "
                      f"one line with '{pattern}', exit 1")

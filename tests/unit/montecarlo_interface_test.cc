@@ -3,12 +3,16 @@
 // and histogram.csv with the documented fields; the bath bound's violation
 // counter works (it counts when the margin is deliberately removed, and stays at
 // zero with the default 12 standard deviations).
+#include "kernels/interrupt.h"
 #include "monte_carlo/monte_carlo.h"
 
 #include <nlohmann/json.hpp>
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <csignal>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -153,4 +157,43 @@ TEST(MonteCarloInterface, BoundViolationsAreCounted)
   const Result tight = run_monte_carlo(p, true, true, s);
   EXPECT_EQ(tight.bound_violations, 0u);
   EXPECT_GT(tight.candidates, 100000u);
+}
+
+namespace
+{
+  /// In a child process: a run interrupted before it starts, its files
+  /// written to \p dir; 0 if it did as the test below says.
+  int
+  interrupted_at_once(const std::filesystem::path &dir)
+  {
+    request_interrupt(SIGTERM);
+    const kernels::PhysicalParameters p;
+    const Result                      r = run_monte_carlo(p, true, true, small());
+    write_results(r, dir);
+    std::ifstream h(dir / "histogram.csv"), c(dir / "autocorrelation.csv");
+    std::string   line;
+    std::getline(h, line);
+    const bool header = line == "vx,vy,density,stderr" && !std::getline(h, line);
+    std::getline(c, line);
+    const bool c_header = line == "t,C,stderr" && !std::getline(c, line);
+    return !r.complete && r.n_batches_done == 0 && header && c_header &&
+                   std::isnan(r.T_tr.value)
+               ? 0
+               : 3;
+  }
+} // namespace
+
+// A signal before the first batch completes (a sweep's next point after the
+// signal, or a signal in the first seconds): no batch done, no estimate, and
+// the result files are written with their headers only. The histogram
+// writer once indexed the empty histogram and crashed (SIGSEGV). The
+// interrupt flag never clears, so the case runs in a child process.
+TEST(MonteCarloInterface, InterruptedBeforeAnyBatchWritesEmptyFiles)
+{
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  const auto dir =
+      std::filesystem::temp_directory_path() / "granbath_mc_interrupted_at_once";
+  std::filesystem::remove_all(dir);
+  EXPECT_EXIT(std::exit(interrupted_at_once(dir)), ::testing::ExitedWithCode(0), "");
+  std::filesystem::remove_all(dir);
 }
