@@ -475,14 +475,14 @@ namespace granbath
                           "4",
                           Integer(1, 6),
                           "Polynomial degree p of the continuous Q_p elements.");
-        prm.declare_entry(
-            "Unknown",
-            "auto",
-            Selection("auto|density|gaussian-ratio"),
-            "What the FE field is: 'density' = P; 'gaussian-ratio' = "
-            "h = P/G with G the Langevin Gaussian of the scene (exact "
-            "discrete equilibrium for Ornstein-Uhlenbeck operators); "
-            "'auto' = gaussian-ratio for bath/langevin, density otherwise.");
+        prm.declare_entry("Unknown",
+                          "auto",
+                          Selection("auto|density|gaussian-ratio"),
+                          "What the FE field is: 'density' = P; 'gaussian-ratio' = "
+                          "h = P/G with G the Langevin Gaussian of the scene (exact "
+                          "discrete equilibrium for Ornstein-Uhlenbeck operators); "
+                          "'auto' = gaussian-ratio for bath, langevin and boltzmann "
+                          "(Gaussian tails), density for kramers-moyal.");
       }
       prm.leave_subsection();
     }

@@ -84,6 +84,13 @@ namespace granbath
     /// Gaussian start then stays Gaussian (the exact transient exists), and
     /// the Gaussian-ratio unknown makes the discrete equilibrium exact.
     bool ornstein_uhlenbeck = false;
+    /// Not Ornstein-Uhlenbeck, but the stationary state has Gaussian tails
+    /// near the reference Gaussian G (the full collision operator): with
+    /// the Gaussian-ratio unknown h = P/G it stays positive to round-off in
+    /// the tails, where the density's polynomials undershoot (docs/theory.md,
+    /// "The unknown"). 'auto' takes the ratio when every effect is
+    /// Ornstein-Uhlenbeck or has this.
+    bool gaussian_tails = false;
     /// Contributes local fluxes (drift or diffusion).
     bool has_fluxes = false;
     /// Contributes a loss rate.

@@ -150,14 +150,17 @@ namespace granbath
     {
       EffectProperties all;
       all.ornstein_uhlenbeck = !effects.empty();
+      all.gaussian_tails     = !effects.empty();
       for (const auto &e : effects)
       {
         const EffectProperties p = e->properties();
         all.ornstein_uhlenbeck   = all.ornstein_uhlenbeck && p.ornstein_uhlenbeck;
-        all.has_fluxes           = all.has_fluxes || p.has_fluxes;
-        all.has_loss             = all.has_loss || p.has_loss;
-        all.has_gain             = all.has_gain || p.has_gain;
-        all.has_jump_kernel      = all.has_jump_kernel || p.has_jump_kernel;
+        all.gaussian_tails =
+            all.gaussian_tails && (p.ornstein_uhlenbeck || p.gaussian_tails);
+        all.has_fluxes      = all.has_fluxes || p.has_fluxes;
+        all.has_loss        = all.has_loss || p.has_loss;
+        all.has_gain        = all.has_gain || p.has_gain;
+        all.has_jump_kernel = all.has_jump_kernel || p.has_jump_kernel;
         if (!p.tail_parameter.empty())
           all.tail_parameter =
               (all.tail_parameter.empty() ? "" : all.tail_parameter + ", ") + "for " +
@@ -171,8 +174,10 @@ namespace granbath
       return all;
     }
 
-    /// The unknown asked for; 'auto': the Gaussian ratio, exact for
-    /// Ornstein-Uhlenbeck operators only, else the density.
+    /// The unknown asked for; 'auto': the Gaussian ratio where the
+    /// stationary state has Gaussian tails (exact for Ornstein-Uhlenbeck
+    /// operators, positive to round-off for the full collision operator),
+    /// else the density (the Kramers-Moyal power-law tails).
     Unknown
     resolve_unknown(const std::string &name, const EffectProperties &properties)
     {
@@ -180,7 +185,7 @@ namespace granbath
         return Unknown::density;
       if (name == "gaussian-ratio")
         return Unknown::gaussian_ratio;
-      return properties.ornstein_uhlenbeck ? Unknown::gaussian_ratio : Unknown::density;
+      return properties.gaussian_tails ? Unknown::gaussian_ratio : Unknown::density;
     }
   } // namespace
 
@@ -397,8 +402,8 @@ namespace granbath
     dof_handler.distribute_dofs(fe);
     box = domain;
 
-    // 'auto' with an Ornstein-Uhlenbeck model: the Gaussian ratio makes the
-    // discrete equilibrium exact, but an initial condition hotter (or further
+    // 'auto' with Gaussian tails (Ornstein-Uhlenbeck, boltzmann): the Gaussian ratio
+    // makes the discrete equilibrium exact, but an initial condition hotter (or further
     // off-centre) than the stationary state makes h = P0/G grow by many decades
     // towards the boundary, which ruins the conditioning of the stage systems.
     // Keep the ratio only while P0/G stays below 1e6 on the mesh vertices.

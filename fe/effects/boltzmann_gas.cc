@@ -33,6 +33,9 @@ namespace granbath::effects
   {
     EffectProperties p;
     p.has_jump_kernel = true;
+    // The exact stationary states are Maxwellians (alpha = 1, or no bath)
+    // or near them (a2 ~ 1e-3): Gaussian tails.
+    p.gaussian_tails = true;
     return p;
   }
 

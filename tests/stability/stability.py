@@ -193,16 +193,13 @@ def matrix():
     g["boltzmann"] = [
         Case("boltzmann_alpha1_M5", "stationary",
              {**effects("boltzmann"), **physics(M=5, alpha=1)}, exact="maxwell-bath",
-             tolerance=1e-7, known="min P = -6.2e-8 max P (issue 9, positivity)"),
+             tolerance=1e-7),
         Case("boltzmann_no_bath_M2", "stationary",
              {**effects("boltzmann", bath=False), **physics(M=2)},
-             exact="maxwell-no-bath", tolerance=1e-7,
-             known="min P = -9e-8 max P near the jump kernel's reach (issue 9, "
-                   "positivity of the full operator)"),
+             exact="maxwell-no-bath", tolerance=1e-7),
         Case("boltzmann_alpha0_M5", "stationary", {**effects("boltzmann"), **physics(M=5, alpha=0)}),
         Case("boltzmann_phi0.7_M5", "stationary",
-             {**effects("boltzmann"), **physics(M=5, phi=0.7)},
-             known="min P = -3.4e-8 max P (issue 9, positivity)"),
+             {**effects("boltzmann"), **physics(M=5, phi=0.7)}),
     ]
     g["monte_carlo"] = [
         Case("mc_alpha1_M1.2", "monte-carlo", {**physics(M=1.2, alpha=1), **monte_carlo()},
