@@ -8,6 +8,7 @@
 #include <app/tasks/tasks.h>
 #include <fe/accuracy.h>
 #include <fe/adaptive_evolution.h>
+#include <fe/density_map.h>
 #include <fe/fokker_planck.h>
 #include <fe/time_integrator.h>
 #include <kernels/interrupt.h>
@@ -644,12 +645,14 @@ namespace granbath::tasks
       summary["snapshots"] = outcome.snapshots;
     }
 
-    /// P_slice.csv (evolve: with the initial condition) and the run's PNG
-    /// drawn from it (docs/plots.md).
+    /// P_slice.csv (evolve: with the initial condition; stationary: with
+    /// P_map.csv and P_radial.csv about the run's mean velocity) and the
+    /// run's PNG drawn from them (docs/plots.md).
     void
     add_plot(RunRecord                    &record,
              const FokkerPlanckProblem    &problem,
              const dealii::Vector<double> &h,
+             const Diagnostics            &last,
              const bool                    stationary,
              const bool                    staged)
     {
@@ -657,8 +660,27 @@ namespace granbath::tasks
       if (stationary)
       {
         record.add_file("P_slice.csv", density_slice_csv(slice));
-        record.plot(
-            "plot_stationary.py", {"summary.json", "P_slice.csv"}, "stationary.png");
+        // The core: 5 thermal speeds of the run's T_tr around its mean for
+        // the map (65 x 65 points, about 200 KB), 8 for the radial profile
+        // (161 radii, 128 angles: the trapezoid rule's angular mean is exact
+        // for the Fourier modes of order below 128).
+        const DensityEvaluator P(problem, h);
+        const double           M = problem.units().M, v_run = std::sqrt(last.T_tr / M);
+        record.add_file(
+            "P_map.csv",
+            density_map_csv(density_map(P, last.mean_velocity, 5 * v_run, 65)));
+        record.add_file("P_radial.csv",
+                        radial_profile_csv(radial_profile(P,
+                                                          last.mean_velocity,
+                                                          8 * v_run,
+                                                          161,
+                                                          128,
+                                                          M,
+                                                          last.T_tr,
+                                                          problem.units().T_ref)));
+        record.plot("plot_stationary.py",
+                    {"summary.json", "P_slice.csv", "P_map.csv", "P_radial.csv"},
+                    "stationary.png");
         return;
       }
       // On stage meshes the last stage's mesh need not hold the start at all
@@ -1084,7 +1106,7 @@ namespace granbath::tasks
                                       {"dof_budget", accuracy.dof_budget}};
       }
       record.add_file("timeseries.csv", outcome.timeseries);
-      add_plot(record, *problem, outcome.final_state, stationary, staged);
+      add_plot(record, *problem, outcome.final_state, outcome.last, stationary, staged);
       const double wall    = record.elapsed_seconds();
       const auto   summary = record.finish();
       if (record.talk())

@@ -57,6 +57,8 @@ foreach(case_scene_png IN ITEMS png:stationary_langevin:stationary.png
                                 png:monte_carlo_bath:monte_carlo.png
                                 png:compare_M100:compare.png
                                 stationary:stationary_langevin:- stationary:stationary_density:-
+                                radial:stationary_langevin:- radial:stationary_langevin_drift:-
+                                isotropic:stationary_km:- anisotropic:stationary_km_drift:-
                                 evolve:evolve_bath:- monte-carlo:monte_carlo_bath:-
                                 off:plot_off:- nomatplotlib:stationary_langevin:stationary.png)
   string(REPLACE ":" ";" parts ${case_scene_png})

@@ -24,6 +24,26 @@ Usage: plots_test.py GRANBATH CASE SCENE [PNG]
                     measured T_tr: chi^2 per bin below 1.5; autocorrelation.csv:
                     C(t)/C(0) within 4 standard errors of exp(-t/tau) at every
                     lag up to 3 tau.
+  radial SCENE      (a Langevin stationary run, any gas drift u) P_radial.csv,
+                    the profile about the run's <V>: its Gaussian columns are
+                    the 2D Gaussians at the run's and the theory's T_tr (1e-13),
+                    the angular mean is the theory's Gaussian within the run's
+                    error estimate (P_L1_error of the peak, never below 1e-12)
+                    and the angular spread max - min is round-off (1e-12 of the
+                    peak: the state is isotropic about <V>); P_map.csv is the
+                    Gaussian about the theory's mean on every grid point
+                    within the same estimate, on a grid of 5 thermal speeds
+                    around <V>.
+  isotropic SCENE   (a stationary run with rotation-invariant coefficients)
+                    the angular spread of P_radial.csv is discretisation error:
+                    with one element degree more (a second run) it falls by
+                    more than 4; on both, 2 pi int r P_mean dr (Simpson) is 1
+                    within the run's P_L1_error plus the same rule's error on
+                    the Gaussian at the run's T_tr and its tail.
+  anisotropic SCENE (a stationary run not isotropic about its mean) the angular
+                    spread is the operator's: with one element degree more it
+                    changes by less than a tenth of itself; the mass as for
+                    isotropic.
   off SCENE         (Output/Plot = false) exit 0, no PNG, P_slice.csv written,
                     "plot" = "skipped: Output/Plot = false", no warning.
   nomatplotlib SCENE PNG
@@ -150,6 +170,122 @@ def check_stationary(out, s):
     return failures
 
 
+def simpson(x, y):
+    """Composite Simpson rule on equally spaced points (an odd number)."""
+    h = (x[-1] - x[0]) / (len(x) - 1)
+    return h / 3 * (y[0] + y[-1] + 4 * sum(y[1:-1:2]) + 2 * sum(y[2:-1:2]))
+
+
+def radial(out, s):
+    """P_radial.csv, the peak M/(2 pi T_tr) of the theory's Gaussian and the
+    largest angular spread (max - min) over the radii, relative to it."""
+    r = columns(os.path.join(out, "P_radial.csv"))
+    peak = s["physics"]["M"] / (2 * math.pi * s["theory"]["T_tr"])
+    spread = max(hi - lo for lo, hi in zip(r["P_min"], r["P_max"])) / peak
+    return r, peak, spread
+
+
+def check_radial(out, s):
+    failures = []
+    M, T, T_run = s["physics"]["M"], s["theory"]["T_tr"], s["T_tr"]
+    tol = max(s["P_L1_error"], 1e-12)
+    r, peak, spread = radial(out, s)
+    for name, temperature in (("P_gaussian_theory", T), ("P_gaussian_run", T_run)):
+        worst = max(abs(g - M / (2 * math.pi * temperature) * math.exp(-M * x * x / (2 * temperature)))
+                    for x, g in zip(r["radius"], r[name]))
+        if worst > 1e-13 * peak:
+            failures.append(f"{name} is not the Gaussian at T = {temperature}: {worst / peak:.3g}")
+    worst = max(abs(p - g) for p, g in zip(r["P_mean"], r["P_gaussian_theory"])) / peak
+    print(f"radial profile: angular mean against the theory's Gaussian {worst:.3g} of the peak "
+          f"(estimate {tol:.3g}), angular spread {spread:.3g} of the peak, "
+          f"{len(r['radius'])} radii to {r['radius'][-1] / math.sqrt(T_run / M):.3g} thermal speeds")
+    if worst > tol:
+        failures.append(f"the angular mean is not the Gaussian at T_tr within {tol:.3g}: {worst:.3g}")
+    if spread > 1e-12:
+        failures.append(f"angular spread {spread:.3g} of the peak: not isotropic about <V>")
+    if r["radius"][0] != 0 or any(b <= a for a, b in zip(r["radius"], r["radius"][1:])):
+        failures.append("the radii do not increase from 0")
+    m = columns(os.path.join(out, "P_map.csv"))
+    mean, centre = s["theory"]["mean_velocity"], s["mean_velocity"]
+    # P_map.csv holds 10 significant digits: each number is within
+    # u = 5e-10 of itself, relative, and a coordinate's rounding moves the
+    # Gaussian by (M/T) |V - mean| u |V| of itself.
+    u, worst, bound = 5e-10, 0.0, 0.0
+    for x, y, p in zip(m["V_x"], m["V_y"], m["P"]):
+        g = peak * math.exp(-M * ((x - mean[0]) ** 2 + (y - mean[1]) ** 2) / (2 * T))
+        rounding = g * u * (1 + M / T * (abs(x - mean[0]) * abs(x) + abs(y - mean[1]) * abs(y)))
+        worst = max(worst, abs(p - g) / (tol * peak + rounding))
+    half = 5 * math.sqrt(T_run / M)
+    edges = (min(m["V_x"]) - centre[0], max(m["V_x"]) - centre[0],
+             min(m["V_y"]) - centre[1], max(m["V_y"]) - centre[1])
+    extent = max(abs(v) for v in m["V_x"] + m["V_y"])
+    print(f"map: {len(m['P'])} points, against the Gaussian about the theory's mean: worst "
+          f"{worst:.3g} of the bound (the run's estimate + the file's 10 digits); edges about "
+          f"<V> {[round(e / half, 12) for e in edges]} x 5 thermal speeds")
+    if worst > 1:
+        failures.append("P_map is not the Gaussian about the theory's mean within the "
+                        "estimate and the file's precision")
+    if any(abs(abs(e) / half - 1) > 2 * u * (extent + abs(e)) / half for e in edges):
+        failures.append("the map does not span 5 thermal speeds around <V>")
+    return failures
+
+
+def refined_scene(scene, degree, work):
+    """\p scene with Discretization/Element degree = \p degree (includes made
+    absolute), written into \p work."""
+    base = os.path.dirname(os.path.abspath(scene))
+    lines = []
+    for line in open(scene):
+        if line.strip().startswith("include "):
+            line = "include " + os.path.join(base, line.strip()[len("include "):].strip()) + "\n"
+        lines.append(line)
+    lines += ["subsection Discretization\n", f"  set Element degree = {degree}\n", "end\n"]
+    path = os.path.join(work, "refined.prm")
+    with open(path, "w") as f:
+        f.writelines(lines)
+    return path
+
+
+def check_spread(out, s, isotropic, granbath, scene, work):
+    """The angular spread of P_radial.csv on the scene's mesh and with one
+    element degree more: discretisation error (isotropic: it falls by more
+    than 4 under the refinement) or the operator's anisotropy (it stays, to
+    within a tenth of itself under the refinement); and the angular mean's
+    mass on both."""
+    failures = []
+    fine_out = os.path.join(work, "fine")
+    r = run(granbath, refined_scene(scene, s["degree"] + 1, work), fine_out)
+    if r.returncode != 0:
+        return [f"the refined run exited {r.returncode}: {r.stderr}"]
+    spreads = []
+    for label, directory in (("Q" + str(s["degree"]), out), ("Q" + str(s["degree"] + 1), fine_out)):
+        run_summary = summary(directory)
+        M, T_run = run_summary["physics"]["M"], run_summary["T_tr"]
+        tol = max(run_summary["P_L1_error"], 1e-12)
+        radii, peak, spread = radial(directory, run_summary)
+        x = radii["radius"]
+        mass = simpson(x, [2 * math.pi * a * p for a, p in zip(x, radii["P_mean"])])
+        # The rule's own error, on the Gaussian at the run's T_tr, and that
+        # Gaussian's mass beyond the last radius.
+        tail = math.exp(-M * x[-1] ** 2 / (2 * T_run))
+        rule = abs(simpson(x, [2 * math.pi * a * g for a, g in zip(x, radii["P_gaussian_run"])])
+                   - (1 - tail))
+        print(f"{label}: angular spread {spread:.3g} of the peak; 2 pi int r P_mean dr = "
+              f"{mass!r} (P_L1_error {tol:.3g}, rule error {rule:.3g}, Gaussian tail {tail:.3g})")
+        if abs(mass - 1) > tol + rule + tail:
+            failures.append(f"{label}: the angular mean's mass {mass} is not 1 within "
+                            f"{tol + rule + tail:.3g}")
+        spreads.append(spread)
+    coarse, fine = spreads
+    if isotropic and not fine < coarse / 4:
+        failures.append(f"the angular spread does not fall with the refinement: {coarse:.3g} -> "
+                        f"{fine:.3g} (an isotropic state's spread is discretisation error)")
+    if not isotropic and not abs(fine - coarse) < coarse / 10:
+        failures.append(f"the angular spread changes with the refinement: {coarse:.3g} -> "
+                        f"{fine:.3g} (an anisotropic state's spread is physics)")
+    return failures
+
+
 def check_evolve(out, s):
     failures = []
     M, Tb, tau = s["physics"]["M"], s["physics"]["T_b"], s["theory"]["relaxation_time"]
@@ -248,6 +384,10 @@ def main():
         failures = check_png(out, s, png, r.stderr)
     elif case == "stationary":
         failures = check_stationary(out, s)
+    elif case == "radial":
+        failures = check_radial(out, s)
+    elif case in ("isotropic", "anisotropic"):
+        failures = check_spread(out, s, case == "isotropic", granbath, scene, work)
     elif case == "evolve":
         failures = check_evolve(out, s)
     elif case == "monte-carlo":
