@@ -35,6 +35,8 @@ namespace granbath
             {"T_tr", theory.T_tr},
             {"D_tr", theory.D_tr},
             {"relaxation_time", theory.relaxation_time()},
+            // Gamma/M: the decay rate of C(t), to set beside the measured one.
+            {"decay_rate", 1 / theory.relaxation_time()},
             {"omega",
              scene.gas_model == "none"
                  ? 0.0

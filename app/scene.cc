@@ -967,22 +967,35 @@ namespace granbath
       prm.leave_subsection();
     if (matches)
       return;
-    // The pattern's description, e.g. [Double 0...1 (inclusive)].
-    const auto            tree = as_json(prm);
-    const nlohmann::json *node = &tree;
-    for (const auto &p : parts)
-      for (auto it = node->begin(); it != node->end(); ++it)
-        if (demangle(it.key()) == p)
-        {
-          node = &(*it);
-          break;
-        }
-    const std::string pattern = node->contains("pattern_description")
-                                    ? (*node)["pattern_description"].get<std::string>()
-                                    : std::string("of the entry");
+    std::string pattern = parameter_pattern(prm, path);
+    if (pattern.empty())
+      pattern = "of the entry";
     AssertThrow(false,
                 dealii::ExcMessage("'" + value + "' is not a valid value of " + path +
                                    " (pattern " + pattern + ")"));
   }
 
+  std::string
+  parameter_pattern(const ParameterHandler &prm, const std::string &path)
+  {
+    // The pattern's description, e.g. [Double 0...1 (inclusive)].
+    const auto            tree = as_json(prm);
+    const nlohmann::json *node = &tree;
+    for (const auto &p : dealii::Utilities::split_string_list(path, '/'))
+    {
+      const nlohmann::json *child = nullptr;
+      for (auto it = node->begin(); it != node->end(); ++it)
+        if (demangle(it.key()) == p)
+        {
+          child = &(*it);
+          break;
+        }
+      if (!child)
+        return "";
+      node = child;
+    }
+    return node->contains("pattern_description")
+               ? (*node)["pattern_description"].get<std::string>()
+               : std::string();
+  }
 } // namespace granbath

@@ -71,6 +71,11 @@ namespace granbath
                 const std::string        &path,
                 const std::string        &value);
 
+  /// The pattern of the entry at scene path \p path as deal.II describes it,
+  /// e.g. "[Double 0...1 (inclusive)]"; empty if \p path names no entry.
+  std::string
+  parameter_pattern(const dealii::ParameterHandler &prm, const std::string &path);
+
   /// Warn (into \p scene.warnings) for every non-default value below
   /// \p path (a subsection or a single entry, e.g. {"Monte Carlo"}) of the
   /// parsed handler: \p reason says why it is ignored. A silently ignored

@@ -26,6 +26,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <optional>
 #include <sstream>
 
@@ -75,7 +76,18 @@ namespace granbath::tasks
           {"Plot quantities",
            "T_tr",
            "summary.json keys plotted against Parameter in sweep.png (nested "
-           "keys joined by '.', e.g. theory.D_tr); empty = no plot."},
+           "keys joined by '.', e.g. theory.D_tr), one panel each; keys joined "
+           "by '&' share a panel (monte_carlo.D_tr & "
+           "comparison.D_tr.boltzmann.value); empty = no plot."},
+          {"Theory curve",
+           "",
+           "The Langevin theory (summary.json's theory block, from the kernels) "
+           "at many values of Parameter, written to sweep_theory.csv and drawn "
+           "as the curve of sweep.png: 'auto' (201 values over the entry's "
+           "valid range when its pattern bounds it on both sides, e.g. [0, 1] "
+           "for Physics/Restitution coefficient, else over the swept values, "
+           "in log if Range is log), 'linear FIRST LAST N' or 'log FIRST LAST "
+           "N'; empty = none (the theory of the points alone)."},
       };
       return entries;
     }
@@ -90,8 +102,11 @@ namespace granbath::tasks
     struct SweepSettings
     {
       std::string                 base_task;
-      std::vector<SweptParameter> parameters; ///< one or two
-      std::vector<std::string>    plot_quantities;
+      std::vector<SweptParameter> parameters;      ///< one or two
+      std::vector<std::string>    plot_quantities; ///< panels: keys joined by '&'
+      /// Sweep/Theory curve: the values of Parameter the theory is evaluated
+      /// at (path empty: no curve).
+      SweptParameter theory;
     };
 
     struct Point
@@ -211,6 +226,39 @@ namespace granbath::tasks
       AssertThrow(false, ExcMessage(message));
     }
 
+    /// The summary keys of one Sweep/Plot quantities panel ('a & b').
+    std::vector<std::string>
+    panel_keys(const std::string &panel)
+    {
+      std::vector<std::string> keys;
+      for (const auto &k : dealii::Utilities::split_string_list(panel, '&'))
+        if (!trim(k).empty())
+          keys.push_back(trim(k));
+      return keys;
+    }
+
+    /// The bounds A, B of a numeric pattern "[Double A...B ...]" or
+    /// "[Integer A...B ...]"; nullopt for any other pattern.
+    std::optional<std::pair<double, double>>
+    pattern_bounds(const std::string &pattern)
+    {
+      for (const std::string kind : {"[Double ", "[Integer "})
+        if (pattern.rfind(kind, 0) == 0)
+        {
+          const std::string rest = pattern.substr(kind.size());
+          const auto        dots = rest.find("...");
+          if (dots == std::string::npos)
+            return std::nullopt;
+          const std::string upper =
+              rest.substr(dots + 3, rest.find(' ', dots) - dots - 3);
+          const auto a = as_number(rest.substr(0, dots)), b = as_number(upper);
+          // deal.II spells an open end MAX_DOUBLE / MAX_INT (or a huge number).
+          const double inf = std::numeric_limits<double>::infinity();
+          return std::make_pair(a ? *a : -inf, b && std::abs(*b) < 1e300 ? *b : inf);
+        }
+      return std::nullopt;
+    }
+
     /// 'linear FIRST LAST N' or 'log FIRST LAST N'.
     SweptParameter
     parse_range(const std::string &text, const std::string &entry)
@@ -279,6 +327,66 @@ namespace granbath::tasks
                              "' ends with a separator; write a comma list such as "
                              "'2, 5, 25'."));
       return p;
+    }
+
+    /// Sweep/Theory curve: the values of \p swept's entry the theory is
+    /// evaluated at, each checked against the entry's pattern (path empty:
+    /// no curve).
+    SweptParameter
+    theory_values(const std::string        &text,
+                  dealii::ParameterHandler &scratch,
+                  const SweptParameter     &swept)
+    {
+      SweptParameter curve;
+      if (text.empty())
+        return curve;
+      const std::string entry = "Theory curve";
+      if (text == "auto")
+      {
+        const auto bounds = pattern_bounds(parameter_pattern(scratch, swept.path));
+        std::vector<double> values;
+        for (const auto &v : swept.values)
+          if (const auto x = as_number(v))
+            values.push_back(*x);
+        AssertThrow(bounds && values.size() == swept.values.size(),
+                    ExcMessage("Sweep/Theory curve = auto: " + swept.path +
+                               " is not a numeric entry; sweep a number, or leave "
+                               "Sweep/Theory curve empty."));
+        const bool finite =
+            std::isfinite(bounds->first) && std::isfinite(bounds->second);
+        const double lo =
+            finite ? bounds->first : *std::min_element(values.begin(), values.end());
+        const double hi =
+            finite ? bounds->second : *std::max_element(values.begin(), values.end());
+        AssertThrow(hi > lo,
+                    ExcMessage("Sweep/Theory curve = auto: the swept values of " +
+                               swept.path +
+                               " span no range; give 'linear FIRST LAST N' or 'log "
+                               "FIRST LAST N'."));
+        const bool         log = !finite && swept.scale == "log";
+        std::ostringstream range;
+        range << std::setprecision(17) << (log ? "log " : "linear ") << lo << ' ' << hi
+              << " 201";
+        curve = parse_range(range.str(), entry);
+      }
+      else
+        curve = parse_range(text, entry);
+      curve.path = swept.path;
+      for (const auto &v : curve.values)
+      {
+        try
+        {
+          set_parameter(scratch, swept.path, v);
+        }
+        catch (const std::exception &e)
+        {
+          AssertThrow(false,
+                      ExcMessage("Sweep/Theory curve = '" + text +
+                                 "': " + user_message(e) + "; give a range that " +
+                                 swept.path + " accepts."));
+        }
+      }
+      return curve;
     }
 
     std::string
@@ -366,7 +474,15 @@ namespace granbath::tasks
       for (const auto &q :
            dealii::Utilities::split_string_list(get(prm, "Plot quantities"), ','))
         if (!trim(q).empty())
+        {
+          AssertThrow(!panel_keys(q).empty(),
+                      ExcMessage("Sweep/Plot quantities: '" + trim(q) +
+                                 "' names no key; join summary keys by '&' to "
+                                 "share a panel, e.g. 'monte_carlo.D_tr & "
+                                 "comparison.D_tr.boltzmann.value'."));
           s.plot_quantities.push_back(trim(q));
+        }
+      s.theory = theory_values(get(prm, "Theory curve"), scratch, s.parameters[0]);
       return s;
     }
 
@@ -508,6 +624,94 @@ namespace granbath::tasks
         set_parameter(prm, sweep.parameters[k].path, point.values[k]);
     }
 
+    std::string
+    csv_field(const nlohmann::json &v)
+    {
+      std::string s;
+      if (v.is_null())
+        return "";
+      s = v.is_string() ? v.get<std::string>() : v.dump();
+      if (s.find_first_of(",\"\n\r") == std::string::npos)
+        return s;
+      std::string quoted = "\"";
+      for (const char c : s)
+        quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
+      return quoted + "\"";
+    }
+
+    /// The Langevin theory (summary.json's theory block, from the kernels)
+    /// of the scene at every value of Sweep/Theory curve, times the values
+    /// of Parameter 2: each value goes through the scene parser as a point
+    /// would, so the curve is the theory.* of the points wherever they meet.
+    /// Values the scene's cross-checks reject are left out (n_skipped).
+    struct TheoryCurve
+    {
+      std::string  csv;
+      unsigned int n_rows = 0, n_skipped = 0;
+    };
+
+    TheoryCurve
+    theory_curve(const Scene &scene, const SweepSettings &sweep)
+    {
+      TheoryCurve curve;
+      const bool  two = sweep.parameters.size() > 1;
+      const auto  second =
+          two ? sweep.parameters[1].values : std::vector<std::string>{""};
+      std::vector<nlohmann::json>           rows;
+      std::vector<std::vector<std::string>> values;
+      // The scene is read once; each value is then set as a point's would
+      // be (setting an entry again replaces it, as a later `set` line does).
+      dealii::ParameterHandler prm;
+      Point                    first;
+      first.values = {sweep.theory.values.front()};
+      if (two)
+        first.values.push_back(second.front());
+      point_parameters(prm, scene, sweep, first);
+      for (const auto &a : sweep.theory.values)
+        for (const auto &b : second)
+        {
+          try
+          {
+            set_parameter(prm, sweep.parameters[0].path, a);
+            if (two)
+              set_parameter(prm, sweep.parameters[1].path, b);
+            nlohmann::json flat = nlohmann::json::object();
+            flatten(theory_summary(parse_scene(prm)), "theory", flat);
+            rows.push_back(flat);
+            values.push_back(two ? std::vector<std::string>{a, b}
+                                 : std::vector<std::string>{a});
+          }
+          catch (const std::exception &)
+          {
+            ++curve.n_skipped;
+          }
+        }
+      std::vector<std::string> keys;
+      for (const auto &r : rows)
+        for (auto it = r.begin(); it != r.end(); ++it)
+          keys.push_back(it.key());
+      std::sort(keys.begin(), keys.end());
+      keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+      std::ostringstream csv;
+      csv << csv_field(sweep.parameters[0].path);
+      if (two)
+        csv << ',' << csv_field(sweep.parameters[1].path);
+      for (const auto &k : keys)
+        csv << ',' << csv_field(k);
+      csv << '\n';
+      for (std::size_t i = 0; i < rows.size(); ++i)
+      {
+        for (std::size_t k = 0; k < values[i].size(); ++k)
+          csv << (k ? "," : "") << csv_field(values[i][k]);
+        for (const auto &k : keys)
+          csv << ',' << (rows[i].contains(k) ? csv_field(rows[i][k]) : std::string());
+        csv << '\n';
+      }
+      curve.csv    = csv.str();
+      curve.n_rows = rows.size();
+      return curve;
+    }
+
     Row
     run_point(const Scene         &scene,
               const SweepSettings &sweep,
@@ -574,21 +778,6 @@ namespace granbath::tasks
       return row;
     }
 
-    std::string
-    csv_field(const nlohmann::json &v)
-    {
-      std::string s;
-      if (v.is_null())
-        return "";
-      s = v.is_string() ? v.get<std::string>() : v.dump();
-      if (s.find_first_of(",\"\n\r") == std::string::npos)
-        return s;
-      std::string quoted = "\"";
-      for (const char c : s)
-        quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
-      return quoted + "\"";
-    }
-
     /// The rows as they go into sweep.csv and sweep.json: the point, its
     /// directory, the swept values, status, error, then every summary scalar.
     nlohmann::json
@@ -638,7 +827,8 @@ namespace granbath::tasks
                  const Scene              &scene,
                  const SweepSettings      &sweep,
                  const std::vector<Point> &points,
-                 const std::vector<Row>   &rows)
+                 const std::vector<Row>   &rows,
+                 const nlohmann::json     &theory)
     {
       std::vector<std::string> columns;
       const nlohmann::json     points_json = table(sweep, points, rows, columns);
@@ -671,6 +861,7 @@ namespace granbath::tasks
                           {"base_task", sweep.base_task},
                           {"parameters", parameters},
                           {"plot_quantities", sweep.plot_quantities},
+                          {"theory_curve", theory},
                           {"n_points", points.size()},
                           {"n_done", rows.size()},
                           {"n_failed", n_failed},
@@ -707,6 +898,28 @@ namespace granbath::tasks
       record.banner(": " + std::to_string(points.size()) +
                     " points of Task = " + sweep.base_task + over);
 
+      // Sweep/Theory curve: written first (it takes no solve), so that a
+      // long sweep's plot can be drawn from its first point on.
+      nlohmann::json theory;
+      if (!sweep.theory.path.empty() && options.writer)
+      {
+        const TheoryCurve curve = theory_curve(scene, sweep);
+        write_file_atomically(record.path("sweep_theory.csv"), curve.csv);
+        theory = {{"file", "sweep_theory.csv"},
+                  {"path", sweep.theory.path},
+                  {"first", sweep.theory.values.front()},
+                  {"last", sweep.theory.values.back()},
+                  {"scale", sweep.theory.scale},
+                  {"n_values", sweep.theory.values.size()},
+                  {"n_rows", curve.n_rows},
+                  {"n_skipped", curve.n_skipped}};
+        if (curve.n_skipped > 0)
+          record.warn("Sweep/Theory curve: " + std::to_string(curve.n_skipped) +
+                      " values of " + sweep.theory.path +
+                      " are rejected by the scene's checks and left out of "
+                      "sweep_theory.csv");
+      }
+
       // A distributed sweep (app/parallel.h): rank r runs the points
       // r, r + n, ...; the rows are then exchanged and rank 0 writes them.
       const unsigned int n_parts = options.distributed ? n_ranks() : 1,
@@ -726,9 +939,10 @@ namespace granbath::tasks
         {
           n_resumed += row.resumed;
           line << (row.resumed ? "complete, not recomputed" : "ok");
-          for (const auto &q : sweep.plot_quantities)
-            if (row.values.contains(q))
-              line << ", " << q << " = " << row.values[q].dump();
+          for (const auto &panel : sweep.plot_quantities)
+            for (const auto &q : panel_keys(panel))
+              if (row.values.contains(q))
+                line << ", " << q << " = " << row.values[q].dump();
           line << "; " << point.directory;
           if (record.talk())
             std::cout << line.str() << "\n" << std::flush;
@@ -764,7 +978,7 @@ namespace granbath::tasks
         {
           rows.push_back(mine.back());
           report(point, rows.back());
-          write_tables(record, scene, sweep, points, rows);
+          write_tables(record, scene, sweep, points, rows, theory);
         }
       }
       if (n_parts > 1)
@@ -787,7 +1001,7 @@ namespace granbath::tasks
           report(point, rows.back());
         }
         if (options.writer)
-          write_tables(record, scene, sweep, points, rows);
+          write_tables(record, scene, sweep, points, rows, theory);
       }
 
       std::vector<std::string> columns;
@@ -795,13 +1009,14 @@ namespace granbath::tasks
       // name a point's value (sweep/points/0/T_tr; docs/accuracy.md).
       const nlohmann::json     point_rows = table(sweep, points, rows, columns);
       std::vector<std::string> plotted;
-      for (const auto &q : sweep.plot_quantities)
-        if (std::find(columns.begin(), columns.end(), q) == columns.end())
-          record.warn("Sweep/Plot quantities: '" + q +
-                      "' is in no point's summary.json (e.g. T_tr, a2, theory.T_tr; "
-                      "see the columns of sweep.csv)");
-        else
-          plotted.push_back(q);
+      for (const auto &panel : sweep.plot_quantities)
+        for (const auto &q : panel_keys(panel))
+          if (std::find(columns.begin(), columns.end(), q) == columns.end())
+            record.warn("Sweep/Plot quantities: '" + q +
+                        "' is in no point's summary.json (e.g. T_tr, a2, theory.T_tr; "
+                        "see the columns of sweep.csv)");
+          else
+            plotted.push_back(q);
       if (plotted.empty())
         record.skip_plot("no Sweep/Plot quantities");
       else
@@ -818,6 +1033,7 @@ namespace granbath::tasks
                                    {"n_failed", n_failed},
                                    {"n_not_recomputed", n_resumed},
                                    {"mpi_ranks", n_parts},
+                                   {"theory_curve", theory},
                                    {"points", point_rows}};
       const double wall         = record.elapsed_seconds();
       const auto   summary      = record.finish();

@@ -29,7 +29,8 @@ endforeach()
 # Task = sweep (sweep_test.py): rows equal single runs, a failing point, resume
 # after deleted/corrupted markers and after a kill.
 foreach(case_scene IN ITEMS equals:alpha_stationary equals:mc_outer failing:failing_point
-                            resume:alpha_stationary interrupt:mass_slow)
+                            resume:alpha_stationary interrupt:mass_slow
+                            theory:theory_curve)
   string(REPLACE ":" ";" parts ${case_scene})
   list(GET parts 0 case)
   list(GET parts 1 scene)

@@ -17,6 +17,14 @@
   interrupt SCENE  kill the sweep (SIGKILL) once it has started the second
                    point; the rerun recomputes only the points not complete
                    and ends with the sweep.csv of an uninterrupted run.
+  theory SCENE     (Sweep/Theory curve = auto over Physics/Restitution
+                   coefficient) sweep_theory.csv: its values span the entry's
+                   range [0, 1]; where a value is a swept point's, every theory
+                   column equals that point's theory.* bitwise; at alpha = 1
+                   T_tr = T_b (elastic: T_g = T_b) and D_tr = T_tr/Gamma to
+                   1e-14; the minimum of D_tr over alpha lies in [0.55, 0.60]
+                   (docs/physics.md, misprint 6); sweep.json names the file;
+                   sweep.png is a PNG.
 
 Usage: sweep_test.py GRANBATH CASE SCENE
 """
@@ -185,6 +193,52 @@ def case_equals(granbath, scene, work):
     return status
 
 
+def case_theory(granbath, scene, work):
+    out = os.path.join(work, "sweep")
+    r = run(granbath, scene, out)
+    sys.stdout.write(r.stdout + r.stderr)
+    if r.returncode != 0:
+        return fail(f"sweep exited {r.returncode}")
+    sweep = load(os.path.join(out, "sweep.json"))
+    info = sweep["theory_curve"]
+    path = sweep["parameters"][0]["path"]
+    table = read_csv(os.path.join(out, info["file"]))
+    header, rows = table[0], [dict(zip(table[0], row)) for row in table[1:]]
+    alphas = [float(row[path]) for row in rows]
+    print(f"{info['file']}: {len(rows)} rows over {path} = {alphas[0]} .. {alphas[-1]}, "
+          f"{len(header) - 1} theory columns")
+    if alphas[0] != 0 or alphas[-1] != 1 or len(rows) != 201 or info["n_skipped"] != 0:
+        return fail(f"the curve does not span [0, 1] in 201 values: {info}")
+    met = 0
+    for point in sweep["points"]:
+        row = next((r for r in rows if float(r[path]) == point[path]), None)
+        if row is None:
+            return fail(f"no curve value at the point {path} = {point[path]}")
+        for k in header[1:]:
+            if point.get(k) is None or float(row[k]) != point[k]:
+                return fail(f"{k} at {path} = {point[path]}: curve {row[k]}, point {point.get(k)}")
+        met += 1
+    print(f"ok   at the {met} points every theory column equals the point's bitwise")
+    elastic = rows[-1]
+    T_tr, D_tr, Gamma = (float(elastic[k]) for k in ("theory.T_tr", "theory.D_tr",
+                                                      "theory.Gamma"))
+    print(f"alpha = 1: T_tr = {T_tr!r}, D_tr = {D_tr!r}, T_tr/Gamma = {T_tr / Gamma!r}")
+    if abs(T_tr - 1) > 1e-14 or abs(D_tr - T_tr / Gamma) > 1e-14:
+        return fail("the elastic limit is not T_tr = T_b = 1, D_tr = T_tr/Gamma")
+    D = [float(r["theory.D_tr"]) for r in rows]
+    at = alphas[D.index(min(D))]
+    print(f"minimum of D_tr over alpha at {at} (D_tr = {min(D)!r})")
+    if not 0.55 <= at <= 0.60:
+        return fail(f"the minimum of D_tr sits at alpha = {at}, not near 0.57")
+    with open(os.path.join(out, "sweep.png"), "rb") as f:
+        if f.read(8) != b"\x89PNG\r\n\x1a\n":
+            return fail("sweep.png is not a PNG")
+    summary = load(os.path.join(out, "summary.json"))
+    if summary["sweep"]["theory_curve"] != info or summary.get("plot") != "sweep.png":
+        return fail("summary.json's sweep block does not name the theory curve, or no plot")
+    return 0
+
+
 def case_failing(granbath, scene, work):
     out = os.path.join(work, "sweep")
     env = dict(os.environ, GRANBATH_PYTHON="/nonexistent/python3")
@@ -323,7 +377,7 @@ def main():
     work = tempfile.mkdtemp(prefix="granbath-sweep-")
     try:
         return {"equals": case_equals, "failing": case_failing, "resume": case_resume,
-                "interrupt": case_interrupt}[case](granbath, scene, work)
+                "interrupt": case_interrupt, "theory": case_theory}[case](granbath, scene, work)
     finally:
         shutil.rmtree(work, ignore_errors=True)
 
