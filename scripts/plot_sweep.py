@@ -10,7 +10,8 @@ the sibling stderr/error of a compare row's X.value), and the Langevin theory
 comparison.T_tr.boltzmann.value) as a line: from sweep_theory.csv when the
 sweep wrote one (Sweep/Theory curve), with an inset over the curve's whole
 range when that reaches beyond the swept values, else through the points. A
-log range gets a log axis. Failed points are left out. granbath runs this with
+log range, or positive values spanning two decades or more, gets a log axis
+(x or y). Failed points are left out. granbath runs this with
 /usr/bin/python3 after every sweep; a failure here only costs the plot.
 
 Usage: plot_sweep.py SWEEP.json OUT.png
@@ -168,8 +169,10 @@ def main():
         ax.set_ylabel(keys[0] if len(keys) == 1 else
                       (theory[len("theory."):] if theory else keys[0]))
         ax.set_xlabel(first["path"])
-        if first["scale"] == "log" and numeric:
+        if numeric and (first["scale"] == "log" or wide([x_of(r) for r in rows])):
             ax.set_xscale("log")
+        if wide([r[q] for q in keys for r in rows if number(r.get(q)) is not None]):
+            ax.set_yscale("log")
         if not numeric:
             ax.set_xticks(range(len(categories)))
             ax.set_xticklabels(categories)
@@ -179,7 +182,7 @@ def main():
             swept = [number(x_of(r)) for r in rows]
             lo, hi = min(swept), max(swept)
             full = (min(min(line[0]) for line in drawn), max(max(line[0]) for line in drawn))
-            log = first["scale"] == "log" or sweep["theory_curve"]["scale"] == "log"
+            log = ax.get_xscale() == "log"
             pad = (hi / lo) ** 0.08 if log and lo > 0 else (hi - lo) * 0.08
             view = (lo / pad, hi * pad) if log and lo > 0 else (lo - pad, hi + pad)
             if full[0] < view[0] or full[1] > view[1]:
@@ -213,6 +216,12 @@ def main():
     fig.savefig(out + ".tmp", format="png", dpi=110)
     os.replace(out + ".tmp", out)
     return 0
+
+
+def wide(values):
+    """Positive values spanning two decades or more: drawn on a log axis."""
+    values = [v for v in values if number(v) is not None]
+    return bool(values) and min(values) > 0 and max(values) >= 100 * min(values)
 
 
 def _same(value, text):
