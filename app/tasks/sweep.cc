@@ -245,16 +245,22 @@ namespace granbath::tasks
       for (const std::string kind : {"[Double ", "[Integer "})
         if (pattern.rfind(kind, 0) == 0)
         {
-          const std::string rest = pattern.substr(kind.size());
-          const auto        dots = rest.find("...");
+          // deal.II writes "[Double 0...1 (inclusive)]" and
+          // "[Integer range 20...2147483647 (inclusive)]".
+          std::string rest = pattern.substr(kind.size());
+          if (rest.rfind("range ", 0) == 0)
+            rest = rest.substr(6);
+          const auto dots = rest.find("...");
           if (dots == std::string::npos)
             return std::nullopt;
           const std::string upper =
               rest.substr(dots + 3, rest.find(' ', dots) - dots - 3);
           const auto a = as_number(rest.substr(0, dots)), b = as_number(upper);
-          // deal.II spells an open end MAX_DOUBLE / MAX_INT (or a huge number).
+          // An open end is MAX_DOUBLE or the largest int.
           const double inf = std::numeric_limits<double>::infinity();
-          return std::make_pair(a ? *a : -inf, b && std::abs(*b) < 1e300 ? *b : inf);
+          const double open =
+              kind == "[Integer " ? std::numeric_limits<int>::max() : 1e300;
+          return std::make_pair(a && *a > -open ? *a : -inf, b && *b < open ? *b : inf);
         }
       return std::nullopt;
     }
