@@ -29,7 +29,8 @@ endforeach()
 # Task = sweep (sweep_test.py): rows equal single runs, a failing point, resume
 # after deleted/corrupted markers and after a kill.
 foreach(case_scene IN ITEMS equals:alpha_stationary equals:mc_outer failing:failing_point
-                            resume:alpha_stationary interrupt:mass_slow)
+                            resume:alpha_stationary interrupt:mass_slow
+                            theory:theory_curve)
   string(REPLACE ":" ";" parts ${case_scene})
   list(GET parts 0 case)
   list(GET parts 1 scene)
@@ -57,6 +58,8 @@ foreach(case_scene_png IN ITEMS png:stationary_langevin:stationary.png
                                 png:monte_carlo_bath:monte_carlo.png
                                 png:compare_M100:compare.png
                                 stationary:stationary_langevin:- stationary:stationary_density:-
+                                radial:stationary_langevin:- radial:stationary_langevin_drift:-
+                                isotropic:stationary_km:- anisotropic:stationary_km_drift:-
                                 evolve:evolve_bath:- monte-carlo:monte_carlo_bath:-
                                 off:plot_off:- nomatplotlib:stationary_langevin:stationary.png)
   string(REPLACE ":" ";" parts ${case_scene_png})
