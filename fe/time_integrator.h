@@ -15,16 +15,18 @@
 // preconditioner built at gamma_f serves the stages and steps near it (GMRES
 // on the true M - gamma K absorbs the mismatch), and the last three built are
 // kept: a step cut short by an output time and the return to the run's step
-// size cost none. When to build a new one (StageRule::rent_or_buy, the
-// default): ILU(0) within 20% of gamma_f; a direct factorisation while
-// gamma/gamma_f stays in [1/4, 4] (the preconditioned operator's eigenvalues
-// lie between 1 and gamma/gamma_f) and until the GMRES iterations beyond its
-// first solve's have cost as much as the factorisation did, both costs
-// counted in UMFPACK's floating-point operations (deterministic, so a resumed
-// run decides as the uninterrupted one did; docs/benchmarks.md has the
-// measured rates). Measured on the M = 100 hot-start scene, ILU
-// needs ~8 iterations per stage; on the tail-sized Kramers-Moyal meshes ILU
-// stalls, so "auto" picks direct there.
+// size cost none. When to build a new one: within 20% of gamma_f it serves
+// (StageRule::cache, the default). StageRule::rent_or_buy, measured and not
+// the default, keeps a direct factorisation while gamma/gamma_f stays in
+// [1/4, 4] (the preconditioned operator's eigenvalues lie between 1 and
+// gamma/gamma_f) and until the GMRES iterations beyond its first solve's have
+// cost as much as the factorisation did, both counted in UMFPACK's flops
+// (deterministic, so a resumed run decides as the uninterrupted one did); its
+// inexact stage solves stop on ARKODE's weighted error. On the kramers-moyal
+// M = 2 run it built more factorisations than the cache (32 against 26) and
+// took 2.1x its time (docs/benchmarks.md). Measured on the M = 100 hot-start
+// scene, ILU needs ~8 iterations per stage; on the tail-sized Kramers-Moyal
+// meshes ILU stalls, so "auto" picks direct there.
 // A jump kernel (boltzmann) couples every cell within its reach (at M = 2 all
 // of them): "auto" then factorises only the near field, the entries of
 // M - gamma K on the mesh's neighbour pattern plus the low-rank part, and the
@@ -97,7 +99,8 @@ namespace granbath
   /// former: one kept, rebuilt when gamma moves by 20%, with deal.II's
   /// UMFPACK wrapper (the code before issue 10, the benchmarks' baseline);
   /// cache: the last three kept on the 20% rule, fe/sparse_lu.h;
-  /// rent_or_buy: the cache with the wider band for direct factorisations.
+  /// rent_or_buy: the cache with the wider band for direct factorisations
+  /// (measured slower: docs/benchmarks.md).
   enum class StageRule
   {
     former,
@@ -134,5 +137,5 @@ namespace granbath
                                const dealii::Vector<double> &,
                                const TimeIntegrationStatistics &)> &observer,
       const IntegrationStart                                       &start = {},
-      StageRule rule = StageRule::rent_or_buy);
+      StageRule rule = StageRule::cache);
 } // namespace granbath
