@@ -10,13 +10,10 @@
 
 #include <arkode/arkode_arkstep.h>
 
-#include <fe/sparse_lu.h>
 #include <kernels/interrupt.h>
 #include <kernels/stopwatch.h>
 
-#include <algorithm>
 #include <cmath>
-#include <list>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -28,23 +25,20 @@ namespace granbath
 
   namespace
   {
-    /// The stage preconditioners for M - gamma K (ILU(0) of M - gamma S, the
-    /// exact direct solve of M - gamma K, or the direct solve of its near
-    /// field: the entries on the mesh's neighbour pattern plus the low-rank
-    /// part), each built at one gamma_f and used for the stages whose gamma
-    /// the rule (time_integrator.h) lets it serve; the last three are kept,
-    /// least recently used first. \p mass_matrix is on the pattern the
-    /// factorisation uses (the near field's for near-field).
-    class StagePreconditioners
+    /// Preconditioner for M - gamma K (ILU(0) of M - gamma S, the exact
+    /// direct solve of M - gamma K, or the direct solve of its near field:
+    /// the entries on the mesh's neighbour pattern plus the low-rank part),
+    /// rebuilt only when gamma drifts by more than 20%. \p mass_matrix is on
+    /// the pattern the factorisation uses (the near field's for near-field).
+    class ShiftedFactorization
     {
     public:
-      StagePreconditioners(const SparseMatrix<double> &mass_matrix,
+      ShiftedFactorization(const SparseMatrix<double> &mass_matrix,
                            const DiscreteOperator     &discrete_operator,
                            const std::string          &kind,
-                           const StageRule             stage_rule,
                            TimeIntegrationStatistics  &statistics)
           : mass(mass_matrix), op(discrete_operator), use_ilu(kind == "ilu"),
-            near_field(kind == "near-field"), rule(stage_rule), stats(statistics)
+            near_field(kind == "near-field"), stats(statistics)
       {
         if (near_field)
         {
@@ -53,210 +47,64 @@ namespace granbath
                                    "a near field");
           restrict_to_pattern(op.sparse(), *op.near_field(), near_op);
         }
-        // One GMRES iteration: the product with M - gamma K (the sparse
-        // parts and the low-rank one), the orthogonalisation (~5 vectors on
-        // average) and the preconditioner (added per factorisation).
-        const double n = mass.m();
-        product_flops =
-            2.0 * (mass.n_nonzero_elements() +
-                   (near_field ? near_op : op.sparse()).n_nonzero_elements()) +
-            4.0 * op.low_rank().rank() * n + 20.0 * n;
       }
 
-      /// Makes the preconditioner for \p gamma the current one: the nearest
-      /// kept one if the rule lets it serve, else a new one.
       void
-      select(const double gamma)
+      ensure(const double gamma)
       {
-        auto best = entries.end();
-        for (auto it = entries.begin(); it != entries.end(); ++it)
-          if (best == entries.end() || distance(*it, gamma) < distance(*best, gamma))
-            best = it;
-        if (best == entries.end() || !serves(*best, gamma))
-          best = build(gamma);
-        entries.splice(entries.end(), entries, best);
-        current = &entries.back();
+        if (factorized_gamma > 0 && std::abs(gamma / factorized_gamma - 1.0) <= 0.2)
+          return;
+        factorize(gamma);
+        ++stats.n_factorizations;
+      }
+
+      /// The factorisation an earlier run had at \p gamma, re-created (not
+      /// counted: the earlier run counted it).
+      void
+      restore(const double gamma)
+      {
+        if (gamma > 0)
+          factorize(gamma);
       }
 
       double
-      current_gamma() const
+      gamma() const
       {
-        return current->state.gamma;
-      }
-
-      /// Counts a stage solve's GMRES iterations against the current one.
-      void
-      record(const long iterations)
-      {
-        auto &s = current->state;
-        if (s.baseline_iterations < 0)
-          s.baseline_iterations = iterations;
-        else
-          s.excess_iterations += std::max(0L, iterations - s.baseline_iterations);
-        stats.krylov_flops += iterations * (product_flops + current->solve_flops);
-      }
-
-      /// The ones an earlier run kept, rebuilt in its order (not counted:
-      /// the earlier run counted them).
-      void
-      restore(const std::vector<StagePreconditionerState> &kept, const int in_use)
-      {
-        for (const auto &k : kept)
-        {
-          entries.emplace_back();
-          factorize(entries.back(), k.gamma);
-          entries.back().state = k;
-        }
-        current = nullptr;
-        int i   = 0;
-        for (auto &e : entries)
-          if (i++ == in_use)
-            current = &e;
-      }
-
-      /// What a checkpoint records: the kept ones in order and which is in use.
-      void
-      save(TimeIntegrationStatistics &s) const
-      {
-        s.preconditioners.clear();
-        s.current_preconditioner = -1;
-        for (const auto &e : entries)
-        {
-          if (&e == current)
-            s.current_preconditioner = s.preconditioners.size();
-          s.preconditioners.push_back(e.state);
-        }
+        return factorized_gamma;
       }
 
       void
       vmult(Vector<double> &dst, const Vector<double> &src) const
       {
         if (use_ilu)
-          current->ilu.vmult(dst, src);
-        else if (rule == StageRule::former)
-          current->umfpack.vmult(dst, src);
+          ilu.vmult(dst, src);
         else
-          current->lu.vmult(dst, src);
+          solver.vmult(dst, src);
       }
 
     private:
-      struct Entry
-      {
-        StagePreconditionerState  state;
-        PreconditionerLU          lu;
-        DirectSolver              umfpack; ///< the former rule's
-        dealii::SparseILU<double> ilu;
-        double                    factorization_flops = 0, solve_flops = 0;
-      };
-
-      static double
-      distance(const Entry &e, const double gamma)
-      {
-        return std::abs(std::log(gamma / e.state.gamma));
-      }
-
-      /// Whether \p e may precondition the stage at \p gamma.
-      bool
-      serves(const Entry &e, const double gamma) const
-      {
-        if (rule != StageRule::rent_or_buy || use_ilu)
-          return std::abs(gamma / e.state.gamma - 1.0) <= 0.2;
-        // Rent or buy: the iterations beyond the first solve's are the rent
-        // of an inexact factorisation; buy a new one once they have cost as
-        // much as this one did. A factorisation runs at a higher rate than
-        // the iterations' sparse products (dense kernels):
-        // factorization_rate_ratio, measured (docs/benchmarks.md).
-        const double ratio = std::max(gamma / e.state.gamma, e.state.gamma / gamma);
-        const double rent = e.state.excess_iterations * (product_flops + e.solve_flops);
-        return ratio <= max_band &&
-               rent * factorization_rate_ratio < e.factorization_flops;
-      }
-
-      std::list<Entry>::iterator
-      build(const double gamma)
-      {
-        const std::size_t capacity = rule == StageRule::former ? 1 : 3;
-        if (entries.size() < capacity)
-          entries.emplace_front();
-        // The least recently used (the front) is replaced.
-        Entry &e = entries.front();
-        e.state  = StagePreconditionerState{};
-        factorize(e, gamma);
-        ++stats.n_factorizations;
-        stats.factorization_flops += e.factorization_flops;
-        return entries.begin();
-      }
-
       void
-      factorize(Entry &e, const double gamma)
+      factorize(const double gamma)
       {
-        const Stopwatch stopwatch;
         shifted.reinit(mass.get_sparsity_pattern());
         shifted.copy_from(mass);
         shifted.add(-gamma, near_field ? near_op : op.sparse());
         if (use_ilu)
-        {
-          e.ilu.initialize(shifted);
-          e.solve_flops = 2.0 * shifted.n_nonzero_elements();
-        }
-        else if (rule == StageRule::former)
-          e.umfpack.initialize(shifted, op.low_rank().scaled(-gamma));
+          ilu.initialize(shifted);
         else
-        {
-          if (ordering == nullptr)
-          {
-            // The ordering of every factorisation of the run, from M - K
-            // (one relaxation time; fe/sparse_lu.h): not from the first
-            // gamma, which a resumed run does not see.
-            SparseMatrix<double> reference(mass.get_sparsity_pattern());
-            reference.copy_from(mass);
-            reference.add(-1.0, near_field ? near_op : op.sparse());
-            ordering = std::make_unique<LUOrdering>(reference);
-          }
-          e.lu.initialize(shifted, op.low_rank().scaled(-gamma), ordering.get());
-          e.factorization_flops = e.lu.factorization_flops();
-          e.solve_flops         = e.lu.solve_flops();
-        }
-        e.state.gamma = gamma;
-        stats.factorization_time_s += stopwatch.seconds();
+          solver.initialize(shifted, op.low_rank().scaled(-gamma));
+        factorized_gamma = gamma;
       }
-
-      /// The widest gamma/gamma_f (or its inverse) a factorisation serves.
-      static constexpr double max_band = 4.0;
-      /// A factorisation's flop rate over that of a GMRES iteration's
-      /// products and solves: 6.6e8 against 3.2e8 flop/s on the
-      /// kramers-moyal M = 2 mesh (bench_fe_transient_bench km rent-or-buy,
-      /// docs/benchmarks.md).
-      static constexpr double factorization_rate_ratio = 2.0;
 
       const SparseMatrix<double> &mass;
       const DiscreteOperator     &op;
       const bool                  use_ilu, near_field;
-      const StageRule             rule;
       TimeIntegrationStatistics  &stats;
       SparseMatrix<double>        near_op; ///< S on the near field (near-field only)
       SparseMatrix<double>        shifted;
-      double                      product_flops = 0;
-      std::unique_ptr<LUOrdering> ordering; ///< shared by the direct ones
-      std::list<Entry>            entries;  ///< least recently used first
-      Entry                      *current = nullptr;
-    };
-
-    /// W B W^-1 for a diagonal W: a stage operator or preconditioner B in
-    /// the variables W x (fe/time_integrator.cc, the inexact stage solves).
-    template <class Matrix> struct Scaled
-    {
-      const Matrix         &wrapped;
-      const Vector<double> &w;
-      void
-      vmult(Vector<double> &dst, const Vector<double> &src) const
-      {
-        Vector<double> unscaled(src);
-        for (unsigned int i = 0; i < src.size(); ++i)
-          unscaled(i) /= w(i);
-        wrapped.vmult(dst, unscaled);
-        dst.scale(w);
-      }
+      DirectSolver                solver;
+      dealii::SparseILU<double>   ilu;
+      double                      factorized_gamma = -1.0;
     };
 
     /// Adapts a SUNDIALS operator/preconditioner to deal.II's solver interface.
@@ -282,8 +130,7 @@ namespace granbath
       Vector<double>             &y,
       const std::function<void(
           double, const Vector<double> &, const TimeIntegrationStatistics &)> &observer,
-      const IntegrationStart                                                  &start,
-      const StageRule                                                          rule)
+      const IntegrationStart                                                  &start)
   {
     if (settings.preconditioner != "ilu" && settings.preconditioner != "direct" &&
         settings.preconditioner != "near-field")
@@ -324,10 +171,7 @@ namespace granbath
     ode.get_local_tolerances = [&]() -> Vector<double> &
     { return absolute_tolerances; };
 
-    // The mass matrix is well conditioned: SparseLU's solve without
-    // iterative refinement is accurate to round-off (the former rule: deal.II's).
-    SparseLU                    mass_solver;
-    dealii::SparseDirectUMFPACK former_mass_solver;
+    dealii::SparseDirectUMFPACK mass_solver;
     // The mass matrix is local: on a jump kernel's wide pattern factorise
     // only its entries on the neighbour pattern (the others are zero).
     SparseMatrix<double> near_mass;
@@ -336,18 +180,13 @@ namespace granbath
     // Products with M too: on the wide pattern each would cost a pass over
     // as many (zero) entries as K has.
     const SparseMatrix<double> &M_local = op.near_field() != nullptr ? near_mass : mass;
-    const bool                  former  = rule == StageRule::former;
-    if (former)
-      former_mass_solver.initialize(M_local);
-    else
-      mass_solver.initialize(M_local);
-    StagePreconditioners shifted(settings.preconditioner == "near-field" ? M_local
+    mass_solver.initialize(M_local);
+    ShiftedFactorization shifted(settings.preconditioner == "near-field" ? M_local
                                                                          : mass,
                                  op,
                                  settings.preconditioner,
-                                 rule,
                                  stats);
-    shifted.restore(stats.preconditioners, stats.current_preconditioner);
+    shifted.restore(stats.factorized_gamma);
 
     // c = 1^T M (the mass functional) for the mass-preserving correction.
     Vector<double> ones(y.size()), column_sums(y.size());
@@ -366,37 +205,9 @@ namespace granbath
                          const Vector<double> &b,
                          double)
     {
-      if (former)
-        former_mass_solver.vmult(x, b);
-      else
-        mass_solver.vmult(x, b);
+      mass_solver.vmult(x, b);
       return 0;
     };
-
-    // ARKODE's error weights 1/(rtol |y_i| + atol_i), for the stage solves
-    // with an inexact preconditioner (below).
-    Vector<double> error_weights(y.size());
-#if DEAL_II_SUNDIALS_VERSION_GTE(6, 0, 0)
-    struct Context
-    {
-      SUNContext context = nullptr;
-      Context()
-      {
-        SUNContext_Create(nullptr, &context);
-      }
-      ~Context()
-      {
-        SUNContext_Free(&context);
-      }
-    } vector_context;
-    auto y_view =
-        dealii::SUNDIALS::internal::make_nvector_view(y, vector_context.context);
-    auto weights_view = dealii::SUNDIALS::internal::make_nvector_view(
-        error_weights, vector_context.context);
-#else
-    auto y_view       = dealii::SUNDIALS::internal::make_nvector_view(y);
-    auto weights_view = dealii::SUNDIALS::internal::make_nvector_view(error_weights);
-#endif
 
     // An interruption makes ARKODE fail unrecoverably at its next call back.
     const auto apply_op = [&](const Vector<double> &v, Vector<double> &Kv)
@@ -420,13 +231,35 @@ namespace granbath
         op.vmult(Jv, v);
         return 0;
       };
-      // The stage preconditioner is chosen here from ARKODE's current
-      // gamma, once per stage solve, not through ARKODE's setup/solve pair.
+      ode.jacobian_preconditioner_setup = [&](double,
+                                              const Vector<double> &,
+                                              const Vector<double> &,
+                                              int,
+                                              int   &jcur,
+                                              double gamma)
+      {
+        shifted.ensure(gamma);
+        jcur = 1;
+        return 0;
+      };
+      ode.jacobian_preconditioner_solve = [&](double,
+                                              const Vector<double> &,
+                                              const Vector<double> &,
+                                              const Vector<double> &r,
+                                              Vector<double>       &z,
+                                              double                gamma,
+                                              double,
+                                              int)
+      {
+        shifted.ensure(gamma);
+        shifted.vmult(z, r);
+        return 0;
+      };
       ode.solve_linearized_system =
-          [&](dealii::SUNDIALS::SundialsOperator<Vector<double>> &A,
-              dealii::SUNDIALS::SundialsPreconditioner<Vector<double>> &,
-              Vector<double>       &x,
-              const Vector<double> &b,
+          [&](dealii::SUNDIALS::SundialsOperator<Vector<double>>       &A,
+              dealii::SUNDIALS::SundialsPreconditioner<Vector<double>> &P,
+              Vector<double>                                           &x,
+              const Vector<double>                                     &b,
               double)
       {
         if (interrupt_requested())
@@ -436,54 +269,20 @@ namespace granbath
         const double norm_b = b.l2_norm();
         if (norm_b == 0.0)
           return 0;
-        double gamma = 0;
-        ARKStepGetCurrentGamma(ode.get_arkode_memory(), &gamma);
-        shifted.select(gamma);
-        const Stopwatch solve_watch;
-        // With the preconditioner built at this gamma the stage solve is
-        // exact after an iteration or two, and the residual 1e-10 |b| is
-        // met far below it. One built at another gamma leaves GMRES at that
-        // residual, and the error it leaves in the far tail (where P is
-        // 1e-25 of its peak and so is the absolute tolerance) fails ARKODE's
-        // error test (kramers-moyal M = 2: status -3 at t = 4). There
-        // GMRES solves the system scaled by ARKODE's error weights W,
-        // (W A W^-1)(W x) = W b, preconditioned by W P^-1 W^-1, and stops
-        // when the weighted error estimate |W P^-1 r| is 1e-8 in ARKODE's
-        // WRMS norm (1 = the error test's limit).
-        const bool                          exact = shifted.current_gamma() == gamma;
-        dealii::SolverControl               control(200,
-                                      exact ? 1e-10 * norm_b
-                                                          : 1e-8 * std::sqrt(double(b.size())),
-                                      false,
-                                      false);
+        dealii::SolverControl               control(200, 1e-10 * norm_b, false, false);
         dealii::SolverGMRES<Vector<double>> gmres(control);
-        AsMatrix<dealii::SUNDIALS::SundialsOperator<Vector<double>>> A_wrap{A};
+        AsMatrix<dealii::SUNDIALS::SundialsOperator<Vector<double>>>       A_wrap{A};
+        AsMatrix<dealii::SUNDIALS::SundialsPreconditioner<Vector<double>>> P_wrap{P};
         try
         {
-          if (exact)
-            gmres.solve(A_wrap, x, b, shifted);
-          else
-          {
-            ARKStepGetErrWeights(ode.get_arkode_memory(), weights_view);
-            const Scaled<decltype(A_wrap)>     A_scaled{A_wrap, error_weights};
-            const Scaled<StagePreconditioners> P_scaled{shifted, error_weights};
-            Vector<double>                     Wb(b), Wx(b.size());
-            Wb.scale(error_weights);
-            gmres.solve(A_scaled, Wx, Wb, P_scaled);
-            for (unsigned int i = 0; i < x.size(); ++i)
-              x(i) = Wx(i) / error_weights(i);
-          }
+          gmres.solve(A_wrap, x, b, P_wrap);
         }
         catch (const dealii::SolverControl::NoConvergence &)
         {
           stats.n_krylov_iterations += control.last_step();
-          shifted.record(control.last_step());
-          stats.linear_solve_time_s += solve_watch.seconds();
           return 1; // recoverable: ARKODE retries with a smaller step
         }
         stats.n_krylov_iterations += control.last_step();
-        shifted.record(control.last_step());
-        stats.linear_solve_time_s += solve_watch.seconds();
         // Column sums of K vanish (zero-flux boundary), so 1^T (M - gamma K)
         // = 1^T M = c^T: the exact solution has c^T x = 1^T b. Restore that
         // identity, which the Krylov tolerance would only meet to 1e-10, with a
@@ -525,6 +324,24 @@ namespace granbath
     // solve_ode_incrementally, whose loop only Asserts ARKODE's status (a
     // no-op in release) and so retries a failed step without end; a failure
     // is then either the interruption (the callbacks return -1) or reported.
+#if DEAL_II_SUNDIALS_VERSION_GTE(6, 0, 0)
+    struct Context
+    {
+      SUNContext context = nullptr;
+      Context()
+      {
+        SUNContext_Create(nullptr, &context);
+      }
+      ~Context()
+      {
+        SUNContext_Free(&context);
+      }
+    } vector_context;
+    auto y_view =
+        dealii::SUNDIALS::internal::make_nvector_view(y, vector_context.context);
+#else
+    auto y_view = dealii::SUNDIALS::internal::make_nvector_view(y);
+#endif
     double t_start = t0;
     for (segment = 0; segment < output_times.size(); ++segment)
     {
@@ -557,10 +374,10 @@ namespace granbath
       ARKStepGetNumSteps(ode.get_arkode_memory(), &n);
       ARKStepGetCurrentStep(ode.get_arkode_memory(), &h);
       stats.n_steps += n;
-      stats.next_step = h;
-      shifted.save(stats);
-      stats.wall_time_s = wall_before + stopwatch.seconds();
-      t_start           = output_times[segment];
+      stats.next_step        = h;
+      stats.factorized_gamma = shifted.gamma();
+      stats.wall_time_s      = wall_before + stopwatch.seconds();
+      t_start                = output_times[segment];
       observer(output_times[segment], y, stats);
     }
 

@@ -124,11 +124,6 @@ namespace granbath::tasks
     nlohmann::json
     statistics_json(const TimeIntegrationStatistics &s)
     {
-      // The stage preconditioners the integrator keeps, least recently used
-      // first: gamma, the first solve's iterations, the excess since.
-      nlohmann::json kept = nlohmann::json::array();
-      for (const auto &p : s.preconditioners)
-        kept.push_back({p.gamma, p.baseline_iterations, p.excess_iterations});
       return {{"steps", s.n_steps},
               {"rhs_evaluations", s.n_rhs_evaluations},
               {"linear_solves", s.n_linear_solves},
@@ -136,8 +131,7 @@ namespace granbath::tasks
               {"krylov_iterations", s.n_krylov_iterations},
               {"wall_time_s", s.wall_time_s},
               {"next_step", s.next_step},
-              {"stage_preconditioners", kept},
-              {"current_preconditioner", s.current_preconditioner}};
+              {"factorized_gamma", s.factorized_gamma}};
     }
 
     TimeIntegrationStatistics
@@ -151,19 +145,7 @@ namespace granbath::tasks
       s.n_krylov_iterations = j.at("krylov_iterations");
       s.wall_time_s         = j.at("wall_time_s");
       s.next_step           = j.at("next_step");
-      if (j.contains("stage_preconditioners"))
-      {
-        for (const auto &p : j.at("stage_preconditioners"))
-          s.preconditioners.push_back({p.at(0), p.at(1), p.at(2)});
-        s.current_preconditioner = j.at("current_preconditioner");
-      }
-      else if (j.value("factorized_gamma", -1.0) > 0)
-      {
-        // A checkpoint of a granbath before the kept preconditioners (one
-        // factorisation): continue with that one (docs/stability.md).
-        s.preconditioners        = {{j.at("factorized_gamma").get<double>(), -1, 0}};
-        s.current_preconditioner = 0;
-      }
+      s.factorized_gamma    = j.at("factorized_gamma");
       return s;
     }
 

@@ -13,10 +13,7 @@ ctest test per case:
                      compare: the Monte Carlo or the rows done) and checkpoint.json.
                      Then granbath --resume DIR: exit 0, checkpoint.json gone,
                      every data file bytewise equal to the reference's and
-                     summary.json equal in every value but wall times (evolve:
-                     first the same checkpoint rewritten in the earlier format,
-                     one factorized_gamma, resumes to the reference's values
-                     within 1e-6). Resuming
+                     summary.json equal in every value but wall times. Resuming
                      again is a one-line error (complete run), exit 1, and so is
                      resuming a directory that holds no run.
   checkpoint SCENE   the same with Output/Checkpoint interval = 0.01 minutes and
@@ -254,56 +251,6 @@ def sweep_case(launch, env, scene, sig, mpirun, tmp):
     print("PASS")
 
 
-def legacy_statistics(node):
-    """The checkpoint as a granbath before the kept stage preconditioners wrote
-    it: one factorized_gamma (the one in use) where the statistics list them.
-    Returns how many statistics blocks it rewrote."""
-    n = 0
-    if isinstance(node, dict):
-        if "stage_preconditioners" in node:
-            kept, current = node.pop("stage_preconditioners"), node.pop("current_preconditioner")
-            node["factorized_gamma"] = kept[current][0] if current >= 0 else -1.0
-            n += 1
-        for value in node.values():
-            n += legacy_statistics(value)
-    elif isinstance(node, list):
-        for value in node:
-            n += legacy_statistics(value)
-    return n
-
-
-def check_legacy_checkpoint(granbath, out, reference, tmp):
-    """An evolve checkpoint of the earlier format (docs/stability.md) is accepted:
-    --resume continues with its one factorisation and ends complete, with the
-    reference's values to 1e-6 relative, 1e-9 absolute (not bitwise: fewer
-    factorisations kept)."""
-    legacy = os.path.join(tmp, "legacy")
-    shutil.copytree(out, legacy)
-    path = os.path.join(legacy, "checkpoint.json")
-    with open(path) as f:
-        checkpoint = json.load(f)
-    if legacy_statistics(checkpoint) == 0:
-        fail("checkpoint.json holds no stage_preconditioners")
-    with open(path, "w") as f:
-        json.dump(checkpoint, f)
-    r = subprocess.run([granbath, "--resume", legacy], capture_output=True, text=True)
-    if r.returncode != 0:
-        fail(f"--resume of the earlier checkpoint format: exit {r.returncode}: {r.stderr}")
-    rows = [list(csv.DictReader(open(os.path.join(d, "timeseries.csv"))))
-            for d in (legacy, reference)]
-    if len(rows[0]) != len(rows[1]):
-        fail(f"earlier checkpoint format: {len(rows[0])} rows, want {len(rows[1])}")
-    for key, want in rows[1][-1].items():
-        got = rows[0][-1][key]
-        try:
-            g, w = float(got), float(want)
-        except ValueError:
-            continue
-        if abs(g - w) > 1e-6 * abs(w) + 1e-9:
-            fail(f"earlier checkpoint format: last row {key} = {got}, want {want}")
-    print("earlier checkpoint format (one factorized_gamma): resumed, last row to 1e-6")
-
-
 def main():
     granbath, case, scene = sys.argv[1:4]
     sig_name = sys.argv[4] if len(sys.argv) > 4 else "INT"
@@ -370,9 +317,6 @@ def main():
             fraction = min(0.9, fraction * 1.4)
         else:
             fail("could not interrupt the run mid-way in 6 attempts")
-
-        if task == "evolve" and case == "signal":
-            check_legacy_checkpoint(granbath, out, reference, tmp)
 
         resumes = [(launch, out)]
         if mpirun and case == "checkpoint":
