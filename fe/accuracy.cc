@@ -1,5 +1,6 @@
 #include "accuracy.h"
 
+#include <fe/density_map.h>
 #include <fe/time_integrator.h>
 
 #include <deal.II/base/quadrature_lib.h>
@@ -47,73 +48,6 @@ namespace granbath
     return h;
   }
 
-  namespace
-  {
-    /// Point evaluation of P' = w h on a tensor-product velocity mesh (the
-    /// cells are axis-aligned rectangles on grid lines shared by whole rows
-    /// and columns: subdivided_hyper_rectangle): binary search per axis.
-    class TensorMeshField
-    {
-    public:
-      TensorMeshField(const FokkerPlanckProblem &p, const Vector<double> &h_)
-          : problem(p), h(h_), dofs(p.get_fe().n_dofs_per_cell())
-      {
-        for (const auto &cell : p.get_dof_handler().active_cell_iterators())
-          for (unsigned int k = 0; k < 2; ++k)
-          {
-            lines[k].push_back(cell->vertex(0)[k]);
-            lines[k].push_back(cell->vertex(3)[k]);
-          }
-        for (auto &l : lines)
-        {
-          std::sort(l.begin(), l.end());
-          l.erase(std::unique(l.begin(), l.end()), l.end());
-        }
-        const std::size_t nx = lines[0].size() - 1;
-        cells.resize(nx * (lines[1].size() - 1));
-        for (const auto &cell : p.get_dof_handler().active_cell_iterators())
-        {
-          const auto c                          = cell->center();
-          cells[index(c, 1) * nx + index(c, 0)] = cell;
-        }
-      }
-
-      double
-      value(const Point<2> &v) const
-      {
-        for (unsigned int k = 0; k < 2; ++k)
-          if (v[k] < lines[k].front() || v[k] > lines[k].back())
-            return 0;
-        const std::size_t ix = index(v, 0), iy = index(v, 1);
-        const auto       &cell = cells[iy * (lines[0].size() - 1) + ix];
-        const Point<2> unit((v[0] - lines[0][ix]) / (lines[0][ix + 1] - lines[0][ix]),
-                            (v[1] - lines[1][iy]) / (lines[1][iy + 1] - lines[1][iy]));
-        cell->get_dof_indices(dofs);
-        double value = 0;
-        for (unsigned int i = 0; i < dofs.size(); ++i)
-          value += h(dofs[i]) * problem.get_fe().shape_value(i, unit);
-        return problem.weight_at(v) * value;
-      }
-
-    private:
-      std::size_t
-      index(const Point<2> &v, const unsigned int k) const
-      {
-        const auto &l  = lines[k];
-        const auto  it = std::upper_bound(l.begin(), l.end(), v[k]);
-        const auto  i = static_cast<std::size_t>(std::max<long>(it - l.begin() - 1, 0));
-        return std::min(i, l.size() - 2);
-      }
-
-      const FokkerPlanckProblem                               &problem;
-      const Vector<double>                                    &h;
-      std::array<std::vector<double>, 2>                       lines;
-      std::vector<dealii::DoFHandler<2>::active_cell_iterator> cells;
-      mutable std::vector<dealii::types::global_dof_index>     dofs;
-    };
-
-  } // namespace
-
   QuantityErrors
   quantity_differences(const Diagnostics &a, const Diagnostics &b)
   {
@@ -142,7 +76,7 @@ namespace granbath
               const FokkerPlanckProblem &b,
               const Vector<double>      &h_b)
   {
-    const TensorMeshField   field_b(b, h_b);
+    const DensityEvaluator  field_b(b, h_b);
     const dealii::QGauss<2> quadrature(a.get_fe().degree + 3);
     dealii::FEValues<2>     fe_values(a.get_fe(),
                                   quadrature,
@@ -159,7 +93,7 @@ namespace granbath
       {
         const Point<2> &v = fe_values.quadrature_point(q);
         sum +=
-            std::abs(a.weight_at(v) * values[q] - field_b.value(v)) * fe_values.JxW(q);
+            std::abs(a.weight_at(v) * values[q] - field_b.scaled(v)) * fe_values.JxW(q);
       }
     }
     return sum;

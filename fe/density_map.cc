@@ -58,14 +58,23 @@ namespace granbath
   double
   DensityEvaluator::operator()(const Vec2 &V) const
   {
-    const double               v_s = problem.units().velocity;
-    const dealii::Point<2>     v(V[0] / v_s, V[1] / v_s);
+    const double           v_s = problem.units().velocity;
+    const dealii::Point<2> v(V[0] / v_s, V[1] / v_s);
+    for (unsigned int d = 0; d < 2; ++d)
+      if (!(v[d] >= vertices[d].front() && v[d] <= vertices[d].back()))
+        return std::numeric_limits<double>::quiet_NaN();
+    return scaled(v) / (v_s * v_s);
+  }
+
+  double
+  DensityEvaluator::scaled(const dealii::Point<2> &v) const
+  {
     std::array<std::size_t, 2> index{};
     for (unsigned int d = 0; d < 2; ++d)
     {
       const auto &axis = vertices[d];
       if (!(v[d] >= axis.front() && v[d] <= axis.back()))
-        return std::numeric_limits<double>::quiet_NaN();
+        return 0;
       // The cell [axis[i], axis[i + 1]] holding v (the last one for the top edge).
       const auto upper = std::upper_bound(axis.begin(), axis.end(), v[d]);
       index[d] = std::min<std::size_t>(upper - axis.begin(), axis.size() - 1) - 1;
@@ -79,7 +88,7 @@ namespace granbath
     double      value = 0;
     for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
       value += h(dofs[i]) * fe.shape_value(i, unit);
-    return problem.weight_at(v) * value / (v_s * v_s);
+    return problem.weight_at(v) * value;
   }
 
   DensityMap

@@ -43,6 +43,10 @@ namespace granbath
     /// P at the physical velocity \p V (physical units); NaN outside the domain.
     double
     operator()(const Vec2 &V) const;
+    /// P at the scaled velocity \p v, in scaled units (the FE field times
+    /// the unknown's weight); 0 outside the domain.
+    double
+    scaled(const dealii::Point<2> &v) const;
     /// The domain in physical units, per axis {lo, hi}.
     std::array<std::array<double, 2>, 2>
     box() const;
