@@ -55,6 +55,9 @@ import time
 TIMING = re.compile(r"(time_s|seconds|per_second)$")
 # With MPIRUN, also what the rank count changes.
 RANKS = re.compile(r"(time_s|seconds|per_second)$|^(threads|mpi_ranks)$")
+# The one warning Open MPI's mpirun may print itself when ranks end on a
+# signal: "[warn] Epoll MOD(1) on fd 24 failed. Old events were 6; ...".
+OPEN_MPI_LIBEVENT = re.compile(r"^\[warn\] Epoll [A-Z]+\(\d+\) on fd \d+ failed\.")
 
 
 def fail(message):
@@ -308,6 +311,17 @@ def main():
                 fail(f"exit status {p.returncode} after SIG{sig_name}, want {128 + sig}: "
                      f"{stderr}")
             lines = [l for l in stderr.splitlines() if l.strip()]
+            if mpirun:
+                # Open MPI's own libevent sometimes warns while mpirun tears
+                # down the I/O forwarding of ranks that ended on a signal
+                # (open-mpi/ompi issues 2004 and 5520, a known race in mpirun,
+                # not in granbath; docs/parallel.md). It is counted, not
+                # asserted away: every other line must still be ours.
+                libevent = [l for l in lines if OPEN_MPI_LIBEVENT.match(l)]
+                if libevent:
+                    print(f"attempt {attempt + 1}: {len(libevent)} libevent line(s) "
+                          f"from mpirun ignored: {libevent[0]!r}")
+                lines = [l for l in lines if not OPEN_MPI_LIBEVENT.match(l)]
             if len(lines) != 1 or "--resume " + out not in lines[0]:
                 fail(f"want one line on stderr naming --resume {out}, got: {stderr!r}")
             if progress_made(task, out):
