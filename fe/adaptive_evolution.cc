@@ -65,7 +65,7 @@ namespace granbath
         const Moments end = predict(now, ref, dt);
         const double  s0 = std::sqrt(now[2]), s1 = std::sqrt(end[2]);
         const double  shift = std::hypot(end[0] - now[0], end[1] - now[1]);
-        return s1 <= a.max_width_ratio * s0 && s0 <= a.max_width_ratio * s1 &&
+        return s1 <= a.max_width_ratio * s0 && s0 <= a.max_narrowing_ratio * s1 &&
                shift <= a.max_mean_shift * std::min(s0, s1);
       };
       // Near the stationary state 'Unknown = auto' can take the Gaussian
@@ -329,7 +329,8 @@ namespace granbath
       if (settings.progress)
         std::cerr << "granbath: " << label.str() << ": " << stage.n_dofs
                   << " dofs, width " << std::setprecision(4) << std::sqrt(from[2])
-                  << " thermal speeds at " << from[0] << ", " << from[1] << std::endl;
+                  << " thermal speeds at " << from[0] << ", " << from[1] << ", unknown "
+                  << problem->unknown_description() << std::endl;
 
       // This stage's output times after where it starts (or resumes), and
       // its end (which may not be one).

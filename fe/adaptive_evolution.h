@@ -35,8 +35,16 @@ namespace granbath
 {
   struct AdaptiveEvolutionSettings
   {
-    /// Largest predicted change of the width over a stage (factor either way).
+    /// Largest predicted growth of the width over a stage (a factor).
     double max_width_ratio = 2.0;
+    /// Largest predicted shrinking of the width over a stage (a factor). A
+    /// stage far from the stationary state takes its own Gaussian weight,
+    /// 1.25 times the wider end's variance (fe/fokker_planck.h); when the
+    /// width shrinks by r over the stage, h = P/w ends with a Gaussian tail of
+    /// variance s_end / (1 - 1/(1.25 r^2)): 1.25 s_end for r = 2, hardly
+    /// flatter than P (min P = -1.5e-7 max P at T0 = 50), 1.67 s_end for
+    /// r = 1.41 (-1.5e-9; docs/stability.md, "Positivity on mesh stages").
+    double max_narrowing_ratio = 1.41;
     /// Largest predicted shift of the mean over a stage, in thermal speeds of
     /// the narrower of the two ends.
     double max_mean_shift = 4.0;

@@ -20,6 +20,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <iomanip>
 #include <iostream>
 #include <limits>
 #include <map>
@@ -230,6 +231,7 @@ namespace granbath
     scaled.time     = theory.relaxation_time();
     for (unsigned int d = 0; d < 2; ++d)
       reference_mean[d] = theory.mean_velocity[d] / scaled.velocity;
+    weight_mean = reference_mean;
 
     for (const auto &e : effects)
       names.push_back(e->name());
@@ -329,15 +331,35 @@ namespace granbath
             }
       coupled = std::min(1.0, coupled);
     }
-    memory =
-        estimate_fe_memory(static_cast<double>(meshes::cell_widths(axes[0]).size()),
-                           static_cast<double>(meshes::cell_widths(axes[1]).size()),
-                           scene.degree,
-                           coupled);
-    AssertThrow(scene.memory_budget <= 0 || memory.bytes <= scene.memory_budget,
+    const auto at_degree = [&](const unsigned int degree)
+    {
+      return estimate_fe_memory(
+          static_cast<double>(meshes::cell_widths(axes[0]).size()),
+          static_cast<double>(meshes::cell_widths(axes[1]).size()),
+          degree,
+          coupled);
+    };
+    memory = at_degree(scene.degree);
+    // The error estimate's second solve (one degree higher on this mesh) is
+    // checked now too, before the run spends its time.
+    const MemoryEstimate second = scene.estimate_degree > scene.degree
+                                      ? at_degree(scene.estimate_degree)
+                                      : memory;
+    // The run's own need first; the estimate's only when the run fits.
+    const bool second_larger = scene.memory_budget > 0 &&
+                               memory.bytes <= scene.memory_budget &&
+                               second.bytes > memory.bytes;
+    const auto       &checked = second_larger ? second : memory;
+    const std::string what =
+        (design ? design->label : std::string("the FE problem")) +
+        (second_larger ? " at Discretization/Element degree = " +
+                             std::to_string(scene.estimate_degree) +
+                             " (the error estimate's second solve, Accuracy/Error "
+                             "estimate)"
+                       : std::string());
+    AssertThrow(scene.memory_budget <= 0 || checked.bytes <= scene.memory_budget,
                 dealii::ExcMessage(
-                    (design ? design->label : std::string("the FE problem")) +
-                    " would need about " + memory.description() +
+                    what + " would need about " + checked.description() +
                     ", more than the memory budget of " +
                     format_bytes(scene.memory_budget) + " (" +
                     scene.memory_budget_origin +
@@ -402,13 +424,17 @@ namespace granbath
     dof_handler.distribute_dofs(fe);
     box = domain;
 
-    // 'auto' with Gaussian tails (Ornstein-Uhlenbeck, boltzmann): the Gaussian ratio
-    // makes the discrete equilibrium exact, but an initial condition hotter (or further
-    // off-centre) than the stationary state makes h = P0/G grow by many decades
-    // towards the boundary, which ruins the conditioning of the stage systems.
-    // Keep the ratio only while P0/G stays below 1e6 on the mesh vertices.
-    if (scene.unknown_name == "auto" && unknown == Unknown::gaussian_ratio &&
-        scene.starts_from_initial_condition)
+    // The Gaussian ratio (auto with Gaussian tails: Ornstein-Uhlenbeck,
+    // boltzmann) makes the discrete equilibrium exact, but an initial
+    // condition hotter (or further off-centre) than the stationary state makes
+    // h = P0/G grow by many decades towards the boundary, which ruins the
+    // conditioning of the stage systems. Keep the stationary weight only while
+    // P0/G stays below 1e6 on the mesh vertices; otherwise the run's own
+    // weight below, and failing that (auto) the density. The choice depends
+    // on the mesh vertices and the design only, so an error estimate's second
+    // solve (one degree higher on the same mesh, 'gaussian-ratio') makes the
+    // same one.
+    if (unknown == Unknown::gaussian_ratio && scene.starts_from_initial_condition)
     {
       const auto p0 =
           design ? std::function<double(const Point<2> &)>(
@@ -416,13 +442,76 @@ namespace granbath
                          return gaussian(v, Vec2{{start[0], start[1]}}, start[2]);
                        })
                  : initial_density();
-      double log_max_ratio = -1e300;
-      for (const auto &v : triangulation.get_vertices())
-        log_max_ratio = std::max(log_max_ratio,
-                                 std::log(std::max(p0(v), 1e-300)) -
-                                     std::log(gaussian(v, reference_mean, 1.0)));
-      if (log_max_ratio > std::log(1e6))
-        unknown = Unknown::density;
+      // log max over the mesh vertices of P/w, for P and w Gaussians of
+      // (mean, variance).
+      const auto &vertices = triangulation.get_vertices();
+      const auto  log_max_ratio =
+          [&vertices](const std::function<double(const Point<2> &)> &p,
+                      const Vec2                                    &mean,
+                      const double                                   variance)
+      {
+        double r = -1e300;
+        for (const auto &v : vertices)
+          r = std::max(r,
+                       std::log(std::max(p(v), 1e-300)) -
+                           std::log(std::max(gaussian(v, mean, variance), 1e-300)));
+        return r;
+      };
+      if (log_max_ratio(p0, reference_mean, 1.0) > std::log(1e6))
+      {
+        if (scene.unknown_name == "auto")
+          unknown = Unknown::density;
+        // A start far from the stationary state: a Gaussian weight of the
+        // run's own (a mesh stage's, or the static mesh's), centred between
+        // the distributions the mesh covers (the stationary state and the
+        // start, or a stage's two ends) and a quarter wider than the widest,
+        // keeps P/w bounded on the mesh at both ends (both checked), so the
+        // tail cells hold a slowly varying h instead of a Gaussian tail that
+        // they undershoot (docs/stability.md, "Positivity far from the
+        // stationary state").
+        // The states of P itself (not the effects' covered distributions,
+        // such as a gas the mesh must reach).
+        std::vector<std::array<double, 3>> covered;
+        if (design)
+          covered = design->covered;
+        else if (scene.initial.type == "gaussian")
+          covered = {{{reference_mean[0], reference_mean[1], 1.0}},
+                     {{scene.initial.mean[0] / scaled.velocity,
+                       scene.initial.mean[1] / scaled.velocity,
+                       std::sqrt(scene.initial.temperature / scaled.T_ref)}}};
+        if (!covered.empty())
+        {
+          Vec2   lo{{1e300, 1e300}}, hi{{-1e300, -1e300}};
+          double widest = 0;
+          for (const auto &c : covered)
+          {
+            for (unsigned int d = 0; d < 2; ++d)
+            {
+              lo[d] = std::min(lo[d], c[d]);
+              hi[d] = std::max(hi[d], c[d]);
+            }
+            widest = std::max(widest, c[2] * c[2]);
+          }
+          const Vec2   mean{{(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2}};
+          const double variance = 1.25 * widest;
+          bool         bounded  = true;
+          for (const auto &c : covered)
+          {
+            const Vec2   cm{{c[0], c[1]}};
+            const double s = c[2] * c[2];
+            bounded        = bounded && log_max_ratio([cm, s](const Point<2> &v)
+                                               { return gaussian(v, cm, s); },
+                                               mean,
+                                               variance) <= std::log(1e6);
+          }
+          if (bounded)
+          {
+            unknown         = Unknown::gaussian_ratio;
+            weight_mean     = mean;
+            weight_variance = variance;
+          }
+        }
+      }
     }
 
     DynamicSparsityPattern dsp(dof_handler.n_dofs());
@@ -528,10 +617,26 @@ namespace granbath
     return radius;
   }
 
+  std::string
+  FokkerPlanckProblem::unknown_description() const
+  {
+    if (unknown == Unknown::density)
+      return "density";
+    if (weight_variance == 1.0 && weight_mean == reference_mean)
+      return "gaussian-ratio";
+    std::ostringstream out;
+    out << std::setprecision(4) << "gaussian-ratio (stage weight: width "
+        << std::sqrt(weight_variance) << " at " << weight_mean[0] << ", "
+        << weight_mean[1] << ")";
+    return out.str();
+  }
+
   double
   FokkerPlanckProblem::weight(const Point<2> &v) const
   {
-    return unknown == Unknown::gaussian_ratio ? gaussian(v, reference_mean, 1.0) : 1.0;
+    return unknown == Unknown::gaussian_ratio
+               ? gaussian(v, weight_mean, weight_variance)
+               : 1.0;
   }
 
   void
@@ -598,12 +703,13 @@ namespace granbath
           for (unsigned int j = 0; j < 2; ++j)
             B[i][j] = diffusion_factor * coefficients.diffusion[q][i][j];
         }
-        // A - B grad ln w, grad ln w = -(v - mean) for the Gaussian weight.
+        // A - B grad ln w, grad ln w = -(v - m_w)/s_w for the Gaussian weight
+        // of mean m_w and variance s_w.
         if (unknown == Unknown::gaussian_ratio)
         {
           Tensor<1, 2> c;
-          c[0] = v[0] - reference_mean[0];
-          c[1] = v[1] - reference_mean[1];
+          c[0] = (v[0] - weight_mean[0]) / weight_variance;
+          c[1] = (v[1] - weight_mean[1]) / weight_variance;
           a += B * c;
         }
         drift_scaled[q]     = a;

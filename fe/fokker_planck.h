@@ -310,6 +310,12 @@ namespace granbath
       return unknown;
     }
 
+    /// The unknown in words: "density", "gaussian-ratio" (the stationary
+    /// Langevin weight) or "gaussian-ratio (stage weight: width 6.5 at 0, 0)"
+    /// (a mesh stage's own Gaussian weight, scaled units).
+    std::string
+    unknown_description() const;
+
   private:
     FokkerPlanckProblem(const FeSettings                    &settings,
                         std::vector<std::unique_ptr<Effect>> effects,
@@ -353,12 +359,16 @@ namespace granbath
     double
     weight(const dealii::Point<2> &v) const;
 
-    const FeSettings                    &scene;
-    kernels::GasState                    gas;
-    kernels::LangevinTheory              theory;
-    ScaledUnits                          scaled;
-    Unknown                              unknown;
-    Vec2                                 reference_mean; ///< scaled
+    const FeSettings       &scene;
+    kernels::GasState       gas;
+    kernels::LangevinTheory theory;
+    ScaledUnits             scaled;
+    Unknown                 unknown;
+    Vec2                    reference_mean; ///< scaled
+    /// The Gaussian weight of the Gaussian-ratio unknown (scaled mean and
+    /// variance): the stationary Langevin Gaussian, or a mesh stage's own.
+    Vec2                                 weight_mean{{0, 0}};
+    double                               weight_variance = 1;
     std::vector<std::unique_ptr<Effect>> effects;
     std::vector<std::string>             names;
     EffectProperties                     combined;

@@ -81,7 +81,10 @@ namespace granbath
     bool progress = false;
     /// Bytes the problem may need (fe/resources.h), 0: unchecked; the tasks
     /// set it from Resources/Memory budget, with where it came from.
-    double               memory_budget = 0;
+    double memory_budget = 0;
+    /// The degree an error estimate's second solve will take on the same
+    /// mesh (0: no estimate): the memory guard checks it before the run.
+    unsigned int         estimate_degree = 0;
     std::string          memory_budget_origin;
     TimeSteppingSettings time;
     /// The parsed handler (effects read their own subsections from it); null

@@ -190,10 +190,8 @@ namespace granbath::tasks
                 << "  mesh: " << problem.n_cells() << " cells, Q" << scene.degree
                 << ", " << problem.n_dofs()
                 << " dofs, |v| <= " << problem.domain_half_width()
-                << " thermal speeds, unknown "
-                << (problem.unknown_kind() == Unknown::density ? "density"
-                                                               : "gaussian-ratio")
-                << ", " << problem.n_matrix_entries() << " matrix entries, assembly "
+                << " thermal speeds, unknown " << problem.unknown_description() << ", "
+                << problem.n_matrix_entries() << " matrix entries, assembly "
                 << problem.assembly_time_s() << " s\n";
     }
 
@@ -953,6 +951,11 @@ namespace granbath::tasks
       {
         const Stopwatch level_watch;
         record.set_checkpoint_context({{"accuracy_level", level}});
+        const bool will_estimate =
+            accuracy.estimate == "on" || targeted ||
+            (accuracy.estimate == "auto" &&
+             !scene_effect_properties(*fe_scene).has_jump_kernel);
+        fe_scene->estimate_degree = will_estimate ? fe_scene->degree + 1 : 0;
         if (staged)
         {
           if (level == 0)
@@ -977,9 +980,7 @@ namespace granbath::tasks
           record.add_file("timeseries.csv", outcome.timeseries);
           record.finish_interrupted(evolve_state(outcome));
         }
-        const bool estimated =
-            accuracy.estimate == "on" || targeted ||
-            (accuracy.estimate == "auto" && !problem->properties().has_jump_kernel);
+        const bool estimated = will_estimate;
         // A staged run's second runs replay its stage meshes.
         if (estimated && staged)
           estimate = std::make_unique<ErrorEstimate>(

@@ -145,18 +145,14 @@ def matrix():
                      ("T_b1e3", physics(T_b=1e3))]]
     # Starts far from equilibrium (the exact OU transient is known, L1_exact).
     g["langevin_evolve"] = [
+        # On stage meshes with their own Gaussian weights (docs/stability.md,
+        # "Positivity far from the stationary state"): min P / max P was
+        # -3.8e-8 (hot) and -1.2e-7 (offset) on the density unknown.
         Case("langevin_evolve_hot", "evolve",
-             {**effects("langevin"), **evolve(3, T=50)}, exact="langevin-transient",
-             known="positivity: on stage meshes (Mesh/Adapt in time = auto) it "
-                   "finishes in 32 s, L2 error to the exact transient 1e-4, but min P = "
-                   "-3.8e-8 max P at the end (-8e-7 just after a stage transfer); the "
-                   "static mesh gave no answer in 300 s (issue 11, docs/stability.md)"),
+             {**effects("langevin"), **evolve(3, T=50)}, exact="langevin-transient"),
         Case("langevin_evolve_offset30", "evolve",
              {**effects("langevin"), **evolve(3, T=0.46, mean="2.03, 0")},
-             exact="langevin-transient",
-             known="positivity: on stage meshes it finishes in 29 s (static: 90 s) "
-                   "but min P = -1.2e-7 max P at the end (static: -3e-7): the density "
-                   "unknown's tails and the stage transfers (issue 11, docs/stability.md)"),
+             exact="langevin-transient"),
         Case("langevin_evolve_discontinuous", "evolve",
              {**effects("langevin"),
               **evolve(2, type="function",
@@ -166,11 +162,10 @@ def matrix():
                    "is open (issue 11)"),
         Case("langevin_evolve_1e4_relaxation_times", "evolve",
              {**effects("langevin"), **physics(M=1), **evolve(1e4, T=0.5)}, timeout=900),
+        # The static mesh's own Gaussian weight (was -4.2e-8 on the density).
         Case("langevin_evolve_M1e8", "evolve", {**effects("langevin"), **physics(M=1e8),
                                                 **evolve(2, T=0.6)},
-             exact="langevin-transient",
-             known="min P = -4.2e-8 max P: the density unknown's graded cells "
-                   "(issue 11, docs/stability.md)"),
+             exact="langevin-transient"),
     ]
     # Exact-coefficient KM-2: no exact state, but conservation, positivity,
     # and the energy balance (docs/physics.md) at the edges.
