@@ -625,7 +625,7 @@ namespace granbath
     if (weight_variance == 1.0 && weight_mean == reference_mean)
       return "gaussian-ratio";
     std::ostringstream out;
-    out << std::setprecision(4) << "gaussian-ratio (stage weight: width "
+    out << std::setprecision(4) << "gaussian-ratio (own weight: width "
         << std::sqrt(weight_variance) << " at " << weight_mean[0] << ", "
         << weight_mean[1] << ")";
     return out.str();

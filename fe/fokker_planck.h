@@ -311,8 +311,8 @@ namespace granbath
     }
 
     /// The unknown in words: "density", "gaussian-ratio" (the stationary
-    /// Langevin weight) or "gaussian-ratio (stage weight: width 6.5 at 0, 0)"
-    /// (a mesh stage's own Gaussian weight, scaled units).
+    /// Langevin weight) or "gaussian-ratio (own weight: width 6.5 at 0, 0)"
+    /// (the run's or a mesh stage's own Gaussian weight, scaled units).
     std::string
     unknown_description() const;
 

@@ -28,11 +28,17 @@ Usage:
   stability.py GRANBATH matrix GROUP     one group of the extremes matrix
   stability.py GRANBATH fuzz-valid N SEED
   stability.py GRANBATH fuzz-invalid N SEED
-  stability.py GRANBATH long [N]         every matrix group and N (default
+  stability.py GRANBATH long [N [KINDS]] every matrix group and N (default
                                          2000) fuzz scenes of each kind; prints
-                                         the counts for docs/stability.md
+                                         the counts for docs/stability.md.
+                                         KINDS (comma-separated, e.g.
+                                         langevin-stationary,monte-carlo) keeps
+                                         only those valid kinds of the same N
+                                         draws (the scenes do not change)
+Environment: STABILITY_JOBS=2 runs two scenes at a time.
   stability.py GRANBATH list             the matrix groups and their cases
 """
+import concurrent.futures
 import json
 import math
 import os
@@ -369,20 +375,26 @@ def run_case(granbath, case, work):
 
 
 def run_cases(granbath, cases, quiet=False):
+    """Runs the cases, STABILITY_JOBS (default 1) at a time; the cases have
+    distinct names, so their scenes and outputs do not collide."""
     work = tempfile.mkdtemp(prefix="granbath-stability-")
     counts = {"ok": 0, "error": 0, "fail": 0}
+    jobs = int(os.environ.get("STABILITY_JOBS", "1"))
     try:
-        for case in cases:
-            outcome, problems, seconds = run_case(granbath, case, work)
-            counts[outcome] += 1
-            if not quiet or outcome == "fail":
-                print(f"{outcome:5s} {seconds:6.1f} s  {case.name}")
-                for p in problems:
-                    print(f"        {p}")
-                if outcome == "fail":
-                    print("        scene:\n" + "".join("          " + l + "\n"
-                                                    for l in case.text().splitlines()))
-            sys.stdout.flush()
+        with concurrent.futures.ThreadPoolExecutor(max_workers=jobs) as pool:
+            futures = {pool.submit(run_case, granbath, case, work): case for case in cases}
+            for future in concurrent.futures.as_completed(futures):
+                case = futures[future]
+                outcome, problems, seconds = future.result()
+                counts[outcome] += 1
+                if not quiet or outcome == "fail":
+                    print(f"{outcome:5s} {seconds:6.1f} s  {case.name}")
+                    for p in problems:
+                        print(f"        {p}")
+                    if outcome == "fail":
+                        print("        scene:\n" + "".join("          " + l + "\n"
+                                                        for l in case.text().splitlines()))
+                sys.stdout.flush()
     finally:
         shutil.rmtree(work, ignore_errors=True)
     print(f"{len(cases)} scenes: {counts['ok']} finished with the invariants, "
@@ -523,6 +535,7 @@ def main():
         counts = run_cases(granbath, [make(rng, k) for k in range(n)])
     elif mode == "long":
         n = int(sys.argv[3]) if len(sys.argv) > 3 else 2000
+        kinds = sys.argv[4].split(",") if len(sys.argv) > 4 else None
         total = {"ok": 0, "error": 0, "fail": 0}
         known = [c for cases in groups.values() for c in cases if c.known]
         for name, cases in groups.items():
@@ -533,7 +546,11 @@ def main():
         heavy_valid = lambda rng, i: fuzz_valid(rng, i, heavy=True)
         for make, seed in ((heavy_valid, 20261215), (fuzz_invalid, 20261216)):
             rng = random.Random(seed)
-            for k, v in run_cases(granbath, [make(rng, i) for i in range(n)], quiet=True).items():
+            drawn = [make(rng, i) for i in range(n)]
+            if make is heavy_valid and kinds is not None:
+                drawn = [c for c in drawn if c.name.split("_", 3)[3] in kinds]
+                print(f"valid kinds kept: {', '.join(kinds)} ({len(drawn)} of {n} draws)")
+            for k, v in run_cases(granbath, drawn, quiet=True).items():
                 total[k] += v
         print(f"long sweep: {sum(total.values())} scenes tried, {total['ok']} passed, "
               f"{total['error']} clear errors, {total['fail']} anything else")
