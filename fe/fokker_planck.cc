@@ -258,7 +258,7 @@ namespace granbath
   }
 
   std::vector<std::array<double, 3>>
-  FokkerPlanckProblem::covered_distributions() const
+  FokkerPlanckProblem::covered_states() const
   {
     if (design)
       return design->covered;
@@ -268,6 +268,15 @@ namespace granbath
       covered.push_back({{scene.initial.mean[0] / scaled.velocity,
                           scene.initial.mean[1] / scaled.velocity,
                           std::sqrt(scene.initial.temperature / scaled.T_ref)}});
+    return covered;
+  }
+
+  std::vector<std::array<double, 3>>
+  FokkerPlanckProblem::covered_distributions() const
+  {
+    auto covered = covered_states();
+    if (design)
+      return covered;
     for (const auto &g : combined.covered)
       covered.push_back({{g.mean[0] / scaled.velocity,
                           g.mean[1] / scaled.velocity,
@@ -470,16 +479,9 @@ namespace granbath
         // they undershoot (docs/stability.md, "Positivity far from the
         // stationary state").
         // The states of P itself (not the effects' covered distributions,
-        // such as a gas the mesh must reach).
-        std::vector<std::array<double, 3>> covered;
-        if (design)
-          covered = design->covered;
-        else if (scene.initial.type == "gaussian")
-          covered = {{{reference_mean[0], reference_mean[1], 1.0}},
-                     {{scene.initial.mean[0] / scaled.velocity,
-                       scene.initial.mean[1] / scaled.velocity,
-                       std::sqrt(scene.initial.temperature / scaled.T_ref)}}};
-        if (!covered.empty())
+        // such as a gas the mesh must reach); a function start is not one.
+        const auto covered = covered_states();
+        if (design || scene.initial.type == "gaussian")
         {
           Vec2   lo{{1e300, 1e300}}, hi{{-1e300, -1e300}};
           double widest = 0;

@@ -331,9 +331,13 @@ namespace granbath
     /// exceeds the scene's budget.
     void
     check_memory(const std::array<meshes::AxisLayout, 2> &axes);
-    /// Scaled (mean_x, mean_y, thermal speed) of every distribution the
-    /// automatic mesh must cover: the stationary reference, the initial
-    /// Gaussian of a run that starts from it, and the effects' own.
+    /// Scaled (mean_x, mean_y, thermal speed) of the states of P the mesh
+    /// covers: the stationary reference and the initial Gaussian of a run
+    /// that starts from it, or a mesh design's.
+    std::vector<std::array<double, 3>>
+    covered_states() const;
+    /// Every distribution the automatic mesh must cover: covered_states()
+    /// and the effects' own (those of a mesh design are the design's).
     std::vector<std::array<double, 3>>
     covered_distributions() const;
     std::function<double(const dealii::Point<2> &)>

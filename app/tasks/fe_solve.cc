@@ -980,12 +980,11 @@ namespace granbath::tasks
           record.add_file("timeseries.csv", outcome.timeseries);
           record.finish_interrupted(evolve_state(outcome));
         }
-        const bool estimated = will_estimate;
         // A staged run's second runs replay its stage meshes.
-        if (estimated && staged)
+        if (will_estimate && staged)
           estimate = std::make_unique<ErrorEstimate>(
               estimate_staged_errors(*fe_scene, evolution, outcome.last, times));
-        else if (estimated)
+        else if (will_estimate)
           estimate =
               std::make_unique<ErrorEstimate>(estimate_errors(*fe_scene,
                                                               *problem,

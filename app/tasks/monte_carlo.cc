@@ -110,10 +110,9 @@ namespace granbath::tasks
           << per_walker
           << " collisions per walker: here M/Gamma is shorter than the mean "
           << "time between collisions (" << 1 / result.collision_rate.value
-          << "), so the walkers may still remember their start; raise Monte "
-             "Carlo/Burn-in "
-             "relaxation times until the burn-in holds as many collisions as it has "
-             "relaxation times";
+          << "), so the walkers may still remember their start; raise "
+             "Monte Carlo/Burn-in relaxation times until the burn-in holds as "
+             "many collisions as it has relaxation times";
         record.warn(w.str());
       }
       if (options.distributed)
