@@ -538,11 +538,12 @@ namespace granbath
             "Preconditioner of the GMRES stage solves: ILU(0) or a sparse "
             "direct (UMFPACK) factorisation of M - gamma K, or (near-field) "
             "the direct factorisation of its entries on the mesh's neighbour "
-            "pattern only. 'auto': ILU for the Ornstein-Uhlenbeck models "
-            "(2.5x faster there), near-field for a jump kernel (boltzmann: "
+            "pattern only. 'auto': near-field for a jump kernel (boltzmann: "
             "its pattern reaches every cell within the kernel's reach), "
-            "direct otherwise (ILU stalls on the tail-sized Kramers-Moyal "
-            "meshes).");
+            "direct otherwise (its solves, the LU's two sweeps without "
+            "iterative refinement, are 2.4-3.6x faster than ILU-GMRES on the "
+            "Ornstein-Uhlenbeck bench, and ILU stalls on the tail-sized "
+            "Kramers-Moyal meshes; docs/benchmarks.md, 'Stage solves').");
       }
       prm.leave_subsection();
     }

@@ -8,6 +8,10 @@
 //      finite-difference FP solver: an offset hot Gaussian (T = 1, V = (0.1,
 //      0.05)) evolved for one relaxation time, error = L2 distance to the exact
 //      solution. (The reference: fplanck-style FD reaches 1e-4 in about 2 s.)
+// (b) and (c) run each resolution twice in the same process, with the stage
+// solves' default (the direct factorisation) and with ILU(0)-GMRES, the
+// default until 2026-12-18; the last column is the ILU run's wall time over
+// the default's (docs/benchmarks.md, "Stage solves").
 // Prints a markdown table. Not a test: run it by hand (docs/benchmarks.md).
 #include <fe/fokker_planck.h>
 #include <fe/time_integrator.h>
@@ -54,17 +58,25 @@ end
 )";
   }
 
-  void
-  evolve_row(const char *label, const std::string &text, const double t_end)
+  /// Wall seconds of one evolution; prints its row (\p baseline_wall > 0:
+  /// with the ratio baseline_wall / this run's).
+  double
+  evolve_row(const char        *label,
+             const std::string &text,
+             const double       t_end,
+             const std::string &preconditioner,
+             const double       baseline_wall = 0)
   {
-    auto                f = granbath::testing::make_scene(text);
-    const Stopwatch     stopwatch;
-    FokkerPlanckProblem problem(f.scene);
-    auto                h = problem.initial_condition();
-    Diagnostics         last{};
-    const auto          stats = integrate_linear_system(problem.mass_matrix(),
+    auto                 f = granbath::testing::make_scene(text);
+    const Stopwatch      stopwatch;
+    FokkerPlanckProblem  problem(f.scene);
+    auto                 h = problem.initial_condition();
+    Diagnostics          last{};
+    TimeSteppingSettings time = f.scene.time;
+    time.preconditioner       = preconditioner;
+    const auto        stats   = integrate_linear_system(problem.mass_matrix(),
                                                problem.discrete_operator(),
-                                               problem.time_settings(f.scene.time),
+                                               problem.time_settings(time),
                                                problem.dof_weights(),
                                                0.0,
                                                {t_end},
@@ -73,20 +85,34 @@ end
                                                    const dealii::Vector<double> &y,
                                                    const TimeIntegrationStatistics &)
                                                { last = problem.diagnostics(y, t); });
-    const double        wall  = stopwatch.seconds();
-    std::printf("| %s | Q%u | %g | %s | %u | %s | %ld | %.2e | %.2e | %.2f |\n",
-                label,
-                f.scene.degree,
-                f.scene.mesh.cells_per_thermal_speed,
-                f.scene.mesh.core_half_width > 0
-                    ? std::to_string(int(f.scene.mesh.core_half_width)).c_str()
-                    : "auto",
-                problem.n_dofs(),
-                problem.unknown_kind() == Unknown::density ? "density" : "ratio",
-                stats.n_steps,
-                last.L2_exact,
-                last.L2_exact_relative,
-                wall);
+    const double      wall    = stopwatch.seconds();
+    const std::string ratio =
+        baseline_wall > 0 ? std::to_string(baseline_wall / wall).substr(0, 4) + "x"
+                          : "";
+    std::printf(
+        "| %s | Q%u | %g | %s | %u | %s | %s | %ld | %.2e | %.2e | %.2f | %s |\n",
+        label,
+        f.scene.degree,
+        f.scene.mesh.cells_per_thermal_speed,
+        f.scene.mesh.core_half_width > 0
+            ? std::to_string(int(f.scene.mesh.core_half_width)).c_str()
+            : "auto",
+        problem.n_dofs(),
+        problem.unknown_kind() == Unknown::density ? "density" : "ratio",
+        problem.time_settings(time).preconditioner.c_str(),
+        stats.n_steps,
+        last.L2_exact,
+        last.L2_exact_relative,
+        wall,
+        ratio.c_str());
+    return wall;
+  }
+
+  void
+  evolve_rows(const char *label, const std::string &text, const double t_end)
+  {
+    const double ilu = evolve_row(label, text, t_end, "ilu");
+    evolve_row(label, text, t_end, "auto", ilu);
   }
 } // namespace
 
@@ -117,24 +143,25 @@ main()
               "start, 1 relaxation time\n\n");
   std::printf(
       "| case | degree | cells per thermal speed | core half width | dofs | unknown "
-      "| steps | L2 error | relative L2 | wall s |\n"
-      "|---|---|---|---|---|---|---|---|---|---|\n");
+      "| stage solves | steps | L2 error | relative L2 | wall s | ILU / default |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   struct Resolution
   {
     unsigned int degree;
     double       cells, core;
   };
   for (const auto &r : {Resolution{3, 1, 0}, Resolution{4, 1, 0}, Resolution{5, 1, 6}})
-    evolve_row("(b) T0 = T_b, t = 10",
-               scene_text("evolve", r.degree, r.cells, "  set Temperature = 1", r.core),
-               10.0);
+    evolve_rows(
+        "(b) T0 = T_b, t = 10",
+        scene_text("evolve", r.degree, r.cells, "  set Temperature = 1", r.core),
+        10.0);
   for (const auto &r : {Resolution{3, 1, 0}, Resolution{4, 1, 5}, Resolution{5, 1, 5}})
-    evolve_row("(c) hot offset, t = 1",
-               scene_text("evolve",
-                          r.degree,
-                          r.cells,
-                          "  set Temperature = 1\n  set Mean velocity = 0.1, 0.05",
-                          r.core),
-               1.0);
+    evolve_rows("(c) hot offset, t = 1",
+                scene_text("evolve",
+                           r.degree,
+                           r.cells,
+                           "  set Temperature = 1\n  set Mean velocity = 0.1, 0.05",
+                           r.core),
+                1.0);
   return 0;
 }

@@ -183,7 +183,11 @@ namespace granbath
       total.n_linear_solves += s.n_linear_solves;
       total.n_factorizations += s.n_factorizations;
       total.n_krylov_iterations += s.n_krylov_iterations;
+      total.n_mass_solves += s.n_mass_solves;
       total.wall_time_s += s.wall_time_s;
+      total.factorization_time_s += s.factorization_time_s;
+      total.linear_solve_time_s += s.linear_solve_time_s;
+      total.mass_solve_time_s += s.mass_solve_time_s;
     }
   } // namespace
 

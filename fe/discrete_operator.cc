@@ -103,9 +103,11 @@ namespace granbath
 
   void
   DirectSolver::initialize(const dealii::SparseMatrix<double> &sparse,
-                           const LowRank                      &low_rank)
+                           const LowRank                      &low_rank,
+                           const SparseLU::Refinement          refinement,
+                           const bool                          reuse_analysis)
   {
-    factorization.initialize(sparse);
+    factorization.initialize(sparse, refinement, reuse_analysis);
     remainder = low_rank;
     Z.clear();
     if (remainder.empty())

@@ -13,9 +13,10 @@
 
 #include <deal.II/lac/full_matrix.h>
 #include <deal.II/lac/linear_operator.h>
-#include <deal.II/lac/sparse_direct.h>
 #include <deal.II/lac/sparse_matrix.h>
 #include <deal.II/lac/vector.h>
+
+#include <fe/sparse_lu.h>
 
 #include <vector>
 
@@ -132,9 +133,13 @@ namespace granbath
   class DirectSolver
   {
   public:
+    /// \p refinement and \p reuse_analysis: see SparseLU (the defaults are
+    /// deal.II's SparseDirectUMFPACK, bitwise).
     void
     initialize(const dealii::SparseMatrix<double> &sparse,
-               const LowRank                      &low_rank = {});
+               const LowRank                      &low_rank = {},
+               SparseLU::Refinement refinement = SparseLU::Refinement::umfpack_default,
+               bool                 reuse_analysis = false);
     /// x = (S + U V^T)^{-1} b.
     void
     vmult(dealii::Vector<double> &x, const dealii::Vector<double> &b) const;
@@ -146,7 +151,7 @@ namespace granbath
     void
     correct(dealii::Vector<double> &y) const;
 
-    dealii::SparseDirectUMFPACK         factorization;
+    SparseLU                            factorization;
     LowRank                             remainder;
     std::vector<dealii::Vector<double>> Z;
     dealii::FullMatrix<double>          capacitance_inverse;

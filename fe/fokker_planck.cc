@@ -251,9 +251,12 @@ namespace granbath
   {
     TimeSteppingSettings resolved = time;
     if (resolved.preconditioner == "auto")
-      resolved.preconditioner = combined.has_jump_kernel      ? "near-field"
-                                : combined.ornstein_uhlenbeck ? "ilu"
-                                                              : "direct";
+      // The exact factorisation of M - gamma K, whose solves (two sweeps of
+      // its LU, no refinement) cost less than ILU(0)-GMRES's ~8 iterations:
+      // 2.4-3.6x faster on the foundation bench, and ILU(0) stalls on
+      // graded Kramers-Moyal far fields (docs/benchmarks.md, "Stage
+      // solves"). A jump kernel factorises its near field.
+      resolved.preconditioner = combined.has_jump_kernel ? "near-field" : "direct";
     return resolved;
   }
 

@@ -2,7 +2,6 @@
 
 #include <deal.II/lac/solver_control.h>
 #include <deal.II/lac/solver_gmres.h>
-#include <deal.II/lac/sparse_direct.h>
 #include <deal.II/lac/sparse_ilu.h>
 #include <deal.II/sundials/arkode.h>
 #include <deal.II/sundials/n_vector.h>
@@ -54,8 +53,10 @@ namespace granbath
       {
         if (factorized_gamma > 0 && std::abs(gamma / factorized_gamma - 1.0) <= 0.2)
           return;
+        const Stopwatch watch;
         factorize(gamma);
         ++stats.n_factorizations;
+        stats.factorization_time_s += watch.seconds();
       }
 
       /// The factorisation an earlier run had at \p gamma, re-created (not
@@ -92,7 +93,10 @@ namespace granbath
         if (use_ilu)
           ilu.initialize(shifted);
         else
-          solver.initialize(shifted, op.low_rank().scaled(-gamma));
+          // The factorisation preconditions GMRES, which checks the residual:
+          // no iterative refinement; every stage matrix is on one pattern.
+          solver.initialize(
+              shifted, op.low_rank().scaled(-gamma), SparseLU::Refinement::none, true);
         factorized_gamma = gamma;
       }
 
@@ -171,7 +175,9 @@ namespace granbath
     ode.get_local_tolerances = [&]() -> Vector<double> &
     { return absolute_tolerances; };
 
-    dealii::SparseDirectUMFPACK mass_solver;
+    // The mass matrix is well conditioned: the two sweeps of its LU alone
+    // leave a relative residual of ~4e-16 (refinement would cost 4x).
+    SparseLU mass_solver;
     // The mass matrix is local: on a jump kernel's wide pattern factorise
     // only its entries on the neighbour pattern (the others are zero).
     SparseMatrix<double> near_mass;
@@ -180,7 +186,7 @@ namespace granbath
     // Products with M too: on the wide pattern each would cost a pass over
     // as many (zero) entries as K has.
     const SparseMatrix<double> &M_local = op.near_field() != nullptr ? near_mass : mass;
-    mass_solver.initialize(M_local);
+    mass_solver.initialize(M_local, SparseLU::Refinement::none);
     ShiftedFactorization shifted(settings.preconditioner == "near-field" ? M_local
                                                                          : mass,
                                  op,
@@ -205,7 +211,10 @@ namespace granbath
                          const Vector<double> &b,
                          double)
     {
+      const Stopwatch watch;
       mass_solver.vmult(x, b);
+      ++stats.n_mass_solves;
+      stats.mass_solve_time_s += watch.seconds();
       return 0;
     };
 
@@ -218,6 +227,23 @@ namespace granbath
       ++stats.n_rhs_evaluations;
       return 0;
     };
+    // Column sums of K vanish (zero-flux boundary), so 1^T (M - gamma K)
+    // = 1^T M = c^T: the exact solution has c^T x = 1^T b. Restore that
+    // identity, which the Krylov tolerance would only meet to 1e-10, with a
+    // correction along the constant vector; the discrete mass then stays
+    // at round-off however loose the linear solve.
+    const auto restore_mass = [&](const Vector<double> &b, Vector<double> &x)
+    {
+      const double defect = b.mean_value() * b.size() - (column_sums * x);
+      x.add(defect / column_sum_total, ones);
+    };
+    // With a factorisation of M - gamma0 K (direct; near-field: of its near
+    // field) its answer is the first guess. When gamma0 is ARKODE's gamma
+    // and the factorisation exact (direct), one residual check then takes
+    // the place of GMRES's two applications of it (docs/benchmarks.md,
+    // "Stage solves").
+    const bool     direct_first = settings.preconditioner != "ilu";
+    Vector<double> residual(y.size());
     if (implicit)
     {
       ode.implicit_function = [&](double, const Vector<double> &v, Vector<double> &f)
@@ -265,14 +291,34 @@ namespace granbath
         if (interrupt_requested())
           return -1;
         ++stats.n_linear_solves;
+        const Stopwatch watch;
+        // The factorisations' own time is counted apart (ensure()).
+        const double factorization_before = stats.factorization_time_s;
+        const auto   count_time           = [&]()
+        {
+          stats.linear_solve_time_s +=
+              watch.seconds() - (stats.factorization_time_s - factorization_before);
+        };
         x                   = 0;
         const double norm_b = b.l2_norm();
         if (norm_b == 0.0)
           return 0;
-        dealii::SolverControl               control(200, 1e-10 * norm_b, false, false);
-        dealii::SolverGMRES<Vector<double>> gmres(control);
         AsMatrix<dealii::SUNDIALS::SundialsOperator<Vector<double>>>       A_wrap{A};
         AsMatrix<dealii::SUNDIALS::SundialsPreconditioner<Vector<double>>> P_wrap{P};
+        if (direct_first)
+        {
+          P_wrap.vmult(x, b);
+          A_wrap.vmult(residual, x);
+          residual.sadd(-1.0, 1.0, b);
+          if (residual.l2_norm() <= 1e-10 * norm_b)
+          {
+            restore_mass(b, x);
+            count_time();
+            return 0;
+          }
+        }
+        dealii::SolverControl               control(200, 1e-10 * norm_b, false, false);
+        dealii::SolverGMRES<Vector<double>> gmres(control);
         try
         {
           gmres.solve(A_wrap, x, b, P_wrap);
@@ -280,16 +326,12 @@ namespace granbath
         catch (const dealii::SolverControl::NoConvergence &)
         {
           stats.n_krylov_iterations += control.last_step();
+          count_time();
           return 1; // recoverable: ARKODE retries with a smaller step
         }
         stats.n_krylov_iterations += control.last_step();
-        // Column sums of K vanish (zero-flux boundary), so 1^T (M - gamma K)
-        // = 1^T M = c^T: the exact solution has c^T x = 1^T b. Restore that
-        // identity, which the Krylov tolerance would only meet to 1e-10, with a
-        // correction along the constant vector; the discrete mass then stays
-        // at round-off however loose the linear solve.
-        const double defect = b.mean_value() * b.size() - (column_sums * x);
-        x.add(defect / column_sum_total, ones);
+        restore_mass(b, x);
+        count_time();
         return 0;
       };
     }

@@ -7,13 +7,18 @@
 // Implicit (DIRK): ARKODE is told the right-hand side is linear and time
 // independent, so each stage is one linear solve with A = M - gamma K. We solve
 // it with GMRES (relative residual 1e-10; products with the whole K, gain part
-// included) preconditioned by ILU(0) of M - gamma0 S (S the sparse part of K)
-// or by the exact direct solve of M - gamma0 K (UMFPACK of M - gamma0 S plus
-// Woodbury for the low-rank gain part, fe/discrete_operator.h), rebuilt only
-// when gamma drifts by more than 20%. Measured on the M = 100 hot-start scene, ILU
-// needs ~8 iterations per stage and is 2.5x faster than the direct
-// factorisation (1 iteration, but each UMFPACK solve costs more); on the
-// tail-sized Kramers-Moyal meshes ILU stalls, so "auto" picks direct there.
+// included) preconditioned by the exact direct solve of M - gamma0 K (UMFPACK
+// of M - gamma0 S plus Woodbury for the low-rank gain part,
+// fe/discrete_operator.h; S the sparse part of K) or by ILU(0) of
+// M - gamma0 S, rebuilt only when gamma drifts by more than 20%. The direct
+// factorisation's answer is tried first: when gamma0 is ARKODE's gamma, one
+// residual check accepts it and GMRES is not entered. Its solves are the LU's
+// two triangular sweeps without UMFPACK's iterative refinement (4.4x cheaper,
+// fe/sparse_lu.h), and every stage matrix reuses the first one's symbolic
+// analysis. "auto" picks direct: 2.4-3.6x faster than ILU-GMRES (~8
+// iterations per stage) on the Ornstein-Uhlenbeck foundation bench, and ILU
+// stalls on the tail-sized Kramers-Moyal meshes (docs/benchmarks.md, "Stage
+// solves").
 // A jump kernel (boltzmann) couples every cell within its reach (at M = 2 all
 // of them): "auto" then factorises only the near field, the entries of
 // M - gamma K on the mesh's neighbour pattern plus the low-rank part, and the
@@ -50,7 +55,13 @@ namespace granbath
     long   n_linear_solves     = 0;
     long   n_factorizations    = 0;
     long   n_krylov_iterations = 0;
+    long   n_mass_solves       = 0;
     double wall_time_s         = 0;
+    /// Where the wall time went: stage factorisations, stage solves (the
+    /// Krylov solves with their preconditioner), mass-matrix solves.
+    double factorization_time_s = 0;
+    double linear_solve_time_s  = 0;
+    double mass_solve_time_s    = 0;
     /// The step ARKODE would try next (the next segment starts with it).
     double next_step = 0;
     /// The gamma of the stage factorisation in use (-1: none yet).

@@ -129,7 +129,11 @@ namespace granbath::tasks
               {"linear_solves", s.n_linear_solves},
               {"factorizations", s.n_factorizations},
               {"krylov_iterations", s.n_krylov_iterations},
+              {"mass_solves", s.n_mass_solves},
               {"wall_time_s", s.wall_time_s},
+              {"factorization_time_s", s.factorization_time_s},
+              {"linear_solve_time_s", s.linear_solve_time_s},
+              {"mass_solve_time_s", s.mass_solve_time_s},
               {"next_step", s.next_step},
               {"factorized_gamma", s.factorized_gamma}};
     }
@@ -138,14 +142,18 @@ namespace granbath::tasks
     statistics_from_json(const nlohmann::json &j)
     {
       TimeIntegrationStatistics s;
-      s.n_steps             = j.at("steps");
-      s.n_rhs_evaluations   = j.at("rhs_evaluations");
-      s.n_linear_solves     = j.at("linear_solves");
-      s.n_factorizations    = j.at("factorizations");
-      s.n_krylov_iterations = j.at("krylov_iterations");
-      s.wall_time_s         = j.at("wall_time_s");
-      s.next_step           = j.at("next_step");
-      s.factorized_gamma    = j.at("factorized_gamma");
+      s.n_steps              = j.at("steps");
+      s.n_rhs_evaluations    = j.at("rhs_evaluations");
+      s.n_linear_solves      = j.at("linear_solves");
+      s.n_factorizations     = j.at("factorizations");
+      s.n_krylov_iterations  = j.at("krylov_iterations");
+      s.wall_time_s          = j.at("wall_time_s");
+      s.n_mass_solves        = j.value("mass_solves", 0L);
+      s.factorization_time_s = j.value("factorization_time_s", 0.0);
+      s.linear_solve_time_s  = j.value("linear_solve_time_s", 0.0);
+      s.mass_solve_time_s    = j.value("mass_solve_time_s", 0.0);
+      s.next_step            = j.at("next_step");
+      s.factorized_gamma     = j.at("factorized_gamma");
       return s;
     }
 
@@ -629,17 +637,22 @@ namespace granbath::tasks
       summary["boundary_probability"]         = last.boundary_probability;
       summary["boundary_fourth_moment_share"] = last.boundary_fourth_moment_share;
       const auto &stats                       = outcome.stats;
-      summary["time_integration"]             = {{"method", time.method},
-                                                 {"order", time.order},
-                                                 {"preconditioner", time.preconditioner},
-                                                 {"steps", stats.n_steps},
-                                                 {"rhs_evaluations", stats.n_rhs_evaluations},
-                                                 {"linear_solves", stats.n_linear_solves},
-                                                 {"factorizations", stats.n_factorizations},
-                                                 {"krylov_iterations", stats.n_krylov_iterations},
-                                                 {"wall_time_s", stats.wall_time_s}};
-      summary["units"]                        = {
-                                 {"velocity", units.velocity}, {"time", units.time}, {"T_ref", units.T_ref}};
+      summary["time_integration"]             = {
+                      {"method", time.method},
+                      {"order", time.order},
+                      {"preconditioner", time.preconditioner},
+                      {"steps", stats.n_steps},
+                      {"rhs_evaluations", stats.n_rhs_evaluations},
+                      {"linear_solves", stats.n_linear_solves},
+                      {"factorizations", stats.n_factorizations},
+                      {"krylov_iterations", stats.n_krylov_iterations},
+                      {"mass_solves", stats.n_mass_solves},
+                      {"wall_time_s", stats.wall_time_s},
+                      {"factorization_time_s", stats.factorization_time_s},
+                      {"linear_solve_time_s", stats.linear_solve_time_s},
+                      {"mass_solve_time_s", stats.mass_solve_time_s}};
+      summary["units"] = {
+          {"velocity", units.velocity}, {"time", units.time}, {"T_ref", units.T_ref}};
       summary["snapshots"] = outcome.snapshots;
     }
 
