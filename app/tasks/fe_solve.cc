@@ -121,8 +121,10 @@ namespace granbath::tasks
       nlohmann::json staged;
     };
 
+    /// The integration's work: counts and where its time went (summary.json's
+    /// time_integration block and the checkpoint share these keys).
     nlohmann::json
-    statistics_json(const TimeIntegrationStatistics &s)
+    work_json(const TimeIntegrationStatistics &s)
     {
       return {{"steps", s.n_steps},
               {"rhs_evaluations", s.n_rhs_evaluations},
@@ -133,9 +135,17 @@ namespace granbath::tasks
               {"wall_time_s", s.wall_time_s},
               {"factorization_time_s", s.factorization_time_s},
               {"linear_solve_time_s", s.linear_solve_time_s},
-              {"mass_solve_time_s", s.mass_solve_time_s},
-              {"next_step", s.next_step},
-              {"factorized_gamma", s.factorized_gamma}};
+              {"mass_solve_time_s", s.mass_solve_time_s}};
+    }
+
+    /// The work plus the state a continued integration starts from.
+    nlohmann::json
+    statistics_json(const TimeIntegrationStatistics &s)
+    {
+      nlohmann::json j      = work_json(s);
+      j["next_step"]        = s.next_step;
+      j["factorized_gamma"] = s.factorized_gamma;
+      return j;
     }
 
     TimeIntegrationStatistics
@@ -636,23 +646,13 @@ namespace granbath::tasks
       summary["stationary_solve_time_s"]      = outcome.solve_seconds;
       summary["boundary_probability"]         = last.boundary_probability;
       summary["boundary_fourth_moment_share"] = last.boundary_fourth_moment_share;
-      const auto &stats                       = outcome.stats;
-      summary["time_integration"]             = {
-                      {"method", time.method},
-                      {"order", time.order},
-                      {"preconditioner", time.preconditioner},
-                      {"steps", stats.n_steps},
-                      {"rhs_evaluations", stats.n_rhs_evaluations},
-                      {"linear_solves", stats.n_linear_solves},
-                      {"factorizations", stats.n_factorizations},
-                      {"krylov_iterations", stats.n_krylov_iterations},
-                      {"mass_solves", stats.n_mass_solves},
-                      {"wall_time_s", stats.wall_time_s},
-                      {"factorization_time_s", stats.factorization_time_s},
-                      {"linear_solve_time_s", stats.linear_solve_time_s},
-                      {"mass_solve_time_s", stats.mass_solve_time_s}};
-      summary["units"] = {
-          {"velocity", units.velocity}, {"time", units.time}, {"T_ref", units.T_ref}};
+      nlohmann::json work                     = work_json(outcome.stats);
+      work["method"]                          = time.method;
+      work["order"]                           = time.order;
+      work["preconditioner"]                  = time.preconditioner;
+      summary["time_integration"]             = work;
+      summary["units"]                        = {
+                                 {"velocity", units.velocity}, {"time", units.time}, {"T_ref", units.T_ref}};
       summary["snapshots"] = outcome.snapshots;
     }
 
