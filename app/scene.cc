@@ -544,6 +544,15 @@ namespace granbath
             "iterative refinement, are 2.4-3.6x faster than ILU-GMRES on the "
             "Ornstein-Uhlenbeck bench, and ILU stalls on the tail-sized "
             "Kramers-Moyal meshes; docs/benchmarks.md, 'Stage solves').");
+        prm.declare_entry(
+            "Align steps",
+            "true",
+            Bool(),
+            "Cut the steps before each output time into equal ones no longer "
+            "than the controller's proposal, instead of a short last step: "
+            "the steps of equal output intervals then repeat a few step "
+            "sizes, whose stage factorisations are kept (docs/benchmarks.md, "
+            "'Stage solves'). 'false': ARKODE's stop time alone.");
       }
       prm.leave_subsection();
     }
@@ -560,6 +569,7 @@ namespace granbath
       t.relative_tolerance = prm.get_double("Relative tolerance");
       t.absolute_tolerance = prm.get_double("Absolute tolerance");
       t.preconditioner     = prm.get("Preconditioner");
+      t.align_steps        = prm.get_bool("Align steps");
       prm.leave_subsection();
       return t;
     }

@@ -14,6 +14,9 @@ namespace granbath
     constexpr double bytes_per_pattern_entry = 34;
     constexpr double bytes_per_lu_entry      = 12;
     constexpr double vectors                 = 40;
+    /// Sparse LUs held at once: the mass matrix's and the stage
+    /// factorisations an evolve keeps.
+    constexpr double factorizations = 1 + kept_stage_factorizations;
   } // namespace
 
   std::string
@@ -43,7 +46,8 @@ namespace granbath
     e.factor_entries =
         lu_fill_constant * e.n_dofs * std::log2(std::max(2.0, e.n_dofs)) * (2 * p + 1);
     e.bytes = bytes_per_pattern_entry * e.operator_entries +
-              2 * bytes_per_lu_entry * e.factor_entries + 8 * vectors * e.n_dofs;
+              factorizations * bytes_per_lu_entry * e.factor_entries +
+              8 * vectors * e.n_dofs;
     return e;
   }
 
@@ -51,17 +55,18 @@ namespace granbath
   MemoryEstimate::description() const
   {
     char text[256];
-    std::snprintf(text,
-                  sizeof text,
-                  "%.3g dofs on %.3g cells, %.3g matrix entries (%s), sparse LU ~%.3g "
-                  "entries (%s): %s in all",
-                  n_dofs,
-                  n_cells,
-                  operator_entries,
-                  format_bytes(bytes_per_pattern_entry * operator_entries).c_str(),
-                  factor_entries,
-                  format_bytes(2 * bytes_per_lu_entry * factor_entries).c_str(),
-                  format_bytes(bytes).c_str());
+    std::snprintf(
+        text,
+        sizeof text,
+        "%.3g dofs on %.3g cells, %.3g matrix entries (%s), sparse LU ~%.3g "
+        "entries (%s): %s in all",
+        n_dofs,
+        n_cells,
+        operator_entries,
+        format_bytes(bytes_per_pattern_entry * operator_entries).c_str(),
+        factor_entries,
+        format_bytes(factorizations * bytes_per_lu_entry * factor_entries).c_str(),
+        format_bytes(bytes).c_str());
     return text;
   }
 } // namespace granbath

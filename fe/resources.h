@@ -13,15 +13,19 @@
 //    and the operator (8 bytes each), and the stage/shifted copy a solver
 //    makes (8 bytes): 34 bytes;
 //  - the sparse LU (UMFPACK) of the local pattern: fill ~ c n log2(n) (2p+1)
-//    entries at 12 bytes each, for two factorisations at most at once (the
-//    mass matrix and the stage matrix of the integrator); c calibrated
-//    against measured peak RSS (docs/stability.md);
+//    entries at 12 bytes each, for 1 + kept_stage_factorizations at once
+//    (the mass matrix and the stage matrices the integrator keeps); c
+//    calibrated against measured peak RSS (docs/stability.md);
 //  - a few dozen vectors of n doubles (Krylov bases, ARKODE's stages).
 
 #include <string>
 
 namespace granbath
 {
+  /// Stage factorisations (M - gamma K for distinct gammas) the time
+  /// integrator keeps at once (fe/time_integrator.cc).
+  constexpr unsigned int kept_stage_factorizations = 3;
+
   struct MemoryEstimate
   {
     double n_cells          = 0;

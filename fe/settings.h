@@ -61,6 +61,10 @@ namespace granbath
     /// ilu | direct | near-field | auto (FokkerPlanckProblem::time_settings() resolves
     /// it from the effects' properties).
     std::string preconditioner;
+    /// Cut the steps before each output time into equal ones (no short
+    /// last step with a factorisation of its own; fe/time_integrator.cc,
+    /// AlignedSteps). Off: ARKODE's stop time alone.
+    bool align_steps = true;
   };
 
   struct FeSettings

@@ -9,9 +9,12 @@
 
 #include <arkode/arkode_arkstep.h>
 
+#include <fe/resources.h>
 #include <kernels/interrupt.h>
 #include <kernels/stopwatch.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <memory>
 #include <stdexcept>
@@ -26,8 +29,12 @@ namespace granbath
   {
     /// Preconditioner for M - gamma K (ILU(0) of M - gamma S, the exact
     /// direct solve of M - gamma K, or the direct solve of its near field:
-    /// the entries on the mesh's neighbour pattern plus the low-rank part),
-    /// rebuilt only when gamma drifts by more than 20%. \p mass_matrix is on
+    /// the entries on the mesh's neighbour pattern plus the low-rank part).
+    /// ILU and near field: rebuilt only when gamma drifts by more than 20%
+    /// (GMRES absorbs the rest). Direct: the answer is taken as it is when
+    /// it is exact, so a factorisation serves only its own gamma; the last
+    /// few are kept, since the steps aligned on the output times
+    /// (AlignedSteps) come back to the same few gammas. \p mass_matrix is on
     /// the pattern the factorisation uses (the near field's for near-field).
     class ShiftedFactorization
     {
@@ -51,8 +58,19 @@ namespace granbath
       void
       ensure(const double gamma)
       {
-        if (factorized_gamma > 0 && std::abs(gamma / factorized_gamma - 1.0) <= 0.2)
-          return;
+        if (current != nullptr)
+        {
+          const double window = exact() ? 1e-9 : 0.2;
+          if (std::abs(gamma / current->gamma - 1.0) <= window)
+            return;
+        }
+        if (exact())
+          for (auto &slot : slots)
+            if (slot.gamma > 0 && std::abs(gamma / slot.gamma - 1.0) <= 1e-9)
+            {
+              use(slot);
+              return;
+            }
         const Stopwatch watch;
         factorize(gamma);
         ++stats.n_factorizations;
@@ -71,7 +89,7 @@ namespace granbath
       double
       gamma() const
       {
-        return factorized_gamma;
+        return current != nullptr ? current->gamma : -1.0;
       }
 
       void
@@ -80,24 +98,51 @@ namespace granbath
         if (use_ilu)
           ilu.vmult(dst, src);
         else
-          solver.vmult(dst, src);
+          current->solver.vmult(dst, src);
       }
 
     private:
+      struct Slot
+      {
+        double       gamma     = -1.0;
+        unsigned int last_used = 0;
+        DirectSolver solver;
+      };
+
+      bool
+      exact() const
+      {
+        return !use_ilu && !near_field;
+      }
+
+      void
+      use(Slot &slot)
+      {
+        slot.last_used = ++clock;
+        current        = &slot;
+      }
+
       void
       factorize(const double gamma)
       {
         shifted.reinit(mass.get_sparsity_pattern());
         shifted.copy_from(mass);
         shifted.add(-gamma, near_field ? near_op : op.sparse());
+        // The least recently used slot (one slot unless exact()).
+        Slot *slot = &slots[0];
+        if (exact())
+          for (auto &s : slots)
+            if (s.last_used < slot->last_used)
+              slot = &s;
         if (use_ilu)
           ilu.initialize(shifted);
         else
           // The factorisation preconditions GMRES, which checks the residual:
           // no iterative refinement; every stage matrix is on one pattern.
-          solver.initialize(
+          slot->solver.initialize(
               shifted, op.low_rank().scaled(-gamma), SparseLU::Refinement::none, true);
-        factorized_gamma = gamma;
+        slot->gamma = gamma;
+        use(*slot);
       }
 
       const SparseMatrix<double> &mass;
@@ -106,9 +151,72 @@ namespace granbath
       TimeIntegrationStatistics  &stats;
       SparseMatrix<double>        near_op; ///< S on the near field (near-field only)
       SparseMatrix<double>        shifted;
-      DirectSolver                solver;
-      dealii::SparseILU<double>   ilu;
-      double                      factorized_gamma = -1.0;
+      std::array<Slot, kept_stage_factorizations> slots;
+      Slot                                       *current = nullptr;
+      unsigned int                                clock   = 0;
+      dealii::SparseILU<double>                   ilu;
+    };
+
+    /// ARKODE's step-size controller (its default PID, safety factor and
+    /// step-keeping bounds, reproduced) with the steps aligned on the output
+    /// times: when the next output time is at most four proposed steps away,
+    /// the rest of the segment is cut into equal steps no longer than the
+    /// proposal. ARKODE's own stop time would instead take the proposal and
+    /// then a short last step with a gamma of its own, and so one more
+    /// factorisation per output time; aligned, the steps of equal segments
+    /// repeat the same few gammas (docs/benchmarks.md, "Stage solves").
+    struct AlignedSteps
+    {
+      const std::vector<double> *output_times = nullptr;
+      bool                       align        = true;
+      static constexpr double    safety       = 0.96;
+
+      static int
+      adapt(N_Vector,
+            realtype  t,
+            realtype  h1,
+            realtype  h2,
+            realtype  h3,
+            realtype  e1,
+            realtype  e2,
+            realtype  e3,
+            int       q,
+            int       p,
+            realtype *h_new,
+            void     *data)
+      {
+        (void)h2;
+        (void)h3;
+        (void)q;
+        const auto &self = *static_cast<const AlignedSteps *>(data);
+        // ARKODE 6.4's defaults (arkode_impl.h): PID with k1 = 0.58,
+        // k2 = 0.21, k3 = 0.1 on the embedding's order p, safety 0.96, the
+        // step kept unless it would change by a factor outside [1, 1.5).
+        const double k    = p;
+        const double tiny = 1e-10;
+        double       h    = h1 * std::pow(std::max(e1, tiny), -0.58 / k) *
+                   std::pow(std::max(e2, tiny), 0.21 / k) *
+                   std::pow(std::max(e3, tiny), -0.1 / k);
+        h *= safety;
+        if (h > h1 * (1.0 - 1e-6) && h < 1.5 * h1 * (1.0 + 1e-6))
+          h = h1;
+        if (self.align && h > 0)
+        {
+          const auto  &times = *self.output_times;
+          const double fuzz  = 1e-10 * std::max(std::abs(t), std::abs(h1));
+          const auto   next  = std::upper_bound(times.begin(), times.end(), t + fuzz);
+          if (next != times.end())
+          {
+            const double rest = *next - t;
+            if (rest <= 4.0 * h)
+              h = rest / std::ceil(rest / h * (1.0 - 1e-12));
+          }
+        }
+        // ARKODE multiplies the answer by its safety factor (which cannot be
+        // set to 1: ARKStepSetSafetyFactor takes values >= 1 for its default).
+        *h_new = h / safety;
+        return 0;
+      }
     };
 
     /// Adapts a SUNDIALS operator/preconditioner to deal.II's solver interface.
@@ -340,8 +448,11 @@ namespace granbath
       { return apply_op(v, f); };
 
     // Land exactly on each output time: set ARKODE's stop time per segment.
-    std::size_t segment = 0;
-    ode.custom_setup    = [&](void *arkode_mem)
+    std::size_t  segment = 0;
+    AlignedSteps aligned_steps;
+    aligned_steps.output_times = &output_times;
+    aligned_steps.align        = settings.align_steps;
+    ode.custom_setup           = [&](void *arkode_mem)
     {
       ARKStepSetStopTime(arkode_mem, output_times[segment]);
       ARKStepSetMaxNumSteps(arkode_mem, 1000000);
@@ -349,6 +460,10 @@ namespace granbath
       // interruption or reported in one line below.
       ARKStepSetErrHandlerFn(
           arkode_mem, [](int, const char *, const char *, char *, void *) {}, nullptr);
+      // ARKODE's controller, reproduced, with the steps aligned on the
+      // output times; the step-keeping bounds are AlignedSteps' own.
+      ARKStepSetAdaptivityFn(arkode_mem, &AlignedSteps::adapt, &aligned_steps);
+      ARKStepSetFixedStepBounds(arkode_mem, 1.0, 1.0);
       if (!implicit)
         ARKStepSetTableNum(arkode_mem,
                            ARKODE_DIRK_NONE,

@@ -8,6 +8,10 @@ packages=(
   libeigen3-dev libgtest-dev libbenchmark-dev
   librandom123-dev libfftw3-dev nlohmann-json3-dev libgsl-dev libboost-dev
   openmpi-bin
+  # an optimised BLAS for UMFPACK (the reference BLAS libdeal.ii-dev pulls in
+  # makes the stage factorisations 1.7x slower; docs/benchmarks.md, "Stage
+  # solves"); serial, since ctest runs two tests at once on two cores
+  libopenblas0-serial
   python3-matplotlib python3-numpy
 )
 missing=()
