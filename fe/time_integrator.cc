@@ -10,6 +10,7 @@
 #include <arkode/arkode_arkstep.h>
 
 #include <fe/resources.h>
+#include <fe/sparse_cholesky.h>
 #include <kernels/interrupt.h>
 #include <kernels/stopwatch.h>
 
@@ -283,9 +284,10 @@ namespace granbath
     ode.get_local_tolerances = [&]() -> Vector<double> &
     { return absolute_tolerances; };
 
-    // The mass matrix is well conditioned: the two sweeps of its LU alone
-    // leave a relative residual of ~4e-16 (refinement would cost 4x).
-    SparseLU mass_solver;
+    // The mass matrix is symmetric positive definite and well conditioned:
+    // its Cholesky factorisation (CHOLMOD; the LU without refinement if it
+    // were not) solves in about a third of the LU's time.
+    SparseCholesky mass_solver;
     // The mass matrix is local: on a jump kernel's wide pattern factorise
     // only its entries on the neighbour pattern (the others are zero).
     SparseMatrix<double> near_mass;
@@ -294,7 +296,7 @@ namespace granbath
     // Products with M too: on the wide pattern each would cost a pass over
     // as many (zero) entries as K has.
     const SparseMatrix<double> &M_local = op.near_field() != nullptr ? near_mass : mass;
-    mass_solver.initialize(M_local, SparseLU::Refinement::none);
+    mass_solver.initialize(M_local);
     ShiftedFactorization shifted(settings.preconditioner == "near-field" ? M_local
                                                                          : mass,
                                  op,

@@ -4,8 +4,13 @@
 // refinement it still solves a stage matrix M - gamma K to a small residual,
 // also when it reuses another stage matrix's analysis; and the direct and
 // ILU(0) stage solves give the same Ornstein-Uhlenbeck transient, at its
-// exact solution's distance.
+// exact solution's distance. The mass matrix's Cholesky factorisation
+// (fe/sparse_cholesky.h) solves as the LU does and falls back to it for a
+// matrix that is not symmetric positive definite; steps aligned on the
+// output times (Time stepping/Align steps) give the same transient with
+// fewer factorisations.
 #include <fe/fokker_planck.h>
+#include <fe/sparse_cholesky.h>
 #include <fe/sparse_lu.h>
 #include <fe/time_integrator.h>
 #include <tests/support/scene_builder.h>
@@ -14,8 +19,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <vector>
 
 using namespace granbath;
 using granbath::testing::make_scene;
@@ -159,4 +166,103 @@ TEST(SparseLU, DirectAndIluStageSolvesGiveTheSameExactTransient)
   // The exact factorisation's answer is taken without GMRES at nearly every
   // stage; ILU(0) needs several iterations per stage.
   EXPECT_LT(krylov[0], krylov[1] / 4);
+}
+
+TEST(SparseCholesky, MassMatrixIsFactorisedByCholeskyAndSolvesAsTheLU)
+{
+  auto                f = make_scene(hot_offset);
+  FokkerPlanckProblem problem(f.scene);
+  const auto         &M = problem.mass_matrix();
+  const auto          b = right_hand_side(M.m());
+  SparseCholesky      cholesky;
+  cholesky.initialize(M);
+  EXPECT_TRUE(cholesky.is_cholesky());
+  dealii::Vector<double> x(b.size()), y(b.size());
+  cholesky.vmult(x, b);
+  EXPECT_LT(relative_residual(M, x, b), 1e-13);
+  SparseLU lu;
+  lu.initialize(M, SparseLU::Refinement::none);
+  lu.vmult(y, b);
+  y -= x;
+  EXPECT_LT(y.linfty_norm(), 1e-12 * x.linfty_norm());
+}
+
+TEST(SparseCholesky, FallsBackToTheLUForNonSymmetricOrIndefiniteMatrices)
+{
+  auto                f = make_scene(hot_offset);
+  FokkerPlanckProblem problem(f.scene);
+  const auto          b = right_hand_side(problem.n_dofs());
+  // M - gamma K: K is not symmetric.
+  const auto     A = stage_matrix(problem, 0.05);
+  SparseCholesky nonsymmetric;
+  nonsymmetric.initialize(A);
+  EXPECT_FALSE(nonsymmetric.is_cholesky());
+  dealii::Vector<double> x(b.size());
+  nonsymmetric.vmult(x, b);
+  EXPECT_LT(relative_residual(A, x, b), 1e-11);
+  // M - c I, symmetric with eigenvalues of both signs.
+  dealii::SparseMatrix<double> S(problem.mass_matrix().get_sparsity_pattern());
+  S.copy_from(problem.mass_matrix());
+  double largest = 0;
+  for (unsigned int i = 0; i < S.m(); ++i)
+    largest = std::max(largest, S.diag_element(i));
+  for (unsigned int i = 0; i < S.m(); ++i)
+    S.diag_element(i) -= 0.5 * largest;
+  SparseCholesky indefinite;
+  indefinite.initialize(S);
+  EXPECT_FALSE(indefinite.is_cholesky());
+  indefinite.vmult(x, b);
+  EXPECT_LT(relative_residual(S, x, b), 1e-10);
+}
+
+TEST(AlignedSteps, SameTransientWithFewerFactorisations)
+{
+  auto                f = make_scene(hot_offset);
+  FokkerPlanckProblem problem(f.scene);
+  std::vector<double> outputs;
+  for (int k = 1; k <= 10; ++k)
+    outputs.push_back(0.1 * k);
+  double L2[2] = {0, 0}, T_tr[2] = {0, 0};
+  long   factorizations[2] = {0, 0}, steps[2] = {0, 0};
+  int    k = 0;
+  for (const bool align : {false, true})
+  {
+    TimeSteppingSettings time = f.scene.time;
+    time.align_steps          = align;
+    time.preconditioner       = "direct";
+    auto        h             = problem.initial_condition();
+    Diagnostics last{};
+    const auto  stats = integrate_linear_system(problem.mass_matrix(),
+                                               problem.discrete_operator(),
+                                               problem.time_settings(time),
+                                               problem.dof_weights(),
+                                               0.0,
+                                               outputs,
+                                               h,
+                                               [&](double                        t,
+                                                   const dealii::Vector<double> &y,
+                                                   const TimeIntegrationStatistics &)
+                                               { last = problem.diagnostics(y, t); });
+    L2[k]             = last.L2_exact_relative;
+    T_tr[k]           = last.T_tr;
+    factorizations[k] = stats.n_factorizations;
+    steps[k]          = stats.n_steps;
+    EXPECT_NEAR(last.mass, 1.0, 1e-12);
+    ++k;
+  }
+  std::printf("ARKODE's stop time: %ld steps, %ld factorisations, L2 relative %.3e; "
+              "aligned: %ld, %ld, %.3e\n",
+              steps[0],
+              factorizations[0],
+              L2[0],
+              steps[1],
+              factorizations[1],
+              L2[1]);
+  // The same answer at the discretisation's distance from the exact
+  // transient (the time error is far below it at the default tolerance)...
+  EXPECT_LT(L2[1], 5e-5);
+  EXPECT_NEAR(L2[0], L2[1], 1e-2 * L2[0]);
+  EXPECT_NEAR(T_tr[0], T_tr[1], 1e-7);
+  // ... with no short last step per output interval: fewer factorisations.
+  EXPECT_LT(factorizations[1], factorizations[0]);
 }
