@@ -1189,11 +1189,39 @@ namespace granbath
       }
       return false;
     };
+    // The effects' energy rates at the quadrature points: time independent,
+    // so evaluated once (at the first call) for every later one.
+    std::call_once(energy_rate_once,
+                   [&]()
+                   {
+                     energy_rate_cache.reserve(triangulation.n_active_cells() *
+                                               quadrature.size());
+                     energy_rate_abs_cache.reserve(energy_rate_cache.capacity());
+                     for (const auto &cell : dof_handler.active_cell_iterators())
+                     {
+                       fe_values.reinit(cell);
+                       for (unsigned int q = 0; q < quadrature.size(); ++q)
+                       {
+                         const Point<2> &v = fe_values.quadrature_point(q);
+                         const Vec2 V{{v[0] * scaled.velocity, v[1] * scaled.velocity}};
+                         double     rate = 0, magnitude = 0;
+                         for (const auto &e : effects)
+                         {
+                           const double r = e->energy_rate(V);
+                           rate += r;
+                           magnitude += std::abs(r);
+                         }
+                         energy_rate_cache.push_back(rate);
+                         energy_rate_abs_cache.push_back(magnitude);
+                       }
+                     }
+                   });
+    std::size_t point = 0;
     for (const auto &cell : dof_handler.active_cell_iterators())
     {
       fe_values.reinit(cell);
       fe_values.get_function_values(h, values);
-      for (unsigned int q = 0; q < quadrature.size(); ++q)
+      for (unsigned int q = 0; q < quadrature.size(); ++q, ++point)
       {
         const Point<2> &v  = fe_values.quadrature_point(q);
         const double    P  = weight(v) * values[q];
@@ -1211,15 +1239,8 @@ namespace granbath
         d.max_P = std::max(d.max_P, P);
         if (P < 0)
           d.negative_mass += P * dx;
-        {
-          const Vec2 V{{v[0] * scaled.velocity, v[1] * scaled.velocity}};
-          for (const auto &e : effects)
-          {
-            const double rate = e->energy_rate(V) * P * dx;
-            energy += rate;
-            energy_scale += std::abs(rate);
-          }
-        }
+        energy += energy_rate_cache[point] * P * dx;
+        energy_scale += energy_rate_abs_cache[point] * std::abs(P) * dx;
         const double G = gaussian(v, reference_mean, 1.0);
         l1s += std::abs(P - G) * dx;
         l2s += (P - G) * (P - G) * dx;

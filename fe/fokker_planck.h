@@ -44,6 +44,7 @@
 
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <utility>
@@ -374,10 +375,17 @@ namespace granbath
     Vec2                                 weight_mean{{0, 0}};
     double                               weight_variance = 1;
     std::vector<std::unique_ptr<Effect>> effects;
-    std::vector<std::string>             names;
-    EffectProperties                     combined;
-    bool                                 exact_transient = false;
-    std::optional<MeshDesign>            design; ///< replaces the scene's mesh design
+    /// sum over effects of energy_rate(V) at diagnostics()'s quadrature
+    /// points, cell by cell (time independent; filled at the first call,
+    /// under energy_rate_once: the Kramers-Moyal and Boltzmann rates cost
+    /// special functions or kernel moments at every point).
+    mutable std::vector<double> energy_rate_cache;
+    mutable std::vector<double> energy_rate_abs_cache;
+    mutable std::once_flag      energy_rate_once;
+    std::vector<std::string>    names;
+    EffectProperties            combined;
+    bool                        exact_transient = false;
+    std::optional<MeshDesign>   design; ///< replaces the scene's mesh design
 
     dealii::Triangulation<2> triangulation;
     dealii::FE_Q<2>          fe;

@@ -4,7 +4,7 @@
 set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config
-  libdeal.ii-dev
+  libdeal.ii-dev libsuitesparse-dev
   libeigen3-dev libgtest-dev libbenchmark-dev
   librandom123-dev libfftw3-dev nlohmann-json3-dev libgsl-dev libboost-dev
   openmpi-bin
