@@ -1,5 +1,7 @@
 #include "fokker_planck.h"
 
+#include <fe/sparse_cholesky.h>
+
 #include <fe/effect_registry.h>
 #include <fe/jump_assembly.h>
 #include <fe/velocity_mesh.h>
@@ -974,7 +976,8 @@ namespace granbath
     SparseMatrix<double> near_mass;
     if (op.near_field() != nullptr)
       restrict_to_pattern(mass, *op.near_field(), near_mass);
-    SparseDirectUMFPACK solver;
+    // Symmetric positive definite: CHOLMOD's Cholesky (fe/sparse_cholesky.h).
+    SparseCholesky solver;
     solver.initialize(op.near_field() != nullptr ? near_mass : mass);
     Vector<double> h(dof_handler.n_dofs());
     solver.vmult(h, rhs);
