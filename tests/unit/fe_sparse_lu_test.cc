@@ -22,6 +22,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <utility>
 #include <vector>
 
 using namespace granbath;
@@ -71,6 +72,28 @@ end
     for (unsigned int i = 0; i < n; ++i)
       b(i) = 1.0 + std::sin(0.37 * i);
     return b;
+  }
+  /// The problem's start integrated through \p outputs with \p time; the
+  /// diagnostics at the last output time and the integration's statistics.
+  std::pair<Diagnostics, TimeIntegrationStatistics>
+  integrate(const FokkerPlanckProblem  &problem,
+            const TimeSteppingSettings &time,
+            const std::vector<double>  &outputs)
+  {
+    auto        h = problem.initial_condition();
+    Diagnostics last{};
+    const auto  stats = integrate_linear_system(problem.mass_matrix(),
+                                               problem.discrete_operator(),
+                                               problem.time_settings(time),
+                                               problem.dof_weights(),
+                                               0.0,
+                                               outputs,
+                                               h,
+                                               [&](double                        t,
+                                                   const dealii::Vector<double> &y,
+                                                   const TimeIntegrationStatistics &)
+                                               { last = problem.diagnostics(y, t); });
+    return {last, stats};
   }
 } // namespace
 
@@ -130,22 +153,10 @@ TEST(SparseLU, DirectAndIluStageSolvesGiveTheSameExactTransient)
   {
     TimeSteppingSettings time = f.scene.time;
     time.preconditioner       = preconditioner;
-    auto        h             = problem.initial_condition();
-    Diagnostics last{};
-    const auto  stats = integrate_linear_system(problem.mass_matrix(),
-                                               problem.discrete_operator(),
-                                               problem.time_settings(time),
-                                               problem.dof_weights(),
-                                               0.0,
-                                               {1.0},
-                                               h,
-                                               [&](double                        t,
-                                                   const dealii::Vector<double> &y,
-                                                   const TimeIntegrationStatistics &)
-                                               { last = problem.diagnostics(y, t); });
-    L2[k]             = last.L2_exact_relative;
-    T_tr[k]           = last.T_tr;
-    krylov[k]         = stats.n_krylov_iterations;
+    const auto [last, stats]  = integrate(problem, time, {1.0});
+    L2[k]                     = last.L2_exact_relative;
+    T_tr[k]                   = last.T_tr;
+    krylov[k]                 = stats.n_krylov_iterations;
     EXPECT_NEAR(last.mass, 1.0, 1e-12) << preconditioner;
     ++k;
   }
@@ -230,23 +241,11 @@ TEST(AlignedSteps, SameTransientWithFewerFactorisations)
     TimeSteppingSettings time = f.scene.time;
     time.align_steps          = align;
     time.preconditioner       = "direct";
-    auto        h             = problem.initial_condition();
-    Diagnostics last{};
-    const auto  stats = integrate_linear_system(problem.mass_matrix(),
-                                               problem.discrete_operator(),
-                                               problem.time_settings(time),
-                                               problem.dof_weights(),
-                                               0.0,
-                                               outputs,
-                                               h,
-                                               [&](double                        t,
-                                                   const dealii::Vector<double> &y,
-                                                   const TimeIntegrationStatistics &)
-                                               { last = problem.diagnostics(y, t); });
-    L2[k]             = last.L2_exact_relative;
-    T_tr[k]           = last.T_tr;
-    factorizations[k] = stats.n_factorizations;
-    steps[k]          = stats.n_steps;
+    const auto [last, stats]  = integrate(problem, time, outputs);
+    L2[k]                     = last.L2_exact_relative;
+    T_tr[k]                   = last.T_tr;
+    factorizations[k]         = stats.n_factorizations;
+    steps[k]                  = stats.n_steps;
     EXPECT_NEAR(last.mass, 1.0, 1e-12);
     ++k;
   }
