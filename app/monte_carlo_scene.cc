@@ -60,7 +60,10 @@ namespace granbath
                         Double(0),
                         "Time run before measuring, in relaxation times M/Gamma of "
                         "the scene's Langevin theory (walkers start from its "
-                        "Gaussian).");
+                        "Gaussian), or in mean times between collisions 1/r(u) "
+                        "where those are longer (an intruder lighter than the "
+                        "grains cannot relax faster than its collisions; "
+                        "docs/monte_carlo.md, 'Burn-in').");
       prm.declare_entry("Measurement relaxation times",
                         "100",
                         Double(0),

@@ -1021,10 +1021,33 @@ namespace granbath::monte_carlo
     }
 
     /// Sampling, burn-in, lags and histogram of the run, in physical units.
+    /// The burn-in's unit: the Langevin relaxation time M/Gamma, or the
+    /// longest mean time between collisions, 1/r(u) (r grows with |V - u|),
+    /// if that is longer. For an intruder lighter than the grains M/Gamma is
+    /// shorter than the time between collisions, and no relaxation by the
+    /// gas can be faster than its collisions: at M = 0.106, phi = 1e-6 and
+    /// no bath, 20 M/Gamma held 2.7 collisions per walker, and T_tr came out
+    /// 5.7 standard errors above the exact Maxwellian (docs/monte_carlo.md,
+    /// "Burn-in").
+    double
+    burn_in_unit(const kernels::PhysicalParameters &p,
+                 const kernels::GasState           &gs,
+                 const kernels::LangevinTheory     &theory,
+                 const bool                         gas)
+    {
+      const double tau = theory.relaxation_time();
+      if (!gas)
+        return tau;
+      const double r_min =
+          kernels::KramersMoyalCoefficients(p, gs).collision_rate(p.gas_mean_velocity);
+      return r_min > 0 ? std::max(tau, 1.0 / r_min) : tau;
+    }
+
     Plan
     make_plan(const kernels::PhysicalParameters &p,
               const kernels::LangevinTheory     &theory,
-              const Settings                    &settings)
+              const Settings                    &settings,
+              const double                       burn_in_unit)
     {
       const double tau = theory.relaxation_time();
       Plan         plan{};
@@ -1042,7 +1065,7 @@ namespace granbath::monte_carlo
       plan.n_lags          = static_cast<unsigned int>(
           std::min<double>(static_cast<double>(plan.n_samples - 1),
                            std::llround(max_lag / plan.sample_interval)));
-      plan.burn_in_time = settings.burn_in_relaxation_times * tau;
+      plan.burn_in_time = settings.burn_in_relaxation_times * burn_in_unit;
       plan.n_burn_in_chunks =
           plan.burn_in_time > 0
               ? std::max<std::uint64_t>(
@@ -1181,7 +1204,10 @@ namespace granbath::monte_carlo
     check_arguments(p, bath, gas, settings);
     const kernels::GasState       gs     = kernels::gas_state(p);
     const kernels::LangevinTheory theory = kernels::langevin_theory(p, gs, bath, gas);
-    return estimate_bytes(make_plan(p, theory, settings), settings, what);
+    return estimate_bytes(
+        make_plan(p, theory, settings, burn_in_unit(p, gs, theory, gas)),
+        settings,
+        what);
   }
 
   Result
@@ -1213,7 +1239,8 @@ namespace granbath::monte_carlo
     r.relaxation_time = tau;
     r.centred = gas && (p.gas_mean_velocity[0] != 0.0 || p.gas_mean_velocity[1] != 0.0);
 
-    const Plan plan        = make_plan(p, theory, settings);
+    r.burn_in_unit         = burn_in_unit(p, gs, theory, gas);
+    const Plan plan        = make_plan(p, theory, settings, r.burn_in_unit);
     r.burn_in_time         = plan.burn_in_time;
     r.sample_interval      = plan.sample_interval;
     r.n_samples            = plan.n_samples;

@@ -40,6 +40,9 @@ namespace granbath::monte_carlo
     std::uint64_t seed      = 1;
     unsigned int  n_threads = 0; ///< 0: std::thread::hardware_concurrency()
 
+    /// In units of max(M/Gamma, 1/r(u)): the Langevin relaxation time, or
+    /// the longest mean time between collisions if that is longer (a light
+    /// intruder cannot relax faster than its collisions).
     double burn_in_relaxation_times     = 10.0;
     double measurement_relaxation_times = 100.0; ///< used if measurement_time <= 0
     double measurement_time             = 0.0; ///< per walker; > 0 overrides the above
@@ -114,7 +117,10 @@ namespace granbath::monte_carlo
     std::uint64_t n_walkers = 0, seed = 0;
     unsigned int  n_threads = 0, n_batches = 0;
     std::string   random_engine;
-    double        relaxation_time   = 0; ///< Langevin M/Gamma
+    double        relaxation_time = 0; ///< Langevin M/Gamma
+    /// The burn-in's unit: max(M/Gamma, 1/r(u)), the longest mean time
+    /// between collisions if that is longer (Settings::burn_in_relaxation_times).
+    double        burn_in_unit      = 0;
     double        burn_in_time      = 0;
     double        measurement_time  = 0; ///< per walker
     double        sample_interval   = 0;

@@ -9,7 +9,6 @@
 
 #include <iomanip>
 #include <iostream>
-#include <sstream>
 
 namespace granbath::tasks
 {
@@ -29,8 +28,8 @@ namespace granbath::tasks
       std::cout << "  gas: n = " << gas.n << ", g2 = " << gas.g2
                 << ", chi = " << gas.chi << ", T_g = " << gas.T_g << "\n"
                 << "  " << settings.n_walkers << " walkers in " << settings.n_batches
-                << " batches, burn-in " << settings.burn_in_relaxation_times << " + "
-                << settings.measurement_relaxation_times
+                << " batches, burn-in " << settings.burn_in_relaxation_times
+                << " x max(M/Gamma, 1/r(u)) + " << settings.measurement_relaxation_times
                 << " measured relaxation times M/Gamma = "
                 << scene.reference_theory().relaxation_time() << "\n"
                 << std::flush;
@@ -93,28 +92,6 @@ namespace granbath::tasks
       announce(record, scene, settings);
       const monte_carlo::Result result = run_scene_monte_carlo(scene, settings);
       record.summary().update(monte_carlo_summary(scene, result));
-      // The burn-in is counted in Langevin relaxation times M/Gamma. For an
-      // intruder lighter than the grains, M/Gamma is shorter than the mean
-      // time between collisions, and no relaxation can be faster than
-      // collisions. At M = 0.106, phi = 1e-6 and no bath, 20 of them held
-      // 2.7 collisions per walker, and T_tr came out 5.7 standard errors
-      // above the exact Maxwellian (docs/stability.md, "The long sweep").
-      if (const double per_walker = result.collision_rate.value * result.burn_in_time;
-          result.complete && result.gas &&
-          per_walker < settings.burn_in_relaxation_times)
-      {
-        std::ostringstream w;
-        w << std::setprecision(2) << "the burn-in of "
-          << settings.burn_in_relaxation_times
-          << " relaxation times M/Gamma = " << result.relaxation_time << " held only "
-          << per_walker
-          << " collisions per walker: here M/Gamma is shorter than the mean "
-          << "time between collisions (" << 1 / result.collision_rate.value
-          << "), so the walkers may still remember their start; raise "
-             "Monte Carlo/Burn-in relaxation times until the burn-in holds as "
-             "many collisions as it has relaxation times";
-        record.warn(w.str());
-      }
       if (options.distributed)
         record.summary()["mpi_ranks"] = n_ranks();
       if (options.writer)
