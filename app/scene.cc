@@ -477,12 +477,18 @@ namespace granbath
                           "Polynomial degree p of the continuous Q_p elements.");
         prm.declare_entry("Unknown",
                           "auto",
-                          Selection("auto|density|gaussian-ratio"),
+                          Selection("auto|density|gaussian-ratio|profile-ratio"),
                           "What the FE field is: 'density' = P; 'gaussian-ratio' = "
                           "h = P/G with G the Langevin Gaussian of the scene (exact "
                           "discrete equilibrium for Ornstein-Uhlenbeck operators); "
+                          "'profile-ratio' = h = P/w with w the zero-flux radial "
+                          "profile of the effects' fluxes (the exact stationary "
+                          "state of the kramers-moyal gas at u = 0, power-law "
+                          "tails included; docs/theory.md, 'The unknown'); "
                           "'auto' = gaussian-ratio for bath, langevin and boltzmann "
-                          "(Gaussian tails), density for kramers-moyal.");
+                          "(Gaussian tails), profile-ratio for kramers-moyal; "
+                          "density for a start too far from the stationary "
+                          "state for either weight.");
       }
       prm.leave_subsection();
     }
@@ -553,6 +559,25 @@ namespace granbath
             "the steps of equal output intervals then repeat a few step "
             "sizes, whose stage factorisations are kept (docs/benchmarks.md, "
             "'Stage solves'). 'false': ARKODE's stop time alone.");
+        prm.declare_entry(
+            "Step controller",
+            "i",
+            Selection("i|pid"),
+            "Step-size controller: 'i' = the elementary controller with full "
+            "gain, h e^(-1/(p+1)) for an embedding of order p (ramps up from "
+            "the first step in fewer steps); 'pid' = ARKODE's default PID "
+            "(0.58, 0.21, 0.1), reproduced: with 'Align steps = false' the "
+            "run is ARKODE's own (docs/benchmarks.md, 'Step controller').");
+        prm.declare_entry(
+            "Maximum step",
+            "20",
+            Double(0),
+            "Largest time step, in relaxation times M/Gamma; 0 = none. Near a "
+            "stationary state the controller grows the step to hundreds of "
+            "relaxation times, where the round-off of the stage solves leaves "
+            "stiff components that the embedded error estimate sees at every "
+            "smaller step, and ARKODE stops on repeated error-test failures "
+            "(docs/stability.md, 'Long runs').");
       }
       prm.leave_subsection();
     }
@@ -570,6 +595,8 @@ namespace granbath
       t.absolute_tolerance = prm.get_double("Absolute tolerance");
       t.preconditioner     = prm.get("Preconditioner");
       t.align_steps        = prm.get_bool("Align steps");
+      t.step_controller    = prm.get("Step controller");
+      t.max_step           = prm.get_double("Maximum step");
       prm.leave_subsection();
       return t;
     }

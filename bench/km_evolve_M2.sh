@@ -2,7 +2,9 @@
 # Stage-solve benchmark of issue 10 (docs/benchmarks.md, "Stage solves"):
 # parameters/paper/fig1_M2_kramers_moyal_evolve.prm with the error estimate
 # off (Kramers-Moyal gas at M = 2, 10 relaxation times, 68121 dofs), run
-# back to back with Time stepping/Align steps = false and true, and, when
+# back to back with Time stepping/Align steps = false and true (ARKODE's PID
+# controller), and aligned with the I controller (Time stepping/Step
+# controller = i, the default; docs/benchmarks.md, "Step controller"), and, when
 # both are installed, with the reference BLAS and OpenBLAS (serial) picked
 # by LD_LIBRARY_PATH: one table, and each row's wall time as a ratio to
 # the first row's (the machine's speed drifts between runs of the script,
@@ -24,18 +26,20 @@ fi
 cd "$root/parameters/paper"
 scene="_bench_km_evolve_M2_$$.prm"
 trap 'rm -rf "$work" "$root/parameters/paper/$scene"' EXIT
-printf '%s\n' "| BLAS | Align steps | steps | factorisations | factorisation s | stage solves s | mass solves s | integration s | run s | run / first row |"
+printf '%s\n' "| BLAS | Align steps, controller | steps | factorisations | factorisation s | stage solves s | mass solves s | integration s | run s | run / first row |"
 printf '%s\n' "|---|---|---|---|---|---|---|---|---|---|"
 first=""
 for variant in "${blas_variants[@]}"; do
   name="${variant%%:*}"
   path="${variant#*:}"
-  for align in false true; do
+  for variant_steps in false:pid true:pid true:i; do
+    align="${variant_steps%%:*}"
+    controller="${variant_steps#*:}"
     for ((r = 0; r < repeats; ++r)); do
       sed "s#set Directory = .*#set Directory = $work/out#" fig1_M2_kramers_moyal_evolve.prm >"$scene"
-      printf 'subsection Accuracy\n  set Error estimate = off\nend\nsubsection Output\n  set Plot = false\n  set Progress = false\nend\nsubsection Time stepping\n  set Align steps = %s\nend\n' "$align" >>"$scene"
+      printf 'subsection Accuracy\n  set Error estimate = off\nend\nsubsection Output\n  set Plot = false\n  set Progress = false\nend\nsubsection Time stepping\n  set Align steps = %s\n  set Step controller = %s\nend\n' "$align" "$controller" >>"$scene"
       LD_LIBRARY_PATH="$path" "$granbath" "$scene" >/dev/null 2>&1
-      row="$(/usr/bin/python3 - "$work/out/summary.json" "$name" "$align" "$first" <<'EOF'
+      row="$(/usr/bin/python3 - "$work/out/summary.json" "$name" "$align, $controller" "$first" <<'EOF'
 import json, sys
 d = json.load(open(sys.argv[1]))
 t = d["time_integration"]

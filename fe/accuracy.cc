@@ -118,8 +118,7 @@ namespace granbath
       FeSettings      enriched = settings;
       enriched.degree          = settings.degree + 1;
       enriched.progress        = false;
-      enriched.unknown_name =
-          problem.unknown_kind() == Unknown::density ? "density" : "gaussian-ratio";
+      enriched.unknown_name    = unknown_word(problem.unknown_kind());
       const FokkerPlanckProblem second(enriched);
       const auto h_s  = final_state(second, settings.time, stationary, output_times);
       auto      &part = estimate.space;

@@ -180,7 +180,8 @@ namespace granbath
     /// The unknown asked for; 'auto': the Gaussian ratio where the
     /// stationary state has Gaussian tails (exact for Ornstein-Uhlenbeck
     /// operators, positive to round-off for the full collision operator),
-    /// else the density (the Kramers-Moyal power-law tails).
+    /// the profile ratio for heavy-tailed fluxes (the Kramers-Moyal power-law
+    /// tails: its weight has them), else the density.
     Unknown
     resolve_unknown(const std::string &name, const EffectProperties &properties)
     {
@@ -188,7 +189,13 @@ namespace granbath
         return Unknown::density;
       if (name == "gaussian-ratio")
         return Unknown::gaussian_ratio;
-      return properties.gaussian_tails ? Unknown::gaussian_ratio : Unknown::density;
+      if (name == "profile-ratio")
+        return Unknown::profile_ratio;
+      if (properties.gaussian_tails)
+        return Unknown::gaussian_ratio;
+      return properties.has_fluxes && properties.tail_tolerance > 0
+                 ? Unknown::profile_ratio
+                 : Unknown::density;
     }
   } // namespace
 
@@ -437,6 +444,34 @@ namespace granbath
     meshes::make_velocity_mesh(triangulation, axes[0], axes[1]);
     dof_handler.distribute_dofs(fe);
     box = domain;
+    if (unknown == Unknown::profile_ratio)
+    {
+      double s_max = 0;
+      for (const double x : {box[0][0], box[0][1]})
+        for (const double y : {box[1][0], box[1][1]})
+          s_max =
+              std::max(s_max, std::hypot(x - reference_mean[0], y - reference_mean[1]));
+      make_profile_weight(1.01 * s_max);
+      // A start far from the stationary state makes P0/w grow by many
+      // decades, as for the Gaussian ratio below; 'auto' then takes the
+      // density (docs/theory.md, "The unknown").
+      if (scene.starts_from_initial_condition && scene.unknown_name == "auto")
+      {
+        const auto p0 =
+            design ? std::function<double(const Point<2> &)>(
+                         [start = design->start](const Point<2> &v) {
+                           return gaussian(v, Vec2{{start[0], start[1]}}, start[2]);
+                         })
+                   : initial_density();
+        double log_max = -1e300;
+        for (const auto &v : triangulation.get_vertices())
+          log_max = std::max(log_max,
+                             std::log(std::max(p0(v), 1e-300)) -
+                                 std::log(std::max(weight(v), 1e-300)));
+        if (log_max > std::log(1e6))
+          unknown = Unknown::density;
+      }
+    }
 
     // The Gaussian ratio (auto with Gaussian tails: Ornstein-Uhlenbeck,
     // boltzmann) makes the discrete equilibrium exact, but an initial
@@ -557,9 +592,7 @@ namespace granbath
     // moment beyond s is int_s^inf s'^5 P ds' (2D measure s ds times s^4); past
     // the last grid point it is extrapolated from the local power law.
     const double       s_min = 1e-3, s_max = max_tail_radius;
-    const unsigned int n            = 4000;
-    const double       drift_factor = scaled.time / scaled.velocity;
-    const double diffusion_factor   = scaled.time / (scaled.velocity * scaled.velocity);
+    const unsigned int n = 4000;
 
     std::vector<double> s(n + 1);
     s[0] = 0;
@@ -569,33 +602,8 @@ namespace granbath
     double radius = 0;
     for (const Vec2 e : {Vec2{{1, 0}}, Vec2{{-1, 0}}, Vec2{{0, 1}}, Vec2{{0, -1}}})
     {
-      std::vector<Vec2> velocities(n + 1);
-      for (unsigned int i = 0; i <= n; ++i)
-        for (unsigned int d = 0; d < 2; ++d)
-          velocities[i][d] = (reference_mean[d] + s[i] * e[d]) * scaled.velocity;
-      FluxCoefficients c;
-      c.reset(n + 1);
-      for (const auto &effect : effects)
-        effect->add_flux_coefficients(velocities, c);
-      // g = d ln P/ds, scaled.
-      std::vector<double> g(n + 1), log_f(n + 1);
-      for (unsigned int i = 0; i <= n; ++i)
-      {
-        double a = 0, b = 0;
-        for (unsigned int k = 0; k < 2; ++k)
-        {
-          a += drift_factor * c.drift[i][k] * e[k];
-          for (unsigned int l = 0; l < 2; ++l)
-            b += diffusion_factor * e[k] * c.diffusion[i][k][l] * e[l];
-        }
-        AssertThrow(b > 0,
-                    ExcMessage("automatic domain sizing for heavy tails needs a "
-                               "diffusion along every ray, and the active effects "
-                               "have none at |v| = " +
-                               std::to_string(s[i]) +
-                               " thermal speeds. Set Mesh/Domain half width."));
-        g[i] = a / b;
-      }
+      const std::vector<double> g = zero_flux_slopes(e, s);
+      std::vector<double>       log_f(n + 1);
       // log of f = s^5 P, trapezoid for ln P; f(0) = 0.
       double log_P = 0, log_f_max = -1e300;
       log_f[0] = -1e300;
@@ -624,11 +632,117 @@ namespace granbath
     return radius;
   }
 
+  std::vector<double>
+  FokkerPlanckProblem::zero_flux_slopes(const Vec2                &e,
+                                        const std::vector<double> &s) const
+  {
+    const double drift_factor     = scaled.time / scaled.velocity;
+    const double diffusion_factor = scaled.time / (scaled.velocity * scaled.velocity);
+    const std::size_t n           = s.size();
+    std::vector<Vec2> velocities(n);
+    for (std::size_t i = 0; i < n; ++i)
+      for (unsigned int d = 0; d < 2; ++d)
+        velocities[i][d] = (reference_mean[d] + s[i] * e[d]) * scaled.velocity;
+    FluxCoefficients c;
+    c.reset(n);
+    for (const auto &effect : effects)
+      effect->add_flux_coefficients(velocities, c);
+    std::vector<double> g(n);
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      double a = 0, b = 0;
+      for (unsigned int k = 0; k < 2; ++k)
+      {
+        a += drift_factor * c.drift[i][k] * e[k];
+        for (unsigned int l = 0; l < 2; ++l)
+          b += diffusion_factor * e[k] * c.diffusion[i][k][l] * e[l];
+      }
+      AssertThrow(b > 0,
+                  ExcMessage("the zero-flux radial profile (automatic domain sizing "
+                             "for heavy tails, Discretization/Unknown = "
+                             "profile-ratio) needs a diffusion along every ray, and "
+                             "the active effects have none at |v| = " +
+                             std::to_string(s[i]) +
+                             " thermal speeds. Set Mesh/Domain half width and "
+                             "Discretization/Unknown = density."));
+      g[i] = a / b;
+    }
+    return g;
+  }
+
+  void
+  FokkerPlanckProblem::make_profile_weight(const double s_max)
+  {
+    // ln w(s) = int_0^s g, g the slope of the zero-flux radial profile
+    // (tail_radius) averaged over the four axis rays (equal for an isotropic
+    // operator), linear between the nodes of the grid s_i = s_0 sinh(i d)
+    // (steps of 0.07% of s beyond s_0 on the M = 2 domain of 1333 thermal
+    // speeds: the core and the far tail alike): ln w is then piecewise
+    // quadratic with exactly that slope, so that P = w h and the drift
+    // A - B grad ln w of the h equation are consistent. Normalised to a
+    // probability density on the plane.
+    const unsigned int n = profile_nodes;
+    profile_step         = std::asinh(s_max / profile_scale) / n;
+    profile_s.resize(n + 1);
+    for (unsigned int i = 0; i <= n; ++i)
+      profile_s[i] = profile_scale * std::sinh(i * profile_step);
+    const std::vector<double> &s = profile_s;
+    profile_slope.assign(n + 1, 0.0);
+    for (const Vec2 e : {Vec2{{1, 0}}, Vec2{{-1, 0}}, Vec2{{0, 1}}, Vec2{{0, -1}}})
+    {
+      const std::vector<double> g = zero_flux_slopes(e, s);
+      for (unsigned int i = 0; i <= n; ++i)
+        profile_slope[i] += 0.25 * g[i];
+    }
+    profile_log.assign(n + 1, 0.0);
+    for (unsigned int i = 1; i <= n; ++i)
+      profile_log[i] =
+          profile_log[i - 1] +
+          0.5 * (profile_slope[i - 1] + profile_slope[i]) * (s[i] - s[i - 1]);
+    // Normalisation: int 2 pi s w(s) ds, Simpson on each interval of the grid
+    // (ln w is quadratic there); the peak is at s = 0 (g <= 0), so no
+    // overflow.
+    double z = 0;
+    for (unsigned int i = 0; i < n; ++i)
+    {
+      const double sm = 0.5 * (s[i] + s[i + 1]);
+      z +=
+          (s[i + 1] - s[i]) / 6 *
+          (s[i] * std::exp(profile_log[i]) + 4 * sm * std::exp(profile_log_weight(sm)) +
+           s[i + 1] * std::exp(profile_log[i + 1]));
+    }
+    const double log_z = std::log(2 * M_PI * z);
+    for (auto &l : profile_log)
+      l -= log_z;
+    weight_mean = reference_mean;
+  }
+
+  double
+  FokkerPlanckProblem::profile_log_weight(const double s, double *slope) const
+  {
+    const std::size_t n = profile_log.size() - 1;
+    std::size_t       i = std::min<std::size_t>(
+        n - 1, static_cast<std::size_t>(std::asinh(s / profile_scale) / profile_step));
+    // asinh's rounding may land one node off
+    while (i > 0 && s < profile_s[i])
+      --i;
+    while (i + 1 < n && s >= profile_s[i + 1])
+      ++i;
+    const double t = s - profile_s[i];
+    const double dg =
+        (profile_slope[i + 1] - profile_slope[i]) / (profile_s[i + 1] - profile_s[i]);
+    if (slope != nullptr)
+      *slope = profile_slope[i] + dg * t;
+    return profile_log[i] + profile_slope[i] * t + 0.5 * dg * t * t;
+  }
+
   std::string
   FokkerPlanckProblem::unknown_description() const
   {
     if (unknown == Unknown::density)
       return "density";
+    if (unknown == Unknown::profile_ratio)
+      return "profile-ratio";
     if (weight_variance == 1.0 && weight_mean == reference_mean)
       return "gaussian-ratio";
     std::ostringstream out;
@@ -641,6 +755,9 @@ namespace granbath
   double
   FokkerPlanckProblem::weight(const Point<2> &v) const
   {
+    if (unknown == Unknown::profile_ratio)
+      return std::exp(
+          profile_log_weight(std::hypot(v[0] - weight_mean[0], v[1] - weight_mean[1])));
     return unknown == Unknown::gaussian_ratio
                ? gaussian(v, weight_mean, weight_variance)
                : 1.0;
@@ -711,13 +828,27 @@ namespace granbath
             B[i][j] = diffusion_factor * coefficients.diffusion[q][i][j];
         }
         // A - B grad ln w, grad ln w = -(v - m_w)/s_w for the Gaussian weight
-        // of mean m_w and variance s_w.
+        // of mean m_w and variance s_w, g(s) (v - m_w)/s for the profile.
         if (unknown == Unknown::gaussian_ratio)
         {
           Tensor<1, 2> c;
           c[0] = (v[0] - weight_mean[0]) / weight_variance;
           c[1] = (v[1] - weight_mean[1]) / weight_variance;
           a += B * c;
+        }
+        else if (unknown == Unknown::profile_ratio)
+        {
+          const double dx = v[0] - weight_mean[0], dy = v[1] - weight_mean[1];
+          const double s = std::hypot(dx, dy);
+          if (s > 0)
+          {
+            double g = 0;
+            profile_log_weight(s, &g);
+            Tensor<1, 2> c;
+            c[0] = -g * dx / s;
+            c[1] = -g * dy / s;
+            a += B * c;
+          }
         }
         drift_scaled[q]     = a;
         diffusion_scaled[q] = B;

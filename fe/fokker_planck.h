@@ -364,6 +364,18 @@ namespace granbath
     double
     weight(const dealii::Point<2> &v) const;
 
+    /// d ln P/ds of the zero-flux radial profile of the fluxes along the ray
+    /// reference_mean + s e at the scaled distances \p s (tail_radius()).
+    std::vector<double>
+    zero_flux_slopes(const Vec2 &e, const std::vector<double> &s) const;
+    /// The profile-ratio weight, tabulated up to \p s_max (scaled) from
+    /// reference_mean.
+    void
+    make_profile_weight(double s_max);
+    /// ln w of the profile weight at distance \p s, and its slope.
+    double
+    profile_log_weight(double s, double *slope = nullptr) const;
+
     const FeSettings       &scene;
     kernels::GasState       gas;
     kernels::LangevinTheory theory;
@@ -372,8 +384,15 @@ namespace granbath
     Vec2                    reference_mean; ///< scaled
     /// The Gaussian weight of the Gaussian-ratio unknown (scaled mean and
     /// variance): the stationary Langevin Gaussian, or a mesh stage's own.
-    Vec2                                 weight_mean{{0, 0}};
-    double                               weight_variance = 1;
+    Vec2   weight_mean{{0, 0}};
+    double weight_variance = 1;
+    /// The profile-ratio weight: ln w and its slope d ln w/ds at the nodes
+    /// profile_s = profile_scale sinh(i profile_step), i = 0..profile_nodes
+    /// (scaled distances from weight_mean; make_profile_weight()).
+    static constexpr unsigned int        profile_nodes = 16000;
+    static constexpr double              profile_scale = 0.05;
+    std::vector<double>                  profile_s, profile_log, profile_slope;
+    double                               profile_step = 0;
     std::vector<std::unique_ptr<Effect>> effects;
     /// sum over effects of energy_rate(V) at diagnostics()'s quadrature
     /// points, cell by cell (time independent; filled at the first call,

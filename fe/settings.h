@@ -20,9 +20,22 @@ namespace granbath
 {
   enum class Unknown
   {
-    density,       ///< the unknown is P
-    gaussian_ratio ///< the unknown is h = P/G, G the scene's Langevin Gaussian
+    density,        ///< the unknown is P
+    gaussian_ratio, ///< the unknown is h = P/G, G the scene's Langevin Gaussian
+    /// the unknown is h = P/w, w the zero-flux radial profile of the active
+    /// effects' fluxes (the exact stationary state of isotropic operators:
+    /// the Kramers-Moyal gas at u = 0, with its power-law tails)
+    profile_ratio
   };
+
+  /// The scene's word for \p u (Discretization/Unknown).
+  inline const char *
+  unknown_word(const Unknown u)
+  {
+    return u == Unknown::density          ? "density"
+           : u == Unknown::gaussian_ratio ? "gaussian-ratio"
+                                          : "profile-ratio";
+  }
 
   struct InitialConditionSettings
   {
@@ -65,6 +78,14 @@ namespace granbath
     /// last step with a factorisation of its own; fe/time_integrator.cc,
     /// AlignedSteps). Off: ARKODE's stop time alone.
     bool align_steps = true;
+    /// i | pid: the step-size controller (fe/time_integrator.cc,
+    /// AlignedSteps): the elementary controller with full gain, or ARKODE's
+    /// default PID reproduced (with align_steps false: ARKODE's own run).
+    std::string step_controller = "i";
+    /// Largest step (scaled time: relaxation times); 0 = none. Steps of
+    /// hundreds of relaxation times at a stationary state failed ARKODE's
+    /// error test for every smaller step (docs/stability.md, "Long runs").
+    double max_step = 20;
   };
 
   struct FeSettings
@@ -78,7 +99,7 @@ namespace granbath
     bool         starts_from_initial_condition = true;
     MeshSettings mesh;
     unsigned int degree = 2;
-    std::string  unknown_name; ///< auto | density | gaussian-ratio
+    std::string  unknown_name; ///< auto | density | gaussian-ratio | profile-ratio
     /// Print a progress line on stderr during long phases (the jump-kernel
     /// assembly), every second on a terminal, every 5 s otherwise; the tasks
     /// set it from the run's progress setting.

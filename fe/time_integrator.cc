@@ -158,18 +158,20 @@ namespace granbath
       dealii::SparseILU<double>                   ilu;
     };
 
-    /// ARKODE's step-size controller (its default PID, safety factor and
-    /// step-keeping bounds, reproduced) with the steps aligned on the output
-    /// times: when the next output time is at most four proposed steps away,
-    /// the rest of the segment is cut into equal steps no longer than the
-    /// proposal. ARKODE's own stop time would instead take the proposal and
-    /// then a short last step with a gamma of its own, and so one more
-    /// factorisation per output time; aligned, the steps of equal segments
-    /// repeat the same few gammas (docs/benchmarks.md, "Stage solves").
+    /// The step-size controller (the I controller with full gain, or
+    /// ARKODE's default PID; ARKODE's safety factor and step-keeping bounds
+    /// reproduced) with the steps aligned on the output times: when the next output
+    /// time is at most four proposed steps away, the rest of the segment is cut into
+    /// equal steps no longer than the proposal. ARKODE's own stop time would instead
+    /// take the proposal and then a short last step with a gamma of its own, and so one
+    /// more factorisation per output time; aligned, the steps of equal segments repeat
+    /// the same few gammas (docs/benchmarks.md, "Stage solves").
     struct AlignedSteps
     {
       const std::vector<double> *output_times = nullptr;
       bool                       align        = true;
+      bool                       pid          = true; ///< else the I controller
+      double                     max_step     = 0;    ///< 0: none
       static constexpr double    safety       = 0.96;
 
       static int
@@ -193,14 +195,23 @@ namespace granbath
         // ARKODE 6.4's defaults (arkode_impl.h): PID with k1 = 0.58,
         // k2 = 0.21, k3 = 0.1 on the embedding's order p, safety 0.96, the
         // step kept unless it would change by a factor outside [1, 1.5).
+        // controller = i: the elementary controller with full gain,
+        // h1 e1^(-1/(p+1)) (the embedding's error goes like h^(p+1)); it
+        // ramps up from the tiny first step in fewer steps than the PID,
+        // whose gains are below 1 (docs/benchmarks.md, "Step controller").
         const double k    = p;
         const double tiny = 1e-10;
-        double       h    = h1 * std::pow(std::max(e1, tiny), -0.58 / k) *
-                   std::pow(std::max(e2, tiny), 0.21 / k) *
-                   std::pow(std::max(e3, tiny), -0.1 / k);
+        double       h    = self.pid ? h1 * std::pow(std::max(e1, tiny), -0.58 / k) *
+                                  std::pow(std::max(e2, tiny), 0.21 / k) *
+                                  std::pow(std::max(e3, tiny), -0.1 / k)
+                                     : h1 * std::pow(std::max(e1, tiny), -1.0 / (k + 1));
         h *= safety;
         if (h > h1 * (1.0 - 1e-6) && h < 1.5 * h1 * (1.0 + 1e-6))
           h = h1;
+        // Time stepping/Maximum step, before the alignment (ARKODE would
+        // cut an aligned step to it afterwards).
+        if (self.max_step > 0)
+          h = std::min(h, self.max_step);
         if (self.align && h > 0)
         {
           const auto  &times = *self.output_times;
@@ -454,6 +465,8 @@ namespace granbath
     AlignedSteps aligned_steps;
     aligned_steps.output_times = &output_times;
     aligned_steps.align        = settings.align_steps;
+    aligned_steps.pid          = settings.step_controller == "pid";
+    aligned_steps.max_step     = settings.max_step;
     ode.custom_setup           = [&](void *arkode_mem)
     {
       ARKStepSetStopTime(arkode_mem, output_times[segment]);
@@ -466,6 +479,8 @@ namespace granbath
       // output times; the step-keeping bounds are AlignedSteps' own.
       ARKStepSetAdaptivityFn(arkode_mem, &AlignedSteps::adapt, &aligned_steps);
       ARKStepSetFixedStepBounds(arkode_mem, 1.0, 1.0);
+      if (settings.max_step > 0)
+        ARKStepSetMaxStep(arkode_mem, settings.max_step);
       if (!implicit)
         ARKStepSetTableNum(arkode_mem,
                            ARKODE_DIRK_NONE,

@@ -612,31 +612,30 @@ namespace granbath::tasks
                 const FokkerPlanckProblem &problem,
                 const Outcome             &outcome)
     {
-      const Diagnostics &last            = outcome.last;
-      const auto        &units           = problem.units();
-      const auto         time            = problem.time_settings(scene.time);
-      summary["effects"]                 = problem.effect_names();
-      summary["T_tr"]                    = last.T_tr;
-      summary["mass"]                    = last.mass;
-      summary["mass_drift"]              = outcome.max_mass_drift;
-      summary["min_P"]                   = last.min_P;
-      summary["max_P"]                   = last.max_P;
-      summary["negative_mass"]           = last.negative_mass;
-      summary["a2"]                      = last.a2;
-      summary["mean_velocity"]           = last.mean_velocity;
-      summary["energy_balance"]          = last.energy_balance;
-      summary["energy_balance_relative"] = last.energy_balance / last.energy_scale;
-      summary["L1_stationary"]           = last.L1_stationary;
-      summary["L2_stationary"]           = last.L2_stationary;
-      summary["L1_exact"]                = number_or_null(last.L1_exact);
-      summary["L2_exact"]                = number_or_null(last.L2_exact);
-      summary["L2_exact_relative"]       = number_or_null(last.L2_exact_relative);
-      summary["t_end"]                   = number_or_null(last.t);
-      summary["n_dofs"]                  = problem.n_dofs();
-      summary["n_cells"]                 = problem.n_cells();
-      summary["degree"]                  = scene.degree;
-      summary["unknown"] =
-          problem.unknown_kind() == Unknown::density ? "density" : "gaussian-ratio";
+      const Diagnostics &last                 = outcome.last;
+      const auto        &units                = problem.units();
+      const auto         time                 = problem.time_settings(scene.time);
+      summary["effects"]                      = problem.effect_names();
+      summary["T_tr"]                         = last.T_tr;
+      summary["mass"]                         = last.mass;
+      summary["mass_drift"]                   = outcome.max_mass_drift;
+      summary["min_P"]                        = last.min_P;
+      summary["max_P"]                        = last.max_P;
+      summary["negative_mass"]                = last.negative_mass;
+      summary["a2"]                           = last.a2;
+      summary["mean_velocity"]                = last.mean_velocity;
+      summary["energy_balance"]               = last.energy_balance;
+      summary["energy_balance_relative"]      = last.energy_balance / last.energy_scale;
+      summary["L1_stationary"]                = last.L1_stationary;
+      summary["L2_stationary"]                = last.L2_stationary;
+      summary["L1_exact"]                     = number_or_null(last.L1_exact);
+      summary["L2_exact"]                     = number_or_null(last.L2_exact);
+      summary["L2_exact_relative"]            = number_or_null(last.L2_exact_relative);
+      summary["t_end"]                        = number_or_null(last.t);
+      summary["n_dofs"]                       = problem.n_dofs();
+      summary["n_cells"]                      = problem.n_cells();
+      summary["degree"]                       = scene.degree;
+      summary["unknown"]                      = unknown_word(problem.unknown_kind());
       summary["domain_half_width"]            = problem.domain_half_width();
       summary["assembly_time_s"]              = problem.assembly_time_s();
       summary["matrix_entries"]               = problem.n_matrix_entries();
@@ -649,6 +648,7 @@ namespace granbath::tasks
       nlohmann::json work                     = work_json(outcome.stats);
       work["method"]                          = time.method;
       work["order"]                           = time.order;
+      work["step_controller"]                 = time.step_controller;
       work["preconditioner"]                  = time.preconditioner;
       summary["time_integration"]             = work;
       summary["units"]                        = {

@@ -265,13 +265,23 @@ def check_spread(out, s, isotropic, granbath, scene, work):
         radii, peak, spread = radial(directory, run_summary)
         x = radii["radius"]
         mass = simpson(x, [2 * math.pi * a * p for a, p in zip(x, radii["P_mean"])])
-        # The rule's own error, on the Gaussian at the run's T_tr, and that
-        # Gaussian's mass beyond the last radius.
-        tail = math.exp(-M * x[-1] ** 2 / (2 * T_run))
+        # The rule's own error, on the Gaussian at the run's T_tr, and the
+        # mass beyond the last radius: that Gaussian's, or, for a heavier
+        # tail (the Kramers-Moyal power laws), 2 pi R^2 P(R)/(q - 2) with q
+        # the local decay exponent -d ln P/d ln r of P_mean at the last two
+        # radii (exact for a power law; for a Gaussian it is the Gaussian
+        # tail to O(1/q)). The larger of the two.
+        gaussian_tail = math.exp(-M * x[-1] ** 2 / (2 * T_run))
+        tail = gaussian_tail
+        p1, p2 = radii["P_mean"][-2], radii["P_mean"][-1]
+        if p1 > 0 and p2 > 0 and p2 < p1:
+            q = -math.log(p2 / p1) / math.log(x[-1] / x[-2])
+            if q > 2:
+                tail = max(tail, 2 * math.pi * x[-1] ** 2 * p2 / (q - 2))
         rule = abs(simpson(x, [2 * math.pi * a * g for a, g in zip(x, radii["P_gaussian_run"])])
-                   - (1 - tail))
+                   - (1 - gaussian_tail))
         print(f"{label}: angular spread {spread:.3g} of the peak; 2 pi int r P_mean dr = "
-              f"{mass!r} (P_L1_error {tol:.3g}, rule error {rule:.3g}, Gaussian tail {tail:.3g})")
+              f"{mass!r} (P_L1_error {tol:.3g}, rule error {rule:.3g}, tail {tail:.3g})")
         if abs(mass - 1) > tol + rule + tail:
             failures.append(f"{label}: the angular mean's mass {mass} is not 1 within "
                             f"{tol + rule + tail:.3g}")

@@ -2,9 +2,7 @@
 # one ctest test a group, and fixed-seed fuzzing of valid and invalid scenes.
 # Label `hard`; part of the default suite. The long sweep is run by hand:
 #   tests/stability/stability.py build/bin/granbath long 2000
-# (The kramers_moyal group's cases are all open failures today, docs/stability.md:
-# the long sweep runs them.)
-foreach(group IN ITEMS langevin_stationary langevin_evolve boltzmann monte_carlo)
+foreach(group IN ITEMS langevin_stationary langevin_evolve kramers_moyal boltzmann monte_carlo)
   add_test(NAME hard/${group}
            COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/stability.py
                    $<TARGET_FILE:granbath> matrix ${group})

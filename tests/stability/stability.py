@@ -28,6 +28,8 @@ Usage:
   stability.py GRANBATH matrix GROUP     one group of the extremes matrix
   stability.py GRANBATH fuzz-valid N SEED
   stability.py GRANBATH fuzz-invalid N SEED
+  stability.py GRANBATH fuzz-valid-kinds N SEED KINDS   (the long sweep's valid
+                                   draws, kept to the comma-separated KINDS)
   stability.py GRANBATH long [N [KINDS]] every matrix group and N (default
                                          2000) fuzz scenes of each kind; prints
                                          the counts for docs/stability.md.
@@ -168,22 +170,28 @@ def matrix():
                    "is open (issue 11)"),
         Case("langevin_evolve_1e4_relaxation_times", "evolve",
              {**effects("langevin"), **physics(M=1), **evolve(1e4, T=0.5)}, timeout=900),
+        # The same with ARKODE's PID and outputs every 5000 relaxation times:
+        # without Time stepping/Maximum step the steps grew to hundreds of
+        # relaxation times and ARKODE stopped at t = 9120 on repeated
+        # error-test failures (docs/stability.md, "Long runs").
+        Case("langevin_evolve_1e4_pid_outputs_5000", "evolve",
+             {**effects("langevin"), **physics(M=1), **evolve(1e4, T=0.5),
+              ("Time stepping", "Output interval"): "5000",
+              ("Time stepping", "Step controller"): "pid"}, timeout=900),
         # The static mesh's own Gaussian weight (was -4.2e-8 on the density).
         Case("langevin_evolve_M1e8", "evolve", {**effects("langevin"), **physics(M=1e8),
                                                 **evolve(2, T=0.6)},
              exact="langevin-transient"),
     ]
     # Exact-coefficient KM-2: no exact state, but conservation, positivity,
-    # and the energy balance (docs/physics.md) at the edges.
-    # Open: with the density unknown the graded cells beyond the 5-speed core
-    # undershoot a Gaussian-like tail by about -5e-8 max P (M >= 20); a 6-speed
-    # core fixes it at the same dofs but costs a2 accuracy at Q5
-    # (docs/stability.md).
-    km_known = ("min P = -5e-8 max P in the graded cells at large M "
-                "(issue 11, docs/stability.md)")
+    # and the energy balance (docs/physics.md) at the edges. With the density
+    # unknown the graded cells beyond the 5-speed core undershot a
+    # Gaussian-like tail by about -5e-8 max P (M >= 20); the profile ratio
+    # (Discretization/Unknown, kramers-moyal's auto since 2026-12-20) carries
+    # the tail in its weight (docs/stability.md).
     g["kramers_moyal"] = [
         Case(f"kramers_moyal_{k}", "stationary", {**effects("kramers-moyal"), **p},
-             expect=expect, known=km_known)
+             expect=expect)
         for k, p, expect in [("M1e3", physics(M=1e3), "ok"), ("M1e4", physics(M=1e4), "ok"),
                              ("M1e8", physics(M=1e8), "ok"), ("alpha0", physics(alpha=0), "ok"),
                              ("alpha1", physics(alpha=1), "ok"),
@@ -416,13 +424,15 @@ def fuzz_valid(rng, index, heavy=False):
     (boltzmann, 30-100 s a scene) only with heavy (the long sweep). Evolve
     starts within a factor 5 of T_b: starts far from equilibrium are the
     matrix's cases (docs/stability.md)."""
-    kinds = ["langevin-stationary", "langevin-stationary", "monte-carlo"]
-    # kramers-moyal at large M and boltzmann fail positivity today, and some
-    # langevin evolve scenes (a start far from T_tr) take more than 300 s on
-    # the static mesh (open, docs/stability.md): drawn only in the long sweep,
-    # whose counts say so.
-    kind = rng.choice(kinds + (["langevin-evolve", "kramers-moyal", "boltzmann"]
-                               if heavy else []))
+    kinds = (["langevin-stationary", "langevin-stationary", "monte-carlo", "langevin-evolve",
+              "kramers-moyal", "boltzmann"] if heavy else
+             ["langevin-stationary", "langevin-stationary", "monte-carlo", "kramers-moyal"])
+    # boltzmann takes 30-100 s a scene, and langevin evolve scenes failed
+    # positivity (fuzz_valid_435, docs/stability.md): drawn only in the long
+    # sweep, whose counts say so. (kramers-moyal joined the default draws on
+    # 2026-12-20 with the profile ratio; the long sweep's heavy list keeps
+    # the old order, so the long sweep's scenes are unchanged.)
+    kind = rng.choice(kinds)
     p = {"M": log_uniform(rng, 0.5, 1e8), "alpha": rng.choice([0, 0.05, 1, rng.random()]),
          "gamma_b": log_uniform(rng, 1e-4, 1e4), "phi": rng.choice([1e-6, rng.uniform(0, 0.9)]),
          "T_b": log_uniform(rng, 1e-3, 1e3)}
@@ -528,6 +538,14 @@ def main():
             if c.known:
                 print(f"skip           {c.name} (open: {c.known})")
         counts = run_cases(granbath, [c for c in cases if not c.known])
+    elif mode == "fuzz-valid-kinds":
+        # The long sweep's valid draws (heavy) of N and SEED, kept to KINDS.
+        n, seed, kinds = int(sys.argv[3]), int(sys.argv[4]), sys.argv[5].split(",")
+        rng = random.Random(seed)
+        drawn = [fuzz_valid(rng, i, heavy=True) for i in range(n)]
+        drawn = [c for c in drawn if c.name.split("_", 3)[3] in kinds]
+        print(f"valid kinds kept: {', '.join(kinds)} ({len(drawn)} of {n} draws)")
+        counts = run_cases(granbath, drawn, quiet=True)
     elif mode in ("fuzz-valid", "fuzz-invalid"):
         n, seed = int(sys.argv[3]), int(sys.argv[4])
         rng = random.Random(seed)

@@ -27,6 +27,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <tuple>
 
 namespace
 {
@@ -200,43 +201,60 @@ namespace
 // At alpha = 1 the master equation's stationary state is the Maxwellian at T_b
 // for every M; the truncated operator's is not, and at M = 2 and 5 the gap is
 // far above the FE error: that is the first measured sign of truncation.
+//
+// The same for each unknown: the density, and the profile ratio (the
+// default: h = P/w, w the zero-flux profile tabulated from the effect's flux
+// coefficients, fe/fokker_planck.cc), whose h is nearly constant, so that
+// the FE error is the tabulation's: measured 1e-9 to 4e-9 relative in T_tr
+// and a2 (the density's 1e-6 and 5e-5 above), tolerance 3e-8. The profile
+// is built from the FE effect's coefficients and the reference from the
+// kernels', so a wrong flux coefficient fails either way.
 TEST(KramersMoyalStationary, MatchesRadialZeroFluxSolution)
 {
-  for (const auto &[M, alpha] : std::vector<std::pair<double, double>>{
-           {2, 0.8}, {5, 0.8}, {100, 0.8}, {2, 1.0}, {5, 1.0}})
-  {
-    const Solved  fe  = solve(scene_text(
-        M, "  set Restitution coefficient = " + std::to_string(alpha) + "\n"));
-    const Moments ref = radial_reference(paper_physics(M, alpha), fe.half_width);
-    std::printf("M = %g, alpha = %g, half width %.4g: FE T_tr = %.10f (ref %.10f, "
-                "rel %.2e), a2 = %.8f (ref %.8f, rel %.2e), L1 to Langevin "
-                "Gaussian %.4f\n",
-                M,
-                alpha,
-                fe.half_width,
-                fe.d.T_tr,
-                ref.T_tr,
-                fe.d.T_tr / ref.T_tr - 1,
-                fe.d.a2,
-                ref.a2,
-                fe.d.a2 / ref.a2 - 1,
-                fe.d.L1_stationary);
-    EXPECT_NEAR(fe.d.T_tr / ref.T_tr, 1.0, 3e-6);
-    EXPECT_NEAR(fe.d.a2 / ref.a2, 1.0, 3e-5);
-    EXPECT_NEAR(fe.d.mean_velocity[0], 0.0, 1e-10);
-    if (alpha == 1.0 && M <= 5)
+  for (const auto &[unknown, tol_T, tol_a2] :
+       std::vector<std::tuple<std::string, double, double>>{
+           {"profile-ratio", 3e-8, 3e-8}, {"density", 3e-6, 3e-5}})
+    for (const auto &[M, alpha] : std::vector<std::pair<double, double>>{
+             {2, 0.8}, {5, 0.8}, {100, 0.8}, {2, 1.0}, {5, 1.0}})
     {
-      // Maxwellian at T_b: T_tr = 1, a2 = 0. Measured: -13.1% (M = 2), -3.3% (M = 5).
-      std::printf("  alpha = 1, M = %g: T_tr/T_b - 1 = %.4e, a2 = %.4f, "
-                  "||P - Maxwellian(T_b)||_1 = %.4f\n",
-                  M,
-                  fe.d.T_tr - 1,
-                  fe.d.a2,
-                  fe.d.L1_stationary);
-      EXPECT_LT(fe.d.T_tr, 0.99);
-      EXPECT_GT(fe.d.a2, 0.1);
+      const Solved fe = solve(
+          scene_text(M,
+                     "  set Restitution coefficient = " + std::to_string(alpha) + "\n",
+                     "",
+                     "kramers-moyal",
+                     "  set Unknown = " + unknown + "\n"));
+      const Moments ref = radial_reference(paper_physics(M, alpha), fe.half_width);
+      std::printf(
+          "%s, M = %g, alpha = %g, half width %.4g: FE T_tr = %.10f (ref %.10f, "
+          "rel %.2e), a2 = %.8f (ref %.8f, rel %.2e), L1 to Langevin "
+          "Gaussian %.4f\n",
+          unknown.c_str(),
+          M,
+          alpha,
+          fe.half_width,
+          fe.d.T_tr,
+          ref.T_tr,
+          fe.d.T_tr / ref.T_tr - 1,
+          fe.d.a2,
+          ref.a2,
+          fe.d.a2 / ref.a2 - 1,
+          fe.d.L1_stationary);
+      EXPECT_NEAR(fe.d.T_tr / ref.T_tr, 1.0, tol_T) << unknown;
+      EXPECT_NEAR(fe.d.a2 / ref.a2, 1.0, tol_a2) << unknown;
+      EXPECT_NEAR(fe.d.mean_velocity[0], 0.0, 1e-10);
+      if (alpha == 1.0 && M <= 5)
+      {
+        // Maxwellian at T_b: T_tr = 1, a2 = 0. Measured: -13.1% (M = 2), -3.3% (M = 5).
+        std::printf("  alpha = 1, M = %g: T_tr/T_b - 1 = %.4e, a2 = %.4f, "
+                    "||P - Maxwellian(T_b)||_1 = %.4f\n",
+                    M,
+                    fe.d.T_tr - 1,
+                    fe.d.a2,
+                    fe.d.L1_stationary);
+        EXPECT_LT(fe.d.T_tr, 0.99);
+        EXPECT_GT(fe.d.a2, 0.1);
+      }
     }
-  }
 }
 
 // The automatic domain (Effects/Kramers-Moyal/Domain tail tolerance = 1e-5 of
@@ -472,14 +490,20 @@ TEST(KramersMoyalStationary, EnergyBalance)
 {
   const std::string domain =
       "  set Domain half width = 64\n  set Core half width = 5\n";
-  const auto run = [&](const unsigned int degree, const unsigned int cells)
+  // The density unknown: with the profile ratio (the default) the FE state
+  // is the zero-flux profile times a nearly constant h, and its Q1 balance
+  // sits at the floor of the profile's tabulation from 2 cells on.
+  const auto run = [&](const unsigned int degree,
+                       const unsigned int cells,
+                       const std::string &unknown = "density")
   {
     const Solved fe = solve(scene_text(
         5,
         "",
         domain + "  set Cells per thermal speed = " + std::to_string(cells) + "\n",
         "kramers-moyal",
-        "  set Element degree = " + std::to_string(degree) + "\n"));
+        "  set Element degree = " + std::to_string(degree) +
+            "\n  set Unknown = " + unknown + "\n"));
     return fe.d.energy_balance / fe.d.energy_scale;
   };
   std::vector<double> q1;
@@ -493,16 +517,19 @@ TEST(KramersMoyalStationary, EnergyBalance)
   const double order = std::log(std::abs(q1[2] / q1[3])) / std::log(2.0);
   std::printf("Q1 observed order of the energy balance: %.3f\n", order);
   EXPECT_NEAR(order, 2.0, 0.3);
-  for (const unsigned int degree : {2u, 4u})
-    for (const unsigned int cells : {1u, 2u})
-    {
-      const double r = run(degree, cells);
-      std::printf("Q%u, %u cells per thermal speed: energy balance / scale = %+.3e\n",
-                  degree,
-                  cells,
-                  r);
-      EXPECT_LT(std::abs(r), 1e-7);
-    }
+  for (const std::string unknown : {"density", "profile-ratio"})
+    for (const unsigned int degree : {2u, 4u})
+      for (const unsigned int cells : {1u, 2u})
+      {
+        const double r = run(degree, cells, unknown);
+        std::printf("%s, Q%u, %u cells per thermal speed: energy balance / scale = "
+                    "%+.3e\n",
+                    unknown.c_str(),
+                    degree,
+                    cells,
+                    r);
+        EXPECT_LT(std::abs(r), 1e-7);
+      }
 
   // Non-stationary: the projected initial Gaussian (T = 2, Initial condition
   // default) against the flux-form integral 2 pi int_0^inf 2 c J_r(c) c dc.
