@@ -444,6 +444,34 @@ namespace granbath
     meshes::make_velocity_mesh(triangulation, axes[0], axes[1]);
     dof_handler.distribute_dofs(fe);
     box = domain;
+
+    // The start's density P0 (a mesh stage's Gaussian start, or the scene's
+    // initial condition), and log max over the mesh vertices of p/w: the
+    // ratio unknowns give way when P0/w exceeds 1e6 there.
+    using Density            = std::function<double(const Point<2> &)>;
+    const auto start_density = [this]() -> Density
+    {
+      if (design)
+        return [start = design->start](const Point<2> &v) {
+          return gaussian(v, Vec2{{start[0], start[1]}}, start[2]);
+        };
+      return initial_density();
+    };
+    const auto gaussian_density = [](const Vec2 &mean, const double variance) -> Density
+    {
+      return [mean, variance](const Point<2> &v)
+      { return gaussian(v, mean, variance); };
+    };
+    const auto &vertices      = triangulation.get_vertices();
+    const auto  log_max_ratio = [&vertices](const Density &p, const Density &w)
+    {
+      double r = -1e300;
+      for (const auto &v : vertices)
+        r = std::max(
+            r, std::log(std::max(p(v), 1e-300)) - std::log(std::max(w(v), 1e-300)));
+      return r;
+    };
+
     if (unknown == Unknown::profile_ratio)
     {
       double s_max = 0;
@@ -455,22 +483,11 @@ namespace granbath
       // A start far from the stationary state makes P0/w grow by many
       // decades, as for the Gaussian ratio below; 'auto' then takes the
       // density (docs/theory.md, "The unknown").
-      if (scene.starts_from_initial_condition && scene.unknown_name == "auto")
-      {
-        const auto p0 =
-            design ? std::function<double(const Point<2> &)>(
-                         [start = design->start](const Point<2> &v) {
-                           return gaussian(v, Vec2{{start[0], start[1]}}, start[2]);
-                         })
-                   : initial_density();
-        double log_max = -1e300;
-        for (const auto &v : triangulation.get_vertices())
-          log_max = std::max(log_max,
-                             std::log(std::max(p0(v), 1e-300)) -
-                                 std::log(std::max(weight(v), 1e-300)));
-        if (log_max > std::log(1e6))
-          unknown = Unknown::density;
-      }
+      if (scene.starts_from_initial_condition && scene.unknown_name == "auto" &&
+          log_max_ratio(start_density(),
+                        [this](const Point<2> &v)
+                        { return weight(v); }) > std::log(1e6))
+        unknown = Unknown::density;
     }
 
     // The Gaussian ratio (auto with Gaussian tails: Ornstein-Uhlenbeck,
@@ -485,28 +502,8 @@ namespace granbath
     // same one.
     if (unknown == Unknown::gaussian_ratio && scene.starts_from_initial_condition)
     {
-      const auto p0 =
-          design ? std::function<double(const Point<2> &)>(
-                       [start = design->start](const Point<2> &v) {
-                         return gaussian(v, Vec2{{start[0], start[1]}}, start[2]);
-                       })
-                 : initial_density();
-      // log max over the mesh vertices of P/w, for P and w Gaussians of
-      // (mean, variance).
-      const auto &vertices = triangulation.get_vertices();
-      const auto  log_max_ratio =
-          [&vertices](const std::function<double(const Point<2> &)> &p,
-                      const Vec2                                    &mean,
-                      const double                                   variance)
-      {
-        double r = -1e300;
-        for (const auto &v : vertices)
-          r = std::max(r,
-                       std::log(std::max(p(v), 1e-300)) -
-                           std::log(std::max(gaussian(v, mean, variance), 1e-300)));
-        return r;
-      };
-      if (log_max_ratio(p0, reference_mean, 1.0) > std::log(1e6))
+      if (log_max_ratio(start_density(), gaussian_density(reference_mean, 1.0)) >
+          std::log(1e6))
       {
         if (scene.unknown_name == "auto")
           unknown = Unknown::density;
@@ -541,10 +538,9 @@ namespace granbath
           {
             const Vec2   cm{{c[0], c[1]}};
             const double s = c[2] * c[2];
-            bounded        = bounded && log_max_ratio([cm, s](const Point<2> &v)
-                                               { return gaussian(v, cm, s); },
-                                               mean,
-                                               variance) <= std::log(1e6);
+            bounded        = bounded &&
+                      log_max_ratio(gaussian_density(cm, s),
+                                    gaussian_density(mean, variance)) <= std::log(1e6);
           }
           if (bounded)
           {

@@ -1020,7 +1020,6 @@ namespace granbath::monte_carlo
       return engine;
     }
 
-    /// Sampling, burn-in, lags and histogram of the run, in physical units.
     /// The burn-in's unit: the Langevin relaxation time M/Gamma, or the
     /// longest mean time between collisions, 1/r(u) (r grows with |V - u|),
     /// if that is longer. For an intruder lighter than the grains M/Gamma is
@@ -1043,6 +1042,7 @@ namespace granbath::monte_carlo
       return r_min > 0 ? std::max(tau, 1.0 / r_min) : tau;
     }
 
+    /// Sampling, burn-in, lags and histogram of the run, in physical units.
     Plan
     make_plan(const kernels::PhysicalParameters &p,
               const kernels::LangevinTheory     &theory,
