@@ -14,6 +14,9 @@
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 granbath="${1:-$root/build/bin/granbath}"
+# The runs start in parameters/paper: a relative GRANBATH is taken from the
+# caller's directory.
+granbath="$(realpath "$granbath")"
 repeats="${2:-1}"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
