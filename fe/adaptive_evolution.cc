@@ -10,6 +10,7 @@
 #include <cmath>
 #include <iomanip>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 namespace granbath
@@ -297,11 +298,31 @@ namespace granbath
                                {{to[0], to[1], std::sqrt(to[2])}}},
                               from,
                               label.str()};
-      const auto       problem =
+      // A narrowing stage on the Gaussian ratio ends with h = P/w a Gaussian
+      // of 1.29 times P's width (AdaptiveEvolutionSettings): Q4 on cells of
+      // one thermal speed undershoots its tail to -5e-8 of max P, one degree
+      // more holds -2e-9 (docs/stability.md, "Narrowing stages").
+      std::shared_ptr<const FokkerPlanckProblem> problem =
           std::make_shared<const FokkerPlanckProblem>(settings, design);
+      if (to[2] < from[2] && problem->unknown_kind() == Unknown::gaussian_ratio &&
+          adaptive.narrowing_degree_increase > 0)
+      {
+        // The problem keeps a reference to its settings: they live with it.
+        struct Raised
+        {
+          FeSettings                         settings;
+          std::optional<FokkerPlanckProblem> problem;
+        };
+        auto raised      = std::make_shared<Raised>();
+        raised->settings = settings;
+        raised->settings.degree += adaptive.narrowing_degree_increase;
+        raised->problem.emplace(raised->settings, design);
+        problem = std::shared_ptr<const FokkerPlanckProblem>(raised, &*raised->problem);
+      }
 
       stage.n_dofs          = problem->n_dofs();
       stage.n_cells         = problem->n_cells();
+      stage.degree          = problem->get_fe().degree;
       stage.start           = {{from[0], from[1], std::sqrt(from[2])}};
       stage.assembly_time_s = problem->assembly_time_s();
       Vector<double> h;
@@ -331,10 +352,11 @@ namespace granbath
         h *= old_mass / new_mass;
       }
       if (settings.progress)
-        std::cerr << "granbath: " << label.str() << ": " << stage.n_dofs
-                  << " dofs, width " << std::setprecision(4) << std::sqrt(from[2])
-                  << " thermal speeds at " << from[0] << ", " << from[1] << ", unknown "
-                  << problem->unknown_description() << std::endl;
+        std::cerr << "granbath: " << label.str() << ": " << stage.n_dofs << " dofs (Q"
+                  << stage.degree << "), width " << std::setprecision(4)
+                  << std::sqrt(from[2]) << " thermal speeds at " << from[0] << ", "
+                  << from[1] << ", unknown " << problem->unknown_description()
+                  << std::endl;
 
       // This stage's output times after where it starts (or resumes), and
       // its end (which may not be one).
@@ -354,13 +376,15 @@ namespace granbath
                             output_times.end());
       }
 
-      // The absolute tolerance acts on P': for a start colder than the
-      // stationary state (peak 1/var times higher) scale it with the peak, so
-      // that it asks the same accuracy relative to the distribution as at the
-      // stationary state (unscaled, a width 0.015 start asked for 1e-15 of its
-      // peak in the tails and stage 1 took ~600 steps).
+      // The absolute tolerance acts on P', whose peak is 1/var times the
+      // stationary one: scale it with the stage's highest peak, so that it
+      // asks the same accuracy relative to the distribution as at the
+      // stationary state. Unscaled, a cold start (width 0.015) asked for
+      // 1e-15 of its peak in the tails and stage 1 took ~600 steps; a hot
+      // one (var 1e4) only 1e-7, and a2 carried its time error (docs/
+      // stability.md, "Narrowing stages").
       TimeSteppingSettings time = problem->time_settings(settings.time);
-      time.absolute_tolerance *= std::max(1.0, 1.0 / std::min(from[2], to[2]));
+      time.absolute_tolerance /= std::min(from[2], to[2]);
       IntegrationStart integration;
       // t = 0 is observed once, on the first stage of a fresh run.
       integration.observe_start = !resuming && previous == nullptr;

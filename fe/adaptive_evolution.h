@@ -43,8 +43,14 @@ namespace granbath
     /// width shrinks by r over the stage, h = P/w ends with a Gaussian tail of
     /// variance s_end / (1 - 1/(1.25 r^2)): 1.25 s_end for r = 2, hardly
     /// flatter than P (min P = -1.5e-7 max P at T0 = 50), 1.67 s_end for
-    /// r = 1.41 (-1.5e-9; docs/stability.md, "Positivity on mesh stages").
+    /// r = 1.41 (-1.5e-9; docs/stability.md, "Positivity far from the stationary
+    /// state").
     double max_narrowing_ratio = 1.41;
+    /// A narrowing stage on the Gaussian-ratio unknown is solved this many
+    /// Element degrees higher than the scene's: h = P/w then ends with 1.29
+    /// times P's width, and its tail on cells of one thermal speed needs
+    /// it (docs/stability.md, "Narrowing stages").
+    unsigned int narrowing_degree_increase = 1;
     /// Largest predicted shift of the mean over a stage, in thermal speeds of
     /// the narrower of the two ends.
     double max_mean_shift = 4.0;
@@ -57,6 +63,7 @@ namespace granbath
     double       t_end   = 0;
     unsigned int n_dofs  = 0;
     unsigned int n_cells = 0;
+    unsigned int degree  = 0; ///< the stage's element degree
     /// ||P_new - P_old||_2 / ||P_old||_2 of the transfer onto this stage's
     /// mesh, before the mass rescale (0 for the first stage).
     double transfer_error = 0;

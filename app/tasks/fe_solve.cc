@@ -352,6 +352,7 @@ namespace granbath::tasks
               {"t_end", st.t_end},
               {"n_dofs", st.n_dofs},
               {"n_cells", st.n_cells},
+              {"degree", st.degree},
               {"start_mean", {st.start[0], st.start[1]}},
               {"start_width", st.start[2]},
               {"transfer_error", st.transfer_error},
@@ -370,6 +371,7 @@ namespace granbath::tasks
       st.t_end                = j.at("t_end");
       st.n_dofs               = j.at("n_dofs");
       st.n_cells              = j.at("n_cells");
+      st.degree               = j.value("degree", 0u);
       st.start                = {{j.at("start_mean")[0],
                                   j.at("start_mean")[1],
                                   j.at("start_width").get<double>()}};
