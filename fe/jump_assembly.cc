@@ -191,7 +191,16 @@ namespace granbath
     constexpr unsigned int n_angular_close = 16; ///< cells within half a cell
     constexpr unsigned int n_angular_min   = 6;  ///< per segment, other cells
     constexpr double       close_fraction  = 0.5;
-    constexpr unsigned int n_strip         = 12; ///< outer points across an edge strip
+    /// Outer points across an edge strip at Q3. The outer rule's points
+    /// (strips and per width) scale with degree + 2 (Q3: 5), so that the
+    /// error estimate's solve one degree higher refines the outer rule too
+    /// and sees its error (docs/effect_boltzmann.md, "The outer rule").
+    constexpr unsigned int n_strip = 12;
+    /// Outer points per kernel width k sigma at Q3 where the reach spans half
+    /// the cell or more (an edge strip's 12 points over its reach of about
+    /// 7 k sigma), at most n_max_outer.
+    constexpr double       n_per_width = 1.7;
+    constexpr unsigned int n_max_outer = 40;
 
     /// Everything one thread needs.
     struct Worker
@@ -320,11 +329,17 @@ namespace granbath
     /// Outer rule in one axis of a source cell: Gauss in the core and, when
     /// the reach is below half the cell, separate rules across the two edge
     /// strips, where g varies on the kernel's scale (the jumps that cross
-    /// into the neighbour cell see its polynomial).
+    /// into the neighbour cell see its polynomial). When the reach covers
+    /// half the cell or more but the kernel's width is still below the
+    /// cell, g varies on that width everywhere in the cell: one Gauss rule
+    /// with n_per_width points per kernel width across it (the strips'
+    /// density), at least n_core (docs/effect_boltzmann.md, "The outer
+    /// rule").
     std::vector<std::pair<double, double>>
     outer_rule(const double       lo,
                const double       hi,
                const double       R,
+               const double       width,
                const unsigned int n_core,
                GaussTables       &gauss)
     {
@@ -335,14 +350,21 @@ namespace granbath
         for (unsigned int i = 0; i < q.size(); ++i)
           rule.emplace_back(a + (b - a) * q.point(i)[0], (b - a) * q.weight(i));
       };
+      const double scale = n_core / 5.0; // degree + 2 over Q3's
       if (2 * R < hi - lo)
       {
-        add(lo, lo + R, n_strip);
+        const auto n = static_cast<unsigned int>(std::ceil(n_strip * scale));
+        add(lo, lo + R, n);
         add(lo + R, hi - R, n_core);
-        add(hi - R, hi, n_strip);
+        add(hi - R, hi, n);
       }
       else
-        add(lo, hi, n_core);
+      {
+        const double points =
+            std::min(std::ceil(n_per_width * scale * (hi - lo) / width),
+                     std::ceil(n_max_outer * scale));
+        add(lo, hi, points > n_core ? static_cast<unsigned int>(points) : n_core);
+      }
       return rule;
     }
 
@@ -462,8 +484,8 @@ namespace granbath
                 rows.push_back(i);
               }
           }
-        const auto          qx = outer_rule(lo[0], hi[0], R, fe.degree + 2, w.gauss);
-        const auto          qy = outer_rule(lo[1], hi[1], R, fe.degree + 2, w.gauss);
+        const auto qx = outer_rule(lo[0], hi[0], R, width, fe.degree + 2, w.gauss);
+        const auto qy = outer_rule(lo[1], hi[1], R, width, fe.degree + 2, w.gauss);
         FullMatrix<double>  local(rows.size(), source.size());
         std::vector<double> g(rows.size()), phi_source(basis.size());
         for (const auto &[px, wx] : qx)

@@ -138,6 +138,27 @@ TEST(Boltzmann, ElasticGasKeepsTheBathMaxwellian)
   }
 }
 
+// Large M: where the kernel's reach covers half a cell or more but its width
+// k sigma is a fraction of the cell (M = 300 at one cell per thermal speed:
+// width 0.12 thermal speeds, reach 0.8), g varies on that width across the
+// whole source cell, and the outer rule must resolve it
+// (docs/effect_boltzmann.md, "The outer rule"). With the plain Gauss rule of
+// degree + 2 points a2 was 2.3e-4 (exact 0) and T_tr 3.7e-7 off.
+TEST(Boltzmann, ElasticGasMaxwellianWhereTheReachSpansTheCell)
+{
+  const auto          f = boltzmann_scene(300, 1.0, true, "gaussian-ratio");
+  FokkerPlanckProblem problem(f.scene);
+  const auto          d     = problem.diagnostics(problem.stationary_solution(), 0.0);
+  const auto          exact = truncated_maxwellian(problem.domain_half_width() *
+                                          std::sqrt(problem.units().T_ref / 1.0));
+  std::cout << "alpha = 1, M = 300: T_tr/T_b - 1 = " << d.T_tr - 1 << " (truncated "
+            << exact.first << "), a2 = " << d.a2 << " (" << exact.second << "), "
+            << problem.n_dofs() << " dofs, assembly " << problem.assembly_time_s()
+            << " s\n";
+  EXPECT_NEAR(d.T_tr - 1, exact.first, 1e-8);
+  EXPECT_NEAR(d.a2, exact.second, 1e-7);
+}
+
 TEST(Boltzmann, WithoutBathTheEffectiveMassMaxwellian)
 {
   const double        M = 2, alpha = 0.8;
@@ -158,12 +179,15 @@ TEST(Boltzmann, WithoutBathTheEffectiveMassMaxwellian)
 
 // The density unknown holds the Maxwellian only up to the FE interpolation:
 // its error converges under refinement at least at the order of Q3's L2
-// error, h^4 (measured 6.7 and 9.0 here, 5.4-9.0 at M = 1, 2, 5:
+// error, h^4 (measured 5.4 and 6.1 here, 7.6-9.0 at M = 1, 2:
 // docs/effect_boltzmann.md), to T_tr 1e-8 and a2 1e-7 at 2 cells per thermal
-// speed. M = 100 keeps it cheap (the kernel's reach is a few cells).
+// speed. M = 5, where the kernel is wider than the cells: at M = 100 the
+// orders this test measured (6.7, 9.0) were those of the outer rule's error
+// on the coarser mesh (docs/effect_boltzmann.md, "The outer rule"), and at
+// M = 25 and 100 the two meshes now sit at a floor of 1e-9 to 3e-9 in T_tr.
 TEST(Boltzmann, DensityUnknownConvergesToTheNoBathMaxwellian)
 {
-  const double        M = 100, alpha = 0.8;
+  const double        M = 5, alpha = 0.8;
   std::vector<double> T_error, a2_error;
   for (const double cells : {1.0, 2.0})
   {
