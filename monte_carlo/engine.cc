@@ -1039,7 +1039,17 @@ namespace granbath::monte_carlo
         return tau;
       const double r_min =
           kernels::KramersMoyalCoefficients(p, gs).collision_rate(p.gas_mean_velocity);
-      return r_min > 0 ? std::max(tau, 1.0 / r_min) : tau;
+      if (!(r_min > 0))
+        return tau;
+      // The bath relaxes at gamma_b/M whatever the collisions do; the gas at
+      // gamma_g/M, but no faster than the collisions come (a light intruder:
+      // gamma_g/M above r). The bath alone must not wait for collisions
+      // that do not matter (M = 0.23, gamma_b = 1.5e3, phi = 1e-6: 1/r = 2e4
+      // against M/gamma_b = 1.5e-4; docs/monte_carlo.md, "Burn-in").
+      const double M = theory.intruder_mass;
+      if (theory.gamma_g / M <= r_min)
+        return tau; // M/Gamma, as computed everywhere else
+      return 1.0 / (theory.gamma_b / M + r_min);
     }
 
     /// Sampling, burn-in, lags and histogram of the run, in physical units.

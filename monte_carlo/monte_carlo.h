@@ -40,9 +40,10 @@ namespace granbath::monte_carlo
     std::uint64_t seed      = 1;
     unsigned int  n_threads = 0; ///< 0: std::thread::hardware_concurrency()
 
-    /// In units of max(M/Gamma, 1/r(u)): the Langevin relaxation time, or
-    /// the longest mean time between collisions if that is longer (a light
-    /// intruder cannot relax faster than its collisions).
+    /// In units of the burn-in unit: the Langevin relaxation time M/Gamma,
+    /// or 1/(gamma_b/M + r(u)) where the gas's gamma_g/M exceeds its
+    /// collision rate r(u) (a light intruder cannot relax faster than its
+    /// collisions; docs/monte_carlo.md, "Burn-in").
     double burn_in_relaxation_times     = 10.0;
     double measurement_relaxation_times = 100.0; ///< used if measurement_time <= 0
     double measurement_time             = 0.0; ///< per walker; > 0 overrides the above
@@ -118,8 +119,7 @@ namespace granbath::monte_carlo
     unsigned int  n_threads = 0, n_batches = 0;
     std::string   random_engine;
     double        relaxation_time = 0; ///< Langevin M/Gamma
-    /// The burn-in's unit: max(M/Gamma, 1/r(u)), the longest mean time
-    /// between collisions if that is longer (Settings::burn_in_relaxation_times).
+    /// The burn-in's unit (Settings::burn_in_relaxation_times).
     double        burn_in_unit      = 0;
     double        burn_in_time      = 0;
     double        measurement_time  = 0; ///< per walker

@@ -29,7 +29,7 @@ namespace granbath::tasks
                 << ", chi = " << gas.chi << ", T_g = " << gas.T_g << "\n"
                 << "  " << settings.n_walkers << " walkers in " << settings.n_batches
                 << " batches, burn-in " << settings.burn_in_relaxation_times
-                << " x max(M/Gamma, 1/r(u)) + " << settings.measurement_relaxation_times
+                << " x the burn-in unit + " << settings.measurement_relaxation_times
                 << " measured relaxation times M/Gamma = "
                 << scene.reference_theory().relaxation_time() << "\n"
                 << std::flush;

@@ -426,12 +426,13 @@ def fuzz_valid(rng, index, heavy=False):
     matrix's cases (docs/stability.md)."""
     kinds = (["langevin-stationary", "langevin-stationary", "monte-carlo", "langevin-evolve",
               "kramers-moyal", "boltzmann"] if heavy else
-             ["langevin-stationary", "langevin-stationary", "monte-carlo", "kramers-moyal"])
-    # boltzmann takes 30-100 s a scene, and langevin evolve scenes failed
-    # positivity (fuzz_valid_435, docs/stability.md): drawn only in the long
-    # sweep, whose counts say so. (kramers-moyal joined the default draws on
-    # 2026-12-20 with the profile ratio; the long sweep's heavy list keeps
-    # the old order, so the long sweep's scenes are unchanged.)
+             ["langevin-stationary", "langevin-stationary", "monte-carlo", "kramers-moyal",
+              "langevin-evolve"])
+    # boltzmann takes 30-100 s a scene: drawn only in the long sweep, whose
+    # counts say so. (kramers-moyal joined the default draws on 2026-12-20
+    # with the profile ratio, langevin-evolve on 2026-12-22 with the narrowing
+    # stages one degree higher, docs/stability.md; the long sweep's heavy list
+    # keeps the old order, so the long sweep's scenes are unchanged.)
     kind = rng.choice(kinds)
     p = {"M": log_uniform(rng, 0.5, 1e8), "alpha": rng.choice([0, 0.05, 1, rng.random()]),
          "gamma_b": log_uniform(rng, 1e-4, 1e4), "phi": rng.choice([1e-6, rng.uniform(0, 0.9)]),
