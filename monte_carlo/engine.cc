@@ -1044,7 +1044,7 @@ namespace granbath::monte_carlo
       // The bath relaxes at gamma_b/M whatever the collisions do; the gas at
       // gamma_g/M, but no faster than the collisions come (a light intruder:
       // gamma_g/M above r). The bath alone must not wait for collisions
-      // that do not matter (M = 0.23, gamma_b = 1.5e3, phi = 1e-6: 1/r = 2e4
+      // that do not matter (M = 0.23, gamma_b = 1.5e3, phi = 1e-6: 1/r = 1.7e3
       // against M/gamma_b = 1.5e-4; docs/monte_carlo.md, "Burn-in").
       const double M = theory.intruder_mass;
       if (theory.gamma_g / M <= r_min)
