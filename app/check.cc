@@ -82,6 +82,9 @@ namespace granbath
         "mesh_stages/*",
         "mesh_stages/stages/*/*",
         "mesh_stages/stages/*/*/*",
+        // Evolve on one mesh: the initial condition's projection
+        // (fe/positive_projection.h).
+        "initial_projection/*",
         "energy_balance",
         "energy_balance_relative",
         "L1_stationary",

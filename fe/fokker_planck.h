@@ -30,6 +30,7 @@
 #include <fe/density_slice.h>
 #include <fe/discrete_operator.h>
 #include <fe/effect.h>
+#include <fe/positive_projection.h>
 #include <fe/resources.h>
 #include <fe/settings.h>
 #include <fe/velocity_mesh.h>
@@ -234,9 +235,16 @@ namespace granbath
     dealii::Vector<double>
     dof_weights() const;
 
-    /// Weighted L2 projection of the scene's initial condition.
+    /// Weighted L2 projection of the scene's initial condition, limited to
+    /// P >= 0 where it overshoots (fe/positive_projection.h; what the limiter
+    /// did is in initial_projection_report()).
     dealii::Vector<double>
     initial_condition() const;
+    const PositiveProjectionReport &
+    initial_projection_report() const
+    {
+      return initial_projection;
+    }
 
     /// Weighted L2 projection of the scaled density \p density (a function of
     /// scaled v) onto this mesh, with a Gauss rule of \p n_points per direction:
@@ -405,6 +413,8 @@ namespace granbath
     EffectProperties            combined;
     bool                        exact_transient = false;
     std::optional<MeshDesign>   design; ///< replaces the scene's mesh design
+    mutable PositiveProjectionReport
+        initial_projection; ///< of the last initial_condition()
 
     dealii::Triangulation<2> triangulation;
     dealii::FE_Q<2>          fe;

@@ -119,6 +119,10 @@ namespace granbath::tasks
       bool                   interrupted = false;
       /// A staged evolution's part of the checkpoint (null on one mesh).
       nlohmann::json staged;
+      /// Evolve on one mesh: what the projection of the initial condition did
+      /// (fe/positive_projection.h) and T_tr of the projection at t = 0.
+      std::optional<PositiveProjectionReport> initial_projection;
+      double                                  initial_T_tr = 0;
     };
 
     /// The integration's work: counts and where its time went (summary.json's
@@ -281,8 +285,16 @@ namespace granbath::tasks
                    const FokkerPlanckProblem &problem,
                    const bool                 may_resume)
     {
-      Outcome          outcome;
-      auto             h     = problem.initial_condition();
+      Outcome outcome;
+      auto    h                  = problem.initial_condition();
+      outcome.initial_projection = problem.initial_projection_report();
+      outcome.initial_T_tr       = problem.diagnostics(h, 0.0).T_tr;
+      if (const auto &p = *outcome.initial_projection; p.limited && record.talk())
+        std::cout << std::setprecision(3)
+                  << "  initial condition: projection limited to P >= 0 (min P was "
+                  << p.min_P_over_max_P_before
+                  << " of max P; mass kept), T_tr(0) = " << outcome.initial_T_tr
+                  << " against the initial density's " << p.T_tr_function << "\n";
       auto             times = output_times(scene.time);
       IntegrationStart start;
       if (const auto &r = record.resumed_state(); may_resume && !r.is_null())
@@ -608,6 +620,35 @@ namespace granbath::tasks
       record.warn(w.str());
     }
 
+    /// The initial condition on the mesh: a step in a function start (or a
+    /// Gaussian narrower than the cells) is not resolved, and the limited
+    /// projection (P >= 0, mass kept) moves its moments by about the cut
+    /// cells' share (docs/stability.md, "A discontinuous start"). Above 1e-3
+    /// of T_tr: a warning with the numbers and the fix.
+    void
+    check_initial_projection(RunRecord     &record,
+                             const Scene   &scene,
+                             const Outcome &outcome)
+    {
+      constexpr double max_relative = 1e-3;
+      const auto      &p            = outcome.initial_projection;
+      if (!p)
+        return;
+      const double relative =
+          std::abs(outcome.initial_T_tr - p->T_tr_function) / p->T_tr_function;
+      if (!(relative > max_relative))
+        return;
+      std::ostringstream w;
+      w << std::setprecision(3)
+        << "the mesh does not resolve the initial condition: its "
+        << (p->limited ? "projection, limited to P >= 0, " : "projection ")
+        << "has T_tr(0) = " << outcome.initial_T_tr << " against the initial density's "
+        << p->T_tr_function << " (relative " << relative << ", above " << max_relative
+        << "); raise Mesh/Cells per thermal speed (now "
+        << scene.mesh.cells_per_thermal_speed << ")";
+      record.warn(w.str());
+    }
+
     void
     add_results(nlohmann::json            &summary,
                 const Scene               &scene,
@@ -653,8 +694,20 @@ namespace granbath::tasks
       work["step_controller"]                 = time.step_controller;
       work["preconditioner"]                  = time.preconditioner;
       summary["time_integration"]             = work;
-      summary["units"]                        = {
-                                 {"velocity", units.velocity}, {"time", units.time}, {"T_ref", units.T_ref}};
+      if (const auto &p = outcome.initial_projection)
+        summary["initial_projection"] = {
+            {"limited", p->limited},
+            {"min_P_over_max_P", p->min_P_over_max_P_before},
+            {"negative_coefficients", p->negative_coefficients},
+            {"min_coefficient_over_max", p->min_relative_before},
+            {"limiter_passes", p->iterations},
+            {"flux_held_back", p->flux_held_back},
+            {"T_tr_function", p->T_tr_function},
+            {"T_tr_projection", outcome.initial_T_tr}};
+      else
+        summary["initial_projection"] = nullptr;
+      summary["units"] = {
+          {"velocity", units.velocity}, {"time", units.time}, {"T_ref", units.T_ref}};
       summary["snapshots"] = outcome.snapshots;
     }
 
@@ -1107,6 +1160,7 @@ namespace granbath::tasks
       }
       check_domain(record, *fe_scene, *problem, outcome.last);
       check_resolution(record, *fe_scene, outcome.last);
+      check_initial_projection(record, *fe_scene, outcome);
       add_results(record.summary(), *fe_scene, *problem, outcome);
       add_estimate(record.summary(), estimate.get());
       record.summary()["mesh_stages"] = staged ? stages : nlohmann::json();

@@ -68,13 +68,16 @@ class Case:
     """One scene: task, entries by (subsection, name), and what must happen."""
 
     def __init__(self, name, task, entries, expect="ok", exact=None, tolerance=None,
-                 timeout=300, known=None):
+                 timeout=300, known=None, initial_T_tr=None):
         self.name, self.task, self.entries = name, task, dict(entries)
+        self.initial_T_tr = initial_T_tr  # the start's exact T_tr ("langevin-moments")
         # An open failure: the reason and the issue that tracks it. The default
         # suite skips it; the long sweep runs it and counts it apart.
         self.known = known
         self.expect = expect          # "ok" | "error" | "ok-or-error"
-        self.exact = exact            # "langevin" | "maxwell-bath" | "maxwell-no-bath"
+        # "langevin" | "langevin-transient" | "langevin-moments" | "maxwell-bath" |
+        # "maxwell-no-bath"
+        self.exact = exact
         self.tolerance = tolerance    # relative tolerance of the exact T_tr
         self.timeout = timeout
 
@@ -96,6 +99,9 @@ class Case:
         if (sub, key) in self.entries:
             return self.entries[(sub, key)]
         return PAPER_PHYSICS.get(key) if sub == "Physics" else None
+
+
+BOX = "(abs(vx) < 0.1 && abs(vy) < 0.1) ? 1 : 0"
 
 
 def physics(**kw):
@@ -161,13 +167,18 @@ def matrix():
         Case("langevin_evolve_offset30", "evolve",
              {**effects("langevin"), **evolve(3, T=0.46, mean="2.03, 0")},
              exact="langevin-transient"),
+        # A box start |vx|, |vy| < a: its projection overshoots (Gibbs) and is
+        # limited to P >= 0 with its mass (fe/positive_projection.h). On the
+        # default mesh (the box spans 2.6 cells) T_tr(0) is 8% off the box's
+        # M a^2/3 and the run warns; on 2 cells per thermal speed 0.1%, and the
+        # Ornstein-Uhlenbeck moments T(t) = T_st + (T0 - T_st) e^{-2t} hold
+        # for any start: the exact answer at every output time.
         Case("langevin_evolve_discontinuous", "evolve",
-             {**effects("langevin"),
-              **evolve(2, type="function",
-                       expression="(abs(vx) < 0.1 && abs(vy) < 0.1) ? 1 : 0")},
-             known="min P = -8.7e-3 max P: the projection of the step onto Q2 "
-                   "overshoots (Gibbs) at t = 0; a positivity-preserving projection "
-                   "is open (issue 11)"),
+             {**effects("langevin"), **evolve(2, type="function", expression=BOX)}),
+        Case("langevin_evolve_discontinuous_resolved", "evolve",
+             {**effects("langevin"), **evolve(2, type="function", expression=BOX),
+              ("Mesh", "Cells per thermal speed"): "2"},
+             exact="langevin-moments", tolerance=2e-3, initial_T_tr=100 * 0.1**2 / 3),
         Case("langevin_evolve_1e4_relaxation_times", "evolve",
              {**effects("langevin"), **physics(M=1), **evolve(1e4, T=0.5)}, timeout=900),
         # The same with ARKODE's PID and outputs every 5000 relaxation times:
@@ -278,6 +289,16 @@ def check_fe(case, out, summary, problems):
                         f"{summary['T_tr'] / T_exact - 1:.3g} > {case.tolerance:g}")
     if case.exact == "langevin" and abs(summary["a2"]) > 1e-6:
         problems.append(f"a2 = {summary['a2']:.3g}, exact 0")
+    if case.exact == "langevin-moments":
+        # The Ornstein-Uhlenbeck second moment from any start, at every output
+        # time: T(t) = T_st + (T0 - T_st) e^{-2 t}, t in relaxation times.
+        T_st, T0 = summary["theory"]["T_tr"], case.initial_T_tr
+        for r in rows:
+            t = float(r["t_relaxation"])
+            T_ex = T_st + (T0 - T_st) * math.exp(-2 * t)
+            if abs(float(r["T_tr"]) / T_ex - 1) > case.tolerance:
+                problems.append(f"T_tr({t:g}) = {r['T_tr']}, exact {T_ex:.10g}: relative "
+                                f"error {float(r['T_tr']) / T_ex - 1:.3g} > {case.tolerance:g}")
     if case.exact == "langevin-transient":
         # Relative L2 distance to the exact Gaussian transient at every output time.
         worst = max(float(r["L2_exact_relative"]) for r in rows)

@@ -1,0 +1,216 @@
+#include "positive_projection.h"
+
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe_bernstein.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/lac/dynamic_sparsity_pattern.h>
+#include <deal.II/lac/full_matrix.h>
+#include <deal.II/lac/sparse_matrix.h>
+#include <deal.II/lac/sparsity_pattern.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace granbath
+{
+  using namespace dealii;
+
+  Vector<double>
+  positive_projection(const DoFHandler<2>                           &dof_handler,
+                      const Vector<double>                          &h,
+                      const std::function<double(const Point<2> &)> &weight,
+                      const Quadrature<2>                           &mass_quadrature,
+                      const std::vector<double>                     &cell_rhs,
+                      PositiveProjectionReport                      *report)
+  {
+    PositiveProjectionReport  local_report;
+    PositiveProjectionReport &r = report != nullptr ? *report : local_report;
+    r                           = PositiveProjectionReport();
+
+    const FiniteElement<2> &fe_q = dof_handler.get_fe();
+
+    // Is P = w h negative anywhere? Sampled at 2 degree + 1 points per
+    // direction of every cell (its nodes and edges included): where it is not
+    // (below 1e-12 of max P) the projection is returned as it is.
+    {
+      const QIterated<2> points(QTrapezoid<1>(), 2 * fe_q.degree);
+      FEValues<2>        values(fe_q, points, update_values | update_quadrature_points);
+      std::vector<double> h_q(points.size());
+      double              lo = 0, hi = 0;
+      for (const auto &cell : dof_handler.active_cell_iterators())
+      {
+        values.reinit(cell);
+        values.get_function_values(h, h_q);
+        for (unsigned int q = 0; q < points.size(); ++q)
+        {
+          const double P = weight(values.quadrature_point(q)) * h_q[q];
+          lo             = std::min(lo, P);
+          hi             = std::max(hi, P);
+        }
+      }
+      r.min_P_over_max_P_before = hi > 0 ? lo / hi : 0;
+      if (!(r.min_P_over_max_P_before < -1e-12))
+        return h;
+    }
+    r.limited = true;
+
+    const FE_Bernstein<2> fe_b(fe_q.degree);
+    DoFHandler<2>         dof_b(dof_handler.get_triangulation());
+    dof_b.distribute_dofs(fe_b);
+    const unsigned int n_cell = fe_q.n_dofs_per_cell(), n = dof_b.n_dofs();
+
+    // Lagrange values = B * Bernstein coefficients, B_ki = beta_i(x_k) at the
+    // FE_Q support points (the same on every cell).
+    FullMatrix<double> B(n_cell, n_cell), B_inverse(n_cell, n_cell);
+    const auto        &x = fe_q.get_unit_support_points();
+    for (unsigned int k = 0; k < n_cell; ++k)
+      for (unsigned int i = 0; i < n_cell; ++i)
+        B(k, i) = fe_b.shape_value(i, x[k]);
+    B_inverse.invert(B);
+
+    Vector<double> u_high(n), lagrange(n_cell), bernstein(n_cell);
+    {
+      auto cell_b = dof_b.begin_active();
+      for (const auto &cell : dof_handler.active_cell_iterators())
+      {
+        cell->get_dof_values(h, lagrange);
+        B_inverse.vmult(bernstein, lagrange);
+        cell_b->set_dof_values(bernstein, u_high);
+        ++cell_b;
+      }
+    }
+    const double max_coefficient = u_high.linfty_norm();
+    double       min_coefficient = 0;
+    for (unsigned int i = 0; i < n; ++i)
+      if (u_high(i) < 0)
+      {
+        ++r.negative_coefficients;
+        min_coefficient = std::min(min_coefficient, u_high(i));
+      }
+    r.min_relative_before = max_coefficient > 0 ? min_coefficient / max_coefficient : 0;
+
+    // The weighted Bernstein mass on the problem's rule, and b_i = int beta_i P0
+    // = sum_k B_ki int phi_k P0 (beta_i = sum_k beta_i(x_k) phi_k on a cell).
+    DynamicSparsityPattern dsp(n);
+    DoFTools::make_sparsity_pattern(dof_b, dsp);
+    SparsityPattern pattern;
+    pattern.copy_from(dsp);
+    SparseMatrix<double> mass(pattern);
+    Vector<double>       b(n);
+    {
+      FEValues<2>                          mass_values(fe_b,
+                              mass_quadrature,
+                              update_values | update_quadrature_points |
+                                  update_JxW_values);
+      FullMatrix<double>                   cell_mass(n_cell);
+      Vector<double>                       lagrange_rhs(n_cell), bernstein_rhs(n_cell);
+      std::vector<types::global_dof_index> dofs(n_cell);
+      std::size_t                          offset = 0;
+      for (const auto &cell : dof_b.active_cell_iterators())
+      {
+        mass_values.reinit(cell);
+        cell_mass = 0;
+        for (unsigned int q = 0; q < mass_quadrature.size(); ++q)
+        {
+          const double wJxW =
+              weight(mass_values.quadrature_point(q)) * mass_values.JxW(q);
+          for (unsigned int i = 0; i < n_cell; ++i)
+            for (unsigned int j = 0; j < n_cell; ++j)
+              cell_mass(i, j) +=
+                  mass_values.shape_value(i, q) * mass_values.shape_value(j, q) * wJxW;
+        }
+        for (unsigned int k = 0; k < n_cell; ++k)
+          lagrange_rhs(k) = cell_rhs[offset + k];
+        offset += n_cell;
+        B.Tvmult(bernstein_rhs, lagrange_rhs);
+        cell->get_dof_indices(dofs);
+        mass.add(dofs, cell_mass);
+        for (unsigned int i = 0; i < n_cell; ++i)
+          b(dofs[i]) += bernstein_rhs(i);
+      }
+    }
+
+    // Lumped projection u_L = b / m >= 0 (beta_i >= 0, P0 >= 0); where the
+    // weight underflows (m_i = 0) the coefficient is 0 and takes no flux.
+    Vector<double> m(n), u(n);
+    for (unsigned int i = 0; i < n; ++i)
+    {
+      for (auto it = mass.begin(i); it != mass.end(i); ++it)
+        m(i) += it->value();
+      u(i) = m(i) > 0 ? std::max(b(i), 0.0) / m(i) : 0.0;
+    }
+
+    // The antidiffusive fluxes f_ij = M_ij (u_H_i - u_H_j), and what is left of
+    // them after each pass.
+    SparseMatrix<double> flux(pattern);
+    double               total_flux = 0;
+    for (unsigned int i = 0; i < n; ++i)
+      for (auto it = mass.begin(i); it != mass.end(i); ++it)
+      {
+        const unsigned int j = it->column();
+        if (j == i || m(i) <= 0 || m(j) <= 0)
+          continue;
+        const double f = it->value() * (u_high(i) - u_high(j));
+        flux.set(i, j, f);
+        total_flux += std::abs(f);
+      }
+
+    Vector<double>         ratio(n);
+    double                 left       = total_flux;
+    constexpr unsigned int max_passes = 100;
+    while (r.iterations < max_passes && left > 1e-14 * total_flux)
+    {
+      ++r.iterations;
+      // R_i = min(1, m_i u_i / -P_i), P_i the sum of i's negative fluxes.
+      for (unsigned int i = 0; i < n; ++i)
+      {
+        double negative = 0;
+        for (auto it = flux.begin(i); it != flux.end(i); ++it)
+          negative += std::min(static_cast<double>(it->value()), 0.0);
+        ratio(i) = negative < 0 ? std::min(1.0, m(i) * u(i) / -negative) : 1.0;
+      }
+      // alpha_ij = R_j where f_ij > 0 (it lowers u_j), R_i where f_ij < 0:
+      // the same number for f_ji = -f_ij, so the flux stays antisymmetric.
+      double applied = 0;
+      left           = 0;
+      for (unsigned int i = 0; i < n; ++i)
+      {
+        double change = 0;
+        for (auto it = flux.begin(i); it != flux.end(i); ++it)
+        {
+          const double f     = it->value();
+          const double alpha = f > 0 ? ratio(it->column()) : ratio(i);
+          change += alpha * f;
+          it->value() = (1 - alpha) * f;
+          applied += std::abs(alpha * f);
+          left += std::abs(it->value());
+        }
+        if (m(i) > 0)
+          u(i) += change / m(i);
+      }
+      if (applied <= 1e-3 * left)
+        break; // the rest is held back by coefficients at 0
+    }
+    r.flux_held_back = total_flux > 0 ? left / total_flux : 0;
+    // m_i u_i >= 0 up to round-off in the sums: clip that round-off.
+    double min_after = 0;
+    for (unsigned int i = 0; i < n; ++i)
+    {
+      min_after = std::min(min_after, u(i));
+      u(i)      = std::max(u(i), 0.0);
+    }
+    r.min_relative_after = min_after / std::max(u.linfty_norm(), 1e-300);
+
+    Vector<double> limited(h.size());
+    auto           cell_b = dof_b.begin_active();
+    for (const auto &cell : dof_handler.active_cell_iterators())
+    {
+      cell_b->get_dof_values(u, bernstein);
+      B.vmult(lagrange, bernstein);
+      cell->set_dof_values(lagrange, limited);
+      ++cell_b;
+    }
+    return limited;
+  }
+} // namespace granbath
