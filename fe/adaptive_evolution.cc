@@ -302,10 +302,11 @@ namespace granbath
       // of 1.29 times P's width (AdaptiveEvolutionSettings): Q4 on cells of
       // one thermal speed undershoots its tail to -5e-8 of max P, one degree
       // more holds -2e-9 (docs/stability.md, "Narrowing stages").
-      std::shared_ptr<const FokkerPlanckProblem> problem =
-          std::make_shared<const FokkerPlanckProblem>(settings, design);
-      if (to[2] < from[2] && problem->unknown_kind() == Unknown::gaussian_ratio &&
-          adaptive.narrowing_degree_increase > 0)
+      // The unknown is asked first (FokkerPlanckProblem::unknown_on: the mesh
+      // without its assembly), so that the stage is assembled once.
+      std::shared_ptr<const FokkerPlanckProblem> problem;
+      if (to[2] < from[2] && adaptive.narrowing_degree_increase > 0 &&
+          FokkerPlanckProblem::unknown_on(settings, design) == Unknown::gaussian_ratio)
       {
         // The problem keeps a reference to its settings: they live with it.
         struct Raised
@@ -319,6 +320,8 @@ namespace granbath
         raised->problem.emplace(raised->settings, design);
         problem = std::shared_ptr<const FokkerPlanckProblem>(raised, &*raised->problem);
       }
+      else
+        problem = std::make_shared<const FokkerPlanckProblem>(settings, design);
 
       stage.n_dofs          = problem->n_dofs();
       stage.n_cells         = problem->n_cells();

@@ -224,13 +224,22 @@ namespace granbath
   {
   }
 
+  Unknown
+  FokkerPlanckProblem::unknown_on(const FeSettings &settings, const MeshDesign &design)
+  {
+    return FokkerPlanckProblem(settings, make_scene_effects(settings), design, true)
+        .unknown;
+  }
+
   FokkerPlanckProblem::FokkerPlanckProblem(
       const FeSettings                    &settings,
       std::vector<std::unique_ptr<Effect>> effects_,
-      std::optional<MeshDesign>            design_)
+      std::optional<MeshDesign>            design_,
+      const bool                           unknown_only_)
       : scene(settings), gas(settings.gas_state()), theory(settings.reference_theory()),
         effects(std::move(effects_)), combined(combine(effects)),
-        design(std::move(design_)), fe(settings.degree), dof_handler(triangulation)
+        design(std::move(design_)), unknown_only(unknown_only_), fe(settings.degree),
+        dof_handler(triangulation)
   {
     Assert(!design ||
                (settings.mesh.half_width == 0 && settings.mesh.core_half_width == 0),
@@ -249,7 +258,8 @@ namespace granbath
     exact_transient = combined.ornstein_uhlenbeck && scene.initial.type == "gaussian";
 
     setup_mesh();
-    assemble();
+    if (!unknown_only)
+      assemble();
   }
 
   FokkerPlanckProblem::~FokkerPlanckProblem()
@@ -554,6 +564,8 @@ namespace granbath
       }
     }
 
+    if (unknown_only)
+      return;
     DynamicSparsityPattern dsp(dof_handler.n_dofs());
     DoFTools::make_sparsity_pattern(dof_handler, dsp);
     // A jump kernel couples every cell with those within its reach; the mass

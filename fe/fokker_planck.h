@@ -130,6 +130,14 @@ namespace granbath
     FokkerPlanckProblem(const FeSettings &settings, const MeshDesign &design);
     ~FokkerPlanckProblem();
 
+    /// The unknown the problem on \p design takes (its mesh vertices and its
+    /// start decide it, in setup_mesh), without the problem's assembly: a
+    /// narrowing stage asks before it chooses its degree
+    /// (fe/adaptive_evolution.h), where building the problem to ask cost a
+    /// second assembly (30-100 s for boltzmann).
+    static Unknown
+    unknown_on(const FeSettings &settings, const MeshDesign &design);
+
     const ScaledUnits &
     units() const
     {
@@ -326,9 +334,12 @@ namespace granbath
     unknown_description() const;
 
   private:
+    /// \p unknown_only: stop once the mesh and the unknown are set (no
+    /// sparsity, no assembly); only for unknown_on().
     FokkerPlanckProblem(const FeSettings                    &settings,
                         std::vector<std::unique_ptr<Effect>> effects,
-                        std::optional<MeshDesign>            design);
+                        std::optional<MeshDesign>            design,
+                        bool                                 unknown_only = false);
     /// M h = rhs (the mass matrix factorised on the neighbour pattern).
     dealii::Vector<double>
     solve_mass(const dealii::Vector<double> &rhs) const;
@@ -414,7 +425,8 @@ namespace granbath
     bool                        exact_transient = false;
     std::optional<MeshDesign>   design; ///< replaces the scene's mesh design
     mutable PositiveProjectionReport
-        initial_projection; ///< of the last initial_condition()
+         initial_projection;   ///< of the last initial_condition()
+    bool unknown_only = false; ///< built by unknown_on(): mesh and unknown only
 
     dealii::Triangulation<2> triangulation;
     dealii::FE_Q<2>          fe;
