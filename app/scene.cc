@@ -183,6 +183,43 @@ namespace granbath
       return nlohmann::json::parse(s.str());
     }
 
+    /// Every Double entry, read or not by the task that runs, must be a
+    /// number double precision holds: "1e-400" matches deal.II's Double
+    /// pattern but cannot be converted (it underflows), and a subsection the
+    /// task ignores would carry it unnoticed into the next task that reads it.
+    void
+    check_doubles(const nlohmann::json &node, const std::string &path)
+    {
+      for (auto it = node.begin(); it != node.end(); ++it)
+      {
+        if (!it->is_object())
+          continue;
+        const std::string name = demangle(it.key());
+        if (it->contains("value") && it->contains("pattern_description"))
+        {
+          const auto pattern = (*it)["pattern_description"].get<std::string>();
+          const auto value   = (*it)["value"].get<std::string>();
+          if (pattern.rfind("[Double", 0) != 0)
+            continue;
+          try
+          {
+            dealii::Utilities::string_to_double(value);
+          }
+          catch (...)
+          {
+            AssertThrow(
+                false,
+                dealii::ExcMessage(path + name + " = " + value +
+                                   " is not a number double precision can "
+                                   "hold (too close to 0 or too large): write 0 "
+                                   "or a value between 1e-300 and 1e300"));
+          }
+        }
+        else
+          check_doubles(*it, path + name + "/");
+      }
+    }
+
     void
     warn_if_set_in(const nlohmann::json           &tree,
                    const std::vector<std::string> &path,
@@ -894,6 +931,7 @@ namespace granbath
       s.memory_budget_origin = "80% of the " + format_bytes(available) +
                                " available, Resources/Memory budget = 0";
     }
+    check_doubles(as_json(prm), "");
     check_scene(s);
     warn_inactive_effects(s);
     warn_inactive_tasks(s);

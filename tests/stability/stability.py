@@ -488,6 +488,7 @@ def fuzz_valid(rng, index, heavy=False):
 
 GARBAGE = ["", "-1", "0", "nan", "inf", "1e400", "abc", "1,2", "0x1p3", "true", "\x00\x01",
            "1e-400", "  ", "∞", "2..3"]
+MALFORMED = [g for g in GARBAGE[2:] if g != "0"]
 
 
 class RawCase(Case):
@@ -524,13 +525,20 @@ def fuzz_invalid(rng, index):
         else:
             lines[j] = lines[j].split("=")[0] + "= " + rng.choice(ranges[target])
     elif kind == "malformed-value":
-        lines[i] = key + "= " + rng.choice(GARBAGE[2:])
+        # Never a valid value of any entry ("0" is: alpha = 0, a burn-in of 0;
+        # out-of-range values are the kind above).
+        lines[i] = key + "= " + rng.choice(MALFORMED)
     elif kind == "unknown-entry":
         lines.insert(i, "  set Intruder colour = blue")
     elif kind == "duplicate":
         lines.insert(i + 1, lines[i])
     elif kind == "garbage-bytes":
         junk = "".join(chr(rng.randrange(1, 256)) for _ in range(rng.randrange(1, 40)))
+        # One line, and not a comment: deal.II drops what follows a '#', so
+        # junk whose text before its first '#' is blank is a valid line.
+        junk = junk.replace("\n", " ")
+        if not junk.split("#")[0].strip():
+            junk = "x" + junk
         lines.insert(rng.randrange(len(lines)), junk)
     elif kind == "missing-end":
         ends = [k for k, l in enumerate(lines) if l.strip() == "end"]
