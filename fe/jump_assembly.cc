@@ -290,7 +290,8 @@ namespace granbath
               t_lo = std::max(t_lo, std::min(t1, t2));
               t_hi = std::min(t_hi, std::max(t1, t2));
             }
-            // Only where W matters along this ray (exp(-49/2) of W_max outside).
+            // Only where W matters along this ray (below exp(-n^2/2) of W_max
+            // outside, n = the kernel's reach in sigmas: 8 for boltzmann).
             const auto support = kernel.ray_support(V, Vec2{{ex, ey}});
             t_lo               = std::max(t_lo, support.first / vu);
             t_hi               = std::min(t_hi, support.second / vu);

@@ -68,7 +68,7 @@ namespace granbath::effects
   BoltzmannGas::ray_support(const Vec2 &velocity, const Vec2 &direction) const
   {
     // Along D = q e, W = W_max exp(-(b + q/k)^2/(2 sigma^2)), b = c.e: outside
-    // |b + q/k| <= reach_sigmas sigma it is below exp(-49/2) W_max.
+    // |b + q/k| <= reach_sigmas sigma it is below exp(-reach_sigmas^2/2) W_max.
     const double b =
         (velocity[0] - u[0]) * direction[0] + (velocity[1] - u[1]) * direction[1];
     const double k = kernel.jump_factor(), s = reach_sigmas * kernel.sigma();

@@ -6,8 +6,11 @@
 // W the exact transition rate density of a Gaussian gas
 // (kernels/collision_kernel.h), assembled by fe/jump_assembly.h in the weak
 // form that conserves mass by construction. Jumps longer than
-// \f$ k(|V - u| + 7\sigma) \f$ are dropped from gain and loss alike: they carry
-// at most \f$ e^{-49/2} + \pi Q(7) = 3\cdot 10^{-11} \f$ of the rate.
+// \f$ k(|V - u| + 8\sigma) \f$ are dropped from gain and loss alike: they carry
+// at most \f$ e^{-32} + \pi Q(8) = 1.5\cdot 10^{-14} \f$ of the rate, and, being
+// the longest jumps, about \f$ n^2 e^{-n^2/2} \f$ (8e-13) of the energy
+// exchange. At 7 sigma that share (1e-9) was a floor of -5e-10 in T_tr
+// (docs/effect_boltzmann.md, "The reach").
 #include <fe/effect.h>
 #include <kernels/collision_kernel.h>
 #include <kernels/kramers_moyal.h>
@@ -22,7 +25,7 @@ namespace granbath::effects
         "integral and loss rate with the exact kernel W of a Gaussian gas; no "
         "truncation)";
     /// Reach of the kernel in gas thermal speeds sigma beyond k|V - u|.
-    static constexpr double reach_sigmas = 7.0;
+    static constexpr double reach_sigmas = 8.0;
 
     explicit BoltzmannGas(const EffectContext &context);
 

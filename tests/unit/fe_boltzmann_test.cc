@@ -159,6 +159,23 @@ TEST(Boltzmann, ElasticGasMaxwellianWhereTheReachSpansTheCell)
   EXPECT_NEAR(d.a2, exact.second, 1e-7);
 }
 
+// The kernel's reach: jumps longer than k(|V - u| + n sigma) are left out of
+// both gain and loss (the mass stays exact), and they carry e^{-n^2/2} of the
+// rate but about n^2 e^{-n^2/2} of the energy exchange. At n = 7 that left a
+// floor of -5.1e-10 in T_tr that neither the degree nor the outer or inner
+// rule moved (docs/effect_boltzmann.md, "The reach"); n = 8 leaves 2e-11.
+TEST(Boltzmann, ElasticGasMaxwellianToTheReachTail)
+{
+  const auto          f = boltzmann_scene(100, 1.0, true, "gaussian-ratio");
+  FokkerPlanckProblem problem(f.scene);
+  const auto          d     = problem.diagnostics(problem.stationary_solution(), 0.0);
+  const auto          exact = truncated_maxwellian(problem.domain_half_width() *
+                                          std::sqrt(problem.units().T_ref / 1.0));
+  std::cout << "alpha = 1, M = 100: T_tr/T_b - 1 = " << d.T_tr - 1 << " (truncated "
+            << exact.first << "), a2 = " << d.a2 << " (" << exact.second << ")\n";
+  EXPECT_NEAR(d.T_tr - 1, exact.first, 1e-10);
+}
+
 TEST(Boltzmann, WithoutBathTheEffectiveMassMaxwellian)
 {
   const double        M = 2, alpha = 0.8;
