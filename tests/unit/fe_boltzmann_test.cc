@@ -95,6 +95,27 @@ subsection Discretization
 end
 )");
   }
+  /// alpha = 1 with the bath at M, Q3, 6 thermal speeds, 1 cell per thermal
+  /// speed: the stationary T_tr/T_b - 1 and a2 minus those of the truncated
+  /// Maxwellian (exactly 0 for the operator without quadrature error).
+  struct MaxwellianErrors
+  {
+    double T_tr, a2;
+  };
+  MaxwellianErrors
+  elastic_maxwellian_errors(const double M)
+  {
+    const auto          f = boltzmann_scene(M, 1.0, true, "gaussian-ratio");
+    FokkerPlanckProblem problem(f.scene);
+    const auto          d     = problem.diagnostics(problem.stationary_solution(), 0.0);
+    const auto          exact = truncated_maxwellian(problem.domain_half_width() *
+                                            std::sqrt(problem.units().T_ref / 1.0));
+    std::cout << "alpha = 1, M = " << M << ": T_tr/T_b - 1 = " << d.T_tr - 1
+              << " (truncated " << exact.first << "), a2 = " << d.a2 << " ("
+              << exact.second << "), " << problem.n_dofs() << " dofs, assembly "
+              << problem.assembly_time_s() << " s\n";
+    return {d.T_tr - 1 - exact.first, d.a2 - exact.second};
+  }
 } // namespace
 
 TEST(Boltzmann, DiscreteOperatorConservesMass)
@@ -146,34 +167,19 @@ TEST(Boltzmann, ElasticGasKeepsTheBathMaxwellian)
 // degree + 2 points a2 was 2.3e-4 (exact 0) and T_tr 3.7e-7 off.
 TEST(Boltzmann, ElasticGasMaxwellianWhereTheReachSpansTheCell)
 {
-  const auto          f = boltzmann_scene(300, 1.0, true, "gaussian-ratio");
-  FokkerPlanckProblem problem(f.scene);
-  const auto          d     = problem.diagnostics(problem.stationary_solution(), 0.0);
-  const auto          exact = truncated_maxwellian(problem.domain_half_width() *
-                                          std::sqrt(problem.units().T_ref / 1.0));
-  std::cout << "alpha = 1, M = 300: T_tr/T_b - 1 = " << d.T_tr - 1 << " (truncated "
-            << exact.first << "), a2 = " << d.a2 << " (" << exact.second << "), "
-            << problem.n_dofs() << " dofs, assembly " << problem.assembly_time_s()
-            << " s\n";
-  EXPECT_NEAR(d.T_tr - 1, exact.first, 1e-8);
-  EXPECT_NEAR(d.a2, exact.second, 1e-7);
+  const auto e = elastic_maxwellian_errors(300);
+  EXPECT_NEAR(e.T_tr, 0.0, 1e-8);
+  EXPECT_NEAR(e.a2, 0.0, 1e-7);
 }
 
 // The kernel's reach: jumps longer than k(|V - u| + n sigma) are left out of
 // both gain and loss (the mass stays exact), and they carry e^{-n^2/2} of the
 // rate but about n^2 e^{-n^2/2} of the energy exchange. At n = 7 that left a
 // floor of -5.1e-10 in T_tr that neither the degree nor the outer or inner
-// rule moved (docs/effect_boltzmann.md, "The reach"); n = 8 leaves 2e-11.
+// rule moved (docs/effect_boltzmann.md, "The reach"); n = 8 leaves 2e-12 here.
 TEST(Boltzmann, ElasticGasMaxwellianToTheReachTail)
 {
-  const auto          f = boltzmann_scene(100, 1.0, true, "gaussian-ratio");
-  FokkerPlanckProblem problem(f.scene);
-  const auto          d     = problem.diagnostics(problem.stationary_solution(), 0.0);
-  const auto          exact = truncated_maxwellian(problem.domain_half_width() *
-                                          std::sqrt(problem.units().T_ref / 1.0));
-  std::cout << "alpha = 1, M = 100: T_tr/T_b - 1 = " << d.T_tr - 1 << " (truncated "
-            << exact.first << "), a2 = " << d.a2 << " (" << exact.second << ")\n";
-  EXPECT_NEAR(d.T_tr - 1, exact.first, 1e-10);
+  EXPECT_NEAR(elastic_maxwellian_errors(100).T_tr, 0.0, 1e-10);
 }
 
 TEST(Boltzmann, WithoutBathTheEffectiveMassMaxwellian)
