@@ -69,17 +69,26 @@ namespace granbath
         B(k, i) = fe_b.shape_value(i, x[k]);
     B_inverse.invert(B);
 
-    Vector<double> u_high(n), lagrange(n_cell), bernstein(n_cell);
+    // Cell by cell from one basis to the other (the same polynomials, so the
+    // shared coefficients agree between neighbours).
+    const auto change_basis = [&](const DoFHandler<2>      &from,
+                                  const Vector<double>     &in,
+                                  const FullMatrix<double> &matrix,
+                                  const DoFHandler<2>      &to,
+                                  Vector<double>           &out)
     {
-      auto cell_b = dof_b.begin_active();
-      for (const auto &cell : dof_handler.active_cell_iterators())
+      Vector<double> local_in(n_cell), local_out(n_cell);
+      auto           cell_to = to.begin_active();
+      for (const auto &cell : from.active_cell_iterators())
       {
-        cell->get_dof_values(h, lagrange);
-        B_inverse.vmult(bernstein, lagrange);
-        cell_b->set_dof_values(bernstein, u_high);
-        ++cell_b;
+        cell->get_dof_values(in, local_in);
+        matrix.vmult(local_out, local_in);
+        cell_to->set_dof_values(local_out, out);
+        ++cell_to;
       }
-    }
+    };
+    Vector<double> u_high(n);
+    change_basis(dof_handler, h, B_inverse, dof_b, u_high);
     const double max_coefficient = u_high.linfty_norm();
     double       min_coefficient = 0;
     for (unsigned int i = 0; i < n; ++i)
@@ -194,23 +203,11 @@ namespace granbath
     }
     r.flux_held_back = total_flux > 0 ? left / total_flux : 0;
     // m_i u_i >= 0 up to round-off in the sums: clip that round-off.
-    double min_after = 0;
     for (unsigned int i = 0; i < n; ++i)
-    {
-      min_after = std::min(min_after, u(i));
-      u(i)      = std::max(u(i), 0.0);
-    }
-    r.min_relative_after = min_after / std::max(u.linfty_norm(), 1e-300);
+      u(i) = std::max(u(i), 0.0);
 
     Vector<double> limited(h.size());
-    auto           cell_b = dof_b.begin_active();
-    for (const auto &cell : dof_handler.active_cell_iterators())
-    {
-      cell_b->get_dof_values(u, bernstein);
-      B.vmult(lagrange, bernstein);
-      cell->set_dof_values(lagrange, limited);
-      ++cell_b;
-    }
+    change_basis(dof_b, u, B, dof_handler, limited);
     return limited;
   }
 } // namespace granbath

@@ -41,7 +41,7 @@ namespace granbath
     /// coefficients, min over max, and the limiter's passes.
     unsigned int negative_coefficients = 0;
     unsigned int iterations            = 0;
-    double       min_relative_before = 0, min_relative_after = 0;
+    double       min_relative_before   = 0;
     /// The share of the antidiffusive flux (sum |f_ij|) that was held back.
     double flux_held_back = 0;
     /// Set by FokkerPlanckProblem::initial_condition(): T_tr of the initial
