@@ -58,16 +58,18 @@ namespace granbath
       prm.declare_entry("Burn-in relaxation times",
                         "10",
                         Double(0),
-                        "Time run before measuring, in relaxation times M/Gamma of "
-                        "the scene's Langevin theory (walkers start from its "
-                        "Gaussian), or in mean times between collisions 1/r(u) "
-                        "where those are longer (an intruder lighter than the "
-                        "grains cannot relax faster than its collisions; "
-                        "docs/monte_carlo.md, 'Burn-in').");
+                        "Time run before measuring, in relaxation times (walkers "
+                        "start from the Langevin Gaussian). Every time of this "
+                        "subsection counts in the relaxation time M/Gamma of the "
+                        "scene's Langevin theory, or in 1/(gamma_b/M + r(u)) where "
+                        "the gas's gamma_g/M exceeds its collision rate r(u) (an "
+                        "intruder lighter than the grains cannot relax faster than "
+                        "its collisions; summary.json time_unit; "
+                        "docs/monte_carlo.md, 'The time unit').");
       prm.declare_entry("Measurement relaxation times",
                         "100",
                         Double(0),
-                        "Measured time per walker, in relaxation times M/Gamma. "
+                        "Measured time per walker, in relaxation times. "
                         "Statistical errors scale as 1/sqrt(Walkers x this).");
       prm.declare_entry("Sample interval",
                         "0",
@@ -112,7 +114,12 @@ namespace granbath
                 ExcMessage("Monte Carlo: the scene has no parameter handler."));
     dealii::ParameterHandler &prm    = *scene.parameters;
     const auto                theory = scene.reference_theory();
-    const double              tau    = theory.relaxation_time();
+    const bool                gas    = scene.gas_model != "none";
+    // The Monte Carlo's time unit (monte_carlo::time_unit): M/Gamma, or
+    // longer for an intruder lighter than the grains.
+    const double tau   = scene.bath || gas
+                             ? monte_carlo::time_unit(scene.physics, scene.bath, gas)
+                             : theory.relaxation_time();
     const double v_ref = std::sqrt(theory.T_tr / scene.physics.intruder_mass);
 
     monte_carlo::Settings s;

@@ -1020,16 +1020,18 @@ namespace granbath::monte_carlo
       return engine;
     }
 
-    /// The burn-in's unit: the Langevin relaxation time M/Gamma, or the
-    /// longest mean time between collisions, 1/r(u) (r grows with |V - u|),
-    /// if that is longer. For an intruder lighter than the grains M/Gamma is
-    /// shorter than the time between collisions, and no relaxation by the
-    /// gas can be faster than its collisions: at M = 0.106, phi = 1e-6 and
-    /// no bath, 20 M/Gamma held 2.7 collisions per walker, and T_tr came out
-    /// 5.7 standard errors above the exact Maxwellian (docs/monte_carlo.md,
-    /// "Burn-in").
+    /// The run's time unit (time_unit() in monte_carlo.h): the Langevin
+    /// relaxation time M/Gamma, or the longest mean time between collisions,
+    /// 1/r(u) (r grows with |V - u|), with the bath's rate added, where the
+    /// gas would relax the intruder faster than its collisions come. For an
+    /// intruder lighter than the grains M/Gamma is shorter than the time
+    /// between collisions: at M = 0.106, phi = 1e-6 and no bath, a burn-in of
+    /// 20 M/Gamma held 2.7 collisions per walker, and T_tr came out 5.7
+    /// standard errors above the exact Maxwellian; at M = 0.5 a D_tr cutoff
+    /// of 5 M/Gamma left D_tr 2 standard errors high (docs/monte_carlo.md,
+    /// "The time unit").
     double
-    burn_in_unit(const kernels::PhysicalParameters &p,
+    unit_of_time(const kernels::PhysicalParameters &p,
                  const kernels::GasState           &gs,
                  const kernels::LangevinTheory     &theory,
                  const bool                         gas)
@@ -1057,10 +1059,9 @@ namespace granbath::monte_carlo
     make_plan(const kernels::PhysicalParameters &p,
               const kernels::LangevinTheory     &theory,
               const Settings                    &settings,
-              const double                       burn_in_unit)
+              const double                       tau)
     {
-      const double tau = theory.relaxation_time();
-      Plan         plan{};
+      Plan plan{};
       plan.sample_interval =
           settings.sample_interval > 0 ? settings.sample_interval : 0.25 * tau;
       const double measurement = settings.measurement_time > 0
@@ -1075,7 +1076,7 @@ namespace granbath::monte_carlo
       plan.n_lags          = static_cast<unsigned int>(
           std::min<double>(static_cast<double>(plan.n_samples - 1),
                            std::llround(max_lag / plan.sample_interval)));
-      plan.burn_in_time = settings.burn_in_relaxation_times * burn_in_unit;
+      plan.burn_in_time = settings.burn_in_relaxation_times * tau;
       plan.n_burn_in_chunks =
           plan.burn_in_time > 0
               ? std::max<std::uint64_t>(
@@ -1205,6 +1206,13 @@ namespace granbath::monte_carlo
   } // namespace
 
   double
+  time_unit(const kernels::PhysicalParameters &p, const bool bath, const bool gas)
+  {
+    const kernels::GasState gs = kernels::gas_state(p);
+    return unit_of_time(p, gs, kernels::langevin_theory(p, gs, bath, gas), gas);
+  }
+
+  double
   memory_estimate(const kernels::PhysicalParameters &p,
                   const bool                         bath,
                   const bool                         gas,
@@ -1215,7 +1223,7 @@ namespace granbath::monte_carlo
     const kernels::GasState       gs     = kernels::gas_state(p);
     const kernels::LangevinTheory theory = kernels::langevin_theory(p, gs, bath, gas);
     return estimate_bytes(
-        make_plan(p, theory, settings, burn_in_unit(p, gs, theory, gas)),
+        make_plan(p, theory, settings, unit_of_time(p, gs, theory, gas)),
         settings,
         what);
   }
@@ -1249,8 +1257,8 @@ namespace granbath::monte_carlo
     r.relaxation_time = tau;
     r.centred = gas && (p.gas_mean_velocity[0] != 0.0 || p.gas_mean_velocity[1] != 0.0);
 
-    r.burn_in_unit         = burn_in_unit(p, gs, theory, gas);
-    const Plan plan        = make_plan(p, theory, settings, r.burn_in_unit);
+    r.time_unit            = unit_of_time(p, gs, theory, gas);
+    const Plan plan        = make_plan(p, theory, settings, r.time_unit);
     r.burn_in_time         = plan.burn_in_time;
     r.sample_interval      = plan.sample_interval;
     r.n_samples            = plan.n_samples;
@@ -1344,7 +1352,7 @@ namespace granbath::monte_carlo
     ctx.sample_interval      = plan.sample_interval;
     ctx.n_samples_per_walker = plan.n_samples;
     ctx.n_lags               = plan.n_lags;
-    ctx.cutoff_time          = settings.correlation_cutoff_relaxation_times * tau;
+    ctx.cutoff_time = settings.correlation_cutoff_relaxation_times * r.time_unit;
     if (!batches.empty())
       internal::analyse(batches, ctx, r);
     r.collisions_per_second = r.collisions / r.wall_seconds;

@@ -32,23 +32,20 @@ namespace granbath::monte_carlo
   };
 
   /// Everything a run needs besides the physics. Times in physical units unless
-  /// the name says "relaxation_times" (units of the Langevin M/Gamma). A zero
-  /// where marked means "automatic".
+  /// the name says "relaxation_times": then in the run's time unit,
+  /// time_unit() (the Langevin M/Gamma, or longer for an intruder lighter
+  /// than the grains). A zero where marked means "automatic".
   struct Settings
   {
     std::uint64_t n_walkers = 2000;
     std::uint64_t seed      = 1;
     unsigned int  n_threads = 0; ///< 0: std::thread::hardware_concurrency()
 
-    /// In units of the burn-in unit: the Langevin relaxation time M/Gamma,
-    /// or 1/(gamma_b/M + r(u)) where the gas's gamma_g/M exceeds its
-    /// collision rate r(u) (a light intruder cannot relax faster than its
-    /// collisions; docs/monte_carlo.md, "Burn-in").
     double burn_in_relaxation_times     = 10.0;
     double measurement_relaxation_times = 100.0; ///< used if measurement_time <= 0
     double measurement_time             = 0.0; ///< per walker; > 0 overrides the above
-    double sample_interval              = 0.0; ///< 0: 0.25 relaxation times
-    double max_lag                      = 0.0; ///< of C(t); 0: 8 relaxation times
+    double sample_interval              = 0.0; ///< 0: 0.25 time units
+    double max_lag                      = 0.0; ///< of C(t); 0: 8 time units
     /// D_tr: trapezoid up to the first lag where C < 3 stderr, at most this far.
     double correlation_cutoff_relaxation_times = 5.0;
 
@@ -119,8 +116,8 @@ namespace granbath::monte_carlo
     unsigned int  n_threads = 0, n_batches = 0;
     std::string   random_engine;
     double        relaxation_time = 0; ///< Langevin M/Gamma
-    /// The burn-in's unit (Settings::burn_in_relaxation_times).
-    double        burn_in_unit      = 0;
+    /// The unit of every Settings::*_relaxation_times (time_unit()).
+    double        time_unit         = 0;
     double        burn_in_time      = 0;
     double        measurement_time  = 0; ///< per walker
     double        sample_interval   = 0;
@@ -178,6 +175,16 @@ namespace granbath::monte_carlo
     nlohmann::json
         batches_state; ///< the completed batches, for Settings::resume_batches
   };
+
+  /// The run's time unit, in which every Settings::*_relaxation_times and the
+  /// automatic sample interval and lag window count: the Langevin relaxation
+  /// time M/Gamma, or 1/(gamma_b/M + r(u)) where the gas's gamma_g/M exceeds
+  /// its collision rate r(u) at the gas's mean velocity. An intruder lighter
+  /// than the grains cannot relax faster than its collisions come, and its
+  /// velocity correlations outlive M/Gamma (docs/monte_carlo.md, "The time
+  /// unit"). Elsewhere (the paper's scenes, M >= 1) it is M/Gamma.
+  double
+  time_unit(const kernels::PhysicalParameters &p, bool bath, bool gas);
 
   /// The memory a run needs, in bytes: each thread's velocity series and
   /// FFT buffers (n_samples, the FFT length, per lane), the walker results of

@@ -74,7 +74,7 @@ namespace granbath::monte_carlo
     j["gas"]                           = r.gas;
     j["centred"]                       = r.centred;
     j["relaxation_time"]               = r.relaxation_time;
-    j["burn_in_unit"]                  = r.burn_in_unit;
+    j["time_unit"]                     = r.time_unit;
     j["burn_in_time"]                  = r.burn_in_time;
     j["burn_in_collisions_per_walker"] = r.collision_rate.value * r.burn_in_time;
     j["measurement_time"]              = r.measurement_time;

@@ -384,7 +384,7 @@ namespace granbath::tasks
       rung.wall_time_s                       = stopwatch.seconds();
       rung.peak_memory                       = peak_memory_mb();
       rung.work["n_walkers"]                 = static_cast<double>(r.n_walkers);
-      rung.work["measured_relaxation_times"] = r.measurement_time / r.relaxation_time;
+      rung.work["measured_relaxation_times"] = r.measurement_time / r.time_unit;
       rung.work["collisions"]                = static_cast<double>(r.collisions);
       const auto set = [&](const char *name, const monte_carlo::Estimate &e) {
         rung.quantities[name] = {e.value, e.error, nan};

@@ -28,10 +28,14 @@ namespace granbath::tasks
       std::cout << "  gas: n = " << gas.n << ", g2 = " << gas.g2
                 << ", chi = " << gas.chi << ", T_g = " << gas.T_g << "\n"
                 << "  " << settings.n_walkers << " walkers in " << settings.n_batches
-                << " batches, burn-in " << settings.burn_in_relaxation_times
-                << " x the burn-in unit + " << settings.measurement_relaxation_times
-                << " measured relaxation times M/Gamma = "
-                << scene.reference_theory().relaxation_time() << "\n"
+                << " batches, burn-in " << settings.burn_in_relaxation_times << " and "
+                << settings.measurement_relaxation_times
+                << " measured relaxation times of "
+                << (scene.bath || scene.gas_model != "none"
+                        ? monte_carlo::time_unit(
+                              scene.physics, scene.bath, scene.gas_model != "none")
+                        : scene.reference_theory().relaxation_time())
+                << " time units\n"
                 << std::flush;
     }
 

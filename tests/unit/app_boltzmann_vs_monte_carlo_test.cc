@@ -7,7 +7,8 @@
 // within the Monte Carlo's error bars (the FE's quadrature error, ~1e-6
 // relative, is far below them): |FE - MC| < 3.5 standard errors, and the
 // truncations' values must not (their distance is what the test would miss
-// if the Monte Carlo were too noisy to tell).
+// if the Monte Carlo were too noisy to tell). The same at M = 0.5, an
+// intruder lighter than the grains.
 #include <app/monte_carlo_scene.h>
 #include <fe/correlation.h>
 #include <fe/fokker_planck.h>
@@ -17,21 +18,41 @@
 
 #include <cmath>
 #include <iostream>
+#include <string>
 
 using namespace granbath;
 
-TEST(BoltzmannVsMonteCarlo, PaperSceneM5)
+namespace
 {
-  auto f = granbath::testing::make_scene(R"(
+  struct Agreement
+  {
+    monte_carlo::Result mc;
+    double              fe_D_tr = 0;
+  };
+
+  /// Both solvers on the paper's scene at intruder mass M (\p mesh: extra
+  /// Mesh entries), every |FE - MC| < 3.5 standard errors, and the Langevin
+  /// limit's distance > 5 (what the test would miss if the Monte Carlo were
+  /// too noisy to tell).
+  Agreement
+  check_agreement(const std::string &M,
+                  const std::string &walkers,
+                  const std::string &mesh)
+  {
+    auto       f  = granbath::testing::make_scene(R"(
 set Task = monte-carlo
 subsection Physics
-  set Intruder mass = 5
+  set Intruder mass = )" + M + R"(
 end
 subsection Effects
   set Gas model = boltzmann
 end
+subsection Mesh
+)" + mesh + R"(
+end
 subsection Monte Carlo
-  set Walkers                      = 40000
+  set Walkers                      = )" + walkers +
+                                           R"(
   set Seed                         = 2024
   set Threads                      = 2
   set Measurement relaxation times = 250
@@ -40,33 +61,60 @@ subsection Output
   set Progress = false
 end
 )");
-  const auto mc = run_scene_monte_carlo(f.scene, monte_carlo_settings(f.scene));
-  ASSERT_EQ(mc.bound_violations, 0u);
+    const auto mc = run_scene_monte_carlo(f.scene, monte_carlo_settings(f.scene));
+    EXPECT_EQ(mc.bound_violations, 0u);
 
-  Scene fe_scene                         = f.scene;
-  fe_scene.starts_from_initial_condition = false;
-  FokkerPlanckProblem problem(fe_scene);
-  const auto          h = problem.stationary_solution();
-  const auto          d = problem.diagnostics(h, 0.0);
-  const auto          c = fe_velocity_autocorrelation(problem, h, {}, fe_scene.time);
+    Scene fe_scene                         = f.scene;
+    fe_scene.starts_from_initial_condition = false;
+    FokkerPlanckProblem problem(fe_scene);
+    const auto          h = problem.stationary_solution();
+    const auto          d = problem.diagnostics(h, 0.0);
+    const auto          c = fe_velocity_autocorrelation(problem, h, {}, fe_scene.time);
 
-  const auto z = [](const double fe, const monte_carlo::Estimate &e)
-  { return (fe - e.value) / e.error; };
-  std::cout << "M = 5: T_tr FE " << d.T_tr << ", MC " << mc.T_tr.value << " +- "
-            << mc.T_tr.error << " (z = " << z(d.T_tr, mc.T_tr) << ")\n"
-            << "       a2 FE " << d.a2 << ", MC " << mc.a2.value << " +- " << mc.a2.error
-            << " (z = " << z(d.a2, mc.a2) << ")\n"
-            << "       decay rate FE " << c.initial_decay_rate << ", MC "
-            << mc.initial_decay_rate.value << " +- " << mc.initial_decay_rate.error
-            << " (z = " << z(c.initial_decay_rate, mc.initial_decay_rate) << ")\n"
-            << "       D_tr FE " << c.D_tr << ", MC " << mc.D_tr.value << " +- "
-            << mc.D_tr.error << " (z = " << z(c.D_tr, mc.D_tr) << ")\n";
-  EXPECT_LT(std::abs(z(d.T_tr, mc.T_tr)), 3.5);
-  EXPECT_LT(std::abs(z(d.a2, mc.a2)), 3.5);
-  EXPECT_LT(std::abs(z(c.initial_decay_rate, mc.initial_decay_rate)), 3.5);
-  EXPECT_LT(std::abs(z(c.D_tr, mc.D_tr)), 3.5);
-  // The Langevin limit is measurably wrong here at this sample size.
-  const auto theory = f.scene.reference_theory();
-  EXPECT_GT(std::abs(z(theory.T_tr, mc.T_tr)), 5.0);
-  EXPECT_GT(std::abs(z(theory.D_tr, mc.D_tr)), 5.0);
+    const auto z = [](const double fe, const monte_carlo::Estimate &e)
+    { return (fe - e.value) / e.error; };
+    std::cout << "M = " << M << ": T_tr FE " << d.T_tr << ", MC " << mc.T_tr.value
+              << " +- " << mc.T_tr.error << " (z = " << z(d.T_tr, mc.T_tr) << ")\n"
+              << "       a2 FE " << d.a2 << ", MC " << mc.a2.value << " +- "
+              << mc.a2.error << " (z = " << z(d.a2, mc.a2) << ")\n"
+              << "       decay rate FE " << c.initial_decay_rate << ", MC "
+              << mc.initial_decay_rate.value << " +- " << mc.initial_decay_rate.error
+              << " (z = " << z(c.initial_decay_rate, mc.initial_decay_rate) << ")\n"
+              << "       D_tr FE " << c.D_tr << ", MC " << mc.D_tr.value << " +- "
+              << mc.D_tr.error << " (z = " << z(c.D_tr, mc.D_tr) << "), fitted tail "
+              << mc.D_tr_tail << ", time unit " << mc.time_unit << " (M/Gamma "
+              << mc.relaxation_time << ")\n";
+    EXPECT_LT(std::abs(z(d.T_tr, mc.T_tr)), 3.5);
+    EXPECT_LT(std::abs(z(d.a2, mc.a2)), 3.5);
+    EXPECT_LT(std::abs(z(c.initial_decay_rate, mc.initial_decay_rate)), 3.5);
+    EXPECT_LT(std::abs(z(c.D_tr, mc.D_tr)), 3.5);
+    // The Langevin limit is measurably wrong here at this sample size.
+    const auto theory = f.scene.reference_theory();
+    EXPECT_GT(std::abs(z(theory.T_tr, mc.T_tr)), 5.0);
+    EXPECT_GT(std::abs(z(theory.D_tr, mc.D_tr)), 5.0);
+    return {mc, c.D_tr};
+  }
+} // namespace
+
+TEST(BoltzmannVsMonteCarlo, PaperSceneM5)
+{
+  check_agreement("5", "40000", "");
+}
+
+// An intruder lighter than the grains: M = 0.5, where the gas's gamma_g/M
+// (3.3) exceeds the collision rate r(u) = 0.87 and C(t) outlives M/Gamma =
+// 0.30 (it decays at about 2 per time unit). The Monte Carlo counts its
+// windows in its time unit 1/(gamma_b/M + r(u)) = 0.93 there
+// (docs/monte_carlo.md, "The time unit"); with the windows in M/Gamma the
+// cutoff at 1.5 time units left 4.5% of D_tr to the fitted tail and D_tr
+// about 2 standard errors high at 1e5 walkers. The FE mesh of 0.5 cells per
+// thermal speed is 1e-7 from the default one in T_tr and 4e-7 in a2, far
+// below these error bars.
+TEST(BoltzmannVsMonteCarlo, LightIntruderM05)
+{
+  const auto a =
+      check_agreement("0.5", "100000", "  set Cells per thermal speed = 0.5");
+  EXPECT_GT(a.mc.time_unit, 2 * a.mc.relaxation_time);
+  // The cutoff covers C(t): the fitted tail is below 1e-3 of D_tr.
+  EXPECT_LT(std::abs(a.mc.D_tr_tail), 1e-3 * a.fe_D_tr);
 }
