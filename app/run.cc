@@ -115,13 +115,14 @@ namespace granbath
                                      ": the run there is complete (summary.json), "
                                      "nothing to resume; run the scene again to "
                                      "recompute it"));
-      AssertThrow(false,
-                  dealii::ExcMessage(
-                      "--resume " + directory + ": no " + checkpoint_file_name +
-                      " there, so it is not an interrupted granbath run (evolve, "
-                      "monte-carlo and compare write one on SIGINT/SIGTERM and every "
-                      "Output/Checkpoint interval; a sweep continues when its scene "
-                      "is run again)"));
+      AssertThrow(
+          false,
+          dealii::ExcMessage(
+              "--resume " + directory + ": no " + checkpoint_file_name +
+              " there, so it is not an interrupted granbath run (evolve, "
+              "stationary, monte-carlo and compare write one on SIGINT/SIGTERM, "
+              "and all but stationary every Output/Checkpoint interval; a sweep "
+              "continues when its scene is run again)"));
     }
     nlohmann::json j;
     try
@@ -354,6 +355,14 @@ namespace granbath
     json["complete"]    = false;
     json["interrupted"] = signal_name(signal);
     write_outputs(false);
+    if (state.is_null())
+      throw RunInterrupted(
+          "interrupted by " + signal_name(signal) + " during " +
+              json.value("interrupted_during", std::string("the run")) +
+              ", before any part of the run was complete (" + output_directory +
+              "/summary.json \"complete\": false); granbath --resume " +
+              output_directory + " runs it again",
+          signal);
     throw RunInterrupted("interrupted by " + signal_name(signal) +
                              "; what was complete is in " + output_directory +
                              " (summary.json \"complete\": false); continue with "

@@ -182,7 +182,8 @@ namespace granbath
     }
     /// The run was interrupted: write \p state as the checkpoint, the data
     /// files and summary.json with "complete": false and the signal, keep
-    /// them, and throw RunInterrupted.
+    /// them, and throw RunInterrupted. A null \p state: nothing was complete
+    /// (summary "interrupted_during" says where), and --resume starts afresh.
     [[noreturn]] void
     finish_interrupted(const nlohmann::json &state);
 

@@ -1,5 +1,6 @@
 #include "jump_assembly.h"
 
+#include <kernels/interrupt.h>
 #include <kernels/stopwatch.h>
 
 #include <deal.II/base/quadrature_lib.h>
@@ -431,10 +432,13 @@ namespace granbath
     std::mutex                 add_mutex;
     std::condition_variable    added;
     std::size_t                next_to_add = 0; ///< guarded by add_mutex
-    const bool                 tty         = isatty(STDERR_FILENO);
-    const double               interval    = tty ? 1.0 : 5.0;
-    double                     reported    = 0;
-    bool                       printed     = false;
+    // A SIGINT/SIGTERM stops every thread at its next source cell (an 85 s
+    // assembly at M = 1e3 answers Ctrl-C within a cell's time).
+    std::atomic<bool> stopped{false};
+    const bool        tty      = isatty(STDERR_FILENO);
+    const double      interval = tty ? 1.0 : 5.0;
+    double            reported = 0;
+    bool              printed  = false;
     // Called by the main thread only, between its source cells.
     const auto report = [&]()
     {
@@ -466,6 +470,16 @@ namespace granbath
       const double width = kernel.width() / velocity_unit;
       for (std::size_t c = next++; c < cells.size(); c = next++)
       {
+        if (interrupt_requested())
+        {
+          // The threads waiting to add their cells in order stop too.
+          {
+            const std::lock_guard<std::mutex> lock(add_mutex);
+            stopped = true;
+          }
+          added.notify_all();
+          break;
+        }
         const Cell    &cell = cells[c];
         const double   R    = cell_reach(kernel, cell, velocity_unit);
         const Point<2> lo = cell->vertex(0), hi = cell->vertex(3);
@@ -520,7 +534,9 @@ namespace granbath
           // entry's sum of contributions is then the same in every run
           // (bitwise equal resumed runs, docs/stability.md).
           std::unique_lock<std::mutex> lock(add_mutex);
-          added.wait(lock, [&] { return next_to_add == c; });
+          added.wait(lock, [&] { return next_to_add == c || stopped; });
+          if (stopped)
+            break;
           K.add(rows, source, local);
           ++next_to_add;
         }
@@ -542,6 +558,8 @@ namespace granbath
       t.join();
     if (printed && tty)
       std::cerr << '\n';
+    if (stopped)
+      throw Interrupted("the jump-kernel assembly");
     return {stopwatch.seconds(), evaluations.load()};
   }
 } // namespace granbath

@@ -34,6 +34,13 @@ namespace granbath
   }
 
   void
+  stop_if_interrupted(const std::string &during)
+  {
+    if (interrupt_requested())
+      throw Interrupted(during);
+  }
+
+  void
   request_interrupt(const int signal)
   {
     received.store(signal, std::memory_order_relaxed);

@@ -7,8 +7,28 @@
 // lowest layer because the FE and Monte Carlo layers both poll it and neither
 // may include the other.
 
+#include <stdexcept>
+#include <string>
+
 namespace granbath
 {
+  /// Thrown by a long phase that an interruption stops before any state of
+  /// the run is complete (the jump-kernel assembly, a stationary solve):
+  /// nothing of it is worth keeping. The task that catches it writes what
+  /// the run had (app/run.h, RunRecord::finish_interrupted).
+  class Interrupted : public std::runtime_error
+  {
+  public:
+    explicit Interrupted(const std::string &during)
+        : std::runtime_error("interrupted during " + during)
+    {
+    }
+  };
+
+  /// Throw Interrupted naming \p during if a signal came.
+  void
+  stop_if_interrupted(const std::string &during);
+
   /// Install the SIGINT/SIGTERM handlers (idempotent). A second signal of
   /// the same kind while the first is being handled terminates at once (the
   /// default action is restored), so a hung run can still be stopped.

@@ -340,7 +340,17 @@ namespace granbath
       if (record.talk())
         std::cout << "  FE " << model << ": stationary solve, autocorrelation, bins ..."
                   << std::flush;
-      const FeOutcome coarse = solve_fe(coarse_scene, mc, lags, false, row_name);
+      // An interruption inside a solve (the jump-kernel assembly) stops the
+      // row as one between the solves does.
+      FeOutcome coarse, fine;
+      try
+      {
+        coarse = solve_fe(coarse_scene, mc, lags, false, row_name);
+      }
+      catch (const Interrupted &)
+      {
+        return false;
+      }
       if (interrupt_requested())
         return false;
       Scene fine_scene = coarse_scene;
@@ -348,8 +358,14 @@ namespace granbath
         fine_scene.degree += 1;
       else
         fine_scene.mesh.cells_per_thermal_speed *= 2;
-      const FeOutcome fine =
-          solve_fe(fine_scene, mc, lags, true, row_name + ", refined");
+      try
+      {
+        fine = solve_fe(fine_scene, mc, lags, true, row_name + ", refined");
+      }
+      catch (const Interrupted &)
+      {
+        return false;
+      }
       if (interrupt_requested())
         return false;
       if (record.talk())

@@ -250,6 +250,7 @@ namespace granbath::tasks
                                      std::to_string(problem.n_dofs()) + " dofs");
         return problem.stationary_solution();
       }();
+      stop_if_interrupted("the stationary solve");
       outcome.solve_seconds = stopwatch.seconds();
       outcome.last          = problem.diagnostics(h, 0.0);
       outcome.last.t        = std::numeric_limits<double>::infinity();
@@ -969,11 +970,8 @@ namespace granbath::tasks
     }
 
     nlohmann::json
-    run(const Scene &scene, const RunOptions &options, const bool stationary)
+    run_levels(const Scene &scene, RunRecord &record, const bool stationary)
     {
-      if (!stationary)
-        install_interrupt_handlers();
-      RunRecord             record(scene, options);
       const AccuracyOptions accuracy = parse_accuracy(scene);
       const bool            targeted = accuracy.target > 0;
       // The level's scene outlives its problem (which keeps a reference).
@@ -1211,6 +1209,29 @@ namespace granbath::tasks
                     << problem->n_dofs() << " dofs\n";
       }
       return summary;
+    }
+
+    /// A SIGINT/SIGTERM is polled in every task (docs/stability.md,
+    /// "Interruption and resume"). An evolve stops at its last output time
+    /// (run_levels handles it). Where nothing is complete yet (the
+    /// jump-kernel assembly, a stationary solve, which has no partial answer)
+    /// an Interrupted arrives here: summary.json says "complete": false, the
+    /// checkpoint holds no state, and --resume runs the scene afresh.
+    nlohmann::json
+    run(const Scene &scene, const RunOptions &options, const bool stationary)
+    {
+      install_interrupt_handlers();
+      RunRecord record(scene, options);
+      try
+      {
+        return run_levels(scene, record, stationary);
+      }
+      catch (const Interrupted &e)
+      {
+        record.summary()["interrupted_during"] =
+            std::string(e.what()).substr(std::string("interrupted during ").size());
+        record.finish_interrupted(nlohmann::json());
+      }
     }
   } // namespace
 

@@ -98,6 +98,7 @@ endforeach()
 foreach(case_scene_signal IN ITEMS signal:evolve_M100:INT signal:monte_carlo_M100:TERM
                                    signal:compare_M100:INT signal:evolve_M100_estimate:INT
                                    signal:evolve_staged:INT signal:evolve_staged_estimate:INT
+                                   signal:stationary_boltzmann:INT
                                    checkpoint:evolve_M100:KILL checkpoint:evolve_staged:KILL
                                    checkpoint:monte_carlo_M100:KILL
                                    sweep:sweep_monte_carlo:TERM)

@@ -10,7 +10,9 @@ ctest test per case:
                      rows, one per output time reached (all of them when the
                      signal came during the error estimate); monte-carlo: the batches
                      done, 0 < batches_done < batches, with finite error bars;
-                     compare: the Monte Carlo or the rows done) and checkpoint.json.
+                     compare: the Monte Carlo or the rows done; stationary:
+                     nothing, summary.json naming the phase it was stopped in,
+                     "interrupted_during") and checkpoint.json.
                      Then granbath --resume DIR: exit 0, checkpoint.json gone,
                      every data file bytewise equal to the reference's and
                      summary.json equal in every value but wall times. Resuming
@@ -133,6 +135,8 @@ def scene_with(scene, extra, directory):
 def progress_made(task, out):
     """Whether an interrupted run in \\p out had completed anything."""
     s = summary(out)
+    if task == "stationary":  # nothing to make progress in
+        return True
     if task == "evolve":
         rows = read(os.path.join(out, "timeseries.csv")).decode().splitlines()
         return len(rows) >= 3  # header, t = 0 and at least one output time
@@ -147,6 +151,17 @@ def check_partial(task, out, reference, sig):
              f"interrupted = {s.get('interrupted')} (want false, {sig})")
     if not os.path.exists(os.path.join(out, "checkpoint.json")):
         fail("no checkpoint.json after the interruption")
+    if task == "stationary":
+        # A stationary solve has no partial answer: no data file, no result.
+        extra = [f for f in data_files(out) if f not in ("checkpoint.json", "parameters.prm")]
+        if extra or "T_tr" in s or not s.get("interrupted_during"):
+            fail(f"interrupted stationary run: files {extra}, T_tr {s.get('T_tr')}, "
+                 f"interrupted_during {s.get('interrupted_during')!r} (want no data "
+                 "file, no result, the phase named)")
+        with open(os.path.join(out, "checkpoint.json")) as f:
+            if json.load(f)["state"] is not None:
+                fail("the checkpoint of an interrupted stationary run holds a state")
+        return f"stopped during {s['interrupted_during']}"
     if task == "evolve":
         part = read(os.path.join(out, "timeseries.csv")).decode().splitlines()
         full = read(os.path.join(reference, "timeseries.csv")).decode().splitlines()
