@@ -308,17 +308,9 @@ namespace granbath
       if (to[2] < from[2] && adaptive.narrowing_degree_increase > 0 &&
           FokkerPlanckProblem::unknown_on(settings, design) == Unknown::gaussian_ratio)
       {
-        // The problem keeps a reference to its settings: they live with it.
-        struct Raised
-        {
-          FeSettings                         settings;
-          std::optional<FokkerPlanckProblem> problem;
-        };
-        auto raised      = std::make_shared<Raised>();
-        raised->settings = settings;
-        raised->settings.degree += adaptive.narrowing_degree_increase;
-        raised->problem.emplace(raised->settings, design);
-        problem = std::shared_ptr<const FokkerPlanckProblem>(raised, &*raised->problem);
+        FeSettings raised = settings;
+        raised.degree += adaptive.narrowing_degree_increase;
+        problem = std::make_shared<const FokkerPlanckProblem>(raised, design);
       }
       else
         problem = std::make_shared<const FokkerPlanckProblem>(settings, design);

@@ -395,7 +395,9 @@ namespace granbath
     double
     profile_log_weight(double s, double *slope = nullptr) const;
 
-    const FeSettings       &scene;
+    /// A copy: the problem may outlive the settings it was built from (a
+    /// level's or a stage's scene).
+    const FeSettings        scene;
     kernels::GasState       gas;
     kernels::LangevinTheory theory;
     ScaledUnits             scaled;

@@ -974,9 +974,8 @@ namespace granbath::tasks
     {
       const AccuracyOptions accuracy = parse_accuracy(scene);
       const bool            targeted = accuracy.target > 0;
-      // The level's scene outlives its problem (which keeps a reference).
-      auto fe_scene      = std::make_unique<Scene>(scene);
-      fe_scene->progress = record.progress();
+      auto                  fe_scene = std::make_unique<Scene>(scene);
+      fe_scene->progress             = record.progress();
       std::shared_ptr<const FokkerPlanckProblem> problem;
       Outcome                                    outcome;
       std::unique_ptr<ErrorEstimate>             estimate;
@@ -1149,8 +1148,7 @@ namespace granbath::tasks
                     << "; next: Cells per thermal speed "
                     << next.cells_per_thermal_speed << ", degree " << next.degree
                     << tolerance_text(next.relative_tolerance) << "\n";
-        // The next level's scene; the old problem (which references the old
-        // scene) goes first.
+        // The next level's scene; the old problem's memory goes first.
         problem.reset();
         auto next_scene = std::make_unique<Scene>(*fe_scene);
         apply(next, *next_scene);

@@ -442,14 +442,14 @@ def fuzz_valid(rng, index, heavy=False):
     """A random valid scene across the ranges of docs/stability.md. The
     stationary FE solves span the whole range; the costlier tasks (evolve, the
     Monte Carlo) are kept to scenes that take seconds; the jump kernel
-    (boltzmann, 30-100 s a scene) only with heavy (the long sweep). Evolve
+    (boltzmann, about 17 s a scene) only with heavy (the long sweep). Evolve
     starts within a factor 5 of T_b: starts far from equilibrium are the
     matrix's cases (docs/stability.md)."""
     kinds = (["langevin-stationary", "langevin-stationary", "monte-carlo", "langevin-evolve",
               "kramers-moyal", "boltzmann"] if heavy else
              ["langevin-stationary", "langevin-stationary", "monte-carlo", "kramers-moyal",
               "langevin-evolve"])
-    # boltzmann takes 30-100 s a scene: drawn only in the long sweep, whose
+    # boltzmann takes about 17 s a scene: drawn only in the long sweep, whose
     # counts say so. (kramers-moyal joined the default draws on 2026-12-20
     # with the profile ratio, langevin-evolve on 2026-12-22 with the narrowing
     # stages one degree higher, docs/stability.md; the long sweep's heavy list
