@@ -72,23 +72,33 @@ namespace granbath
       // Near the stationary state 'Unknown = auto' can take the Gaussian
       // ratio (exact discrete equilibrium, positive tails): when the rest of
       // the run fits one stage but only ends near it, start a last stage
-      // where it gets near.
-      const auto near = [&](const Moments &m)
+      // where it gets near. The stage aims at the middle of the near region
+      // (\p margin 0.5), because the prediction is the Langevin relaxation:
+      // where the true one is slower (boltzmann at M = 2), a stage that aims
+      // at the region's edge ends just outside it, and the next ones aim
+      // again with ever shorter lengths (29 stages converging on the width
+      // sqrt(1.1) at t = 2.57, 2026-12-22; docs/effect_boltzmann.md).
+      const auto near = [&](const Moments &m, const double margin)
       {
-        return std::hypot(m[0] - ref[0], m[1] - ref[1]) <= 0.5 && m[2] >= 0.7 &&
-               m[2] <= 1.1;
+        return std::hypot(m[0] - ref[0], m[1] - ref[1]) <= 0.5 * margin &&
+               m[2] >= 1 - 0.3 * margin && m[2] <= 1 + 0.1 * margin;
       };
       if (fits(remaining))
       {
-        if (near(now) || !near(predict(now, ref, remaining)))
+        const Moments end = predict(now, ref, remaining);
+        if (near(now, 1) || !near(end, 1))
           return remaining;
-        double lo = 0, hi = remaining;
+        // The middle of the region if the run gets there, else its edge.
+        const double margin = near(end, 0.5) ? 0.5 : 1.0;
+        double       lo = 0, hi = remaining;
         for (unsigned int k = 0; k < 60; ++k)
         {
-          const double mid                         = 0.5 * (lo + hi);
-          (near(predict(now, ref, mid)) ? hi : lo) = mid;
+          const double mid                                 = 0.5 * (lo + hi);
+          (near(predict(now, ref, mid), margin) ? hi : lo) = mid;
         }
-        return hi < 0.8 * remaining ? hi : remaining;
+        // Almost there (under 5% of the rest: the prediction lagging by a
+        // little) or almost at the end: one stage to the end.
+        return hi < 0.05 * remaining || hi >= 0.8 * remaining ? remaining : hi;
       }
       double lo = 0, hi = remaining;
       for (unsigned int k = 0; k < 60; ++k)
