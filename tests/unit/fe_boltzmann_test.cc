@@ -207,7 +207,8 @@ TEST(Boltzmann, WithoutBathTheEffectiveMassMaxwellian)
 // speed. M = 5, where the kernel is wider than the cells: at M = 100 the
 // orders this test measured (6.7, 9.0) were those of the outer rule's error
 // on the coarser mesh (docs/effect_boltzmann.md, "The outer rule"), and at
-// M = 25 and 100 the two meshes now sit at a floor of 1e-9 to 3e-9 in T_tr.
+// M = 25 and 100 the two meshes now sit at 0.9e-9 to 6.5e-9 in T_tr (order
+// about 2; the reach of 8 sigma took M = 5's 2-cell error to 1.5e-11).
 TEST(Boltzmann, DensityUnknownConvergesToTheNoBathMaxwellian)
 {
   const double        M = 5, alpha = 0.8;
