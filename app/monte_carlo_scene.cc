@@ -107,6 +107,15 @@ namespace granbath
     prm.leave_subsection();
   }
 
+  double
+  monte_carlo_time_unit(const Scene &scene)
+  {
+    const bool gas = scene.gas_model != "none";
+    // Without a source there is no run (its checks say so); M/Gamma then.
+    return scene.bath || gas ? monte_carlo::time_unit(scene.physics, scene.bath, gas)
+                             : scene.reference_theory().relaxation_time();
+  }
+
   monte_carlo::Settings
   monte_carlo_settings(const Scene &scene)
   {
@@ -114,12 +123,7 @@ namespace granbath
                 ExcMessage("Monte Carlo: the scene has no parameter handler."));
     dealii::ParameterHandler &prm    = *scene.parameters;
     const auto                theory = scene.reference_theory();
-    const bool                gas    = scene.gas_model != "none";
-    // The Monte Carlo's time unit (monte_carlo::time_unit): M/Gamma, or
-    // longer for an intruder lighter than the grains.
-    const double tau   = scene.bath || gas
-                             ? monte_carlo::time_unit(scene.physics, scene.bath, gas)
-                             : theory.relaxation_time();
+    const double              tau    = monte_carlo_time_unit(scene);
     const double v_ref = std::sqrt(theory.T_tr / scene.physics.intruder_mass);
 
     monte_carlo::Settings s;

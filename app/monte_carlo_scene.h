@@ -10,8 +10,10 @@
 // equation: which FE gas model the scene names (langevin, kramers-moyal, ...)
 // only says that the gas acts, and the run report says so.
 //
-// Times are given in relaxation times M/Gamma of the scene's Langevin theory
-// (the same tau as the FE solver's scaled time), the histogram half width in
+// Times are given in relaxation times: the Monte Carlo's time unit,
+// monte_carlo_time_unit() (M/Gamma of the scene's Langevin theory, the FE
+// solver's scaled time, except for an intruder lighter than the grains),
+// the histogram half width in
 // reference thermal speeds sqrt(T_ref/M) (the FE domain convention, T_ref the
 // Langevin T_tr of the active sources).
 
@@ -39,6 +41,11 @@ namespace granbath
   /// decides.
   monte_carlo::Settings
   monte_carlo_settings(const Scene &scene);
+
+  /// The unit of the subsection's times: monte_carlo::time_unit of the
+  /// scene's sources (M/Gamma, or longer for a light intruder).
+  double
+  monte_carlo_time_unit(const Scene &scene);
 
   /// Checkpoints of the Monte Carlo in \p record (checkpoint.json
   /// {"batches": ...} every Output/Checkpoint interval), and the batches of

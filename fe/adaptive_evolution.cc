@@ -10,7 +10,6 @@
 #include <cmath>
 #include <iomanip>
 #include <iostream>
-#include <optional>
 #include <sstream>
 
 namespace granbath
@@ -314,16 +313,12 @@ namespace granbath
       // more holds -2e-9 (docs/stability.md, "Narrowing stages").
       // The unknown is asked first (FokkerPlanckProblem::unknown_on: the mesh
       // without its assembly), so that the stage is assembled once.
-      std::shared_ptr<const FokkerPlanckProblem> problem;
+      FeSettings stage_settings = settings;
       if (to[2] < from[2] && adaptive.narrowing_degree_increase > 0 &&
           FokkerPlanckProblem::unknown_on(settings, design) == Unknown::gaussian_ratio)
-      {
-        FeSettings raised = settings;
-        raised.degree += adaptive.narrowing_degree_increase;
-        problem = std::make_shared<const FokkerPlanckProblem>(raised, design);
-      }
-      else
-        problem = std::make_shared<const FokkerPlanckProblem>(settings, design);
+        stage_settings.degree += adaptive.narrowing_degree_increase;
+      const auto problem =
+          std::make_shared<const FokkerPlanckProblem>(stage_settings, design);
 
       stage.n_dofs          = problem->n_dofs();
       stage.n_cells         = problem->n_cells();

@@ -19,10 +19,12 @@ namespace granbath
   class Interrupted : public std::runtime_error
   {
   public:
-    explicit Interrupted(const std::string &during)
-        : std::runtime_error("interrupted during " + during)
+    explicit Interrupted(const std::string &phase)
+        : std::runtime_error("interrupted during " + phase), during(phase)
     {
     }
+    /// The phase the signal stopped, e.g. "the jump-kernel assembly".
+    std::string during;
   };
 
   /// Throw Interrupted naming \p during if a signal came.

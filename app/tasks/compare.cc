@@ -343,23 +343,16 @@ namespace granbath
       // An interruption inside a solve (the jump-kernel assembly) stops the
       // row as one between the solves does.
       FeOutcome coarse, fine;
+      Scene     fine_scene = coarse_scene;
       try
       {
         coarse = solve_fe(coarse_scene, mc, lags, false, row_name);
-      }
-      catch (const Interrupted &)
-      {
-        return false;
-      }
-      if (interrupt_requested())
-        return false;
-      Scene fine_scene = coarse_scene;
-      if (coarse.nonlocal)
-        fine_scene.degree += 1;
-      else
-        fine_scene.mesh.cells_per_thermal_speed *= 2;
-      try
-      {
+        if (interrupt_requested())
+          return false;
+        if (coarse.nonlocal)
+          fine_scene.degree += 1;
+        else
+          fine_scene.mesh.cells_per_thermal_speed *= 2;
         fine = solve_fe(fine_scene, mc, lags, true, row_name + ", refined");
       }
       catch (const Interrupted &)

@@ -974,8 +974,8 @@ namespace granbath::tasks
     {
       const AccuracyOptions accuracy = parse_accuracy(scene);
       const bool            targeted = accuracy.target > 0;
-      auto                  fe_scene = std::make_unique<Scene>(scene);
-      fe_scene->progress             = record.progress();
+      Scene                 fe_scene = scene; // this level's resolution
+      fe_scene.progress              = record.progress();
       std::shared_ptr<const FokkerPlanckProblem> problem;
       Outcome                                    outcome;
       std::unique_ptr<ErrorEstimate>             estimate;
@@ -997,7 +997,7 @@ namespace granbath::tasks
       const bool staged =
           !stationary &&
           (scene.mesh.adapt_in_time == "true" ||
-           (scene.mesh.adapt_in_time == "auto" && far_from_stationary(*fe_scene)));
+           (scene.mesh.adapt_in_time == "auto" && far_from_stationary(fe_scene)));
       nlohmann::json    stages;
       AdaptiveEvolution evolution;
       // A checkpoint says which accuracy level it is of; --resume continues
@@ -1016,42 +1016,40 @@ namespace granbath::tasks
       {
         const Stopwatch level_watch;
         record.set_checkpoint_context({{"accuracy_level", level}});
-        const bool will_estimate =
-            accuracy.estimate == "on" || targeted ||
-            (accuracy.estimate == "auto" &&
-             !scene_effect_properties(*fe_scene).has_jump_kernel);
-        fe_scene->estimate_degree = will_estimate ? fe_scene->degree + 1 : 0;
+        const bool will_estimate = accuracy.estimate == "on" || targeted ||
+                                   (accuracy.estimate == "auto" &&
+                                    !scene_effect_properties(fe_scene).has_jump_kernel);
+        fe_scene.estimate_degree = will_estimate ? fe_scene.degree + 1 : 0;
         if (staged)
         {
           if (level == 0)
             record.banner();
           outcome = evolve_in_stages(
-              record, *fe_scene, level == 0, problem, evolution, stages);
+              record, fe_scene, level == 0, problem, evolution, stages);
         }
         else
         {
-          problem = std::make_unique<FokkerPlanckProblem>(*fe_scene);
+          problem = std::make_unique<FokkerPlanckProblem>(fe_scene);
           if (level == 0)
-            announce(record, *fe_scene, *problem);
-          outcome = stationary
-                        ? solve_stationary(record, *fe_scene, *problem)
-                        : evolve_in_time(record, *fe_scene, *problem, level == 0);
+            announce(record, fe_scene, *problem);
+          outcome = stationary ? solve_stationary(record, fe_scene, *problem)
+                               : evolve_in_time(record, fe_scene, *problem, level == 0);
         }
         if (outcome.interrupted)
         {
           // What is complete: the state and the timeseries at the last output
           // time (t_end in the summary says which).
-          add_results(record.summary(), *fe_scene, *problem, outcome);
+          add_results(record.summary(), fe_scene, *problem, outcome);
           record.add_file("timeseries.csv", outcome.timeseries);
           record.finish_interrupted(evolve_state(outcome));
         }
         // A staged run's second runs replay its stage meshes.
         if (will_estimate && staged)
           estimate = std::make_unique<ErrorEstimate>(
-              estimate_staged_errors(*fe_scene, evolution, outcome.last, times));
+              estimate_staged_errors(fe_scene, evolution, outcome.last, times));
         else if (will_estimate)
           estimate =
-              std::make_unique<ErrorEstimate>(estimate_errors(*fe_scene,
+              std::make_unique<ErrorEstimate>(estimate_errors(fe_scene,
                                                               *problem,
                                                               outcome.final_state,
                                                               outcome.last,
@@ -1063,14 +1061,14 @@ namespace granbath::tasks
           // Interrupted during the error estimate: the evolution itself is
           // complete and its checkpoint holds every output time, so --resume
           // integrates nothing and estimates again.
-          add_results(record.summary(), *fe_scene, *problem, outcome);
+          add_results(record.summary(), fe_scene, *problem, outcome);
           record.add_file("timeseries.csv", outcome.timeseries);
           record.finish_interrupted(evolve_state(outcome));
         }
         if (!targeted)
           break;
         const double M = scene.physics.intruder_mass;
-        Level        l{resolution_of(*fe_scene),
+        Level        l{resolution_of(fe_scene),
                 problem->n_dofs(),
                 relative_errors(estimate->total(), outcome.last, M),
                 level_watch.seconds()};
@@ -1150,14 +1148,12 @@ namespace granbath::tasks
                     << tolerance_text(next.relative_tolerance) << "\n";
         // The next level's scene; the old problem's memory goes first.
         problem.reset();
-        auto next_scene = std::make_unique<Scene>(*fe_scene);
-        apply(next, *next_scene);
-        fe_scene = std::move(next_scene);
+        apply(next, fe_scene);
       }
-      check_domain(record, *fe_scene, *problem, outcome.last);
-      check_resolution(record, *fe_scene, outcome.last);
-      check_initial_projection(record, *fe_scene, outcome);
-      add_results(record.summary(), *fe_scene, *problem, outcome);
+      check_domain(record, fe_scene, *problem, outcome.last);
+      check_resolution(record, fe_scene, outcome.last);
+      check_initial_projection(record, fe_scene, outcome);
+      add_results(record.summary(), fe_scene, *problem, outcome);
       add_estimate(record.summary(), estimate.get());
       record.summary()["mesh_stages"] = staged ? stages : nlohmann::json();
       if (targeted)
@@ -1201,9 +1197,9 @@ namespace granbath::tasks
           std::cout << std::setprecision(3) << "granbath: target relative error "
                     << accuracy.target << " reached in " << levels.size()
                     << " level(s): Cells per thermal speed "
-                    << fe_scene->mesh.cells_per_thermal_speed << ", degree "
-                    << fe_scene->degree
-                    << tolerance_text(fe_scene->time.relative_tolerance) << ", "
+                    << fe_scene.mesh.cells_per_thermal_speed << ", degree "
+                    << fe_scene.degree
+                    << tolerance_text(fe_scene.time.relative_tolerance) << ", "
                     << problem->n_dofs() << " dofs\n";
       }
       return summary;
@@ -1226,8 +1222,7 @@ namespace granbath::tasks
       }
       catch (const Interrupted &e)
       {
-        record.summary()["interrupted_during"] =
-            std::string(e.what()).substr(std::string("interrupted during ").size());
+        record.summary()["interrupted_during"] = e.during;
         record.finish_interrupted(nlohmann::json());
       }
     }

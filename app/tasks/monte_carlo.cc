@@ -30,11 +30,7 @@ namespace granbath::tasks
                 << "  " << settings.n_walkers << " walkers in " << settings.n_batches
                 << " batches, burn-in " << settings.burn_in_relaxation_times << " and "
                 << settings.measurement_relaxation_times
-                << " measured relaxation times of "
-                << (scene.bath || scene.gas_model != "none"
-                        ? monte_carlo::time_unit(
-                              scene.physics, scene.bath, scene.gas_model != "none")
-                        : scene.reference_theory().relaxation_time())
+                << " measured relaxation times of " << monte_carlo_time_unit(scene)
                 << " time units\n"
                 << std::flush;
     }
