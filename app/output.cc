@@ -4,10 +4,12 @@
 
 #include <deal.II/base/exceptions.h>
 
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <pthread.h>
 #include <sstream>
 #include <sys/wait.h>
 #include <system_error>
@@ -68,7 +70,7 @@ namespace granbath
     }
   } // namespace
 
-  std::string
+  PlotOutcome
   run_plot_script(const std::string              &script,
                   const std::vector<std::string> &inputs,
                   const std::string              &png)
@@ -79,32 +81,45 @@ namespace granbath
     // The plot ignores SIGINT and SIGTERM (inherited through exec; Python
     // keeps an ignored SIGINT): a signal to the run's process group (Ctrl-C,
     // mpirun forwarding one to its ranks) must not kill the plot of a point
-    // or run that is complete. It takes a second or two.
+    // or run that is complete. It takes a second or two. The signals are
+    // blocked in this thread (and so in the child it forks) until the trap is
+    // set: a signal in between would otherwise kill the shell. They reach
+    // the run's handler when unblocked.
     std::string command =
         "trap '' INT TERM; exec " + shell_quote(python) + " " + shell_quote(path);
     for (const auto &input : inputs)
       command += " " + shell_quote(input);
     command += " " + shell_quote(png) + " 2>&1";
+    sigset_t stop_signals, before;
+    sigemptyset(&stop_signals);
+    sigaddset(&stop_signals, SIGINT);
+    sigaddset(&stop_signals, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &stop_signals, &before);
     FILE *pipe = popen(command.c_str(), "r");
+    pthread_sigmask(SIG_SETMASK, &before, nullptr);
     if (pipe == nullptr)
-      return "could not start " + python;
+      return {"could not start " + python};
     std::string output;
     char        buffer[512];
     while (std::fgets(buffer, sizeof buffer, pipe) != nullptr)
       output += buffer;
     const int status = pclose(pipe);
     if (status != -1 && WIFEXITED(status) && WEXITSTATUS(status) == 0)
-      return "";
+      return {};
+    if (status != -1 && WIFSIGNALED(status))
+      return {python + " scripts/" + script + " was killed by signal " +
+                  std::to_string(WTERMSIG(status)),
+              WTERMSIG(status)};
     // The last line says why (the script's own message, or the shell's).
     std::istringstream lines(output);
     std::string        last;
     for (std::string line; std::getline(lines, line);)
       if (!collapse_blanks(line).empty())
         last = collapse_blanks(line);
-    return python + " scripts/" + script + " failed" +
-           (status != -1 && WIFEXITED(status)
-                ? " (exit " + std::to_string(WEXITSTATUS(status)) + ")"
-                : std::string()) +
-           (last.empty() ? "" : ": " + printable(last));
+    return {python + " scripts/" + script + " failed" +
+            (status != -1 && WIFEXITED(status)
+                 ? " (exit " + std::to_string(WEXITSTATUS(status)) + ")"
+                 : std::string()) +
+            (last.empty() ? "" : ": " + printable(last))};
   }
 } // namespace granbath

@@ -19,10 +19,19 @@ namespace granbath
 
   /// Run scripts/\p script (the repository's, by /usr/bin/python3 or the
   /// interpreter GRANBATH_PYTHON names) as `python SCRIPT INPUTS... PNG`.
-  /// Returns "" on success, else why not in one line: the last line the
-  /// script printed (its own message, or Python's ModuleNotFoundError for a
-  /// missing matplotlib). A plot never fails a run (docs/plots.md).
-  std::string
+  /// PlotOutcome::failure is "" on success, else why not in one line: the
+  /// last line the script printed (its own message, or Python's
+  /// ModuleNotFoundError for a missing matplotlib). A plot never fails a run
+  /// (docs/plots.md); a plot killed by a signal (mpirun's SIGKILL to every
+  /// process of a rank after it forwarded SIGTERM) says so in killed_by.
+  struct PlotOutcome
+  {
+    std::string failure;
+    /// The signal that killed the script, or 0.
+    int killed_by = 0;
+  };
+
+  PlotOutcome
   run_plot_script(const std::string              &script,
                   const std::vector<std::string> &inputs,
                   const std::string              &png);

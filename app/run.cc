@@ -283,14 +283,17 @@ namespace granbath
     json["plot"] = r.png;
     if (std::find(r.inputs.begin(), r.inputs.end(), "summary.json") != r.inputs.end())
       write_file_atomically(summary_copy, json.dump(2) + "\n");
-    const std::string failure = run_plot_script(r.script, inputs, path(r.png));
+    const PlotOutcome outcome = run_plot_script(r.script, inputs, path(r.png));
     std::error_code   ec;
     std::filesystem::remove(summary_copy, ec);
-    if (failure.empty())
+    if (outcome.failure.empty())
       return r.png;
     std::filesystem::remove(path(r.png), ec);
-    warn("no " + r.png + ": " + failure);
-    return "skipped: " + failure;
+    if (outcome.killed_by != 0)
+      plot_killed_by = outcome.killed_by;
+    else
+      warn("no " + r.png + ": " + outcome.failure);
+    return "skipped: " + outcome.failure;
   }
 
   bool
@@ -403,12 +406,34 @@ namespace granbath
     write_file_atomically(path("parameters.prm"), prm_text.str());
     // The plot after the data files it draws, before summary.json.
     json["plot"] = draw ? draw_plot() : "skipped: the run is incomplete";
+    if (plot_killed_by != 0)
+    {
+      // A launcher stopping every process (mpirun's SIGKILL after it
+      // forwarded SIGTERM) killed the plot: the run is interrupted, not
+      // complete without its plot, so a sweep recomputes the point and
+      // --resume runs it again (from the last checkpoint, else afresh).
+      json["complete"] = false;
+      json["interrupted"] =
+          signal_name(interrupt_requested() ? interrupt_signal() : plot_killed_by);
+      json["interrupted_during"] = "the plot";
+      json["plot"]               = "skipped: the run is incomplete";
+      if (!std::filesystem::exists(path(checkpoint_file_name)))
+        checkpoint(nullptr);
+    }
     std::vector<std::string> all = scene.warnings;
     all.insert(all.end(), warnings.begin(), warnings.end());
     json["warnings"]    = all;
     json["wall_time_s"] = stopwatch.seconds();
     write_file_atomically(path("summary.json"), json.dump(2) + "\n");
     finished = true;
+    if (plot_killed_by != 0)
+      throw RunInterrupted("interrupted by " + json["interrupted"].get<std::string>() +
+                               " while drawing the plot; the data files in " +
+                               output_directory +
+                               " are written (summary.json \"complete\": false); "
+                               "granbath --resume " +
+                               output_directory + " runs it again",
+                           interrupt_requested() ? interrupt_signal() : plot_killed_by);
   }
 
   nlohmann::json

@@ -192,9 +192,11 @@ namespace granbath
     write_outputs(bool draw);
     void
     write_checkpoint(const std::string &name, const nlohmann::json &state);
-    /// Draw the requested plot; what summary.json's "plot" says.
+    /// Draw the requested plot; what summary.json's "plot" says. A plot
+    /// killed by a signal sets plot_killed_by.
     std::string
-    draw_plot();
+        draw_plot();
+    int plot_killed_by = 0;
 
     struct PlotRequest
     {

@@ -94,14 +94,17 @@ endforeach()
 
 # Interruption and resume (interrupt_test.py): SIGINT/SIGTERM mid-run gives the
 # partial outputs flagged incomplete and exit 128 + signal; --resume ends
-# bitwise equal to an uninterrupted run; timer checkpoints survive SIGKILL.
+# bitwise equal to an uninterrupted run; timer checkpoints survive SIGKILL; a
+# plot killed by a signal leaves the run incomplete, not complete without it.
 foreach(case_scene_signal IN ITEMS signal:evolve_M100:INT signal:monte_carlo_M100:TERM
                                    signal:compare_M100:INT signal:evolve_M100_estimate:INT
                                    signal:evolve_staged:INT signal:evolve_staged_estimate:INT
                                    signal:stationary_boltzmann:INT
                                    checkpoint:evolve_M100:KILL checkpoint:evolve_staged:KILL
                                    checkpoint:monte_carlo_M100:KILL
-                                   sweep:sweep_monte_carlo:TERM)
+                                   sweep:sweep_monte_carlo:TERM
+                                   plotkill:monte_carlo_M100:KILL
+                                   plotkill:sweep_monte_carlo:KILL)
   string(REPLACE ":" ";" parts ${case_scene_signal})
   list(GET parts 0 case)
   list(GET parts 1 scene)

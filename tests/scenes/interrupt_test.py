@@ -28,6 +28,16 @@ ctest test per case:
                      uninterrupted sweep's byte for byte (summary.json in every
                      value but wall times).
 
+  plotkill SCENE     the plot killed by a signal (GRANBATH_PYTHON = a script that
+                     SIGKILLs itself, as mpirun's SIGKILL to every process of a
+                     rank kills the plot it is drawing): exit 128 + 9, one line on
+                     stderr (naming --resume, or saying to run a sweep's scene
+                     again); summary.json "complete": false, "interrupted_during":
+                     "the plot", a checkpoint; the data files equal the
+                     reference's. --resume (a sweep: the scene run again) with
+                     the plot working ends equal to the reference, plot included.
+                     A sweep's point whose plot was killed is not complete.
+
 With MPIRUN (docs/parallel.md), the interrupted run and the resume run under
 `MPIRUN -np 2` (the reference stays serial: a shared Monte Carlo is bitwise the
 serial one). Open MPI's mpirun forwards SIGINT and SIGTERM to the ranks as
@@ -269,6 +279,70 @@ def sweep_case(launch, env, scene, sig, mpirun, tmp):
     print("PASS")
 
 
+def plot_kill_case(granbath, scene, task, tmp):
+    """The plotkill case (see the module's text)."""
+    reference = os.path.join(tmp, "reference")
+    r = subprocess.run([granbath, scene, "--output", reference], capture_output=True,
+                       text=True)
+    if r.returncode != 0:
+        fail(f"uninterrupted run exit {r.returncode}: {r.stderr}")
+    killer = os.path.join(tmp, "python-killed")
+    with open(killer, "w") as f:
+        f.write("#!/bin/sh\nkill -KILL $$\n")
+    os.chmod(killer, 0o755)
+    out = os.path.join(tmp, "interrupted")
+    r = subprocess.run([granbath, scene, "--output", out], capture_output=True, text=True,
+                       env=dict(os.environ, GRANBATH_PYTHON=killer))
+    lines = [l for l in r.stderr.splitlines() if l.strip()]
+    want = "run the sweep's scene again" if task == "sweep" else "--resume " + out
+    if r.returncode != 128 + signal.SIGKILL or len(lines) != 1 or want not in lines[0]:
+        fail(f"plot killed: exit {r.returncode} (want {128 + signal.SIGKILL}), stderr "
+             f"{r.stderr!r} (want one line with {want!r})")
+    killed = out
+    if task == "sweep":  # the first point's plot was killed
+        killed = os.path.join(out, sorted(d for d in os.listdir(reference)
+                                          if os.path.isdir(os.path.join(reference, d)))[0])
+    s = summary(killed)
+    if s.get("complete") is not False or s.get("interrupted_during") != "the plot" or \
+            s.get("interrupted") != "signal 9" or \
+            not os.path.exists(os.path.join(killed, "checkpoint.json")):
+        fail(f"{killed}: complete = {s.get('complete')}, interrupted = "
+             f"{s.get('interrupted')!r} during {s.get('interrupted_during')!r}, "
+             f"checkpoint.json {os.path.exists(os.path.join(killed, 'checkpoint.json'))}"
+             " (want false, 'signal 9' during 'the plot', a checkpoint)")
+    ref_dir = os.path.join(reference, os.path.relpath(killed, out))
+    for f in data_files(killed):
+        if f.endswith(".png"):
+            fail(f"{f} left behind by the killed plot")
+        if f != "checkpoint.json" and read(os.path.join(killed, f)) != \
+                read(os.path.join(ref_dir, f)):
+            fail(f"{f} of the run whose plot was killed differs from the reference's")
+    print(f"plot killed: exit 137, {killed} incomplete with its data files and a "
+          "checkpoint")
+    again = [granbath, scene, "--output", out] if task == "sweep" else \
+        [granbath, "--resume", out]
+    r = subprocess.run(again, capture_output=True, text=True)
+    if r.returncode != 0:
+        fail(f"{' '.join(again[1:])}: exit {r.returncode}: {r.stderr}")
+    # A sweep: its points (its own tables hold the points' wall times).
+    dirs = [os.path.join(out, d) for d in sorted(os.listdir(reference))
+            if os.path.isdir(os.path.join(reference, d))] if task == "sweep" else [out]
+    for d in dirs:
+        ref_dir = os.path.join(reference, os.path.relpath(d, out))
+        if data_files(d) != data_files(ref_dir):
+            fail(f"{d}: files {data_files(d)} != {data_files(ref_dir)}")
+        for f in data_files(d):
+            if not f.endswith(".png") and read(os.path.join(d, f)) != \
+                    read(os.path.join(ref_dir, f)):
+                fail(f"{d}/{f} differs from the uninterrupted run's")
+        a, b = strip_timings(summary(d)), strip_timings(summary(ref_dir))
+        if a != b:
+            fail(f"{d}/summary.json differs in "
+                 f"{[k for k in set(a) | set(b) if a.get(k) != b.get(k)]}")
+    print(f"run again: {len(dirs)} directories equal to the reference, plots drawn")
+    print("PASS")
+
+
 def main():
     granbath, case, scene = sys.argv[1:4]
     sig_name = sys.argv[4] if len(sys.argv) > 4 else "INT"
@@ -283,6 +357,8 @@ def main():
         task = re.search(r"^set Task\s*=\s*(\S+)", open(scene).read(), re.M).group(1)
         if case == "sweep":
             return sweep_case(launch, env, scene, sig, mpirun, tmp)
+        if case == "plotkill":
+            return plot_kill_case(granbath, scene, task, tmp)
         if case == "checkpoint":
             scene = scene_with(scene, "\nsubsection Output\n  set Checkpoint interval "
                                "= 0.01\nend\n", tmp)
