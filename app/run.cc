@@ -3,6 +3,7 @@
 #include <app/output.h>
 #include <app/parallel.h>
 #include <app/task_registry.h>
+#include <kernels/gaussian_closure.h>
 #include <kernels/interrupt.h>
 #include <kernels/text.h>
 
@@ -19,6 +20,25 @@
 
 namespace granbath
 {
+  namespace
+  {
+    /// The Gaussian closure's T_tr and temperature relaxation rate (1/time
+    /// and per relaxation time M/Gamma; docs/theory.md), null for a moving gas.
+    nlohmann::json
+    gaussian_closure_summary(const Scene &scene)
+    {
+      const auto &p = scene.physics;
+      if (p.gas_mean_velocity[0] != 0 || p.gas_mean_velocity[1] != 0)
+        return nullptr;
+      const auto c = kernels::gaussian_closure(
+          p, scene.gas_state(), scene.bath, scene.gas_model != "none");
+      return {{"T_tr", c.T_tr},
+              {"temperature_rate", c.temperature_rate},
+              {"temperature_rate_per_relaxation_time",
+               c.temperature_rate * scene.reference_theory().relaxation_time()}};
+    }
+  } // namespace
+
   nlohmann::json
   theory_summary(const Scene &scene)
   {
@@ -43,7 +63,8 @@ namespace granbath
                  ? 0.0
                  : gas.chi * std::sqrt(2 * M_PI) *
                        std::sqrt(gas.T_g / p.gas_mass + theory.T_tr / p.intruder_mass)},
-            {"mean_velocity", theory.mean_velocity}};
+            {"mean_velocity", theory.mean_velocity},
+            {"gaussian_closure", gaussian_closure_summary(scene)}};
   }
 
   nlohmann::json

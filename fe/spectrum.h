@@ -20,7 +20,10 @@
 namespace granbath
 {
   /// The \p n_modes eigenvalues of K x = lambda M x closest to \p shift, sorted
-  /// by decreasing real part (the stationary eigenvalue 0 first).
+  /// by decreasing real part (the stationary eigenvalue 0 first). Throws if a
+  /// returned pair's residual || K x - lambda M x || exceeds 1e-10 of
+  /// || K x || + max(|lambda|, 1) || M x || (a value of M's numerical null
+  /// space, not a mode).
   std::vector<std::complex<double>>
   slowest_modes(const dealii::SparseMatrix<double> &mass,
                 const DiscreteOperator             &op,

@@ -6,6 +6,9 @@
 // (Eq. cdit).
 #include <fe/fokker_planck.h>
 #include <fe/spectrum.h>
+#include <fe/time_integrator.h>
+#include <kernels/gaussian_closure.h>
+#include <kernels/langevin.h>
 #include <tests/support/scene_builder.h>
 
 #include <gtest/gtest.h>
@@ -47,4 +50,98 @@ TEST(RelaxationSpectrum, OrnsteinUhlenbeckGaussianRatio)
 TEST(RelaxationSpectrum, OrnsteinUhlenbeckDensity)
 {
   check_ou_spectrum("density", 1e-6);
+}
+
+// The full linear Boltzmann operator at the paper's M = 2, hot start T = 2:
+// T_tr(t) - T_tr(inf) decays at late times at the Gaussian closure's rate
+// (kernels/gaussian_closure.h: 1.214 Gamma/M), not at the Langevin limit's
+// 2 Gamma/M, and that rate is an eigenvalue of the operator (its slowest
+// isotropic mode; the momentum pair and the quadrupoles come before it).
+// The closure is exact where P is Maxwellian and here a2 = -0.0045: its rate
+// within 1% (measured 0.4%, docs/effect_boltzmann.md "Time evolution"). At
+// t = 8..10 the faster isotropic modes are below 2e-3 of the slowest.
+TEST(RelaxationSpectrum, BoltzmannTemperatureModeAtM2)
+{
+  auto                f = granbath::testing::make_scene(R"(
+set Task = evolve
+subsection Physics
+  set Intruder mass = 2
+end
+subsection Effects
+  set Gas model = boltzmann
+end
+subsection Mesh
+  set Cells per thermal speed = 0.5
+end
+subsection Initial condition
+  set Type        = gaussian
+  set Temperature = 2
+end
+subsection Output
+  set Progress = false
+end
+)");
+  FokkerPlanckProblem problem(f.scene);
+  std::vector<double> T;
+  auto                h = problem.initial_condition();
+  integrate_linear_system(problem.mass_matrix(),
+                          problem.discrete_operator(),
+                          problem.time_settings(f.scene.time),
+                          problem.dof_weights(),
+                          0.0,
+                          {8.0, 9.0, 10.0},
+                          h,
+                          [&](const double                  t,
+                              const dealii::Vector<double> &y,
+                              const TimeIntegrationStatistics &)
+                          {
+                            if (t > 0) // the callback sees the start too
+                              T.push_back(problem.diagnostics(y, t).T_tr);
+                          });
+  ASSERT_EQ(T.size(), 3u);
+  // Per relaxation time M/Gamma (the integrator's and the spectrum's unit).
+  const double rate = std::log((T[0] - T[1]) / (T[1] - T[2]));
+  const auto  &p    = f.scene.physics;
+  const auto   gas  = kernels::gas_state(p);
+  const double closure =
+      kernels::gaussian_closure(p, gas, true, true).temperature_rate *
+      kernels::langevin_theory(p, gas, true, true).relaxation_time();
+  const auto lambda =
+      slowest_modes(problem.mass_matrix(), problem.discrete_operator(), 8);
+  double nearest = lambda[0].real();
+  for (const auto &l : lambda)
+  {
+    std::cout << "lambda = " << l << "\n";
+    if (std::abs(-l.real() - rate) < std::abs(-nearest - rate))
+      nearest = l.real();
+  }
+  std::cout << "T_tr(8, 9, 10) = " << T[0] << ", " << T[1] << ", " << T[2]
+            << ": late rate " << rate << ", Gaussian closure " << closure
+            << ", nearest eigenvalue " << nearest << "\n";
+  EXPECT_NEAR(rate / closure, 1, 0.01);
+  EXPECT_NEAR(-nearest / rate, 1, 2e-3);
+  EXPECT_GT(2 - rate, 0.3 * 2); // the Langevin limit's rate is far off
+}
+
+// The default 0.5-cell mesh of the same physics: with 8 modes ARPACK returns
+// four values at -1.0965 from the Gaussian-weighted M's numerical null space
+// (residuals 4e-9 to 1.5e-8, dense QZ condition numbers 1e25; fe/spectrum.cc).
+// slowest_modes refuses them rather than report them as relaxation rates.
+TEST(RelaxationSpectrum, RefusesValuesOfTheMassMatrixNullSpace)
+{
+  auto                f = granbath::testing::make_scene(R"(
+set Task = stationary
+subsection Physics
+  set Intruder mass = 2
+end
+subsection Effects
+  set Gas model = boltzmann
+end
+subsection Mesh
+  set Cells per thermal speed = 0.5
+end
+)");
+  FokkerPlanckProblem problem(f.scene);
+  EXPECT_THROW(slowest_modes(problem.mass_matrix(), problem.discrete_operator(), 8),
+               dealii::ExceptionBase);
 }

@@ -1,0 +1,44 @@
+#pragma once
+// The intruder's temperature in the Gaussian closure of the master equation
+// (docs/theory.md, "Gaussian closure"): P(V, t) taken Maxwellian at T(t),
+// the hard-disk collisions averaged exactly over it and over the Gaussian gas,
+// which closes the energy balance into one equation
+//
+//   dT/dt = F(T) = -(2 gamma_b/M)(T - T_b)
+//                  - A(T) [ (2 + (1-alpha) m/M) T - (1+alpha) T_g ],
+//   A(T)  = chi sqrt(2 pi) k M sigma_g / (M + m),
+//   sigma_g^2 = T/M + T_g/m,   k = (1+alpha) m/(M+m).
+//
+// Its root is the closure's stationary temperature and -F'(T) at the root
+// the rate at which T relaxes to it. Exact without the bath (the
+// stationary state is then Maxwellian: T = (1+alpha) M T_g/(2M + (1-alpha) m))
+// and for alpha = 1 (T = T_b); for M >> m it becomes the Langevin limit (rate
+// 2 Gamma/M). At finite M it differs from the Langevin limit at O(m/M):
+// at the paper's M = 2 the temperature relaxes at 1.21 Gamma/M, not 2.
+// Two dimensions, gas at rest (u = 0).
+#include "gas.h"
+
+namespace granbath::kernels
+{
+  struct GaussianClosure
+  {
+    double T_tr;             ///< root of F: the closure's stationary temperature
+    double temperature_rate; ///< -F'(T_tr): T - T_tr ~ exp(-rate t) at late times
+  };
+
+  /// F(T) of the closure for the sources that act (\p bath, \p gas_collisions).
+  double
+  gaussian_closure_rate_of_change(const PhysicalParameters &p,
+                                  const GasState           &gas,
+                                  bool                      bath,
+                                  bool                      gas_collisions,
+                                  double                    T);
+
+  /// The root of F and the relaxation rate there. Throws std::invalid_argument
+  /// for a moving gas (u != 0) or when neither source acts.
+  GaussianClosure
+  gaussian_closure(const PhysicalParameters &p,
+                   const GasState           &gas,
+                   bool                      bath,
+                   bool                      gas_collisions);
+} // namespace granbath::kernels

@@ -1,0 +1,115 @@
+// The Gaussian closure of the intruder's temperature (kernels/gaussian_closure.h,
+// docs/theory.md "Gaussian closure") against independent facts: the exact
+// energy balance of the master equation averaged over a Maxwellian with the
+// verified jump moments D1, D2 (docs/physics.md), the exact stationary states
+// without the bath and at alpha = 1, and the Langevin limit at large M.
+#include "kernels/gas.h"
+#include "kernels/gaussian_closure.h"
+#include "kernels/kramers_moyal.h"
+#include "kernels/langevin.h"
+
+#include <boost/math/quadrature/gauss_kronrod.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+using namespace granbath::kernels;
+
+namespace
+{
+  /// dT/dt from the collisions for P Maxwellian at T: T = M <|V|^2>/2 in 2D
+  /// and d<|V|^2>/dt = 2 <V.D1> + 2 <tr D2> (exact for the master equation),
+  /// averaged over |V| = c with the weight (M/T) c exp(-M c^2/(2T)).
+  double
+  collisional_rate_by_quadrature(const PhysicalParameters &p,
+                                 const GasState           &gas,
+                                 const double              T)
+  {
+    const KramersMoyalCoefficients km(p, gas);
+    const double                   M = p.intruder_mass;
+    const auto                     f = [&](const double c)
+    {
+      const auto j = km(Vec2{{c, 0.0}});
+      return (2 * c * j.D1[0] + 2 * (j.D2[0][0] + j.D2[1][1])) * (M / T) * c *
+             std::exp(-M * c * c / (2 * T));
+    };
+    return 0.5 * M *
+           boost::math::quadrature::gauss_kronrod<double, 61>::integrate(
+               f, 0.0, std::numeric_limits<double>::infinity(), 15, 1e-14);
+  }
+} // namespace
+
+TEST(GaussianClosure, CollisionTermIsTheEnergyBalanceOverAMaxwellian)
+{
+  // The closed form against the quadrature of the verified moments, at
+  // temperatures on both sides of the stationary one and masses from below
+  // the gas grain's to far above it.
+  for (const double M : {0.5, 2.0, 25.0, 1000.0})
+    for (const double alpha : {0.3, 0.8, 1.0})
+      for (const double T : {0.05, 0.47, 3.0})
+      {
+        PhysicalParameters p;
+        p.intruder_mass   = M;
+        p.restitution     = alpha;
+        const auto   gas  = gas_state(p);
+        const double want = collisional_rate_by_quadrature(p, gas, T);
+        const double got  = gaussian_closure_rate_of_change(p, gas, false, true, T);
+        EXPECT_NEAR(got, want, 1e-11 * std::abs(want))
+            << "M = " << M << ", alpha = " << alpha << ", T = " << T;
+      }
+}
+
+TEST(GaussianClosure, ExactStationaryStates)
+{
+  for (const double M : {0.5, 2.0, 100.0})
+    for (const double alpha : {0.0, 0.5, 0.8})
+    {
+      PhysicalParameters p;
+      p.intruder_mass = M;
+      p.restitution   = alpha;
+      const auto gas  = gas_state(p);
+      // Without the bath the stationary state is Maxwellian (the effective-
+      // mass argument): the closure is exact there.
+      const double T_star = (1 + alpha) * M * gas.T_g / (2 * M + (1 - alpha) * 1.0);
+      EXPECT_NEAR(gaussian_closure(p, gas, false, true).T_tr, T_star, 1e-14 * T_star);
+      // Bath alone: T_b, relaxing at 2 gamma_b/M.
+      const auto bath = gaussian_closure(p, gas, true, false);
+      EXPECT_NEAR(bath.T_tr, p.bath_temperature, 1e-14);
+      EXPECT_NEAR(bath.temperature_rate, 2 * p.bath_drag / M, 1e-15 / M);
+    }
+  // alpha = 1: the gas is at T_b and so is the intruder.
+  PhysicalParameters p;
+  p.intruder_mass = 2;
+  p.restitution   = 1;
+  const auto gas  = gas_state(p);
+  EXPECT_NEAR(gaussian_closure(p, gas, true, true).T_tr, p.bath_temperature, 1e-14);
+}
+
+TEST(GaussianClosure, LangevinLimitAtLargeMass)
+{
+  // T_tr and the rate tend to the Langevin T_tr and 2 Gamma/M, with
+  // differences of O(m/M): ten times the mass, a tenth of the difference.
+  double previous_T = 0, previous_rate = 0;
+  for (const double M : {1e2, 1e3, 1e4, 1e5})
+  {
+    PhysicalParameters p;
+    p.intruder_mass    = M;
+    const auto   gas   = gas_state(p);
+    const auto   c     = gaussian_closure(p, gas, true, true);
+    const auto   l     = langevin_theory(p, gas, true, true);
+    const double dT    = std::abs(c.T_tr / l.T_tr - 1);
+    const double drate = std::abs(c.temperature_rate * l.relaxation_time() / 2 - 1);
+    std::cout << "M = " << M << ": T_tr/T_Langevin - 1 = " << dT
+              << ", rate/(2 Gamma/M) - 1 = " << drate << "\n";
+    EXPECT_LT(drate, 3.0 / M);
+    if (previous_T > 0)
+    {
+      EXPECT_NEAR(previous_T / dT, 10, 0.5);
+      EXPECT_NEAR(previous_rate / drate, 10, 0.5);
+    }
+    previous_T    = dT;
+    previous_rate = drate;
+  }
+}
