@@ -52,18 +52,14 @@ TEST(RelaxationSpectrum, OrnsteinUhlenbeckDensity)
   check_ou_spectrum("density", 1e-6);
 }
 
-// The full linear Boltzmann operator at the paper's M = 2, hot start T = 2:
-// T_tr(t) - T_tr(inf) decays at late times at the Gaussian closure's rate
-// (kernels/gaussian_closure.h: 1.214 Gamma/M), not at the Langevin limit's
-// 2 Gamma/M, and that rate is an eigenvalue of the operator (its slowest
-// isotropic mode; the momentum pair and the quadrupoles come before it).
-// The closure is exact where P is Maxwellian and here a2 = -0.0045: its rate
-// within 1% (measured 0.4%, docs/effect_boltzmann.md "Time evolution"). At
-// t = 8..10 the faster isotropic modes are below 2e-3 of the slowest.
-TEST(RelaxationSpectrum, BoltzmannTemperatureModeAtM2)
+namespace
 {
-  auto                f = granbath::testing::make_scene(R"(
-set Task = evolve
+  /// The paper's physics at M = 2 with the full collision operator, 0.5 cells
+  /// per thermal speed, and \p extra (the task, the start).
+  granbath::testing::SceneFixture
+  boltzmann_M2_scene(const std::string &extra)
+  {
+    return granbath::testing::make_scene(R"(
 subsection Physics
   set Intruder mass = 2
 end
@@ -73,6 +69,21 @@ end
 subsection Mesh
   set Cells per thermal speed = 0.5
 end
+)" + extra);
+  }
+} // namespace
+
+// The full linear Boltzmann operator at the paper's M = 2, hot start T = 2:
+// T_tr(t) - T_tr(inf) decays at late times at the Gaussian closure's rate
+// (kernels/gaussian_closure.h: 1.214 Gamma/M), not at the Langevin limit's
+// 2 Gamma/M, and that rate is an eigenvalue of the operator (its slowest
+// isotropic mode; only the mean velocity's pair is slower).
+// The closure is exact where P is Maxwellian and here a2 = -0.0045: its rate
+// within 1% (measured 0.4%, docs/effect_boltzmann.md "The temperature mode"). At
+// t = 8..10 the faster isotropic modes are below 2e-3 of the slowest.
+TEST(RelaxationSpectrum, BoltzmannTemperatureModeAtM2)
+{
+  auto                f = boltzmann_M2_scene(R"(set Task = evolve
 subsection Initial condition
   set Type        = gaussian
   set Temperature = 2
@@ -129,18 +140,7 @@ end
 // slowest_modes refuses them rather than report them as relaxation rates.
 TEST(RelaxationSpectrum, RefusesValuesOfTheMassMatrixNullSpace)
 {
-  auto                f = granbath::testing::make_scene(R"(
-set Task = stationary
-subsection Physics
-  set Intruder mass = 2
-end
-subsection Effects
-  set Gas model = boltzmann
-end
-subsection Mesh
-  set Cells per thermal speed = 0.5
-end
-)");
+  auto                f = boltzmann_M2_scene("set Task = stationary\n");
   FokkerPlanckProblem problem(f.scene);
   EXPECT_THROW(slowest_modes(problem.mass_matrix(), problem.discrete_operator(), 8),
                dealii::ExceptionBase);
