@@ -11,14 +11,14 @@
 // distribution at the stage start and from where it is predicted to be at the
 // stage end, by the Ornstein-Uhlenbeck relaxation in scaled units
 //   mean(t) = mu + (mean_0 - mu) e^{-t},  var(t) = 1 + (var_0 - 1) e^{-2t}
-// (the path between the two lies inside their covering box, both ends being
-// monotone in t). The stage ends when the predicted width would change by more
-// than the factor max_width_ratio or the mean move by more than
-// max_mean_shift of the narrower width, so stages grow as the distribution
-// slows down, and the last one runs to the end. At a stage boundary P is L2
-// projected onto the new mesh, its discrete mass c^T h restored exactly by a
-// rescale (the relative L2 change of P and the mass outside the new mesh are
-// reported), and ARKODE restarts from it.
+// (for boltzmann the variance follows the Gaussian closure instead,
+// kernels/gaussian_closure.h; the path between the two lies inside their covering box,
+// both ends being monotone in t). The stage ends when the predicted width would change
+// by more than the factor max_width_ratio or the mean move by more than max_mean_shift
+// of the narrower width, so stages grow as the distribution slows down, and the last
+// one runs to the end. At a stage boundary P is L2 projected onto the new mesh, its
+// discrete mass c^T h restored exactly by a rescale (the relative L2 change of P and
+// the mass outside the new mesh are reported), and ARKODE restarts from it.
 
 #include <fe/accuracy.h>
 #include <fe/fokker_planck.h>

@@ -103,7 +103,7 @@ def main():
         with open(os.path.join(outdir, "summary.json")) as f:
             summary = json.load(f)
         names = {"__builtins__": {}, "math": math, "abs": abs, "min": min, "max": max,
-                 "len": len, "any": any, "all": all}
+                 "len": len, "any": any, "all": all, "zip": zip}
         names.update(summary)
         names["registry"] = json.loads(subprocess.run(
             [granbath, "--registry"], capture_output=True, text=True, check=True).stdout)
