@@ -145,3 +145,49 @@ TEST(RelaxationSpectrum, RefusesValuesOfTheMassMatrixNullSpace)
   EXPECT_THROW(slowest_modes(problem.mass_matrix(), problem.discrete_operator(), 8),
                dealii::ExceptionBase);
 }
+
+// The temperature mode against the Gaussian closure over the paper's masses:
+// the closure's error is of the order of P's non-Gaussianity, so an
+// eigenvalue of the boltzmann operator lies within |a2| (relative; a2 of the
+// same operator's stationary state) of the closure's rate, while the
+// Langevin limit's 2 is farther than that at every mass. Measured
+// (docs/effect_boltzmann.md, "The temperature mode"): M = 5: 1.58741 against
+// 1.58710, a2 = -0.0017; M = 25: 1.90134 against 1.90136, a2 = -3.2e-4;
+// M = 100: 1.97441 against 1.97442, a2 = -7.7e-5.
+TEST(RelaxationSpectrum, BoltzmannTemperatureModeIsTheClosuresOverMasses)
+{
+  for (const double M : {5.0, 25.0, 100.0})
+  {
+    auto                f = granbath::testing::make_scene(R"(
+set Task = stationary
+subsection Physics
+  set Intruder mass = )" + std::to_string(M) +
+                                           R"(
+end
+subsection Effects
+  set Gas model = boltzmann
+end
+subsection Mesh
+  set Cells per thermal speed = 1
+  set Number of thermal speeds = 7
+end
+)");
+    FokkerPlanckProblem problem(f.scene);
+    const auto         &p   = f.scene.physics;
+    const auto          gas = kernels::gas_state(p);
+    const double        closure =
+        kernels::gaussian_closure(p, gas, true, true).temperature_rate *
+        kernels::langevin_theory(p, gas, true, true).relaxation_time();
+    const double a2 = problem.diagnostics(problem.stationary_solution(), 0).a2;
+    const auto   lambda =
+        slowest_modes(problem.mass_matrix(), problem.discrete_operator(), 8);
+    double nearest = lambda[0].real();
+    for (const auto &l : lambda)
+      if (std::abs(-l.real() - closure) < std::abs(-nearest - closure))
+        nearest = l.real();
+    std::cout << "M = " << M << ": closure " << closure << ", nearest eigenvalue "
+              << nearest << ", a2 " << a2 << "\n";
+    EXPECT_LT(std::abs(-nearest / closure - 1), std::abs(a2)) << "M = " << M;
+    EXPECT_GT(std::abs(2 / closure - 1), std::abs(a2)) << "M = " << M;
+  }
+}
