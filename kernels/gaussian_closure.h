@@ -4,10 +4,15 @@
 // the hard-disk collisions averaged exactly over it and over the Gaussian gas,
 // which closes the energy balance into one equation
 //
-//   dT/dt = F(T) = -(2 gamma_b/M)(T - T_b)
-//                  - A(T) [ (2 + (1-alpha) m/M) T - (1+alpha) T_g ],
-//   A(T)  = chi sqrt(2 pi) k M sigma_g / (M + m),
-//   sigma_g^2 = T/M + T_g/m,   k = (1+alpha) m/(M+m).
+// \f[ \frac{dT}{dt} = F(T) = -\frac{2\gamma_b}{M}(T - T_b)
+//      - A(T)\left[\left(2 + (1-\alpha)\frac{m}{M}\right) T - (1+\alpha) T_g\right],
+//      \f]
+// \f[ A(T) = \chi\sqrt{2\pi}\,\frac{k M \sigma_g}{M + m}, \quad
+//      \sigma_g^2 = \frac{T}{M} + \frac{T_g}{m}, \quad k = \frac{(1+\alpha) m}{M+m}.
+//      \f]
+// Assumptions: P Maxwellian at every time (true of the stationary state
+// without the bath or at alpha = 1, not of a transient), hard disks, a gas at
+// rest.
 //
 // Its root is the closure's stationary temperature and -F'(T) at the root
 // the rate at which T relaxes to it. Exact without the bath (the
