@@ -427,15 +427,17 @@ namespace granbath
     write_file_atomically(path("parameters.prm"), prm_text.str());
     // The plot after the data files it draws, before summary.json.
     json["plot"] = draw ? draw_plot() : "skipped: the run is incomplete";
+    // What stopped the run: the signal it received, else the one that
+    // killed its plot.
+    const int stop_signal = interrupt_requested() ? interrupt_signal() : plot_killed_by;
     if (plot_killed_by != 0)
     {
       // A launcher stopping every process (mpirun's SIGKILL after it
       // forwarded SIGTERM) killed the plot: the run is interrupted, not
       // complete without its plot, so a sweep recomputes the point and
       // --resume runs it again (from the last checkpoint, else afresh).
-      json["complete"] = false;
-      json["interrupted"] =
-          signal_name(interrupt_requested() ? interrupt_signal() : plot_killed_by);
+      json["complete"]           = false;
+      json["interrupted"]        = signal_name(stop_signal);
       json["interrupted_during"] = "the plot";
       json["plot"]               = "skipped: the run is incomplete";
       if (!std::filesystem::exists(path(checkpoint_file_name)))
@@ -448,13 +450,13 @@ namespace granbath
     write_file_atomically(path("summary.json"), json.dump(2) + "\n");
     finished = true;
     if (plot_killed_by != 0)
-      throw RunInterrupted("interrupted by " + json["interrupted"].get<std::string>() +
+      throw RunInterrupted("interrupted by " + signal_name(stop_signal) +
                                " while drawing the plot; the data files in " +
                                output_directory +
                                " are written (summary.json \"complete\": false); "
                                "granbath --resume " +
                                output_directory + " runs it again",
-                           interrupt_requested() ? interrupt_signal() : plot_killed_by);
+                           stop_signal);
   }
 
   nlohmann::json
