@@ -11,6 +11,7 @@
 #include <cmath>
 #include <iomanip>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 namespace granbath
@@ -352,6 +353,7 @@ namespace granbath
         stage.t_end   = r.t_end;
         stage.from    = r.from;
         stage.to      = r.to;
+        stage.weight  = r.weight;
       }
       else
       {
@@ -374,10 +376,20 @@ namespace granbath
       label << "mesh stage " << result.stages.size() + 1
             << " (t = " << std::setprecision(3) << stage.t_start << " to " << t1
             << " relaxation times)";
-      const MeshDesign design{{{{from[0], from[1], std::sqrt(from[2])}},
-                               {{to[0], to[1], std::sqrt(to[2])}}},
-                              from,
-                              label.str()};
+      // The previous stage's P, which the transfer projects and whose tails
+      // the choice of the unknown's weight looks at (MeshDesign::start_density).
+      std::optional<DensityEvaluator> old_density;
+      if (previous != nullptr && !resuming)
+        old_density.emplace(*previous, result.state);
+      MeshDesign design{{{{from[0], from[1], std::sqrt(from[2])}},
+                         {{to[0], to[1], std::sqrt(to[2])}}},
+                        from,
+                        {},
+                        stage.weight,
+                        label.str()};
+      if (old_density)
+        design.start_density = [&old_density](const Point<2> &v)
+        { return (*old_density)(v); };
       // A narrowing stage on the Gaussian ratio ends with h = P/w a Gaussian
       // of 1.29 times P's width (AdaptiveEvolutionSettings): Q4 on cells of
       // one thermal speed undershoots its tail to -5e-8 of max P, one degree
@@ -394,6 +406,7 @@ namespace granbath
       stage.n_dofs          = problem->n_dofs();
       stage.n_cells         = problem->n_cells();
       stage.degree          = problem->get_fe().degree;
+      stage.weight          = problem->weight_choice();
       stage.start           = {{from[0], from[1], std::sqrt(from[2])}};
       stage.assembly_time_s = problem->assembly_time_s();
       Vector<double> h;
@@ -412,13 +425,12 @@ namespace granbath
       else
       {
         // L2 projection of P onto the new mesh, then the mass restored.
-        const DensityEvaluator old_density(*previous, result.state);
-        h = problem->project_density(old_density, problem->get_fe().degree + 2);
+        h = problem->project_density(*old_density, problem->get_fe().degree + 2);
         const double old_mass = previous->discrete_mass(result.state);
         const double new_mass = problem->discrete_mass(h);
         const double old_norm =
             previous->l2_distance(result.state, [](const Point<2> &) { return 0.0; });
-        stage.transfer_error       = problem->l2_distance(h, old_density) / old_norm;
+        stage.transfer_error       = problem->l2_distance(h, *old_density) / old_norm;
         stage.transfer_mass_defect = 1 - new_mass / old_mass;
         h *= old_mass / new_mass;
       }

@@ -463,6 +463,8 @@ namespace granbath
     using Density            = std::function<double(const Point<2> &)>;
     const auto start_density = [this]() -> Density
     {
+      if (design && design->start_density)
+        return design->start_density;
       if (design)
         return [start = design->start](const Point<2> &v) {
           return gaussian(v, Vec2{{start[0], start[1]}}, start[2]);
@@ -514,23 +516,34 @@ namespace granbath
     // same one.
     if (unknown == Unknown::gaussian_ratio && scene.starts_from_initial_condition)
     {
-      if (log_max_ratio(start_density(), gaussian_density(reference_mean, 1.0)) >
-          std::log(1e6))
+      // A designed stage built again (resumed, replayed) takes its first
+      // choice (MeshDesign::weight).
+      const std::string given = design ? design->weight : std::string();
+      const bool        stationary =
+          given.empty()
+                     ? log_max_ratio(start_density(), gaussian_density(reference_mean, 1.0)) <=
+                    std::log(1e6)
+                     : given == "stationary";
+      chosen_weight = "stationary";
+      if (!stationary)
       {
-        if (scene.unknown_name == "auto")
-          unknown = Unknown::density;
+        if (scene.unknown_name == "auto" || given == "density")
+        {
+          unknown       = Unknown::density;
+          chosen_weight = "density";
+        }
         // A start far from the stationary state: a Gaussian weight of the
         // run's own (a mesh stage's, or the static mesh's), centred between
         // the distributions the mesh covers (the stationary state and the
         // start, or a stage's two ends) and a quarter wider than the widest,
-        // keeps P/w bounded on the mesh at both ends (both checked), so the
-        // tail cells hold a slowly varying h instead of a Gaussian tail that
-        // they undershoot (docs/stability.md, "Positivity far from the
-        // stationary state").
+        // keeps P/w bounded on the mesh at both ends (both checked, and the
+        // start's known density too), so the tail cells hold a slowly
+        // varying h instead of a Gaussian tail that they undershoot
+        // (docs/stability.md, "Positivity far from the stationary state").
         // The states of P itself (not the effects' covered distributions,
         // such as a gas the mesh must reach); a function start is not one.
         const auto covered = covered_states();
-        if (design || scene.initial.type == "gaussian")
+        if ((design || scene.initial.type == "gaussian") && given != "density")
         {
           Vec2   lo{{1e300, 1e300}}, hi{{-1e300, -1e300}};
           double widest = 0;
@@ -545,24 +558,31 @@ namespace granbath
           }
           const Vec2   mean{{(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2}};
           const double variance = 1.25 * widest;
-          bool         bounded  = true;
-          for (const auto &c : covered)
+          const auto   own      = gaussian_density(mean, variance);
+          bool         bounded  = given == "own";
+          if (given.empty())
           {
-            const Vec2   cm{{c[0], c[1]}};
-            const double s = c[2] * c[2];
-            bounded        = bounded &&
-                      log_max_ratio(gaussian_density(cm, s),
-                                    gaussian_density(mean, variance)) <= std::log(1e6);
+            bounded = !design || !design->start_density ||
+                      log_max_ratio(design->start_density, own) <= std::log(1e6);
+            for (const auto &c : covered)
+              bounded = bounded &&
+                        log_max_ratio(gaussian_density({{c[0], c[1]}}, c[2] * c[2]),
+                                      own) <= std::log(1e6);
           }
           if (bounded)
           {
             unknown         = Unknown::gaussian_ratio;
             weight_mean     = mean;
             weight_variance = variance;
+            chosen_weight   = "own";
           }
         }
       }
     }
+    // The start's density is the caller's (a previous stage's evaluator):
+    // not kept beyond the construction.
+    if (design)
+      design->start_density = nullptr;
 
     if (unknown_only)
       return;

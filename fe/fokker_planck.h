@@ -111,6 +111,19 @@ namespace granbath
     std::vector<std::array<double, 3>> covered;
     /// (mean_x, mean_y, variance) of the Gaussian the stage starts from.
     std::array<double, 3> start;
+    /// The scaled density the stage starts from, where it is known (the
+    /// previous stage's P, which the transfer projects): the Gaussian-ratio
+    /// checks then look at it instead of the Gaussian \p start. A relaxing
+    /// hot start keeps tails hotter than its own width (at M = 2, boltzmann,
+    /// t = 2.9: P/G = 3.5e10 at the corner of the near-stationary stage,
+    /// whose Gaussian start gave below 1e6; docs/stability.md, "The stage's
+    /// weight"). Used while the problem is built, then dropped.
+    std::function<double(const dealii::Point<2> &)> start_density;
+    /// The weight chosen when the stage was first built (weight_choice()):
+    /// a resumed or replayed stage takes it instead of choosing again, so
+    /// that its unknown means what the checkpoint's state means. Empty:
+    /// choose.
+    std::string weight;
     /// What the mesh is, for the memory guard's message (e.g. "mesh stage 2
     /// (t = 0.5 to 1.2 relaxation times)").
     std::string label = "the FE problem";
@@ -332,6 +345,14 @@ namespace granbath
     /// (the run's or a mesh stage's own Gaussian weight, scaled units).
     std::string
     unknown_description() const;
+    /// What the choice of the Gaussian-ratio weight on a designed mesh gave:
+    /// "stationary", "own", "density" ('auto' gave way), or "" where there
+    /// was no choice (MeshDesign::weight takes it back).
+    const std::string &
+    weight_choice() const
+    {
+      return chosen_weight;
+    }
 
   private:
     /// \p unknown_only: stop once the mesh and the unknown are set (no
@@ -405,8 +426,9 @@ namespace granbath
     Vec2                    reference_mean; ///< scaled
     /// The Gaussian weight of the Gaussian-ratio unknown (scaled mean and
     /// variance): the stationary Langevin Gaussian, or a mesh stage's own.
-    Vec2   weight_mean{{0, 0}};
-    double weight_variance = 1;
+    Vec2        weight_mean{{0, 0}};
+    double      weight_variance = 1;
+    std::string chosen_weight; ///< weight_choice()
     /// The profile-ratio weight: ln w and its slope d ln w/ds at the nodes
     /// profile_s = profile_scale sinh(i profile_step), i = 0..profile_nodes
     /// (scaled distances from weight_mean; make_profile_weight()).

@@ -373,7 +373,8 @@ namespace granbath::tasks
               {"assembly_time_s", st.assembly_time_s},
               {"steps", st.n_steps},
               {"design_from", st.from},
-              {"design_to", st.to}};
+              {"design_to", st.to},
+              {"weight", st.weight}};
     }
 
     EvolutionStage
@@ -394,6 +395,7 @@ namespace granbath::tasks
       st.n_steps              = j.at("steps");
       st.from                 = j.at("design_from");
       st.to                   = j.at("design_to");
+      st.weight               = j.value("weight", std::string());
       return st;
     }
 
