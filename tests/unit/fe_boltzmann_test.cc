@@ -21,6 +21,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iomanip>
 #include <vector>
 
 using namespace granbath;
@@ -69,7 +70,8 @@ namespace
                   const double       alpha,
                   const bool         bath,
                   const std::string &unknown,
-                  const double       cells_per_thermal_speed = 1)
+                  const double       cells_per_thermal_speed = 1,
+                  const std::string &gas_model               = "boltzmann")
   {
     return granbath::testing::make_scene(R"(
 set Task = stationary
@@ -82,7 +84,7 @@ end
 subsection Effects
   set Bath = )" + std::string(bath ? "true" : "false") +
                                          R"(
-  set Gas model = boltzmann
+  set Gas model = )" + gas_model + R"(
 end
 subsection Mesh
   set Number of thermal speeds = 6
@@ -232,4 +234,28 @@ TEST(Boltzmann, DensityUnknownConvergesToTheNoBathMaxwellian)
   EXPECT_GT(std::log2(a2_error[0] / a2_error[1]), 4.0);
   EXPECT_LT(T_error[1], 1e-8);
   EXPECT_LT(a2_error[1], 1e-7);
+}
+
+// Large M: the full operator and the second-order truncation carry the same
+// first and second jump moments, so their stationary temperatures differ at
+// O(eps^4) = (m/M)^2 (docs/effect_boltzmann.md, "Large M: against
+// kramers-moyal": 0.34-0.83 eps^4 at M = 1000 on the default mesh). A
+// boltzmann D2 off at O(eps^2) would move T_tr by about eps^2 = 1e-3, 1000
+// times the bound. On the small mesh of these tests (Q3, 6 thermal speeds,
+// 1 cell per thermal speed; each operator on its own 'auto' unknown).
+TEST(Boltzmann, AgreesWithKramersMoyalToEps4AtLargeM)
+{
+  const double        M = 1000, eps4 = 1.0 / (M * M);
+  const auto          boltzmann = boltzmann_scene(M, 0.8, true, "auto");
+  const auto          km = boltzmann_scene(M, 0.8, true, "auto", 1, "kramers-moyal");
+  FokkerPlanckProblem b(boltzmann.scene), k(km.scene);
+  const auto          db         = b.diagnostics(b.stationary_solution(), 0.0);
+  const auto          dk         = k.diagnostics(k.stationary_solution(), 0.0);
+  const double        difference = db.T_tr / dk.T_tr - 1;
+  std::cout << "M = 1000: boltzmann T_tr " << std::setprecision(10) << db.T_tr
+            << ", kramers-moyal " << dk.T_tr << ", relative difference " << difference
+            << " = " << difference / eps4 << " eps^4 (assembly " << b.assembly_time_s()
+            << " s, " << b.n_dofs() << " dofs)\n";
+  EXPECT_LT(std::abs(difference), 2 * eps4);
+  EXPECT_NEAR(db.mass, 1.0, 1e-12);
 }
