@@ -54,19 +54,19 @@ namespace granbath
     /// kramers-moyal from T0 = 50 at M = 5 the closure predicts the widths
     /// too (first stage: 7.389 thermal speeds predicted, 7.369 measured; the
     /// Langevin prediction's first stage ended at 4.86 where it predicted
-    /// 7.39), but the transfers between its stages got worse (largest L2
-    /// change of P 0.14 against 0.08): kramers-moyal keeps the Langevin
-    /// prediction until that is understood.
+    /// 7.39), but the transfers between its stages are worse (largest L2
+    /// change of P 0.015 against 0.0049 since the stages choose their unknown
+    /// on the P they start from; docs/stability.md, "The stage's weight"):
+    /// kramers-moyal keeps the Langevin prediction. (From 2026-12-22 to
+    /// 12-23 the code gave it the closure, against this comment.)
     class Prediction
     {
     public:
       explicit Prediction(const FeSettings &settings)
           : p(settings.physics), gas(settings.gas_state()), bath(settings.bath)
       {
-        const auto &u = p.gas_mean_velocity;
-        closure       = (settings.gas_model == "boltzmann" ||
-                   settings.gas_model == "kramers-moyal") &&
-                  u[0] == 0 && u[1] == 0;
+        const auto &u     = p.gas_mean_velocity;
+        closure           = settings.gas_model == "boltzmann" && u[0] == 0 && u[1] == 0;
         const auto theory = settings.reference_theory();
         T_ref             = theory.T_tr;
         tau               = theory.relaxation_time();

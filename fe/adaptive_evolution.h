@@ -78,9 +78,9 @@ namespace granbath
     /// start, predicted at its end. With t_start and t_end they rebuild the
     /// stage's mesh exactly (a checkpoint, the error estimate's replay).
     std::array<double, 3> from{{0, 0, 1}}, to{{0, 0, 1}};
-    /// The weight of its Gaussian-ratio unknown, as chosen on the stage's
-    /// first build (FokkerPlanckProblem::weight_choice(): "stationary",
-    /// "own", "density" or ""): a rebuild takes it back.
+    /// The weight of its ratio unknown, as chosen on the stage's first build
+    /// (FokkerPlanckProblem::weight_choice(): "stationary", "own",
+    /// "profile", "density" or ""): a rebuild takes it back.
     std::string weight;
   };
 

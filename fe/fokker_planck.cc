@@ -496,12 +496,21 @@ namespace granbath
       make_profile_weight(1.01 * s_max);
       // A start far from the stationary state makes P0/w grow by many
       // decades, as for the Gaussian ratio below; 'auto' then takes the
-      // density (docs/theory.md, "The unknown").
-      if (scene.starts_from_initial_condition && scene.unknown_name == "auto" &&
-          log_max_ratio(start_density(),
-                        [this](const Point<2> &v)
-                        { return weight(v); }) > std::log(1e6))
-        unknown = Unknown::density;
+      // density (docs/theory.md, "The unknown"). A designed stage looks at
+      // the P it starts from where it is known, and a rebuild takes the
+      // recorded choice (MeshDesign).
+      if (scene.starts_from_initial_condition && scene.unknown_name == "auto")
+      {
+        const std::string given = design ? design->weight : std::string();
+        const bool        to_density =
+            given.empty() ? log_max_ratio(start_density(),
+                                          [this](const Point<2> &v)
+                                          { return weight(v); }) > std::log(1e6)
+                                 : given == "density";
+        if (to_density)
+          unknown = Unknown::density;
+        chosen_weight = to_density ? "density" : "profile";
+      }
     }
 
     // The Gaussian ratio (auto with Gaussian tails: Ornstein-Uhlenbeck,

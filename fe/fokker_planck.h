@@ -119,7 +119,8 @@ namespace granbath
     /// whose Gaussian start gave below 1e6; docs/stability.md, "The stage's
     /// weight"). Used while the problem is built, then dropped.
     std::function<double(const dealii::Point<2> &)> start_density;
-    /// The weight chosen when the stage was first built (weight_choice()):
+    /// The weight chosen when the stage was first built (weight_choice():
+    /// the Gaussian ratio's, or the profile ratio's, or the density):
     /// a resumed or replayed stage takes it instead of choosing again, so
     /// that its unknown means what the checkpoint's state means. Empty:
     /// choose.
@@ -345,9 +346,10 @@ namespace granbath
     /// (the run's or a mesh stage's own Gaussian weight, scaled units).
     std::string
     unknown_description() const;
-    /// What the choice of the Gaussian-ratio weight on a designed mesh gave:
-    /// "stationary", "own", "density" ('auto' gave way), or "" where there
-    /// was no choice (MeshDesign::weight takes it back).
+    /// What the choice of the ratio unknown's weight gave: "stationary" or
+    /// "own" (the Gaussian ratio), "profile" (the profile ratio), "density"
+    /// ('auto' gave way), or "" where there was no choice (MeshDesign::weight
+    /// takes it back).
     const std::string &
     weight_choice() const
     {

@@ -71,3 +71,42 @@ end
   EXPECT_EQ(rebuilt.unknown_description(), own);
   EXPECT_EQ(rebuilt.n_dofs(), by_density.n_dofs());
 }
+
+// The profile ratio of kramers-moyal gives way to the density by the same
+// test (P/w above 1e6 on the mesh), which looks at the start's density too,
+// and a rebuild takes the recorded choice.
+TEST(StageWeight, HotTailsOfTheStartingDensityTakeTheDensityFromTheProfileRatio)
+{
+  auto       f = granbath::testing::make_scene(R"(
+set Task = evolve
+subsection Physics
+  set Intruder mass = 5
+end
+subsection Effects
+  set Gas model = kramers-moyal
+end
+subsection Discretization
+  set Element degree = 2
+end
+)");
+  MeshDesign design{{{{0, 0, std::sqrt(1.07)}}, {{0, 0, std::sqrt(1.01)}}},
+                    {{0, 0, 1.07}},
+                    {},
+                    "",
+                    "a near-stationary stage"};
+  const FokkerPlanckProblem by_gaussian(f.scene, design);
+  EXPECT_EQ(by_gaussian.weight_choice(), "profile");
+  EXPECT_EQ(by_gaussian.unknown_description(), "profile-ratio");
+
+  // A start 100 times as hot as the stationary state (remesh_kramers_moyal_hot
+  // starts at 110 times T_tr); 25 times still keeps P/w below 1e6.
+  design.start_density = [](const dealii::Point<2> &v) { return gaussian(v, 100.0); };
+  const FokkerPlanckProblem by_density(f.scene, design);
+  EXPECT_EQ(by_density.weight_choice(), "density");
+  EXPECT_EQ(by_density.unknown_description(), "density");
+
+  design.start_density = nullptr;
+  design.weight        = by_density.weight_choice();
+  const FokkerPlanckProblem rebuilt(f.scene, design);
+  EXPECT_EQ(rebuilt.unknown_description(), "density");
+}
