@@ -101,6 +101,7 @@ foreach(case_scene_signal IN ITEMS signal:evolve_M100:INT signal:monte_carlo_M10
                                    signal:evolve_staged:INT signal:evolve_staged_estimate:INT
                                    signal:stationary_boltzmann:INT
                                    checkpoint:evolve_M100:KILL checkpoint:evolve_staged:KILL
+                                   checkpoint:evolve_staged_boltzmann:KILL
                                    checkpoint:monte_carlo_M100:KILL
                                    sweep:sweep_monte_carlo:TERM
                                    plotkill:monte_carlo_M100:KILL

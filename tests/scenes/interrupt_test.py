@@ -21,6 +21,8 @@ ctest test per case:
   checkpoint SCENE   the same with Output/Checkpoint interval = 0.01 minutes and
                      SIGKILL (no chance to write anything at the end): the timer
                      checkpoints alone let --resume end equal to the reference.
+                     A staged scene with a line "# interrupt in stage: N" is
+                     killed later until the checkpoint is of stage N.
 
   sweep SCENE SIG    a Task = sweep scene: SIG mid-sweep gives exit 128 + SIG and
                      one line saying to run the scene again; running it again
@@ -375,6 +377,12 @@ def main():
 
         out = os.path.join(tmp, "interrupted")
         fraction = 0.5
+        # "# interrupt in stage: N" (a staged evolve): the checkpoint case
+        # retries later until the checkpoint is of stage N.
+        m = re.search(r"^# interrupt in stage: (\d+)", open(scene).read(), re.M)
+        want_stage = int(m.group(1)) if m else None
+        if want_stage is not None:
+            fraction = 0.8
         for attempt in range(6):
             shutil.rmtree(out, ignore_errors=True)
             p = subprocess.Popen(launch + [scene, "--output", out], env=env,
@@ -395,7 +403,16 @@ def main():
                 if p.returncode != -signal.SIGKILL:
                     fail(f"exit {p.returncode} after SIGKILL")
                 if os.path.exists(os.path.join(out, "checkpoint.json")):
-                    break
+                    if want_stage is None:
+                        break
+                    with open(os.path.join(out, "checkpoint.json")) as f:
+                        stage = len(json.load(f)["state"]["staged"]["stages"])
+                    print(f"attempt {attempt + 1}: SIGKILL after {fraction * wall:.2f} s: "
+                          f"checkpoint in stage {stage}")
+                    if stage == want_stage:
+                        break
+                    fraction = min(0.95, fraction + 0.5 * (1 - fraction))
+                    continue
                 fraction = min(0.9, fraction * 1.4)
                 continue
             if p.returncode != 128 + sig and not (mpirun and p.returncode > 0):
