@@ -76,8 +76,12 @@ namespace granbath::kernels
                  gas_collisions ? (1 + p.restitution) * gas.T_g / c : 0.0);
     const auto F = [&](const double T)
     { return terms(p, gas, bath, gas_collisions, T).F; };
+    // F(upper) is 0 where one source acts alone (the exact no-bath or
+    // bath-only temperature), and its round-off can take either sign: a
+    // positive value there is the root, not a bracket toms748 accepts (the
+    // no-bath draw M = 2.2, alpha = 0.05, phi = 0.48 of the long sweep).
     double T = upper;
-    if (F(upper) != 0)
+    if (F(upper) < 0)
     {
       std::uintmax_t max_iter = 200;
       const auto     r        = boost::math::tools::toms748_solve(

@@ -87,6 +87,38 @@ TEST(GaussianClosure, ExactStationaryStates)
   EXPECT_NEAR(gaussian_closure(p, gas, true, true).T_tr, p.bath_temperature, 1e-14);
 }
 
+// With one source alone the root is where the bracket ends, and F there is
+// 0 up to round-off of either sign: the closure must return it, not fail to
+// bracket it (the long sweep's no-bath draw fuzz_valid_665, M = 2.20364,
+// alpha = 0.05, phi = 0.48114, T_b = 72.1277, stopped with boost's "do not
+// bracket the root"; docs/stability.md).
+TEST(GaussianClosure, OneSourceAloneOverTheParameterRange)
+{
+  unsigned int n = 0;
+  for (const double M : {0.1, 0.5, 1.0, 2.20364, 7.0, 100.0, 1e4, 1e8})
+    for (const double alpha : {0.0, 0.05, 0.5, 0.8, 1.0})
+      for (const double phi : {1e-6, 0.00785, 0.3, 0.48114, 0.7})
+        for (const double T_b : {1e-3, 1.0, 72.1277, 1e3})
+        {
+          PhysicalParameters p;
+          p.intruder_mass    = M;
+          p.restitution      = alpha;
+          p.packing_fraction = phi;
+          p.bath_temperature = T_b;
+          p.bath_drag        = 0.00179883;
+          const auto   gas   = gas_state(p);
+          const double T_star =
+              (1 + alpha) * M * gas.T_g / (2 * M + (1 - alpha) * p.gas_mass);
+          EXPECT_NEAR(
+              gaussian_closure(p, gas, false, true).T_tr, T_star, 1e-13 * T_star)
+              << "no bath: M = " << M << ", alpha = " << alpha << ", phi = " << phi
+              << ", T_b = " << T_b;
+          EXPECT_NEAR(gaussian_closure(p, gas, true, false).T_tr, T_b, 1e-13 * T_b);
+          ++n;
+        }
+  EXPECT_EQ(n, 800u);
+}
+
 TEST(GaussianClosure, LangevinLimitAtLargeMass)
 {
   // T_tr and the rate tend to the Langevin T_tr and 2 Gamma/M, with
