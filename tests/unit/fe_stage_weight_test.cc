@@ -25,28 +25,41 @@ namespace
   {
     return std::exp(-v.norm_square() / (2 * variance)) / (2 * M_PI * variance);
   }
-} // namespace
 
-TEST(StageWeight, HotTailsOfTheStartingDensityTakeTheStagesOwnWeight)
-{
-  auto f = granbath::testing::make_scene(R"(
+  /// An evolve scene at mass \p M with \p gas_model on Q2 elements.
+  granbath::testing::SceneFixture
+  stage_scene(const std::string &M, const std::string &gas_model)
+  {
+    return granbath::testing::make_scene(R"(
 set Task = evolve
 subsection Physics
-  set Intruder mass = 100
+  set Intruder mass = )" + M + R"(
 end
 subsection Effects
-  set Gas model = langevin
+  set Gas model = )" + gas_model + R"(
 end
 subsection Discretization
   set Element degree = 2
 end
 )");
-  // A near-stationary stage: from variance 1.07 to 1.01 of the stationary.
-  MeshDesign design{{{{0, 0, std::sqrt(1.07)}}, {{0, 0, std::sqrt(1.01)}}},
-                    {{0, 0, 1.07}},
-                    {},
-                    "",
-                    "a near-stationary stage"};
+  }
+
+  /// A near-stationary stage: from variance 1.07 to 1.01 of the stationary.
+  MeshDesign
+  near_stationary_stage()
+  {
+    return {{{{0, 0, std::sqrt(1.07)}}, {{0, 0, std::sqrt(1.01)}}},
+            {{0, 0, 1.07}},
+            {},
+            "",
+            "a near-stationary stage"};
+  }
+} // namespace
+
+TEST(StageWeight, HotTailsOfTheStartingDensityTakeTheStagesOwnWeight)
+{
+  const auto f      = stage_scene("100", "langevin");
+  MeshDesign design = near_stationary_stage();
 
   // Judged by its Gaussian start: P/G = 1.07^-1 e^{0.033 v^2}, below 1e6 out
   // to the mesh corners (|v| = 8 sqrt(2 x 1.07)).
@@ -77,23 +90,8 @@ end
 // and a rebuild takes the recorded choice.
 TEST(StageWeight, HotTailsOfTheStartingDensityTakeTheDensityFromTheProfileRatio)
 {
-  auto       f = granbath::testing::make_scene(R"(
-set Task = evolve
-subsection Physics
-  set Intruder mass = 5
-end
-subsection Effects
-  set Gas model = kramers-moyal
-end
-subsection Discretization
-  set Element degree = 2
-end
-)");
-  MeshDesign design{{{{0, 0, std::sqrt(1.07)}}, {{0, 0, std::sqrt(1.01)}}},
-                    {{0, 0, 1.07}},
-                    {},
-                    "",
-                    "a near-stationary stage"};
+  const auto                f      = stage_scene("5", "kramers-moyal");
+  MeshDesign                design = near_stationary_stage();
   const FokkerPlanckProblem by_gaussian(f.scene, design);
   EXPECT_EQ(by_gaussian.weight_choice(), "profile");
   EXPECT_EQ(by_gaussian.unknown_description(), "profile-ratio");
