@@ -486,6 +486,9 @@ namespace granbath
       return r;
     };
 
+    // A designed stage built again (resumed, replayed) takes its first
+    // choice of weight (MeshDesign::weight); empty: choose.
+    const std::string given = design ? design->weight : std::string();
     if (unknown == Unknown::profile_ratio)
     {
       double s_max = 0;
@@ -501,12 +504,11 @@ namespace granbath
       // recorded choice (MeshDesign).
       if (scene.starts_from_initial_condition && scene.unknown_name == "auto")
       {
-        const std::string given = design ? design->weight : std::string();
-        const bool        to_density =
+        const bool to_density =
             given.empty() ? log_max_ratio(start_density(),
                                           [this](const Point<2> &v)
                                           { return weight(v); }) > std::log(1e6)
-                                 : given == "density";
+                          : given == "density";
         if (to_density)
           unknown = Unknown::density;
         chosen_weight = to_density ? "density" : "profile";
@@ -525,14 +527,11 @@ namespace granbath
     // same one.
     if (unknown == Unknown::gaussian_ratio && scene.starts_from_initial_condition)
     {
-      // A designed stage built again (resumed, replayed) takes its first
-      // choice (MeshDesign::weight).
-      const std::string given = design ? design->weight : std::string();
-      const bool        stationary =
+      const bool stationary =
           given.empty()
-                     ? log_max_ratio(start_density(), gaussian_density(reference_mean, 1.0)) <=
+              ? log_max_ratio(start_density(), gaussian_density(reference_mean, 1.0)) <=
                     std::log(1e6)
-                     : given == "stationary";
+              : given == "stationary";
       chosen_weight = "stationary";
       if (!stationary)
       {
