@@ -458,8 +458,8 @@ namespace granbath
     box = domain;
 
     // The start's density P0 (a mesh stage's Gaussian start, or the scene's
-    // initial condition), and log max over the mesh vertices of p/w: the
-    // ratio unknowns give way when P0/w exceeds 1e6 there.
+    // initial condition), and whether p/w stays at most 1e6 on the mesh
+    // vertices: the ratio unknowns give way where P0/w exceeds it.
     using Density            = std::function<double(const Point<2> &)>;
     const auto start_density = [this]() -> Density
     {
@@ -477,13 +477,13 @@ namespace granbath
       { return gaussian(v, mean, variance); };
     };
     const auto &vertices      = triangulation.get_vertices();
-    const auto  log_max_ratio = [&vertices](const Density &p, const Density &w)
+    const auto  ratio_bounded = [&vertices](const Density &p, const Density &w)
     {
       double r = -1e300;
       for (const auto &v : vertices)
         r = std::max(
             r, std::log(std::max(p(v), 1e-300)) - std::log(std::max(w(v), 1e-300)));
-      return r;
+      return r <= std::log(1e6);
     };
 
     // A designed stage built again (resumed, replayed) takes its first
@@ -504,11 +504,10 @@ namespace granbath
       // recorded choice (MeshDesign).
       if (scene.starts_from_initial_condition && scene.unknown_name == "auto")
       {
-        const bool to_density =
-            given.empty() ? log_max_ratio(start_density(),
-                                          [this](const Point<2> &v)
-                                          { return weight(v); }) > std::log(1e6)
-                          : given == "density";
+        const bool to_density = given.empty() ? !ratio_bounded(start_density(),
+                                                               [this](const Point<2> &v)
+                                                               { return weight(v); })
+                                              : given == "density";
         if (to_density)
           unknown = Unknown::density;
         chosen_weight = to_density ? "density" : "profile";
@@ -529,8 +528,7 @@ namespace granbath
     {
       const bool stationary =
           given.empty()
-              ? log_max_ratio(start_density(), gaussian_density(reference_mean, 1.0)) <=
-                    std::log(1e6)
+              ? ratio_bounded(start_density(), gaussian_density(reference_mean, 1.0))
               : given == "stationary";
       chosen_weight = "stationary";
       if (!stationary)
@@ -571,11 +569,11 @@ namespace granbath
           if (given.empty())
           {
             bounded = !design || !design->start_density ||
-                      log_max_ratio(design->start_density, own) <= std::log(1e6);
+                      ratio_bounded(design->start_density, own);
             for (const auto &c : covered)
-              bounded = bounded &&
-                        log_max_ratio(gaussian_density({{c[0], c[1]}}, c[2] * c[2]),
-                                      own) <= std::log(1e6);
+              bounded =
+                  bounded &&
+                  ratio_bounded(gaussian_density({{c[0], c[1]}}, c[2] * c[2]), own);
           }
           if (bounded)
           {
