@@ -71,7 +71,8 @@ enable_testing()
 # (docs/architecture.md).
 add_subdirectory(kernels)
 add_subdirectory(monte_carlo)
-add_subdirectory(fe)
+add_subdirectory(meshes)
+add_subdirectory(solver)
 add_subdirectory(app)
 add_subdirectory(tests)
 

@@ -11,7 +11,7 @@ set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/output.cc PROPERTIES
   COMPILE_DEFINITIONS "GRANBATH_SCRIPTS_DIR=\"${CMAKE_SOURCE_DIR}/scripts\"")
 target_include_directories(granbath_app PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(granbath_app
-  PUBLIC granbath_fe granbath_montecarlo nlohmann_json::nlohmann_json
+  PUBLIC granbath_solver granbath_montecarlo nlohmann_json::nlohmann_json
   PRIVATE granbath_warnings)
 
 add_executable(granbath main.cc)

@@ -3,6 +3,7 @@
 #include <app/monte_carlo_scene.h>
 #include <app/output.h>
 #include <app/run.h>
+#include <app/task_registry.h>
 #include <kernels/text.h>
 
 #include <deal.II/base/exceptions.h>
@@ -54,165 +55,18 @@ namespace granbath
       return end == t.c_str() + t.size() && std::isfinite(x);
     }
 
-    /// The summary keys of the FE tasks (app/tasks/fe_solve.cc) below the
-    /// top level; theory/ and physics/ come from the scene itself.
-    const std::vector<std::string> fe_quantities = {
-        "T_tr",
-        "a2",
-        "mass",
-        "mass_drift",
-        "min_P",
-        "max_P",
-        "negative_mass",
-        "mean_velocity/*",
-        // The discretisation error estimates (fe/accuracy.h) and the target
-        // accuracy's levels.
-        "T_tr_error",
-        "a2_error",
-        "mean_velocity_error",
-        "P_L1_error",
-        "error_estimate/*",
-        "error_estimate/*/*",
-        "error_estimate/*/*/*",
-        "target/*",
-        "target/levels/*",
-        "target/levels/*/*",
-        "target/levels/*/*/*",
-        // Mesh/Adapt in time: the stage meshes (fe/adaptive_evolution.h).
-        "mesh_stages/*",
-        "mesh_stages/stages/*/*",
-        "mesh_stages/stages/*/*/*",
-        // Evolve on one mesh: the initial condition's projection
-        // (fe/positive_projection.h).
-        "initial_projection/*",
-        "energy_balance",
-        "energy_balance_relative",
-        "L1_stationary",
-        "L2_stationary",
-        "L1_exact",
-        "L2_exact",
-        "L2_exact_relative",
-        "t_end",
-        "n_dofs",
-        "n_cells",
-        "degree",
-        "domain_half_width",
-        "assembly_time_s",
-        "matrix_entries",
-        "matrix_entries_pruned",
-        "memory_estimate_bytes",
-        "coefficient_time_s",
-        "stationary_solve_time_s",
-        "boundary_probability",
-        "boundary_fourth_moment_share",
-        "time_integration/steps",
-        "time_integration/order",
-        "time_integration/rhs_evaluations",
-        "time_integration/linear_solves",
-        "time_integration/factorizations",
-        "time_integration/krylov_iterations",
-        "time_integration/mass_solves",
-        "time_integration/wall_time_s",
-        "time_integration/factorization_time_s",
-        "time_integration/linear_solve_time_s",
-        "time_integration/mass_solve_time_s",
-        "units/velocity",
-        "units/time",
-        "units/T_ref",
-        "wall_time_s"};
-
-    /// The compare task's blocks (app/tasks/compare.cc): one row per
-    /// quantity and model; the monte_carlo/ block is the Monte Carlo summary.
-    const std::vector<std::string> compare_quantities = {
-        "comparison/*/*/value",
-        "comparison/*/*/error",
-        "comparison/*/*/stderr",
-        "comparison/*/*/z",
-        "comparison/*/*/noise_floor",
-        "comparison/*/*/noise_sd",
-        "comparison/*/langevin_theory",
-        "fe/*/mass",
-        "fe/*/min_P",
-        "fe/*/negative_mass",
-        "fe/*/energy_balance",
-        "fe/*/boundary_probability",
-        "fe/*/boundary_fourth_moment_share",
-        "fe/*/C0",
-        "fe/*/C_krylov_error",
-        "fe/*/krylov_dimension",
-        "fe/*/outside_histogram",
-        "fe/*/wall_time_s",
-        "fe/*/n_dofs/*",
-        "fe/*/cells_per_thermal_speed/*",
-        "fe/*/degree/*",
-        "wall_time_s"};
-
-    const std::vector<std::string> sweep_quantities = {"sweep/n_points",
-                                                       "sweep/n_ok",
-                                                       "sweep/n_failed",
-                                                       "sweep/n_not_recomputed",
-                                                       "sweep/mpi_ranks",
-                                                       "sweep/points/*/*",
-                                                       "sweep/points/*/*/*",
-                                                       "wall_time_s"};
-
-    /// Every numeric leaf of \p node as a path ("a/b", array elements "a/*").
-    void
-    numeric_leaves(const nlohmann::json     &node,
-                   const std::string        &prefix,
-                   std::vector<std::string> &out)
-    {
-      if (node.is_object())
-        for (auto it = node.begin(); it != node.end(); ++it)
-          numeric_leaves(*it, prefix + it.key() + "/", out);
-      else if (node.is_array())
-      {
-        if (!node.empty() && node[0].is_number())
-          out.push_back(prefix + "*");
-      }
-      else if (node.is_number())
-        out.push_back(prefix.substr(0, prefix.size() - 1));
-    }
-
-    std::vector<std::string>
-    with_prefix(const std::vector<std::string> &paths, const std::string &prefix)
-    {
-      std::vector<std::string> out;
-      for (const auto &p : paths)
-        out.push_back(prefix + p);
-      return out;
-    }
-
-    /// The pattern table of \p task; false for a task it does not know (its
-    /// quantities are then checked after the run only).
+    /// The pattern table of \p task (TaskEntry::quantities); false for a
+    /// task without one (its quantities are then checked after the run only).
     bool
     task_quantities(const std::string &task, std::vector<std::string> &patterns)
     {
-      patterns = {"theory/*", "physics/*", "theory/*/*", "physics/*/*"};
-      std::vector<std::string> mc;
-      numeric_leaves(monte_carlo::summary_json(monte_carlo::Result{}), "", mc);
-      mc.insert(mc.end(), {"gamma_g", "gamma_g_stderr", "wall_time_s", "mpi_ranks"});
-      if (task == "evolve" || task == "stationary")
-        patterns.insert(patterns.end(), fe_quantities.begin(), fe_quantities.end());
-      else if (task == "monte-carlo")
-        patterns.insert(patterns.end(), mc.begin(), mc.end());
-      else if (task == "compare")
-      {
-        patterns.insert(
-            patterns.end(), compare_quantities.begin(), compare_quantities.end());
-        for (const auto &p : with_prefix(mc, "monte_carlo/"))
-          patterns.push_back(p);
-        patterns.insert(patterns.end(),
-                        {"monte_carlo/theory/*",
-                         "monte_carlo/physics/*",
-                         "monte_carlo/theory/*/*",
-                         "monte_carlo/physics/*/*"});
-      }
-      else if (task == "sweep")
-        patterns = sweep_quantities;
-      else
-        return false;
-      return true;
+      for (const auto &entry : task_registry())
+        if (entry.name == task && entry.quantities)
+        {
+          patterns = entry.quantities();
+          return true;
+        }
+      return false;
     }
 
     bool

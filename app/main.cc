@@ -18,7 +18,7 @@
 #include <app/run.h>
 #include <app/scene.h>
 #include <app/task_registry.h>
-#include <fe/effect_registry.h>
+#include <solver/effect_registry.h>
 
 #include <deal.II/base/exceptions.h>
 #include <deal.II/base/parameter_handler.h>

@@ -2,8 +2,8 @@
 
 #include <app/parallel.h>
 #include <app/run.h>
-#include <fe/effect_registry.h>
-#include <fe/resources.h>
+#include <solver/effect_registry.h>
+#include <solver/resources.h>
 
 #include <deal.II/base/exceptions.h>
 
@@ -326,5 +326,34 @@ namespace granbath
                            "could sample; use a physics model (e.g. langevin) with "
                            "Task = " +
                            scene.task + "."));
+  }
+  namespace
+  {
+    /// Every numeric leaf of \p node as a path ("a/b", array elements "a/*").
+    void
+    numeric_leaves(const nlohmann::json     &node,
+                   const std::string        &prefix,
+                   std::vector<std::string> &out)
+    {
+      if (node.is_object())
+        for (auto it = node.begin(); it != node.end(); ++it)
+          numeric_leaves(*it, prefix + it.key() + "/", out);
+      else if (node.is_array())
+      {
+        if (!node.empty() && node[0].is_number())
+          out.push_back(prefix + "*");
+      }
+      else if (node.is_number())
+        out.push_back(prefix.substr(0, prefix.size() - 1));
+    }
+  } // namespace
+
+  std::vector<std::string>
+  monte_carlo_quantities()
+  {
+    std::vector<std::string> mc;
+    numeric_leaves(monte_carlo::summary_json(monte_carlo::Result{}), "", mc);
+    mc.insert(mc.end(), {"gamma_g", "gamma_g_stderr", "wall_time_s", "mpi_ranks"});
+    return mc;
   }
 } // namespace granbath

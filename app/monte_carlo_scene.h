@@ -74,4 +74,8 @@ namespace granbath
   /// physics (a solver-test model has no collision process to sample).
   void
   validate_monte_carlo_scene(const Scene &scene);
+  /// The numeric keys of monte_carlo_summary() (TaskEntry::quantities
+  /// patterns), from the Monte Carlo's own summary of an empty result.
+  std::vector<std::string>
+  monte_carlo_quantities();
 } // namespace granbath

@@ -508,4 +508,9 @@ namespace granbath
     }
     return printable(folded);
   }
+  std::vector<std::string>
+  scene_block_quantities()
+  {
+    return {"theory/*", "physics/*", "theory/*/*", "physics/*/*"};
+  }
 } // namespace granbath

@@ -275,4 +275,8 @@ namespace granbath
   /// text (its multi-line layout folded, no stack trace), else what().
   std::string
   user_message(const std::exception &e);
+  /// The summary keys of the scene's own blocks every RunRecord writes
+  /// (theory/, physics/), as TaskEntry::quantities patterns.
+  std::vector<std::string>
+  scene_block_quantities();
 } // namespace granbath

@@ -1,9 +1,9 @@
 #include "scene.h"
 
 #include <app/task_registry.h>
-#include <fe/effect_registry.h>
-#include <fe/fokker_planck.h>
 #include <kernels/text.h>
+#include <solver/effect_registry.h>
+#include <solver/fokker_planck.h>
 
 #include <deal.II/base/exceptions.h>
 

@@ -8,7 +8,7 @@
 // throw with a message naming the parameter path, the value and the fix.
 
 #include <app/check.h>
-#include <fe/settings.h>
+#include <solver/settings.h>
 
 #include <deal.II/base/parameter_handler.h>
 

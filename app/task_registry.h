@@ -37,7 +37,12 @@ namespace granbath
     std::string subsection;
     /// Cross-parameter checks of the task (throw a user-facing
     /// dealii::ExcMessage) and warnings for what it ignores (warn_if_set).
-    std::function<void(Scene &)>                                     validate;
+    std::function<void(Scene &)> validate;
+    /// The numeric summary keys the task writes, as paths with '*' for any
+    /// key or index ("T_tr", "mean_velocity/*"): Expectations/Checks names
+    /// are validated against them before the run (app/check.h). Empty: the
+    /// names are checked after the run only.
+    std::function<std::vector<std::string>()>                        quantities;
     std::function<nlohmann::json(const Scene &, const RunOptions &)> run;
   };
 

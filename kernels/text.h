@@ -1,6 +1,6 @@
 #pragma once
 // The one whitespace folding of the project: a library's multi-line message
-// made one line (fe/, app/) and scene names compared as deal.II compares them
+// made one line (solver/, app/) and scene names compared as deal.II compares them
 // (app/scene.cc); and the escaping that keeps a message echoing a scene's bytes
 // one printable line. In the lowest layer, beside the timer, because both
 // layers need it.

@@ -3,7 +3,7 @@
 # Idempotent: a second run installs nothing and returns quickly.
 set -euo pipefail
 packages=(
-  build-essential cmake ninja-build pkg-config
+  build-essential cmake ninja-build pkg-config clang-format
   libdeal.ii-dev libsuitesparse-dev
   libeigen3-dev libgtest-dev libbenchmark-dev
   librandom123-dev libfftw3-dev nlohmann-json3-dev libgsl-dev libboost-dev

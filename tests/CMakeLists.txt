@@ -1,5 +1,5 @@
 # Unit tests: one GoogleTest executable per file; the file's prefix says which
-# layer it tests (kernels_*, montecarlo_*, fe_*, app_*).
+# layer it tests (kernels_*, montecarlo_*, meshes_*, solver_*, app_*).
 include(GoogleTest)
 
 function(granbath_unit_tests prefix library)
@@ -16,10 +16,12 @@ endfunction()
 
 granbath_unit_tests(kernels granbath_kernels)
 granbath_unit_tests(montecarlo granbath_montecarlo)
-# fe_ tests build their scenes with the app layer's parser (tests/support/scene_builder.h).
-granbath_unit_tests(fe granbath_app)
+granbath_unit_tests(meshes granbath_meshes)
+# solver_ tests build their scenes with the app layer's parser (tests/support/scene_builder.h).
+granbath_unit_tests(solver granbath_app)
 granbath_unit_tests(app granbath_app)
 
 add_subdirectory(scenes)
+add_subdirectory(rules)
 add_subdirectory(stability)
 add_subdirectory(mpi)

@@ -3,11 +3,11 @@
 #include <app/monte_carlo_scene.h>
 #include <app/progress.h>
 #include <app/tasks/tasks.h>
-#include <fe/correlation.h>
-#include <fe/effect_registry.h>
-#include <fe/fokker_planck.h>
 #include <kernels/interrupt.h>
 #include <kernels/stopwatch.h>
+#include <solver/correlation.h>
+#include <solver/effect_registry.h>
+#include <solver/fokker_planck.h>
 
 #include <deal.II/base/exceptions.h>
 
@@ -48,7 +48,7 @@ namespace granbath
       std::vector<Vec2>        profile_V;
       std::vector<double>      profile_P;
       std::vector<std::string> effects;
-      /// The operator has a jump kernel's wide pattern (fe/discrete_operator.h).
+      /// The operator has a jump kernel's wide pattern (solver/discrete_operator.h).
       bool nonlocal = false;
     };
 
@@ -539,6 +539,45 @@ namespace granbath
     }
   } // namespace
 
+  namespace
+  {
+    /// The compare task's blocks (app/tasks/compare.cc): one row per
+    /// quantity and model; the monte_carlo/ block is the Monte Carlo summary.
+    std::vector<std::string>
+    compare_quantities()
+    {
+      auto patterns = scene_block_quantities();
+      patterns.insert(patterns.end(),
+                      {"comparison/*/*/value",
+                       "comparison/*/*/error",
+                       "comparison/*/*/stderr",
+                       "comparison/*/*/z",
+                       "comparison/*/*/noise_floor",
+                       "comparison/*/*/noise_sd",
+                       "comparison/*/langevin_theory",
+                       "solver/*/mass",
+                       "solver/*/min_P",
+                       "solver/*/negative_mass",
+                       "solver/*/energy_balance",
+                       "solver/*/boundary_probability",
+                       "solver/*/boundary_fourth_moment_share",
+                       "solver/*/C0",
+                       "solver/*/C_krylov_error",
+                       "solver/*/krylov_dimension",
+                       "solver/*/outside_histogram",
+                       "solver/*/wall_time_s",
+                       "solver/*/n_dofs/*",
+                       "solver/*/cells_per_thermal_speed/*",
+                       "solver/*/degree/*",
+                       "wall_time_s"});
+      for (const auto &q : monte_carlo_quantities())
+        patterns.push_back("monte_carlo/" + q);
+      for (const auto &q : scene_block_quantities())
+        patterns.push_back("monte_carlo/" + q);
+      return patterns;
+    }
+  } // namespace
+
   TaskEntry
   tasks::compare()
   {
@@ -560,7 +599,8 @@ namespace granbath
       warn_if_set(
           s, {"Initial condition"}, "Task = compare solves for stationary states");
     };
-    t.run = run;
+    t.run        = run;
+    t.quantities = compare_quantities;
     return t;
   }
 } // namespace granbath

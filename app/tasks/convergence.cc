@@ -29,11 +29,11 @@
 #include <app/monte_carlo_scene.h>
 #include <app/output.h>
 #include <app/tasks/tasks.h>
-#include <fe/correlation.h>
-#include <fe/fokker_planck.h>
-#include <fe/time_integrator.h>
 #include <kernels/stopwatch.h>
 #include <kernels/text.h>
+#include <solver/correlation.h>
+#include <solver/fokker_planck.h>
+#include <solver/time_integrator.h>
 
 #include <deal.II/base/exceptions.h>
 

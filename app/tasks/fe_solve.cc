@@ -6,12 +6,12 @@
 #include <app/output.h>
 #include <app/progress.h>
 #include <app/tasks/tasks.h>
-#include <fe/accuracy.h>
-#include <fe/adaptive_evolution.h>
-#include <fe/density_map.h>
-#include <fe/fokker_planck.h>
-#include <fe/time_integrator.h>
 #include <kernels/interrupt.h>
+#include <solver/accuracy.h>
+#include <solver/adaptive_evolution.h>
+#include <solver/density_map.h>
+#include <solver/fokker_planck.h>
+#include <solver/time_integrator.h>
 
 #include <cmath>
 #include <filesystem>
@@ -120,7 +120,7 @@ namespace granbath::tasks
       /// A staged evolution's part of the checkpoint (null on one mesh).
       nlohmann::json staged;
       /// Evolve on one mesh: what the projection of the initial condition did
-      /// (fe/positive_projection.h) and T_tr of the projection at t = 0.
+      /// (solver/positive_projection.h) and T_tr of the projection at t = 0.
       std::optional<PositiveProjectionReport> initial_projection;
       double                                  initial_T_tr = 0;
     };
@@ -277,7 +277,7 @@ namespace granbath::tasks
 
     /// Evolve from the initial condition, or from the checkpoint of an
     /// interrupted run (--resume): the integrator restarts at output times
-    /// (fe/time_integrator.h), so the continued run takes the same steps.
+    /// (solver/time_integrator.h), so the continued run takes the same steps.
     /// A checkpoint is written at an output time when one is due; on an
     /// interruption the outcome is the state at the last output time.
     Outcome
@@ -374,7 +374,7 @@ namespace granbath::tasks
               {"steps", st.n_steps},
               {"design_from", st.from},
               {"design_to", st.to},
-              {"weight", st.weight}};
+              {"weight", weight_choice_word(st.weight)}};
     }
 
     EvolutionStage
@@ -395,7 +395,7 @@ namespace granbath::tasks
       st.n_steps              = j.at("steps");
       st.from                 = j.at("design_from");
       st.to                   = j.at("design_to");
-      st.weight               = j.value("weight", std::string());
+      st.weight               = parse_weight_choice(j.value("weight", std::string()));
       return st;
     }
 
@@ -406,7 +406,7 @@ namespace granbath::tasks
     };
 
     /// A staged run's part of the evolve checkpoint: where it stands
-    /// (fe/adaptive_evolution.h, StagedState: the stages so far, the current
+    /// (solver/adaptive_evolution.h, StagedState: the stages so far, the current
     /// one's design and start, the counts) and the running extremes.
     nlohmann::json
     staged_json(const StagedState &s, const StagedExtremes &e)
@@ -424,7 +424,7 @@ namespace granbath::tasks
     }
 
     /// Evolution on stage meshes that follow the distribution
-    /// (fe/adaptive_evolution.h), from the initial condition or from the
+    /// (solver/adaptive_evolution.h), from the initial condition or from the
     /// checkpoint of an interrupted staged run (\p may_resume: the first
     /// level); \p problem becomes the stage of the last output time, \p
     /// evolution what the error estimate replays, \p stages the summary's
@@ -1230,6 +1230,82 @@ namespace granbath::tasks
     }
   } // namespace
 
+  namespace
+  {
+    /// The numeric summary keys of the FE tasks (TaskEntry::quantities).
+    std::vector<std::string>
+    fe_quantities()
+    {
+      auto patterns = scene_block_quantities();
+      patterns.insert(
+          patterns.end(),
+          {"T_tr",
+           "a2",
+           "mass",
+           "mass_drift",
+           "min_P",
+           "max_P",
+           "negative_mass",
+           "mean_velocity/*",
+           // The discretisation error estimates (solver/accuracy.h) and the target
+           // accuracy's levels.
+           "T_tr_error",
+           "a2_error",
+           "mean_velocity_error",
+           "P_L1_error",
+           "error_estimate/*",
+           "error_estimate/*/*",
+           "error_estimate/*/*/*",
+           "target/*",
+           "target/levels/*",
+           "target/levels/*/*",
+           "target/levels/*/*/*",
+           // Mesh/Adapt in time: the stage meshes (solver/adaptive_evolution.h).
+           "mesh_stages/*",
+           "mesh_stages/stages/*/*",
+           "mesh_stages/stages/*/*/*",
+           // Evolve on one mesh: the initial condition's projection
+           // (solver/positive_projection.h).
+           "initial_projection/*",
+           "energy_balance",
+           "energy_balance_relative",
+           "L1_stationary",
+           "L2_stationary",
+           "L1_exact",
+           "L2_exact",
+           "L2_exact_relative",
+           "t_end",
+           "n_dofs",
+           "n_cells",
+           "degree",
+           "domain_half_width",
+           "assembly_time_s",
+           "matrix_entries",
+           "matrix_entries_pruned",
+           "memory_estimate_bytes",
+           "coefficient_time_s",
+           "stationary_solve_time_s",
+           "boundary_probability",
+           "boundary_fourth_moment_share",
+           "time_integration/steps",
+           "time_integration/order",
+           "time_integration/rhs_evaluations",
+           "time_integration/linear_solves",
+           "time_integration/factorizations",
+           "time_integration/krylov_iterations",
+           "time_integration/mass_solves",
+           "time_integration/wall_time_s",
+           "time_integration/factorization_time_s",
+           "time_integration/linear_solve_time_s",
+           "time_integration/mass_solve_time_s",
+           "units/velocity",
+           "units/time",
+           "units/T_ref",
+           "wall_time_s"});
+      return patterns;
+    }
+  } // namespace
+
   TaskEntry
   evolve()
   {
@@ -1261,7 +1337,8 @@ namespace granbath::tasks
         for (const auto *name : {"Function expression", "Function constants"})
           warn_if_set(s, {"Initial condition", name}, "Type = gaussian");
     };
-    t.run = [](const Scene &s, const RunOptions &o) { return run(s, o, false); };
+    t.run        = [](const Scene &s, const RunOptions &o) { return run(s, o, false); };
+    t.quantities = fe_quantities;
     return t;
   }
 
@@ -1280,7 +1357,8 @@ namespace granbath::tasks
       warn_if_set(
           s, {"Initial condition"}, "Task = stationary needs no initial condition");
     };
-    t.run = [](const Scene &s, const RunOptions &o) { return run(s, o, true); };
+    t.run        = [](const Scene &s, const RunOptions &o) { return run(s, o, true); };
+    t.quantities = fe_quantities;
     return t;
   }
 } // namespace granbath::tasks

@@ -4,8 +4,8 @@
 #include <app/monte_carlo_scene.h>
 #include <app/parallel.h>
 #include <app/tasks/tasks.h>
-#include <fe/effect_registry.h>
 #include <kernels/interrupt.h>
+#include <solver/effect_registry.h>
 
 #include <iomanip>
 #include <iostream>
@@ -131,8 +131,15 @@ namespace granbath::tasks
                       {"Effects", e.subsection},
                       "Task = monte-carlo samples the exact collision process");
     };
-    t.parallel = true;
-    t.run      = run;
+    t.parallel   = true;
+    t.run        = run;
+    t.quantities = []
+    {
+      auto patterns = scene_block_quantities();
+      for (const auto &q : monte_carlo_quantities())
+        patterns.push_back(q);
+      return patterns;
+    };
     return t;
   }
 } // namespace granbath::tasks

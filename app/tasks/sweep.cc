@@ -1057,6 +1057,23 @@ namespace granbath::tasks
     }
   } // namespace
 
+  namespace
+  {
+    /// The sweep's own summary (its points' results are below sweep/points/).
+    std::vector<std::string>
+    sweep_quantities()
+    {
+      return {"sweep/n_points",
+              "sweep/n_ok",
+              "sweep/n_failed",
+              "sweep/n_not_recomputed",
+              "sweep/mpi_ranks",
+              "sweep/points/*/*",
+              "sweep/points/*/*/*",
+              "wall_time_s"};
+    }
+  } // namespace
+
   TaskEntry
   sweep()
   {
@@ -1073,9 +1090,10 @@ namespace granbath::tasks
             e.name, e.default_value, dealii::Patterns::Anything(), e.documentation);
       prm.leave_subsection();
     };
-    t.validate = [](Scene &s) { read_sweep(*s.parameters); };
-    t.parallel = true;
-    t.run      = run;
+    t.validate   = [](Scene &s) { read_sweep(*s.parameters); };
+    t.parallel   = true;
+    t.run        = run;
+    t.quantities = sweep_quantities;
     return t;
   }
 } // namespace granbath::tasks

@@ -168,7 +168,7 @@ def matrix():
              {**effects("langevin"), **evolve(3, T=0.46, mean="2.03, 0")},
              exact="langevin-transient"),
         # A box start |vx|, |vy| < a: its projection overshoots (Gibbs) and is
-        # limited to P >= 0 with its mass (fe/positive_projection.h). On the
+        # limited to P >= 0 with its mass (solver/positive_projection.h). On the
         # default mesh (the box spans 2.6 cells) T_tr(0) is 8% off the box's
         # M a^2/3 and the run warns; on 2 cells per thermal speed 0.1%, and the
         # Ornstein-Uhlenbeck moments T(t) = T_st + (T0 - T_st) e^{-2t} hold

@@ -10,8 +10,8 @@
 // if the Monte Carlo were too noisy to tell). The same at M = 0.5, an
 // intruder lighter than the grains.
 #include <app/monte_carlo_scene.h>
-#include <fe/correlation.h>
-#include <fe/fokker_planck.h>
+#include <solver/correlation.h>
+#include <solver/fokker_planck.h>
 #include <tests/support/scene_builder.h>
 
 #include <gtest/gtest.h>

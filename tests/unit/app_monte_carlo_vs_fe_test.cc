@@ -1,5 +1,5 @@
 // The master-equation Monte Carlo against the FE solver, and the FE-side
-// post-processing of Task = compare (fe/correlation.h), on the paper's
+// post-processing of Task = compare (solver/correlation.h), on the paper's
 // setting (alpha = 0.8, phi = 0.00785, bath on).
 //
 // - M = 100: the Monte Carlo T_tr agrees with the FE stationary T_tr of every
@@ -16,9 +16,9 @@
 // - The histogram-bin probabilities of the Langevin FE state are those of the
 //   exact Gaussian (products of erf differences).
 #include <app/monte_carlo_scene.h>
-#include <fe/correlation.h>
-#include <fe/effect_registry.h>
-#include <fe/fokker_planck.h>
+#include <solver/correlation.h>
+#include <solver/effect_registry.h>
+#include <solver/fokker_planck.h>
 #include <tests/support/scene_builder.h>
 
 #include <gtest/gtest.h>

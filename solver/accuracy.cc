@@ -1,0 +1,192 @@
+#include "accuracy.h"
+
+#include <solver/density_map.h>
+#include <solver/time_integrator.h>
+
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/fe/fe_values.h>
+
+#include <kernels/stopwatch.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <sstream>
+
+namespace granbath
+{
+  using dealii::Point;
+  using dealii::Vector;
+
+  QuantityErrors
+  ErrorEstimate::total() const
+  {
+    return {space.error.T_tr + time.error.T_tr,
+            space.error.a2 + time.error.a2,
+            space.error.mean_velocity + time.error.mean_velocity,
+            space.error.P_L1 + time.error.P_L1};
+  }
+
+  Vector<double>
+  final_state(const FokkerPlanckProblem  &problem,
+              const TimeSteppingSettings &time,
+              const bool                  stationary,
+              const std::vector<double>  &output_times)
+  {
+    if (stationary)
+      return problem.stationary_solution();
+    auto h = problem.initial_condition();
+    integrate_linear_system(problem.mass_matrix(),
+                            problem.discrete_operator(),
+                            problem.time_settings(time),
+                            problem.dof_weights(),
+                            0.0,
+                            output_times,
+                            h,
+                            [](double, const Vector<double> &, const auto &) {});
+    return h;
+  }
+
+  QuantityErrors
+  quantity_differences(const Diagnostics &a, const Diagnostics &b)
+  {
+    QuantityErrors e;
+    e.T_tr          = std::abs(a.T_tr - b.T_tr);
+    e.a2            = std::abs(a.a2 - b.a2);
+    e.mean_velocity = std::hypot(a.mean_velocity[0] - b.mean_velocity[0],
+                                 a.mean_velocity[1] - b.mean_velocity[1]);
+    return e;
+  }
+
+  void
+  scale_to_error(ErrorPart &part, const double factor)
+  {
+    part.factor              = factor;
+    part.error.T_tr          = factor * part.difference.T_tr;
+    part.error.a2            = factor * part.difference.a2;
+    part.error.mean_velocity = factor * part.difference.mean_velocity;
+    part.error.P_L1          = factor * part.difference.P_L1;
+    part.estimated           = true;
+  }
+
+  double
+  l1_distance(const FokkerPlanckProblem &a,
+              const Vector<double>      &h_a,
+              const FokkerPlanckProblem &b,
+              const Vector<double>      &h_b)
+  {
+    const DensityEvaluator  field_b(b, h_b);
+    const dealii::QGauss<2> quadrature(a.get_fe().degree + 3);
+    dealii::FEValues<2>     fe_values(a.get_fe(),
+                                  quadrature,
+                                  dealii::update_values |
+                                      dealii::update_quadrature_points |
+                                      dealii::update_JxW_values);
+    std::vector<double>     values(quadrature.size());
+    double                  sum = 0;
+    for (const auto &cell : a.get_dof_handler().active_cell_iterators())
+    {
+      fe_values.reinit(cell);
+      fe_values.get_function_values(h_a, values);
+      for (unsigned int q = 0; q < quadrature.size(); ++q)
+      {
+        const Point<2> &v = fe_values.quadrature_point(q);
+        sum +=
+            std::abs(a.weight_at(v) * values[q] - field_b.scaled(v)) * fe_values.JxW(q);
+      }
+    }
+    return sum;
+  }
+
+  ErrorEstimate
+  estimate_errors(const FeSettings          &settings,
+                  const FokkerPlanckProblem &problem,
+                  const Vector<double>      &h,
+                  const Diagnostics         &d,
+                  const bool                 stationary,
+                  const std::vector<double> &output_times,
+                  const EstimateSettings    &which)
+  {
+    ErrorEstimate estimate;
+    const double  t_end = stationary ? 0.0 : output_times.back();
+    if (which.space)
+    {
+      // One degree higher on the same mesh, with the unknown the fine
+      // problem resolved (its 'auto' choice looks at the mesh vertices).
+      const Stopwatch stopwatch;
+      FeSettings      enriched = settings;
+      enriched.degree          = settings.degree + 1;
+      enriched.progress        = false;
+      enriched.unknown_name    = unknown_word(problem.unknown_kind());
+      const FokkerPlanckProblem second(enriched);
+      const auto h_s  = final_state(second, settings.time, stationary, output_times);
+      auto      &part = estimate.space;
+      part.difference = quantity_differences(d, second.diagnostics(h_s, t_end));
+      part.difference.P_L1 = l1_distance(second, h_s, problem, h);
+      part.n_dofs          = second.n_dofs();
+      part.method          = "second solve with Discretization/Element degree = " +
+                    std::to_string(enriched.degree) + " on the same mesh";
+      scale_to_error(part, space_estimate_factor);
+      part.cost_s = stopwatch.seconds();
+    }
+    if (which.time && !stationary)
+    {
+      // Same problem (assembly shared), both tolerances tighter.
+      const Stopwatch stopwatch;
+      auto            tight = settings.time;
+      const double    f     = std::max(time_estimate_tolerance_factor,
+                                time_estimate_min_tolerance / tight.relative_tolerance);
+      tight.relative_tolerance *= f;
+      tight.absolute_tolerance *= f;
+      const auto h_t       = final_state(problem, tight, false, output_times);
+      auto      &part      = estimate.time;
+      part.difference      = quantity_differences(d, problem.diagnostics(h_t, t_end));
+      part.difference.P_L1 = l1_distance(problem, h, problem, h_t);
+      part.n_dofs          = problem.n_dofs();
+      std::ostringstream m;
+      m << "second integration with Time stepping/Relative tolerance = "
+        << tight.relative_tolerance
+        << ", Absolute tolerance = " << tight.absolute_tolerance;
+      part.method = m.str();
+      scale_to_error(part, time_estimate_factor);
+      part.cost_s = stopwatch.seconds();
+    }
+    return estimate;
+  }
+
+  QuantityErrors
+  relative_errors(const QuantityErrors &e, const Diagnostics &d, const double M)
+  {
+    return {e.T_tr / std::abs(d.T_tr),
+            e.a2,
+            e.mean_velocity / std::sqrt(std::abs(d.T_tr) / M),
+            e.P_L1};
+  }
+
+  Resolution
+  next_resolution(const Resolution  &current,
+                  const double       space_error,
+                  const double       time_error,
+                  const double       target,
+                  const unsigned int max_degree)
+  {
+    Resolution   next = current;
+    const double aim  = target / 4;
+    if (space_error > target / 2)
+    {
+      if (current.degree < max_degree)
+        next.degree = current.degree + 1;
+      else
+        next.cells_per_thermal_speed *= std::clamp(
+            std::pow(space_error / aim, 1.0 / (current.degree + 1)), 1.5, 4.0);
+    }
+    if (time_error > target / 2)
+    {
+      const double factor = std::clamp(aim / time_error, 1e-4, 0.5);
+      next.relative_tolerance *= factor;
+      next.absolute_tolerance *= factor;
+    }
+    return next;
+  }
+} // namespace granbath

@@ -1,0 +1,489 @@
+#include "correlation.h"
+
+#include <solver/time_integrator.h>
+
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/fe/mapping_q1.h>
+#include <deal.II/lac/dynamic_sparsity_pattern.h>
+#include <deal.II/lac/full_matrix.h>
+#include <deal.II/lac/identity_matrix.h>
+#include <deal.II/lac/sparse_direct.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace granbath
+{
+  using namespace dealii;
+
+  namespace
+  {
+    /// Mass and first moments of w h (scaled units, Gauss rule of degree + 3).
+    struct Moments
+    {
+      double m0 = 0;
+      Vec2   m1{{0, 0}};
+    };
+
+    Moments
+    moments(const FokkerPlanckProblem &problem, const Vector<double> &h)
+    {
+      const auto     &fe = problem.get_fe();
+      const QGauss<2> quadrature(fe.degree + 3);
+      FEValues<2>     fe_values(
+          fe, quadrature, update_values | update_quadrature_points | update_JxW_values);
+      std::vector<double> values(quadrature.size());
+      Moments             m;
+      for (const auto &cell : problem.get_dof_handler().active_cell_iterators())
+      {
+        fe_values.reinit(cell);
+        fe_values.get_function_values(h, values);
+        for (unsigned int q = 0; q < quadrature.size(); ++q)
+        {
+          const Point<2> &v = fe_values.quadrature_point(q);
+          const double    P = problem.weight_at(v) * values[q] * fe_values.JxW(q);
+          m.m0 += P;
+          m.m1[0] += v[0] * P;
+          m.m1[1] += v[1] * P;
+        }
+      }
+      return m;
+    }
+
+    /// K g = rhs with c^T g = 0: the bordered system [K c; c^T 0] [g; lambda] =
+    /// [rhs; 0], factorised once (UMFPACK). For a right-hand side with
+    /// 1^T rhs = 0 (zero mass: 1^T K = 0 for the zero-flux operator) the
+    /// multiplier vanishes and g is the zero-mass solution.
+    class ZeroMassSolver
+    {
+    public:
+      ZeroMassSolver(const DiscreteOperator &op, const Vector<double> &c) : n(op.m())
+      {
+        // The sparse part is bordered and factorised; a gain part enters the
+        // bordered system as the same low-rank term padded with zeros.
+        const SparseMatrix<double> &K = op.sparse();
+        bordered_pattern(K.get_sparsity_pattern(), sparsity);
+        bordered.reinit(sparsity);
+        for (unsigned int row = 0; row < n; ++row)
+          for (auto it = K.begin(row); it != K.end(row); ++it)
+            bordered.set(row, it->column(), it->value());
+        for (unsigned int i = 0; i < n; ++i)
+        {
+          bordered.set(i, n, c(i));
+          bordered.set(n, i, c(i));
+        }
+        // A jump kernel: the near field bordered the same way.
+        if (op.near_field() != nullptr)
+          bordered_pattern(*op.near_field(), near_sparsity);
+        solver.initialize(bordered,
+                          op.low_rank().padded(1),
+                          op.near_field() != nullptr ? &near_sparsity : nullptr);
+      }
+
+      Vector<double>
+      solve(const Vector<double> &rhs) const
+      {
+        Vector<double> x(n + 1);
+        for (unsigned int i = 0; i < n; ++i)
+          x(i) = rhs(i);
+        solver.solve(x);
+        Vector<double> g(n);
+        for (unsigned int i = 0; i < n; ++i)
+          g(i) = x(i);
+        return g;
+      }
+
+    private:
+      /// \p pattern with one more row and column, full (the border).
+      void
+      bordered_pattern(const SparsityPattern &pattern, SparsityPattern &out) const
+      {
+        DynamicSparsityPattern dsp(n + 1);
+        for (unsigned int row = 0; row < n; ++row)
+          for (auto it = pattern.begin(row); it != pattern.end(row); ++it)
+            dsp.add(row, it->column());
+        for (unsigned int i = 0; i <= n; ++i)
+        {
+          dsp.add(i, n);
+          dsp.add(n, i);
+        }
+        out.copy_from(dsp);
+      }
+
+      unsigned int         n;
+      SparsityPattern      sparsity, near_sparsity;
+      SparseMatrix<double> bordered;
+      OperatorSolver       solver;
+    };
+
+    /// exp(B) of a small dense matrix: scaling so that |B/2^s|_1 <= 1/2, a
+    /// degree-24 Taylor polynomial (truncation < 1e-30 relative), s squarings.
+    FullMatrix<double>
+    matrix_exponential(const FullMatrix<double> &B)
+    {
+      const unsigned int m    = B.m();
+      const double       norm = B.l1_norm();
+      const int s = norm > 0.5 ? static_cast<int>(std::ceil(std::log2(norm / 0.5))) : 0;
+      FullMatrix<double> A(B);
+      A *= std::ldexp(1.0, -s);
+      const IdentityMatrix identity(m);
+      FullMatrix<double>   E(identity), term(identity), next(m, m);
+      for (unsigned int k = 1; k <= 24; ++k)
+      {
+        term.mmult(next, A);
+        next *= 1.0 / k;
+        term = next;
+        E.add(1.0, term);
+      }
+      for (int i = 0; i < s; ++i)
+      {
+        E.mmult(next, E);
+        E = next;
+      }
+      return E;
+    }
+
+    /// C_k(t) = x^T M e^{tA} y0 at \p times (scaled) by shift-invert Arnoldi
+    /// (see correlation.h); also with the first 3/4 of the basis, for the
+    /// error estimate.
+    void
+    krylov_correlation(const SparseMatrix<double> &M,
+                       const ZeroMassSolver       &inverse,
+                       const Vector<double>       &x,
+                       const Vector<double>       &y0,
+                       const std::vector<double>  &times,
+                       const unsigned int          max_dimension,
+                       std::vector<double>        &C,
+                       std::vector<double>        &C_reduced,
+                       unsigned int               &dimension)
+    {
+      const unsigned int          n = y0.size();
+      std::vector<Vector<double>> V;
+      FullMatrix<double>          H(max_dimension + 1, max_dimension);
+      Vector<double>              Mv(n), w(n);
+      M.vmult(Mv, y0);
+      const double beta = std::sqrt(y0 * Mv);
+      V.push_back(y0);
+      V.back() /= beta;
+      dimension = 0;
+      for (unsigned int j = 0; j < max_dimension; ++j)
+      {
+        M.vmult(Mv, V[j]);
+        w = inverse.solve(Mv); // A^{-1} v_j = K^{-1} M v_j
+        M.vmult(Mv, w);
+        const double scale = std::sqrt(w * Mv);
+        // Modified Gram-Schmidt in the M inner product, twice.
+        for (unsigned int pass = 0; pass < 2; ++pass)
+          for (unsigned int i = 0; i <= j; ++i)
+          {
+            M.vmult(Mv, w);
+            const double h = V[i] * Mv;
+            H(i, j) += h;
+            w.add(-h, V[i]);
+          }
+        M.vmult(Mv, w);
+        const double norm = std::sqrt(w * Mv);
+        dimension         = j + 1;
+        if (norm < 1e-12 * scale) // invariant subspace: the projection is exact
+          break;
+        H(j + 1, j) = norm;
+        if (j + 1 < max_dimension)
+        {
+          V.push_back(w);
+          V.back() /= norm;
+        }
+      }
+
+      // s_i = x^T M v_i.
+      const auto evaluate = [&](const unsigned int m, std::vector<double> &out)
+      {
+        FullMatrix<double> Hm(m, m);
+        for (unsigned int i = 0; i < m; ++i)
+          for (unsigned int j = 0; j < m; ++j)
+            Hm(i, j) = H(i, j);
+        FullMatrix<double> B(m, m);
+        B.invert(Hm); // projection of A
+        Vector<double> proj(m);
+        Vector<double> Mx(n);
+        M.vmult(Mx, x);
+        for (unsigned int i = 0; i < m; ++i)
+          proj(i) = V[i] * Mx;
+        out.clear();
+        for (const double t : times)
+        {
+          FullMatrix<double> tB(B);
+          tB *= t;
+          const auto E   = matrix_exponential(tB);
+          double     sum = 0;
+          for (unsigned int i = 0; i < m; ++i)
+            sum += proj(i) * E(i, 0);
+          out.push_back(beta * sum);
+        }
+      };
+      evaluate(dimension, C);
+      const bool invariant =
+          dimension < max_dimension || H(dimension, dimension - 1) == 0;
+      if (invariant)
+        C_reduced = C;
+      else
+        evaluate(std::max(1u, (3 * dimension) / 4), C_reduced);
+    }
+
+    /// The scaled velocity \p v in the unit coordinates of \p cell (the cells
+    /// are axis-aligned rectangles, so the map is affine per axis).
+    template <class Cell>
+    Point<2>
+    unit_point(const Cell &cell, const Point<2> &v)
+    {
+      const Point<2> lo = cell->vertex(0), hi = cell->vertex(3);
+      return Point<2>((v[0] - lo[0]) / (hi[0] - lo[0]),
+                      (v[1] - lo[1]) / (hi[1] - lo[1]));
+    }
+  } // namespace
+
+  FeCorrelation
+  fe_velocity_autocorrelation(const FokkerPlanckProblem  &problem,
+                              const Vector<double>       &h,
+                              const std::vector<double>  &times,
+                              const TimeSteppingSettings &settings,
+                              const CorrelationMethod     method,
+                              const unsigned int          krylov_dimension)
+  {
+    const auto        &fe    = problem.get_fe();
+    const auto        &dofs  = problem.get_dof_handler();
+    const auto        &M     = problem.mass_matrix();
+    const auto        &K     = problem.discrete_operator();
+    const auto        &units = problem.units();
+    const unsigned int n     = dofs.n_dofs();
+
+    const Moments m = moments(problem, h);
+    const Vec2    mean{{m.m1[0] / m.m0, m.m1[1] / m.m0}};
+
+    // b_k = int phi_i (v_k - <v_k>) P_s, P_s = w h / m0 (unit mass).
+    std::vector<Vector<double>> b(2, Vector<double>(n));
+    {
+      const QGauss<2> quadrature(fe.degree + 3);
+      FEValues<2>     fe_values(
+          fe, quadrature, update_values | update_quadrature_points | update_JxW_values);
+      std::vector<double>                  values(quadrature.size());
+      std::vector<types::global_dof_index> local(fe.n_dofs_per_cell());
+      for (const auto &cell : dofs.active_cell_iterators())
+      {
+        fe_values.reinit(cell);
+        fe_values.get_function_values(h, values);
+        cell->get_dof_indices(local);
+        for (unsigned int q = 0; q < quadrature.size(); ++q)
+        {
+          const Point<2> &v = fe_values.quadrature_point(q);
+          const double P = problem.weight_at(v) * values[q] * fe_values.JxW(q) / m.m0;
+          for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
+            for (unsigned int k = 0; k < 2; ++k)
+              b[k](local[i]) += fe_values.shape_value(i, q) * (v[k] - mean[k]) * P;
+        }
+      }
+    }
+
+    // x_k: nodal coefficients of v_k - <v_k> (FE_Q is nodal at its support points).
+    std::vector<Point<2>> support(n);
+    DoFTools::map_dofs_to_support_points(MappingQ1<2>(), dofs, support);
+    std::vector<Vector<double>> x(2, Vector<double>(n));
+    for (unsigned int i = 0; i < n; ++i)
+      for (unsigned int k = 0; k < 2; ++k)
+        x[k](i) = support[i][k] - mean[k];
+
+    // y0_k = M^{-1} b_k.
+    SparseDirectUMFPACK mass_solver;
+    mass_solver.initialize(M);
+    std::vector<Vector<double>> y0(2, Vector<double>(n));
+    for (unsigned int k = 0; k < 2; ++k)
+      mass_solver.vmult(y0[k], b[k]);
+
+    // Poisson solves K g_k = -b_k on the zero-mass subspace; border c = M 1.
+    Vector<double> ones(n), c(n), tmp(n);
+    ones = 1.0;
+    M.vmult(c, ones);
+    const ZeroMassSolver inverse(K, c);
+
+    double C0 = 0, dC0 = 0, D = 0;
+    for (unsigned int k = 0; k < 2; ++k)
+    {
+      C0 += x[k] * b[k];
+      K.vmult(tmp, y0[k]);
+      dC0 += x[k] * tmp;
+      Vector<double> minus_b = b[k];
+      minus_b *= -1.0;
+      M.vmult(tmp, inverse.solve(minus_b));
+      D += x[k] * tmp;
+    }
+    // Scaled -> physical: C = v_s^2 C', t = tau t'.
+    const double  v2 = units.velocity * units.velocity, tau = units.time;
+    FeCorrelation result;
+    result.C0                 = 0.5 * C0 * v2;
+    result.initial_decay_rate = -dC0 / C0 / tau;
+    result.D_tr               = 0.5 * D * v2 * tau;
+    result.t                  = {0.0};
+    result.C                  = {result.C0};
+    result.C_error            = method == CorrelationMethod::krylov
+                                    ? 0.0
+                                    : std::numeric_limits<double>::quiet_NaN();
+    if (times.empty())
+      return result;
+
+    std::vector<double> scaled_times;
+    for (const double t : times)
+      scaled_times.push_back(t / tau);
+    std::vector<double> sum(times.size(), 0.0), sum_reduced(times.size(), 0.0);
+    for (unsigned int k = 0; k < 2; ++k)
+      if (method == CorrelationMethod::krylov)
+      {
+        std::vector<double> C, C_reduced;
+        unsigned int        dimension = 0;
+        krylov_correlation(M,
+                           inverse,
+                           x[k],
+                           y0[k],
+                           scaled_times,
+                           krylov_dimension,
+                           C,
+                           C_reduced,
+                           dimension);
+        for (std::size_t i = 0; i < times.size(); ++i)
+        {
+          sum[i] += 0.5 * C[i] * v2;
+          sum_reduced[i] += 0.5 * C_reduced[i] * v2;
+        }
+        result.krylov_dimension = std::max(result.krylov_dimension, dimension);
+      }
+      else
+      {
+        Vector<double> y     = y0[k];
+        unsigned int   calls = 0;
+        integrate_linear_system(M,
+                                K,
+                                problem.time_settings(settings),
+                                problem.dof_weights(),
+                                0.0,
+                                scaled_times,
+                                y,
+                                [&](const double,
+                                    const Vector<double> &state,
+                                    const TimeIntegrationStatistics &)
+                                {
+                                  if (calls > 0) // the first call is t0 = 0
+                                  {
+                                    Vector<double> My(n);
+                                    M.vmult(My, state);
+                                    sum[calls - 1] += 0.5 * (x[k] * My) * v2;
+                                  }
+                                  ++calls;
+                                });
+      }
+    for (std::size_t i = 0; i < times.size(); ++i)
+    {
+      result.t.push_back(times[i]);
+      result.C.push_back(sum[i]);
+      if (method == CorrelationMethod::krylov)
+        result.C_error = std::max(result.C_error, std::abs(sum[i] - sum_reduced[i]));
+    }
+    return result;
+  }
+
+  std::vector<double>
+  fe_bin_probabilities(const FokkerPlanckProblem &problem,
+                       const Vector<double>      &h,
+                       const double               half_width,
+                       const unsigned int         n_bins)
+  {
+    const auto         &fe = problem.get_fe();
+    const double        vs = problem.units().velocity;
+    const double        L = half_width / vs, width = 2 * L / n_bins; // scaled
+    const QGauss<1>     gauss(fe.degree + 3);
+    const unsigned int  n_q = gauss.size();
+    std::vector<double> p(static_cast<std::size_t>(n_bins) * n_bins + 1, 0.0);
+    std::vector<types::global_dof_index> local(fe.n_dofs_per_cell());
+    std::vector<double>                  coefficients(fe.n_dofs_per_cell());
+
+    const auto bin_range = [&](const double lo, const double hi)
+    {
+      const int first = static_cast<int>(std::floor((lo + L) / width));
+      const int last  = static_cast<int>(std::ceil((hi + L) / width));
+      return std::pair<int, int>(std::max(first, 0),
+                                 std::min(last, static_cast<int>(n_bins)));
+    };
+
+    double inside = 0;
+    for (const auto &cell : problem.get_dof_handler().active_cell_iterators())
+    {
+      cell->get_dof_indices(local);
+      for (unsigned int i = 0; i < local.size(); ++i)
+        coefficients[i] = h(local[i]);
+      const Point<2> lo = cell->vertex(0), hi = cell->vertex(3);
+      const auto     range_x = bin_range(lo[0], hi[0]);
+      const auto     range_y = bin_range(lo[1], hi[1]);
+      for (int i = range_x.first; i < range_x.second; ++i)
+        for (int j = range_y.first; j < range_y.second; ++j)
+        {
+          const double ax = std::max(lo[0], -L + i * width);
+          const double bx = std::min(hi[0], -L + (i + 1) * width);
+          const double ay = std::max(lo[1], -L + j * width);
+          const double by = std::min(hi[1], -L + (j + 1) * width);
+          if (!(bx > ax && by > ay))
+            continue;
+          double sum = 0;
+          for (unsigned int qx = 0; qx < n_q; ++qx)
+            for (unsigned int qy = 0; qy < n_q; ++qy)
+            {
+              const Point<2> v(ax + (bx - ax) * gauss.point(qx)[0],
+                               ay + (by - ay) * gauss.point(qy)[0]);
+              const Point<2> unit((v[0] - lo[0]) / (hi[0] - lo[0]),
+                                  (v[1] - lo[1]) / (hi[1] - lo[1]));
+              double         value = 0;
+              for (unsigned int d = 0; d < local.size(); ++d)
+                value += coefficients[d] * fe.shape_value(d, unit);
+              sum += gauss.weight(qx) * gauss.weight(qy) * problem.weight_at(v) * value;
+            }
+          const double integral = sum * (bx - ax) * (by - ay);
+          p[static_cast<std::size_t>(i) * n_bins + j] += integral;
+          inside += integral;
+        }
+    }
+    const double total = moments(problem, h).m0;
+    for (std::size_t b = 0; b + 1 < p.size(); ++b)
+      p[b] /= total;
+    p.back() = std::max(0.0, 1.0 - inside / total);
+    return p;
+  }
+
+  std::vector<double>
+  fe_density_values(const FokkerPlanckProblem &problem,
+                    const Vector<double>      &h,
+                    const std::vector<Vec2>   &V)
+  {
+    const auto         &fe = problem.get_fe();
+    const double        vs = problem.units().velocity;
+    std::vector<double> out(V.size(), std::numeric_limits<double>::quiet_NaN());
+    std::vector<types::global_dof_index> local(fe.n_dofs_per_cell());
+    for (const auto &cell : problem.get_dof_handler().active_cell_iterators())
+    {
+      const Point<2> lo = cell->vertex(0), hi = cell->vertex(3);
+      for (std::size_t p = 0; p < V.size(); ++p)
+      {
+        if (!std::isnan(out[p]))
+          continue;
+        const Point<2> v(V[p][0] / vs, V[p][1] / vs);
+        if (v[0] < lo[0] || v[0] > hi[0] || v[1] < lo[1] || v[1] > hi[1])
+          continue;
+        cell->get_dof_indices(local);
+        const Point<2> unit  = unit_point(cell, v);
+        double         value = 0;
+        for (unsigned int d = 0; d < local.size(); ++d)
+          value += h(local[d]) * fe.shape_value(d, unit);
+        out[p] = problem.weight_at(v) * value / (vs * vs);
+      }
+    }
+    return out;
+  }
+} // namespace granbath

@@ -1,0 +1,153 @@
+// P_map.csv and P_radial.csv: the FE density on a grid and its radial
+// profile (solver/density_map.h, docs/plots.md).
+
+#include <solver/density_map.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <limits>
+#include <sstream>
+
+namespace granbath
+{
+  DensityEvaluator::DensityEvaluator(const FokkerPlanckProblem    &problem_,
+                                     const dealii::Vector<double> &h_)
+      : problem(problem_), h(h_), locator(problem_.get_dof_handler())
+  {
+    const unsigned int n_local = problem.get_fe().n_dofs_per_cell();
+    std::vector<dealii::types::global_dof_index> local(n_local);
+    dofs.resize(locator.cells().size() * n_local);
+    for (std::size_t c = 0; c < locator.cells().size(); ++c)
+    {
+      locator.cells()[c]->get_dof_indices(local);
+      std::copy(local.begin(), local.end(), dofs.begin() + c * n_local);
+    }
+  }
+
+  std::array<std::array<double, 2>, 2>
+  DensityEvaluator::box() const
+  {
+    const double v_s = problem.units().velocity;
+    auto         b   = locator.box();
+    for (auto &axis : b)
+      for (double &x : axis)
+        x *= v_s;
+    return b;
+  }
+
+  double
+  DensityEvaluator::operator()(const Vec2 &V) const
+  {
+    const double           v_s = problem.units().velocity;
+    const dealii::Point<2> v(V[0] / v_s, V[1] / v_s);
+    if (!locator.locate(v))
+      return std::numeric_limits<double>::quiet_NaN();
+    return scaled(v) / (v_s * v_s);
+  }
+
+  double
+  DensityEvaluator::scaled(const dealii::Point<2> &v) const
+  {
+    const auto where = locator.locate(v);
+    if (!where)
+      return 0;
+    const auto        &fe        = problem.get_fe();
+    const unsigned int n_local   = fe.n_dofs_per_cell();
+    const auto        *cell_dofs = dofs.data() + std::size_t(where->index) * n_local;
+    double             value     = 0;
+    for (unsigned int i = 0; i < n_local; ++i)
+      value += h(cell_dofs[i]) * fe.shape_value(i, where->unit);
+    return problem.weight_at(v) * value;
+  }
+
+  DensityMap
+  density_map(const DensityEvaluator &P,
+              const Vec2             &centre,
+              const double            half_width,
+              const unsigned int      n)
+  {
+    const auto box = P.box();
+    DensityMap map;
+    for (unsigned int d = 0; d < 2; ++d)
+    {
+      const double lo   = std::max(centre[d] - half_width, box[d][0]);
+      const double hi   = std::min(centre[d] + half_width, box[d][1]);
+      auto        &axis = d == 0 ? map.V_x : map.V_y;
+      for (unsigned int i = 0; i < n; ++i)
+        axis.push_back(lo + (hi - lo) * i / (n - 1));
+    }
+    for (const double v_y : map.V_y)
+      for (const double v_x : map.V_x)
+        map.P.push_back(P({{v_x, v_y}}));
+    return map;
+  }
+
+  RadialProfile
+  radial_profile(const DensityEvaluator &P,
+                 const Vec2             &centre,
+                 const double            max_radius,
+                 const unsigned int      n_radii,
+                 const unsigned int      n_angles,
+                 const double            M,
+                 const double            T_run,
+                 const double            T_theory)
+  {
+    const auto box    = P.box();
+    double     inside = max_radius;
+    for (unsigned int d = 0; d < 2; ++d)
+      inside = std::min({inside, centre[d] - box[d][0], box[d][1] - centre[d]});
+    inside *= 1 - 1e-12; // the circle's points stay inside despite round-off
+    RadialProfile profile;
+    profile.centre      = centre;
+    profile.n_angles    = n_angles;
+    const auto gaussian = [M](const double r, const double T)
+    { return M / (2 * M_PI * T) * std::exp(-M * r * r / (2 * T)); };
+    for (unsigned int k = 0; k < n_radii; ++k)
+    {
+      const double r   = std::max(inside, 0.0) * k / (n_radii - 1);
+      double       sum = 0, lo = std::numeric_limits<double>::infinity(), hi = -lo;
+      for (unsigned int j = 0; j < n_angles; ++j)
+      {
+        const double angle = 2 * M_PI * j / n_angles;
+        const double p =
+            P({{centre[0] + r * std::cos(angle), centre[1] + r * std::sin(angle)}});
+        sum += p;
+        lo = std::min(lo, p);
+        hi = std::max(hi, p);
+      }
+      profile.radius.push_back(r);
+      profile.P_mean.push_back(sum / n_angles);
+      profile.P_min.push_back(lo);
+      profile.P_max.push_back(hi);
+      profile.gaussian_run.push_back(gaussian(r, T_run));
+      profile.gaussian_theory.push_back(gaussian(r, T_theory));
+    }
+    return profile;
+  }
+
+  std::string
+  density_map_csv(const DensityMap &map)
+  {
+    std::ostringstream csv;
+    csv << "V_x,V_y,P\n" << std::setprecision(10);
+    for (std::size_t j = 0; j < map.V_y.size(); ++j)
+      for (std::size_t i = 0; i < map.V_x.size(); ++i)
+        csv << map.V_x[i] << ',' << map.V_y[j] << ',' << map.P[j * map.V_x.size() + i]
+            << '\n';
+    return csv.str();
+  }
+
+  std::string
+  radial_profile_csv(const RadialProfile &profile)
+  {
+    std::ostringstream csv;
+    csv << "radius,P_mean,P_min,P_max,P_gaussian_run,P_gaussian_theory\n"
+        << std::setprecision(17);
+    for (std::size_t k = 0; k < profile.radius.size(); ++k)
+      csv << profile.radius[k] << ',' << profile.P_mean[k] << ',' << profile.P_min[k]
+          << ',' << profile.P_max[k] << ',' << profile.gaussian_run[k] << ','
+          << profile.gaussian_theory[k] << '\n';
+    return csv.str();
+  }
+} // namespace granbath

@@ -1,0 +1,92 @@
+#pragma once
+// P(V) on a regular grid over the core and its radial profile about the
+// mean velocity, for stationary.png, P_map.csv and P_radial.csv
+// (docs/plots.md). Free functions on a FokkerPlanckProblem's public state,
+// so that solver/fokker_planck.h stays as it is.
+
+#include <meshes/point_locator.h>
+#include <solver/fokker_planck.h>
+
+#include <deal.II/lac/vector.h>
+
+#include <string>
+#include <vector>
+
+namespace granbath
+{
+  /// P (physical units) at the nodes of an n x n grid: V_x[i], V_y[j],
+  /// P[j n + i] (V_x fastest).
+  struct DensityMap
+  {
+    std::vector<double> V_x, V_y, P;
+  };
+
+  /// The angular statistics of P on circles |V - centre| = radius[k]
+  /// (physical units): the mean over n_angles equally spaced angles (the
+  /// trapezoid rule, spectrally accurate for a smooth periodic integrand),
+  /// the smallest and the largest value, and the 2D Gaussians
+  /// M/(2 pi T) exp(-M r^2/(2 T)) at the run's T_tr and at the theory's.
+  struct RadialProfile
+  {
+    Vec2                centre;
+    unsigned int        n_angles = 0;
+    std::vector<double> radius, P_mean, P_min, P_max, gaussian_run, gaussian_theory;
+  };
+
+  /// Evaluates the FE state h of a FokkerPlanckProblem at any velocity: the
+  /// mesh's point locator (meshes/point_locator.h) finds the cell, whose
+  /// dof indices are gathered once here.
+  class DensityEvaluator
+  {
+  public:
+    DensityEvaluator(const FokkerPlanckProblem    &problem,
+                     const dealii::Vector<double> &h);
+    /// P at the physical velocity \p V (physical units); NaN outside the domain.
+    double
+    operator()(const Vec2 &V) const;
+    /// P at the scaled velocity \p v, in scaled units (the FE field times
+    /// the unknown's weight); 0 outside the domain.
+    double
+    scaled(const dealii::Point<2> &v) const;
+    /// The domain in physical units, per axis {lo, hi}.
+    std::array<std::array<double, 2>, 2>
+    box() const;
+
+  private:
+    const FokkerPlanckProblem      &problem;
+    const dealii::Vector<double>   &h;
+    meshes::TensorProductLocator<2> locator;
+    std::vector<dealii::types::global_dof_index>
+        dofs; ///< [cell index * dofs per cell + k]
+  };
+
+  /// P on an n x n grid over the square of half width
+  /// \p half_width (physical) around \p centre, clipped to the domain.
+  DensityMap
+  density_map(const DensityEvaluator &P,
+              const Vec2             &centre,
+              double                  half_width,
+              unsigned int            n);
+
+  /// The radial profile about \p centre at n_radii radii from 0 to
+  /// \p max_radius (clipped to the largest circle inside the domain).
+  RadialProfile
+  radial_profile(const DensityEvaluator &P,
+                 const Vec2             &centre,
+                 double                  max_radius,
+                 unsigned int            n_radii,
+                 unsigned int            n_angles,
+                 double                  M,
+                 double                  T_run,
+                 double                  T_theory);
+
+  /// P_map.csv: V_x,V_y,P, 10 significant digits (the plot's resolution,
+  /// and it keeps the file near 200 KB).
+  std::string
+  density_map_csv(const DensityMap &map);
+
+  /// P_radial.csv: radius,P_mean,P_min,P_max,P_gaussian_run,P_gaussian_theory;
+  /// 17 digits.
+  std::string
+  radial_profile_csv(const RadialProfile &profile);
+} // namespace granbath

@@ -1,0 +1,123 @@
+#include "effect_registry.h"
+
+#include <solver/effects/bath.h>
+#include <solver/effects/boltzmann_gas.h>
+#include <solver/effects/kramers_moyal_gas.h>
+#include <solver/effects/langevin_gas.h>
+#include <solver/effects/relaxation_test.h>
+
+#include <deal.II/base/parameter_handler.h>
+
+#include <stdexcept>
+
+namespace granbath
+{
+  namespace
+  {
+    template <class EffectType>
+    std::unique_ptr<Effect>
+    make(const EffectContext &context, dealii::ParameterHandler &)
+    {
+      return std::make_unique<EffectType>(context);
+    }
+
+    void
+    no_parameters(dealii::ParameterHandler &)
+    {
+    }
+  } // namespace
+
+  const std::vector<EffectEntry> &
+  effect_registry()
+  {
+    using S = EffectSlot;
+    using R = EffectRole;
+    // One line per effect.
+    static const std::vector<EffectEntry> registry = {
+        {"bath",
+         S::bath,
+         R::physics,
+         "",
+         effects::Bath::description,
+         no_parameters,
+         make<effects::Bath>},
+        {"langevin",
+         S::gas_model,
+         R::physics,
+         "",
+         effects::LangevinGas::description,
+         no_parameters,
+         make<effects::LangevinGas>},
+        {"kramers-moyal",
+         S::gas_model,
+         R::physics,
+         "Kramers-Moyal",
+         effects::KramersMoyalGas::description,
+         effects::KramersMoyalGas::declare_parameters,
+         effects::KramersMoyalGas::create},
+        {"boltzmann",
+         S::gas_model,
+         R::physics,
+         "",
+         effects::BoltzmannGas::description,
+         no_parameters,
+         make<effects::BoltzmannGas>},
+        {"relaxation-test",
+         S::gas_model,
+         R::test,
+         "Relaxation test",
+         effects::RelaxationTest::description,
+         effects::RelaxationTest::declare_parameters,
+         effects::RelaxationTest::create},
+    };
+    return registry;
+  }
+
+  std::string
+  gas_model_selection()
+  {
+    std::string names = "none";
+    for (const auto &e : effect_registry())
+      if (e.slot == EffectSlot::gas_model)
+        names += "|" + e.name;
+    return names;
+  }
+
+  std::string
+  gas_model_documentation()
+  {
+    std::string text = "Collisions with the gas: 'none' (no gas collisions)";
+    for (const auto &e : effect_registry())
+    {
+      if (e.slot != EffectSlot::gas_model)
+        continue;
+      text += "; '" + e.name + "' = " + e.description;
+      if (e.role == EffectRole::test)
+        text += " [solver test, not a physics model]";
+      if (e.role == EffectRole::experimental)
+        text +=
+            " [experimental: under validation, not compared; docs/effect_boltzmann.md]";
+    }
+    text += ". Task = compare runs every physics model.";
+    return text;
+  }
+
+  std::vector<std::string>
+  physics_gas_models()
+  {
+    std::vector<std::string> names;
+    for (const auto &e : effect_registry())
+      if (e.slot == EffectSlot::gas_model && e.role == EffectRole::physics)
+        names.push_back(e.name);
+    return names;
+  }
+
+  const EffectEntry &
+  find_effect(const std::string &name)
+  {
+    for (const auto &e : effect_registry())
+      if (e.name == name)
+        return e;
+    throw std::logic_error("no effect '" + name + "' in the registry");
+  }
+} // namespace granbath

@@ -1,0 +1,39 @@
+#pragma once
+// Thermal bath on the intruder (Eq. langgas for i = 1):
+// M dV = -gamma_b V dt + sqrt(2 gamma_b T_b) dW, i.e. the flux
+// \f$ J = -(\gamma_b/M) V P - (\gamma_b T_b/M^2) \nabla_V P \f$
+// (the paper's B_tr prints gamma_b T_b/M in front of the Laplacian: a misprint,
+// the units need M^2; docs/physics.md misprint 3).
+#include <solver/effect.h>
+
+namespace granbath::effects
+{
+  class Bath : public Effect
+  {
+  public:
+    static constexpr const char *description =
+        "thermal bath on the intruder: drag gamma_b, temperature T_b";
+    explicit Bath(const EffectContext &context);
+    std::string
+    name() const override;
+    std::string
+    summary() const override;
+    EffectProperties
+    properties() const override
+    {
+      EffectProperties p;
+      p.ornstein_uhlenbeck = true;
+      p.has_fluxes         = true;
+      return p;
+    }
+    double
+    energy_rate(const Vec2 &velocity) const override;
+    void
+    add_flux_coefficients(const std::vector<Vec2> &velocities,
+                          FluxCoefficients        &coefficients) const override;
+
+  private:
+    double drag_rate; ///< gamma_b / M
+    double diffusion; ///< gamma_b T_b / M^2
+  };
+} // namespace granbath::effects

@@ -1,0 +1,39 @@
+#pragma once
+// Gas collisions in the Langevin (large-mass) limit, Sec. 3.2:
+// \f$ J = -(\gamma_g/M)(V - u) P - (\gamma_g T_g'/M^2) \nabla_V P \f$ with
+// \f$ \gamma_g = \omega_0 (1+\alpha) m \f$ and \f$ T_g' = (1+\alpha) T_g/2 \f$
+// (kernels/langevin.h). A gas mean velocity u shifts the drift's centre.
+#include <solver/effect.h>
+
+namespace granbath::effects
+{
+  class LangevinGas : public Effect
+  {
+  public:
+    static constexpr const char *description =
+        "large-mass Ornstein-Uhlenbeck limit (Sec. 3.2)";
+    explicit LangevinGas(const EffectContext &context);
+    std::string
+    name() const override;
+    std::string
+    summary() const override;
+    EffectProperties
+    properties() const override
+    {
+      EffectProperties p;
+      p.ornstein_uhlenbeck = true;
+      p.has_fluxes         = true;
+      return p;
+    }
+    double
+    energy_rate(const Vec2 &velocity) const override;
+    void
+    add_flux_coefficients(const std::vector<Vec2> &velocities,
+                          FluxCoefficients        &coefficients) const override;
+
+  private:
+    double drag_rate; ///< gamma_g / M
+    double diffusion; ///< gamma_g T_g' / M^2
+    Vec2   gas_mean;  ///< u
+  };
+} // namespace granbath::effects

@@ -1,0 +1,283 @@
+// FokkerPlanckProblem: projection of the initial condition and of any density onto the
+// mesh.
+#include <solver/fokker_planck.h>
+#include <solver/fokker_planck_parts.h>
+
+#include <solver/positive_projection.h>
+
+#include <deal.II/base/function_parser.h>
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/lac/full_matrix.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace granbath
+{
+  using namespace dealii;
+
+  std::function<double(const Point<2> &)>
+  FokkerPlanckProblem::initial_density() const
+  {
+    // P0' in scaled units.
+    const auto &ic = scene.initial;
+    if (ic.type == "gaussian")
+    {
+      const Vec2 mean = {{ic.mean[0] / scaled.velocity, ic.mean[1] / scaled.velocity}};
+      const double variance = ic.temperature / scaled.T_ref;
+      return [mean, variance](const Point<2> &v)
+      { return gaussian(v, mean, variance); };
+    }
+    else
+    {
+      const auto   parsed = parse_initial_function(ic);
+      const double vs     = scaled.velocity;
+      return [parsed, vs](const Point<2> &v)
+      { return parsed->value(Point<2>(v[0] * vs, v[1] * vs)); };
+    }
+  }
+
+  namespace
+  {
+    /// Points, weights and P0 values of a composite rule on the unit cell.
+    struct CellRule
+    {
+      std::vector<Point<2>> points;
+      std::vector<double>   weights, values;
+    };
+
+    /// The rule for int phi_i P0 on one cell where P0 may have a step (a
+    /// function initial condition): the square [lo, lo + side]^2 of the unit
+    /// cell, whose integral by the Gauss rule \p base is \p integral, is
+    /// compared with the sum over its four quarters by the same rule; where
+    /// they differ by more than \p tolerance times the square's area the
+    /// quarters are split again, down to \p max_depth levels or until
+    /// \p budget evaluations of P0 are spent. Gauss on a cell a step crosses
+    /// errs by about the step times the cut part of the cell: each level halves
+    /// that (docs/stability.md, "A discontinuous start").
+    void
+    refine_rule(const std::function<double(const Point<2> &)> &p0_unit,
+                const Quadrature<2>                           &base,
+                const Point<2>                                &lo,
+                const double                                   side,
+                const double                                   integral,
+                const unsigned int                             depth,
+                const unsigned int                             max_depth,
+                const double                                   tolerance,
+                std::size_t                                   &budget,
+                CellRule                                      &rule)
+    {
+      const unsigned int      nq = base.size();
+      CellRule                quarters;
+      std::array<double, 4>   I{};
+      std::array<Point<2>, 4> corner;
+      for (unsigned int c = 0; c < 4; ++c)
+      {
+        corner[c] = lo + Point<2>((c % 2) * side / 2, (c / 2) * side / 2);
+        for (unsigned int q = 0; q < nq; ++q)
+        {
+          const Point<2> x = corner[c] + (side / 2) * base.point(q);
+          const double   w = base.weight(q) * side * side / 4, value = p0_unit(x);
+          quarters.points.push_back(x);
+          quarters.weights.push_back(w);
+          quarters.values.push_back(value);
+          I[c] += w * value;
+        }
+      }
+      budget -= std::min<std::size_t>(budget, 4 * nq);
+      const double sum = I[0] + I[1] + I[2] + I[3];
+      if (depth + 1 >= max_depth || budget == 0 ||
+          std::abs(sum - integral) <= tolerance * side * side)
+      {
+        rule.points.insert(
+            rule.points.end(), quarters.points.begin(), quarters.points.end());
+        rule.weights.insert(
+            rule.weights.end(), quarters.weights.begin(), quarters.weights.end());
+        rule.values.insert(
+            rule.values.end(), quarters.values.begin(), quarters.values.end());
+        return;
+      }
+      for (unsigned int c = 0; c < 4; ++c)
+        refine_rule(p0_unit,
+                    base,
+                    corner[c],
+                    side / 2,
+                    I[c],
+                    depth + 1,
+                    max_depth,
+                    tolerance,
+                    budget,
+                    rule);
+    }
+  } // namespace
+
+  Vector<double>
+  FokkerPlanckProblem::initial_condition() const
+  {
+    // Weighted L2 projection M h0 = int phi_i P0'.
+    const auto &ic = scene.initial;
+    const auto  p0 = initial_density();
+
+    const QGauss<2>                      quadrature(fe.degree + 3);
+    const unsigned int                   n_cell = fe.n_dofs_per_cell();
+    Vector<double>                       rhs(dof_handler.n_dofs()), cell_rhs(n_cell);
+    std::vector<double>                  all_cell_rhs;
+    std::vector<types::global_dof_index> dofs(n_cell);
+    double                               total = 0, min_value = 0;
+    std::array<double, 4>                moments{}; // int P0 (1, vx, vy, |v|^2)
+    const auto add_moments = [&moments](const Point<2> &v, const double P_dv)
+    {
+      moments[0] += P_dv;
+      moments[1] += v[0] * P_dv;
+      moments[2] += v[1] * P_dv;
+      moments[3] += v.norm_square() * P_dv;
+    };
+    const auto check = [&](const double value)
+    {
+      AssertThrow(std::isfinite(value),
+                  ExcMessage("Initial condition/Function expression is not finite "
+                             "somewhere on the velocity domain."));
+      min_value = std::min(min_value, value);
+    };
+    if (ic.type == "gaussian")
+    {
+      // Smooth: the Gauss rule on each cell.
+      FEValues<2> fe_values(
+          fe, quadrature, update_values | update_quadrature_points | update_JxW_values);
+      for (const auto &cell : dof_handler.active_cell_iterators())
+      {
+        fe_values.reinit(cell);
+        cell_rhs = 0;
+        for (unsigned int q = 0; q < quadrature.size(); ++q)
+        {
+          const double value = p0(fe_values.quadrature_point(q));
+          check(value);
+          total += value * fe_values.JxW(q);
+          add_moments(fe_values.quadrature_point(q), value * fe_values.JxW(q));
+          for (unsigned int i = 0; i < n_cell; ++i)
+            cell_rhs(i) += fe_values.shape_value(i, q) * value * fe_values.JxW(q);
+        }
+        cell->get_dof_indices(dofs);
+        for (unsigned int i = 0; i < n_cell; ++i)
+        {
+          rhs(dofs[i]) += cell_rhs(i);
+          all_cell_rhs.push_back(cell_rhs(i));
+        }
+      }
+    }
+    else
+    {
+      // A function may have steps: each cell's rule is refined where its
+      // quarters disagree (refine_rule), to 1e-13 of max P0 per unit of the
+      // cell's area, 10 levels at most (1/1024 of the cell), and 2e7
+      // evaluations of P0 in all. The cells are rectangles (meshes/velocity_mesh.h):
+      // x = v0 + xi (v1 - v0) + eta (v2 - v0), JxW = weight * |cell|.
+      const auto to_real = [](const auto &cell, const Point<2> &xi)
+      {
+        const Point<2> v0 = cell->vertex(0);
+        return Point<2>(v0[0] + xi[0] * (cell->vertex(1)[0] - v0[0]),
+                        v0[1] + xi[1] * (cell->vertex(2)[1] - v0[1]));
+      };
+      double max_value = 0;
+      for (const auto &cell : dof_handler.active_cell_iterators())
+        for (unsigned int q = 0; q < quadrature.size(); ++q)
+        {
+          const double value = p0(to_real(cell, quadrature.point(q)));
+          check(value);
+          max_value = std::max(max_value, value);
+        }
+      constexpr unsigned int max_depth = 8;
+      std::size_t            budget    = 20'000'000;
+      for (const auto &cell : dof_handler.active_cell_iterators())
+      {
+        const auto p0_unit  = [&](const Point<2> &xi) { return p0(to_real(cell, xi)); };
+        double     integral = 0;
+        for (unsigned int q = 0; q < quadrature.size(); ++q)
+          integral += quadrature.weight(q) * p0_unit(quadrature.point(q));
+        CellRule rule;
+        refine_rule(p0_unit,
+                    quadrature,
+                    Point<2>(0, 0),
+                    1.0,
+                    integral,
+                    0,
+                    max_depth,
+                    1e-13 * max_value,
+                    budget,
+                    rule);
+        const double area = cell->measure();
+        cell_rhs          = 0;
+        for (unsigned int q = 0; q < rule.points.size(); ++q)
+        {
+          check(rule.values[q]);
+          const double value = rule.values[q] * rule.weights[q] * area;
+          total += value;
+          add_moments(to_real(cell, rule.points[q]), value);
+          for (unsigned int i = 0; i < n_cell; ++i)
+            cell_rhs(i) += fe.shape_value(i, rule.points[q]) * value;
+        }
+        cell->get_dof_indices(dofs);
+        for (unsigned int i = 0; i < n_cell; ++i)
+        {
+          rhs(dofs[i]) += cell_rhs(i);
+          all_cell_rhs.push_back(cell_rhs(i));
+        }
+      }
+    }
+    AssertThrow(min_value >= 0 && total > 0,
+                ExcMessage("Initial condition: the distribution must be non-negative "
+                           "with positive mass on the domain."));
+    if (ic.type == "function")
+    {
+      // The Gaussian keeps its (domain-truncated) mass. Normalise a function by sum_i
+      // b_i, the discrete mass c^T h of the projection (c = M 1): the mass is then 1 to
+      // round-off.
+      const double discrete = std::accumulate(rhs.begin(), rhs.end(), 0.0);
+      rhs /= discrete;
+      for (auto &b : all_cell_rhs)
+        b /= discrete;
+    }
+    // A step in P0 overshoots below 0 (Gibbs): limit to P >= 0 with the mass
+    // kept (solver/positive_projection.h); a non-negative projection is returned
+    // as it is.
+    auto h = positive_projection(
+        dof_handler,
+        solve_mass(rhs),
+        [this](const Point<2> &v) { return weight(v); },
+        QGauss<2>(fe.degree + 2),
+        all_cell_rhs,
+        &initial_projection);
+    const double mx = moments[1] / moments[0], my = moments[2] / moments[0];
+    initial_projection.T_tr_function =
+        scaled.T_ref * (moments[3] / moments[0] - mx * mx - my * my) / 2.0;
+    return h;
+  }
+
+  Vector<double>
+  FokkerPlanckProblem::project_density(const std::function<double(const Point<2> &)> &p,
+                                       const unsigned int n_points) const
+  {
+    const QGauss<2> quadrature(n_points);
+    FEValues<2>     fe_values(
+        fe, quadrature, update_values | update_quadrature_points | update_JxW_values);
+    Vector<double> rhs(dof_handler.n_dofs()), cell_rhs(fe.n_dofs_per_cell());
+    std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
+    for (const auto &cell : dof_handler.active_cell_iterators())
+    {
+      fe_values.reinit(cell);
+      cell_rhs = 0;
+      for (unsigned int q = 0; q < quadrature.size(); ++q)
+      {
+        const double value = p(fe_values.quadrature_point(q)) * fe_values.JxW(q);
+        for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
+          cell_rhs(i) += fe_values.shape_value(i, q) * value;
+      }
+      cell->get_dof_indices(dofs);
+      for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
+        rhs(dofs[i]) += cell_rhs(i);
+    }
+    return solve_mass(rhs);
+  }
+} // namespace granbath

@@ -1,0 +1,122 @@
+// FokkerPlanckProblem: the mass solve and the stationary solves.
+#include <solver/fokker_planck.h>
+#include <solver/fokker_planck_parts.h>
+
+#include <solver/sparse_cholesky.h>
+
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/fe/mapping_q1.h>
+#include <deal.II/lac/full_matrix.h>
+#include <deal.II/lac/sparse_direct.h>
+
+#include <cmath>
+
+namespace granbath
+{
+  using namespace dealii;
+
+  Vector<double>
+  FokkerPlanckProblem::solve_mass(const Vector<double> &rhs) const
+  {
+    // The mass matrix is local: with a jump kernel's wide pattern, factorise
+    // its entries on the neighbour pattern only (the others are zero).
+    SparseMatrix<double> near_mass;
+    if (op.near_field() != nullptr)
+      restrict_to_pattern(mass, *op.near_field(), near_mass);
+    // Symmetric positive definite: CHOLMOD's Cholesky (solver/sparse_cholesky.h).
+    SparseCholesky solver;
+    solver.initialize(op.near_field() != nullptr ? near_mass : mass);
+    Vector<double> h(dof_handler.n_dofs());
+    solver.vmult(h, rhs);
+    return h;
+  }
+
+  Vector<double>
+  FokkerPlanckProblem::constrained_solve(const Vector<double> &rhs,
+                                         const double          target_mass) const
+  {
+    // K h = rhs with c^T h = mass. The zero-flux K has zero column sums (1^T K =
+    // 0), so any one row is redundant, and the null space is the stationary
+    // state. Replace the row of the degree of freedom nearest the stationary
+    // mean (where P is largest) by h_r = 1 (homogeneous solution h0) or h_r = 0
+    // (particular solution hp, only with a source), solve both with one LU, and
+    // fix the mass with h = hp + t h0.
+    // Why not the bordered system [K c; c^T 0] [h; lambda] = [rhs; mass]: its
+    // multiplier, zero for a compatible right-hand side, comes out at round-off
+    // and acts as a source c_i lambda in every row. Where c_i (the cell area)
+    // is large and P tiny, the far field of a power-law tail (P ~ 1e-25 of its
+    // peak at 1e3 thermal speeds), that source swamps the solution: at M = 2,
+    // alpha = 1 it scattered a2 by 3e-4 between meshes.
+    const unsigned int    n = dof_handler.n_dofs();
+    std::vector<Point<2>> points(n);
+    DoFTools::map_dofs_to_support_points(MappingQ1<2>(), dof_handler, points);
+    const Point<2> centre(reference_mean[0], reference_mean[1]);
+    unsigned int   pinned = 0;
+    for (unsigned int i = 1; i < n; ++i)
+      if (points[i].distance_square(centre) < points[pinned].distance_square(centre))
+        pinned = i;
+
+    SparseMatrix<double> matrix(sparsity);
+    matrix.copy_from(op.sparse());
+    for (auto it = matrix.begin(pinned); it != matrix.end(pinned); ++it)
+      it->value() = (it->column() == pinned) ? 1.0 : 0.0;
+    // A jump kernel's wide pattern: GMRES on the whole matrix, preconditioned
+    // by the factorised near field (at M = 2 the pattern is dense).
+    OperatorSolver solver;
+    solver.initialize(matrix, op.low_rank().without_row(pinned), op.near_field());
+    const auto solve = [&](Vector<double> &x, const Vector<double> &b)
+    { solver.vmult(x, b); };
+
+    Vector<double> unit(n), h(n);
+    unit(pinned) = 1.0;
+    solve(h, unit);
+    const double c_h0 = mass_functional * h;
+    if (rhs.l2_norm() == 0)
+    {
+      h *= target_mass / c_h0;
+      return h;
+    }
+    Vector<double> source = rhs, hp(n);
+    source(pinned)        = 0.0;
+    solve(hp, source);
+    hp.add((target_mass - mass_functional * hp) / c_h0, h);
+    return hp;
+  }
+
+  Vector<double>
+  FokkerPlanckProblem::stationary_solution() const
+  {
+    return constrained_solve(Vector<double>(dof_handler.n_dofs()), 1.0);
+  }
+
+  Vector<double>
+  FokkerPlanckProblem::stationary_solution(
+      const std::function<double(const Point<2> &)> &source,
+      const double                                   target_mass) const
+  {
+    // 0 = K h + b with b_i = int phi_i s (the test functions are phi_i, the
+    // trial functions w phi_j).
+    const QGauss<2> quadrature(fe.degree + 3);
+    FEValues<2>     fe_values(
+        fe, quadrature, update_values | update_quadrature_points | update_JxW_values);
+    Vector<double> b(dof_handler.n_dofs()), cell_b(fe.n_dofs_per_cell());
+    std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
+    for (const auto &cell : dof_handler.active_cell_iterators())
+    {
+      fe_values.reinit(cell);
+      cell_b = 0;
+      for (unsigned int q = 0; q < quadrature.size(); ++q)
+      {
+        const double value = source(fe_values.quadrature_point(q)) * fe_values.JxW(q);
+        for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
+          cell_b(i) += fe_values.shape_value(i, q) * value;
+      }
+      cell->get_dof_indices(dofs);
+      for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
+        b(dofs[i]) -= cell_b(i);
+    }
+    return constrained_solve(b, target_mass);
+  }
+} // namespace granbath

@@ -1,0 +1,55 @@
+#pragma once
+// Memory an FE problem will need, estimated from the mesh layout before
+// anything is allocated (docs/stability.md, "Resource guards"): a scene that
+// would exceed the budget stops at once with the estimate and what to change,
+// instead of running for minutes or swapping.
+//
+// The model, for n dofs of Q_p on n_cells quadrilaterals:
+//  - the local pattern (fluxes, loss, mass): n (2p+1)^2 entries at most;
+//  - a jump kernel adds the cells within its reach: about n^2 times the
+//    coupled fraction f (the mean share of the domain within reach);
+//  - per entry of the operator's pattern: the pattern's column index (4
+//    bytes) and its build (the dynamic pattern, ~6 bytes), the mass matrix
+//    and the operator (8 bytes each), and the stage/shifted copy a solver
+//    makes (8 bytes): 34 bytes;
+//  - the sparse LU (UMFPACK) of the local pattern: fill ~ c n log2(n) (2p+1)
+//    entries at 12 bytes each, for 1 + kept_stage_factorizations at once
+//    (the mass matrix and the stage matrices the integrator keeps); c
+//    calibrated against measured peak RSS (docs/stability.md);
+//  - a few dozen vectors of n doubles (Krylov bases, ARKODE's stages).
+
+#include <string>
+
+namespace granbath
+{
+  /// Stage factorisations (M - gamma K for distinct gammas) the time
+  /// integrator keeps at once (solver/time_integrator.cc).
+  constexpr unsigned int kept_stage_factorizations = 3;
+
+  struct MemoryEstimate
+  {
+    double n_cells          = 0;
+    double n_dofs           = 0;
+    double local_entries    = 0; ///< of the neighbour pattern
+    double operator_entries = 0; ///< of the operator's pattern (jump kernel: wide)
+    double factor_entries   = 0; ///< of one sparse LU of the local pattern
+    double bytes            = 0; ///< total estimate
+
+    /// "n_dofs dofs, E matrix entries (x GB), LU ~F entries (y GB): z GB".
+    std::string
+    description() const;
+  };
+
+  /// The estimate for \p n_x x \p n_y cells of degree \p degree, with a jump
+  /// kernel coupling the fraction \p coupled_fraction of the dofs to each
+  /// dof (0 for a local operator).
+  MemoryEstimate
+  estimate_fe_memory(double       n_x,
+                     double       n_y,
+                     unsigned int degree,
+                     double       coupled_fraction);
+
+  /// Bytes as "1.23 GB" / "456 MB".
+  std::string
+  format_bytes(double bytes);
+} // namespace granbath
