@@ -67,15 +67,21 @@ namespace granbath
     /// point of inclusion (an include is read inside the current
     /// subsection). A value set in an included file and again in the
     /// including one is a deliberate override and allowed.
+    ///
+    /// An include that closes a cycle (a file including itself, directly
+    /// or through others) is refused here, naming the cycle: deal.II would
+    /// recurse until the stack overflows. \p chain: the files being read,
+    /// outermost first.
     void
-    check_duplicate_entries(const std::filesystem::path &file,
-                            std::vector<std::string>     stack,
-                            const std::string           &shown,
-                            unsigned int                 depth = 0)
+    check_duplicate_entries(const std::filesystem::path       &file,
+                            std::vector<std::string>           stack,
+                            const std::string                 &shown,
+                            std::vector<std::filesystem::path> chain = {})
     {
       std::ifstream in(file);
-      if (!in.good() || depth > 32)
-        return; // deal.II reports a missing or recursive include itself
+      if (!in.good())
+        return; // deal.II reports a missing include itself
+      chain.push_back(std::filesystem::weakly_canonical(file));
       std::map<std::string, unsigned int> first_line;
       std::string                         logical;
       unsigned int                        number = 0, start = 0;
@@ -132,7 +138,20 @@ namespace granbath
           if (target.is_relative() &&
               std::filesystem::exists(file.parent_path() / target))
             target = file.parent_path() / target;
-          check_duplicate_entries(target, stack, target.string(), depth + 1);
+          const auto closes = std::find(
+              chain.begin(), chain.end(), std::filesystem::weakly_canonical(target));
+          if (closes != chain.end())
+          {
+            std::string cycle;
+            for (auto f = closes; f != chain.end(); ++f)
+              cycle += f->filename().string() + " -> ";
+            AssertThrow(false,
+                        dealii::ExcMessage(
+                            shown + ", line " + std::to_string(start) + ": 'include " +
+                            rest + "' closes an include cycle (" + cycle +
+                            closes->filename().string() + "); remove that include"));
+          }
+          check_duplicate_entries(target, stack, target.string(), chain);
         }
       }
     }
