@@ -9,8 +9,12 @@ it expects, then carries its checks as comments (deal.II ignores them):
       `registry` is `granbath --registry` (the registered gas models and
       tasks), so that expectations never copy those lists.
   # expect-error: <regex>
-      the run must fail (non-zero exit), stderr must match, and the output
-      directory must not exist afterwards or be left as it was (nothing half-written).
+      the run must fail with exit status 1 and exactly one `granbath: error`
+      line on stderr (a crash, an abort or a signal is not a clear error),
+      stderr must match, and the output directory must not exist afterwards
+      or be left as it was (nothing half-written).
+  # expect-error-absent: <regex>
+      (with expect-error) stderr must not match (advice the run does not need).
   # output: <path>    (optional) use this as --output instead of a fresh temporary dir;
       relative paths are taken relative to the test's working directory.
   # run-scene: <path> (optional) run granbath on this path instead of the test
@@ -36,7 +40,7 @@ import tempfile
 
 def main():
     granbath, scene = os.path.abspath(sys.argv[1]), sys.argv[2]
-    expects, errors, output, target = [], [], None, None
+    expects, errors, absent, output, target = [], [], [], None, None
     with open(scene) as f:
         for line in f:
             m = re.match(r"#\s*expect:\s*(.+)$", line)
@@ -45,6 +49,9 @@ def main():
             m = re.match(r"#\s*expect-error:\s*(.+)$", line)
             if m:
                 errors.append(m.group(1).strip())
+            m = re.match(r"#\s*expect-error-absent:\s*(.+)$", line)
+            if m:
+                absent.append(m.group(1).strip())
             m = re.match(r"#\s*output:\s*(.+)$", line)
             if m:
                 output = os.path.abspath(m.group(1).strip())
@@ -71,15 +78,21 @@ def main():
     status = 0
     try:
         if errors:
-            if run.returncode == 0:
-                print(f"FAIL: expected failure, got exit 0")
-                return 1
+            if run.returncode != 1:
+                print(f"FAIL: expected a clear error (exit 1), got exit {run.returncode}")
+                status = 1
             for pattern in errors:
                 if not re.search(pattern, run.stderr):
                     print(f"FAIL: stderr does not match /{pattern}/")
                     status = 1
-            if run.stderr.count("error") > 1 and run.stderr.count("granbath: error") != 1:
-                print("FAIL: the error must be reported once")
+            for pattern in absent:
+                if re.search(pattern, run.stderr):
+                    print(f"FAIL: stderr matches /{pattern}/, advice the run does not need")
+                    status = 1
+            error_lines = [l for l in run.stderr.splitlines() if "granbath: error" in l]
+            if len(error_lines) != 1:
+                print(f"FAIL: the error must be reported in exactly one 'granbath: error' "
+                      f"line, got {len(error_lines)}")
                 status = 1
             if "Stacktrace" in run.stderr or "stacktrace" in run.stderr:
                 print("FAIL: a user error must not print a stack trace")
