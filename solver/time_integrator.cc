@@ -17,9 +17,12 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <iomanip>
 #include <memory>
+#include <sstream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace granbath
 {
@@ -242,6 +245,58 @@ namespace granbath
       }
     };
   } // namespace
+
+  std::string
+  failure_message(const TimeSteppingSettings &settings,
+                  const int                   status,
+                  const double                t,
+                  const double                last_step)
+  {
+    std::ostringstream m;
+    m << std::setprecision(6) << "the time integration (ARKODE) failed with status "
+      << status
+      << (status == ARK_ERR_FAILURE     ? " (repeated error-test failures)"
+          : status == ARK_CONV_FAILURE  ? " (repeated stage-solve failures)"
+          : status == ARK_TOO_MUCH_WORK ? " (1e6 steps in one output interval)"
+                                        : "")
+      << " at t = " << t << " relaxation times (last step " << std::setprecision(3)
+      << last_step << "); ";
+    // Only changes that differ from what the run used.
+    std::vector<std::string> advice;
+    if (settings.absolute_tolerance < min_absolute_tolerance)
+    {
+      std::ostringstream a;
+      a << "raise Time stepping/Absolute tolerance = " << settings.absolute_tolerance
+        << " to " << min_absolute_tolerance
+        << " or more (below it the error test sees the stage solves' round-off)";
+      advice.push_back(a.str());
+    }
+    if (settings.method != "implicit")
+      advice.push_back("set Time stepping/Method = implicit");
+    else if (settings.preconditioner == "ilu" && status != ARK_ERR_FAILURE)
+      advice.push_back("set Time stepping/Preconditioner = direct");
+    if (status == ARK_ERR_FAILURE || status == ARK_CONV_FAILURE)
+    {
+      std::ostringstream a;
+      const double       cap = settings.max_step > 0 ? settings.max_step : last_step;
+      a << "lower Time stepping/Maximum step";
+      if (settings.max_step > 0)
+        a << " = " << settings.max_step;
+      a << " (e.g. to " << std::setprecision(2) << cap / 4 << ")";
+      advice.push_back(a.str());
+    }
+    if (status == ARK_TOO_MUCH_WORK && settings.method == "implicit")
+    {
+      std::ostringstream a;
+      a << "loosen Time stepping/Relative tolerance = " << settings.relative_tolerance;
+      advice.push_back(a.str());
+    }
+    if (advice.empty())
+      advice.push_back("report the scene: no setting of Time stepping is known to help");
+    for (std::size_t i = 0; i < advice.size(); ++i)
+      m << (i == 0 ? "" : ", or ") << advice[i];
+    return m.str();
+  }
 
   TimeIntegrationStatistics
   integrate_linear_system(
@@ -538,11 +593,11 @@ namespace granbath
         return stats;
       }
       if (status < 0)
-        throw std::runtime_error(
-            "the time integration (ARKODE) failed with status " +
-            std::to_string(status) + " at t = " + std::to_string(t_reached) +
-            " relaxation times; tighten or loosen Time stepping/Relative tolerance, "
-            "or try Time stepping/Method = implicit");
+      {
+        double h_last = 0;
+        ARKStepGetLastStep(ode.get_arkode_memory(), &h_last);
+        throw std::runtime_error(failure_message(settings, status, t_reached, h_last));
+      }
       long   n = 0;
       double h = 0;
       ARKStepGetNumSteps(ode.get_arkode_memory(), &n);

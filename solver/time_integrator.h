@@ -44,6 +44,7 @@
 #include <deal.II/lac/vector.h>
 
 #include <functional>
+#include <string>
 #include <vector>
 
 namespace granbath
@@ -78,6 +79,22 @@ namespace granbath
     TimeIntegrationStatistics statistics;           ///< counts so far, next step, gamma
     bool                      observe_start = true; ///< call the observer at t0
   };
+
+  /// The smallest absolute tolerance (on P') ARKODE's error test can hold
+  /// on a long horizon: below it the test sees the round-off of the stage
+  /// solves once the steps reach Time stepping/Maximum step at the
+  /// stationary state (measured: 1e-13 and 1e-14 failed on a 1e4-relaxation-
+  /// time evolve at M = 100, docs/accuracy.md "Long horizons").
+  constexpr double min_absolute_tolerance = 1e-12;
+
+  /// The one-line report of an ARKODE failure with \p status at scaled time
+  /// \p t after a step \p last_step: the changes of \p settings that may
+  /// help, only those that differ from what the run used.
+  std::string
+  failure_message(const TimeSteppingSettings &settings,
+                  int                         status,
+                  double                      t,
+                  double                      last_step);
 
   /// Integrate M y' = K y from \p t0 (\p settings.preconditioner resolved:
   /// ilu, direct or near-field, see FokkerPlanckProblem::time_settings) (\p
