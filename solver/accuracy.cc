@@ -110,6 +110,17 @@ namespace granbath
   {
     ErrorEstimate estimate;
     const double  t_end = stationary ? 0.0 : output_times.back();
+    // An evolution whose exact transient has decayed below what the tighter
+    // integration would resolve ends, up to that transient, at the
+    // stationary state of its discretisation: both parts are then measured
+    // on stationary solves instead of replaying the whole horizon (header).
+    const double transient = stationary ? 0.0 : problem.exact_transient_l1_bound(t_end);
+    const bool   relaxed =
+        !stationary &&
+        transient <= time_estimate_tolerance_factor * settings.time.relative_tolerance;
+    const bool                  solve_stationary = stationary || relaxed;
+    const Vector<double>        h_st = relaxed ? problem.stationary_solution() : h;
+    const Diagnostics           d_st = relaxed ? problem.diagnostics(h_st, t_end) : d;
     if (which.space)
     {
       // One degree higher on the same mesh, with the unknown the fine
@@ -120,25 +131,52 @@ namespace granbath
       enriched.progress        = false;
       enriched.unknown_name    = unknown_word(problem.unknown_kind());
       const FokkerPlanckProblem second(enriched);
-      const auto h_s  = final_state(second, settings.time, stationary, output_times);
+      const auto h_s = final_state(second, settings.time, solve_stationary, output_times);
       auto      &part = estimate.space;
-      part.difference = quantity_differences(d, second.diagnostics(h_s, t_end));
-      part.difference.P_L1 = l1_distance(second, h_s, problem, h);
+      part.difference = quantity_differences(d_st, second.diagnostics(h_s, t_end));
+      part.difference.P_L1 = l1_distance(second, h_s, problem, h_st);
       part.n_dofs          = second.n_dofs();
-      part.method          = "second solve with Discretization/Element degree = " +
-                    std::to_string(enriched.degree) + " on the same mesh";
+      part.method          = "second " + std::string(relaxed ? "stationary " : "") +
+                    "solve with Discretization/Element degree = " +
+                    std::to_string(enriched.degree) + " on the same mesh" +
+                    (relaxed ? " (the run ends relaxed)" : "");
       scale_to_error(part, space_estimate_factor);
       part.cost_s = stopwatch.seconds();
     }
-    if (which.time && !stationary)
+    if (which.time && relaxed)
     {
-      // Same problem (assembly shared), both tolerances tighter.
+      // The time integration's error is the distance of the integrated state
+      // to the limit of the same discretisation, plus the remaining transient.
+      const Stopwatch stopwatch;
+      auto           &part = estimate.time;
+      part.difference      = quantity_differences(d, d_st);
+      part.difference.P_L1 = l1_distance(problem, h, problem, h_st);
+      part.n_dofs          = problem.n_dofs();
+      std::ostringstream m;
+      m << "distance to the stationary solve of the same discretisation (exact "
+           "transient at t_end below "
+        << transient << " in L1)";
+      part.method = m.str();
+      scale_to_error(part, time_estimate_factor);
+      part.error.T_tr += transient * std::abs(d.T_tr);
+      part.error.a2 += transient;
+      part.error.mean_velocity +=
+          transient * std::sqrt(std::abs(d.T_tr) / settings.physics.intruder_mass);
+      part.error.P_L1 += transient;
+      part.cost_s = stopwatch.seconds();
+    }
+    else if (which.time && !stationary)
+    {
+      // Same problem (assembly shared), the tolerances tighter; the absolute
+      // one not below time_estimate_min_absolute_tolerance (header).
       const Stopwatch stopwatch;
       auto            tight = settings.time;
       const double    f     = std::max(time_estimate_tolerance_factor,
                                 time_estimate_min_tolerance / tight.relative_tolerance);
       tight.relative_tolerance *= f;
-      tight.absolute_tolerance *= f;
+      tight.absolute_tolerance =
+          std::max(tight.absolute_tolerance * f,
+                   std::min(tight.absolute_tolerance, time_estimate_min_absolute_tolerance));
       const auto h_t       = final_state(problem, tight, false, output_times);
       auto      &part      = estimate.time;
       part.difference      = quantity_differences(d, problem.diagnostics(h_t, t_end));

@@ -9,9 +9,24 @@
 // the moments: T_tr and a2 converge at observed orders between 3 and 15 on
 // the meshes users run (docs/accuracy.md), so no fixed order bounds them.
 // Time (evolve only): a second integration on the same problem (the
-// assembly is shared) with both ARKODE tolerances divided by 100 (not below
-// 1e-13), and e_tol = 2 |Q_tol - Q_{tol/100}|, which bounds e_tol whenever
-// the tighter run is at least twice as accurate, and is at most 3 e_tol then.
+// assembly is shared) with both ARKODE tolerances divided by 100 (the
+// relative one not below 1e-13, the absolute one not below 1e-12 unless the
+// run's own is), and e_tol = 2 |Q_tol - Q_{tol/100}|, which bounds e_tol
+// whenever the tighter run is at least twice as accurate, and is at most
+// 3 e_tol then. Below an absolute tolerance of about 1e-12 on P' the error
+// test sees the round-off of the stage solves once the steps reach the
+// stationary state's Maximum step, and no step passes (ARKODE status -3;
+// measured on a 1e4-relaxation-time evolve at M = 100: 1e-13 and 1e-14
+// failed, docs/accuracy.md "Long horizons"); there the tighter run keeps
+// the run's absolute tolerance and measures the error the relative one
+// governs.
+// Long horizons: when the exact transient at t_end (an Ornstein-Uhlenbeck
+// scene from a Gaussian start) is below 1/100 of the relative tolerance in
+// L1, the run has relaxed to the stationary state of its discretisation,
+// and the parts are measured on stationary solves instead of replays of the
+// whole horizon: space, 2 |Q_st,p - Q_st,p+1|; time, 2 |Q(t_end) - Q_st,p|
+// (what the integration left of the discrete limit), each plus the
+// transient's bound.
 // A looser second run would be cheaper, but ARKODE's global error is not
 // monotone in the tolerance at a few steps per relaxation time (measured:
 // rtol 1e-5 gave a larger error than 1e-4), so a looser run can agree with
@@ -19,6 +34,7 @@
 // The answer stays the fine solve's; the second solves only measure it.
 
 #include <solver/fokker_planck.h>
+#include <solver/time_integrator.h>
 
 #include <deal.II/lac/vector.h>
 
@@ -81,6 +97,9 @@ namespace granbath
   /// 100 roundoffs).
   constexpr double time_estimate_tolerance_factor = 0.01;
   constexpr double time_estimate_min_tolerance    = 1e-13;
+  /// The smallest absolute tolerance the time estimate's second integration
+  /// tightens to (the round-off floor of the stage solves on P', above).
+  constexpr double time_estimate_min_absolute_tolerance = min_absolute_tolerance;
 
   /// The state at the end of the run: the stationary solution, or \p problem's
   /// initial condition integrated with \p time through \p output_times (scaled).

@@ -335,6 +335,13 @@ namespace granbath
     Diagnostics
     diagnostics(const dealii::Vector<double> &h, double t_scaled) const;
 
+    /// An upper bound of the L1 distance between the exact transient at
+    /// scaled time \p t and the stationary Gaussian it tends to (Pinsker's
+    /// inequality on their Kullback-Leibler divergence), where an exact
+    /// transient exists (has_exact_transient()); infinity otherwise.
+    double
+    exact_transient_l1_bound(double t) const;
+
     /// Write P (physical units) to a VTU file.
     void
     write_vtu(const dealii::Vector<double> &h, const std::string &filename) const;

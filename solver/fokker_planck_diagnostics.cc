@@ -66,6 +66,22 @@ namespace granbath
     return {exact_mean, exact_variance};
   }
 
+  double
+  FokkerPlanckProblem::exact_transient_l1_bound(const double t) const
+  {
+    if (!exact_transient)
+      return std::numeric_limits<double>::infinity();
+    // KL(N(mu, s^2 I) || N(mu_st, I)) in 2D: s^2 - 1 - ln s^2 + |mu - mu_st|^2 / 2,
+    // and ||p - q||_1 <= sqrt(2 KL).
+    const auto [mean, variance] = exact_gaussian(t);
+    const double dx = mean[0] - reference_mean[0], dy = mean[1] - reference_mean[1];
+    // x - ln(1 + x) by its series where the difference would cancel.
+    const double x  = variance - 1;
+    const double kl = (std::abs(x) < 1e-4 ? x * x * (0.5 - x / 3) : x - std::log1p(x)) +
+                      (dx * dx + dy * dy) / 2;
+    return std::sqrt(2 * std::max(kl, 0.0));
+  }
+
   std::pair<double, Vec2>
   FokkerPlanckProblem::mass_and_mean(const Vector<double> &h) const
   {

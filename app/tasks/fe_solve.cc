@@ -981,6 +981,7 @@ namespace granbath::tasks
       std::shared_ptr<const FokkerPlanckProblem> problem;
       Outcome                                    outcome;
       std::unique_ptr<ErrorEstimate>             estimate;
+      std::string                                estimate_missing; ///< why, if so
       std::vector<Level>                         levels;
       const std::vector<double>                  times = output_times(scene.time);
       // Below about 100 roundoffs ARKODE refuses the tolerance (app/scene.cc).
@@ -1045,19 +1046,36 @@ namespace granbath::tasks
           record.add_file("timeseries.csv", outcome.timeseries);
           record.finish_interrupted(evolve_state(outcome));
         }
-        // A staged run's second runs replay its stage meshes.
-        if (will_estimate && staged)
-          estimate = std::make_unique<ErrorEstimate>(
-              estimate_staged_errors(fe_scene, evolution, outcome.last, times));
-        else if (will_estimate)
-          estimate =
-              std::make_unique<ErrorEstimate>(estimate_errors(fe_scene,
-                                                              *problem,
-                                                              outcome.final_state,
-                                                              outcome.last,
-                                                              stationary,
-                                                              times,
-                                                              {true, true}));
+        // A staged run's second runs replay its stage meshes. The run itself
+        // is complete here: a second solve that fails costs the estimate,
+        // never the results (the summary and a warning say why).
+        estimate.reset();
+        estimate_missing.clear();
+        if (will_estimate)
+        {
+          try
+          {
+            estimate = std::make_unique<ErrorEstimate>(
+                staged ? estimate_staged_errors(fe_scene, evolution, outcome.last, times)
+                       : estimate_errors(fe_scene,
+                                         *problem,
+                                         outcome.final_state,
+                                         outcome.last,
+                                         stationary,
+                                         times,
+                                         {true, true}));
+          }
+          catch (const RunInterrupted &)
+          {
+            throw;
+          }
+          catch (const std::exception &e)
+          {
+            estimate_missing = "no error estimate: its second solve failed (" +
+                               user_message(e) + "); the results are the run's own";
+            record.warn(estimate_missing);
+          }
+        }
         if (!stationary && interrupt_requested())
         {
           // Interrupted during the error estimate: the evolution itself is
@@ -1067,7 +1085,9 @@ namespace granbath::tasks
           record.add_file("timeseries.csv", outcome.timeseries);
           record.finish_interrupted(evolve_state(outcome));
         }
-        if (!targeted)
+        // Without an estimate the target cannot be judged: the level's
+        // results stand, and the summary's target block says so.
+        if (!targeted || !estimate)
           break;
         const double M = scene.physics.intruder_mass;
         Level        l{resolution_of(fe_scene),
@@ -1157,6 +1177,8 @@ namespace granbath::tasks
       check_initial_projection(record, fe_scene, outcome);
       add_results(record.summary(), fe_scene, *problem, outcome);
       add_estimate(record.summary(), estimate.get());
+      record.summary()["error_estimate_missing"] =
+          estimate_missing.empty() ? nlohmann::json() : nlohmann::json(estimate_missing);
       record.summary()["mesh_stages"] = staged ? stages : nlohmann::json();
       if (targeted)
       {
@@ -1166,7 +1188,8 @@ namespace granbath::tasks
         record.summary()["target"] = {{"relative_error", accuracy.target},
                                       {"quantities", accuracy.quantities},
                                       {"levels", levels_json},
-                                      {"dof_budget", accuracy.dof_budget}};
+                                      {"dof_budget", accuracy.dof_budget},
+                                      {"reached", estimate != nullptr}};
       }
       record.add_file("timeseries.csv", outcome.timeseries);
       add_plot(record, *problem, outcome.final_state, outcome.last, stationary, staged);
@@ -1195,7 +1218,7 @@ namespace granbath::tasks
         std::cout << std::setprecision(10) << ", mass = " << outcome.last.mass << ", "
                   << problem->n_dofs() << " dofs, " << std::setprecision(3) << wall
                   << " s; results in " << record.directory() << "\n";
-        if (targeted)
+        if (targeted && estimate)
           std::cout << std::setprecision(3) << "granbath: target relative error "
                     << accuracy.target << " reached in " << levels.size()
                     << " level(s): Cells per thermal speed "
