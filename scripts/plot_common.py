@@ -51,6 +51,27 @@ def log_axis(ax, values, decades=12):
         ax.set_ylim(max(min(positive), peak * 10.0 ** -decades) / 2, peak * 2)
 
 
+def probability_range(T, M, v_s, radii=(), decades=8, margin=1.1):
+    """(0, r_max) in thermal speeds for a panel that compares distributions:
+    out to where the Gaussian at T (intruder mass M) falls \p decades below
+    its peak and to the farthest of \p radii (the Monte Carlo's bins), with
+    a margin. Never the mesh's edge: a heavy-tailed FE profile on a
+    power-law domain (KM-2 at M = 2 spans ~1300 thermal speeds) would
+    squash every curve into the first pixels; its tail is drawn within the
+    range, down to the log axis' floor."""
+    r_gauss = math.sqrt(2 * T * decades * math.log(10) / M) / v_s
+    return 0.0, margin * max([r_gauss] + [r for r in radii if r is not None])
+
+
+def save_axes(png, axes):
+    """The x and y ranges of each panel, in <png stem>.axes.json beside the
+    PNG (tests read them: tests/scenes/plots_test.py)."""
+    stem = png[:-4] if png.endswith(".png") else png
+    with open(stem + ".axes.json", "w") as f:
+        json.dump([{"xlim": list(ax.get_xlim()), "ylim": list(ax.get_ylim()),
+                    "xlabel": ax.get_xlabel()} for ax in axes], f)
+
+
 def positive(values):
     """\p values with the non-positive ones as NaN (gaps on a log axis)."""
     return [v if v > 0 else float("nan") for v in values]

@@ -24,9 +24,11 @@ def main(summary_path, histogram_path, autocorrelation_path, png):
     models = s["comparison"]["models"]
     fig, axes = pc.plt.subplots(1, 2, figsize=(10, 3.8))
     mcplot.autocorrelation_panel(axes[0], mc, autocorrelation_path)
-    mcplot.histogram_panels([(axes[1], True)], mc, histogram_path, mc["T_tr"],
-                            mc.get("mean_velocity", [0, 0]),
-                            f"Gaussian at the Monte Carlo T_tr = {mc['T_tr']:.5g}")
+    # The right panel's range is the Monte Carlo's and its Gaussian's
+    # (plot_common.probability_range), whatever the FE meshes span.
+    xlim = mcplot.histogram_panels([(axes[1], True)], mc, histogram_path, mc["T_tr"],
+                                   mc.get("mean_velocity", [0, 0]),
+                                   f"Gaussian at the Monte Carlo T_tr = {mc['T_tr']:.5g}")
     C0 = pc.columns(autocorrelation_path)["C"][0]  # the Monte Carlo's C(0)
     for model in models:
         corr = os.path.join(directory, f"fe_autocorrelation_{model}.csv")
@@ -40,10 +42,12 @@ def main(summary_path, histogram_path, autocorrelation_path, png):
             points = [(abs(x) / v_s, y * v_s * v_s) for x, y in zip(p["vx"], p["P"]) if y > 0]
             if points:
                 axes[1].plot(*zip(*sorted(points)), lw=1, label=f"FE {model}, along V_x")
+    axes[1].set_xlim(*xlim)
     for ax in axes:
         ax.legend(fontsize=7)
     pc.title(fig, s, f"compare, M = {M:g}")
     pc.save(fig, png)
+    pc.save_axes(png, axes)
 
 
 if __name__ == "__main__":

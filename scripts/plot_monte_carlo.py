@@ -25,7 +25,8 @@ def histogram_panels(axes, s, histogram_path, T, mean, label):
             r.append(math.hypot(vx - mean[0], vy - mean[1]) / v_s)
             p.append(density * v_s * v_s)
             e.append(err * v_s * v_s)
-    rr = [i * max(r, default=1) / 200 for i in range(201)]
+    xlim = pc.probability_range(T, M, v_s, r)
+    rr = [i * xlim[1] / 200 for i in range(201)]
     for ax, log in axes:
         ax.errorbar(r, p, yerr=e, fmt=".", ms=2, lw=0.5, alpha=0.6,
                     label="Monte Carlo, histogram bins")
@@ -35,7 +36,9 @@ def histogram_panels(axes, s, histogram_path, T, mean, label):
         ax.set_ylabel(r"$P(V)\; T_{tr}/M$")
         if log:
             pc.log_axis(ax, p, decades=8)
+        ax.set_xlim(*xlim)
         ax.legend(fontsize=7)
+    return xlim
 
 
 def autocorrelation_panel(ax, s, path):

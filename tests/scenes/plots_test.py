@@ -44,6 +44,16 @@ Usage: plots_test.py GRANBATH CASE SCENE [PNG]
                     spread is the operator's: with one element degree more it
                     changes by less than a tenth of itself; the mass as for
                     isotropic.
+  compare-range SCENE PNG
+                    (Task = compare with a kramers-moyal row on KM-2's
+                    power-law domain) the PNG as for png, and the right
+                    panel's x range (compare.axes.json beside it) is where the
+                    compared distributions carry probability: it holds every
+                    Monte Carlo bin, the Gaussian at the Monte Carlo T_tr has
+                    fallen below the panel's floor by its end, and it is at
+                    most twice the larger of those two radii, while the
+                    kramers-moyal profile spans more than 10 times it (so a
+                    range from the widest mesh would fail).
   off SCENE         (Output/Plot = false) exit 0, no PNG, P_slice.csv written,
                     "plot" = "skipped: Output/Plot = false", no warning.
   nomatplotlib SCENE PNG
@@ -111,6 +121,48 @@ def check_png(out, s, png, stderr):
         failures.append("a warning about the plot: " + stderr)
     if os.path.exists(os.path.join(out, ".summary-for-plot.json")):
         failures.append("the summary copy for the plot was left behind")
+    return failures
+
+
+def check_compare_range(out, s):
+    failures = []
+    with open(os.path.join(out, "compare.axes.json")) as f:
+        panel = json.load(f)[1]
+    x_lo, x_hi = panel["xlim"]
+    floor = panel["ylim"][0]
+    mc = s["monte_carlo"]
+    M = s["physics"]["M"]
+    v_s = math.sqrt(s["theory"]["T_tr"] / M)
+    mean = mc.get("mean_velocity", [0, 0])
+    h = columns(os.path.join(out, "histogram.csv"))
+    bins = [math.hypot(x - mean[0], y - mean[1]) / v_s
+            for x, y, d in zip(h["vx"], h["vy"], h["density"]) if d > 0]
+    # The Gaussian at the Monte Carlo's T_tr, in the panel's units, and the
+    # radius where it falls below the panel's floor (bisection).
+    T = mc["T_tr"]
+    gauss = lambda r: M / (2 * math.pi * T) * math.exp(-M * (r * v_s) ** 2 / (2 * T)) * v_s ** 2
+    lo, hi = 0.0, 1e3
+    for _ in range(200):
+        mid = (lo + hi) / 2
+        lo, hi = (mid, hi) if gauss(mid) > floor else (lo, mid)
+    r_floor = hi
+    km = columns(os.path.join(out, "fe_profile_kramers-moyal.csv"))
+    km_span = max(abs(x) for x in km["vx"]) / v_s
+    print(f"right panel x in [{x_lo:.3g}, {x_hi:.3g}], farthest bin {max(bins):.3g}, "
+          f"Gaussian below the floor {floor:.3g} from {r_floor:.3g}, kramers-moyal mesh "
+          f"to {km_span:.4g} thermal speeds")
+    if x_lo > 0 or x_hi < max(bins):
+        failures.append(f"x range [{x_lo:.3g}, {x_hi:.3g}] misses Monte Carlo bins "
+                        f"(farthest at {max(bins):.3g})")
+    if x_hi < r_floor:
+        failures.append(f"x range ends at {x_hi:.3g}, where the Gaussian is still above "
+                        f"the floor (until {r_floor:.3g})")
+    if x_hi > 2 * max(max(bins), r_floor):
+        failures.append(f"x range ends at {x_hi:.3g}, more than twice where the "
+                        f"distributions carry probability ({max(max(bins), r_floor):.3g})")
+    if km_span < 10 * x_hi:
+        failures.append(f"the kramers-moyal profile spans only {km_span:.3g}: the scene "
+                        f"does not test the range")
     return failures
 
 
@@ -392,6 +444,8 @@ def main():
     failures = []
     if case == "png":
         failures = check_png(out, s, png, r.stderr)
+    elif case == "compare-range":
+        failures = check_png(out, s, png, r.stderr) + check_compare_range(out, s)
     elif case == "stationary":
         failures = check_stationary(out, s)
     elif case == "radial":
