@@ -13,7 +13,13 @@ Invariants of a finished run
       and no data file holds a nan or inf;
     - mass: |mass - 1| <= 1e-12 (stationary) or the drift <= 1e-12 per
       relaxation time (evolve, at least 1e-12);
-    - positivity: min P >= -1e-8 max P over every output time;
+    - positivity: min P >= -1e-8 max P at every output time (both of that time);
+    - the energy balance where no exact state is known (kramers-moyal): the
+      stationary state's sum of the effects' energy rates is at most 1e-8 of
+      the sum of their magnitudes (docs/physics.md, "Exact facts");
+    - the error estimate, where the case asks for it (long horizons): it
+      exists (no error_estimate_missing) and, where an exact T_tr is known,
+      T_tr_error bounds |T_tr - exact|;
     - the exact answer where one exists, to the case's stated tolerance: the
       Langevin theory for the langevin gas model (any M), T_tr = T_b for
       alpha = 1 with the full operator (boltzmann, the Monte Carlo), the
@@ -28,6 +34,10 @@ Usage:
   stability.py GRANBATH matrix GROUP     one group of the extremes matrix
   stability.py GRANBATH fuzz-valid N SEED
   stability.py GRANBATH fuzz-invalid N SEED
+  stability.py GRANBATH fuzz-long N SEED   long horizons (End time 10 to 1e4
+                                   relaxation times, Output interval up to End
+                                   time) with Error estimate = on, every gas
+                                   model; part of `long`
   stability.py GRANBATH fuzz-valid-kinds N SEED KINDS   (the long sweep's valid
                                    draws, kept to the comma-separated KINDS)
   stability.py GRANBATH long [N [KINDS]] every matrix group and N (default
@@ -68,7 +78,8 @@ class Case:
     """One scene: task, entries by (subsection, name), and what must happen."""
 
     def __init__(self, name, task, entries, expect="ok", exact=None, tolerance=None,
-                 timeout=300, known=None, initial_T_tr=None):
+                 timeout=300, known=None, initial_T_tr=None, estimate=False,
+                 energy_balance=False):
         self.name, self.task, self.entries = name, task, dict(entries)
         self.initial_T_tr = initial_T_tr  # the start's exact T_tr ("langevin-moments")
         # An open failure: the reason and the issue that tracks it. The default
@@ -80,6 +91,8 @@ class Case:
         self.exact = exact
         self.tolerance = tolerance    # relative tolerance of the exact T_tr
         self.timeout = timeout
+        self.estimate = estimate              # the error estimate must exist and bound
+        self.energy_balance = energy_balance  # check the stationary energy balance
 
     def text(self):
         sections = {"Physics": dict(PAPER_PHYSICS)}
@@ -189,6 +202,13 @@ def matrix():
              {**effects("langevin"), **physics(M=1), **evolve(1e4, T=0.5),
               ("Time stepping", "Output interval"): "5000",
               ("Time stepping", "Step controller"): "pid"}, timeout=900),
+        # Every default but the horizon, the error estimate on (auto): its
+        # replay stopped at t = 127 in ARKODE and the run was lost (issue 31;
+        # docs/accuracy.md "Long horizons").
+        Case("langevin_evolve_M100_1e4_estimate", "evolve",
+             {**effects("langevin"), ("Time stepping", "End time"): "10000",
+              ("Time stepping", "Output interval"): "1000"},
+             exact="langevin", tolerance=1e-9, estimate=True, timeout=900),
         # The static mesh's own Gaussian weight (was -4.2e-8 on the density).
         Case("langevin_evolve_M1e8", "evolve", {**effects("langevin"), **physics(M=1e8),
                                                 **evolve(2, T=0.6)},
@@ -202,7 +222,7 @@ def matrix():
     # the tail in its weight (docs/stability.md).
     g["kramers_moyal"] = [
         Case(f"kramers_moyal_{k}", "stationary", {**effects("kramers-moyal"), **p},
-             expect=expect)
+             expect=expect, energy_balance=True)
         for k, p, expect in [("M1e3", physics(M=1e3), "ok"), ("M1e4", physics(M=1e4), "ok"),
                              ("M1e8", physics(M=1e8), "ok"), ("alpha0", physics(alpha=0), "ok"),
                              ("alpha1", physics(alpha=1), "ok"),
@@ -279,11 +299,22 @@ def check_fe(case, out, summary, problems):
         if summary["mass_drift"] > 1e-12 * relax:
             problems.append(f"mass drift {summary['mass_drift']:.3g} > 1e-12 per relaxation "
                             f"time over {relax:g}")
-    min_P = min(float(r["min_P"]) for r in rows)
-    max_P = max(float(r["max_P"]) for r in rows)
-    if min_P < -1e-8 * max_P:
-        problems.append(f"min P = {min_P:.3g} < -1e-8 max P (max P = {max_P:.3g})")
+    for r in rows:
+        min_P, max_P = float(r["min_P"]), float(r["max_P"])
+        if min_P < -1e-8 * max_P:
+            problems.append(f"min P = {min_P:.3g} < -1e-8 max P (max P = {max_P:.3g}) at "
+                            f"t = {r.get('t_relaxation', '?')}")
+            break
+    if case.energy_balance and not abs(summary["energy_balance_relative"]) <= 1e-8:
+        problems.append(f"energy balance {summary['energy_balance_relative']:.3g} of its "
+                        f"terms' magnitudes, not 0 to 1e-8")
     T_exact = exact_T_tr(case, summary)
+    if case.estimate:
+        if summary.get("error_estimate") is None or summary.get("error_estimate_missing"):
+            problems.append(f"no error estimate: {summary.get('error_estimate_missing')}")
+        elif T_exact is not None and summary["T_tr_error"] < abs(summary["T_tr"] - T_exact):
+            problems.append(f"T_tr_error {summary['T_tr_error']:.3g} does not bound "
+                            f"|T_tr - exact| = {abs(summary['T_tr'] - T_exact):.3g}")
     if T_exact is not None and abs(summary["T_tr"] / T_exact - 1) > case.tolerance:
         problems.append(f"T_tr = {summary['T_tr']!r}, exact {T_exact!r}: relative error "
                         f"{summary['T_tr'] / T_exact - 1:.3g} > {case.tolerance:g}")
@@ -486,6 +517,34 @@ def fuzz_valid(rng, index, heavy=False):
                                       **monte_carlo(2000, 10)}, exact=exact)
 
 
+def fuzz_long(rng, index):
+    """A long horizon with the error estimate on: End time log-uniform in
+    [10, 1e4] relaxation times, Output interval End time / k (k in 1, 2, 4,
+    10), every gas model, from a Gaussian start within a factor 3 of T_b.
+    M is kept where a scene takes seconds to a minute: langevin over
+    [0.5, 1e4], kramers-moyal [20, 1e4], boltzmann [1, 20]."""
+    gas = rng.choice(["langevin", "kramers-moyal", "boltzmann"])
+    lo, hi = {"langevin": (0.5, 1e4), "kramers-moyal": (20, 1e4), "boltzmann": (1, 20)}[gas]
+    p = {"M": log_uniform(rng, lo, hi), "alpha": rng.choice([0, 1, rng.random()]),
+         "gamma_b": log_uniform(rng, 1e-2, 1e2), "phi": rng.uniform(1e-3, 0.5),
+         "T_b": log_uniform(rng, 1e-2, 1e2)}
+    bath = rng.random() < 0.85
+    end = log_uniform(rng, 10, 1e4)
+    interval = end / rng.choice([1, 2, 4, 10])
+    fmt = {k: f"{v:.6g}" for k, v in p.items()}
+    T0 = p["T_b"] * log_uniform(rng, 1 / 3, 3)
+    exact = "langevin" if gas == "langevin" else (
+        "maxwell-bath" if gas == "boltzmann" and fmt["alpha"] == "1" and bath else (
+            "maxwell-no-bath" if gas == "boltzmann" and not bath else None))
+    return Case(f"fuzz_long_{index}_{gas}", "evolve",
+                {**effects(gas, bath), **physics(**fmt),
+                 ("Time stepping", "End time"): f"{end:.6g}",
+                 ("Time stepping", "Output interval"): f"{interval:.6g}",
+                 ("Initial condition", "Temperature"): f"{T0:.4g}",
+                 ("Accuracy", "Error estimate"): "on"},
+                exact=exact, tolerance=1e-6, estimate=True, timeout=1800)
+
+
 GARBAGE = ["", "-1", "0", "nan", "inf", "1e400", "abc", "1,2", "0x1p3", "true", "\x00\x01",
            "1e-400", "  ", "∞", "2..3"]
 MALFORMED = [g for g in GARBAGE[2:] if g != "0"]
@@ -576,6 +635,10 @@ def main():
         drawn = [c for c in drawn if c.name.split("_", 3)[3] in kinds]
         print(f"valid kinds kept: {', '.join(kinds)} ({len(drawn)} of {n} draws)")
         counts = run_cases(granbath, drawn, quiet=True)
+    elif mode == "fuzz-long":
+        n, seed = int(sys.argv[3]), int(sys.argv[4])
+        rng = random.Random(seed)
+        counts = run_cases(granbath, [fuzz_long(rng, k) for k in range(n)])
     elif mode in ("fuzz-valid", "fuzz-invalid"):
         n, seed = int(sys.argv[3]), int(sys.argv[4])
         rng = random.Random(seed)
@@ -592,6 +655,12 @@ def main():
         print("open failures (known, docs/stability.md):")
         run_cases(granbath, known)
         heavy_valid = lambda rng, i: fuzz_valid(rng, i, heavy=True)
+        n_long = int(os.environ.get("STABILITY_LONG_HORIZONS", "40"))
+        print(f"long horizons ({n_long} draws, seed 20261224):")
+        rng = random.Random(20261224)
+        for k, v in run_cases(granbath, [fuzz_long(rng, i) for i in range(n_long)],
+                              quiet=True).items():
+            total[k] += v
         for make, seed in ((heavy_valid, 20261215), (fuzz_invalid, 20261216)):
             rng = random.Random(seed)
             drawn = [make(rng, i) for i in range(n)]
