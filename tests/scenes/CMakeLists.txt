@@ -26,6 +26,37 @@ foreach(scene ${shipped_scenes})
                        FAIL_REGULAR_EXPRESSION "warning")
 endforeach()
 
+# Every shipped scene with recorded Expectations passes them (granbath
+# --check, docs/accuracy.md "Regression checks"): the cheap ones (a few
+# seconds each) under label check-shipped in the default suite, the rest
+# under label slow (scripts/test.sh --all). Times: docs/accuracy.md.
+set(check_shipped_cheap default.prm paper/fig1_M100_kramers_moyal.prm
+                        paper/fig1_M100_langevin.prm paper/fig1_M25_kramers_moyal.prm
+                        paper/fig1_M25_langevin.prm paper/fig1_M2_kramers_moyal.prm
+                        paper/fig1_M2_langevin.prm paper/fig1_M5_kramers_moyal.prm
+                        paper/fig1_M5_langevin.prm)
+foreach(scene ${shipped_scenes})
+  if(scene MATCHES "/include/")
+    continue()
+  endif()
+  file(READ ${scene} text)
+  if(NOT text MATCHES "\nsubsection Expectations")
+    continue()
+  endif()
+  file(RELATIVE_PATH rel ${CMAKE_SOURCE_DIR}/parameters ${scene})
+  # run_scene_test.py: granbath --check into a fresh directory (a sweep
+  # would otherwise resume its points from an earlier run, not recompute).
+  add_test(NAME check-shipped/${rel}
+           COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/run_scene_test.py
+                   $<TARGET_FILE:granbath> ${scene}
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  if(rel IN_LIST check_shipped_cheap)
+    set_tests_properties(check-shipped/${rel} PROPERTIES LABELS check-shipped TIMEOUT 300)
+  else()
+    set_tests_properties(check-shipped/${rel} PROPERTIES LABELS slow TIMEOUT 3600)
+  endif()
+endforeach()
+
 # Task = sweep (sweep_test.py): rows equal single runs, a failing point, resume
 # after deleted/corrupted markers and after a kill.
 foreach(case_scene IN ITEMS equals:alpha_stationary equals:mc_outer failing:failing_point
