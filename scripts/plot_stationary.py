@@ -23,6 +23,13 @@ def draw_slice(ax, s, d, v_s, scale):
     ax.set_xlabel(r"$V_x / \sqrt{T_{tr}/M}$")
     ax.set_ylabel(r"$P(V_x, 0)\; T_{tr}/M$")
     pc.log_axis(ax, P)
+    # Where the Gaussians at the theory's and the run's T_tr carry
+    # probability down to the log axis' floor (12 decades), about the run's
+    # mean, not the mesh (KM-2's power-law domain at M = 2 spans ~1300).
+    M = s["physics"]["M"]
+    reach = pc.probability_range(max(s["theory"]["T_tr"], s["T_tr"]), M, v_s, decades=12)[1]
+    centre = s.get("mean_velocity", [0, 0])[0] / v_s
+    ax.set_xlim(centre - reach, centre + reach)
     ax.set_title("along the V_x axis", fontsize=8)
     ax.legend(fontsize=7)
 
@@ -95,6 +102,7 @@ def main(argv):
     pc.title(fig, s, f"stationary P, T_tr = {s['T_tr']:.8g}, a2 = {s['a2']:.3g}, "
                      f"<V> = ({mean[0]:.3g}, {mean[1]:.3g})")
     pc.save(fig, png)
+    pc.save_axes(png, [axes[0][0], axes[0][1], axes[1][0], axes[1][1]])
 
 
 if __name__ == "__main__":

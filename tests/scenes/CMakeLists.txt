@@ -89,6 +89,7 @@ foreach(case_scene_png IN ITEMS png:stationary_langevin:stationary.png
                                 png:monte_carlo_bath:monte_carlo.png
                                 png:compare_M100:compare.png
                                 compare-range:compare_M2:compare.png
+                                slice-range:stationary_km_M2:stationary.png
                                 stationary:stationary_langevin:- stationary:stationary_density:-
                                 radial:stationary_langevin:- radial:stationary_langevin_drift:-
                                 isotropic:stationary_km:- anisotropic:stationary_km_drift:-

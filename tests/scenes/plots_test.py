@@ -39,7 +39,10 @@ Usage: plots_test.py GRANBATH CASE SCENE [PNG]
                     with one element degree more (a second run) it falls by
                     more than 4; on both, 2 pi int r P_mean dr (Simpson) is 1
                     within the run's P_L1_error plus the same rule's error on
-                    the Gaussian at the run's T_tr and its tail.
+                    the Gaussian at the run's T_tr and its tail. (Both
+                    cases) stationary.png's V_x panel spans where the
+                    Gaussians at the theory's and the run's T_tr are above
+                    its floor, at most twice that (stationary.axes.json).
   anisotropic SCENE (a stationary run not isotropic about its mean) the angular
                     spread is the operator's: with one element degree more it
                     changes by less than a tenth of itself; the mass as for
@@ -54,6 +57,10 @@ Usage: plots_test.py GRANBATH CASE SCENE [PNG]
                     most twice the larger of those two radii, while the
                     kramers-moyal profile spans more than 10 times it (so a
                     range from the widest mesh would fail).
+  slice-range SCENE PNG
+                    (a stationary run on KM-2's power-law domain) the PNG as
+                    for png, the V_x panel's range as for isotropic, and the
+                    mesh spans more than 10 times it.
   off SCENE         (Output/Plot = false) exit 0, no PNG, P_slice.csv written,
                     "plot" = "skipped: Output/Plot = false", no warning.
   nomatplotlib SCENE PNG
@@ -163,6 +170,32 @@ def check_compare_range(out, s):
     if km_span < 10 * x_hi:
         failures.append(f"the kramers-moyal profile spans only {km_span:.3g}: the scene "
                         f"does not test the range")
+    return failures
+
+
+def check_slice_range(out, s):
+    """stationary.png's panel along V_x (stationary.axes.json, the 4th)
+    spans where the Gaussians at the theory's and the run's T_tr are above
+    the log axis' floor (12 decades below their peak), at most twice that,
+    never the mesh (KM-2's power-law domain spans hundreds of thermal
+    speeds)."""
+    with open(os.path.join(out, "stationary.axes.json")) as f:
+        lo, hi = json.load(f)[3]["xlim"]
+    M = s["physics"]["M"]
+    v_s = math.sqrt(s["theory"]["T_tr"] / M)
+    T = max(s["theory"]["T_tr"], s["T_tr"])
+    reach = math.sqrt(2 * T * 12 * math.log(10) / M) / v_s  # G(r) = 1e-12 G(0)
+    centre = s["mean_velocity"][0] / v_s
+    mesh = max(abs(x) for x in columns(os.path.join(out, "P_slice.csv"))["V_x"]) / v_s
+    print(f"slice panel x in [{lo:.3g}, {hi:.3g}], Gaussians above the floor within "
+          f"{reach:.3g} of {centre:.3g}, mesh to {mesh:.4g}")
+    failures = []
+    if lo > centre - reach or hi < centre + reach:
+        failures.append(f"slice x range [{lo:.3g}, {hi:.3g}] cuts the Gaussians "
+                        f"(+-{reach:.3g} about {centre:.3g})")
+    if hi - lo > 4 * reach:
+        failures.append(f"slice x range [{lo:.3g}, {hi:.3g}] is wider than twice where the "
+                        f"Gaussians carry probability (+-{reach:.3g})")
     return failures
 
 
@@ -446,12 +479,21 @@ def main():
         failures = check_png(out, s, png, r.stderr)
     elif case == "compare-range":
         failures = check_png(out, s, png, r.stderr) + check_compare_range(out, s)
+    elif case == "slice-range":
+        failures = check_png(out, s, png, r.stderr) + check_slice_range(out, s)
+        with open(os.path.join(out, "stationary.axes.json")) as f:
+            lo, hi = json.load(f)[3]["xlim"]
+        v_s = math.sqrt(s["theory"]["T_tr"] / s["physics"]["M"])
+        mesh = max(abs(x) for x in columns(os.path.join(out, "P_slice.csv"))["V_x"]) / v_s
+        if mesh < 10 * (hi - lo) / 2:
+            failures.append(f"the mesh spans only {mesh:.3g}: the scene does not test the range")
     elif case == "stationary":
         failures = check_stationary(out, s)
     elif case == "radial":
         failures = check_radial(out, s)
     elif case in ("isotropic", "anisotropic"):
         failures = check_spread(out, s, case == "isotropic", granbath, scene, work)
+        failures += check_slice_range(out, s)
     elif case == "evolve":
         failures = check_evolve(out, s)
     elif case == "monte-carlo":
