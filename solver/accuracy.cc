@@ -118,9 +118,9 @@ namespace granbath
     const bool   relaxed =
         !stationary &&
         transient <= time_estimate_tolerance_factor * settings.time.relative_tolerance;
-    const bool                  solve_stationary = stationary || relaxed;
-    const Vector<double>        h_st = relaxed ? problem.stationary_solution() : h;
-    const Diagnostics           d_st = relaxed ? problem.diagnostics(h_st, t_end) : d;
+    const bool           solve_stationary = stationary || relaxed;
+    const Vector<double> h_st             = relaxed ? problem.stationary_solution() : h;
+    const Diagnostics    d_st = relaxed ? problem.diagnostics(h_st, t_end) : d;
     if (which.space)
     {
       // One degree higher on the same mesh, with the unknown the fine
@@ -131,9 +131,10 @@ namespace granbath
       enriched.progress        = false;
       enriched.unknown_name    = unknown_word(problem.unknown_kind());
       const FokkerPlanckProblem second(enriched);
-      const auto h_s = final_state(second, settings.time, solve_stationary, output_times);
-      auto      &part = estimate.space;
-      part.difference = quantity_differences(d_st, second.diagnostics(h_s, t_end));
+      const auto                h_s =
+          final_state(second, settings.time, solve_stationary, output_times);
+      auto &part           = estimate.space;
+      part.difference      = quantity_differences(d_st, second.diagnostics(h_s, t_end));
       part.difference.P_L1 = l1_distance(second, h_s, problem, h_st);
       part.n_dofs          = second.n_dofs();
       part.method          = "second " + std::string(relaxed ? "stationary " : "") +
@@ -174,9 +175,9 @@ namespace granbath
       const double    f     = std::max(time_estimate_tolerance_factor,
                                 time_estimate_min_tolerance / tight.relative_tolerance);
       tight.relative_tolerance *= f;
-      tight.absolute_tolerance =
-          std::max(tight.absolute_tolerance * f,
-                   std::min(tight.absolute_tolerance, time_estimate_min_absolute_tolerance));
+      tight.absolute_tolerance = std::max(
+          tight.absolute_tolerance * f,
+          std::min(tight.absolute_tolerance, time_estimate_min_absolute_tolerance));
       const auto h_t       = final_state(problem, tight, false, output_times);
       auto      &part      = estimate.time;
       part.difference      = quantity_differences(d, problem.diagnostics(h_t, t_end));

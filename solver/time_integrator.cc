@@ -292,7 +292,8 @@ namespace granbath
       advice.push_back(a.str());
     }
     if (advice.empty())
-      advice.push_back("report the scene: no setting of Time stepping is known to help");
+      advice.push_back(
+          "report the scene: no setting of Time stepping is known to help");
     for (std::size_t i = 0; i < advice.size(); ++i)
       m << (i == 0 ? "" : ", or ") << advice[i];
     return m.str();

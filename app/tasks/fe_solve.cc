@@ -1056,14 +1056,15 @@ namespace granbath::tasks
           try
           {
             estimate = std::make_unique<ErrorEstimate>(
-                staged ? estimate_staged_errors(fe_scene, evolution, outcome.last, times)
-                       : estimate_errors(fe_scene,
-                                         *problem,
-                                         outcome.final_state,
-                                         outcome.last,
-                                         stationary,
-                                         times,
-                                         {true, true}));
+                staged
+                    ? estimate_staged_errors(fe_scene, evolution, outcome.last, times)
+                    : estimate_errors(fe_scene,
+                                      *problem,
+                                      outcome.final_state,
+                                      outcome.last,
+                                      stationary,
+                                      times,
+                                      {true, true}));
           }
           catch (const RunInterrupted &)
           {
@@ -1178,7 +1179,8 @@ namespace granbath::tasks
       add_results(record.summary(), fe_scene, *problem, outcome);
       add_estimate(record.summary(), estimate.get());
       record.summary()["error_estimate_missing"] =
-          estimate_missing.empty() ? nlohmann::json() : nlohmann::json(estimate_missing);
+          estimate_missing.empty() ? nlohmann::json()
+                                   : nlohmann::json(estimate_missing);
       record.summary()["mesh_stages"] = staged ? stages : nlohmann::json();
       if (targeted)
       {
