@@ -28,6 +28,19 @@ namespace granbath
             space.error.P_L1 + time.error.P_L1};
   }
 
+  TimeSteppingSettings
+  tightened_tolerances(const TimeSteppingSettings &time)
+  {
+    auto         tight = time;
+    const double f     = std::max(time_estimate_tolerance_factor,
+                              time_estimate_min_tolerance / time.relative_tolerance);
+    tight.relative_tolerance *= f;
+    tight.absolute_tolerance = std::max(
+        time.absolute_tolerance * f,
+        std::min(time.absolute_tolerance, time_estimate_min_absolute_tolerance));
+    return tight;
+  }
+
   Vector<double>
   final_state(const FokkerPlanckProblem  &problem,
               const TimeSteppingSettings &time,
@@ -168,21 +181,14 @@ namespace granbath
     }
     else if (which.time && !stationary)
     {
-      // Same problem (assembly shared), the tolerances tighter; the absolute
-      // one not below time_estimate_min_absolute_tolerance (header).
+      // Same problem (assembly shared), the tolerances tighter.
       const Stopwatch stopwatch;
-      auto            tight = settings.time;
-      const double    f     = std::max(time_estimate_tolerance_factor,
-                                time_estimate_min_tolerance / tight.relative_tolerance);
-      tight.relative_tolerance *= f;
-      tight.absolute_tolerance = std::max(
-          tight.absolute_tolerance * f,
-          std::min(tight.absolute_tolerance, time_estimate_min_absolute_tolerance));
-      const auto h_t       = final_state(problem, tight, false, output_times);
-      auto      &part      = estimate.time;
-      part.difference      = quantity_differences(d, problem.diagnostics(h_t, t_end));
-      part.difference.P_L1 = l1_distance(problem, h, problem, h_t);
-      part.n_dofs          = problem.n_dofs();
+      const auto      tight = tightened_tolerances(settings.time);
+      const auto      h_t   = final_state(problem, tight, false, output_times);
+      auto           &part  = estimate.time;
+      part.difference       = quantity_differences(d, problem.diagnostics(h_t, t_end));
+      part.difference.P_L1  = l1_distance(problem, h, problem, h_t);
+      part.n_dofs           = problem.n_dofs();
       std::ostringstream m;
       m << "second integration with Time stepping/Relative tolerance = "
         << tight.relative_tolerance

@@ -101,6 +101,13 @@ namespace granbath
   /// tightens to (the round-off floor of the stage solves on P', above).
   constexpr double time_estimate_min_absolute_tolerance = min_absolute_tolerance;
 
+  /// The time estimate's second integration: both tolerances times
+  /// time_estimate_tolerance_factor, the relative one not below
+  /// time_estimate_min_tolerance, the absolute one not below
+  /// time_estimate_min_absolute_tolerance unless \p time's own is.
+  TimeSteppingSettings
+  tightened_tolerances(const TimeSteppingSettings &time);
+
   /// The state at the end of the run: the stationary solution, or \p problem's
   /// initial condition integrated with \p time through \p output_times (scaled).
   dealii::Vector<double>

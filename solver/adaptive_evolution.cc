@@ -501,12 +501,8 @@ namespace granbath
       const Stopwatch stopwatch;
       FeSettings      tight = settings;
       tight.progress        = false;
-      const double f =
-          std::max(time_estimate_tolerance_factor,
-                   time_estimate_min_tolerance / settings.time.relative_tolerance);
-      tight.time.relative_tolerance *= f;
-      tight.time.absolute_tolerance *= f;
-      const auto second = evolve_adaptively(
+      tight.time            = tightened_tolerances(settings.time);
+      const auto second     = evolve_adaptively(
           tight, AdaptiveEvolutionSettings{}, output_times, none, replay);
       if (second.interrupted)
         return estimate;
