@@ -971,6 +971,90 @@ namespace granbath::tasks
       return n_dofs * per_axis * per_axis;
     }
 
+    /// The run's error estimate by second solves (a staged run's replay its
+    /// stage meshes). The run itself is complete here: a second solve that
+    /// fails costs the estimate, never the results; \p missing and a warning
+    /// then say why, and the estimate is null.
+    std::unique_ptr<ErrorEstimate>
+    try_estimate(RunRecord                 &record,
+                 const Scene               &fe_scene,
+                 const FokkerPlanckProblem &problem,
+                 const Outcome             &outcome,
+                 const AdaptiveEvolution   *evolution,
+                 const bool                 stationary,
+                 const std::vector<double> &times,
+                 std::string               &missing)
+    {
+      try
+      {
+        return std::make_unique<ErrorEstimate>(
+            evolution != nullptr
+                ? estimate_staged_errors(fe_scene, *evolution, outcome.last, times)
+                : estimate_errors(fe_scene,
+                                  problem,
+                                  outcome.final_state,
+                                  outcome.last,
+                                  stationary,
+                                  times,
+                                  {true, true}));
+      }
+      catch (const RunInterrupted &)
+      {
+        throw;
+      }
+      catch (const std::exception &e)
+      {
+        missing = "no error estimate: its second solve failed (" + user_message(e) +
+                  "); the results are the run's own";
+        record.warn(missing);
+      }
+      return nullptr;
+    }
+
+    /// The run's closing lines: T_tr and a2 with their estimates, and the
+    /// resolution a target accuracy reached (\p levels, if targeted).
+    void
+    print_result(const RunRecord                          &record,
+                 const Scene                              &scene,
+                 const Scene                              &fe_scene,
+                 const FokkerPlanckProblem                &problem,
+                 const Diagnostics                        &last,
+                 const ErrorEstimate                      *estimate,
+                 const std::vector<Level>                 *levels,
+                 const double                              target,
+                 const double                              wall,
+                 const std::function<std::string(double)> &tolerance_text)
+    {
+      std::cout << std::setprecision(10) << "granbath: T_tr = " << last.T_tr;
+      if (estimate)
+        std::cout << std::setprecision(2) << " +- " << estimate->total().T_tr
+                  << " (discretisation)";
+      std::cout << std::setprecision(10) << " (Langevin theory "
+                << scene.reference_theory().T_tr << "), a2 = " << last.a2;
+      if (estimate)
+        std::cout << std::setprecision(2) << " +- " << estimate->total().a2;
+      if (estimate)
+      {
+        std::cout << ", |<V>| error " << estimate->total().mean_velocity
+                  << ", P L1 error " << estimate->total().P_L1 << " (T_tr: space "
+                  << estimate->space.error.T_tr;
+        if (estimate->time.estimated)
+          std::cout << ", time " << estimate->time.error.T_tr;
+        std::cout << "; estimate " << std::setprecision(3) << estimate->cost_s()
+                  << " s)";
+      }
+      std::cout << std::setprecision(10) << ", mass = " << last.mass << ", "
+                << problem.n_dofs() << " dofs, " << std::setprecision(3) << wall
+                << " s; results in " << record.directory() << "\n";
+      if (levels != nullptr && estimate)
+        std::cout << std::setprecision(3) << "granbath: target relative error "
+                  << target << " reached in " << levels->size()
+                  << " level(s): Cells per thermal speed "
+                  << fe_scene.mesh.cells_per_thermal_speed << ", degree "
+                  << fe_scene.degree << tolerance_text(fe_scene.time.relative_tolerance)
+                  << ", " << problem.n_dofs() << " dofs\n";
+    }
+
     nlohmann::json
     run_levels(const Scene &scene, RunRecord &record, const bool stationary)
     {
@@ -1049,34 +1133,16 @@ namespace granbath::tasks
         // A staged run's second runs replay its stage meshes. The run itself
         // is complete here: a second solve that fails costs the estimate,
         // never the results (the summary and a warning say why).
-        estimate.reset();
         estimate_missing.clear();
-        if (will_estimate)
-        {
-          try
-          {
-            estimate = std::make_unique<ErrorEstimate>(
-                staged
-                    ? estimate_staged_errors(fe_scene, evolution, outcome.last, times)
-                    : estimate_errors(fe_scene,
-                                      *problem,
-                                      outcome.final_state,
-                                      outcome.last,
-                                      stationary,
-                                      times,
-                                      {true, true}));
-          }
-          catch (const RunInterrupted &)
-          {
-            throw;
-          }
-          catch (const std::exception &e)
-          {
-            estimate_missing = "no error estimate: its second solve failed (" +
-                               user_message(e) + "); the results are the run's own";
-            record.warn(estimate_missing);
-          }
-        }
+        estimate = will_estimate ? try_estimate(record,
+                                                fe_scene,
+                                                *problem,
+                                                outcome,
+                                                staged ? &evolution : nullptr,
+                                                stationary,
+                                                times,
+                                                estimate_missing)
+                                 : nullptr;
         if (!stationary && interrupt_requested())
         {
           // Interrupted during the error estimate: the evolution itself is
@@ -1198,37 +1264,16 @@ namespace granbath::tasks
       const double wall    = record.elapsed_seconds();
       const auto   summary = record.finish();
       if (record.talk())
-      {
-        std::cout << std::setprecision(10) << "granbath: T_tr = " << outcome.last.T_tr;
-        if (estimate)
-          std::cout << std::setprecision(2) << " +- " << estimate->total().T_tr
-                    << " (discretisation)";
-        std::cout << std::setprecision(10) << " (Langevin theory "
-                  << scene.reference_theory().T_tr << "), a2 = " << outcome.last.a2;
-        if (estimate)
-          std::cout << std::setprecision(2) << " +- " << estimate->total().a2;
-        if (estimate)
-        {
-          std::cout << ", |<V>| error " << estimate->total().mean_velocity
-                    << ", P L1 error " << estimate->total().P_L1 << " (T_tr: space "
-                    << estimate->space.error.T_tr;
-          if (estimate->time.estimated)
-            std::cout << ", time " << estimate->time.error.T_tr;
-          std::cout << "; estimate " << std::setprecision(3) << estimate->cost_s()
-                    << " s)";
-        }
-        std::cout << std::setprecision(10) << ", mass = " << outcome.last.mass << ", "
-                  << problem->n_dofs() << " dofs, " << std::setprecision(3) << wall
-                  << " s; results in " << record.directory() << "\n";
-        if (targeted && estimate)
-          std::cout << std::setprecision(3) << "granbath: target relative error "
-                    << accuracy.target << " reached in " << levels.size()
-                    << " level(s): Cells per thermal speed "
-                    << fe_scene.mesh.cells_per_thermal_speed << ", degree "
-                    << fe_scene.degree
-                    << tolerance_text(fe_scene.time.relative_tolerance) << ", "
-                    << problem->n_dofs() << " dofs\n";
-      }
+        print_result(record,
+                     scene,
+                     fe_scene,
+                     *problem,
+                     outcome.last,
+                     estimate.get(),
+                     targeted ? &levels : nullptr,
+                     accuracy.target,
+                     wall,
+                     tolerance_text);
       return summary;
     }
 

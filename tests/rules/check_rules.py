@@ -56,16 +56,16 @@ ONLY_IN = {
 # the list only shrinks (docs/architecture.md, "Code habits").
 FUNCTION_LIMIT = 120
 LONG_FUNCTIONS = {
-    "solver/time_integrator.cc:integrate_linear_system": 316,
-    "app/tasks/fe_solve.cc:run_levels": 235,
+    "solver/time_integrator.cc:integrate_linear_system": 314,
+    "app/tasks/fe_solve.cc:run_levels": 221,
     "solver/positive_projection.cc:positive_projection": 194,
     "app/tasks/convergence.cc:run": 192,
     "app/tasks/sweep.cc:run": 179,
-    "app/main.cc:main": 172,
+    "app/main.cc:main": 170,
     "solver/fokker_planck_assembly.cc:FokkerPlanckProblem::assemble": 167,
     "solver/jump_assembly.cc:assemble_jump_kernel": 152,
-    "solver/correlation.cc:fe_velocity_autocorrelation": 148,
-    "solver/fokker_planck_projection.cc:FokkerPlanckProblem::initial_condition": 143,
+    "solver/correlation.cc:fe_velocity_autocorrelation": 146,
+    "solver/fokker_planck_projection.cc:FokkerPlanckProblem::initial_condition": 141,
 }
 
 SOURCE = re.compile(r".*\.(cc|h)$")
