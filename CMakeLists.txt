@@ -20,7 +20,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 # Executables (granbath, tests, benchmarks) all land in build/bin.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
-option(GRANBATH_WERROR "Treat compiler warnings as errors (scripts/test.sh, i.e. CI, turns it on)" OFF)
+option(GRANBATH_WERROR "Treat compiler warnings as errors (scripts/build.sh, i.e. both quick-start commands and CI, turns it on)" OFF)
 
 find_package(Boost REQUIRED)
 find_package(GSL REQUIRED)

@@ -46,3 +46,9 @@ foreach(case_scene_signal IN ITEMS signal:monte_carlo_M100:INT
   set_tests_properties(mpi/interrupt_${case}_${scene} PROPERTIES
                        LABELS "mpi;interrupt" TIMEOUT 600 PROCESSORS 2)
 endforeach()
+# Past the quick start's time budget (each starts mpirun and 2 ranks):
+# scripts/test.sh --all and CI run them (README).
+get_property(mpi_tests DIRECTORY PROPERTY TESTS)
+foreach(test ${mpi_tests})
+  set_property(TEST ${test} APPEND PROPERTY LABELS slow)
+endforeach()

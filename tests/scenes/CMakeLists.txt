@@ -156,3 +156,9 @@ set_tests_properties(scene/bad_memory_fine_mesh scene/bad_memory_budget
                      scene/bad_memory_jump_kernel scene/bad_memory_monte_carlo
                      scene/bad_memory_stage
                      PROPERTIES TIMEOUT 30)
+
+# Past the quick start's time budget (the staged boltzmann checkpoint test
+# 190 s, the M = 100 compare 93 s on the idle machine): scripts/test.sh --all
+# and CI run them (README).
+set_property(TEST interrupt/checkpoint_evolve_staged_boltzmann scene/mc_compare_M100
+             APPEND PROPERTY LABELS slow)
