@@ -9,7 +9,7 @@
         compares summary.json and the CSV files of every scene found in BASE
         with NEW: numbers to the relative tolerance (Monte Carlo results,
         Task = monte-carlo, exactly), strings and structure exactly, timing
-        fields ignored. Exit 1 and a list of differences when they differ.
+        and memory fields (summary keys, CSV columns by header) ignored. Exit 1 and a list of differences when they differ.
 
 Used to show that a refactoring changes no result (docs/architecture.md).
 """
@@ -22,7 +22,7 @@ import subprocess
 import sys
 import time
 
-TIMING = ("time_s", "seconds", "per_second", "wall", "elapsed")
+TIMING = ("time_s", "seconds", "per_second", "wall", "elapsed", "memory")
 
 
 def scenes(repo):
@@ -97,11 +97,15 @@ def compare_csv(fa, fb, rtol, name, diffs):
     if len(ra) != len(rb):
         diffs.append(f"{name}: {len(ra)} vs {len(rb)} rows")
         return
+    # Timing and memory columns (named in the header row) are the machine's.
+    skip = {j for j, h in enumerate(ra[0] if ra else []) if is_timing(h)}
     for i, (x, y) in enumerate(zip(ra, rb)):
         if len(x) != len(y):
             diffs.append(f"{name} row {i}: {len(x)} vs {len(y)} columns")
             continue
         for j, (p, q) in enumerate(zip(x, y)):
+            if j in skip:
+                continue
             try:
                 if not close(float(p), float(q), rtol):
                     diffs.append(f"{name} row {i} column {j}: {p} vs {q}")
