@@ -11,14 +11,17 @@
 #include <solver/adaptive_evolution.h>
 #include <solver/density_map.h>
 #include <solver/fokker_planck.h>
+#include <solver/scene_solve.h>
 #include <solver/time_integrator.h>
 
 #include <cmath>
+#include <exception>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <unistd.h>
 #include <utility>
@@ -100,31 +103,6 @@ namespace granbath::tasks
       bool      printed = false;
     };
 
-    /// What the run computed, for the summary.
-    struct Outcome
-    {
-      Diagnostics               last{};
-      TimeIntegrationStatistics stats;
-      double                    max_mass_drift = 0;
-      double                    solve_seconds  = 0;
-      std::string               timeseries     = csv_header();
-      std::vector<std::string>  snapshots;
-      dealii::Vector<double>    final_state; ///< the state at the end
-      /// Evolve: the state at the last output time and what continues from
-      /// it (docs/stability.md, "Interruption and resume").
-      double                 t            = 0;
-      unsigned int           n_observed   = 0; ///< output times done, t0 included
-      double                 initial_mass = 0;
-      dealii::Vector<double> y;
-      bool                   interrupted = false;
-      /// A staged evolution's part of the checkpoint (null on one mesh).
-      nlohmann::json staged;
-      /// Evolve on one mesh: what the projection of the initial condition did
-      /// (solver/positive_projection.h) and T_tr of the projection at t = 0.
-      std::optional<PositiveProjectionReport> initial_projection;
-      double                                  initial_T_tr = 0;
-    };
-
     /// The integration's work: counts and where its time went (summary.json's
     /// time_integration block and the checkpoint share these keys).
     nlohmann::json
@@ -171,193 +149,6 @@ namespace granbath::tasks
       return s;
     }
 
-    /// The evolve checkpoint: everything at the last output time (JSON
-    /// doubles round-trip exactly).
-    nlohmann::json
-    plain_evolve_state(const Outcome &o)
-    {
-      return {{"t", o.t},
-              {"n_observed", o.n_observed},
-              {"initial_mass", o.initial_mass},
-              {"max_mass_drift", o.max_mass_drift},
-              {"statistics", statistics_json(o.stats)},
-              {"timeseries", o.timeseries},
-              {"snapshots", o.snapshots},
-              {"y", std::vector<double>(o.y.begin(), o.y.end())}};
-    }
-
-    /// The evolve checkpoint: on one mesh, or ("staged") on stage meshes.
-    nlohmann::json
-    evolve_state(const Outcome &o)
-    {
-      auto state = plain_evolve_state(o);
-      if (!o.staged.is_null())
-        state["staged"] = o.staged;
-      return state;
-    }
-
-    void
-    announce(const RunRecord           &record,
-             const Scene               &scene,
-             const FokkerPlanckProblem &problem)
-    {
-      record.banner();
-      if (!record.talk())
-        return;
-      const auto gas = scene.gas_state();
-      for (const auto &s : problem.effect_summaries())
-        std::cout << "  effect " << s << "\n";
-      std::cout << "  gas: n = " << gas.n << ", g2 = " << gas.g2
-                << ", chi = " << gas.chi << ", T_g = " << gas.T_g << "\n"
-                << "  mesh: " << problem.n_cells() << " cells, Q" << scene.degree
-                << ", " << problem.n_dofs()
-                << " dofs, |v| <= " << problem.domain_half_width()
-                << " thermal speeds, unknown " << problem.unknown_description() << ", "
-                << problem.n_matrix_entries() << " matrix entries, assembly "
-                << problem.assembly_time_s() << " s\n";
-    }
-
-    /// VTU snapshot \p index of \p state, when the scene asks for snapshots.
-    void
-    snapshot(const RunRecord              &record,
-             const Scene                  &scene,
-             const FokkerPlanckProblem    &problem,
-             const dealii::Vector<double> &state,
-             Outcome                      &outcome)
-    {
-      if (!scene.output.snapshots)
-        return;
-      std::ostringstream name;
-      name << "P-" << std::setw(4) << std::setfill('0') << outcome.snapshots.size()
-           << ".vtu";
-      const std::string path = record.path(name.str());
-      problem.write_vtu(state, path + ".tmp");
-      std::filesystem::rename(path + ".tmp", path);
-      outcome.snapshots.push_back(name.str());
-    }
-
-    Outcome
-    solve_stationary(const RunRecord           &record,
-                     const Scene               &scene,
-                     const FokkerPlanckProblem &problem)
-    {
-      Outcome         outcome;
-      const Stopwatch stopwatch;
-      const auto      h = [&]
-      {
-        const Heartbeat progress(record.progress(),
-                                 "stationary solve, " +
-                                     std::to_string(problem.n_dofs()) + " dofs");
-        return problem.stationary_solution();
-      }();
-      stop_if_interrupted("the stationary solve");
-      outcome.solve_seconds = stopwatch.seconds();
-      outcome.last          = problem.diagnostics(h, 0.0);
-      outcome.last.t        = std::numeric_limits<double>::infinity();
-      outcome.timeseries +=
-          csv_row(outcome.last, std::numeric_limits<double>::infinity());
-      snapshot(record, scene, problem, h, outcome);
-      outcome.final_state = h;
-      return outcome;
-    }
-
-    /// The output times, in relaxation times: every Output interval, and the end.
-    std::vector<double>
-    output_times(const TimeSteppingSettings &time)
-    {
-      const double t_end    = time.end_time;
-      const double interval = time.output_interval > 0 ? time.output_interval : t_end;
-      std::vector<double> times;
-      for (unsigned int k = 1; k * interval < t_end * (1 - 1e-12); ++k)
-        times.push_back(k * interval);
-      if (t_end > 0)
-        times.push_back(t_end);
-      return times;
-    }
-
-    /// Evolve from the initial condition, or from the checkpoint of an
-    /// interrupted run (--resume): the integrator restarts at output times
-    /// (solver/time_integrator.h), so the continued run takes the same steps.
-    /// A checkpoint is written at an output time when one is due; on an
-    /// interruption the outcome is the state at the last output time.
-    Outcome
-    evolve_in_time(RunRecord                 &record,
-                   const Scene               &scene,
-                   const FokkerPlanckProblem &problem,
-                   const bool                 may_resume)
-    {
-      Outcome outcome;
-      auto    h                  = problem.initial_condition();
-      outcome.initial_projection = problem.initial_projection_report();
-      outcome.initial_T_tr       = problem.diagnostics(h, 0.0).T_tr;
-      if (const auto &p = *outcome.initial_projection; p.limited && record.talk())
-        std::cout << std::setprecision(3)
-                  << "  initial condition: projection limited to P >= 0 (min P was "
-                  << p.min_P_over_max_P_before
-                  << " of max P; mass kept), T_tr(0) = " << outcome.initial_T_tr
-                  << " against the initial density's " << p.T_tr_function << "\n";
-      auto             times = output_times(scene.time);
-      IntegrationStart start;
-      if (const auto &r = record.resumed_state(); may_resume && !r.is_null())
-      {
-        outcome.t              = r.at("t");
-        outcome.n_observed     = r.at("n_observed");
-        outcome.initial_mass   = r.at("initial_mass");
-        outcome.max_mass_drift = r.at("max_mass_drift");
-        outcome.stats          = statistics_from_json(r.at("statistics"));
-        outcome.timeseries     = r.at("timeseries").get<std::string>();
-        outcome.snapshots      = r.at("snapshots").get<std::vector<std::string>>();
-        const auto y           = r.at("y").get<std::vector<double>>();
-        AssertThrow(y.size() == h.size() && outcome.n_observed >= 1 &&
-                        outcome.n_observed - 1 <= times.size(),
-                    dealii::ExcMessage("the checkpoint does not fit this scene's "
-                                       "mesh; run the scene afresh"));
-        std::copy(y.begin(), y.end(), h.begin());
-        times.erase(times.begin(), times.begin() + (outcome.n_observed - 1));
-        outcome.last        = problem.diagnostics(h, outcome.t);
-        outcome.y           = h;
-        start.statistics    = outcome.stats;
-        start.observe_start = false;
-      }
-      Progress   progress(record.progress(), scene.time.end_time);
-      const auto stats = integrate_linear_system(
-          problem.mass_matrix(),
-          problem.discrete_operator(),
-          problem.time_settings(scene.time),
-          problem.dof_weights(),
-          outcome.t,
-          times,
-          h,
-          [&](const double                     t,
-              const dealii::Vector<double>    &y,
-              const TimeIntegrationStatistics &s)
-          {
-            outcome.last = problem.diagnostics(y, t);
-            if (outcome.n_observed++ == 0)
-              outcome.initial_mass = outcome.last.mass;
-            outcome.max_mass_drift =
-                std::max(outcome.max_mass_drift,
-                         std::abs(outcome.last.mass - outcome.initial_mass) /
-                             outcome.initial_mass);
-            outcome.timeseries += csv_row(outcome.last, t);
-            snapshot(record, scene, problem, y, outcome);
-            outcome.t     = t;
-            outcome.y     = y;
-            outcome.stats = s;
-            if (record.checkpoint_due())
-              record.checkpoint(evolve_state(outcome));
-            progress.update(t, s.n_steps);
-          },
-          start);
-      outcome.final_state = h;
-      outcome.interrupted = stats.interrupted;
-      if (!stats.interrupted)
-        outcome.stats = stats;
-      else // the counts at the last output time, as the checkpoint has them
-        outcome.stats.wall_time_s = stats.wall_time_s;
-      return outcome;
-    }
-
     nlohmann::json
     to_json(const EvolutionStage &st)
     {
@@ -399,12 +190,6 @@ namespace granbath::tasks
       return st;
     }
 
-    /// The running extremes a staged run reports over all output times.
-    struct StagedExtremes
-    {
-      double max_exact = 0, min_ratio = 1, initial_ratio = 1;
-    };
-
     /// A staged run's part of the evolve checkpoint: where it stands
     /// (solver/adaptive_evolution.h, StagedState: the stages so far, the current
     /// one's design and start, the counts) and the running extremes.
@@ -423,128 +208,225 @@ namespace granbath::tasks
               {"initial_min_P_over_max_P", e.initial_ratio}};
     }
 
-    /// Evolution on stage meshes that follow the distribution
-    /// (solver/adaptive_evolution.h), from the initial condition or from the
-    /// checkpoint of an interrupted staged run (\p may_resume: the first
-    /// level); \p problem becomes the stage of the last output time, \p
-    /// evolution what the error estimate replays, \p stages the summary's
-    /// mesh_stages block.
-    Outcome
-    evolve_in_stages(RunRecord                                  &record,
-                     const Scene                                &scene,
-                     const bool                                  may_resume,
-                     std::shared_ptr<const FokkerPlanckProblem> &problem,
-                     AdaptiveEvolution                          &evolution,
-                     nlohmann::json                             &stages)
+    /// The evolve checkpoint: everything at the last output time (JSON
+    /// doubles round-trip exactly), on one mesh or ("staged") on stage
+    /// meshes, with the task's timeseries and snapshots so far.
+    nlohmann::json
+    evolve_state(const EvolutionState           &s,
+                 const std::string              &timeseries,
+                 const std::vector<std::string> &snapshots)
     {
-      Outcome                outcome;
-      StagedExtremes         extremes;
-      StagedState            resume;
-      dealii::Vector<double> resume_y;
-      StagedStart            start;
-      if (const auto &r = record.resumed_state(); may_resume && !r.is_null())
-      {
-        AssertThrow(r.contains("staged"),
-                    dealii::ExcMessage("the checkpoint is of a run on one mesh, and "
-                                       "this scene evolves on stage meshes "
-                                       "(Mesh/Adapt in time); run the scene afresh"));
-        outcome.t              = r.at("t");
-        outcome.n_observed     = r.at("n_observed");
-        outcome.initial_mass   = r.at("initial_mass");
-        outcome.max_mass_drift = r.at("max_mass_drift");
-        outcome.stats          = statistics_from_json(r.at("statistics"));
-        outcome.timeseries     = r.at("timeseries").get<std::string>();
-        outcome.snapshots      = r.at("snapshots").get<std::vector<std::string>>();
-        const auto &j          = r.at("staged");
-        resume.t               = j.at("t");
-        for (const auto &st : j.at("stages"))
-          resume.stages.push_back(stage_from_json(st));
-        resume.completed       = statistics_from_json(j.at("completed"));
-        resume.stage           = statistics_from_json(j.at("stage"));
-        extremes.max_exact     = j.at("max_L2_exact_relative");
-        extremes.min_ratio     = j.at("min_P_over_max_P");
-        extremes.initial_ratio = j.at("initial_min_P_over_max_P");
-        const auto y           = r.at("y").get<std::vector<double>>();
-        resume_y.reinit(y.size());
-        std::copy(y.begin(), y.end(), resume_y.begin());
-        outcome.y      = resume_y;
-        outcome.staged = j;
-        start.resume   = &resume;
-        start.resume_y = &resume_y;
-      }
-      const unsigned int n_observed_before = outcome.n_observed;
-      Progress           progress(record.progress(), scene.time.end_time);
-      evolution = evolve_adaptively(
-          scene,
-          AdaptiveEvolutionSettings{},
-          output_times(scene.time),
-          [&](const FokkerPlanckProblem       &stage,
-              const double                     t,
-              const dealii::Vector<double>    &y,
-              const TimeIntegrationStatistics &s,
-              const StagedState               &where)
-          {
-            outcome.last = stage.diagnostics(y, t);
-            if (outcome.n_observed++ == 0)
-              outcome.initial_mass = outcome.last.mass;
-            outcome.max_mass_drift =
-                std::max(outcome.max_mass_drift,
-                         std::abs(outcome.last.mass - outcome.initial_mass) /
-                             outcome.initial_mass);
-            outcome.timeseries += csv_row(outcome.last, t);
-            if (!std::isnan(outcome.last.L2_exact_relative))
-              extremes.max_exact =
-                  std::max(extremes.max_exact, outcome.last.L2_exact_relative);
-            // t = 0 is the projection of the initial condition, the same on
-            // a static mesh; t > 0 is what the evolution did.
-            double &ratio = t == 0 ? extremes.initial_ratio : extremes.min_ratio;
-            ratio         = std::min(ratio, outcome.last.min_P / outcome.last.max_P);
-            snapshot(record, scene, stage, y, outcome);
-            outcome.t      = t;
-            outcome.y      = y;
-            outcome.stats  = s;
-            outcome.staged = staged_json(where, extremes);
-            if (record.checkpoint_due())
-              record.checkpoint(evolve_state(outcome));
-            progress.update(t, s.n_steps);
-          },
-          start);
-      problem = evolution.problem;
-      // Resumed where nothing was left to observe (e.g. in the error
-      // estimate): the state at the checkpoint's output time.
-      if (outcome.n_observed == n_observed_before)
-        outcome.last = problem->diagnostics(outcome.y, outcome.t);
-      if (evolution.interrupted)
-      {
-        outcome.interrupted = true;
-        return outcome;
-      }
-      outcome.stats             = evolution.stats;
-      outcome.final_state       = evolution.state;
-      double max_transfer_error = 0, max_mass_defect = 0;
-      stages = nlohmann::json::array();
-      for (const auto &st : evolution.stages)
-      {
-        max_transfer_error = std::max(max_transfer_error, st.transfer_error);
-        max_mass_defect = std::max(max_mass_defect, std::abs(st.transfer_mass_defect));
-        stages.push_back(to_json(st));
-      }
-      stages = {{"count", evolution.stages.size()},
-                {"max_transfer_error", max_transfer_error},
-                {"max_transfer_mass_defect", max_mass_defect},
-                // over all output times, for the invariants of the whole run
-                {"max_L2_exact_relative",
-                 problem->has_exact_transient() ? nlohmann::json(extremes.max_exact)
-                                                : nlohmann::json()},
-                {"min_P_over_max_P", extremes.min_ratio},
-                {"initial_min_P_over_max_P", extremes.initial_ratio},
-                {"stages", stages}};
-      if (record.talk())
-        std::cout << "  mesh followed the distribution in " << evolution.stages.size()
-                  << " stages; largest transfer error " << std::setprecision(3)
-                  << max_transfer_error << "\n";
-      return outcome;
+      nlohmann::json state = {{"t", s.t},
+                              {"n_observed", s.n_observed},
+                              {"initial_mass", s.initial_mass},
+                              {"max_mass_drift", s.max_mass_drift},
+                              {"statistics", statistics_json(s.stats)},
+                              {"timeseries", timeseries},
+                              {"snapshots", snapshots},
+                              {"y", std::vector<double>(s.y.begin(), s.y.end())}};
+      if (s.staged)
+        state["staged"] = staged_json(s.where, s.extremes);
+      return state;
     }
+
+    /// The evolution state of an evolve checkpoint (evolve_state()).
+    EvolutionState
+    evolution_state_from(const nlohmann::json &r)
+    {
+      EvolutionState s;
+      s.t              = r.at("t");
+      s.n_observed     = r.at("n_observed");
+      s.initial_mass   = r.at("initial_mass");
+      s.max_mass_drift = r.at("max_mass_drift");
+      s.stats          = statistics_from_json(r.at("statistics"));
+      const auto y     = r.at("y").get<std::vector<double>>();
+      s.y.reinit(y.size());
+      std::copy(y.begin(), y.end(), s.y.begin());
+      if (!r.contains("staged"))
+        return s;
+      const auto &j = r.at("staged");
+      s.staged      = true;
+      s.where.t     = j.at("t");
+      for (const auto &st : j.at("stages"))
+        s.where.stages.push_back(stage_from_json(st));
+      s.where.completed        = statistics_from_json(j.at("completed"));
+      s.where.stage            = statistics_from_json(j.at("stage"));
+      s.extremes.max_exact     = j.at("max_L2_exact_relative");
+      s.extremes.min_ratio     = j.at("min_P_over_max_P");
+      s.extremes.initial_ratio = j.at("initial_min_P_over_max_P");
+      return s;
+    }
+
+    void
+    announce(const RunRecord           &record,
+             const Scene               &scene,
+             const FokkerPlanckProblem &problem)
+    {
+      record.banner();
+      if (!record.talk())
+        return;
+      const auto gas = scene.gas_state();
+      for (const auto &s : problem.effect_summaries())
+        std::cout << "  effect " << s << "\n";
+      std::cout << "  gas: n = " << gas.n << ", g2 = " << gas.g2
+                << ", chi = " << gas.chi << ", T_g = " << gas.T_g << "\n"
+                << "  mesh: " << problem.n_cells() << " cells, Q" << scene.degree
+                << ", " << problem.n_dofs()
+                << " dofs, |v| <= " << problem.domain_half_width()
+                << " thermal speeds, unknown " << problem.unknown_description() << ", "
+                << problem.n_matrix_entries() << " matrix entries, assembly "
+                << problem.assembly_time_s() << " s\n";
+    }
+
+    /// VTU snapshot \p index of \p state, when the scene asks for snapshots.
+    void
+    snapshot(const RunRecord              &record,
+             const Scene                  &scene,
+             const FokkerPlanckProblem    &problem,
+             const dealii::Vector<double> &state,
+             std::vector<std::string>     &snapshots)
+    {
+      if (!scene.output.snapshots)
+        return;
+      std::ostringstream name;
+      name << "P-" << std::setw(4) << std::setfill('0') << snapshots.size() << ".vtu";
+      const std::string path = record.path(name.str());
+      problem.write_vtu(state, path + ".tmp");
+      std::filesystem::rename(path + ".tmp", path);
+      snapshots.push_back(name.str());
+    }
+
+    /// ", Relative tolerance RTOL" for an evolve, nothing for a stationary
+    /// solve (it has no time stepping).
+    std::string
+    tolerance_text(const bool stationary, const double rtol)
+    {
+      std::ostringstream t;
+      if (!stationary)
+        t << std::setprecision(3) << ", Relative tolerance " << rtol;
+      return t.str();
+    }
+
+    /// The run's view of the solve (solver/scene_solve.h): the banner, the
+    /// timeseries and VTU snapshots of every output time, the checkpoints and
+    /// the progress lines.
+    class RecordObserver : public SolveObserver
+    {
+    public:
+      RecordObserver(RunRecord   &record_,
+                     const Scene &scene_,
+                     const bool   stationary_,
+                     const double target_)
+          : record(record_), scene(scene_), stationary(stationary_), target(target_)
+      {
+      }
+
+      std::string              timeseries = csv_header();
+      std::vector<std::string> snapshots;
+
+      void
+      level_started(const unsigned int level_) override
+      {
+        level = level_;
+        record.set_checkpoint_context({{"accuracy_level", level}});
+        // Each level writes its own timeseries; the first continues the
+        // checkpoint's.
+        timeseries = csv_header();
+        snapshots.clear();
+        if (const auto &r = record.resumed_state();
+            level == 0 && !stationary && !r.is_null())
+        {
+          timeseries = r.at("timeseries").get<std::string>();
+          snapshots  = r.at("snapshots").get<std::vector<std::string>>();
+        }
+        progress.emplace(record.progress(), scene.time.end_time);
+      }
+
+      void
+      problem_ready(const FokkerPlanckProblem *problem) override
+      {
+        if (problem != nullptr)
+          announce(record, scene, *problem);
+        else
+          record.banner();
+      }
+
+      void
+      initial_projection_limited(const PositiveProjectionReport &p,
+                                 const double T_tr_projection) override
+      {
+        if (record.talk())
+          std::cout << std::setprecision(3)
+                    << "  initial condition: projection limited to P >= 0 (min P was "
+                    << p.min_P_over_max_P_before
+                    << " of max P; mass kept), T_tr(0) = " << T_tr_projection
+                    << " against the initial density's " << p.T_tr_function << "\n";
+      }
+
+      dealii::Vector<double>
+      stationary_solve(const unsigned int                             n_dofs,
+                       const std::function<dealii::Vector<double>()> &solve) override
+      {
+        const Heartbeat heartbeat(
+            record.progress(), "stationary solve, " + std::to_string(n_dofs) + " dofs");
+        return solve();
+      }
+
+      void
+      stationary_state(const FokkerPlanckProblem    &problem,
+                       const dealii::Vector<double> &h,
+                       const Diagnostics            &d) override
+      {
+        timeseries += csv_row(d, std::numeric_limits<double>::infinity());
+        snapshot(record, scene, problem, h, snapshots);
+      }
+
+      void
+      output_time(const FokkerPlanckProblem &problem,
+                  const EvolutionState      &state,
+                  const Diagnostics         &d) override
+      {
+        timeseries += csv_row(d, state.t);
+        snapshot(record, scene, problem, state.y, snapshots);
+        if (record.checkpoint_due())
+          record.checkpoint(evolve_state(state, timeseries, snapshots));
+        progress->update(state.t, state.stats.n_steps);
+      }
+
+      void
+      stages_done(const std::vector<EvolutionStage> &stages,
+                  const double                       max_transfer_error) override
+      {
+        if (record.talk())
+          std::cout << "  mesh followed the distribution in " << stages.size()
+                    << " stages; largest transfer error " << std::setprecision(3)
+                    << max_transfer_error << "\n";
+      }
+
+      void
+      next_level(const AccuracyLevel &solved,
+                 const TargetQuantity worst,
+                 const double         error,
+                 const Resolution    &next) override
+      {
+        progress.reset();
+        if (record.talk())
+          std::cout << std::setprecision(3) << "granbath: level " << level + 1 << ": "
+                    << solved.n_dofs << " dofs, relative error of "
+                    << target_quantity_key(worst) << " " << error << " > " << target
+                    << "; next: Cells per thermal speed "
+                    << next.cells_per_thermal_speed << ", degree " << next.degree
+                    << tolerance_text(stationary, next.relative_tolerance) << "\n";
+      }
+
+    private:
+      RunRecord              &record;
+      const Scene            &scene;
+      const bool              stationary;
+      const double            target;
+      unsigned int            level = 0;
+      std::optional<Progress> progress;
+    };
 
     /// Domain truncation: the outer shell of the domain (beyond 80% of the half
     /// width) should carry a negligible share of the answer. For the power-law
@@ -557,7 +439,7 @@ namespace granbath::tasks
     /// (docs/stability.md); the RunRecord then removes what the run wrote.
     void
     check_domain(RunRecord                 &record,
-                 const Scene               &scene,
+                 const FeSettings          &scene,
                  const FokkerPlanckProblem &problem,
                  const Diagnostics         &last)
     {
@@ -597,7 +479,9 @@ namespace granbath::tasks
     /// at the default 1 cell per thermal speed): a warning with the numbers and
     /// the fix, since a user may want a cheap rough run.
     void
-    check_resolution(RunRecord &record, const Scene &scene, const Diagnostics &last)
+    check_resolution(RunRecord         &record,
+                     const FeSettings  &scene,
+                     const Diagnostics &last)
     {
       constexpr double min_relative_P = -1e-8, max_exact_error = 1e-2;
       const double     ratio    = last.min_P / last.max_P;
@@ -629,9 +513,9 @@ namespace granbath::tasks
     /// cells' share (docs/stability.md, "A discontinuous start"). Above 1e-3
     /// of T_tr: a warning with the numbers and the fix.
     void
-    check_initial_projection(RunRecord     &record,
-                             const Scene   &scene,
-                             const Outcome &outcome)
+    check_initial_projection(RunRecord           &record,
+                             const FeSettings    &scene,
+                             const SceneSolution &outcome)
     {
       constexpr double max_relative = 1e-3;
       const auto      &p            = outcome.initial_projection;
@@ -653,18 +537,19 @@ namespace granbath::tasks
     }
 
     void
-    add_results(nlohmann::json            &summary,
-                const Scene               &scene,
-                const FokkerPlanckProblem &problem,
-                const Outcome             &outcome)
+    add_results(nlohmann::json                 &summary,
+                const SceneSolution            &outcome,
+                const std::vector<std::string> &snapshots)
     {
-      const Diagnostics &last                 = outcome.last;
-      const auto        &units                = problem.units();
-      const auto         time                 = problem.time_settings(scene.time);
+      const FeSettings          &scene        = outcome.settings;
+      const FokkerPlanckProblem &problem      = *outcome.problem;
+      const Diagnostics         &last         = outcome.last;
+      const auto                &units        = problem.units();
+      const auto                 time         = problem.time_settings(scene.time);
       summary["effects"]                      = problem.effect_names();
       summary["T_tr"]                         = last.T_tr;
       summary["mass"]                         = last.mass;
-      summary["mass_drift"]                   = outcome.max_mass_drift;
+      summary["mass_drift"]                   = outcome.evolution.max_mass_drift;
       summary["min_P"]                        = last.min_P;
       summary["max_P"]                        = last.max_P;
       summary["negative_mass"]                = last.negative_mass;
@@ -691,7 +576,7 @@ namespace granbath::tasks
       summary["stationary_solve_time_s"]      = outcome.solve_seconds;
       summary["boundary_probability"]         = last.boundary_probability;
       summary["boundary_fourth_moment_share"] = last.boundary_fourth_moment_share;
-      nlohmann::json work                     = work_json(outcome.stats);
+      nlohmann::json work                     = work_json(outcome.evolution.stats);
       work["method"]                          = time.method;
       work["order"]                           = time.order;
       work["step_controller"]                 = time.step_controller;
@@ -711,8 +596,12 @@ namespace granbath::tasks
         summary["initial_projection"] = nullptr;
       summary["units"] = {
           {"velocity", units.velocity}, {"time", units.time}, {"T_ref", units.T_ref}};
-      summary["snapshots"] = outcome.snapshots;
+      summary["snapshots"] = snapshots;
     }
+
+    /// P_slice.csv (evolve: with the initial condition; stationary: with
+    /// P_map.csv and P_radial.csv about the run's mean velocity) and the
+    /// run's PNG drawn from them (docs/plots.md).
 
     /// P_slice.csv (evolve: with the initial condition; stationary: with
     /// P_map.csv and P_radial.csv about the run's mean velocity) and the
@@ -766,95 +655,13 @@ namespace granbath::tasks
                   "evolve.png");
     }
 
-    /// Subsection Accuracy (docs/accuracy.md): error estimates and the
-    /// target accuracy.
-    struct AccuracyOptions
-    {
-      std::string              estimate = "auto"; ///< auto | on | off
-      double                   target   = 0;      ///< relative error; 0 = off
-      std::vector<std::string> quantities{"T_tr"};
-      double                   dof_budget = 1e6;
-      unsigned int             max_levels = 6;
-    };
-
-    void
-    declare_accuracy(dealii::ParameterHandler &prm)
-    {
-      using namespace dealii::Patterns;
-      prm.enter_subsection("Accuracy");
-      {
-        prm.declare_entry(
-            "Error estimate",
-            "auto",
-            Selection("auto|on|off"),
-            "Task = stationary and evolve: estimate the discretisation error of "
-            "T_tr, a2, the mean velocity and P (L1), in space (a second solve "
-            "one Element degree higher on the same mesh) and in time (evolve: "
-            "a second integration with both tolerances 100 times tighter); "
-            "summary.json *_error keys and the error_estimate block. 'auto' = "
-            "on, except for a jump kernel (boltzmann), whose assembly one "
-            "degree higher costs about twice the run's (tens of s at large "
-            "M): set 'on' there, or a target accuracy, to have it.");
-        prm.declare_entry(
-            "Target relative error",
-            "0",
-            Double(0),
-            "0 = off. Otherwise refine (cells per thermal speed, element "
-            "degree, time tolerances) until the estimated relative error of "
-            "each of 'Target quantities' is below this value: T_tr_error/T_tr, "
-            "a2_error, mean_velocity_error/sqrt(T_tr/M), P_L1_error.");
-        prm.declare_entry("Target quantities",
-                          "T_tr",
-                          MultipleSelection("T_tr|a2|mean velocity|P"),
-                          "The quantities whose estimate must meet 'Target "
-                          "relative error' (P: its L1 error).");
-        prm.declare_entry(
-            "Dof budget",
-            "1000000",
-            Double(100),
-            "The target accuracy stops with an error (exit status 1, nothing "
-            "written) instead of solving a level with more degrees of freedom "
-            "than this (predicted from the level before; the memory of the "
-            "direct solver grows with it).");
-        prm.declare_entry("Maximum levels",
-                          "6",
-                          Integer(1, 20),
-                          "The target accuracy stops with an error (exit status 1, "
-                          "nothing written) after this many solves without reaching "
-                          "the target.");
-      }
-      prm.leave_subsection();
-    }
-
-    AccuracyOptions
-    parse_accuracy(const Scene &scene)
-    {
-      AccuracyOptions a;
-      if (scene.parameters == nullptr)
-        return a;
-      auto &prm = *scene.parameters;
-      prm.enter_subsection("Accuracy");
-      a.estimate   = prm.get("Error estimate");
-      a.target     = prm.get_double("Target relative error");
-      a.dof_budget = prm.get_double("Dof budget");
-      a.max_levels = prm.get_integer("Maximum levels");
-      a.quantities.clear();
-      for (const auto &q :
-           dealii::Utilities::split_string_list(prm.get("Target quantities")))
-        a.quantities.push_back(q == "mean velocity" ? "mean_velocity"
-                               : q == "P"           ? "P_L1"
-                                                    : q);
-      prm.leave_subsection();
-      return a;
-    }
-
     void
     validate_accuracy(Scene &scene)
     {
-      const auto a = parse_accuracy(scene);
-      if (a.target > 0)
+      const auto a = AccuracySettings::parse_parameters(scene.parameters);
+      if (a.targeted())
       {
-        AssertThrow(a.estimate != "off",
+        AssertThrow(a.estimate != AccuracySettings::Estimate::off,
                     dealii::ExcMessage(
                         "Accuracy/Target relative error needs the error estimate: "
                         "set Accuracy/Error estimate = auto or on (or the target to "
@@ -867,15 +674,6 @@ namespace granbath::tasks
         warn_if_set(scene,
                     {"Accuracy", "Target quantities"},
                     "Accuracy/Target relative error = 0 (off)");
-    }
-
-    double
-    get(const QuantityErrors &e, const std::string &quantity)
-    {
-      return quantity == "T_tr"            ? e.T_tr
-             : quantity == "a2"            ? e.a2
-             : quantity == "mean_velocity" ? e.mean_velocity
-                                           : e.P_L1;
     }
 
     nlohmann::json
@@ -920,17 +718,8 @@ namespace granbath::tasks
                                    {"cost_time_s", estimate->cost_s()}};
     }
 
-    /// One rung of the target accuracy's ladder.
-    struct Level
-    {
-      Resolution     resolution;
-      unsigned int   n_dofs;
-      QuantityErrors relative;
-      double         wall_s;
-    };
-
     nlohmann::json
-    to_json(const Level &l)
+    to_json(const AccuracyLevel &l)
     {
       return {{"cells_per_thermal_speed", l.resolution.cells_per_thermal_speed},
               {"degree", l.resolution.degree},
@@ -941,90 +730,76 @@ namespace granbath::tasks
               {"wall_time_s", l.wall_s}};
     }
 
-    Resolution
-    resolution_of(const Scene &s)
+    /// The summary's mesh_stages block of a staged run.
+    nlohmann::json
+    mesh_stages_json(const SceneSolution &s)
     {
-      return {s.mesh.cells_per_thermal_speed,
-              s.degree,
-              s.time.relative_tolerance,
-              s.time.absolute_tolerance};
+      double         max_transfer_error = 0, max_mass_defect = 0;
+      nlohmann::json stages = nlohmann::json::array();
+      for (const auto &st : s.stages)
+      {
+        max_transfer_error = std::max(max_transfer_error, st.transfer_error);
+        max_mass_defect = std::max(max_mass_defect, std::abs(st.transfer_mass_defect));
+        stages.push_back(to_json(st));
+      }
+      const StagedExtremes &e = s.evolution.extremes;
+      return {{"count", s.stages.size()},
+              {"max_transfer_error", max_transfer_error},
+              {"max_transfer_mass_defect", max_mass_defect},
+              // over all output times, for the invariants of the whole run
+              {"max_L2_exact_relative",
+               s.problem->has_exact_transient() ? nlohmann::json(e.max_exact)
+                                                : nlohmann::json()},
+              {"min_P_over_max_P", e.min_ratio},
+              {"initial_min_P_over_max_P", e.initial_ratio},
+              {"stages", stages}};
     }
 
-    void
-    apply(const Resolution &r, Scene &s)
+    /// The summary's target block of a target accuracy.
+    nlohmann::json
+    target_json(const AccuracySettings &accuracy, const SceneSolution &s)
     {
-      s.mesh.cells_per_thermal_speed = r.cells_per_thermal_speed;
-      s.degree                       = r.degree;
-      s.time.relative_tolerance      = r.relative_tolerance;
-      s.time.absolute_tolerance      = r.absolute_tolerance;
+      nlohmann::json levels = nlohmann::json::array();
+      for (const auto &l : s.levels)
+        levels.push_back(to_json(l));
+      std::vector<std::string> quantities;
+      for (const auto q : accuracy.quantities)
+        quantities.push_back(target_quantity_key(q));
+      return {{"relative_error", accuracy.target},
+              {"quantities", quantities},
+              {"levels", levels},
+              {"dof_budget", accuracy.dof_budget},
+              {"reached", s.estimate != nullptr}};
     }
 
-    /// Degrees of freedom of \p r predicted from the level just solved: the
-    /// dofs per axis scale with cells times degree.
-    double
-    predicted_dofs(const Resolution  &now,
-                   const unsigned int n_dofs,
-                   const Resolution  &r)
-    {
-      const double per_axis = (r.cells_per_thermal_speed * r.degree) /
-                              (now.cells_per_thermal_speed * now.degree);
-      return n_dofs * per_axis * per_axis;
-    }
-
-    /// The run's error estimate by second solves (a staged run's replay its
-    /// stage meshes). The run itself is complete here: a second solve that
-    /// fails costs the estimate, never the results; \p missing and a warning
-    /// then say why, and the estimate is null.
-    std::unique_ptr<ErrorEstimate>
-    try_estimate(RunRecord                 &record,
-                 const Scene               &fe_scene,
-                 const FokkerPlanckProblem &problem,
-                 const Outcome             &outcome,
-                 const AdaptiveEvolution   *evolution,
-                 const bool                 stationary,
-                 const std::vector<double> &times,
-                 std::string               &missing)
+    /// Why a run has no error estimate (its second solve failed).
+    std::string
+    estimate_missing(const std::exception_ptr &failure)
     {
       try
       {
-        return std::make_unique<ErrorEstimate>(
-            evolution != nullptr
-                ? estimate_staged_errors(fe_scene, *evolution, outcome.last, times)
-                : estimate_errors(fe_scene,
-                                  problem,
-                                  outcome.final_state,
-                                  outcome.last,
-                                  stationary,
-                                  times,
-                                  {true, true}));
-      }
-      catch (const RunInterrupted &)
-      {
-        throw;
+        std::rethrow_exception(failure);
       }
       catch (const std::exception &e)
       {
-        missing = "no error estimate: its second solve failed (" + user_message(e) +
-                  "); the results are the run's own";
-        record.warn(missing);
+        return "no error estimate: its second solve failed (" + user_message(e) +
+               "); the results are the run's own";
       }
-      return nullptr;
+      return "no error estimate: its second solve failed";
     }
 
     /// The run's closing lines: T_tr and a2 with their estimates, and the
-    /// resolution a target accuracy reached (\p levels, if targeted).
+    /// resolution a target accuracy reached.
     void
-    print_result(const RunRecord                          &record,
-                 const Scene                              &scene,
-                 const Scene                              &fe_scene,
-                 const FokkerPlanckProblem                &problem,
-                 const Diagnostics                        &last,
-                 const ErrorEstimate                      *estimate,
-                 const std::vector<Level>                 *levels,
-                 const double                              target,
-                 const double                              wall,
-                 const std::function<std::string(double)> &tolerance_text)
+    print_result(const RunRecord        &record,
+                 const Scene            &scene,
+                 const AccuracySettings &accuracy,
+                 const SceneSolution    &s,
+                 const bool              stationary,
+                 const double            wall)
     {
+      const Diagnostics   &last     = s.last;
+      const ErrorEstimate *estimate = s.estimate.get();
       std::cout << std::setprecision(10) << "granbath: T_tr = " << last.T_tr;
       if (estimate)
         std::cout << std::setprecision(2) << " +- " << estimate->total().T_tr
@@ -1044,54 +819,58 @@ namespace granbath::tasks
                   << " s)";
       }
       std::cout << std::setprecision(10) << ", mass = " << last.mass << ", "
-                << problem.n_dofs() << " dofs, " << std::setprecision(3) << wall
+                << s.problem->n_dofs() << " dofs, " << std::setprecision(3) << wall
                 << " s; results in " << record.directory() << "\n";
-      if (levels != nullptr && estimate)
+      if (accuracy.targeted() && estimate)
         std::cout << std::setprecision(3) << "granbath: target relative error "
-                  << target << " reached in " << levels->size()
+                  << accuracy.target << " reached in " << s.levels.size()
                   << " level(s): Cells per thermal speed "
-                  << fe_scene.mesh.cells_per_thermal_speed << ", degree "
-                  << fe_scene.degree << tolerance_text(fe_scene.time.relative_tolerance)
-                  << ", " << problem.n_dofs() << " dofs\n";
+                  << s.settings.mesh.cells_per_thermal_speed << ", degree "
+                  << s.settings.degree
+                  << tolerance_text(stationary, s.settings.time.relative_tolerance)
+                  << ", " << s.problem->n_dofs() << " dofs\n";
+    }
+
+    /// The solution into the record: the checks' warnings, the summary, the
+    /// timeseries and the plot; then the closing lines.
+    nlohmann::json
+    write_solution(RunRecord              &record,
+                   const Scene            &scene,
+                   const AccuracySettings &accuracy,
+                   const SceneSolution    &s,
+                   const RecordObserver   &observer,
+                   const bool              stationary)
+    {
+      check_domain(record, s.settings, *s.problem, s.last);
+      check_resolution(record, s.settings, s.last);
+      check_initial_projection(record, s.settings, s);
+      auto &summary = record.summary();
+      add_results(summary, s, observer.snapshots);
+      add_estimate(summary, s.estimate.get());
+      summary["error_estimate_missing"] =
+          s.estimate_failure ? nlohmann::json(estimate_missing(s.estimate_failure))
+                             : nlohmann::json();
+      summary["mesh_stages"] = s.staged ? mesh_stages_json(s) : nlohmann::json();
+      if (accuracy.targeted())
+        summary["target"] = target_json(accuracy, s);
+      record.add_file("timeseries.csv", observer.timeseries);
+      add_plot(record, *s.problem, s.final_state, s.last, stationary, s.staged);
+      const double wall   = record.elapsed_seconds();
+      const auto   result = record.finish();
+      if (record.talk())
+        print_result(record, scene, accuracy, s, stationary, wall);
+      return result;
     }
 
     nlohmann::json
-    run_levels(const Scene &scene, RunRecord &record, const bool stationary)
+    solve_and_record(const Scene &scene, RunRecord &record, const bool stationary)
     {
-      const AccuracyOptions accuracy = parse_accuracy(scene);
-      const bool            targeted = accuracy.target > 0;
-      Scene                 fe_scene = scene; // this level's resolution
-      fe_scene.progress              = record.progress();
-      std::shared_ptr<const FokkerPlanckProblem> problem;
-      Outcome                                    outcome;
-      std::unique_ptr<ErrorEstimate>             estimate;
-      std::string                                estimate_missing; ///< why, if so
-      std::vector<Level>                         levels;
-      const std::vector<double>                  times = output_times(scene.time);
-      // Below about 100 roundoffs ARKODE refuses the tolerance (app/scene.cc).
-      constexpr double min_rtol = 1e-13;
-      // The largest Discretization/Element degree a scene accepts.
-      constexpr unsigned int max_degree     = 6;
-      const auto             tolerance_text = [stationary](const double rtol)
-      {
-        std::ostringstream t;
-        if (!stationary)
-          t << std::setprecision(3) << ", Relative tolerance " << rtol;
-        return t.str();
-      };
-      // Mesh/Adapt in time: stage meshes that follow the distribution; the
-      // summary then describes the last stage's mesh and lists the stages.
-      const bool staged =
-          !stationary &&
-          (scene.mesh.adapt_in_time == "true" ||
-           (scene.mesh.adapt_in_time == "auto" && far_from_stationary(fe_scene)));
-      nlohmann::json    stages;
-      AdaptiveEvolution evolution;
+      const auto accuracy = AccuracySettings::parse_parameters(scene.parameters);
       // A checkpoint says which accuracy level it is of; --resume continues
       // the first level only (the later levels' resolutions come from the
       // estimates of the earlier ones, which the checkpoint does not hold).
-      if (const auto &r = record.resumed_state();
-          !r.is_null() && r.value("accuracy_level", 0u) != 0)
+      const auto &r = record.resumed_state();
+      if (!r.is_null() && r.value("accuracy_level", 0u) != 0)
         AssertThrow(
             false,
             dealii::ExcMessage("--resume " + record.directory() +
@@ -1099,187 +878,38 @@ namespace granbath::tasks
                                std::to_string(r.value("accuracy_level", 0u) + 1) +
                                " of Accuracy/Target relative error; --resume continues "
                                "the first level only: run the scene afresh"));
-      for (unsigned int level = 0;; ++level)
+      const bool     resuming = !stationary && !r.is_null();
+      EvolutionState resumed;
+      if (resuming)
+        resumed = evolution_state_from(r);
+      FeSettings settings = scene;
+      settings.progress   = record.progress();
+      RecordObserver      observer(record, scene, stationary, accuracy.target);
+      const SceneSolution s =
+          solve_scene(settings,
+                      stationary ? SolveKind::stationary : SolveKind::evolve,
+                      accuracy,
+                      resuming ? &resumed : nullptr,
+                      observer);
+      if (s.estimate_failure)
+        record.warn(estimate_missing(s.estimate_failure));
+      if (s.interrupted)
       {
-        const Stopwatch level_watch;
-        record.set_checkpoint_context({{"accuracy_level", level}});
-        const bool will_estimate = accuracy.estimate == "on" || targeted ||
-                                   (accuracy.estimate == "auto" &&
-                                    !scene_effect_properties(fe_scene).has_jump_kernel);
-        fe_scene.estimate_degree = will_estimate ? fe_scene.degree + 1 : 0;
-        if (staged)
-        {
-          if (level == 0)
-            record.banner();
-          outcome = evolve_in_stages(
-              record, fe_scene, level == 0, problem, evolution, stages);
-        }
-        else
-        {
-          problem = std::make_unique<FokkerPlanckProblem>(fe_scene);
-          if (level == 0)
-            announce(record, fe_scene, *problem);
-          outcome = stationary ? solve_stationary(record, fe_scene, *problem)
-                               : evolve_in_time(record, fe_scene, *problem, level == 0);
-        }
-        if (outcome.interrupted)
-        {
-          // What is complete: the state and the timeseries at the last output
-          // time (t_end in the summary says which).
-          add_results(record.summary(), fe_scene, *problem, outcome);
-          record.add_file("timeseries.csv", outcome.timeseries);
-          record.finish_interrupted(evolve_state(outcome));
-        }
-        // A staged run's second runs replay its stage meshes. The run itself
-        // is complete here: a second solve that fails costs the estimate,
-        // never the results (the summary and a warning say why).
-        estimate_missing.clear();
-        estimate = will_estimate ? try_estimate(record,
-                                                fe_scene,
-                                                *problem,
-                                                outcome,
-                                                staged ? &evolution : nullptr,
-                                                stationary,
-                                                times,
-                                                estimate_missing)
-                                 : nullptr;
-        if (!stationary && interrupt_requested())
-        {
-          // Interrupted during the error estimate: the evolution itself is
-          // complete and its checkpoint holds every output time, so --resume
-          // integrates nothing and estimates again.
-          add_results(record.summary(), fe_scene, *problem, outcome);
-          record.add_file("timeseries.csv", outcome.timeseries);
-          record.finish_interrupted(evolve_state(outcome));
-        }
-        // Without an estimate the target cannot be judged: the level's
-        // results stand, and the summary's target block says so.
-        if (!targeted || !estimate)
-          break;
-        const double M = scene.physics.intruder_mass;
-        Level        l{resolution_of(fe_scene),
-                problem->n_dofs(),
-                relative_errors(estimate->total(), outcome.last, M),
-                level_watch.seconds()};
-        levels.push_back(l);
-        const auto space  = relative_errors(estimate->space.error, outcome.last, M),
-                   time   = relative_errors(estimate->time.error, outcome.last, M);
-        double      worst = 0, worst_space = 0, worst_time = 0;
-        std::string worst_name;
-        for (const auto &name : accuracy.quantities)
-        {
-          if (get(l.relative, name) >= worst)
-          {
-            worst      = get(l.relative, name);
-            worst_name = name;
-          }
-          worst_space = std::max(worst_space, get(space, name));
-          worst_time  = std::max(worst_time, get(time, name));
-        }
-        if (worst <= accuracy.target)
-          break;
-        std::ostringstream why;
-        why << std::setprecision(3)
-            << "Accuracy/Target relative error = " << accuracy.target
-            << " not reached: the estimate of "
-            << (worst_name == "P_L1"            ? "P (L1)"
-                : worst_name == "mean_velocity" ? "mean velocity"
-                                                : worst_name)
-            << " is " << worst << " (space " << worst_space << ", time " << worst_time
-            << ") at " << problem->n_dofs() << " dofs after " << levels.size()
-            << " level(s); ";
-        // A level that did not lower the estimate by 10% meets a floor the
-        // refinement does not reach (round-off, a truncated domain): stop
-        // rather than refine on.
-        if (levels.size() >= 2)
-        {
-          double before = 0;
-          for (const auto &name : accuracy.quantities)
-            before = std::max(before, get(levels[levels.size() - 2].relative, name));
-          if (worst > 0.9 * before)
-          {
-            why << "the last refinement lowered it only from " << before
-                << ": a floor (round-off or the domain) the refinement does not "
-                   "reach; raise the target";
-            AssertThrow(false, dealii::ExcMessage(why.str()));
-          }
-        }
-        if (levels.size() >= accuracy.max_levels)
-        {
-          why << "Accuracy/Maximum levels = " << accuracy.max_levels
-              << " reached; raise it or the target";
-          AssertThrow(false, dealii::ExcMessage(why.str()));
-        }
-        const Resolution next = next_resolution(
-            l.resolution, worst_space, worst_time, accuracy.target, max_degree);
-        const double dofs = predicted_dofs(l.resolution, problem->n_dofs(), next);
-        if (dofs > accuracy.dof_budget)
-        {
-          why << "the next level (Cells per thermal speed "
-              << next.cells_per_thermal_speed << ", degree " << next.degree
-              << ") needs about " << dofs
-              << " dofs, above Accuracy/Dof budget = " << accuracy.dof_budget
-              << "; raise the budget or the target";
-          AssertThrow(false, dealii::ExcMessage(why.str()));
-        }
-        if (!stationary && next.relative_tolerance < min_rtol)
-        {
-          why << "the time error needs Time stepping/Relative tolerance below "
-              << min_rtol << ", the smallest ARKODE accepts; raise the target";
-          AssertThrow(false, dealii::ExcMessage(why.str()));
-        }
-        if (record.talk())
-          std::cout << std::setprecision(3) << "granbath: level " << levels.size()
-                    << ": " << problem->n_dofs() << " dofs, relative error of "
-                    << worst_name << " " << worst << " > " << accuracy.target
-                    << "; next: Cells per thermal speed "
-                    << next.cells_per_thermal_speed << ", degree " << next.degree
-                    << tolerance_text(next.relative_tolerance) << "\n";
-        // The next level's scene; the old problem's memory goes first.
-        problem.reset();
-        apply(next, fe_scene);
+        // What is complete: the state and the timeseries at the last output
+        // time (t_end in the summary says which). Interrupted during the
+        // error estimate, the checkpoint holds every output time, and
+        // --resume integrates nothing and estimates again.
+        add_results(record.summary(), s, observer.snapshots);
+        record.add_file("timeseries.csv", observer.timeseries);
+        record.finish_interrupted(
+            evolve_state(s.evolution, observer.timeseries, observer.snapshots));
       }
-      check_domain(record, fe_scene, *problem, outcome.last);
-      check_resolution(record, fe_scene, outcome.last);
-      check_initial_projection(record, fe_scene, outcome);
-      add_results(record.summary(), fe_scene, *problem, outcome);
-      add_estimate(record.summary(), estimate.get());
-      record.summary()["error_estimate_missing"] =
-          estimate_missing.empty() ? nlohmann::json()
-                                   : nlohmann::json(estimate_missing);
-      record.summary()["mesh_stages"] = staged ? stages : nlohmann::json();
-      if (targeted)
-      {
-        nlohmann::json levels_json = nlohmann::json::array();
-        for (const auto &l : levels)
-          levels_json.push_back(to_json(l));
-        record.summary()["target"] = {{"relative_error", accuracy.target},
-                                      {"quantities", accuracy.quantities},
-                                      {"levels", levels_json},
-                                      {"dof_budget", accuracy.dof_budget},
-                                      {"reached", estimate != nullptr}};
-      }
-      record.add_file("timeseries.csv", outcome.timeseries);
-      add_plot(record, *problem, outcome.final_state, outcome.last, stationary, staged);
-      const double wall    = record.elapsed_seconds();
-      const auto   summary = record.finish();
-      if (record.talk())
-        print_result(record,
-                     scene,
-                     fe_scene,
-                     *problem,
-                     outcome.last,
-                     estimate.get(),
-                     targeted ? &levels : nullptr,
-                     accuracy.target,
-                     wall,
-                     tolerance_text);
-      return summary;
+      return write_solution(record, scene, accuracy, s, observer, stationary);
     }
 
     /// A SIGINT/SIGTERM is polled in every task (docs/stability.md,
     /// "Interruption and resume"). An evolve stops at its last output time
-    /// (run_levels handles it). Where nothing is complete yet (the
+    /// (solve_and_record handles it). Where nothing is complete yet (the
     /// jump-kernel assembly, a stationary solve, which has no partial answer)
     /// an Interrupted arrives here: summary.json says "complete": false, the
     /// checkpoint holds no state, and --resume runs the scene afresh.
@@ -1290,7 +920,7 @@ namespace granbath::tasks
       RunRecord record(scene, options);
       try
       {
-        return run_levels(scene, record, stationary);
+        return solve_and_record(scene, record, stationary);
       }
       catch (const Interrupted &e)
       {
@@ -1385,7 +1015,7 @@ namespace granbath::tasks
                     "(ARKODE; subsections Initial condition, Time stepping)";
     t.starts_from_initial_condition = true;
     // Subsection Accuracy, read by evolve and stationary (declared once).
-    t.declare_parameters = declare_accuracy;
+    t.declare_parameters = AccuracySettings::declare_parameters;
     t.validate           = [](Scene &s)
     {
       validate_accuracy(s);

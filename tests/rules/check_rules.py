@@ -57,7 +57,6 @@ ONLY_IN = {
 FUNCTION_LIMIT = 120
 LONG_FUNCTIONS = {
     "solver/time_integrator.cc:integrate_linear_system": 314,
-    "app/tasks/fe_solve.cc:run_levels": 221,
     "solver/positive_projection.cc:positive_projection": 194,
     "app/tasks/convergence.cc:run": 192,
     "app/tasks/sweep.cc:run": 179,
