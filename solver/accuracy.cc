@@ -6,6 +6,7 @@
 #include <deal.II/base/quadrature_lib.h>
 #include <deal.II/fe/fe_values.h>
 
+#include <kernels/interrupt.h>
 #include <kernels/stopwatch.h>
 
 #include <algorithm>
@@ -48,7 +49,14 @@ namespace granbath
               const std::vector<double>  &output_times)
   {
     if (stationary)
-      return problem.stationary_solution();
+    {
+      const auto h = problem.stationary_solution();
+      // A stationary solve has no partial answer: a signal during it ends
+      // the estimate, whose caller keeps the run's own answer
+      // (solver/scene_solve.h, estimate_failure).
+      stop_if_interrupted("the error estimate's stationary solve");
+      return h;
+    }
     auto h = problem.initial_condition();
     integrate_linear_system(problem.mass_matrix(),
                             problem.discrete_operator(),

@@ -780,6 +780,11 @@ namespace granbath::tasks
       {
         std::rethrow_exception(failure);
       }
+      catch (const Interrupted &e)
+      {
+        return "no error estimate: " + std::string(e.what()) +
+               "; the results are the run's own";
+      }
       catch (const std::exception &e)
       {
         return "no error estimate: its second solve failed (" + user_message(e) +

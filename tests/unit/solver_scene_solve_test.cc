@@ -7,13 +7,16 @@
 //  - an evolve reports every output time to the observer, conserves the mass
 //    to round-off, and a solve resumed from the state at an output time ends
 //    bitwise where the uninterrupted one ends, on one mesh and on stage
-//    meshes (the integrator restarts at output times).
+//    meshes (the integrator restarts at output times);
+//  - an error estimate whose second solve fails leaves the answer as it is.
+#include <kernels/interrupt.h>
 #include <solver/scene_solve.h>
 #include <tests/support/scene_builder.h>
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <memory>
 #include <optional>
@@ -201,4 +204,64 @@ TEST(SolveScene, EvolveInStagesResumesBitwise)
   EXPECT_EQ(resumed.stages.size(), s.stages.size());
   EXPECT_EQ(resumed.last.T_tr, s.last.T_tr);
   EXPECT_EQ(resumed.last.a2, s.last.a2);
+}
+
+namespace
+{
+  /// Raises the interruption flag once the stationary answer is in, so that
+  /// the error estimate's second solve stops (Interrupted) and fails.
+  class InterruptBeforeEstimate : public SolveObserver
+  {
+  public:
+    void
+    stationary_state(const FokkerPlanckProblem &,
+                     const dealii::Vector<double> &,
+                     const Diagnostics &) override
+    {
+      request_interrupt(SIGINT);
+    }
+  };
+} // namespace
+
+// A second solve that fails costs the estimate, never the answer: the
+// solution is the undisturbed run's, bitwise, without an estimate and with
+// the failure's reason.
+TEST(SolveScene, FailedEstimateKeepsTheAnswer)
+{
+  const auto    f        = scene(R"(set Task = stationary
+subsection Physics
+  set Intruder mass = 100
+end
+subsection Discretization
+  set Element degree = 2
+  set Unknown = density
+end
+subsection Accuracy
+  set Error estimate = on
+end
+)");
+  const auto    accuracy = AccuracySettings::parse_parameters(f->scene.parameters);
+  SolveObserver quiet;
+  const auto    whole =
+      solve_scene(f->scene, SolveKind::stationary, accuracy, nullptr, quiet);
+  ASSERT_TRUE(whole.estimate);
+
+  InterruptBeforeEstimate interrupting;
+  const auto              s =
+      solve_scene(f->scene, SolveKind::stationary, accuracy, nullptr, interrupting);
+  request_interrupt(0);
+  EXPECT_FALSE(s.interrupted);
+  EXPECT_FALSE(s.estimate);
+  ASSERT_TRUE(s.estimate_failure);
+  try
+  {
+    std::rethrow_exception(s.estimate_failure);
+  }
+  catch (const Interrupted &e)
+  {
+    EXPECT_NE(std::string(e.what()).find("interrupted during"), std::string::npos);
+  }
+  EXPECT_EQ(s.last.T_tr, whole.last.T_tr);
+  EXPECT_EQ(s.last.a2, whole.last.a2);
+  EXPECT_EQ(s.last.mass, whole.last.mass);
 }
