@@ -60,7 +60,15 @@ def main(summary_path, series_path, slice_path, png):
     # the start).
     P0 = [p * scale for p in d.get("P_initial", [])]
     P = [p * scale for p in d["P"]]
+    # Where the Gaussians at the start's, the end's and the theory's T_tr
+    # carry probability down to the log axis' floor (12 decades), about the
+    # start's and the end's means: not the mesh (KM-2's power-law domain at
+    # M = 2 spans hundreds of thermal speeds).
+    T_max = max([T, ts["T_tr"][0], ts["T_tr"][-1]])
+    reach = pc.probability_range(T_max, M, v_s, decades=12)[1]
+    centres = [ts["mean_vx"][0] / v_s, ts["mean_vx"][-1] / v_s]
     for ax, log in zip((axes[1][1], axes[1][2]), (False, True)):
+        ax.set_xlim(min(centres) - reach, max(centres) + reach)
         if P0:
             ax.plot(x, pc.positive(P0) if log else P0, label="t = 0")
         ax.plot(x, pc.positive(P) if log else P, label=f"t = {t[-1]:.3g} tau")
@@ -73,6 +81,7 @@ def main(summary_path, series_path, slice_path, png):
         ax.legend(fontsize=7)
     pc.title(fig, s, f"evolve, gas model {s['physics']['gas_model']}, M = {M:g}")
     pc.save(fig, png)
+    pc.save_axes(png, [a for row in axes for a in row])
 
 
 if __name__ == "__main__":

@@ -90,6 +90,7 @@ foreach(case_scene_png IN ITEMS png:stationary_langevin:stationary.png
                                 png:compare_M100:compare.png
                                 compare-range:compare_M2:compare.png
                                 slice-range:stationary_km_M2:stationary.png
+                                evolve-range:evolve_km_M2:evolve.png
                                 stationary:stationary_langevin:- stationary:stationary_density:-
                                 radial:stationary_langevin:- radial:stationary_langevin_drift:-
                                 isotropic:stationary_km:- anisotropic:stationary_km_drift:-

@@ -61,6 +61,13 @@ Usage: plots_test.py GRANBATH CASE SCENE [PNG]
                     (a stationary run on KM-2's power-law domain) the PNG as
                     for png, the V_x panel's range as for isotropic, and the
                     mesh spans more than 10 times it.
+  evolve-range SCENE PNG
+                    (an evolve on KM-2's power-law domain) the PNG as for
+                    png, evolve.png's two V_x panels (evolve.axes.json) span
+                    where the Gaussians at the start's, the end's and the
+                    theory's T_tr carry probability (12 decades) about the
+                    start's and the end's mean, at most twice that, and the
+                    mesh spans more than 10 times it.
   off SCENE         (Output/Plot = false) exit 0, no PNG, P_slice.csv written,
                     "plot" = "skipped: Output/Plot = false", no warning.
   nomatplotlib SCENE PNG
@@ -196,6 +203,37 @@ def check_slice_range(out, s):
     if hi - lo > 4 * reach:
         failures.append(f"slice x range [{lo:.3g}, {hi:.3g}] is wider than twice where the "
                         f"Gaussians carry probability (+-{reach:.3g})")
+    return failures
+
+
+def check_evolve_range(out, s):
+    """evolve.png's V_x panels (evolve.axes.json, the 5th and 6th) span
+    where the Gaussians at the start's, the end's and the theory's T_tr are
+    above the log axis' floor (12 decades below their peak) about the
+    start's and the end's mean, at most twice that, never the mesh."""
+    with open(os.path.join(out, "evolve.axes.json")) as f:
+        panels = json.load(f)[4:6]
+    M = s["physics"]["M"]
+    v_s = math.sqrt(s["theory"]["T_tr"] / M)
+    ts = columns(os.path.join(out, "timeseries.csv"))
+    T = max(s["theory"]["T_tr"], ts["T_tr"][0], ts["T_tr"][-1])
+    reach = math.sqrt(2 * T * 12 * math.log(10) / M) / v_s  # G(r) = 1e-12 G(0)
+    lo_need = min(ts["mean_vx"][0], ts["mean_vx"][-1]) / v_s - reach
+    hi_need = max(ts["mean_vx"][0], ts["mean_vx"][-1]) / v_s + reach
+    mesh = max(abs(x) for x in columns(os.path.join(out, "P_slice.csv"))["V_x"]) / v_s
+    failures = []
+    for k, p in enumerate(panels):
+        lo, hi = p["xlim"]
+        print(f"V_x panel {k + 1}: x in [{lo:.3g}, {hi:.3g}], Gaussians above the floor "
+              f"within [{lo_need:.3g}, {hi_need:.3g}], mesh to {mesh:.4g}")
+        if lo > lo_need or hi < hi_need:
+            failures.append(f"V_x panel {k + 1}: [{lo:.3g}, {hi:.3g}] cuts the Gaussians "
+                            f"([{lo_need:.3g}, {hi_need:.3g}])")
+        if hi - lo > 2 * (hi_need - lo_need):
+            failures.append(f"V_x panel {k + 1}: [{lo:.3g}, {hi:.3g}] is wider than twice "
+                            f"where the Gaussians carry probability")
+        if mesh < 10 * (hi - lo) / 2:
+            failures.append(f"the mesh spans only {mesh:.3g}: the scene does not test the range")
     return failures
 
 
@@ -487,6 +525,8 @@ def main():
         mesh = max(abs(x) for x in columns(os.path.join(out, "P_slice.csv"))["V_x"]) / v_s
         if mesh < 10 * (hi - lo) / 2:
             failures.append(f"the mesh spans only {mesh:.3g}: the scene does not test the range")
+    elif case == "evolve-range":
+        failures = check_png(out, s, png, r.stderr) + check_evolve_range(out, s)
     elif case == "stationary":
         failures = check_stationary(out, s)
     elif case == "radial":
