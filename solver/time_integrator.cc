@@ -299,171 +299,171 @@ namespace granbath
     return m.str();
   }
 
-  TimeIntegrationStatistics
-  integrate_linear_system(
-      const SparseMatrix<double> &mass,
-      const DiscreteOperator     &op,
-      const TimeSteppingSettings &settings,
-      const Vector<double>       &tolerance_weights,
-      const double                t0,
-      const std::vector<double>  &output_times,
-      Vector<double>             &y,
-      const std::function<void(
-          double, const Vector<double> &, const TimeIntegrationStatistics &)> &observer,
-      const IntegrationStart                                                  &start)
+  namespace
   {
-    if (settings.preconditioner != "ilu" && settings.preconditioner != "direct" &&
-        settings.preconditioner != "near-field")
-      throw std::logic_error("integrate_linear_system: preconditioner '" +
-                             settings.preconditioner +
-                             "' is not resolved (FokkerPlanckProblem::time_settings)");
-    TimeIntegrationStatistics stats = start.statistics;
-    stats.interrupted               = false;
-    const double    wall_before     = stats.wall_time_s;
-    const Stopwatch stopwatch;
-    if (start.observe_start)
-      observer(t0, y, stats);
-    if (output_times.empty())
-      return stats;
+    using ARKode           = dealii::SUNDIALS::ARKode<Vector<double>>;
+    using SundialsOperator = dealii::SUNDIALS::SundialsOperator<Vector<double>>;
+    using SundialsPreconditioner =
+        dealii::SUNDIALS::SundialsPreconditioner<Vector<double>>;
 
-    const bool   implicit = settings.method == "implicit";
-    const double t_end    = output_times.back();
-
-    using ARKode = dealii::SUNDIALS::ARKode<Vector<double>>;
-    ARKode::AdditionalData data(t0,
-                                t_end,
-                                stats.next_step, // 0: ARKODE estimates it
-                                t_end - t0,      // one ARKStepEvolve per segment
-                                0.0,             // no minimum step
-                                settings.order,
-                                10,
-                                true, // linear
-                                true, // time independent
-                                true, // mass time independent
-                                3,
-                                settings.absolute_tolerance,
-                                settings.relative_tolerance);
-    ARKode                 ode(data);
-
-    Vector<double> absolute_tolerances(y.size());
-    for (unsigned int i = 0; i < y.size(); ++i)
-      absolute_tolerances(i) = settings.absolute_tolerance / tolerance_weights(i);
-    ode.get_local_tolerances = [&]() -> Vector<double> &
-    { return absolute_tolerances; };
-
-    // The mass matrix is symmetric positive definite and well conditioned:
-    // its Cholesky factorisation (CHOLMOD; the LU without refinement if it
-    // were not) solves in about a third of the LU's time.
-    SparseCholesky mass_solver;
-    // The mass matrix is local: on a jump kernel's wide pattern factorise
-    // only its entries on the neighbour pattern (the others are zero).
-    SparseMatrix<double> near_mass;
-    if (op.near_field() != nullptr)
-      restrict_to_pattern(mass, *op.near_field(), near_mass);
-    // Products with M too: on the wide pattern each would cost a pass over
-    // as many (zero) entries as K has.
-    const SparseMatrix<double> &M_local = op.near_field() != nullptr ? near_mass : mass;
-    mass_solver.initialize(M_local);
-    ShiftedFactorization shifted(settings.preconditioner == "near-field" ? M_local
-                                                                         : mass,
-                                 op,
-                                 settings.preconditioner,
-                                 stats);
-    shifted.restore(stats.factorized_gamma);
-
-    // c = 1^T M (the mass functional) for the mass-preserving correction.
-    Vector<double> ones(y.size()), column_sums(y.size());
-    ones = 1.0;
-    M_local.Tvmult(column_sums, ones);
-    const double column_sum_total = column_sums * ones;
-
-    ode.mass_times_vector = [&](double, const Vector<double> &v, Vector<double> &Mv)
+    /// 'auto' is the problem's to resolve, from the effects' properties.
+    void
+    check_preconditioner_resolved(const TimeSteppingSettings &settings)
     {
-      M_local.vmult(Mv, v);
-      return 0;
-    };
-    ode.solve_mass = [&](dealii::SUNDIALS::SundialsOperator<Vector<double>> &,
-                         dealii::SUNDIALS::SundialsPreconditioner<Vector<double>> &,
-                         Vector<double>       &x,
-                         const Vector<double> &b,
-                         double)
+      if (settings.preconditioner != "ilu" && settings.preconditioner != "direct" &&
+          settings.preconditioner != "near-field")
+        throw std::logic_error(
+            "integrate_linear_system: preconditioner '" + settings.preconditioner +
+            "' is not resolved (FokkerPlanckProblem::time_settings)");
+    }
+
+    /// ARKODE's settings for M y' = K y from \p t0 to \p t_end, starting with
+    /// the step \p first_step.
+    ARKode::AdditionalData
+    arkode_data(const TimeSteppingSettings &settings,
+                const double                t0,
+                const double                t_end,
+                const double                first_step)
     {
-      const Stopwatch watch;
-      mass_solver.vmult(x, b);
-      ++stats.n_mass_solves;
-      stats.mass_solve_time_s += watch.seconds();
-      return 0;
+      return ARKode::AdditionalData(t0,
+                                    t_end,
+                                    first_step, // 0: ARKODE estimates it
+                                    t_end - t0, // one ARKStepEvolve per segment
+                                    0.0,        // no minimum step
+                                    settings.order,
+                                    10,
+                                    true, // linear
+                                    true, // time independent
+                                    true, // mass time independent
+                                    3,
+                                    settings.absolute_tolerance,
+                                    settings.relative_tolerance);
+    }
+
+    /// ARKODE's absolute tolerance per unknown, atol / w_i: the error test
+    /// then acts on P = w h rather than on h.
+    Vector<double>
+    local_tolerances(const TimeSteppingSettings &settings,
+                     const Vector<double>       &tolerance_weights,
+                     const unsigned int          n)
+    {
+      Vector<double> absolute_tolerances(n);
+      for (unsigned int i = 0; i < n; ++i)
+        absolute_tolerances(i) = settings.absolute_tolerance / tolerance_weights(i);
+      return absolute_tolerances;
+    }
+
+    /// The mass matrix as the integrator uses it, its factorisation, and
+    /// c = 1^T M (the mass functional) for the mass-preserving correction.
+    class LocalMass
+    {
+    public:
+      LocalMass(const SparseMatrix<double> &mass, const DiscreteOperator &op)
+          : local(op.near_field() != nullptr ? &near_mass : &mass)
+      {
+        // The mass matrix is local: on a jump kernel's wide pattern factorise
+        // only its entries on the neighbour pattern (the others are zero).
+        // Products with M too: on the wide pattern each would cost a pass over
+        // as many (zero) entries as K has.
+        if (op.near_field() != nullptr)
+          restrict_to_pattern(mass, *op.near_field(), near_mass);
+        // The mass matrix is symmetric positive definite and well conditioned:
+        // its Cholesky factorisation (CHOLMOD; the LU without refinement if it
+        // were not) solves in about a third of the LU's time.
+        solver.initialize(*local);
+        ones.reinit(local->m());
+        column_sums.reinit(local->m());
+        ones = 1.0;
+        local->Tvmult(column_sums, ones);
+        column_sum_total = column_sums * ones;
+      }
+      LocalMass(const LocalMass &) = delete;
+      LocalMass &
+      operator=(const LocalMass &) = delete;
+
+      /// M on the neighbour pattern for a jump kernel, else M itself.
+      const SparseMatrix<double> &
+      matrix() const
+      {
+        return *local;
+      }
+
+      void
+      vmult(Vector<double> &Mv, const Vector<double> &v) const
+      {
+        local->vmult(Mv, v);
+      }
+
+      void
+      solve(Vector<double>            &x,
+            const Vector<double>      &b,
+            TimeIntegrationStatistics &stats) const
+      {
+        const Stopwatch watch;
+        solver.vmult(x, b);
+        ++stats.n_mass_solves;
+        stats.mass_solve_time_s += watch.seconds();
+      }
+
+      /// Column sums of K vanish (zero-flux boundary), so 1^T (M - gamma K)
+      /// = 1^T M = c^T: the exact solution has c^T x = 1^T b. Restore that
+      /// identity, which the Krylov tolerance would only meet to 1e-10, with a
+      /// correction along the constant vector; the discrete mass then stays
+      /// at round-off however loose the linear solve.
+      void
+      restore_mass(const Vector<double> &b, Vector<double> &x) const
+      {
+        const double defect = b.mean_value() * b.size() - (column_sums * x);
+        x.add(defect / column_sum_total, ones);
+      }
+
+    private:
+      SparseMatrix<double>        near_mass;
+      const SparseMatrix<double> *local;
+      SparseCholesky              solver;
+      Vector<double>              ones, column_sums;
+      double                      column_sum_total = 0;
     };
 
-    // An interruption makes ARKODE fail unrecoverably at its next call back.
-    const auto apply_op = [&](const Vector<double> &v, Vector<double> &Kv)
+    /// K v for ARKODE. An interruption makes ARKODE fail unrecoverably at its
+    /// next call back.
+    int
+    apply_operator(const DiscreteOperator    &op,
+                   const Vector<double>      &v,
+                   Vector<double>            &Kv,
+                   TimeIntegrationStatistics &stats)
     {
       if (interrupt_requested())
         return -1;
       op.vmult(Kv, v);
       ++stats.n_rhs_evaluations;
       return 0;
-    };
-    // Column sums of K vanish (zero-flux boundary), so 1^T (M - gamma K)
-    // = 1^T M = c^T: the exact solution has c^T x = 1^T b. Restore that
-    // identity, which the Krylov tolerance would only meet to 1e-10, with a
-    // correction along the constant vector; the discrete mass then stays
-    // at round-off however loose the linear solve.
-    const auto restore_mass = [&](const Vector<double> &b, Vector<double> &x)
+    }
+
+    /// The implicit stages' linear solves (M - gamma K) x = b, GMRES with
+    /// ARKODE's operator A and preconditioner P. With a factorisation of
+    /// M - gamma0 K (direct; near-field: of its near field) its answer is the
+    /// first guess. When gamma0 is ARKODE's gamma and the factorisation exact
+    /// (direct), one residual check then takes the place of GMRES's two
+    /// applications of it (docs/benchmarks.md, "Stage solves").
+    class StageSolver
     {
-      const double defect = b.mean_value() * b.size() - (column_sums * x);
-      x.add(defect / column_sum_total, ones);
-    };
-    // With a factorisation of M - gamma0 K (direct; near-field: of its near
-    // field) its answer is the first guess. When gamma0 is ARKODE's gamma
-    // and the factorisation exact (direct), one residual check then takes
-    // the place of GMRES's two applications of it (docs/benchmarks.md,
-    // "Stage solves").
-    const bool     direct_first = settings.preconditioner != "ilu";
-    Vector<double> residual(y.size());
-    if (implicit)
-    {
-      ode.implicit_function = [&](double, const Vector<double> &v, Vector<double> &f)
-      { return apply_op(v, f); };
-      ode.jacobian_times_vector = [&](const Vector<double> &v,
-                                      Vector<double>       &Jv,
-                                      double,
-                                      const Vector<double> &,
-                                      const Vector<double> &)
+    public:
+      StageSolver(const LocalMass           &local_mass,
+                  const bool                 factorisation_first,
+                  TimeIntegrationStatistics &statistics)
+          : mass(local_mass), direct_first(factorisation_first),
+            residual(local_mass.matrix().m()), stats(statistics)
       {
-        op.vmult(Jv, v);
-        return 0;
-      };
-      ode.jacobian_preconditioner_setup = [&](double,
-                                              const Vector<double> &,
-                                              const Vector<double> &,
-                                              int,
-                                              int   &jcur,
-                                              double gamma)
-      {
-        shifted.ensure(gamma);
-        jcur = 1;
-        return 0;
-      };
-      ode.jacobian_preconditioner_solve = [&](double,
-                                              const Vector<double> &,
-                                              const Vector<double> &,
-                                              const Vector<double> &r,
-                                              Vector<double>       &z,
-                                              double                gamma,
-                                              double,
-                                              int)
-      {
-        shifted.ensure(gamma);
-        shifted.vmult(z, r);
-        return 0;
-      };
-      ode.solve_linearized_system =
-          [&](dealii::SUNDIALS::SundialsOperator<Vector<double>>       &A,
-              dealii::SUNDIALS::SundialsPreconditioner<Vector<double>> &P,
-              Vector<double>                                           &x,
-              const Vector<double>                                     &b,
-              double)
+      }
+
+      /// ARKODE's status: 0, 1 (recoverable: ARKODE retries with a smaller
+      /// step) or -1 (interrupted).
+      int
+      solve(SundialsOperator       &A,
+            SundialsPreconditioner &P,
+            Vector<double>         &x,
+            const Vector<double>   &b)
       {
         if (interrupt_requested())
           return -1;
@@ -480,8 +480,8 @@ namespace granbath
         const double norm_b = b.l2_norm();
         if (norm_b == 0.0)
           return 0;
-        AsMatrix<dealii::SUNDIALS::SundialsOperator<Vector<double>>>       A_wrap{A};
-        AsMatrix<dealii::SUNDIALS::SundialsPreconditioner<Vector<double>>> P_wrap{P};
+        AsMatrix<SundialsOperator>       A_wrap{A};
+        AsMatrix<SundialsPreconditioner> P_wrap{P};
         if (direct_first)
         {
           P_wrap.vmult(x, b);
@@ -489,7 +489,7 @@ namespace granbath
           residual.sadd(-1.0, 1.0, b);
           if (residual.l2_norm() <= 1e-10 * norm_b)
           {
-            restore_mass(b, x);
+            mass.restore_mass(b, x);
             count_time();
             return 0;
           }
@@ -504,31 +504,118 @@ namespace granbath
         {
           stats.n_krylov_iterations += control.last_step();
           count_time();
-          return 1; // recoverable: ARKODE retries with a smaller step
+          return 1;
         }
         stats.n_krylov_iterations += control.last_step();
-        restore_mass(b, x);
+        mass.restore_mass(b, x);
         count_time();
+        return 0;
+      }
+
+    private:
+      const LocalMass           &mass;
+      const bool                 direct_first;
+      Vector<double>             residual;
+      TimeIntegrationStatistics &stats;
+    };
+
+    /// The products and solves with M.
+    void
+    connect_mass(ARKode &ode, const LocalMass &mass, TimeIntegrationStatistics &stats)
+    {
+      ode.mass_times_vector =
+          [&mass](double, const Vector<double> &v, Vector<double> &Mv)
+      {
+        mass.vmult(Mv, v);
+        return 0;
+      };
+      ode.solve_mass = [&mass, &stats](SundialsOperator &,
+                                       SundialsPreconditioner &,
+                                       Vector<double>       &x,
+                                       const Vector<double> &b,
+                                       double)
+      {
+        mass.solve(x, b, stats);
         return 0;
       };
     }
-    else
-      ode.explicit_function = [&](double, const Vector<double> &v, Vector<double> &f)
-      { return apply_op(v, f); };
 
-    // Land exactly on each output time: set ARKODE's stop time per segment.
-    std::size_t  segment = 0;
-    AlignedSteps aligned_steps;
-    aligned_steps.output_times = &output_times;
-    aligned_steps.align        = settings.align_steps;
-    aligned_steps.pid          = settings.step_controller == "pid";
-    aligned_steps.max_step     = settings.max_step;
-    ode.custom_setup           = [&](void *arkode_mem)
+    /// The implicit method: K as the implicit function and its Jacobian, the
+    /// shifted factorisation as the preconditioner, the stage solves.
+    void
+    connect_implicit(ARKode                    &ode,
+                     const DiscreteOperator    &op,
+                     ShiftedFactorization      &shifted,
+                     StageSolver               &stage_solver,
+                     TimeIntegrationStatistics &stats)
     {
-      ARKStepSetStopTime(arkode_mem, output_times[segment]);
+      ode.implicit_function =
+          [&op, &stats](double, const Vector<double> &v, Vector<double> &f)
+      { return apply_operator(op, v, f, stats); };
+      ode.jacobian_times_vector = [&op](const Vector<double> &v,
+                                        Vector<double>       &Jv,
+                                        double,
+                                        const Vector<double> &,
+                                        const Vector<double> &)
+      {
+        op.vmult(Jv, v);
+        return 0;
+      };
+      ode.jacobian_preconditioner_setup = [&shifted](double,
+                                                     const Vector<double> &,
+                                                     const Vector<double> &,
+                                                     int,
+                                                     int   &jcur,
+                                                     double gamma)
+      {
+        shifted.ensure(gamma);
+        jcur = 1;
+        return 0;
+      };
+      ode.jacobian_preconditioner_solve = [&shifted](double,
+                                                     const Vector<double> &,
+                                                     const Vector<double> &,
+                                                     const Vector<double> &r,
+                                                     Vector<double>       &z,
+                                                     double                gamma,
+                                                     double,
+                                                     int)
+      {
+        shifted.ensure(gamma);
+        shifted.vmult(z, r);
+        return 0;
+      };
+      ode.solve_linearized_system = [&stage_solver](SundialsOperator       &A,
+                                                    SundialsPreconditioner &P,
+                                                    Vector<double>         &x,
+                                                    const Vector<double>   &b,
+                                                    double)
+      { return stage_solver.solve(A, P, x, b); };
+    }
+
+    AlignedSteps
+    aligned_steps_for(const TimeSteppingSettings &settings,
+                      const std::vector<double>  &output_times)
+    {
+      AlignedSteps aligned_steps;
+      aligned_steps.output_times = &output_times;
+      aligned_steps.align        = settings.align_steps;
+      aligned_steps.pid          = settings.step_controller == "pid";
+      aligned_steps.max_step     = settings.max_step;
+      return aligned_steps;
+    }
+
+    /// ARKODE's setup at the start of a segment that ends at \p stop_time.
+    void
+    setup_segment(void                       *arkode_mem,
+                  const TimeSteppingSettings &settings,
+                  const double                stop_time,
+                  AlignedSteps               &aligned_steps)
+    {
+      ARKStepSetStopTime(arkode_mem, stop_time);
       ARKStepSetMaxNumSteps(arkode_mem, 1000000);
       // ARKODE's own error text is not for the user: a failure is an
-      // interruption or reported in one line below.
+      // interruption or reported in one line (evolve_segment).
       ARKStepSetErrHandlerFn(
           arkode_mem, [](int, const char *, const char *, char *, void *) {}, nullptr);
       // ARKODE's controller, reproduced, with the steps aligned on the
@@ -537,7 +624,7 @@ namespace granbath
       ARKStepSetFixedStepBounds(arkode_mem, 1.0, 1.0);
       if (settings.max_step > 0)
         ARKStepSetMaxStep(arkode_mem, settings.max_step);
-      if (!implicit)
+      if (settings.method != "implicit")
         ARKStepSetTableNum(arkode_mem,
                            ARKODE_DIRK_NONE,
                            settings.order <= 2   ? ARKODE_HEUN_EULER_2_1_2
@@ -546,53 +633,69 @@ namespace granbath
                            : settings.order == 5 ? ARKODE_DORMAND_PRINCE_7_4_5
                            : settings.order == 6 ? ARKODE_VERNER_8_5_6
                                                  : ARKODE_FEHLBERG_13_7_8);
-    };
-    // ARKODE restarts at every output time from the step it would try next
-    // (its controller history and predictor start afresh), so that the state
-    // at an output time determines the rest of the run (time_integrator.h).
-    // ARKStepEvolve is called here rather than through deal.II 9.4's
-    // solve_ode_incrementally, whose loop only Asserts ARKODE's status (a
-    // no-op in release) and so retries a failed step without end; a failure
-    // is then either the interruption (the callbacks return -1) or reported.
-#if DEAL_II_SUNDIALS_VERSION_GTE(6, 0, 0)
-    struct Context
+    }
+
+    /// An N_Vector view of the state for ARKStepEvolve, with the SUNDIALS
+    /// context it needs (SUNDIALS 6 and later).
+    class StateView
     {
-      SUNContext context = nullptr;
-      Context()
-      {
-        SUNContext_Create(nullptr, &context);
-      }
-      ~Context()
-      {
-        SUNContext_Free(&context);
-      }
-    } vector_context;
-    auto y_view =
-        dealii::SUNDIALS::internal::make_nvector_view(y, vector_context.context);
+    public:
+      explicit StateView(Vector<double> &y)
+#if DEAL_II_SUNDIALS_VERSION_GTE(6, 0, 0)
+          : view(dealii::SUNDIALS::internal::make_nvector_view(y,
+                                                               vector_context.context))
 #else
-    auto y_view = dealii::SUNDIALS::internal::make_nvector_view(y);
+          : view(dealii::SUNDIALS::internal::make_nvector_view(y))
 #endif
-    double t_start = t0;
-    for (segment = 0; segment < output_times.size(); ++segment)
+      {
+      }
+
+      operator N_Vector() const
+      {
+        return view;
+      }
+
+    private:
+#if DEAL_II_SUNDIALS_VERSION_GTE(6, 0, 0)
+      struct Context
+      {
+        SUNContext context = nullptr;
+        Context()
+        {
+          SUNContext_Create(nullptr, &context);
+        }
+        ~Context()
+        {
+          SUNContext_Free(&context);
+        }
+      } vector_context;
+#endif
+      dealii::SUNDIALS::internal::NVectorView<Vector<double>> view;
+    };
+
+    /// One output segment, \p t_start to \p t_stop, from the step ARKODE
+    /// would try next (stats.next_step). False: interrupted, the segment
+    /// discarded; a failure throws.
+    bool
+    evolve_segment(ARKode                     &ode,
+                   const StateView            &y_view,
+                   Vector<double>             &y,
+                   const double                t_start,
+                   const double                t_stop,
+                   const TimeSteppingSettings &settings,
+                   TimeIntegrationStatistics  &stats)
     {
       ode.reset(t_start, stats.next_step, y);
       double    t_reached = t_start;
-      const int status    = ARKStepEvolve(ode.get_arkode_memory(),
-                                       output_times[segment],
-                                       y_view,
-                                       &t_reached,
-                                       ARK_NORMAL);
+      const int status    = ARKStepEvolve(
+          ode.get_arkode_memory(), t_stop, y_view, &t_reached, ARK_NORMAL);
       // A segment during which the flag was set is discarded whatever ARKODE
       // returned: a callback's -1 may have been taken as a recoverable
       // failure and the step retried, so the state would no longer be the
       // uninterrupted run's (interrupt/signal_evolve_M100 caught a row at
       // 1e-4 off). The run stops at the last output time.
       if (interrupt_requested())
-      {
-        stats.interrupted = true;
-        stats.wall_time_s = wall_before + stopwatch.seconds();
-        return stats;
-      }
+        return false;
       if (status < 0)
       {
         double h_last = 0;
@@ -604,13 +707,84 @@ namespace granbath
       ARKStepGetNumSteps(ode.get_arkode_memory(), &n);
       ARKStepGetCurrentStep(ode.get_arkode_memory(), &h);
       stats.n_steps += n;
-      stats.next_step        = h;
+      stats.next_step = h;
+      return true;
+    }
+  } // namespace
+
+  TimeIntegrationStatistics
+  integrate_linear_system(
+      const SparseMatrix<double> &mass,
+      const DiscreteOperator     &op,
+      const TimeSteppingSettings &settings,
+      const Vector<double>       &tolerance_weights,
+      const double                t0,
+      const std::vector<double>  &output_times,
+      Vector<double>             &y,
+      const std::function<void(
+          double, const Vector<double> &, const TimeIntegrationStatistics &)> &observer,
+      const IntegrationStart                                                  &start)
+  {
+    check_preconditioner_resolved(settings);
+    TimeIntegrationStatistics stats = start.statistics;
+    stats.interrupted               = false;
+    const double    wall_before     = stats.wall_time_s;
+    const Stopwatch stopwatch;
+    if (start.observe_start)
+      observer(t0, y, stats);
+    if (output_times.empty())
+      return stats;
+
+    ARKode         ode(arkode_data(settings, t0, output_times.back(), stats.next_step));
+    Vector<double> absolute_tolerances =
+        local_tolerances(settings, tolerance_weights, y.size());
+    ode.get_local_tolerances = [&]() -> Vector<double> &
+    { return absolute_tolerances; };
+
+    const LocalMass      local_mass(mass, op);
+    ShiftedFactorization shifted(
+        settings.preconditioner == "near-field" ? local_mass.matrix() : mass,
+        op,
+        settings.preconditioner,
+        stats);
+    shifted.restore(stats.factorized_gamma);
+    connect_mass(ode, local_mass, stats);
+    StageSolver stage_solver(local_mass, settings.preconditioner != "ilu", stats);
+    if (settings.method == "implicit")
+      connect_implicit(ode, op, shifted, stage_solver, stats);
+    else
+      ode.explicit_function = [&](double, const Vector<double> &v, Vector<double> &f)
+      { return apply_operator(op, v, f, stats); };
+
+    // Land exactly on each output time: set ARKODE's stop time per segment.
+    std::size_t  segment       = 0;
+    AlignedSteps aligned_steps = aligned_steps_for(settings, output_times);
+    ode.custom_setup           = [&](void *arkode_mem)
+    { setup_segment(arkode_mem, settings, output_times[segment], aligned_steps); };
+
+    // ARKODE restarts at every output time from the step it would try next
+    // (its controller history and predictor start afresh), so that the state
+    // at an output time determines the rest of the run (time_integrator.h).
+    // ARKStepEvolve is called here rather than through deal.II 9.4's
+    // solve_ode_incrementally, whose loop only Asserts ARKODE's status (a
+    // no-op in release) and so retries a failed step without end; a failure
+    // is then either the interruption (the callbacks return -1) or reported.
+    const StateView y_view(y);
+    double          t_start = t0;
+    for (segment = 0; segment < output_times.size(); ++segment)
+    {
+      if (!evolve_segment(
+              ode, y_view, y, t_start, output_times[segment], settings, stats))
+      {
+        stats.interrupted = true;
+        stats.wall_time_s = wall_before + stopwatch.seconds();
+        return stats;
+      }
       stats.factorized_gamma = shifted.gamma();
       stats.wall_time_s      = wall_before + stopwatch.seconds();
       t_start                = output_times[segment];
       observer(output_times[segment], y, stats);
     }
-
     return stats;
   }
 } // namespace granbath
