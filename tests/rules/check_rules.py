@@ -56,7 +56,6 @@ ONLY_IN = {
 # the list only shrinks (docs/architecture.md, "Code habits").
 FUNCTION_LIMIT = 120
 LONG_FUNCTIONS = {
-    "solver/positive_projection.cc:positive_projection": 194,
     "app/tasks/convergence.cc:run": 192,
     "app/tasks/sweep.cc:run": 179,
     "app/main.cc:main": 170,
