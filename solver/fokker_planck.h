@@ -43,6 +43,7 @@
 #include <solver/settings.h>
 
 #include <deal.II/base/function.h>
+#include <deal.II/base/tensor.h>
 #include <deal.II/dofs/dof_handler.h>
 #include <deal.II/fe/fe_q.h>
 #include <deal.II/grid/tria.h>
@@ -445,6 +446,12 @@ namespace granbath
     /// ln w of the profile weight at distance \p s, and its slope.
     double
     profile_log_weight(double s, double *slope = nullptr) const;
+    /// a += -B grad ln w at the scaled velocity \p v: the drift of the
+    /// equation for h = P/w (nothing for the density unknown; assemble()).
+    void
+    add_weight_drift(const dealii::Point<2>     &v,
+                     const dealii::Tensor<2, 2> &B,
+                     dealii::Tensor<1, 2>       &a) const;
 
     /// A copy: the problem may outlive the settings it was built from (a
     /// level's or a stage's scene).

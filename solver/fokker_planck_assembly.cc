@@ -19,126 +19,174 @@ namespace granbath
 {
   using namespace dealii;
 
-  void
-  FokkerPlanckProblem::assemble()
+  namespace
   {
-    const Stopwatch    stopwatch;
-    const QGauss<2>    quadrature(fe.degree + 2);
-    FEValues<2>        fe_values(fe,
-                          quadrature,
-                          update_values | update_gradients | update_quadrature_points |
-                              update_JxW_values);
-    const unsigned int n_q = quadrature.size(), n_dofs_cell = fe.n_dofs_per_cell();
-    FullMatrix<double> cell_mass(n_dofs_cell), cell_op(n_dofs_cell);
-    Vector<double>     cell_c(n_dofs_cell);
-    std::vector<types::global_dof_index> dofs(n_dofs_cell);
-    std::vector<Vec2>                    velocities(n_q);
-    FluxCoefficients                     coefficients;
-    std::vector<Tensor<1, 2>>            drift_scaled(n_q);
-    std::vector<Tensor<2, 2>>            diffusion_scaled(n_q);
-    std::vector<double>                  w(n_q), loss(n_q);
-    std::vector<const GainTerm *>        gains;
-    for (const auto &e : effects)
-      for (const GainTerm *g : e->gain_terms())
-        gains.push_back(g);
-    const unsigned int          n_gains = gains.size();
-    std::vector<Vector<double>> cell_target(n_gains, Vector<double>(n_dofs_cell)),
-        cell_source(n_gains, Vector<double>(n_dofs_cell));
-
-    // J' = (tau/v_s) A P' - (tau/v_s^2) B grad' P'; r' = tau r; the gain's
-    // target is a density (P' = P v_s^2), its source a rate (tau source).
-    const double drift_factor     = scaled.time / scaled.velocity;
-    const double diffusion_factor = scaled.time / (scaled.velocity * scaled.velocity);
-    const double density_factor   = scaled.velocity * scaled.velocity;
-
-    for (const auto &cell : dof_handler.active_cell_iterators())
+    /// The gain terms of all effects, in the effects' order.
+    std::vector<const GainTerm *>
+    gain_terms_of(const std::vector<std::unique_ptr<Effect>> &effects)
     {
-      fe_values.reinit(cell);
-      for (unsigned int q = 0; q < n_q; ++q)
-      {
-        const Point<2> &v = fe_values.quadrature_point(q);
-        velocities[q]     = {{v[0] * scaled.velocity, v[1] * scaled.velocity}};
-      }
-      const Stopwatch coefficient_stopwatch;
-      coefficients.reset(n_q);
+      std::vector<const GainTerm *> gains;
       for (const auto &e : effects)
-        e->add_flux_coefficients(velocities, coefficients);
-      if (combined.has_loss)
-      {
-        loss.assign(n_q, 0.0);
-        for (const auto &e : effects)
-          e->add_loss_rate(velocities, loss);
-      }
-      coefficient_seconds += coefficient_stopwatch.seconds();
+        for (const GainTerm *g : e->gain_terms())
+          gains.push_back(g);
+      return gains;
+    }
 
-      for (unsigned int q = 0; q < n_q; ++q)
+    /// J' = (tau/v_s) A P' - (tau/v_s^2) B grad' P'; r' = tau r; the gain's
+    /// target is a density (P' = P v_s^2), its source a rate (tau source).
+    struct ScaledFactors
+    {
+      explicit ScaledFactors(const ScaledUnits &scaled)
+          : time(scaled.time), drift(scaled.time / scaled.velocity),
+            diffusion(scaled.time / (scaled.velocity * scaled.velocity)),
+            density(scaled.velocity * scaled.velocity)
       {
-        const Point<2> &v = fe_values.quadrature_point(q);
-        w[q]              = weight(v);
+      }
+      const double time, drift, diffusion, density;
+    };
+
+    /// One cell's values at its quadrature points and its local matrices,
+    /// allocated once.
+    struct CellScratch
+    {
+      CellScratch(const FE_Q<2>       &fe,
+                  const Quadrature<2> &quadrature,
+                  const unsigned int   n_gains)
+          : fe_values(fe,
+                      quadrature,
+                      update_values | update_gradients | update_quadrature_points |
+                          update_JxW_values),
+            n_q(quadrature.size()), n_dofs_cell(fe.n_dofs_per_cell()),
+            cell_mass(n_dofs_cell), cell_op(n_dofs_cell), cell_c(n_dofs_cell),
+            dofs(n_dofs_cell), velocities(n_q), drift_scaled(n_q),
+            diffusion_scaled(n_q), w(n_q), loss(n_q),
+            cell_target(n_gains, Vector<double>(n_dofs_cell)),
+            cell_source(n_gains, Vector<double>(n_dofs_cell))
+      {
+      }
+
+      FEValues<2>                          fe_values;
+      const unsigned int                   n_q, n_dofs_cell;
+      FullMatrix<double>                   cell_mass, cell_op;
+      Vector<double>                       cell_c;
+      std::vector<types::global_dof_index> dofs;
+      std::vector<Vec2>                    velocities; ///< physical
+      FluxCoefficients                     coefficients;
+      std::vector<Tensor<1, 2>>            drift_scaled;
+      std::vector<Tensor<2, 2>>            diffusion_scaled;
+      std::vector<double>                  w, loss;
+      std::vector<Vector<double>>          cell_target, cell_source;
+    };
+
+    /// The cell's quadrature points in physical units.
+    void
+    physical_velocities(const double velocity_unit, CellScratch &s)
+    {
+      for (unsigned int q = 0; q < s.n_q; ++q)
+      {
+        const Point<2> &v = s.fe_values.quadrature_point(q);
+        s.velocities[q]   = {{v[0] * velocity_unit, v[1] * velocity_unit}};
+      }
+    }
+
+    /// The effects' flux coefficients (and loss rates, where an effect has
+    /// one) at the cell's quadrature points, physical units.
+    void
+    effect_coefficients(const std::vector<std::unique_ptr<Effect>> &effects,
+                        const bool                                  has_loss,
+                        CellScratch                                &s)
+    {
+      s.coefficients.reset(s.n_q);
+      for (const auto &e : effects)
+        e->add_flux_coefficients(s.velocities, s.coefficients);
+      if (has_loss)
+      {
+        s.loss.assign(s.n_q, 0.0);
+        for (const auto &e : effects)
+          e->add_loss_rate(s.velocities, s.loss);
+      }
+    }
+
+    /// The coefficients of the equation for the unknown h (scaled units):
+    /// w, B, and A - B grad ln w, \p weight_drift adding the -B grad ln w.
+    template <class Weight, class WeightDrift>
+    void
+    unknown_coefficients(const ScaledFactors &factors,
+                         const Weight        &weight,
+                         const WeightDrift   &weight_drift,
+                         CellScratch         &s)
+    {
+      for (unsigned int q = 0; q < s.n_q; ++q)
+      {
+        const Point<2> &v = s.fe_values.quadrature_point(q);
+        s.w[q]            = weight(v);
         Tensor<2, 2> B;
         Tensor<1, 2> a;
         for (unsigned int i = 0; i < 2; ++i)
         {
-          a[i] = drift_factor * coefficients.drift[q][i];
+          a[i] = factors.drift * s.coefficients.drift[q][i];
           for (unsigned int j = 0; j < 2; ++j)
-            B[i][j] = diffusion_factor * coefficients.diffusion[q][i][j];
+            B[i][j] = factors.diffusion * s.coefficients.diffusion[q][i][j];
         }
-        // A - B grad ln w, grad ln w = -(v - m_w)/s_w for the Gaussian weight
-        // of mean m_w and variance s_w, g(s) (v - m_w)/s for the profile.
-        if (unknown == Unknown::gaussian_ratio)
-        {
-          Tensor<1, 2> c;
-          c[0] = (v[0] - weight_mean[0]) / weight_variance;
-          c[1] = (v[1] - weight_mean[1]) / weight_variance;
-          a += B * c;
-        }
-        else if (unknown == Unknown::profile_ratio)
-        {
-          const double dx = v[0] - weight_mean[0], dy = v[1] - weight_mean[1];
-          const double s = std::hypot(dx, dy);
-          if (s > 0)
-          {
-            double g = 0;
-            profile_log_weight(s, &g);
-            Tensor<1, 2> c;
-            c[0] = -g * dx / s;
-            c[1] = -g * dy / s;
-            a += B * c;
-          }
-        }
-        drift_scaled[q]     = a;
-        diffusion_scaled[q] = B;
+        weight_drift(v, B, a);
+        s.drift_scaled[q]     = a;
+        s.diffusion_scaled[q] = B;
       }
+    }
 
-      cell_mass = 0;
-      cell_op   = 0;
-      cell_c    = 0;
-      for (unsigned int k = 0; k < n_gains; ++k)
+    /// The cell's parts of the gain columns U (target) and V (source).
+    void
+    cell_gains(const std::vector<const GainTerm *> &gains,
+               const ScaledFactors                 &factors,
+               CellScratch                         &s)
+    {
+      for (unsigned int k = 0; k < gains.size(); ++k)
       {
-        cell_target[k] = 0;
-        cell_source[k] = 0;
-        for (unsigned int q = 0; q < n_q; ++q)
+        s.cell_target[k] = 0;
+        s.cell_source[k] = 0;
+        for (unsigned int q = 0; q < s.n_q; ++q)
         {
           const double target =
-              gains[k]->target(velocities[q]) * density_factor * fe_values.JxW(q);
-          const double source =
-              gains[k]->source(velocities[q]) * scaled.time * w[q] * fe_values.JxW(q);
-          for (unsigned int i = 0; i < n_dofs_cell; ++i)
+              gains[k]->target(s.velocities[q]) * factors.density * s.fe_values.JxW(q);
+          const double source = gains[k]->source(s.velocities[q]) * factors.time *
+                                s.w[q] * s.fe_values.JxW(q);
+          for (unsigned int i = 0; i < s.n_dofs_cell; ++i)
           {
-            cell_target[k](i) += fe_values.shape_value(i, q) * target;
-            cell_source[k](i) += fe_values.shape_value(i, q) * source;
+            s.cell_target[k](i) += s.fe_values.shape_value(i, q) * target;
+            s.cell_source[k](i) += s.fe_values.shape_value(i, q) * source;
           }
         }
       }
-      for (unsigned int q = 0; q < n_q; ++q)
+    }
+
+    /// The cell's mass matrix, its part of c_i = int w phi_i, and its part
+    /// of S: the fluxes' bilinear form and, with \p loss, the scaled loss
+    /// rate \p time_unit r.
+    template <int dim>
+    void
+    cell_matrices(const FEValues<dim>               &fe_values,
+                  const std::vector<double>         &w,
+                  const std::vector<Tensor<1, dim>> &drift_scaled,
+                  const std::vector<Tensor<2, dim>> &diffusion_scaled,
+                  const std::vector<double>         *loss,
+                  const double                       time_unit,
+                  FullMatrix<double>                &cell_mass,
+                  FullMatrix<double>                &cell_op,
+                  Vector<double>                    &cell_c)
+    {
+      const unsigned int n_dofs_cell = cell_c.size();
+      cell_mass                      = 0;
+      cell_op                        = 0;
+      cell_c                         = 0;
+      for (unsigned int q = 0; q < fe_values.n_quadrature_points; ++q)
       {
         const double wJxW = w[q] * fe_values.JxW(q);
         for (unsigned int i = 0; i < n_dofs_cell; ++i)
         {
-          const double        phi_i      = fe_values.shape_value(i, q);
-          const Tensor<1, 2> &grad_phi_i = fe_values.shape_grad(i, q);
-          const Tensor<1, 2>  Bt_grad_i  = transpose(diffusion_scaled[q]) * grad_phi_i;
-          const double        a_grad_i   = drift_scaled[q] * grad_phi_i;
+          const double          phi_i      = fe_values.shape_value(i, q);
+          const Tensor<1, dim> &grad_phi_i = fe_values.shape_grad(i, q);
+          const Tensor<1, dim>  Bt_grad_i = transpose(diffusion_scaled[q]) * grad_phi_i;
+          const double          a_grad_i  = drift_scaled[q] * grad_phi_i;
           cell_c(i) += phi_i * wJxW;
           for (unsigned int j = 0; j < n_dofs_cell; ++j)
           {
@@ -148,43 +196,116 @@ namespace granbath
                 (a_grad_i * phi_j - Bt_grad_i * fe_values.shape_grad(j, q)) * wJxW;
           }
         }
-        if (combined.has_loss)
+        if (loss != nullptr)
         {
-          const double rate = scaled.time * loss[q] * wJxW;
+          const double rate = time_unit * (*loss)[q] * wJxW;
           for (unsigned int i = 0; i < n_dofs_cell; ++i)
             for (unsigned int j = 0; j < n_dofs_cell; ++j)
               cell_op(i, j) -=
                   rate * fe_values.shape_value(i, q) * fe_values.shape_value(j, q);
         }
       }
-      cell->get_dof_indices(dofs);
-      mass.add(dofs, cell_mass);
-      op.sparse().add(dofs, cell_op);
-      for (unsigned int i = 0; i < n_dofs_cell; ++i)
+    }
+
+    /// The cell's contributions added to M, S, c, U and V.
+    void
+    distribute(const CellScratch    &s,
+               SparseMatrix<double> &mass,
+               DiscreteOperator     &op,
+               Vector<double>       &mass_functional)
+    {
+      mass.add(s.dofs, s.cell_mass);
+      op.sparse().add(s.dofs, s.cell_op);
+      for (unsigned int i = 0; i < s.n_dofs_cell; ++i)
       {
-        mass_functional(dofs[i]) += cell_c(i);
-        for (unsigned int k = 0; k < n_gains; ++k)
+        mass_functional(s.dofs[i]) += s.cell_c(i);
+        for (unsigned int k = 0; k < s.cell_target.size(); ++k)
         {
-          op.low_rank().U[k](dofs[i]) += cell_target[k](i);
-          op.low_rank().V[k](dofs[i]) += cell_source[k](i);
+          op.low_rank().U[k](s.dofs[i]) += s.cell_target[k](i);
+          op.low_rank().V[k](s.dofs[i]) += s.cell_source[k](i);
         }
       }
+    }
+  } // namespace
+
+  void
+  FokkerPlanckProblem::assemble()
+  {
+    const Stopwatch                     stopwatch;
+    const QGauss<2>                     quadrature(fe.degree + 2);
+    const std::vector<const GainTerm *> gains = gain_terms_of(effects);
+    const ScaledFactors                 factors(scaled);
+    CellScratch                         s(fe, quadrature, gains.size());
+    const auto weight_at = [this](const Point<2> &v) { return weight(v); };
+    const auto weight_drift =
+        [this](const Point<2> &v, const Tensor<2, 2> &B, Tensor<1, 2> &a)
+    { add_weight_drift(v, B, a); };
+
+    for (const auto &cell : dof_handler.active_cell_iterators())
+    {
+      s.fe_values.reinit(cell);
+      physical_velocities(scaled.velocity, s);
+      const Stopwatch coefficient_stopwatch;
+      effect_coefficients(effects, combined.has_loss, s);
+      coefficient_seconds += coefficient_stopwatch.seconds();
+      unknown_coefficients(factors, weight_at, weight_drift, s);
+      cell_gains(gains, factors, s);
+      cell_matrices(s.fe_values,
+                    s.w,
+                    s.drift_scaled,
+                    s.diffusion_scaled,
+                    combined.has_loss ? &s.loss : nullptr,
+                    scaled.time,
+                    s.cell_mass,
+                    s.cell_op,
+                    s.cell_c);
+      cell->get_dof_indices(s.dofs);
+      distribute(s, mass, op, mass_functional);
     }
     normalise_gain();
     for (const auto &e : effects)
       if (e->jump_kernel() != nullptr)
-        assemble_jump_kernel(
-            dof_handler,
-            fe,
-            *e->jump_kernel(),
-            scaled.velocity,
-            scaled.time,
-            [this](const Point<2> &v) { return weight(v); },
-            op.sparse(),
-            scene.progress);
+        assemble_jump_kernel(dof_handler,
+                             fe,
+                             *e->jump_kernel(),
+                             scaled.velocity,
+                             scaled.time,
+                             weight_at,
+                             op.sparse(),
+                             scene.progress);
     if (combined.has_jump_kernel)
       prune_far_field();
     assembly_seconds = stopwatch.seconds();
+  }
+
+  void
+  FokkerPlanckProblem::add_weight_drift(const Point<2>     &v,
+                                        const Tensor<2, 2> &B,
+                                        Tensor<1, 2>       &a) const
+  {
+    // A - B grad ln w, grad ln w = -(v - m_w)/s_w for the Gaussian weight
+    // of mean m_w and variance s_w, g(s) (v - m_w)/s for the profile.
+    if (unknown == Unknown::gaussian_ratio)
+    {
+      Tensor<1, 2> c;
+      c[0] = (v[0] - weight_mean[0]) / weight_variance;
+      c[1] = (v[1] - weight_mean[1]) / weight_variance;
+      a += B * c;
+    }
+    else if (unknown == Unknown::profile_ratio)
+    {
+      const double dx = v[0] - weight_mean[0], dy = v[1] - weight_mean[1];
+      const double s = std::hypot(dx, dy);
+      if (s > 0)
+      {
+        double g = 0;
+        profile_log_weight(s, &g);
+        Tensor<1, 2> c;
+        c[0] = -g * dx / s;
+        c[1] = -g * dy / s;
+        a += B * c;
+      }
+    }
   }
 
   void
