@@ -203,6 +203,48 @@ namespace granbath
     constexpr double       n_per_width = 1.7;
     constexpr unsigned int n_max_outer = 40;
 
+    /// Outer rule in one axis of a source cell: Gauss in the core and, when
+    /// the reach is below half the cell, separate rules across the two edge
+    /// strips, where g varies on the kernel's scale (the jumps that cross
+    /// into the neighbour cell see its polynomial). When the reach covers
+    /// half the cell or more but the kernel's width is still below the
+    /// cell, g varies on that width everywhere in the cell: one Gauss rule
+    /// with n_per_width points per kernel width across it (the strips'
+    /// density), at least n_core (docs/effect_boltzmann.md, "The outer
+    /// rule").
+    std::vector<std::pair<double, double>>
+    outer_rule(const double       lo,
+               const double       hi,
+               const double       R,
+               const double       width,
+               const unsigned int n_core,
+               GaussTables       &gauss)
+    {
+      std::vector<std::pair<double, double>> rule; // (point, weight)
+      const auto add = [&](const double a, const double b, const unsigned int n)
+      {
+        const Quadrature<1> &q = gauss(n);
+        for (unsigned int i = 0; i < q.size(); ++i)
+          rule.emplace_back(a + (b - a) * q.point(i)[0], (b - a) * q.weight(i));
+      };
+      const double scale = n_core / 5.0; // degree + 2 over Q3's
+      if (2 * R < hi - lo)
+      {
+        const auto n = static_cast<unsigned int>(std::ceil(n_strip * scale));
+        add(lo, lo + R, n);
+        add(lo + R, hi - R, n_core);
+        add(hi - R, hi, n);
+      }
+      else
+      {
+        const double points =
+            std::min(std::ceil(n_per_width * scale * (hi - lo) / width),
+                     std::ceil(n_max_outer * scale));
+        add(lo, hi, points > n_core ? static_cast<unsigned int>(points) : n_core);
+      }
+      return rule;
+    }
+
     /// Everything one thread needs.
     struct Worker
     {
@@ -326,49 +368,54 @@ namespace granbath
         }
         return total;
       }
-    };
 
-    /// Outer rule in one axis of a source cell: Gauss in the core and, when
-    /// the reach is below half the cell, separate rules across the two edge
-    /// strips, where g varies on the kernel's scale (the jumps that cross
-    /// into the neighbour cell see its polynomial). When the reach covers
-    /// half the cell or more but the kernel's width is still below the
-    /// cell, g varies on that width everywhere in the cell: one Gauss rule
-    /// with n_per_width points per kernel width across it (the strips'
-    /// density), at least n_core (docs/effect_boltzmann.md, "The outer
-    /// rule").
-    std::vector<std::pair<double, double>>
-    outer_rule(const double       lo,
-               const double       hi,
-               const double       R,
-               const double       width,
-               const unsigned int n_core,
-               GaussTables       &gauss)
-    {
-      std::vector<std::pair<double, double>> rule; // (point, weight)
-      const auto add = [&](const double a, const double b, const unsigned int n)
+      /// The source cell [lo, hi]'s block of K: for every point V' of the
+      /// outer rule, g_r(V') (target_cell() for each cell within the reach
+      /// \p R, minus r_in phi_j at V'), added with JxW' w(V') phi_j(V').
+      FullMatrix<double>
+      source_block(const Point<2>                                &lo,
+                   const Point<2>                                &hi,
+                   const double                                   R,
+                   const double                                   width,
+                   const unsigned int                             n_core,
+                   const std::function<double(const Point<2> &)> &weight,
+                   const std::vector<int>                        &row_of,
+                   const std::vector<types::global_dof_index>    &rows,
+                   const std::vector<types::global_dof_index>    &source,
+                   std::vector<types::global_dof_index>          &target)
       {
-        const Quadrature<1> &q = gauss(n);
-        for (unsigned int i = 0; i < q.size(); ++i)
-          rule.emplace_back(a + (b - a) * q.point(i)[0], (b - a) * q.weight(i));
-      };
-      const double scale = n_core / 5.0; // degree + 2 over Q3's
-      if (2 * R < hi - lo)
-      {
-        const auto n = static_cast<unsigned int>(std::ceil(n_strip * scale));
-        add(lo, lo + R, n);
-        add(lo + R, hi - R, n_core);
-        add(hi - R, hi, n);
+        const auto          qx = outer_rule(lo[0], hi[0], R, width, n_core, gauss);
+        const auto          qy = outer_rule(lo[1], hi[1], R, width, n_core, gauss);
+        FullMatrix<double>  local(rows.size(), source.size());
+        std::vector<double> g(rows.size()), phi_source(basis.size());
+        for (const auto &[px, wx] : qx)
+          for (const auto &[py, wy] : qy)
+          {
+            const Point<2> v(px, py);
+            const Vec2     V{{px * vu, py * vu}};
+            const double   Rv     = kernel.reach(V) / vu;
+            const auto     n_full = kernel.angular_points(V);
+            std::fill(g.begin(), g.end(), 0.0);
+            const auto tx   = TensorGrid::range(grid.x, px - Rv, px + Rv);
+            const auto ty   = TensorGrid::range(grid.y, py - Rv, py + Rv);
+            double     r_in = 0;
+            for (unsigned int ix = tx.first; ix <= tx.second; ++ix)
+              for (unsigned int iy = ty.first; iy <= ty.second; ++iy)
+                r_in += target_cell(v, V, ix, iy, Rv, width, n_full, row_of, g, target);
+            const Point<2> unit((px - lo[0]) / (hi[0] - lo[0]),
+                                (py - lo[1]) / (hi[1] - lo[1]));
+            basis.evaluate(unit, phi_source.data());
+            for (unsigned int j = 0; j < source.size(); ++j)
+              g[row_of[source[j]]] -= r_in * phi_source[j];
+            const double Jw = wx * wy * weight(v);
+            for (unsigned int r = 0; r < rows.size(); ++r)
+              if (g[r] != 0)
+                for (unsigned int j = 0; j < source.size(); ++j)
+                  local(r, j) += g[r] * Jw * phi_source[j];
+          }
+        return local;
       }
-      else
-      {
-        const double points =
-            std::min(std::ceil(n_per_width * scale * (hi - lo) / width),
-                     std::ceil(n_max_outer * scale));
-        add(lo, hi, points > n_core ? static_cast<unsigned int>(points) : n_core);
-      }
-      return rule;
-    }
+    };
 
     /// Largest reach (scaled) over a cell: the reach is convex in V, so at a corner.
     double
@@ -382,6 +429,129 @@ namespace granbath
       }
       return R;
     }
+
+    /// The rows of a source cell's block: the dofs of every cell within the
+    /// reach \p R of the cell [lo, hi], numbered through \p row_of.
+    void
+    collect_rows(const TensorGrid                     &grid,
+                 const Point<2>                       &lo,
+                 const Point<2>                       &hi,
+                 const double                          R,
+                 std::vector<int>                     &row_of,
+                 std::vector<types::global_dof_index> &rows,
+                 std::vector<types::global_dof_index> &target)
+    {
+      rows.clear();
+      const auto rx = TensorGrid::range(grid.x, lo[0] - R, hi[0] + R);
+      const auto ry = TensorGrid::range(grid.y, lo[1] - R, hi[1] + R);
+      for (unsigned int ix = rx.first; ix <= rx.second; ++ix)
+        for (unsigned int iy = ry.first; iy <= ry.second; ++iy)
+        {
+          grid.at(ix, iy)->get_dof_indices(target);
+          for (const auto i : target)
+            if (row_of[i] < 0)
+            {
+              row_of[i] = rows.size();
+              rows.push_back(i);
+            }
+        }
+    }
+
+    /// The source cells' blocks added to K in source-cell order, whichever
+    /// thread finished first: an entry's sum of contributions is then the
+    /// same in every run (bitwise equal resumed runs, docs/stability.md).
+    class OrderedAdder
+    {
+    public:
+      explicit OrderedAdder(SparseMatrix<double> &matrix) : K(matrix)
+      {
+      }
+
+      /// Waits for source cell \p c's turn; false if stopped meanwhile.
+      bool
+      add(const std::size_t                           c,
+          const std::vector<types::global_dof_index> &rows,
+          const std::vector<types::global_dof_index> &source,
+          const FullMatrix<double>                   &local)
+      {
+        {
+          std::unique_lock<std::mutex> lock(add_mutex);
+          added.wait(lock, [&] { return next_to_add == c || stopped; });
+          if (stopped)
+            return false;
+          K.add(rows, source, local);
+          ++next_to_add;
+        }
+        added.notify_all();
+        return true;
+      }
+
+      /// The threads waiting to add their cells in order stop too.
+      void
+      stop()
+      {
+        {
+          const std::lock_guard<std::mutex> lock(add_mutex);
+          stopped = true;
+        }
+        added.notify_all();
+      }
+
+      bool
+      was_stopped() const
+      {
+        return stopped;
+      }
+
+    private:
+      SparseMatrix<double>   &K;
+      std::mutex              add_mutex;
+      std::condition_variable added;
+      std::size_t             next_to_add = 0; ///< guarded by add_mutex
+      std::atomic<bool>       stopped{false};
+    };
+
+    /// The progress line on stderr: every second on a terminal, every 5 s
+    /// otherwise. Called by the main thread only, between its source cells.
+    class ProgressLine
+    {
+    public:
+      ProgressLine(const bool progress, const Stopwatch &stopwatch)
+          : enabled(progress), tty(isatty(STDERR_FILENO)), interval(tty ? 1.0 : 5.0),
+            watch(stopwatch)
+      {
+      }
+
+      void
+      report(const std::size_t started, const std::size_t n_cells)
+      {
+        const double elapsed = watch.seconds();
+        if (!enabled || elapsed - reported < interval)
+          return;
+        reported          = elapsed;
+        const double done = std::min<double>(started, n_cells) / n_cells;
+        std::cerr << (tty ? "\r" : "") << "granbath: jump-kernel assembly "
+                  << static_cast<int>(100 * done) << "% of " << n_cells
+                  << " source cells, " << static_cast<int>(elapsed) << " s elapsed, ~"
+                  << static_cast<int>(done > 0 ? elapsed * (1 - done) / done : 0)
+                  << " s left" << (tty ? "   " : "\n") << std::flush;
+        printed = true;
+      }
+
+      void
+      finish() const
+      {
+        if (printed && tty)
+          std::cerr << '\n';
+      }
+
+    private:
+      const bool       enabled, tty;
+      const double     interval;
+      const Stopwatch &watch;
+      double           reported = 0;
+      bool             printed  = false;
+    };
   } // namespace
 
   void
@@ -429,32 +599,9 @@ namespace granbath
 
     std::atomic<std::size_t>   next{0};
     std::atomic<unsigned long> evaluations{0};
-    std::mutex                 add_mutex;
-    std::condition_variable    added;
-    std::size_t                next_to_add = 0; ///< guarded by add_mutex
-    // A SIGINT/SIGTERM stops every thread at its next source cell (an 85 s
-    // assembly at M = 1e3 answers Ctrl-C within a cell's time).
-    std::atomic<bool> stopped{false};
-    const bool        tty      = isatty(STDERR_FILENO);
-    const double      interval = tty ? 1.0 : 5.0;
-    double            reported = 0;
-    bool              printed  = false;
-    // Called by the main thread only, between its source cells.
-    const auto report = [&]()
-    {
-      const double elapsed = stopwatch.seconds();
-      if (!progress || elapsed - reported < interval)
-        return;
-      reported          = elapsed;
-      const double done = std::min<double>(next.load(), cells.size()) / cells.size();
-      std::cerr << (tty ? "\r" : "") << "granbath: jump-kernel assembly "
-                << static_cast<int>(100 * done) << "% of " << cells.size()
-                << " source cells, " << static_cast<int>(elapsed) << " s elapsed, ~"
-                << static_cast<int>(done > 0 ? elapsed * (1 - done) / done : 0)
-                << " s left" << (tty ? "   " : "\n") << std::flush;
-      printed = true;
-    };
-    const auto work = [&](const bool reporter)
+    OrderedAdder               adder(K);
+    ProgressLine               progress_line(progress, stopwatch);
+    const auto                 work = [&](const bool reporter)
     {
       Worker                               w{grid,
                basis,
@@ -470,81 +617,26 @@ namespace granbath
       const double width = kernel.width() / velocity_unit;
       for (std::size_t c = next++; c < cells.size(); c = next++)
       {
+        // A SIGINT/SIGTERM stops every thread at its next source cell (an
+        // 85 s assembly at M = 1e3 answers Ctrl-C within a cell's time).
         if (interrupt_requested())
         {
-          // The threads waiting to add their cells in order stop too.
-          {
-            const std::lock_guard<std::mutex> lock(add_mutex);
-            stopped = true;
-          }
-          added.notify_all();
+          adder.stop();
           break;
         }
         const Cell    &cell = cells[c];
         const double   R    = cell_reach(kernel, cell, velocity_unit);
         const Point<2> lo = cell->vertex(0), hi = cell->vertex(3);
         cell->get_dof_indices(source);
-        // Rows: the dofs of every cell within reach (the source cell first).
-        rows.clear();
-        const auto rx = TensorGrid::range(grid.x, lo[0] - R, hi[0] + R);
-        const auto ry = TensorGrid::range(grid.y, lo[1] - R, hi[1] + R);
-        for (unsigned int ix = rx.first; ix <= rx.second; ++ix)
-          for (unsigned int iy = ry.first; iy <= ry.second; ++iy)
-          {
-            grid.at(ix, iy)->get_dof_indices(target);
-            for (const auto i : target)
-              if (row_of[i] < 0)
-              {
-                row_of[i] = rows.size();
-                rows.push_back(i);
-              }
-          }
-        const auto qx = outer_rule(lo[0], hi[0], R, width, fe.degree + 2, w.gauss);
-        const auto qy = outer_rule(lo[1], hi[1], R, width, fe.degree + 2, w.gauss);
-        FullMatrix<double>  local(rows.size(), source.size());
-        std::vector<double> g(rows.size()), phi_source(basis.size());
-        for (const auto &[px, wx] : qx)
-          for (const auto &[py, wy] : qy)
-          {
-            const Point<2> v(px, py);
-            const Vec2     V{{px * velocity_unit, py * velocity_unit}};
-            const double   Rv     = kernel.reach(V) / velocity_unit;
-            const auto     n_full = kernel.angular_points(V);
-            std::fill(g.begin(), g.end(), 0.0);
-            const auto tx   = TensorGrid::range(grid.x, px - Rv, px + Rv);
-            const auto ty   = TensorGrid::range(grid.y, py - Rv, py + Rv);
-            double     r_in = 0;
-            for (unsigned int ix = tx.first; ix <= tx.second; ++ix)
-              for (unsigned int iy = ty.first; iy <= ty.second; ++iy)
-                r_in +=
-                    w.target_cell(v, V, ix, iy, Rv, width, n_full, row_of, g, target);
-            const Point<2> unit((px - lo[0]) / (hi[0] - lo[0]),
-                                (py - lo[1]) / (hi[1] - lo[1]));
-            basis.evaluate(unit, phi_source.data());
-            for (unsigned int j = 0; j < source.size(); ++j)
-              g[row_of[source[j]]] -= r_in * phi_source[j];
-            const double Jw = wx * wy * weight(v);
-            for (unsigned int r = 0; r < rows.size(); ++r)
-              if (g[r] != 0)
-                for (unsigned int j = 0; j < source.size(); ++j)
-                  local(r, j) += g[r] * Jw * phi_source[j];
-          }
-        {
-          // Added in source-cell order, whichever thread finished first: an
-          // entry's sum of contributions is then the same in every run
-          // (bitwise equal resumed runs, docs/stability.md).
-          std::unique_lock<std::mutex> lock(add_mutex);
-          added.wait(lock, [&] { return next_to_add == c || stopped; });
-          if (stopped)
-            break;
-          K.add(rows, source, local);
-          ++next_to_add;
-        }
-        added.notify_all();
+        collect_rows(grid, lo, hi, R, row_of, rows, target);
+        const FullMatrix<double> local = w.source_block(
+            lo, hi, R, width, fe.degree + 2, weight, row_of, rows, source, target);
+        if (!adder.add(c, rows, source, local))
+          break;
         for (const auto i : rows)
           row_of[i] = -1;
         if (reporter)
-          report();
+          progress_line.report(next.load(), cells.size());
       }
       evaluations += w.evaluations;
     };
@@ -556,9 +648,8 @@ namespace granbath
     work(true);
     for (auto &t : threads)
       t.join();
-    if (printed && tty)
-      std::cerr << '\n';
-    if (stopped)
+    progress_line.finish();
+    if (adder.was_stopped())
       throw Interrupted("the jump-kernel assembly");
     return {stopwatch.seconds(), evaluations.load()};
   }
