@@ -244,29 +244,20 @@ namespace granbath
     }
   } // namespace
 
-  FeCorrelation
-  fe_velocity_autocorrelation(const FokkerPlanckProblem  &problem,
-                              const Vector<double>       &h,
-                              const std::vector<double>  &times,
-                              const TimeSteppingSettings &settings,
-                              const CorrelationMethod     method,
-                              const unsigned int          krylov_dimension)
+  namespace
   {
-    const auto        &fe    = problem.get_fe();
-    const auto        &dofs  = problem.get_dof_handler();
-    const auto        &M     = problem.mass_matrix();
-    const auto        &K     = problem.discrete_operator();
-    const auto        &units = problem.units();
-    const unsigned int n     = dofs.n_dofs();
-
-    const Moments m = moments(problem, h);
-    const Vec2    mean{{m.m1[0] / m.m0, m.m1[1] / m.m0}};
-
-    // b_k = int phi_i (v_k - <v_k>) P_s, P_s = w h / m0 (unit mass).
-    std::vector<Vector<double>> b(2, Vector<double>(n));
+    /// b_k = int phi_i (v_k - <v_k>) P_s, P_s = w h / m0 (unit mass).
+    std::vector<Vector<double>>
+    centred_velocity_moments(const FokkerPlanckProblem &problem,
+                             const Vector<double>      &h,
+                             const double               m0,
+                             const Vec2                &mean)
     {
-      const QGauss<2> quadrature(fe.degree + 3);
-      FEValues<2>     fe_values(
+      const auto                 &fe   = problem.get_fe();
+      const auto                 &dofs = problem.get_dof_handler();
+      std::vector<Vector<double>> b(2, Vector<double>(dofs.n_dofs()));
+      const QGauss<2>             quadrature(fe.degree + 3);
+      FEValues<2>                 fe_values(
           fe, quadrature, update_values | update_quadrature_points | update_JxW_values);
       std::vector<double>                  values(quadrature.size());
       std::vector<types::global_dof_index> local(fe.n_dofs_per_cell());
@@ -278,66 +269,77 @@ namespace granbath
         for (unsigned int q = 0; q < quadrature.size(); ++q)
         {
           const Point<2> &v = fe_values.quadrature_point(q);
-          const double P = problem.weight_at(v) * values[q] * fe_values.JxW(q) / m.m0;
+          const double    P = problem.weight_at(v) * values[q] * fe_values.JxW(q) / m0;
           for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
             for (unsigned int k = 0; k < 2; ++k)
               b[k](local[i]) += fe_values.shape_value(i, q) * (v[k] - mean[k]) * P;
         }
       }
+      return b;
     }
 
-    // x_k: nodal coefficients of v_k - <v_k> (FE_Q is nodal at its support points).
-    std::vector<Point<2>> support(n);
-    DoFTools::map_dofs_to_support_points(MappingQ1<2>(), dofs, support);
-    std::vector<Vector<double>> x(2, Vector<double>(n));
-    for (unsigned int i = 0; i < n; ++i)
-      for (unsigned int k = 0; k < 2; ++k)
-        x[k](i) = support[i][k] - mean[k];
-
-    // y0_k = M^{-1} b_k.
-    SparseDirectUMFPACK mass_solver;
-    mass_solver.initialize(M);
-    std::vector<Vector<double>> y0(2, Vector<double>(n));
-    for (unsigned int k = 0; k < 2; ++k)
-      mass_solver.vmult(y0[k], b[k]);
-
-    // Poisson solves K g_k = -b_k on the zero-mass subspace; border c = M 1.
-    Vector<double> ones(n), c(n), tmp(n);
-    ones = 1.0;
-    M.vmult(c, ones);
-    const ZeroMassSolver inverse(K, c);
-
-    double C0 = 0, dC0 = 0, D = 0;
-    for (unsigned int k = 0; k < 2; ++k)
+    /// x_k: nodal coefficients of v_k - <v_k> (FE_Q is nodal at its support
+    /// points).
+    template <int dim>
+    std::vector<Vector<double>>
+    centred_velocity_coefficients(const DoFHandler<dim> &dofs, const Point<dim> &mean)
     {
-      C0 += x[k] * b[k];
-      K.vmult(tmp, y0[k]);
-      dC0 += x[k] * tmp;
-      Vector<double> minus_b = b[k];
-      minus_b *= -1.0;
-      M.vmult(tmp, inverse.solve(minus_b));
-      D += x[k] * tmp;
+      const unsigned int      n = dofs.n_dofs();
+      std::vector<Point<dim>> support(n);
+      DoFTools::map_dofs_to_support_points(MappingQ1<dim>(), dofs, support);
+      std::vector<Vector<double>> x(dim, Vector<double>(n));
+      for (unsigned int i = 0; i < n; ++i)
+        for (unsigned int k = 0; k < dim; ++k)
+          x[k](i) = support[i][k] - mean[k];
+      return x;
     }
-    // Scaled -> physical: C = v_s^2 C', t = tau t'.
-    const double  v2 = units.velocity * units.velocity, tau = units.time;
-    FeCorrelation result;
-    result.C0                 = 0.5 * C0 * v2;
-    result.initial_decay_rate = -dC0 / C0 / tau;
-    result.D_tr               = 0.5 * D * v2 * tau;
-    result.t                  = {0.0};
-    result.C                  = {result.C0};
-    result.C_error            = method == CorrelationMethod::krylov
-                                    ? 0.0
-                                    : std::numeric_limits<double>::quiet_NaN();
-    if (times.empty())
-      return result;
 
-    std::vector<double> scaled_times;
-    for (const double t : times)
-      scaled_times.push_back(t / tau);
-    std::vector<double> sum(times.size(), 0.0), sum_reduced(times.size(), 0.0);
-    for (unsigned int k = 0; k < 2; ++k)
-      if (method == CorrelationMethod::krylov)
+    /// C(0), C'(0) and int_0^inf C dt summed over the components, scaled
+    /// units (see correlation.h).
+    struct ZeroLagSums
+    {
+      double C0 = 0, dC0 = 0, D = 0;
+    };
+
+    ZeroLagSums
+    zero_lag_sums(const SparseMatrix<double>        &M,
+                  const DiscreteOperator            &K,
+                  const ZeroMassSolver              &inverse,
+                  const std::vector<Vector<double>> &x,
+                  const std::vector<Vector<double>> &b,
+                  const std::vector<Vector<double>> &y0)
+    {
+      ZeroLagSums    sums;
+      Vector<double> tmp(M.m());
+      for (unsigned int k = 0; k < x.size(); ++k)
+      {
+        sums.C0 += x[k] * b[k];
+        K.vmult(tmp, y0[k]);
+        sums.dC0 += x[k] * tmp;
+        Vector<double> minus_b = b[k];
+        minus_b *= -1.0;
+        M.vmult(tmp, inverse.solve(minus_b));
+        sums.D += x[k] * tmp;
+      }
+      return sums;
+    }
+
+    /// 0.5 v_s^2 (C_x + C_y) at the scaled times by the Krylov method, and
+    /// by its first three quarters (\p sum_reduced); the largest dimension
+    /// reached.
+    unsigned int
+    krylov_sums(const SparseMatrix<double>        &M,
+                const ZeroMassSolver              &inverse,
+                const std::vector<Vector<double>> &x,
+                const std::vector<Vector<double>> &y0,
+                const std::vector<double>         &scaled_times,
+                const unsigned int                 krylov_dimension,
+                const double                       v2,
+                std::vector<double>               &sum,
+                std::vector<double>               &sum_reduced)
+    {
+      unsigned int largest = 0;
+      for (unsigned int k = 0; k < x.size(); ++k)
       {
         std::vector<double> C, C_reduced;
         unsigned int        dimension = 0;
@@ -350,19 +352,33 @@ namespace granbath
                            C,
                            C_reduced,
                            dimension);
-        for (std::size_t i = 0; i < times.size(); ++i)
+        for (std::size_t i = 0; i < scaled_times.size(); ++i)
         {
           sum[i] += 0.5 * C[i] * v2;
           sum_reduced[i] += 0.5 * C_reduced[i] * v2;
         }
-        result.krylov_dimension = std::max(result.krylov_dimension, dimension);
+        largest = std::max(largest, dimension);
       }
-      else
+      return largest;
+    }
+
+    /// 0.5 v_s^2 (C_x + C_y) at the scaled times by ARKODE, M y' = K y from y0.
+    void
+    integrated_sums(const FokkerPlanckProblem         &problem,
+                    const TimeSteppingSettings        &settings,
+                    const std::vector<Vector<double>> &x,
+                    const std::vector<Vector<double>> &y0,
+                    const std::vector<double>         &scaled_times,
+                    const double                       v2,
+                    std::vector<double>               &sum)
+    {
+      const auto &M = problem.mass_matrix();
+      for (unsigned int k = 0; k < x.size(); ++k)
       {
         Vector<double> y     = y0[k];
         unsigned int   calls = 0;
         integrate_linear_system(M,
-                                K,
+                                problem.discrete_operator(),
                                 problem.time_settings(settings),
                                 problem.dof_weights(),
                                 0.0,
@@ -374,13 +390,73 @@ namespace granbath
                                 {
                                   if (calls > 0) // the first call is t0 = 0
                                   {
-                                    Vector<double> My(n);
+                                    Vector<double> My(M.m());
                                     M.vmult(My, state);
                                     sum[calls - 1] += 0.5 * (x[k] * My) * v2;
                                   }
                                   ++calls;
                                 });
       }
+    }
+  } // namespace
+
+  FeCorrelation
+  fe_velocity_autocorrelation(const FokkerPlanckProblem  &problem,
+                              const Vector<double>       &h,
+                              const std::vector<double>  &times,
+                              const TimeSteppingSettings &settings,
+                              const CorrelationMethod     method,
+                              const unsigned int          krylov_dimension)
+  {
+    const auto        &M     = problem.mass_matrix();
+    const auto        &K     = problem.discrete_operator();
+    const auto        &units = problem.units();
+    const unsigned int n     = problem.get_dof_handler().n_dofs();
+
+    const Moments                     m = moments(problem, h);
+    const Vec2                        mean{{m.m1[0] / m.m0, m.m1[1] / m.m0}};
+    const std::vector<Vector<double>> b =
+        centred_velocity_moments(problem, h, m.m0, mean);
+    const std::vector<Vector<double>> x = centred_velocity_coefficients(
+        problem.get_dof_handler(), Point<2>(mean[0], mean[1]));
+
+    // y0_k = M^{-1} b_k.
+    SparseDirectUMFPACK mass_solver;
+    mass_solver.initialize(M);
+    std::vector<Vector<double>> y0(2, Vector<double>(n));
+    for (unsigned int k = 0; k < 2; ++k)
+      mass_solver.vmult(y0[k], b[k]);
+
+    // Poisson solves K g_k = -b_k on the zero-mass subspace; border c = M 1.
+    Vector<double> ones(n), c(n);
+    ones = 1.0;
+    M.vmult(c, ones);
+    const ZeroMassSolver inverse(K, c);
+    const ZeroLagSums    zero_lag = zero_lag_sums(M, K, inverse, x, b, y0);
+
+    // Scaled -> physical: C = v_s^2 C', t = tau t'.
+    const double  v2 = units.velocity * units.velocity, tau = units.time;
+    FeCorrelation result;
+    result.C0                 = 0.5 * zero_lag.C0 * v2;
+    result.initial_decay_rate = -zero_lag.dC0 / zero_lag.C0 / tau;
+    result.D_tr               = 0.5 * zero_lag.D * v2 * tau;
+    result.t                  = {0.0};
+    result.C                  = {result.C0};
+    result.C_error            = method == CorrelationMethod::krylov
+                                    ? 0.0
+                                    : std::numeric_limits<double>::quiet_NaN();
+    if (times.empty())
+      return result;
+
+    std::vector<double> scaled_times;
+    for (const double t : times)
+      scaled_times.push_back(t / tau);
+    std::vector<double> sum(times.size(), 0.0), sum_reduced(times.size(), 0.0);
+    if (method == CorrelationMethod::krylov)
+      result.krylov_dimension = krylov_sums(
+          M, inverse, x, y0, scaled_times, krylov_dimension, v2, sum, sum_reduced);
+    else
+      integrated_sums(problem, settings, x, y0, scaled_times, v2, sum);
     for (std::size_t i = 0; i < times.size(); ++i)
     {
       result.t.push_back(times[i]);
