@@ -111,40 +111,75 @@ namespace granbath
                     budget,
                     rule);
     }
-  } // namespace
 
-  Vector<double>
-  FokkerPlanckProblem::initial_condition() const
-  {
-    // Weighted L2 projection M h0 = int phi_i P0'.
-    const auto &ic = scene.initial;
-    const auto  p0 = initial_density();
+    /// The right-hand side b_i = int phi_i P0' of the initial projection,
+    /// each cell's local b in the cells' order (positive_projection's
+    /// cell_rhs), and what the checks and T_tr of P0 need.
+    template <int dim> struct InitialRhs
+    {
+      explicit InitialRhs(const unsigned int n_dofs) : rhs(n_dofs)
+      {
+      }
 
-    const QGauss<2>                      quadrature(fe.degree + 3);
-    const unsigned int                   n_cell = fe.n_dofs_per_cell();
-    Vector<double>                       rhs(dof_handler.n_dofs()), cell_rhs(n_cell);
-    std::vector<double>                  all_cell_rhs;
-    std::vector<types::global_dof_index> dofs(n_cell);
-    double                               total = 0, min_value = 0;
-    std::array<double, 4>                moments{}; // int P0 (1, vx, vy, |v|^2)
-    const auto add_moments = [&moments](const Point<2> &v, const double P_dv)
-    {
-      moments[0] += P_dv;
-      moments[1] += v[0] * P_dv;
-      moments[2] += v[1] * P_dv;
-      moments[3] += v.norm_square() * P_dv;
+      void
+      check(const double value)
+      {
+        AssertThrow(std::isfinite(value),
+                    ExcMessage("Initial condition/Function expression is not finite "
+                               "somewhere on the velocity domain."));
+        min_value = std::min(min_value, value);
+      }
+
+      void
+      add_moments(const Point<dim> &v, const double P_dv)
+      {
+        moments[0] += P_dv;
+        for (unsigned int d = 0; d < dim; ++d)
+          moments[1 + d] += v[d] * P_dv;
+        moments[dim + 1] += v.norm_square() * P_dv;
+      }
+
+      void
+      add_cell(const std::vector<types::global_dof_index> &dofs,
+               const Vector<double>                       &cell_rhs)
+      {
+        for (unsigned int i = 0; i < cell_rhs.size(); ++i)
+        {
+          rhs(dofs[i]) += cell_rhs(i);
+          all_cell_rhs.push_back(cell_rhs(i));
+        }
+      }
+
+      /// Divides b by sum_i b_i, the discrete mass c^T h of the projection
+      /// (c = M 1): the mass is then 1 to round-off.
+      void
+      normalise()
+      {
+        const double discrete = std::accumulate(rhs.begin(), rhs.end(), 0.0);
+        rhs /= discrete;
+        for (auto &b : all_cell_rhs)
+          b /= discrete;
+      }
+
+      Vector<double>              rhs;
+      std::vector<double>         all_cell_rhs;
+      double                      total = 0, min_value = 0;
+      std::array<double, dim + 2> moments{}; ///< int P0 (1, v_1, ..., v_dim, |v|^2)
     };
-    const auto check = [&](const double value)
+
+    /// A smooth P0: the Gauss rule \p quadrature on each cell.
+    template <int dim>
+    void
+    smooth_rhs(const FiniteElement<dim>                        &fe,
+               const DoFHandler<dim>                           &dof_handler,
+               const Quadrature<dim>                           &quadrature,
+               const std::function<double(const Point<dim> &)> &p0,
+               InitialRhs<dim>                                 &r)
     {
-      AssertThrow(std::isfinite(value),
-                  ExcMessage("Initial condition/Function expression is not finite "
-                             "somewhere on the velocity domain."));
-      min_value = std::min(min_value, value);
-    };
-    if (ic.type == "gaussian")
-    {
-      // Smooth: the Gauss rule on each cell.
-      FEValues<2> fe_values(
+      const unsigned int                   n_cell = fe.n_dofs_per_cell();
+      Vector<double>                       cell_rhs(n_cell);
+      std::vector<types::global_dof_index> dofs(n_cell);
+      FEValues<dim>                        fe_values(
           fe, quadrature, update_values | update_quadrature_points | update_JxW_values);
       for (const auto &cell : dof_handler.active_cell_iterators())
       {
@@ -153,43 +188,52 @@ namespace granbath
         for (unsigned int q = 0; q < quadrature.size(); ++q)
         {
           const double value = p0(fe_values.quadrature_point(q));
-          check(value);
-          total += value * fe_values.JxW(q);
-          add_moments(fe_values.quadrature_point(q), value * fe_values.JxW(q));
+          r.check(value);
+          r.total += value * fe_values.JxW(q);
+          r.add_moments(fe_values.quadrature_point(q), value * fe_values.JxW(q));
           for (unsigned int i = 0; i < n_cell; ++i)
             cell_rhs(i) += fe_values.shape_value(i, q) * value * fe_values.JxW(q);
         }
         cell->get_dof_indices(dofs);
-        for (unsigned int i = 0; i < n_cell; ++i)
-        {
-          rhs(dofs[i]) += cell_rhs(i);
-          all_cell_rhs.push_back(cell_rhs(i));
-        }
+        r.add_cell(dofs, cell_rhs);
       }
     }
-    else
+
+    /// The cells are rectangles (meshes/velocity_mesh.h):
+    /// x = v0 + xi (v1 - v0) + eta (v2 - v0), JxW = weight * |cell|.
+    template <class Cell>
+    Point<2>
+    to_real(const Cell &cell, const Point<2> &xi)
     {
-      // A function may have steps: each cell's rule is refined where its
-      // quarters disagree (refine_rule), to 1e-13 of max P0 per unit of the
-      // cell's area, 10 levels at most (1/1024 of the cell), and 2e7
-      // evaluations of P0 in all. The cells are rectangles (meshes/velocity_mesh.h):
-      // x = v0 + xi (v1 - v0) + eta (v2 - v0), JxW = weight * |cell|.
-      const auto to_real = [](const auto &cell, const Point<2> &xi)
-      {
-        const Point<2> v0 = cell->vertex(0);
-        return Point<2>(v0[0] + xi[0] * (cell->vertex(1)[0] - v0[0]),
-                        v0[1] + xi[1] * (cell->vertex(2)[1] - v0[1]));
-      };
+      const Point<2> v0 = cell->vertex(0);
+      return Point<2>(v0[0] + xi[0] * (cell->vertex(1)[0] - v0[0]),
+                      v0[1] + xi[1] * (cell->vertex(2)[1] - v0[1]));
+    }
+
+    /// A P0 that may have steps: each cell's rule is refined where its
+    /// quarters disagree (refine_rule), to 1e-13 of max P0 (on the Gauss
+    /// points) per unit of the cell's area, 8 levels at most (1/256 of the
+    /// cell), and 2e7 evaluations of P0 in all.
+    void
+    stepped_rhs(const FE_Q<2>                                 &fe,
+                const DoFHandler<2>                           &dof_handler,
+                const Quadrature<2>                           &quadrature,
+                const std::function<double(const Point<2> &)> &p0,
+                InitialRhs<2>                                 &r)
+    {
       double max_value = 0;
       for (const auto &cell : dof_handler.active_cell_iterators())
         for (unsigned int q = 0; q < quadrature.size(); ++q)
         {
           const double value = p0(to_real(cell, quadrature.point(q)));
-          check(value);
+          r.check(value);
           max_value = std::max(max_value, value);
         }
-      constexpr unsigned int max_depth = 8;
-      std::size_t            budget    = 20'000'000;
+      const unsigned int                   n_cell = fe.n_dofs_per_cell();
+      Vector<double>                       cell_rhs(n_cell);
+      std::vector<types::global_dof_index> dofs(n_cell);
+      constexpr unsigned int               max_depth = 8;
+      std::size_t                          budget    = 20'000'000;
       for (const auto &cell : dof_handler.active_cell_iterators())
       {
         const auto p0_unit  = [&](const Point<2> &xi) { return p0(to_real(cell, xi)); };
@@ -211,44 +255,49 @@ namespace granbath
         cell_rhs          = 0;
         for (unsigned int q = 0; q < rule.points.size(); ++q)
         {
-          check(rule.values[q]);
+          r.check(rule.values[q]);
           const double value = rule.values[q] * rule.weights[q] * area;
-          total += value;
-          add_moments(to_real(cell, rule.points[q]), value);
+          r.total += value;
+          r.add_moments(to_real(cell, rule.points[q]), value);
           for (unsigned int i = 0; i < n_cell; ++i)
             cell_rhs(i) += fe.shape_value(i, rule.points[q]) * value;
         }
         cell->get_dof_indices(dofs);
-        for (unsigned int i = 0; i < n_cell; ++i)
-        {
-          rhs(dofs[i]) += cell_rhs(i);
-          all_cell_rhs.push_back(cell_rhs(i));
-        }
+        r.add_cell(dofs, cell_rhs);
       }
     }
-    AssertThrow(min_value >= 0 && total > 0,
+  } // namespace
+
+  Vector<double>
+  FokkerPlanckProblem::initial_condition() const
+  {
+    // Weighted L2 projection M h0 = int phi_i P0'.
+    const auto     &ic = scene.initial;
+    const auto      p0 = initial_density();
+    const QGauss<2> quadrature(fe.degree + 3);
+    InitialRhs<2>   r(dof_handler.n_dofs());
+    if (ic.type == "gaussian")
+      smooth_rhs<2>(fe, dof_handler, quadrature, p0, r);
+    else
+      stepped_rhs(fe, dof_handler, quadrature, p0, r);
+    AssertThrow(r.min_value >= 0 && r.total > 0,
                 ExcMessage("Initial condition: the distribution must be non-negative "
                            "with positive mass on the domain."));
+    // The Gaussian keeps its (domain-truncated) mass; a function is
+    // normalised to discrete mass 1.
     if (ic.type == "function")
-    {
-      // The Gaussian keeps its (domain-truncated) mass. Normalise a function by sum_i
-      // b_i, the discrete mass c^T h of the projection (c = M 1): the mass is then 1 to
-      // round-off.
-      const double discrete = std::accumulate(rhs.begin(), rhs.end(), 0.0);
-      rhs /= discrete;
-      for (auto &b : all_cell_rhs)
-        b /= discrete;
-    }
+      r.normalise();
     // A step in P0 overshoots below 0 (Gibbs): limit to P >= 0 with the mass
     // kept (solver/positive_projection.h); a non-negative projection is returned
     // as it is.
     auto h = positive_projection(
         dof_handler,
-        solve_mass(rhs),
+        solve_mass(r.rhs),
         [this](const Point<2> &v) { return weight(v); },
         QGauss<2>(fe.degree + 2),
-        all_cell_rhs,
+        r.all_cell_rhs,
         &initial_projection);
+    const auto  &moments = r.moments;
     const double mx = moments[1] / moments[0], my = moments[2] / moments[0];
     initial_projection.T_tr_function =
         scaled.T_ref * (moments[3] / moments[0] - mx * mx - my * my) / 2.0;

@@ -59,7 +59,6 @@ LONG_FUNCTIONS = {
     "app/tasks/convergence.cc:run": 192,
     "app/tasks/sweep.cc:run": 179,
     "app/main.cc:main": 170,
-    "solver/fokker_planck_projection.cc:FokkerPlanckProblem::initial_condition": 141,
 }
 
 SOURCE = re.compile(r".*\.(cc|h)$")
