@@ -5,6 +5,7 @@
 // (the paper's B_tr prints gamma_b T_b/M in front of the Laplacian: a misprint,
 // the units need M^2; docs/physics.md misprint 3).
 #include <solver/effect.h>
+#include <solver/effects/ornstein_uhlenbeck.h>
 
 namespace granbath::effects
 {
@@ -33,7 +34,7 @@ namespace granbath::effects
                           FluxCoefficients        &coefficients) const override;
 
   private:
-    double drag_rate; ///< gamma_b / M
-    double diffusion; ///< gamma_b T_b / M^2
+    /// drag rate gamma_b / M, diffusion gamma_b T_b / M^2, mean 0
+    OrnsteinUhlenbeck flux;
   };
 } // namespace granbath::effects

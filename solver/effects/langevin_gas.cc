@@ -10,9 +10,9 @@ namespace granbath::effects
     const auto theory =
         kernels::langevin_theory(context.physics, context.gas, false, true);
     const double M = context.physics.intruder_mass;
-    drag_rate      = theory.gamma_g / M;
-    diffusion      = theory.gamma_g * theory.T_g_prime / (M * M);
-    gas_mean       = context.physics.gas_mean_velocity;
+    flux.drag_rate = theory.gamma_g / M;
+    flux.diffusion = theory.gamma_g * theory.T_g_prime / (M * M);
+    flux.mean      = context.physics.gas_mean_velocity;
   }
 
   std::string
@@ -25,29 +25,22 @@ namespace granbath::effects
   LangevinGas::summary() const
   {
     std::ostringstream s;
-    s << "langevin gas: drag rate gamma_g/M = " << drag_rate
-      << ", diffusion gamma_g T_g'/M^2 = " << diffusion << ", gas mean u = ("
-      << gas_mean[0] << ", " << gas_mean[1] << ")";
+    s << "langevin gas: drag rate gamma_g/M = " << flux.drag_rate
+      << ", diffusion gamma_g T_g'/M^2 = " << flux.diffusion << ", gas mean u = ("
+      << flux.mean[0] << ", " << flux.mean[1] << ")";
     return s.str();
   }
 
   double
   LangevinGas::energy_rate(const Vec2 &velocity) const
   {
-    const double v_dot_c = velocity[0] * (velocity[0] - gas_mean[0]) +
-                           velocity[1] * (velocity[1] - gas_mean[1]);
-    return -2.0 * drag_rate * v_dot_c + 2.0 * 2.0 * diffusion;
+    return flux.energy_rate(velocity);
   }
 
   void
   LangevinGas::add_flux_coefficients(const std::vector<Vec2> &velocities,
                                      FluxCoefficients        &c) const
   {
-    for (std::size_t q = 0; q < velocities.size(); ++q)
-      for (unsigned int i = 0; i < 2; ++i)
-      {
-        c.drift[q][i] -= drag_rate * (velocities[q][i] - gas_mean[i]);
-        c.diffusion[q][i][i] += diffusion;
-      }
+    flux.add_flux_coefficients(velocities, c);
   }
 } // namespace granbath::effects

@@ -4,6 +4,7 @@
 // \f$ \gamma_g = \omega_0 (1+\alpha) m \f$ and \f$ T_g' = (1+\alpha) T_g/2 \f$
 // (kernels/langevin.h). A gas mean velocity u shifts the drift's centre.
 #include <solver/effect.h>
+#include <solver/effects/ornstein_uhlenbeck.h>
 
 namespace granbath::effects
 {
@@ -32,8 +33,7 @@ namespace granbath::effects
                           FluxCoefficients        &coefficients) const override;
 
   private:
-    double drag_rate; ///< gamma_g / M
-    double diffusion; ///< gamma_g T_g' / M^2
-    Vec2   gas_mean;  ///< u
+    /// drag rate gamma_g / M, diffusion gamma_g T_g' / M^2, mean u (the gas's)
+    OrnsteinUhlenbeck flux;
   };
 } // namespace granbath::effects

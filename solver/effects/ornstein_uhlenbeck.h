@@ -1,0 +1,45 @@
+#pragma once
+// The Ornstein-Uhlenbeck flux that the bath and the Langevin gas both are:
+// \f$ J = -\gamma (V - u) P - D \nabla_V P \f$, drift rate \f$ \gamma \f$,
+// diffusion \f$ D \f$ (isotropic, constant), mean \f$ u \f$, in d dimensions.
+// Its contribution to d<|V|^2>/dt at V (Effect::energy_rate) is
+// \f$ 2 V \cdot A + 2 \mathrm{tr} B = -2 \gamma V \cdot (V - u) + 2 d D \f$.
+// The bath is the case u = 0 (gamma = gamma_b/M, D = gamma_b T_b/M^2), the
+// Langevin gas gamma = gamma_g/M, D = gamma_g T_g'/M^2 with the gas mean u
+// (docs/theory.md, "The Fokker-Planck operators").
+#include <solver/effect.h>
+
+#include <vector>
+
+namespace granbath::effects
+{
+  struct OrnsteinUhlenbeck
+  {
+    /// d of velocity space (Vec2).
+    static constexpr double dimension = 2.0;
+
+    double drag_rate = 0;        ///< gamma (1/time)
+    double diffusion = 0;        ///< D (velocity^2/time)
+    Vec2   mean      = {{0, 0}}; ///< u
+
+    double
+    energy_rate(const Vec2 &velocity) const
+    {
+      const double v_dot_c =
+          velocity[0] * (velocity[0] - mean[0]) + velocity[1] * (velocity[1] - mean[1]);
+      return -2.0 * drag_rate * v_dot_c + 2.0 * dimension * diffusion;
+    }
+
+    void
+    add_flux_coefficients(const std::vector<Vec2> &velocities,
+                          FluxCoefficients        &c) const
+    {
+      for (std::size_t q = 0; q < velocities.size(); ++q)
+        for (unsigned int i = 0; i < 2; ++i)
+        {
+          c.drift[q][i] -= drag_rate * (velocities[q][i] - mean[i]);
+          c.diffusion[q][i][i] += diffusion;
+        }
+    }
+  };
+} // namespace granbath::effects
