@@ -1,6 +1,7 @@
 #include "accuracy.h"
 
 #include <solver/density_map.h>
+#include <solver/spectrum.h>
 #include <solver/time_integrator.h>
 
 #include <deal.II/base/quadrature_lib.h>
@@ -11,9 +12,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
+#include <limits>
 #include <map>
 #include <memory>
 #include <sstream>
+#include <string>
+#include <utility>
 
 namespace granbath
 {
@@ -120,6 +125,62 @@ namespace granbath
     return sum;
   }
 
+  namespace
+  {
+    /// Where no exact transient is known, an evolution counts as relaxed
+    /// only past this many e-foldings of its slowest mode, and no spectrum
+    /// is computed below this scaled end time (a rate above
+    /// relaxed_e_foldings / min_spectral_end_time = 2 is rare: the
+    /// Langevin mode's is 1).
+    constexpr double relaxed_e_foldings    = 50;
+    constexpr double min_spectral_end_time = 25;
+    /// The transient left at t_end is bounded by this many times
+    /// ||P(0) - P_st||_1 e^{-rate t_end}: room for the growth a non-normal
+    /// operator allows before its asymptotic decay. Past 50 e-foldings
+    /// (e^{-50} = 2e-22) any allowance up to 1e10 stays far below every
+    /// tolerance ARKODE accepts.
+    constexpr double non_normal_allowance = 1e3;
+
+    /// The relaxation rate of \p problem's slowest mode (scaled: -Re
+    /// lambda_1, solver/spectrum.h), or 0 where ARPACK finds none.
+    double
+    slowest_rate(const FokkerPlanckProblem &problem)
+    {
+      try
+      {
+        for (const auto &lambda :
+             slowest_modes(problem.mass_matrix(), problem.discrete_operator(), 3))
+          if (std::abs(lambda) > 1e-6)
+            return -lambda.real();
+      }
+      catch (const dealii::ExceptionBase &)
+      {
+        // No converged mode: the estimate replays the horizon instead.
+      }
+      return 0;
+    }
+
+    /// What is left of the transient at \p t_end, and how that was found:
+    /// the exact Ornstein-Uhlenbeck bound, else the spectral one where the
+    /// run is past relaxed_e_foldings of its slowest mode, else infinity.
+    std::pair<double, std::string>
+    transient_at_end(const FokkerPlanckProblem &problem, const double t_end)
+    {
+      const double exact = problem.exact_transient_l1_bound(t_end);
+      if (std::isfinite(exact) || t_end < min_spectral_end_time)
+        return {exact, "exact transient"};
+      const double rate = slowest_rate(problem);
+      if (!(rate * t_end >= relaxed_e_foldings))
+        return {std::numeric_limits<double>::infinity(), ""};
+      const double start = l1_distance(
+          problem, problem.initial_condition(), problem, problem.stationary_solution());
+      std::ostringstream how;
+      how << std::setprecision(3) << "transient by the slowest mode's rate " << rate
+          << " over t_end = " << t_end << ", times " << non_normal_allowance;
+      return {non_normal_allowance * start * std::exp(-rate * t_end), how.str()};
+    }
+  } // namespace
+
   ErrorEstimate
   estimate_errors(const FeSettings          &settings,
                   const FokkerPlanckProblem &problem,
@@ -135,8 +196,10 @@ namespace granbath
     // integration would resolve ends, up to that transient, at the
     // stationary state of its discretisation: both parts are then measured
     // on stationary solves instead of replaying the whole horizon (header).
-    const double transient = stationary ? 0.0 : problem.exact_transient_l1_bound(t_end);
-    const bool   relaxed =
+    const auto [transient, transient_kind] =
+        stationary ? std::pair<double, std::string>{0.0, ""}
+                   : transient_at_end(problem, t_end);
+    const bool relaxed =
         !stationary &&
         transient <= time_estimate_tolerance_factor * settings.time.relative_tolerance;
     const bool           solve_stationary = stationary || relaxed;
@@ -175,9 +238,8 @@ namespace granbath
       part.difference.P_L1 = l1_distance(problem, h, problem, h_st);
       part.n_dofs          = problem.n_dofs();
       std::ostringstream m;
-      m << "distance to the stationary solve of the same discretisation (exact "
-           "transient at t_end below "
-        << transient << " in L1)";
+      m << "distance to the stationary solve of the same discretisation ("
+        << transient_kind << " at t_end below " << transient << " in L1)";
       part.method = m.str();
       scale_to_error(part, time_estimate_factor);
       part.error.T_tr += transient * std::abs(d.T_tr);

@@ -26,7 +26,10 @@
 // and the parts are measured on stationary solves instead of replays of the
 // whole horizon: space, 2 |Q_st,p - Q_st,p+1|; time, 2 |Q(t_end) - Q_st,p|
 // (what the integration left of the discrete limit), each plus the
-// transient's bound.
+// transient's bound. Where no exact transient is known the slowest mode's
+// rate r (solver/spectrum.h) stands in for it past 50 e-foldings
+// (r t_end >= 50), with the transient bounded by 1e3 ||P(0) - P_st||_1
+// e^{-r t_end} (docs/accuracy.md, "Long horizons").
 // A looser second run would be cheaper, but ARKODE's global error is not
 // monotone in the tolerance at a few steps per relaxation time (measured:
 // rtol 1e-5 gave a larger error than 1e-4), so a looser run can agree with
