@@ -33,19 +33,6 @@ namespace granbath
   {
     constexpr double close_packing_2d = 0.9068996821171089; // pi/(2 sqrt 3)
 
-    std::array<double, 2>
-    parse_vector(const ParameterHandler &prm, const std::string &name)
-    {
-      const auto parts = dealii::Utilities::split_string_list(prm.get(name), ',');
-      std::array<double, 2> v{{0.0, 0.0}};
-      AssertThrow(parts.size() == 2,
-                  dealii::ExcMessage("parameter '" + name + "' = '" + prm.get(name) +
-                                     "' must have two components, e.g. '0.1, 0'"));
-      for (unsigned int i = 0; i < 2; ++i)
-        v[i] = dealii::Utilities::string_to_double(parts[i]);
-      return v;
-    }
-
     /// Whether \p line starts with keyword \p word (lower or upper case, as
     /// deal.II accepts) followed by a blank or the end; the rest goes to \p rest.
     bool
@@ -346,7 +333,7 @@ namespace granbath
       p.packing_fraction  = prm.get_double("Packing fraction");
       p.bath_temperature  = prm.get_double("Bath temperature");
       p.bath_drag         = prm.get_double("Bath drag");
-      p.gas_mean_velocity = parse_vector(prm, "Gas mean velocity");
+      p.gas_mean_velocity = get_vector(prm, "Gas mean velocity");
       prm.leave_subsection();
       return p;
     }
@@ -393,136 +380,6 @@ namespace granbath
     }
 
     void
-    declare_initial_condition(ParameterHandler &prm)
-    {
-      prm.enter_subsection("Initial condition");
-      {
-        prm.declare_entry("Type",
-                          "gaussian",
-                          Selection("gaussian|function"),
-                          "'gaussian': isotropic Gaussian of the given temperature and "
-                          "mean; 'function': the expression below (normalised to 1).");
-        prm.declare_entry("Temperature",
-                          "2",
-                          Double(0),
-                          "Temperature of the initial Gaussian, M <|V - mean|^2>/d "
-                          "(energy units).");
-        prm.declare_entry("Mean velocity",
-                          "0, 0",
-                          List(Double(), 2, 2, ","),
-                          "Mean of the initial Gaussian (velocity units).");
-        prm.declare_entry("Function expression",
-                          "exp(-(vx^2+vy^2))",
-                          dealii::Patterns::Anything(),
-                          "muparser expression of vx, vy (physical velocity units), "
-                          "non-negative; normalised to unit mass on the mesh.");
-        prm.declare_entry("Function constants",
-                          "",
-                          dealii::Patterns::Anything(),
-                          "Constants for the expression, e.g. 'a=1, b=2'.");
-      }
-      prm.leave_subsection();
-    }
-
-    InitialConditionSettings
-    parse_initial_condition(ParameterHandler &prm)
-    {
-      InitialConditionSettings ic;
-      prm.enter_subsection("Initial condition");
-      ic.type        = prm.get("Type");
-      ic.temperature = prm.get_double("Temperature");
-      ic.mean        = parse_vector(prm, "Mean velocity");
-      ic.expression  = prm.get("Function expression");
-      ic.constants   = prm.get("Function constants");
-      prm.leave_subsection();
-      return ic;
-    }
-
-    void
-    declare_mesh(ParameterHandler &prm)
-    {
-      prm.enter_subsection("Mesh");
-      {
-        prm.declare_entry("Domain half width",
-                          "0",
-                          Double(0),
-                          "Half width of the square velocity domain, in reference "
-                          "thermal speeds sqrt(T_ref/M) (T_ref: Langevin T_tr of the "
-                          "active sources). 0 = automatic: covers 'Number of thermal "
-                          "speeds' around both the stationary state and the initial "
-                          "condition.");
-        prm.declare_entry("Number of thermal speeds",
-                          "8",
-                          Double(1),
-                          "Automatic sizing: half width in thermal speeds of the "
-                          "stationary and initial distributions.");
-        prm.declare_entry("Cells per thermal speed",
-                          "1",
-                          Double(0.01),
-                          "Resolution of the mesh core, in cells per thermal speed: "
-                          "the reference one, or that of a colder initial Gaussian.");
-        prm.declare_entry(
-            "Core half width",
-            "0",
-            Double(0),
-            "Half width of the uniform core around the stationary mean, in "
-            "reference thermal speeds; 0 = automatic (see 'Core thermal "
-            "speeds').");
-        prm.declare_entry(
-            "Core thermal speeds",
-            "5",
-            Double(0),
-            "Automatic core: covers this many thermal speeds of the "
-            "stationary and initial distributions; cells grow by 'Grading' "
-            "outside it. A value >= 'Number of thermal speeds' gives a "
-            "uniform mesh.");
-        prm.declare_entry("Grading",
-                          "1.3",
-                          Double(1, 3),
-                          "Growth ratio of successive cell widths outside the core.");
-        prm.declare_entry(
-            "Accept truncated domain",
-            "false",
-            Bool(),
-            "With a user-set Domain half width, a run whose outer 20% of the "
-            "domain holds more than 1e-6 of the probability or 3e-4 of the "
-            "fourth moment fails (the answer carries a truncation error of "
-            "that order); true turns that error into a warning. Automatic "
-            "domains are sized by the code and only warn.");
-        prm.declare_entry(
-            "Adapt in time",
-            "auto",
-            Selection("auto|true|false"),
-            "Task = evolve: split the evolution into stages, each on an automatic "
-            "mesh designed from the measured mean and temperature of P at the stage "
-            "start and their predicted values at its end, P projected between "
-            "stages with its mass restored (docs/stability.md). auto = when the "
-            "start is far from the stationary state: a Gaussian start whose static "
-            "mesh core would be more than 3 times wider, per axis, than the "
-            "stationary state's at the same cell width, no jump kernel and the "
-            "automatic domain.");
-      }
-      prm.leave_subsection();
-    }
-
-    MeshSettings
-    parse_mesh(ParameterHandler &prm)
-    {
-      MeshSettings m;
-      prm.enter_subsection("Mesh");
-      m.half_width              = prm.get_double("Domain half width");
-      m.n_sigmas                = prm.get_double("Number of thermal speeds");
-      m.cells_per_thermal_speed = prm.get_double("Cells per thermal speed");
-      m.core_half_width         = prm.get_double("Core half width");
-      m.core_sigmas             = prm.get_double("Core thermal speeds");
-      m.grading                 = prm.get_double("Grading");
-      m.accept_truncated_domain = prm.get_bool("Accept truncated domain");
-      m.adapt_in_time           = prm.get("Adapt in time");
-      prm.leave_subsection();
-      return m;
-    }
-
-    void
     declare_discretization(ParameterHandler &prm)
     {
       prm.enter_subsection("Discretization");
@@ -557,104 +414,6 @@ namespace granbath
       s.degree       = prm.get_integer("Element degree");
       s.unknown_name = prm.get("Unknown");
       prm.leave_subsection();
-    }
-
-    void
-    declare_time_stepping(ParameterHandler &prm)
-    {
-      prm.enter_subsection("Time stepping");
-      {
-        prm.declare_entry(
-            "End time",
-            "10",
-            Double(0),
-            "Final time in relaxation times M/Gamma of the reference theory.");
-        prm.declare_entry(
-            "Output interval",
-            "0.5",
-            Double(0),
-            "Diagnostics cadence, in relaxation times; 0 = only the end.");
-        prm.declare_entry("Method",
-                          "implicit",
-                          Selection("implicit|explicit"),
-                          "ARKODE method: 'implicit' = DIRK with the mass matrix and "
-                          "preconditioned GMRES stage solves (stiff-safe); "
-                          "'explicit' = ERK (cheap for coarse meshes only).");
-        prm.declare_entry("Order",
-                          "5",
-                          Integer(2, 8),
-                          "Order of the ARKODE method (implicit: 2-5, explicit: 2-8).");
-        prm.declare_entry("Relative tolerance",
-                          "1e-7",
-                          Double(0),
-                          "ARKODE relative local error tolerance.");
-        prm.declare_entry("Absolute tolerance",
-                          "1e-12",
-                          Double(0),
-                          "ARKODE absolute local error tolerance on the scaled density "
-                          "P' = P v_s^2 (whose peak is about 1/(2 pi)).");
-        prm.declare_entry(
-            "Preconditioner",
-            "auto",
-            Selection("auto|ilu|direct|near-field"),
-            "Preconditioner of the GMRES stage solves: ILU(0) or a sparse "
-            "direct (UMFPACK) factorisation of M - gamma K, or (near-field) "
-            "the direct factorisation of its entries on the mesh's neighbour "
-            "pattern only. 'auto': near-field for a jump kernel (boltzmann: "
-            "its pattern reaches every cell within the kernel's reach), "
-            "direct otherwise (its solves, the LU's two sweeps without "
-            "iterative refinement, are 2.4-3.6x faster than ILU-GMRES on the "
-            "Ornstein-Uhlenbeck bench, and ILU stalls on the tail-sized "
-            "Kramers-Moyal meshes; docs/benchmarks.md, 'Stage solves').");
-        prm.declare_entry(
-            "Align steps",
-            "true",
-            Bool(),
-            "Cut the steps before each output time into equal ones no longer "
-            "than the controller's proposal, instead of a short last step: "
-            "the steps of equal output intervals then repeat a few step "
-            "sizes, whose stage factorisations are kept (docs/benchmarks.md, "
-            "'Stage solves'). 'false': ARKODE's stop time alone.");
-        prm.declare_entry(
-            "Step controller",
-            "i",
-            Selection("i|pid"),
-            "Step-size controller: 'i' = the elementary controller with full "
-            "gain, h e^(-1/(p+1)) for an embedding of order p (ramps up from "
-            "the first step in fewer steps); 'pid' = ARKODE's default PID "
-            "(0.58, 0.21, 0.1), reproduced: with 'Align steps = false' the "
-            "run is ARKODE's own (docs/benchmarks.md, 'Step controller').");
-        prm.declare_entry(
-            "Maximum step",
-            "20",
-            Double(0),
-            "Largest time step, in relaxation times M/Gamma; 0 = none. Near a "
-            "stationary state the controller grows the step to hundreds of "
-            "relaxation times, where the round-off of the stage solves leaves "
-            "stiff components that the embedded error estimate sees at every "
-            "smaller step, and ARKODE stops on repeated error-test failures "
-            "(docs/stability.md, 'Long runs').");
-      }
-      prm.leave_subsection();
-    }
-
-    TimeSteppingSettings
-    parse_time_stepping(ParameterHandler &prm)
-    {
-      TimeSteppingSettings t;
-      prm.enter_subsection("Time stepping");
-      t.end_time           = prm.get_double("End time");
-      t.output_interval    = prm.get_double("Output interval");
-      t.method             = prm.get("Method");
-      t.order              = prm.get_integer("Order");
-      t.relative_tolerance = prm.get_double("Relative tolerance");
-      t.absolute_tolerance = prm.get_double("Absolute tolerance");
-      t.preconditioner     = prm.get("Preconditioner");
-      t.align_steps        = prm.get_bool("Align steps");
-      t.step_controller    = prm.get("Step controller");
-      t.max_step           = prm.get_double("Maximum step");
-      prm.leave_subsection();
-      return t;
     }
 
     void
@@ -833,9 +592,10 @@ namespace granbath
           ExcMessage("No effect is active: Effects/Bath = false and Effects/Gas "
                      "model = none leave nothing to simulate. Turn on at least "
                      "one."));
-      AssertThrow(s.initial.temperature > 0 || s.initial.type != "gaussian",
+      AssertThrow(s.initial.temperature > 0 ||
+                      s.initial.type != InitialConditionSettings::Type::gaussian,
                   ExcMessage("Initial condition/Temperature must be positive."));
-      if (s.time.method == "implicit")
+      if (s.time.method == TimeSteppingSettings::Method::implicit)
         AssertThrow(
             s.time.order >= 2 && s.time.order <= 5,
             ExcMessage("Time stepping/Order = " + std::to_string(s.time.order) +
@@ -902,10 +662,10 @@ namespace granbath
         "Task", "evolve", Selection(task_selection()), task_documentation());
     declare_physics(prm);
     declare_effects(prm);
-    declare_initial_condition(prm);
-    declare_mesh(prm);
+    InitialConditionSettings::declare_parameters(prm);
+    MeshSettings::declare_parameters(prm);
     declare_discretization(prm);
-    declare_time_stepping(prm);
+    TimeSteppingSettings::declare_parameters(prm);
     declare_output(prm);
     declare_expectation_parameters(prm);
     prm.enter_subsection("Resources");
@@ -931,10 +691,10 @@ namespace granbath
     s.task       = prm.get("Task");
     s.physics    = parse_physics(prm);
     parse_effects(prm, s);
-    s.initial = parse_initial_condition(prm);
-    s.mesh    = parse_mesh(prm);
+    s.initial.parse_parameters(prm);
+    s.mesh.parse_parameters(prm);
     parse_discretization(prm, s);
-    s.time   = parse_time_stepping(prm);
+    s.time.parse_parameters(prm);
     s.output = parse_output(prm);
     prm.enter_subsection("Resources");
     const double budget_gb = prm.get_double("Memory budget");
@@ -958,7 +718,8 @@ namespace granbath
     s.starts_from_initial_condition = task.starts_from_initial_condition;
     // A syntax error in the initial function is bad input: report it before
     // the run creates its output directory.
-    if (s.starts_from_initial_condition && s.initial.type == "function")
+    if (s.starts_from_initial_condition &&
+        s.initial.type == InitialConditionSettings::Type::function)
       parse_initial_function(s.initial);
     if (s.mesh.accept_truncated_domain && s.mesh.half_width == 0)
       s.warnings.push_back("parameter Mesh/Accept truncated domain = true is "

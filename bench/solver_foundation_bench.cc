@@ -72,8 +72,9 @@ end
     auto                 h = problem.initial_condition();
     Diagnostics          last{};
     TimeSteppingSettings time = f.scene.time;
-    time.preconditioner       = preconditioner;
-    const auto        stats   = integrate_linear_system(problem.mass_matrix(),
+    time.preconditioner =
+        parse_choice(preconditioner, TimeSteppingSettings::preconditioner_words);
+    const auto        stats = integrate_linear_system(problem.mass_matrix(),
                                                problem.discrete_operator(),
                                                problem.time_settings(time),
                                                problem.dof_weights(),
@@ -84,7 +85,7 @@ end
                                                    const dealii::Vector<double> &y,
                                                    const TimeIntegrationStatistics &)
                                                { last = problem.diagnostics(y, t); });
-    const double      wall    = stopwatch.seconds();
+    const double      wall  = stopwatch.seconds();
     const std::string ratio =
         baseline_wall > 0 ? std::to_string(baseline_wall / wall).substr(0, 4) + "x"
                           : "";
@@ -98,7 +99,9 @@ end
             : "auto",
         problem.n_dofs(),
         problem.unknown_kind() == Unknown::density ? "density" : "ratio",
-        problem.time_settings(time).preconditioner.c_str(),
+        choice_word(problem.time_settings(time).preconditioner,
+                    TimeSteppingSettings::preconditioner_words)
+            .c_str(),
         stats.n_steps,
         last.L2_exact,
         last.L2_exact_relative,

@@ -1,9 +1,17 @@
 #pragma once
 // The scene's Mesh subsection: what the velocity mesh is sized from
 // (meshes/velocity_mesh.h) and whether an evolution follows P with stage
-// meshes (solver/adaptive_evolution.h).
+// meshes (solver/adaptive_evolution.h). Declares and parses its own
+// subsection.
+
+#include <kernels/choice.h>
 
 #include <string>
+
+namespace dealii
+{
+  class ParameterHandler;
+}
 
 namespace granbath
 {
@@ -18,9 +26,26 @@ namespace granbath
     /// A user-set half width whose boundary shell holds too much of the
     /// answer is an error unless this is true (then a warning).
     bool accept_truncated_domain = false;
-    /// auto | true | false: evolve on stage meshes that follow the
-    /// distribution (solver/adaptive_evolution.h); auto = when the start is far
+    /// Evolve on stage meshes that follow the distribution
+    /// (solver/adaptive_evolution.h); automatic = when the start is far
     /// from the stationary state (far_from_stationary).
-    std::string adapt_in_time = "auto";
+    enum class AdaptInTime
+    {
+      automatic,
+      on,
+      off
+    };
+    static constexpr ChoiceTable<AdaptInTime, 3> adapt_in_time_words{
+        {{AdaptInTime::automatic, "auto"},
+         {AdaptInTime::on, "true"},
+         {AdaptInTime::off, "false"}}};
+    AdaptInTime adapt_in_time = AdaptInTime::automatic;
+
+    /// Declare subsection Mesh in \p prm.
+    static void
+    declare_parameters(dealii::ParameterHandler &prm);
+    /// Read subsection Mesh of \p prm (declared by declare_parameters).
+    void
+    parse_parameters(dealii::ParameterHandler &prm);
   };
 } // namespace granbath

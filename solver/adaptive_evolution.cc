@@ -81,8 +81,8 @@ namespace granbath
   {
     const auto &m = settings.mesh;
     if (!settings.starts_from_initial_condition ||
-        settings.initial.type != "gaussian" || m.half_width > 0 ||
-        m.core_half_width > 0)
+        settings.initial.type != InitialConditionSettings::Type::gaussian ||
+        m.half_width > 0 || m.core_half_width > 0)
       return false;
     if (scene_effect_properties(settings).has_jump_kernel)
       return false;
@@ -354,7 +354,7 @@ namespace granbath
                     const StageObserver             &observer,
                     const StagedStart               &start)
   {
-    AssertThrow(settings.initial.type == "gaussian",
+    AssertThrow(settings.initial.type == InitialConditionSettings::Type::gaussian,
                 ExcMessage("Mesh/Adapt in time = true needs Initial condition/Type = "
                            "gaussian (the first stage's mesh is designed from its "
                            "mean and temperature); set Adapt in time = false"));

@@ -231,7 +231,8 @@ namespace granbath
 
     for (const auto &e : effects)
       names.push_back(e->name());
-    exact_transient = combined.ornstein_uhlenbeck && scene.initial.type == "gaussian";
+    exact_transient = combined.ornstein_uhlenbeck &&
+                      scene.initial.type == InitialConditionSettings::Type::gaussian;
 
     setup_mesh();
     if (!unknown_only)
@@ -247,13 +248,15 @@ namespace granbath
   FokkerPlanckProblem::time_settings(const TimeSteppingSettings &time) const
   {
     TimeSteppingSettings resolved = time;
-    if (resolved.preconditioner == "auto")
+    if (resolved.preconditioner == TimeSteppingSettings::Preconditioner::automatic)
       // The exact factorisation of M - gamma K, whose solves (two sweeps of
       // its LU, no refinement) cost less than ILU(0)-GMRES's ~8 iterations:
       // 2.4-3.6x faster on the foundation bench, and ILU(0) stalls on
       // graded Kramers-Moyal far fields (docs/benchmarks.md, "Stage
       // solves"). A jump kernel factorises its near field.
-      resolved.preconditioner = combined.has_jump_kernel ? "near-field" : "direct";
+      resolved.preconditioner = combined.has_jump_kernel
+                                    ? TimeSteppingSettings::Preconditioner::near_field
+                                    : TimeSteppingSettings::Preconditioner::direct;
     return resolved;
   }
 
@@ -264,7 +267,8 @@ namespace granbath
       return design->covered;
     std::vector<std::array<double, 3>> covered = {
         {{reference_mean[0], reference_mean[1], 1.0}}};
-    if (scene.starts_from_initial_condition && scene.initial.type == "gaussian")
+    if (scene.starts_from_initial_condition &&
+        scene.initial.type == InitialConditionSettings::Type::gaussian)
       covered.push_back({{scene.initial.mean[0] / scaled.velocity,
                           scene.initial.mean[1] / scaled.velocity,
                           std::sqrt(scene.initial.temperature / scaled.T_ref)}});

@@ -23,7 +23,7 @@ namespace granbath
   {
     // P0' in scaled units.
     const auto &ic = scene.initial;
-    if (ic.type == "gaussian")
+    if (ic.type == InitialConditionSettings::Type::gaussian)
     {
       const Vec2 mean = {{ic.mean[0] / scaled.velocity, ic.mean[1] / scaled.velocity}};
       const double variance = ic.temperature / scaled.T_ref;
@@ -276,7 +276,7 @@ namespace granbath
     const auto      p0 = initial_density();
     const QGauss<2> quadrature(fe.degree + 3);
     InitialRhs<2>   r(dof_handler.n_dofs());
-    if (ic.type == "gaussian")
+    if (ic.type == InitialConditionSettings::Type::gaussian)
       smooth_rhs<2>(fe, dof_handler, quadrature, p0, r);
     else
       stepped_rhs(fe, dof_handler, quadrature, p0, r);
@@ -285,7 +285,7 @@ namespace granbath
                            "with positive mass on the domain."));
     // The Gaussian keeps its (domain-truncated) mass; a function is
     // normalised to discrete mass 1.
-    if (ic.type == "function")
+    if (ic.type == InitialConditionSettings::Type::function)
       r.normalise();
     // A step in P0 overshoots below 0 (Gibbs): limit to P >= 0 with the mass
     // kept (solver/positive_projection.h); a non-negative projection is returned

@@ -161,7 +161,8 @@ namespace granbath
     }
     // The states of P itself (not the effects' covered distributions, such
     // as a gas the mesh must reach); a function start is not one.
-    if ((design || scene.initial.type == "gaussian") && given != WeightChoice::density)
+    if ((design || scene.initial.type == InitialConditionSettings::Type::gaussian) &&
+        given != WeightChoice::density)
       choose_own_gaussian_weight(given);
   }
 

@@ -157,8 +157,9 @@ namespace granbath
   bool
   evolves_in_stages(const FeSettings &settings)
   {
-    return settings.mesh.adapt_in_time == "true" ||
-           (settings.mesh.adapt_in_time == "auto" && far_from_stationary(settings));
+    return settings.mesh.adapt_in_time == MeshSettings::AdaptInTime::on ||
+           (settings.mesh.adapt_in_time == MeshSettings::AdaptInTime::automatic &&
+            far_from_stationary(settings));
   }
 
   namespace

@@ -4,6 +4,7 @@
 // stepping. The application layer (app/scene.h) fills it from a .prm file and
 // adds what only it needs (task, output); the FE layer never sees those.
 
+#include <kernels/choice.h>
 #include <kernels/gas.h>
 #include <kernels/langevin.h>
 #include <meshes/mesh_settings.h>
@@ -20,38 +21,91 @@ namespace dealii
 
 namespace granbath
 {
+  /// The two components of the list entry \p name of \p prm's current
+  /// subsection ("0.1, 0"); a one-line error naming the entry otherwise.
+  std::array<double, 2>
+  get_vector(const dealii::ParameterHandler &prm, const std::string &name);
+
+  /// Subsection Initial condition; declares and parses itself.
   struct InitialConditionSettings
   {
-    std::string           type        = "gaussian"; ///< gaussian | function
-    double                temperature = 2.0;        ///< physical units
-    std::array<double, 2> mean{{0.0, 0.0}};         ///< physical units
-    std::string           expression;               ///< of vx, vy (physical)
+    enum class Type
+    {
+      gaussian, ///< isotropic, of the given temperature and mean
+      function  ///< the muparser expression, normalised on the mesh
+    };
+    static constexpr ChoiceTable<Type, 2> type_words{
+        {{Type::gaussian, "gaussian"}, {Type::function, "function"}}};
+    Type                  type        = Type::gaussian;
+    double                temperature = 2.0; ///< physical units
+    std::array<double, 2> mean{{0.0, 0.0}};  ///< physical units
+    std::string           expression;        ///< of vx, vy (physical)
     std::string           constants;
+
+    static void
+    declare_parameters(dealii::ParameterHandler &prm);
+    void
+    parse_parameters(dealii::ParameterHandler &prm);
   };
 
+  /// Subsection Time stepping; declares and parses itself.
   struct TimeSteppingSettings
   {
-    double       end_time;        ///< in relaxation times M/Gamma
-    double       output_interval; ///< in relaxation times
-    std::string  method;          ///< implicit | explicit
-    unsigned int order;
-    double       relative_tolerance;
-    double       absolute_tolerance;
-    /// ilu | direct | near-field | auto (FokkerPlanckProblem::time_settings() resolves
-    /// it from the effects' properties).
-    std::string preconditioner;
+    /// ARKODE's method: DIRK ("implicit", with the mass matrix and
+    /// preconditioned GMRES stage solves) or ERK ("explicit").
+    enum class Method
+    {
+      implicit,
+      explicit_runge_kutta
+    };
+    static constexpr ChoiceTable<Method, 2> method_words{
+        {{Method::implicit, "implicit"}, {Method::explicit_runge_kutta, "explicit"}}};
+    /// The stage solves' preconditioner; automatic is resolved from the
+    /// effects' properties (FokkerPlanckProblem::time_settings()).
+    enum class Preconditioner
+    {
+      automatic,
+      ilu,
+      direct,
+      near_field
+    };
+    static constexpr ChoiceTable<Preconditioner, 4> preconditioner_words{
+        {{Preconditioner::automatic, "auto"},
+         {Preconditioner::ilu, "ilu"},
+         {Preconditioner::direct, "direct"},
+         {Preconditioner::near_field, "near-field"}}};
+    /// The step-size controller (solver/time_integrator.cc, AlignedSteps):
+    /// the elementary controller with full gain, or ARKODE's default PID
+    /// reproduced (with align_steps false: ARKODE's own run).
+    enum class StepController
+    {
+      i,
+      pid
+    };
+    static constexpr ChoiceTable<StepController, 2> step_controller_words{
+        {{StepController::i, "i"}, {StepController::pid, "pid"}}};
+
+    double         end_time;        ///< in relaxation times M/Gamma
+    double         output_interval; ///< in relaxation times
+    Method         method = Method::implicit;
+    unsigned int   order;
+    double         relative_tolerance;
+    double         absolute_tolerance;
+    Preconditioner preconditioner = Preconditioner::automatic;
     /// Cut the steps before each output time into equal ones (no short
     /// last step with a factorisation of its own; solver/time_integrator.cc,
     /// AlignedSteps). Off: ARKODE's stop time alone.
-    bool align_steps = true;
-    /// i | pid: the step-size controller (solver/time_integrator.cc,
-    /// AlignedSteps): the elementary controller with full gain, or ARKODE's
-    /// default PID reproduced (with align_steps false: ARKODE's own run).
-    std::string step_controller = "i";
+    bool           align_steps     = true;
+    StepController step_controller = StepController::i;
     /// Largest step (scaled time: relaxation times); 0 = none. Steps of
     /// hundreds of relaxation times at a stationary state failed ARKODE's
     /// error test for every smaller step (docs/stability.md, "Long runs").
     double max_step = 20;
+
+    static void
+    declare_parameters(dealii::ParameterHandler &prm);
+    void
+    parse_parameters(dealii::ParameterHandler &prm);
   };
 
   struct FeSettings

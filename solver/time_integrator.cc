@@ -43,12 +43,14 @@ namespace granbath
     class ShiftedFactorization
     {
     public:
-      ShiftedFactorization(const SparseMatrix<double> &mass_matrix,
-                           const DiscreteOperator     &discrete_operator,
-                           const std::string          &kind,
-                           TimeIntegrationStatistics  &statistics)
-          : mass(mass_matrix), op(discrete_operator), use_ilu(kind == "ilu"),
-            near_field(kind == "near-field"), stats(statistics)
+      ShiftedFactorization(const SparseMatrix<double>                &mass_matrix,
+                           const DiscreteOperator                    &discrete_operator,
+                           const TimeSteppingSettings::Preconditioner kind,
+                           TimeIntegrationStatistics                 &statistics)
+          : mass(mass_matrix), op(discrete_operator),
+            use_ilu(kind == TimeSteppingSettings::Preconditioner::ilu),
+            near_field(kind == TimeSteppingSettings::Preconditioner::near_field),
+            stats(statistics)
       {
         if (near_field)
         {
@@ -271,9 +273,10 @@ namespace granbath
         << " or more (below it the error test sees the stage solves' round-off)";
       advice.push_back(a.str());
     }
-    if (settings.method != "implicit")
+    if (settings.method != TimeSteppingSettings::Method::implicit)
       advice.push_back("set Time stepping/Method = implicit");
-    else if (settings.preconditioner == "ilu" && status != ARK_ERR_FAILURE)
+    else if (settings.preconditioner == TimeSteppingSettings::Preconditioner::ilu &&
+             status != ARK_ERR_FAILURE)
       advice.push_back("set Time stepping/Preconditioner = direct");
     if (status == ARK_ERR_FAILURE || status == ARK_CONV_FAILURE)
     {
@@ -285,7 +288,8 @@ namespace granbath
       a << " (e.g. to " << std::setprecision(2) << cap / 4 << ")";
       advice.push_back(a.str());
     }
-    if (status == ARK_TOO_MUCH_WORK && settings.method == "implicit")
+    if (status == ARK_TOO_MUCH_WORK &&
+        settings.method == TimeSteppingSettings::Method::implicit)
     {
       std::ostringstream a;
       a << "loosen Time stepping/Relative tolerance = " << settings.relative_tolerance;
@@ -310,11 +314,10 @@ namespace granbath
     void
     check_preconditioner_resolved(const TimeSteppingSettings &settings)
     {
-      if (settings.preconditioner != "ilu" && settings.preconditioner != "direct" &&
-          settings.preconditioner != "near-field")
+      if (settings.preconditioner == TimeSteppingSettings::Preconditioner::automatic)
         throw std::logic_error(
-            "integrate_linear_system: preconditioner '" + settings.preconditioner +
-            "' is not resolved (FokkerPlanckProblem::time_settings)");
+            "integrate_linear_system: preconditioner 'auto' is not resolved "
+            "(FokkerPlanckProblem::time_settings)");
     }
 
     /// ARKODE's settings for M y' = K y from \p t0 to \p t_end, starting with
@@ -600,8 +603,9 @@ namespace granbath
       AlignedSteps aligned_steps;
       aligned_steps.output_times = &output_times;
       aligned_steps.align        = settings.align_steps;
-      aligned_steps.pid          = settings.step_controller == "pid";
-      aligned_steps.max_step     = settings.max_step;
+      aligned_steps.pid =
+          settings.step_controller == TimeSteppingSettings::StepController::pid;
+      aligned_steps.max_step = settings.max_step;
       return aligned_steps;
     }
 
@@ -624,7 +628,7 @@ namespace granbath
       ARKStepSetFixedStepBounds(arkode_mem, 1.0, 1.0);
       if (settings.max_step > 0)
         ARKStepSetMaxStep(arkode_mem, settings.max_step);
-      if (settings.method != "implicit")
+      if (settings.method != TimeSteppingSettings::Method::implicit)
         ARKStepSetTableNum(arkode_mem,
                            ARKODE_DIRK_NONE,
                            settings.order <= 2   ? ARKODE_HEUN_EULER_2_1_2
@@ -743,14 +747,19 @@ namespace granbath
 
     const LocalMass      local_mass(mass, op);
     ShiftedFactorization shifted(
-        settings.preconditioner == "near-field" ? local_mass.matrix() : mass,
+        settings.preconditioner == TimeSteppingSettings::Preconditioner::near_field
+            ? local_mass.matrix()
+            : mass,
         op,
         settings.preconditioner,
         stats);
     shifted.restore(stats.factorized_gamma);
     connect_mass(ode, local_mass, stats);
-    StageSolver stage_solver(local_mass, settings.preconditioner != "ilu", stats);
-    if (settings.method == "implicit")
+    StageSolver stage_solver(local_mass,
+                             settings.preconditioner !=
+                                 TimeSteppingSettings::Preconditioner::ilu,
+                             stats);
+    if (settings.method == TimeSteppingSettings::Method::implicit)
       connect_implicit(ode, op, shifted, stage_solver, stats);
     else
       ode.explicit_function = [&](double, const Vector<double> &v, Vector<double> &f)

@@ -332,8 +332,15 @@ namespace granbath::tasks
         rung.solver = nonlocal ? "near-field factorisation (UMFPACK) + GMRES"
                                : "direct (UMFPACK + Woodbury)";
       else
-        rung.solver = "ARKODE " + problem.time_settings(s.time).method + ", " +
-                      problem.time_settings(s.time).preconditioner + " preconditioner";
+      {
+        const auto time = problem.time_settings(s.time);
+        rung.solver     = "ARKODE " +
+                      choice_word(time.method, TimeSteppingSettings::method_words) +
+                      ", " +
+                      choice_word(time.preconditioner,
+                                  TimeSteppingSettings::preconditioner_words) +
+                      " preconditioner";
+      }
       rung.quantities["T_tr"].value    = d.T_tr;
       rung.quantities["a2"].value      = d.a2;
       rung.quantities["mean_vx"].value = d.mean_velocity[0];
@@ -740,7 +747,8 @@ namespace granbath::tasks
       const ConvergenceSettings c     = read_convergence(s);
       const TaskEntry          &base  = find_task(c.base_task);
       s.starts_from_initial_condition = base.starts_from_initial_condition;
-      if (s.starts_from_initial_condition && s.initial.type == "function")
+      if (s.starts_from_initial_condition &&
+          s.initial.type == InitialConditionSettings::Type::function)
         parse_initial_function(s.initial);
       base.validate(s);
     };

@@ -577,11 +577,13 @@ namespace granbath::tasks
       summary["boundary_probability"]         = last.boundary_probability;
       summary["boundary_fourth_moment_share"] = last.boundary_fourth_moment_share;
       nlohmann::json work                     = work_json(outcome.evolution.stats);
-      work["method"]                          = time.method;
-      work["order"]                           = time.order;
-      work["step_controller"]                 = time.step_controller;
-      work["preconditioner"]                  = time.preconditioner;
-      summary["time_integration"]             = work;
+      work["method"] = choice_word(time.method, TimeSteppingSettings::method_words);
+      work["order"]  = time.order;
+      work["step_controller"] = choice_word(
+          time.step_controller, TimeSteppingSettings::step_controller_words);
+      work["preconditioner"] =
+          choice_word(time.preconditioner, TimeSteppingSettings::preconditioner_words);
+      summary["time_integration"] = work;
       if (const auto &p = outcome.initial_projection)
         summary["initial_projection"] = {
             {"limited", p->limited},
@@ -1025,9 +1027,9 @@ namespace granbath::tasks
     {
       validate_accuracy(s);
       warn_if_set(s, {"Monte Carlo"}, "Task = evolve runs no Monte Carlo");
-      if (s.mesh.adapt_in_time == "true")
+      if (s.mesh.adapt_in_time == MeshSettings::AdaptInTime::on)
       {
-        AssertThrow(s.initial.type == "gaussian",
+        AssertThrow(s.initial.type == InitialConditionSettings::Type::gaussian,
                     dealii::ExcMessage(
                         "Mesh/Adapt in time = true needs Initial condition/Type = "
                         "gaussian (the first stage's mesh is designed from its mean "
@@ -1038,7 +1040,7 @@ namespace granbath::tasks
                         "Mesh/Domain half width = 0 and Mesh/Core half width = 0, or "
                         "Adapt in time = false or auto"));
       }
-      if (s.initial.type == "gaussian")
+      if (s.initial.type == InitialConditionSettings::Type::gaussian)
         for (const auto *name : {"Function expression", "Function constants"})
           warn_if_set(s, {"Initial condition", name}, "Type = gaussian");
     };

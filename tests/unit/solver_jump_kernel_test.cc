@@ -59,7 +59,8 @@ TEST(JumpKernel, SolversChooseFromProperties)
   EXPECT_FALSE(problem.discrete_operator().is_sparse());
   EXPECT_EQ(problem.discrete_operator().low_rank().rank(), 1u);
   EXPECT_EQ(problem.unknown_kind(), Unknown::density);
-  EXPECT_EQ(problem.time_settings(f.scene.time).preconditioner, "direct");
+  EXPECT_EQ(problem.time_settings(f.scene.time).preconditioner,
+            TimeSteppingSettings::Preconditioner::direct);
   EXPECT_FALSE(problem.has_exact_transient());
 }
 

@@ -152,11 +152,12 @@ TEST(SparseLU, DirectAndIluStageSolvesGiveTheSameExactTransient)
   for (const std::string preconditioner : {"direct", "ilu"})
   {
     TimeSteppingSettings time = f.scene.time;
-    time.preconditioner       = preconditioner;
-    const auto [last, stats]  = integrate(problem, time, {1.0});
-    L2[k]                     = last.L2_exact_relative;
-    T_tr[k]                   = last.T_tr;
-    krylov[k]                 = stats.n_krylov_iterations;
+    time.preconditioner =
+        parse_choice(preconditioner, TimeSteppingSettings::preconditioner_words);
+    const auto [last, stats] = integrate(problem, time, {1.0});
+    L2[k]                    = last.L2_exact_relative;
+    T_tr[k]                  = last.T_tr;
+    krylov[k]                = stats.n_krylov_iterations;
     EXPECT_NEAR(last.mass, 1.0, 1e-12) << preconditioner;
     ++k;
   }
@@ -240,7 +241,7 @@ TEST(AlignedSteps, SameTransientWithFewerFactorisations)
   {
     TimeSteppingSettings time = f.scene.time;
     time.align_steps          = align;
-    time.preconditioner       = "direct";
+    time.preconditioner       = TimeSteppingSettings::Preconditioner::direct;
     const auto [last, stats]  = integrate(problem, time, outputs);
     L2[k]                     = last.L2_exact_relative;
     T_tr[k]                   = last.T_tr;
