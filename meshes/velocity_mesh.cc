@@ -54,56 +54,60 @@ namespace granbath::meshes
     return widths;
   }
 
-  std::array<std::array<double, 2>, 2>
-  covering_box(const std::vector<std::array<double, 3>> &pairs, const double n_sigmas)
+  template <int dim>
+  std::array<std::array<double, 2>, dim>
+  covering_box(const std::vector<std::array<double, dim + 1>> &covered,
+               const double                                    n_sigmas)
   {
-    std::array<std::array<double, 2>, 2> box{{{{1e300, -1e300}}, {{1e300, -1e300}}}};
-    for (const auto &p : pairs)
-      for (unsigned int d = 0; d < 2; ++d)
+    std::array<std::array<double, 2>, dim> box;
+    box.fill({{1e300, -1e300}});
+    for (const auto &p : covered)
+      for (unsigned int d = 0; d < dim; ++d)
       {
-        box[d][0] = std::min(box[d][0], p[d] - n_sigmas * p[2]);
-        box[d][1] = std::max(box[d][1], p[d] + n_sigmas * p[2]);
+        box[d][0] = std::min(box[d][0], p[d] - n_sigmas * p[dim]);
+        box[d][1] = std::max(box[d][1], p[d] + n_sigmas * p[dim]);
       }
     return box;
   }
 
-  std::array<AxisLayout, 2>
-  velocity_axes(const MeshSettings                       &m,
-                const std::array<double, 2>              &centre,
-                const std::vector<std::array<double, 3>> &covered,
-                const std::optional<double>               tail_radius,
-                const bool                                resolve_reference)
+  template <int dim>
+  std::array<AxisLayout, dim>
+  velocity_axes(const MeshSettings                             &m,
+                const std::array<double, dim>                  &centre,
+                const std::vector<std::array<double, dim + 1>> &covered,
+                const std::optional<double>                     tail_radius,
+                const bool                                      resolve_reference)
   {
-    std::array<std::array<double, 2>, 2> domain;
+    std::array<std::array<double, 2>, dim> domain;
     if (m.half_width > 0)
     {
-      for (unsigned int d = 0; d < 2; ++d)
+      for (unsigned int d = 0; d < dim; ++d)
         domain[d] = {{centre[d] - m.half_width, centre[d] + m.half_width}};
     }
     else
     {
-      domain = covering_box(covered, m.n_sigmas);
+      domain = covering_box<dim>(covered, m.n_sigmas);
       // Heavy-tailed effects (power laws): also cover the radius that leaves
       // at most their tolerance of the fourth moment outside; the graded mesh
       // keeps the far region cheap.
       if (tail_radius)
-        for (unsigned int d = 0; d < 2; ++d)
+        for (unsigned int d = 0; d < dim; ++d)
           domain[d] = {{std::min(domain[d][0], centre[d] - *tail_radius),
                         std::max(domain[d][1], centre[d] + *tail_radius)}};
     }
-    std::array<std::array<double, 2>, 2> core = domain;
+    std::array<std::array<double, 2>, dim> core = domain;
     if (m.core_half_width > 0)
-      for (unsigned int d = 0; d < 2; ++d)
+      for (unsigned int d = 0; d < dim; ++d)
         core[d] = {{centre[d] - m.core_half_width, centre[d] + m.core_half_width}};
     else if (m.half_width == 0 && m.core_sigmas < m.n_sigmas)
-      core = covering_box(covered, m.core_sigmas);
+      core = covering_box<dim>(covered, m.core_sigmas);
     // Resolve the narrowest distribution the run carries: a start colder
     // than the stationary state needs proportionally smaller cells.
     double narrowest = resolve_reference ? 1.0 : std::numeric_limits<double>::max();
     for (const auto &c : covered)
-      narrowest = std::min(narrowest, c[2]);
-    std::array<AxisLayout, 2> axes;
-    for (unsigned int d = 0; d < 2; ++d)
+      narrowest = std::min(narrowest, c[dim]);
+    std::array<AxisLayout, dim> axes;
+    for (unsigned int d = 0; d < dim; ++d)
     {
       axes[d].lower      = domain[d][0];
       axes[d].upper      = domain[d][1];
@@ -115,16 +119,41 @@ namespace granbath::meshes
     return axes;
   }
 
+  template <int dim>
   void
-  make_velocity_mesh(dealii::Triangulation<2> &tria,
-                     const AxisLayout         &x,
-                     const AxisLayout         &y)
+  make_velocity_mesh(dealii::Triangulation<dim>        &tria,
+                     const std::array<AxisLayout, dim> &axes)
   {
-    const std::vector<std::vector<double>> steps = {cell_widths(x), cell_widths(y)};
-    dealii::GridGenerator::subdivided_hyper_rectangle(
-        tria,
-        steps,
-        dealii::Point<2>(x.lower, y.lower),
-        dealii::Point<2>(x.upper, y.upper));
+    std::vector<std::vector<double>> steps;
+    dealii::Point<dim>               lower, upper;
+    for (unsigned int d = 0; d < dim; ++d)
+    {
+      steps.push_back(cell_widths(axes[d]));
+      lower[d] = axes[d].lower;
+      upper[d] = axes[d].upper;
+    }
+    dealii::GridGenerator::subdivided_hyper_rectangle(tria, steps, lower, upper);
   }
+
+  // The velocity spaces granbath solves in: the plane (d = 2) and space.
+  template std::array<std::array<double, 2>, 2>
+  covering_box<2>(const std::vector<std::array<double, 3>> &, double);
+  template std::array<std::array<double, 2>, 3>
+  covering_box<3>(const std::vector<std::array<double, 4>> &, double);
+  template std::array<AxisLayout, 2>
+  velocity_axes<2>(const MeshSettings &,
+                   const std::array<double, 2> &,
+                   const std::vector<std::array<double, 3>> &,
+                   std::optional<double>,
+                   bool);
+  template std::array<AxisLayout, 3>
+  velocity_axes<3>(const MeshSettings &,
+                   const std::array<double, 3> &,
+                   const std::vector<std::array<double, 4>> &,
+                   std::optional<double>,
+                   bool);
+  template void
+  make_velocity_mesh<2>(dealii::Triangulation<2> &, const std::array<AxisLayout, 2> &);
+  template void
+  make_velocity_mesh<3>(dealii::Triangulation<3> &, const std::array<AxisLayout, 3> &);
 } // namespace granbath::meshes

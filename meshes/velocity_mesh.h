@@ -33,32 +33,37 @@ namespace granbath::meshes
   std::vector<double>
   cell_widths(const AxisLayout &axis);
 
-  /// Automatic domain: for each axis, the union of [mean -/+ n_sigmas * width]
-  /// over the given (mean, thermal speed) pairs, all in scaled units.
-  std::array<std::array<double, 2>, 2>
-  covering_box(const std::vector<std::array<double, 3>> &mean_x_mean_y_speed,
-               double                                    n_sigmas);
+  /// Automatic domain: for each of the \p dim axes, the union of
+  /// [mean -/+ n_sigmas * width] over the given (mean_1, ..., mean_dim,
+  /// thermal speed) tuples, all in scaled units. Instantiated for 2 and 3.
+  template <int dim>
+  std::array<std::array<double, 2>, dim>
+  covering_box(const std::vector<std::array<double, dim + 1>> &covered,
+               double                                          n_sigmas);
 
   /// The axes of the velocity mesh for the scene's Mesh settings \p m, all
   /// in scaled units. The domain: \p centre +- Domain half width if set,
   /// else the box covering Number of thermal speeds of every distribution
-  /// in \p covered ((mean_x, mean_y, thermal speed) each), widened to
+  /// in \p covered ((mean_1, ..., mean_dim, thermal speed) each), widened to
   /// \p centre +- \p tail_radius where heavy tails need it. The uniform core:
   /// \p centre +- Core half width if set, else the box covering Core thermal
   /// speeds of the same distributions. Its cells resolve the narrowest of
   /// them with Cells per thermal speed, and the reference width 1 as well
   /// where \p resolve_reference (the scene's static mesh; a stage mesh
   /// resolves only what it covers, so a hot stage gets cells as wide as its
-  /// own narrowest width).
-  std::array<AxisLayout, 2>
-  velocity_axes(const MeshSettings                       &m,
-                const std::array<double, 2>              &centre,
-                const std::vector<std::array<double, 3>> &covered,
-                std::optional<double>                     tail_radius,
-                bool                                      resolve_reference);
+  /// own narrowest width). Instantiated for 2 and 3.
+  template <int dim>
+  std::array<AxisLayout, dim>
+  velocity_axes(const MeshSettings                             &m,
+                const std::array<double, dim>                  &centre,
+                const std::vector<std::array<double, dim + 1>> &covered,
+                std::optional<double>                           tail_radius,
+                bool                                            resolve_reference);
 
+  /// The tensor-product mesh of \p axes (subdivided_hyper_rectangle).
+  /// Instantiated for 2 and 3.
+  template <int dim>
   void
-  make_velocity_mesh(dealii::Triangulation<2> &triangulation,
-                     const AxisLayout         &x,
-                     const AxisLayout         &y);
+  make_velocity_mesh(dealii::Triangulation<dim>        &triangulation,
+                     const std::array<AxisLayout, dim> &axes);
 } // namespace granbath::meshes

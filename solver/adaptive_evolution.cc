@@ -90,7 +90,7 @@ namespace granbath
     const double  s0 = std::sqrt(start[2]);
     const double  sigmas =
         m.core_sigmas > 0 ? std::min(m.core_sigmas, m.n_sigmas) : m.n_sigmas;
-    const auto box = meshes::covering_box(
+    const auto box = meshes::covering_box<2>(
         {{{ref[0], ref[1], 1.0}}, {{start[0], start[1], s0}}}, sigmas);
     const double narrowest = std::min(1.0, s0);
     double       ratio     = 0;

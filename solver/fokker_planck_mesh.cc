@@ -92,10 +92,10 @@ namespace granbath
         m.half_width == 0 && combined.tail_tolerance > 0
             ? std::optional<double>(tail_radius(combined.tail_tolerance))
             : std::nullopt;
-    const auto axes = meshes::velocity_axes(
+    const auto axes = meshes::velocity_axes<2>(
         m, reference_mean, covered_distributions(), tail, !design);
     check_memory(axes);
-    meshes::make_velocity_mesh(triangulation, axes[0], axes[1]);
+    meshes::make_velocity_mesh<2>(triangulation, axes);
     dof_handler.distribute_dofs(fe);
     for (unsigned int d = 0; d < 2; ++d)
       box[d] = {{axes[d].lower, axes[d].upper}};

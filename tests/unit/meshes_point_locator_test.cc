@@ -32,7 +32,7 @@ namespace
       // widths on both axes.
       const meshes::AxisLayout x{-7.0, 9.0, -2.0, 3.0, 0.5, 1.3};
       const meshes::AxisLayout y{-4.0, 6.0, -1.0, 1.5, 0.25, 1.5};
-      meshes::make_velocity_mesh(tria, x, y);
+      meshes::make_velocity_mesh<2>(tria, {{x, y}});
       dofs.distribute_dofs(fe);
     }
   };

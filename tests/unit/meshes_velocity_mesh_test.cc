@@ -3,8 +3,11 @@
 // to Number of thermal speeds and inside the core to Core thermal speeds;
 // the core's cells resolve the narrowest one; a set half width is taken as
 // it is; a tail radius widens the domain about the centre; the cell widths
-// sum to the axis and grow geometrically outside the core.
+// sum to the axis and grow geometrically outside the core; in 3D the mesh
+// is the tensor product of its three axes.
 #include <meshes/velocity_mesh.h>
+
+#include <deal.II/grid/tria.h>
 
 #include <gtest/gtest.h>
 
@@ -33,7 +36,8 @@ TEST(VelocityAxes, AutomaticDomainCoversEveryDistribution)
 {
   // The stationary state and a start offset by (6, -3) at twice its width.
   const std::vector<std::array<double, 3>> covered = {{{0, 0, 1}}, {{6, -3, 2}}};
-  const auto axes = meshes::velocity_axes(automatic(8, 5), {{0, 0}}, covered, {}, true);
+  const auto                               axes =
+      meshes::velocity_axes<2>(automatic(8, 5), {{0, 0}}, covered, {}, true);
   // Per axis the union of mean -/+ 8 thermal speeds of both.
   EXPECT_EQ(axes[0].lower, 6 - 8 * 2);
   EXPECT_EQ(axes[0].upper, 6 + 8 * 2);
@@ -44,11 +48,11 @@ TEST(VelocityAxes, AutomaticDomainCoversEveryDistribution)
   EXPECT_EQ(axes[0].cell_width, 0.5); // the narrowest, width 1, at 2 cells
   // A stage mesh resolves only what it covers: here width 2.
   const auto stage =
-      meshes::velocity_axes(automatic(8, 5), {{0, 0}}, {{{{6, -3, 2}}}}, {}, false);
+      meshes::velocity_axes<2>(automatic(8, 5), {{0, 0}}, {{{{6, -3, 2}}}}, {}, false);
   EXPECT_EQ(stage[1].cell_width, 1.0);
   // Heavy tails widen the domain about the centre, not the core.
   const auto tails =
-      meshes::velocity_axes(automatic(8, 5), {{0, 0}}, covered, 100.0, true);
+      meshes::velocity_axes<2>(automatic(8, 5), {{0, 0}}, covered, 100.0, true);
   EXPECT_EQ(tails[0].lower, -100);
   EXPECT_EQ(tails[1].upper, 100);
   EXPECT_EQ(tails[0].core_upper, axes[0].core_upper);
@@ -59,7 +63,8 @@ TEST(VelocityAxes, SetHalfWidthAndCore)
   MeshSettings m    = automatic(8, 5);
   m.half_width      = 4;
   m.core_half_width = 2;
-  const auto axes   = meshes::velocity_axes(m, {{1, -1}}, {{{{1, -1, 1}}}}, 50.0, true);
+  const auto axes =
+      meshes::velocity_axes<2>(m, {{1, -1}}, {{{{1, -1, 1}}}}, 50.0, true);
   EXPECT_EQ(axes[0].lower, -3);
   EXPECT_EQ(axes[0].upper, 5);
   EXPECT_EQ(axes[1].core_lower, -3);
@@ -99,4 +104,34 @@ TEST(VelocityAxes, CellWidthsSumToTheAxisAndGrowGeometrically)
     }
   }
   EXPECT_GT(n_graded, 10u);
+}
+
+// The same rules in velocity space (d = 3): a start offset along every axis
+// is covered per axis, and the mesh is the tensor product of the three
+// axes' cells, filling the box exactly.
+TEST(VelocityAxes, ThreeDimensionalMeshIsTheTensorProductOfItsAxes)
+{
+  const std::vector<std::array<double, 4>> covered = {{{0, 0, 0, 1}}, {{6, -3, 2, 2}}};
+  const auto                               axes =
+      meshes::velocity_axes<3>(automatic(8, 5), {{0, 0, 0}}, covered, {}, true);
+  EXPECT_EQ(axes[0].lower, 6 - 8 * 2);
+  EXPECT_EQ(axes[1].upper, -3 + 8 * 2);
+  EXPECT_EQ(axes[2].lower, 2 - 8 * 2);
+  EXPECT_EQ(axes[2].upper, 2 + 8 * 2);
+  EXPECT_EQ(axes[2].core_lower, 2 - 5 * 2);
+  EXPECT_EQ(axes[2].cell_width, 0.5);
+  dealii::Triangulation<3> tria;
+  meshes::make_velocity_mesh<3>(tria, axes);
+  std::size_t cells  = 1;
+  double      volume = 1;
+  for (const auto &a : axes)
+  {
+    cells *= meshes::cell_widths(a).size();
+    volume *= a.upper - a.lower;
+  }
+  EXPECT_EQ(tria.n_active_cells(), cells);
+  double measure = 0;
+  for (const auto &cell : tria.active_cell_iterators())
+    measure += cell->measure();
+  EXPECT_NEAR(measure, volume, 1e-9 * volume);
 }
