@@ -2,6 +2,7 @@
 
 #include <app/monte_carlo_scene.h>
 #include <app/output.h>
+#include <app/prm_text.h>
 #include <app/run.h>
 #include <app/task_registry.h>
 #include <kernels/text.h>
@@ -343,103 +344,32 @@ namespace granbath
       unsigned int             line = 0;
     };
 
-    bool
-    keyword(const std::string &text, const std::string &word, std::string &rest)
-    {
-      std::string upper = word;
-      std::transform(upper.begin(), upper.end(), upper.begin(), ::toupper);
-      if (text.compare(0, word.size(), word) != 0 &&
-          text.compare(0, upper.size(), upper) != 0)
-        return false;
-      if (text.size() > word.size() && text[word.size()] != ' ' &&
-          text[word.size()] != '\t')
-        return false;
-      rest = text.substr(word.size());
-      return true;
-    }
-
-    /// Scan the text of a scene file as deal.II reads it (comments, '\'
-    /// continuations, subsections) for Expectations/Checks.
+    /// Expectations/Checks in the text of a scene file, as deal.II reads it
+    /// (the last setting wins).
     Located
     locate_checks(const std::string &content)
     {
-      Located                  result;
-      std::vector<std::string> stack;
-      std::string              logical;
-      std::vector<std::size_t> offsets;
-      std::size_t              position = 0;
-      unsigned int             number = 0, start = 0;
-      while (position <= content.size())
-      {
-        auto end = content.find('\n', position);
-        if (end == std::string::npos)
-          end = content.size();
-        std::string line = content.substr(position, end - position);
-        ++number;
-        for (std::size_t i = 0; i < line.size(); ++i)
-          if (line[i] == '#' && (i == 0 || line[i - 1] != '\\'))
-          {
-            line.erase(i);
-            break;
-          }
-        while (!line.empty() &&
-               (line.back() == ' ' || line.back() == '\t' || line.back() == '\r'))
-          line.pop_back();
-        if (logical.empty())
-          start = number;
-        const bool continued = !line.empty() && line.back() == '\\';
-        if (continued)
-          line.pop_back();
-        for (std::size_t i = 0; i < line.size(); ++i)
+      Located result;
+      for (const auto &statement : prm_statements(content))
+        if (statement.kind == PrmStatement::Kind::set && statement.has_value &&
+            statement.path.size() == 1 && statement.path[0] == "Expectations" &&
+            statement.name == "Checks")
         {
-          logical += line[i];
-          offsets.push_back(position + i);
+          result.found   = true;
+          result.value   = statement.value;
+          result.offsets = statement.value_offsets;
+          result.line    = statement.first_line;
         }
-        position = end + 1;
-        if (continued && position <= content.size())
-          continue;
-        const auto  first = logical.find_first_not_of(" \t");
-        std::string rest;
-        if (first != std::string::npos)
-        {
-          const std::string text = logical.substr(first);
-          if (keyword(text, "subsection", rest))
-            stack.push_back(collapse_blanks(rest));
-          else if (keyword(text, "end", rest) && trim_line(rest).empty())
-          {
-            if (!stack.empty())
-              stack.pop_back();
-          }
-          else if (keyword(text, "set", rest) && stack.size() == 1 &&
-                   stack[0] == "Expectations")
-          {
-            const auto eq = rest.find('=');
-            if (eq != std::string::npos &&
-                collapse_blanks(rest.substr(0, eq)) == "Checks")
-            {
-              const std::size_t value_begin =
-                  first + (text.size() - rest.size()) + eq + 1;
-              result.found = true;
-              result.value = logical.substr(value_begin);
-              result.offsets.assign(offsets.begin() + value_begin, offsets.end());
-              result.line = start;
-            }
-          }
-        }
-        logical.clear();
-        offsets.clear();
-      }
       return result;
     }
 
     std::string
     read_text(const std::string &file)
     {
-      std::ifstream in(file, std::ios::binary);
-      AssertThrow(in.good(), ExcMessage("scene file '" + file + "' cannot be read."));
-      std::ostringstream s;
-      s << in.rdbuf();
-      return s.str();
+      std::string text;
+      AssertThrow(read_prm_text(file, text),
+                  ExcMessage("scene file '" + file + "' cannot be read."));
+      return text;
     }
   } // namespace
 

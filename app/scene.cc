@@ -1,5 +1,6 @@
 #include "scene.h"
 
+#include <app/prm_text.h>
 #include <app/task_registry.h>
 #include <kernels/text.h>
 #include <solver/effect_registry.h>
@@ -33,22 +34,6 @@ namespace granbath
   {
     constexpr double close_packing_2d = 0.9068996821171089; // pi/(2 sqrt 3)
 
-    /// Whether \p line starts with keyword \p word (lower or upper case, as
-    /// deal.II accepts) followed by a blank or the end; the rest goes to \p rest.
-    bool
-    keyword(const std::string &line, const std::string &word, std::string &rest)
-    {
-      std::string upper = word;
-      std::transform(upper.begin(), upper.end(), upper.begin(), ::toupper);
-      if (line.compare(0, word.size(), word) != 0 &&
-          line.compare(0, upper.size(), upper) != 0)
-        return false;
-      if (line.size() > word.size() && line[word.size()] != ' ')
-        return false;
-      rest = collapse_blanks(line.substr(word.size()));
-      return true;
-    }
-
     /// Refuse an entry set twice in one file: deal.II's ParameterHandler
     /// silently keeps the last value. \p stack is the subsection path at the
     /// point of inclusion (an include is read inside the current
@@ -61,57 +46,28 @@ namespace granbath
     /// outermost first.
     void
     check_duplicate_entries(const std::filesystem::path       &file,
-                            std::vector<std::string>           stack,
+                            const std::vector<std::string>    &stack,
                             const std::string                 &shown,
                             std::vector<std::filesystem::path> chain = {})
     {
-      std::ifstream in(file);
-      if (!in.good())
+      std::string content;
+      if (!read_prm_text(file.string(), content))
         return; // deal.II reports a missing include itself
       chain.push_back(std::filesystem::weakly_canonical(file));
       std::map<std::string, unsigned int> first_line;
-      std::string                         logical;
-      unsigned int                        number = 0, start = 0;
-      for (std::string line; std::getline(in, line);)
+      for (const auto &statement : prm_statements(content, stack))
       {
-        ++number;
-        // comments: '#' up to the end of the line, unless escaped
-        for (std::size_t i = 0; i < line.size(); ++i)
-          if (line[i] == '#' && (i == 0 || line[i - 1] != '\\'))
-          {
-            line.erase(i);
-            break;
-          }
-        while (!line.empty() &&
-               (line.back() == ' ' || line.back() == '\t' || line.back() == '\r'))
-          line.pop_back();
-        if (logical.empty())
-          start = number;
-        if (!line.empty() && line.back() == '\\')
+        if (statement.unterminated)
+          continue; // deal.II does not read it either
+        const unsigned int start = statement.first_line;
+        if (statement.kind == PrmStatement::Kind::set)
         {
-          logical += line.substr(0, line.size() - 1);
-          continue;
-        }
-        logical += line;
-        const std::string text = collapse_blanks(logical);
-        logical.clear();
-        std::string rest;
-        if (keyword(text, "subsection", rest))
-          stack.push_back(rest);
-        else if (keyword(text, "end", rest) && rest.empty())
-        {
-          if (!stack.empty())
-            stack.pop_back();
-        }
-        else if (keyword(text, "set", rest))
-        {
-          const auto  eq = rest.find('=');
-          std::string path =
-              std::accumulate(stack.begin(),
-                              stack.end(),
+          const std::string path =
+              std::accumulate(statement.path.begin(),
+                              statement.path.end(),
                               std::string(),
-                              [](auto a, const auto &b) { return a + b + "/"; });
-          path += collapse_blanks(rest.substr(0, eq));
+                              [](auto a, const auto &b) { return a + b + "/"; }) +
+              statement.name;
           const auto [it, fresh] = first_line.emplace(path, start);
           AssertThrow(fresh,
                       dealii::ExcMessage(
@@ -119,8 +75,9 @@ namespace granbath
                           std::to_string(it->second) + " and " + std::to_string(start) +
                           " (deal.II would silently keep the last); remove one"));
         }
-        else if (keyword(text, "include", rest) && !rest.empty())
+        else if (statement.kind == PrmStatement::Kind::include)
         {
+          const std::string    &rest   = statement.name;
           std::filesystem::path target = rest;
           if (target.is_relative() &&
               std::filesystem::exists(file.parent_path() / target))
@@ -138,7 +95,7 @@ namespace granbath
                             rest + "' closes an include cycle (" + cycle +
                             closes->filename().string() + "); remove that include"));
           }
-          check_duplicate_entries(target, stack, target.string(), chain);
+          check_duplicate_entries(target, statement.path, target.string(), chain);
         }
       }
     }
@@ -734,30 +691,31 @@ namespace granbath
   {
     AssertThrow(std::filesystem::exists(file),
                 dealii::ExcMessage("scene file '" + file + "' does not exist."));
-    std::ifstream in(file);
-    AssertThrow(in.good(),
+    std::string content;
+    AssertThrow(read_prm_text(file, content),
                 dealii::ExcMessage("scene file '" + file + "' cannot be read."));
     // deal.II resolves 'include' relative to the working directory; a scene's
-    // includes are meant relative to the scene file, so resolve them here (line
-    // by line, so deal.II's line numbers stay right).
-    const auto         base = std::filesystem::path(file).parent_path();
-    std::ostringstream resolved;
-    for (std::string line; std::getline(in, line);)
+    // includes are meant relative to the scene file, so resolve them here (an
+    // include line replaced by another, so deal.II's line numbers stay right).
+    std::vector<std::string> lines;
     {
-      const auto first = line.find_first_not_of(" \t");
-      if (first != std::string::npos && (line.compare(first, 8, "include ") == 0 ||
-                                         line.compare(first, 8, "INCLUDE ") == 0))
-      {
-        std::string target = line.substr(first + 8);
-        target.erase(0, target.find_first_not_of(" \t"));
-        target.erase(target.find_last_not_of(" \t\r") + 1);
-        const auto candidate = base / target;
-        if (std::filesystem::path(target).is_relative() &&
-            std::filesystem::exists(candidate))
-          line = "include " + candidate.string();
-      }
-      resolved << line << '\n';
+      std::istringstream in(content);
+      for (std::string line; std::getline(in, line);)
+        lines.push_back(line);
     }
+    const auto base = std::filesystem::path(file).parent_path();
+    for (const auto &statement : prm_statements(content))
+      if (statement.kind == PrmStatement::Kind::include && !statement.unterminated &&
+          statement.first_line == statement.last_line)
+      {
+        const auto candidate = base / statement.name;
+        if (std::filesystem::path(statement.name).is_relative() &&
+            std::filesystem::exists(candidate))
+          lines[statement.first_line - 1] = "include " + candidate.string();
+      }
+    std::ostringstream resolved;
+    for (const auto &line : lines)
+      resolved << line << '\n';
     check_duplicate_entries(file, {}, file);
     std::istringstream text(resolved.str());
     prm.parse_input(text, file);
