@@ -82,27 +82,6 @@ namespace granbath
       return true;
     }
 
-    unsigned int
-    edit_distance(const std::string &a, const std::string &b)
-    {
-      std::vector<unsigned int> row(b.size() + 1);
-      for (std::size_t j = 0; j <= b.size(); ++j)
-        row[j] = j;
-      for (std::size_t i = 1; i <= a.size(); ++i)
-      {
-        unsigned int diagonal = row[0];
-        row[0]                = i;
-        for (std::size_t j = 1; j <= b.size(); ++j)
-        {
-          const unsigned int up = row[j];
-          row[j] =
-              std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] != b[j - 1])});
-          diagonal = up;
-        }
-      }
-      return row[b.size()];
-    }
-
     /// The keys that may hold the error estimate of \p quantity, in the order
     /// they are tried: QUANTITY_error, QUANTITY_stderr; for a `value` key its
     /// siblings error, stderr; for an array element the same of the array, at
@@ -210,15 +189,11 @@ namespace granbath
       {
         std::vector<std::string> patterns;
         task_quantities(task, patterns);
-        std::string  best;
-        unsigned int best_distance = 4;
+        std::vector<std::string> names;
         for (const auto &p : patterns)
-          if (p.find('*') == std::string::npos &&
-              edit_distance(p, e.quantity) < best_distance)
-          {
-            best          = p;
-            best_distance = edit_distance(p, e.quantity);
-          }
+          if (p.find('*') == std::string::npos)
+            names.push_back(p);
+        const std::string best = closest_match(names, e.quantity, 3);
         AssertThrow(false,
                     ExcMessage(head + ": '" + e.quantity +
                                "' is not a summary.json quantity of Task = " + task +

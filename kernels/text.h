@@ -2,10 +2,14 @@
 // The one whitespace folding of the project: a library's multi-line message
 // made one line (solver/, app/) and scene names compared as deal.II compares them
 // (app/scene.cc); and the escaping that keeps a message echoing a scene's bytes
-// one printable line. In the lowest layer, beside the timer, because both
-// layers need it.
+// one printable line; the edit distance behind every "did you mean" (an
+// Expectations quantity, a swept entry). In the lowest layer, beside the
+// timer, because both layers need it.
 
+#include <algorithm>
+#include <cctype>
 #include <string>
+#include <vector>
 
 namespace granbath
 {
@@ -87,5 +91,54 @@ namespace granbath
       i += n;
     }
     return out;
+  }
+
+  /// Levenshtein distance between \p a and \p b (insertions, deletions and
+  /// substitutions of one character), letters compared without case if
+  /// \p ignore_case.
+  inline std::size_t
+  edit_distance(const std::string &a,
+                const std::string &b,
+                const bool         ignore_case = false)
+  {
+    std::vector<std::size_t> row(b.size() + 1);
+    for (std::size_t j = 0; j <= b.size(); ++j)
+      row[j] = j;
+    for (std::size_t i = 1; i <= a.size(); ++i)
+    {
+      std::size_t diagonal = row[0];
+      row[0]               = i;
+      for (std::size_t j = 1; j <= b.size(); ++j)
+      {
+        const std::size_t up   = row[j];
+        const bool        same = ignore_case
+                                     ? std::tolower(static_cast<unsigned char>(a[i - 1])) ==
+                                    std::tolower(static_cast<unsigned char>(b[j - 1]))
+                                     : a[i - 1] == b[j - 1];
+        row[j]   = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (same ? 0 : 1)});
+        diagonal = up;
+      }
+    }
+    return row[b.size()];
+  }
+
+  /// The "did you mean" of a misspelt name: the first of \p candidates
+  /// nearest to \p word in edit_distance(), if it is at most \p max_distance
+  /// away; empty otherwise.
+  inline std::string
+  closest_match(const std::vector<std::string> &candidates,
+                const std::string              &word,
+                const std::size_t               max_distance,
+                const bool                      ignore_case = false)
+  {
+    std::string best;
+    std::size_t best_distance = max_distance + 1;
+    for (const auto &c : candidates)
+      if (const auto d = edit_distance(c, word, ignore_case); d < best_distance)
+      {
+        best          = c;
+        best_distance = d;
+      }
+    return best;
   }
 } // namespace granbath

@@ -139,27 +139,6 @@ namespace granbath::tasks
       return x;
     }
 
-    std::size_t
-    edit_distance(const std::string &a, const std::string &b)
-    {
-      std::vector<std::size_t> row(b.size() + 1);
-      for (std::size_t j = 0; j <= b.size(); ++j)
-        row[j] = j;
-      for (std::size_t i = 1; i <= a.size(); ++i)
-      {
-        std::size_t diagonal = row[0];
-        row[0]               = i;
-        for (std::size_t j = 1; j <= b.size(); ++j)
-        {
-          const std::size_t up   = row[j];
-          const bool        same = std::tolower(a[i - 1]) == std::tolower(b[j - 1]);
-          row[j]   = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (same ? 0 : 1)});
-          diagonal = up;
-        }
-      }
-      return row[b.size()];
-    }
-
     /// The swept path must name a scene entry the sweep may set.
     void
     check_path(const dealii::ParameterHandler &prm,
@@ -186,14 +165,12 @@ namespace granbath::tasks
         return;
       }
       // Not an entry: say which names exist where the path went wrong.
-      std::string closest;
-      std::size_t best = std::string::npos;
+      std::vector<std::string> settable;
       for (const auto &p : paths)
-        if (p != "Task" && p.rfind("Sweep/", 0) != 0 && edit_distance(p, path) < best)
-        {
-          best    = edit_distance(p, path);
-          closest = p;
-        }
+        if (p != "Task" && p.rfind("Sweep/", 0) != 0)
+          settable.push_back(p);
+      const std::string closest = closest_match(
+          settable, path, std::max<std::size_t>(3, path.size() / 4), true);
       // From the path itself (a subsection?) up to the top level.
       std::string              prefix = path + "/";
       std::vector<std::string> names;
@@ -217,7 +194,7 @@ namespace granbath::tasks
       std::string message = "Sweep/" + entry + " = '" + path +
                             "' names no scene entry" +
                             (prefix == path ? " (it is a subsection)" : "");
-      if (!closest.empty() && best <= std::max<std::size_t>(3, path.size() / 4))
+      if (!closest.empty())
         message += "; did you mean '" + closest + "'?";
       message += (prefix.empty() ? std::string(" The top level has: ")
                                  : " Subsection " + prefix + " has: ") +

@@ -40,3 +40,21 @@ TEST(Text, PrintableEscapesControlsAndInvalidBytes)
   for (const char c : out)
     EXPECT_TRUE(static_cast<unsigned char>(c) >= 0x20 && c != 0x7f);
 }
+
+TEST(Text, EditDistanceCountsOneCharacterEdits)
+{
+  EXPECT_EQ(granbath::edit_distance("kitten", "sitting"), 3u);
+  EXPECT_EQ(granbath::edit_distance("", "abc"), 3u);
+  EXPECT_EQ(granbath::edit_distance("T_tr", "t_TR"), 3u);
+  EXPECT_EQ(granbath::edit_distance("T_tr", "t_TR", true), 0u);
+}
+
+TEST(Text, ClosestMatchIsTheFirstNearestWithinTheLimit)
+{
+  const std::vector<std::string> names = {"T_tr", "T_g", "a2"};
+  EXPECT_EQ(granbath::closest_match(names, "T_tx", 3), "T_tr");
+  EXPECT_EQ(granbath::closest_match(names, "T_q", 1), "T_g");
+  // T_tr and T_g are both 2 away from T_xy: the first listed wins.
+  EXPECT_EQ(granbath::closest_match(names, "T_xy", 3), "T_tr");
+  EXPECT_EQ(granbath::closest_match(names, "energy", 3), "");
+}
