@@ -62,6 +62,125 @@ namespace
     std::cout << j.dump(2) << "\n";
     return 0;
   }
+
+  /// The command line.
+  struct Arguments
+  {
+    std::string scene_file, output, resume;
+    bool        validate = false, print = false, check = false, record = false;
+  };
+
+  /// \p args into \p a; the exit status if the command line ends the program
+  /// already (--registry, --help, an unknown option), else -1.
+  int
+  parse_arguments(const std::vector<std::string> &args, Arguments &a)
+  {
+    for (std::size_t i = 0; i < args.size(); ++i)
+    {
+      if (args[i] == "--output" && i + 1 < args.size())
+        a.output = args[++i];
+      else if (args[i] == "--resume" && i + 1 < args.size())
+        a.resume = args[++i];
+      else if (args[i] == "--validate")
+        a.validate = true;
+      else if (args[i] == "--check")
+        a.check = true;
+      else if (args[i] == "--record")
+        a.record = true;
+      else if (args[i] == "--print-parameters")
+        a.print = true;
+      else if (args[i] == "--registry")
+        return print_registry();
+      else if (args[i] == "--help" || args[i] == "-h")
+        return usage(std::cout, 0);
+      else if (!args[i].empty() && args[i][0] == '-')
+      {
+        std::cerr << "granbath: error: unknown option '" << args[i] << "'\n";
+        return usage(std::cerr, 2);
+      }
+      else if (a.scene_file.empty())
+        a.scene_file = args[i];
+      else
+        return usage(std::cerr, 2);
+    }
+    return -1;
+  }
+
+  /// --check and --record after the run: the scene's regression checks
+  /// (app/check.h) evaluated, printed or written into the scene file.
+  int
+  check_or_record(const Arguments       &a,
+                  const granbath::Scene &scene,
+                  const nlohmann::json  &summary)
+  {
+    const auto results = granbath::evaluate_expectations(scene.expectations, summary);
+    if (a.record)
+    {
+      granbath::record_expectations(a.scene_file, results);
+      std::cout << "granbath: recorded " << results.size() << " values into "
+                << a.scene_file << " (tolerances kept)\n";
+      return 0;
+    }
+    granbath::print_check_table(results, std::cout);
+    if (std::any_of(
+            results.begin(), results.end(), [](const auto &r) { return !r.pass; }))
+      return 1;
+    return 0;
+  }
+
+  /// The command: read the scene (for --resume the one the checkpoint
+  /// names), then validate it or run it. \p running is set once the ranks
+  /// are past the checks they all share.
+  int
+  run_command(Arguments                &a,
+              dealii::ParameterHandler &prm,
+              const bool                root,
+              bool                     &running)
+  {
+    // --resume DIR: the scene the checkpoint names, read again (the run checks
+    // that its effective parameters are the checkpoint's).
+    std::string read_from = a.scene_file;
+    if (!a.resume.empty())
+    {
+      const nlohmann::json checkpoint = granbath::read_checkpoint(a.resume);
+      a.scene_file                    = checkpoint["scene_file"].get<std::string>();
+      read_from = checkpoint.value("scene_file_absolute", a.scene_file);
+    }
+    granbath::Scene scene = granbath::read_scene(prm, read_from);
+    scene.file            = a.scene_file;
+    if (root)
+      for (const auto &w : scene.warnings)
+        std::cerr << "granbath: warning: " << w << "\n";
+    if (a.validate)
+    {
+      std::cout << "granbath: " << a.scene_file << " is valid; effects:";
+      for (const auto &e : scene.active_effects())
+        std::cout << ' ' << e;
+      std::cout << "\n";
+      return 0;
+    }
+    if (a.check || a.record)
+    {
+      AssertThrow(!scene.expectations.empty(),
+                  dealii::ExcMessage(
+                      std::string(a.check ? "--check" : "--record") +
+                      ": the scene has no expectations; add subsection "
+                      "Expectations with set Checks = QUANTITY = EXPECTED +- "
+                      "TOLERANCE, ... (docs/accuracy.md, \"Regression checks\")"));
+      if (a.record)
+        granbath::check_recordable(a.scene_file);
+    }
+    granbath::RunOptions options;
+    options.output_directory = a.resume.empty() ? a.output : a.resume;
+    options.resume           = !a.resume.empty();
+    options.distributed      = granbath::n_ranks() > 1;
+    options.writer           = root;
+    running                  = true;
+    const auto summary       = granbath::run_scene(scene, options);
+    if ((a.check || a.record) && root)
+      return check_or_record(a, scene, summary);
+    return 0;
+  }
 } // namespace
 
 int
@@ -71,37 +190,11 @@ main(int argc, char **argv)
   // user errors are caught below and reported once.
   dealii::deal_II_exceptions::disable_abort_on_exception();
 
-  std::vector<std::string> args(argv + 1, argv + argc);
-  std::string              scene_file, output, resume;
-  bool validate = false, print = false, check = false, record = false;
-  for (std::size_t i = 0; i < args.size(); ++i)
-  {
-    if (args[i] == "--output" && i + 1 < args.size())
-      output = args[++i];
-    else if (args[i] == "--resume" && i + 1 < args.size())
-      resume = args[++i];
-    else if (args[i] == "--validate")
-      validate = true;
-    else if (args[i] == "--check")
-      check = true;
-    else if (args[i] == "--record")
-      record = true;
-    else if (args[i] == "--print-parameters")
-      print = true;
-    else if (args[i] == "--registry")
-      return print_registry();
-    else if (args[i] == "--help" || args[i] == "-h")
-      return usage(std::cout, 0);
-    else if (!args[i].empty() && args[i][0] == '-')
-    {
-      std::cerr << "granbath: error: unknown option '" << args[i] << "'\n";
-      return usage(std::cerr, 2);
-    }
-    else if (scene_file.empty())
-      scene_file = args[i];
-    else
-      return usage(std::cerr, 2);
-  }
+  Arguments a;
+  if (const int status =
+          parse_arguments(std::vector<std::string>(argv + 1, argv + argc), a);
+      status >= 0)
+    return status;
 
   // MPI when mpirun started us (app/parallel.h); rank 0 writes and talks.
   const granbath::Parallel parallel;
@@ -131,75 +224,20 @@ main(int argc, char **argv)
 
   dealii::ParameterHandler prm;
   granbath::declare_scene_parameters(prm);
-  if (print)
+  if (a.print)
   {
     prm.print_parameters(std::cout, dealii::ParameterHandler::PRM);
     return 0;
   }
-  if (!resume.empty() &&
-      (!scene_file.empty() || !output.empty() || validate || check || record))
+  if (!a.resume.empty() &&
+      (!a.scene_file.empty() || !a.output.empty() || a.validate || a.check || a.record))
     return usage(std::cerr, 2);
-  if ((scene_file.empty() && resume.empty()) || (check && record))
+  if ((a.scene_file.empty() && a.resume.empty()) || (a.check && a.record))
     return usage(std::cerr, 2);
 
   try
   {
-    // --resume DIR: the scene the checkpoint names, read again (the run checks
-    // that its effective parameters are the checkpoint's).
-    std::string read_from = scene_file;
-    if (!resume.empty())
-    {
-      const nlohmann::json checkpoint = granbath::read_checkpoint(resume);
-      scene_file                      = checkpoint["scene_file"].get<std::string>();
-      read_from = checkpoint.value("scene_file_absolute", scene_file);
-    }
-    granbath::Scene scene = granbath::read_scene(prm, read_from);
-    scene.file            = scene_file;
-    if (root)
-      for (const auto &w : scene.warnings)
-        std::cerr << "granbath: warning: " << w << "\n";
-    if (validate)
-    {
-      std::cout << "granbath: " << scene_file << " is valid; effects:";
-      for (const auto &e : scene.active_effects())
-        std::cout << ' ' << e;
-      std::cout << "\n";
-      return 0;
-    }
-    // --check and --record: the scene's regression checks (app/check.h).
-    if (check || record)
-    {
-      AssertThrow(!scene.expectations.empty(),
-                  dealii::ExcMessage(
-                      std::string(check ? "--check" : "--record") +
-                      ": the scene has no expectations; add subsection "
-                      "Expectations with set Checks = QUANTITY = EXPECTED +- "
-                      "TOLERANCE, ... (docs/accuracy.md, \"Regression checks\")"));
-      if (record)
-        granbath::check_recordable(scene_file);
-    }
-    granbath::RunOptions options;
-    options.output_directory = resume.empty() ? output : resume;
-    options.resume           = !resume.empty();
-    options.distributed      = granbath::n_ranks() > 1;
-    options.writer           = root;
-    running                  = true;
-    const auto summary       = granbath::run_scene(scene, options);
-    if ((check || record) && root)
-    {
-      const auto results = granbath::evaluate_expectations(scene.expectations, summary);
-      if (record)
-      {
-        granbath::record_expectations(scene_file, results);
-        std::cout << "granbath: recorded " << results.size() << " values into "
-                  << scene_file << " (tolerances kept)\n";
-        return 0;
-      }
-      granbath::print_check_table(results, std::cout);
-      if (std::any_of(
-              results.begin(), results.end(), [](const auto &r) { return !r.pass; }))
-        return 1;
-    }
+    return run_command(a, prm, root, running);
   }
   catch (const granbath::RunInterrupted &e)
   {
@@ -222,13 +260,13 @@ main(int argc, char **argv)
   catch (const std::exception &e)
   {
     error_stream() << "granbath: error in "
-                   << (scene_file.empty() ? resume : scene_file) << ": "
+                   << (a.scene_file.empty() ? a.resume : a.scene_file) << ": "
                    << granbath::user_message(e) << "\n";
     return exit_status(1);
   }
   catch (...)
   {
-    error_stream() << "granbath: error in " << scene_file
+    error_stream() << "granbath: error in " << a.scene_file
                    << ": an unknown exception stopped the run\n";
     return exit_status(1);
   }

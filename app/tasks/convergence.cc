@@ -488,14 +488,15 @@ namespace granbath::tasks
       return v.is_string() ? v.get<std::string>() : v.dump();
     }
 
-    nlohmann::json
-    run(const Scene &scene, const RunOptions &options)
+    /// The ladder's rungs solved in order, each reported as it finishes.
+    std::vector<Rung>
+    solve_rungs(const Scene               &scene,
+                const ConvergenceSettings &c,
+                const RunRecord           &record)
     {
-      const ConvergenceSettings c = read_convergence(scene);
-      RunRecord                 record(scene, options);
-      const bool                mc    = c.base_task == "monte-carlo";
-      const std::string         entry = ladder_entry(c.ladder);
-      std::ostringstream        over;
+      const bool         mc    = c.base_task == "monte-carlo";
+      const std::string  entry = ladder_entry(c.ladder);
+      std::ostringstream over;
       over << std::setprecision(6);
       for (std::size_t k = 0; k < c.values.size(); ++k)
         over << (k ? ", " : "") << c.values[k];
@@ -523,113 +524,156 @@ namespace granbath::tasks
                     << std::flush;
         }
       }
+      return rungs;
+    }
 
-      // Quantities present at every rung, their references, errors and orders.
-      std::vector<std::string> quantities;
+    /// The ladder as a table: the quantities present at every rung, their
+    /// references, the columns and one row per rung of work_precision.csv.
+    struct Table
+    {
+      std::vector<std::string>         quantities;
+      std::map<std::string, Reference> references;
+      nlohmann::json                   reference_json;
+      std::vector<std::string>         columns;
+      nlohmann::json                   rows = nlohmann::json::array();
+    };
+
+    /// Row \p k of the table: the rung's work, and per quantity its value,
+    /// error against the reference and observed order from the rung before.
+    nlohmann::json
+    rung_row(const std::vector<Rung>   &rungs,
+             const std::size_t          k,
+             const Table               &t,
+             const ConvergenceSettings &c)
+    {
+      const bool     mc = c.base_task == "monte-carlo";
+      const Rung    &r  = rungs[k];
+      nlohmann::json j;
+      j["rung"]           = k;
+      j["value"]          = r.value;
+      j["resolution"]     = resolution(c.ladder, r.value);
+      j["wall_time_s"]    = r.wall_time_s;
+      j["peak_memory_mb"] = r.peak_memory;
+      for (const auto &w : r.work)
+        j[w.first] = w.second;
+      for (const auto &q : t.quantities)
+      {
+        const auto  &m    = r.quantities.at(q);
+        const auto  &ref  = t.references.at(q);
+        const bool   self = ref.kind == "finest" && k + 1 == rungs.size();
+        const double e    = self ? nan : std::abs(m.value - ref.value);
+        j[q]              = number_or_null(m.value);
+        if (mc)
+          j[q + "_stderr"] = number_or_null(m.standard_error);
+        j[q + "_error"] = number_or_null(e);
+        // d log e / d log x from the rung before.
+        double order = nan, stderr_order = nan;
+        if (k > 0)
+        {
+          const auto  &before = rungs[k - 1].quantities.at(q);
+          const double e0     = std::abs(before.value - ref.value);
+          const double lx     = std::log(resolution(c.ladder, r.value) /
+                                     resolution(c.ladder, rungs[k - 1].value));
+          if (e > 0 && e0 > 0)
+            order = -std::log(e / e0) / lx;
+          if (mc && m.standard_error > 0 && before.standard_error > 0)
+            stderr_order = -std::log(m.standard_error / before.standard_error) / lx;
+        }
+        j[q + "_order"] = number_or_null(order);
+        if (mc)
+          j[q + "_stderr_order"] = number_or_null(stderr_order);
+      }
+      return j;
+    }
+
+    Table
+    tabulate(const std::vector<Rung> &rungs, const ConvergenceSettings &c)
+    {
+      const bool mc = c.base_task == "monte-carlo";
+      Table      t;
       for (const auto &q : quantity_order)
         if (std::all_of(rungs.begin(),
                         rungs.end(),
                         [&](const Rung &r) { return r.quantities.count(q) > 0; }))
-          quantities.push_back(q);
-      std::map<std::string, Reference> references;
-      for (const auto &q : quantities)
-        references[q] = reference_of(q, rungs, c);
+          t.quantities.push_back(q);
+      for (const auto &q : t.quantities)
+        t.references[q] = reference_of(q, rungs, c);
 
-      std::vector<std::string> columns = {
-          "rung", "value", "resolution", "wall_time_s", "peak_memory_mb"};
+      t.columns = {"rung", "value", "resolution", "wall_time_s", "peak_memory_mb"};
       for (const auto &w : rungs.front().work)
-        columns.push_back(w.first);
-      for (const auto &q : quantities)
+        t.columns.push_back(w.first);
+      for (const auto &q : t.quantities)
       {
-        columns.push_back(q);
+        t.columns.push_back(q);
         if (mc)
-          columns.push_back(q + "_stderr");
-        columns.push_back(q + "_error");
-        columns.push_back(q + "_order");
+          t.columns.push_back(q + "_stderr");
+        t.columns.push_back(q + "_error");
+        t.columns.push_back(q + "_order");
         if (mc)
-          columns.push_back(q + "_stderr_order");
+          t.columns.push_back(q + "_stderr_order");
       }
-      nlohmann::json rows = nlohmann::json::array();
       for (std::size_t k = 0; k < rungs.size(); ++k)
-      {
-        const Rung    &r = rungs[k];
-        nlohmann::json j;
-        j["rung"]           = k;
-        j["value"]          = r.value;
-        j["resolution"]     = resolution(c.ladder, r.value);
-        j["wall_time_s"]    = r.wall_time_s;
-        j["peak_memory_mb"] = r.peak_memory;
-        for (const auto &w : r.work)
-          j[w.first] = w.second;
-        for (const auto &q : quantities)
-        {
-          const auto  &m    = r.quantities.at(q);
-          const auto  &ref  = references[q];
-          const bool   self = ref.kind == "finest" && k + 1 == rungs.size();
-          const double e    = self ? nan : std::abs(m.value - ref.value);
-          j[q]              = number_or_null(m.value);
-          if (mc)
-            j[q + "_stderr"] = number_or_null(m.standard_error);
-          j[q + "_error"] = number_or_null(e);
-          // d log e / d log x from the rung before.
-          double order = nan, stderr_order = nan;
-          if (k > 0)
-          {
-            const auto  &before = rungs[k - 1].quantities.at(q);
-            const double e0     = std::abs(before.value - ref.value);
-            const double lx     = std::log(resolution(c.ladder, r.value) /
-                                       resolution(c.ladder, rungs[k - 1].value));
-            if (e > 0 && e0 > 0)
-              order = -std::log(e / e0) / lx;
-            if (mc && m.standard_error > 0 && before.standard_error > 0)
-              stderr_order = -std::log(m.standard_error / before.standard_error) / lx;
-          }
-          j[q + "_order"] = number_or_null(order);
-          if (mc)
-            j[q + "_stderr_order"] = number_or_null(stderr_order);
-        }
-        rows.push_back(j);
-      }
+        t.rows.push_back(rung_row(rungs, k, t, c));
 
-      nlohmann::json ref_json;
-      for (const auto &q : quantities)
-        ref_json[q] = {{"kind", references[q].kind},
-                       {"value", number_or_null(references[q].value)},
-                       {"order", number_or_null(references[q].order)}};
-      nlohmann::json table = {
-          {"scene", scene.file},
-          {"base_task", c.base_task},
-          {"gas_model", scene.gas_model},
-          {"solver", mc ? "Monte Carlo" : rungs.back().solver},
-          {"ladder", c.ladder},
-          {"entry", entry},
-          {"resolution", c.ladder == "tolerance" ? "1/tolerance" : entry},
-          {"quantities", quantities},
-          {"reference", ref_json},
-          {"columns", columns},
-          {"rungs", rows}};
+      for (const auto &q : t.quantities)
+        t.reference_json[q] = {{"kind", t.references[q].kind},
+                               {"value", number_or_null(t.references[q].value)},
+                               {"order", number_or_null(t.references[q].order)}};
+      return t;
+    }
+
+    /// work_precision.csv, work_precision.json and the plot drawn from it.
+    void
+    write_work_precision(RunRecord                 &record,
+                         const Scene               &scene,
+                         const ConvergenceSettings &c,
+                         const std::string         &solver,
+                         const Table               &t)
+    {
+      const std::string entry = ladder_entry(c.ladder);
+      nlohmann::json    table = {
+             {"scene", scene.file},
+             {"base_task", c.base_task},
+             {"gas_model", scene.gas_model},
+             {"solver", solver},
+             {"ladder", c.ladder},
+             {"entry", entry},
+             {"resolution", c.ladder == "tolerance" ? "1/tolerance" : entry},
+             {"quantities", t.quantities},
+             {"reference", t.reference_json},
+             {"columns", t.columns},
+             {"rungs", t.rows}};
       std::ostringstream csv;
-      for (std::size_t i = 0; i < columns.size(); ++i)
-        csv << (i ? "," : "") << columns[i];
+      for (std::size_t i = 0; i < t.columns.size(); ++i)
+        csv << (i ? "," : "") << t.columns[i];
       csv << '\n' << std::setprecision(17);
-      for (const auto &row : rows)
+      for (const auto &row : t.rows)
       {
-        for (std::size_t i = 0; i < columns.size(); ++i)
-          csv << (i ? "," : "") << csv_field(row[columns[i]]);
+        for (std::size_t i = 0; i < t.columns.size(); ++i)
+          csv << (i ? "," : "") << csv_field(row[t.columns[i]]);
         csv << '\n';
       }
       write_file_atomically(record.path("work_precision.csv"), csv.str());
       write_file_atomically(record.path("work_precision.json"), table.dump(2) + "\n");
       record.plot(
           "plot_work_precision.py", {"work_precision.json"}, "work_precision.png");
+    }
 
-      // summary.json: the ladder and, per quantity, errors and orders as lists.
+    /// summary.json's convergence block: the ladder and, per quantity,
+    /// values, errors and orders as lists.
+    nlohmann::json
+    convergence_summary(const ConvergenceSettings &c,
+                        const std::string         &solver,
+                        const std::vector<Rung>   &rungs,
+                        const Table               &t)
+    {
+      const bool     mc = c.base_task == "monte-carlo";
       nlohmann::json per_quantity;
-      for (const auto &q : quantities)
+      for (const auto &q : t.quantities)
       {
         nlohmann::json values = nlohmann::json::array(), errors = values,
                        orders = values;
-        for (const auto &row : rows)
+        for (const auto &row : t.rows)
         {
           values.push_back(row[q]);
           errors.push_back(row[q + "_error"]);
@@ -638,11 +682,11 @@ namespace granbath::tasks
         per_quantity[q] = {{"values", values},
                            {"errors", errors},
                            {"orders", orders},
-                           {"reference", ref_json[q]}};
+                           {"reference", t.reference_json[q]}};
         if (mc)
         {
           nlohmann::json stderrs = nlohmann::json::array(), so = stderrs;
-          for (const auto &row : rows)
+          for (const auto &row : t.rows)
           {
             stderrs.push_back(row[q + "_stderr"]);
             so.push_back(row[q + "_stderr_order"]);
@@ -654,30 +698,48 @@ namespace granbath::tasks
       nlohmann::json times = nlohmann::json::array();
       for (const auto &r : rungs)
         times.push_back(r.wall_time_s);
-      record.summary()["convergence"] = {{"base_task", c.base_task},
-                                         {"solver", table["solver"]},
-                                         {"ladder", c.ladder},
-                                         {"entry", entry},
-                                         {"values", c.values},
-                                         {"wall_time_s", times},
-                                         {"quantities", per_quantity}};
+      return {{"base_task", c.base_task},
+              {"solver", solver},
+              {"ladder", c.ladder},
+              {"entry", ladder_entry(c.ladder)},
+              {"values", c.values},
+              {"wall_time_s", times},
+              {"quantities", per_quantity}};
+    }
+
+    /// The errors per quantity on stdout, coarsest rung first.
+    void
+    print_errors(const RunRecord &record, const std::size_t n_rungs, const Table &t)
+    {
+      std::cout << "  quantity   reference            error (coarsest -> finest)\n";
+      for (const auto &q : t.quantities)
+      {
+        std::cout << "  " << std::left << std::setw(10) << q << " " << std::setw(10)
+                  << t.references.at(q).kind << std::right << std::setprecision(10)
+                  << std::setw(11) << t.references.at(q).value << " ";
+        for (const auto &row : t.rows)
+          std::cout << " " << std::setprecision(2) << csv_field(row[q + "_error"]);
+        std::cout << "\n";
+      }
+      std::cout << "granbath: " << n_rungs << " rungs, " << std::setprecision(3)
+                << record.elapsed_seconds() << " s; results in " << record.directory()
+                << "/work_precision.csv\n";
+    }
+
+    nlohmann::json
+    run(const Scene &scene, const RunOptions &options)
+    {
+      const ConvergenceSettings c = read_convergence(scene);
+      RunRecord                 record(scene, options);
+      const std::vector<Rung>   rungs = solve_rungs(scene, c, record);
+      const Table               table = tabulate(rungs, c);
+      const std::string         solver =
+          c.base_task == "monte-carlo" ? "Monte Carlo" : rungs.back().solver;
+      write_work_precision(record, scene, c, solver, table);
+      record.summary()["convergence"] = convergence_summary(c, solver, rungs, table);
       const auto summary              = record.finish();
       if (record.talk())
-      {
-        std::cout << "  quantity   reference            error (coarsest -> finest)\n";
-        for (const auto &q : quantities)
-        {
-          std::cout << "  " << std::left << std::setw(10) << q << " " << std::setw(10)
-                    << references[q].kind << std::right << std::setprecision(10)
-                    << std::setw(11) << references[q].value << " ";
-          for (const auto &row : rows)
-            std::cout << " " << std::setprecision(2) << csv_field(row[q + "_error"]);
-          std::cout << "\n";
-        }
-        std::cout << "granbath: " << rungs.size() << " rungs, " << std::setprecision(3)
-                  << record.elapsed_seconds() << " s; results in " << record.directory()
-                  << "/work_precision.csv\n";
-      }
+        print_errors(record, rungs.size(), table);
       return summary;
     }
   } // namespace

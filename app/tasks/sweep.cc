@@ -853,21 +853,12 @@ namespace granbath::tasks
       write_file_atomically(record.path("sweep.json"), j.dump(2) + "\n");
     }
 
-    nlohmann::json
-    run(const Scene &scene, const RunOptions &options)
+    /// The banner: the number of points, the base task and the swept values.
+    void
+    announce(const RunRecord          &record,
+             const SweepSettings      &sweep,
+             const std::vector<Point> &points)
     {
-      AssertThrow(!scene.file.empty(),
-                  ExcMessage("Task = sweep reads its scene file again for every "
-                             "point; run it on a scene file."));
-      const SweepSettings sweep  = read_sweep(*scene.parameters);
-      const auto          points = make_points(sweep);
-      RunRecord           record(scene, options);
-      // Complete points are what a rerun resumes from: keep them if the sweep
-      // itself fails.
-      record.keep_outputs_on_failure();
-      // The physics and theory of a single run: every point has its own.
-      record.summary().erase("physics");
-      record.summary().erase("theory");
       std::string over;
       for (const auto &p : sweep.parameters)
       {
@@ -880,66 +871,123 @@ namespace granbath::tasks
       }
       record.banner(": " + std::to_string(points.size()) +
                     " points of Task = " + sweep.base_task + over);
+    }
 
-      // Sweep/Theory curve: written first (it takes no solve), so that a
-      // long sweep's plot can be drawn from its first point on.
+    /// Sweep/Theory curve into sweep_theory.csv; its description for
+    /// sweep.json and summary.json (null without a curve).
+    nlohmann::json
+    write_theory_curve(RunRecord           &record,
+                       const Scene         &scene,
+                       const SweepSettings &sweep,
+                       const RunOptions    &options)
+    {
       nlohmann::json theory;
-      if (!sweep.theory.path.empty() && options.writer)
-      {
-        const TheoryCurve curve = theory_curve(scene, sweep);
-        write_file_atomically(record.path("sweep_theory.csv"), curve.csv);
-        theory = {{"file", "sweep_theory.csv"},
-                  {"path", sweep.theory.path},
-                  {"first", sweep.theory.values.front()},
-                  {"last", sweep.theory.values.back()},
-                  {"scale", sweep.theory.scale},
-                  {"n_values", sweep.theory.values.size()},
-                  {"n_rows", curve.n_rows},
-                  {"n_skipped", curve.n_skipped}};
-        if (curve.n_skipped > 0)
-          record.warn("Sweep/Theory curve: " + std::to_string(curve.n_skipped) +
-                      " values of " + sweep.theory.path +
-                      " are rejected by the scene's checks and left out of "
-                      "sweep_theory.csv");
-      }
+      if (sweep.theory.path.empty() || !options.writer)
+        return theory;
+      const TheoryCurve curve = theory_curve(scene, sweep);
+      write_file_atomically(record.path("sweep_theory.csv"), curve.csv);
+      theory = {{"file", "sweep_theory.csv"},
+                {"path", sweep.theory.path},
+                {"first", sweep.theory.values.front()},
+                {"last", sweep.theory.values.back()},
+                {"scale", sweep.theory.scale},
+                {"n_values", sweep.theory.values.size()},
+                {"n_rows", curve.n_rows},
+                {"n_skipped", curve.n_skipped}};
+      if (curve.n_skipped > 0)
+        record.warn("Sweep/Theory curve: " + std::to_string(curve.n_skipped) +
+                    " values of " + sweep.theory.path +
+                    " are rejected by the scene's checks and left out of "
+                    "sweep_theory.csv");
+      return theory;
+    }
 
-      // A distributed sweep (app/parallel.h): rank r runs the points
-      // r, r + n, ...; the rows are then exchanged and rank 0 writes them.
+    /// The points' outcomes so far, for the closing lines and summary.json.
+    struct Tally
+    {
+      unsigned int n_failed = 0, n_resumed = 0;
+      std::string  first_failure;
+    };
+
+    /// One line per finished point: on stdout if it is ok, on stderr (the
+    /// writer's) if it failed.
+    void
+    report_point(const RunRecord     &record,
+                 const RunOptions    &options,
+                 const SweepSettings &sweep,
+                 const std::size_t    n_points,
+                 const Point         &point,
+                 const Row           &row,
+                 Tally               &tally)
+    {
+      std::string what;
+      for (std::size_t k = 0; k < point.values.size(); ++k)
+        what += (k ? ", " : "") + sweep.parameters[k].path + " = " + point.values[k];
+      std::ostringstream line;
+      line << "granbath: sweep point " << point.index + 1 << "/" << n_points << " ("
+           << what << "): ";
+      if (row.status == "ok")
+      {
+        tally.n_resumed += row.resumed;
+        line << (row.resumed ? "complete, not recomputed" : "ok");
+        for (const auto &panel : sweep.plot_quantities)
+          for (const auto &q : panel_keys(panel))
+            if (row.values.contains(q))
+              line << ", " << q << " = " << row.values[q].dump();
+        line << "; " << point.directory;
+        if (record.talk())
+          std::cout << line.str() << "\n" << std::flush;
+      }
+      else
+      {
+        ++tally.n_failed;
+        if (tally.first_failure.empty())
+          tally.first_failure = point.directory + ": " + row.error;
+        if (options.writer)
+          std::cerr << line.str() << "failed: " << row.error << "\n";
+      }
+    }
+
+    /// Every rank's rows, in point order: rank r's k-th row is point r + k n.
+    std::vector<Row>
+    gather_rows(const std::vector<Row>   &mine,
+                const std::vector<Point> &points,
+                const unsigned int        n_parts)
+    {
+      nlohmann::json own = nlohmann::json::array();
+      for (const auto &r : mine)
+        own.push_back({{"status", r.status},
+                       {"error", r.error},
+                       {"values", r.values},
+                       {"resumed", r.resumed}});
+      std::vector<nlohmann::json> all;
+      for (const auto &text : all_gather(own.dump()))
+        all.push_back(nlohmann::json::parse(text));
+      std::vector<Row> rows;
+      for (const auto &point : points)
+      {
+        const auto &j = all[point.index % n_parts][point.index / n_parts];
+        rows.push_back({j["status"], j["error"], j["values"], j["resumed"]});
+      }
+      return rows;
+    }
+
+    /// The points, each reported as it finishes and sweep.csv and sweep.json
+    /// rewritten after it. A distributed sweep (app/parallel.h): rank r runs
+    /// the points r, r + n, ...; the rows are then exchanged and rank 0
+    /// writes them.
+    std::vector<Row>
+    run_points(const Scene              &scene,
+               const SweepSettings      &sweep,
+               const std::vector<Point> &points,
+               const RunRecord          &record,
+               const RunOptions         &options,
+               const nlohmann::json     &theory,
+               Tally                    &tally)
+    {
       const unsigned int n_parts = options.distributed ? n_ranks() : 1,
                          part    = options.distributed ? rank() : 0;
-      std::vector<Row> rows;
-      unsigned int     n_failed = 0, n_resumed = 0;
-      std::string      first_failure;
-      const auto       report = [&](const Point &point, const Row &row)
-      {
-        std::string what;
-        for (std::size_t k = 0; k < point.values.size(); ++k)
-          what += (k ? ", " : "") + sweep.parameters[k].path + " = " + point.values[k];
-        std::ostringstream line;
-        line << "granbath: sweep point " << point.index + 1 << "/" << points.size()
-             << " (" << what << "): ";
-        if (row.status == "ok")
-        {
-          n_resumed += row.resumed;
-          line << (row.resumed ? "complete, not recomputed" : "ok");
-          for (const auto &panel : sweep.plot_quantities)
-            for (const auto &q : panel_keys(panel))
-              if (row.values.contains(q))
-                line << ", " << q << " = " << row.values[q].dump();
-          line << "; " << point.directory;
-          if (record.talk())
-            std::cout << line.str() << "\n" << std::flush;
-        }
-        else
-        {
-          ++n_failed;
-          if (first_failure.empty())
-            first_failure = point.directory + ": " + row.error;
-          if (options.writer)
-            std::cerr << line.str() << "failed: " << row.error << "\n";
-        }
-      };
-      std::vector<Row> mine;
+      std::vector<Row> rows, mine;
       for (const auto &point : points)
       {
         if (point.index % n_parts != part)
@@ -960,37 +1008,30 @@ namespace granbath::tasks
         if (n_parts == 1)
         {
           rows.push_back(mine.back());
-          report(point, rows.back());
+          report_point(
+              record, options, sweep, points.size(), point, rows.back(), tally);
           write_tables(record, scene, sweep, points, rows, theory);
         }
       }
       if (n_parts > 1)
       {
-        // Every rank's rows, in point order: rank r's k-th row is point
-        // r + k n.
-        nlohmann::json own = nlohmann::json::array();
-        for (const auto &r : mine)
-          own.push_back({{"status", r.status},
-                         {"error", r.error},
-                         {"values", r.values},
-                         {"resumed", r.resumed}});
-        std::vector<nlohmann::json> all;
-        for (const auto &text : all_gather(own.dump()))
-          all.push_back(nlohmann::json::parse(text));
+        rows = gather_rows(mine, points, n_parts);
         for (const auto &point : points)
-        {
-          const auto &j = all[point.index % n_parts][point.index / n_parts];
-          rows.push_back({j["status"], j["error"], j["values"], j["resumed"]});
-          report(point, rows.back());
-        }
+          report_point(
+              record, options, sweep, points.size(), point, rows[point.index], tally);
         if (options.writer)
           write_tables(record, scene, sweep, points, rows, theory);
       }
+      return rows;
+    }
 
-      std::vector<std::string> columns;
-      // The rows go into summary.json too, so that granbath --check can
-      // name a point's value (sweep/points/0/T_tr; docs/accuracy.md).
-      const nlohmann::json     point_rows = table(sweep, points, rows, columns);
+    /// sweep.png if a Sweep/Plot quantity is in the points' summaries (a
+    /// warning for each that is not), else the plot skipped.
+    void
+    plot_sweep(RunRecord                      &record,
+               const SweepSettings            &sweep,
+               const std::vector<std::string> &columns)
+    {
       std::vector<std::string> plotted;
       for (const auto &panel : sweep.plot_quantities)
         for (const auto &q : panel_keys(panel))
@@ -1004,30 +1045,60 @@ namespace granbath::tasks
         record.skip_plot("no Sweep/Plot quantities");
       else
         record.plot("plot_sweep.py", {"sweep.json"}, "sweep.png");
+    }
 
+    nlohmann::json
+    run(const Scene &scene, const RunOptions &options)
+    {
+      AssertThrow(!scene.file.empty(),
+                  ExcMessage("Task = sweep reads its scene file again for every "
+                             "point; run it on a scene file."));
+      const SweepSettings sweep  = read_sweep(*scene.parameters);
+      const auto          points = make_points(sweep);
+      RunRecord           record(scene, options);
+      // Complete points are what a rerun resumes from: keep them if the sweep
+      // itself fails.
+      record.keep_outputs_on_failure();
+      // The physics and theory of a single run: every point has its own.
+      record.summary().erase("physics");
+      record.summary().erase("theory");
+      announce(record, sweep, points);
+      // Sweep/Theory curve: written first (it takes no solve), so that a
+      // long sweep's plot can be drawn from its first point on.
+      const nlohmann::json theory = write_theory_curve(record, scene, sweep, options);
+      Tally                tally;
+      const auto           rows =
+          run_points(scene, sweep, points, record, options, theory, tally);
+
+      std::vector<std::string> columns;
+      // The rows go into summary.json too, so that granbath --check can
+      // name a point's value (sweep/points/0/T_tr; docs/accuracy.md).
+      const nlohmann::json point_rows = table(sweep, points, rows, columns);
+      plot_sweep(record, sweep, columns);
       nlohmann::json parameters = nlohmann::json::array();
       for (const auto &p : sweep.parameters)
         parameters.push_back(
             {{"path", p.path}, {"values", p.values}, {"scale", p.scale}});
-      record.summary()["sweep"] = {{"base_task", sweep.base_task},
-                                   {"parameters", parameters},
-                                   {"n_points", points.size()},
-                                   {"n_ok", points.size() - n_failed},
-                                   {"n_failed", n_failed},
-                                   {"n_not_recomputed", n_resumed},
-                                   {"mpi_ranks", n_parts},
-                                   {"theory_curve", theory},
-                                   {"points", point_rows}};
-      const double wall         = record.elapsed_seconds();
-      const auto   summary      = record.finish();
-      if (n_failed > 0)
-        throw RunIncomplete(std::to_string(n_failed) + " of " +
+      const unsigned int n_parts = options.distributed ? n_ranks() : 1;
+      record.summary()["sweep"]  = {{"base_task", sweep.base_task},
+                                    {"parameters", parameters},
+                                    {"n_points", points.size()},
+                                    {"n_ok", points.size() - tally.n_failed},
+                                    {"n_failed", tally.n_failed},
+                                    {"n_not_recomputed", tally.n_resumed},
+                                    {"mpi_ranks", n_parts},
+                                    {"theory_curve", theory},
+                                    {"points", point_rows}};
+      const double wall          = record.elapsed_seconds();
+      const auto   summary       = record.finish();
+      if (tally.n_failed > 0)
+        throw RunIncomplete(std::to_string(tally.n_failed) + " of " +
                             std::to_string(points.size()) +
-                            " sweep points failed (first: " + first_failure +
+                            " sweep points failed (first: " + tally.first_failure +
                             "); every row is in " + record.path("sweep.csv"));
       if (record.talk())
         std::cout << "granbath: sweep of " << points.size() << " points done ("
-                  << n_resumed << " complete before, not recomputed), "
+                  << tally.n_resumed << " complete before, not recomputed), "
                   << std::setprecision(3) << wall << " s; results in "
                   << record.path("sweep.csv") << "\n";
       return summary;

@@ -56,9 +56,6 @@ ONLY_IN = {
 # the list only shrinks (docs/architecture.md, "Code habits").
 FUNCTION_LIMIT = 120
 LONG_FUNCTIONS = {
-    "app/tasks/convergence.cc:run": 192,
-    "app/tasks/sweep.cc:run": 179,
-    "app/main.cc:main": 170,
 }
 
 SOURCE = re.compile(r".*\.(cc|h)$")
