@@ -1,5 +1,7 @@
 # Unit tests: one GoogleTest executable per file; the file's prefix says which
-# layer it tests (kernels_*, montecarlo_*, meshes_*, solver_*, app_*).
+# layer it tests (kernels_*, montecarlo_*, meshes_*, solver_*, app_*). Files
+# ending in _slow_test.cc hold the cases over about 15 s: label slow, run by
+# scripts/test.sh --all and CI, not by plain scripts/test.sh (README).
 include(GoogleTest)
 
 function(granbath_unit_tests prefix library)
@@ -11,6 +13,17 @@ function(granbath_unit_tests prefix library)
                           GTest::gtest GTest::gtest_main)
     gtest_discover_tests(test_${name} TEST_PREFIX "unit/" DISCOVERY_TIMEOUT 60
                          PROPERTIES LABELS unit)
+    if(name MATCHES "_slow_test$")
+      # Labels unit and slow are set on the discovered cases after their own
+      # file is read: gtest_discover_tests's PROPERTIES cannot carry a list of
+      # two labels through to the discovery script.
+      set(slow_labels ${CMAKE_CURRENT_BINARY_DIR}/test_${name}_slow_labels.cmake)
+      file(WRITE ${slow_labels}
+           "foreach(test IN LISTS test_${name}_TESTS)\n"
+           "  set_tests_properties(\"\${test}\" PROPERTIES LABELS \"unit;slow\")\n"
+           "endforeach()\n")
+      set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${slow_labels})
+    endif()
   endforeach()
 endfunction()
 

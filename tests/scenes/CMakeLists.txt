@@ -159,7 +159,11 @@ set_tests_properties(scene/bad_memory_fine_mesh scene/bad_memory_budget
                      PROPERTIES TIMEOUT 30)
 
 # Past the quick start's time budget (the staged boltzmann checkpoint test
-# 190 s, the M = 100 compare 93 s on the idle machine): scripts/test.sh --all
-# and CI run them (README).
+# 190 s, the M = 100 compare 93 s on the idle machine; the M = 100 compare's
+# PNG, the M = 2 compare's range plot and the killed M = 100 Monte Carlo plot
+# 24 s each on the loaded machine): scripts/test.sh --all and CI run them
+# (README).
 set_property(TEST interrupt/checkpoint_evolve_staged_boltzmann scene/mc_compare_M100
+                  plots/png_compare_M100 plots/compare-range_compare_M2
+                  interrupt/plotkill_monte_carlo_M100
              APPEND PROPERTY LABELS slow)

@@ -1,11 +1,7 @@
-// The master-equation Monte Carlo against the FE solver, and the FE-side
-// post-processing of Task = compare (solver/correlation.h), on the paper's
-// setting (alpha = 0.8, phi = 0.00785, bath on).
+// The FE-side post-processing of Task = compare (solver/correlation.h), on the
+// paper's setting (alpha = 0.8, phi = 0.00785, bath on); the Monte Carlo
+// against the FE solver at M = 100 (31 s) is in app_fe_vs_monte_carlo_slow_test.cc.
 //
-// - M = 100: the Monte Carlo T_tr agrees with the FE stationary T_tr of every
-//   registered gas model (langevin, kramers-moyal) within 4 standard errors. At
-//   M = 100 the models differ from the exact master equation by ~1e-4 relative
-//   in T_tr (docs/monte_carlo.md, "finite-mass shift"), a tenth of the error bar.
 // - The Langevin (Ornstein-Uhlenbeck) operator has C(t) = (T_tr/M) e^{-Gamma t/M}
 //   exactly, hence -C'(0)/C(0) = Gamma/M and D_tr = T_tr/Gamma: the FE values
 //   must reproduce them to round-off (the Gaussian-ratio unknown makes the
@@ -15,11 +11,10 @@
 //   zero-mass Poisson solve must match the integral of that C(t).
 // - The histogram-bin probabilities of the Langevin FE state are those of the
 //   exact Gaussian (products of erf differences).
-#include <app/monte_carlo_scene.h>
 #include <solver/correlation.h>
 #include <solver/effect_registry.h>
 #include <solver/fokker_planck.h>
-#include <tests/support/scene_builder.h>
+#include <tests/support/unit_scenes.h>
 
 #include <gtest/gtest.h>
 
@@ -28,36 +23,10 @@
 
 using namespace granbath;
 using granbath::testing::make_scene;
+using granbath::testing::paper_compare_scene;
 
 namespace
 {
-  std::string
-  paper(const double M, const std::string &gas_model = "langevin")
-  {
-    return "set Task = compare\n"
-           "subsection Physics\n"
-           "  set Intruder mass           = " +
-           std::to_string(M) +
-           "\n"
-           "  set Restitution coefficient = 0.8\n"
-           "  set Packing fraction        = 0.00785\n"
-           "end\n"
-           "subsection Effects\n"
-           "  set Gas model = " +
-           gas_model +
-           "\n"
-           "end\n"
-           "subsection Monte Carlo\n"
-           "  set Walkers                      = 4000\n"
-           "  set Seed                         = 4711\n"
-           "  set Threads                      = 2\n"
-           "  set Measurement relaxation times = 250\n"
-           "end\n"
-           "subsection Output\n"
-           "  set Progress = false\n"
-           "end\n";
-  }
-
   std::vector<double>
   lags(const Scene &scene, const double step, const double end)
   {
@@ -69,36 +38,11 @@ namespace
   }
 } // namespace
 
-TEST(MonteCarloVsFe, PaperSceneM100TemperatureAgrees)
-{
-  auto       f        = make_scene(paper(100));
-  const auto settings = monte_carlo_settings(f.scene);
-  const auto mc       = run_scene_monte_carlo(f.scene, settings);
-  std::cout << "Monte Carlo: T_tr = " << mc.T_tr.value << " +- " << mc.T_tr.error
-            << "\n";
-  EXPECT_LT(mc.T_tr.error / mc.T_tr.value, 1.5e-3); // precise enough to mean something
-  EXPECT_EQ(mc.bound_violations, 0u);
-
-  unsigned int n_models = 0;
-  for (const auto &name : physics_gas_models())
-  {
-    Scene scene     = f.scene;
-    scene.gas_model = name;
-    FokkerPlanckProblem problem(scene);
-    const auto          d = problem.diagnostics(problem.stationary_solution(), 0.0);
-    const double        z = (mc.T_tr.value - d.T_tr) / mc.T_tr.error;
-    std::cout << "FE " << name << ": T_tr = " << d.T_tr << ", z = " << z << "\n";
-    EXPECT_LT(std::abs(z), 4.0) << name;
-    ++n_models;
-  }
-  EXPECT_GE(n_models, 1u);
-}
-
 TEST(FeCorrelation, OrnsteinUhlenbeckIsExact)
 {
   for (const double M : {100.0, 2.0})
   {
-    auto                f = make_scene(paper(M));
+    auto                f = make_scene(paper_compare_scene(M));
     FokkerPlanckProblem problem(f.scene);
     const auto          h      = problem.stationary_solution();
     const auto          theory = f.scene.reference_theory();
@@ -125,7 +69,7 @@ TEST(FeCorrelation, KramersMoyalKrylovMatchesTimeIntegration)
   if (!registered)
     GTEST_SKIP() << "gas model kramers-moyal is not registered";
 
-  auto f                          = make_scene(paper(100, "kramers-moyal"));
+  auto f = make_scene(paper_compare_scene(100, "kramers-moyal"));
   f.scene.time.relative_tolerance = 1e-10;
   f.scene.time.absolute_tolerance = 1e-14;
   FokkerPlanckProblem problem(f.scene);
@@ -168,7 +112,7 @@ TEST(FeCorrelation, KramersMoyalKrylovMatchesTimeIntegration)
 
 TEST(FeCorrelation, BinProbabilitiesOfTheLangevinGaussian)
 {
-  auto                f = make_scene(paper(100));
+  auto                f = make_scene(paper_compare_scene(100));
   FokkerPlanckProblem problem(f.scene);
   const auto          h      = problem.stationary_solution();
   const auto          theory = f.scene.reference_theory();

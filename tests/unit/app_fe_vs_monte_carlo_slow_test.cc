@@ -8,11 +8,22 @@
 // relative, is far below them): |FE - MC| < 3.5 standard errors, and the
 // truncations' values must not (their distance is what the test would miss
 // if the Monte Carlo were too noisy to tell). The same at M = 0.5, an
-// intruder lighter than the grains.
+// intruder lighter than the grains (BoltzmannVsMonteCarlo.*, 30 and 27 s).
+//
+// The Monte Carlo against the Kramers-Moyal truncations at M = 100, in the
+// paper's compare setting: its T_tr agrees with the FE stationary T_tr of
+// every registered gas model (langevin, kramers-moyal) within 4 standard
+// errors. At M = 100 the models differ from the exact master equation by ~1e-4
+// relative in T_tr (docs/monte_carlo.md, "finite-mass shift"), a tenth of the
+// error bar (MonteCarloVsFe.PaperSceneM100TemperatureAgrees, 31 s; the FE side
+// of Task = compare is in app_monte_carlo_vs_fe_test.cc).
+//
+// Label slow: scripts/test.sh --all and CI run these.
 #include <app/monte_carlo_scene.h>
 #include <solver/correlation.h>
+#include <solver/effect_registry.h>
 #include <solver/fokker_planck.h>
-#include <tests/support/scene_builder.h>
+#include <tests/support/unit_scenes.h>
 
 #include <gtest/gtest.h>
 
@@ -117,4 +128,29 @@ TEST(BoltzmannVsMonteCarlo, LightIntruderM05)
   EXPECT_GT(a.mc.time_unit, 2 * a.mc.relaxation_time);
   // The cutoff covers C(t): the fitted tail is below 1e-3 of D_tr.
   EXPECT_LT(std::abs(a.mc.D_tr_tail), 1e-3 * a.fe_D_tr);
+}
+
+TEST(MonteCarloVsFe, PaperSceneM100TemperatureAgrees)
+{
+  auto f = granbath::testing::make_scene(granbath::testing::paper_compare_scene(100));
+  const auto settings = monte_carlo_settings(f.scene);
+  const auto mc       = run_scene_monte_carlo(f.scene, settings);
+  std::cout << "Monte Carlo: T_tr = " << mc.T_tr.value << " +- " << mc.T_tr.error
+            << "\n";
+  EXPECT_LT(mc.T_tr.error / mc.T_tr.value, 1.5e-3); // precise enough to mean something
+  EXPECT_EQ(mc.bound_violations, 0u);
+
+  unsigned int n_models = 0;
+  for (const auto &name : physics_gas_models())
+  {
+    Scene scene     = f.scene;
+    scene.gas_model = name;
+    FokkerPlanckProblem problem(scene);
+    const auto          d = problem.diagnostics(problem.stationary_solution(), 0.0);
+    const double        z = (mc.T_tr.value - d.T_tr) / mc.T_tr.error;
+    std::cout << "FE " << name << ": T_tr = " << d.T_tr << ", z = " << z << "\n";
+    EXPECT_LT(std::abs(z), 4.0) << name;
+    ++n_models;
+  }
+  EXPECT_GE(n_models, 1u);
 }

@@ -12,11 +12,19 @@
 // truncated problem (and the bath's zero-flux boundary holds it too): the
 // tests compare with its moments (truncated_maxwellian below), so what they
 // measure is the operator's quadrature, to 1e-8 in T_tr and 1e-7 in a2.
-// Small meshes (Q3, 6 thermal speeds) keep this test cheap; the accuracy on
-// the default mesh is in docs/effect_boltzmann.md.
+// Small meshes (Q3, 6 thermal speeds) keep each case at 16 to 120 s; the
+// accuracy on the default mesh is in docs/effect_boltzmann.md.
+//  - Its temperature mode: the Gaussian closure's rate, not the Langevin
+//    limit's (RelaxationSpectrum.Boltzmann*, 50 and 70 s; the
+//    Ornstein-Uhlenbeck spectrum is in solver_spectrum_test.cc).
+// Label slow: scripts/test.sh --all and CI run these.
 #include <kernels/gas.h>
+#include <kernels/gaussian_closure.h>
+#include <kernels/langevin.h>
 #include <solver/fokker_planck.h>
-#include <tests/support/scene_builder.h>
+#include <solver/spectrum.h>
+#include <solver/time_integrator.h>
+#include <tests/support/unit_scenes.h>
 
 #include <gtest/gtest.h>
 
@@ -258,4 +266,111 @@ TEST(Boltzmann, AgreesWithKramersMoyalToEps4AtLargeM)
             << " s, " << b.n_dofs() << " dofs)\n";
   EXPECT_LT(std::abs(difference), 2 * eps4);
   EXPECT_NEAR(db.mass, 1.0, 1e-12);
+}
+
+// The full linear Boltzmann operator at the paper's M = 2, hot start T = 2:
+// T_tr(t) - T_tr(inf) decays at late times at the Gaussian closure's rate
+// (kernels/gaussian_closure.h: 1.214 Gamma/M), not at the Langevin limit's
+// 2 Gamma/M, and that rate is an eigenvalue of the operator (its slowest
+// isotropic mode; only the mean velocity's pair is slower).
+// The closure is exact where P is Maxwellian and here a2 = -0.0045: its rate
+// within 1% (measured 0.4%, docs/effect_boltzmann.md "The temperature mode"). At
+// t = 8..10 the faster isotropic modes are below 2e-3 of the slowest.
+TEST(RelaxationSpectrum, BoltzmannTemperatureModeAtM2)
+{
+  auto                f = granbath::testing::boltzmann_M2_scene(R"(set Task = evolve
+subsection Initial condition
+  set Type        = gaussian
+  set Temperature = 2
+end
+subsection Output
+  set Progress = false
+end
+)");
+  FokkerPlanckProblem problem(f.scene);
+  std::vector<double> T;
+  auto                h = problem.initial_condition();
+  integrate_linear_system(problem.mass_matrix(),
+                          problem.discrete_operator(),
+                          problem.time_settings(f.scene.time),
+                          problem.dof_weights(),
+                          0.0,
+                          {8.0, 9.0, 10.0},
+                          h,
+                          [&](const double                  t,
+                              const dealii::Vector<double> &y,
+                              const TimeIntegrationStatistics &)
+                          {
+                            if (t > 0) // the callback sees the start too
+                              T.push_back(problem.diagnostics(y, t).T_tr);
+                          });
+  ASSERT_EQ(T.size(), 3u);
+  // Per relaxation time M/Gamma (the integrator's and the spectrum's unit).
+  const double rate = std::log((T[0] - T[1]) / (T[1] - T[2]));
+  const auto  &p    = f.scene.physics;
+  const auto   gas  = kernels::gas_state(p);
+  const double closure =
+      kernels::gaussian_closure(p, gas, true, true).temperature_rate *
+      kernels::langevin_theory(p, gas, true, true).relaxation_time();
+  const auto lambda =
+      slowest_modes(problem.mass_matrix(), problem.discrete_operator(), 8);
+  double nearest = lambda[0].real();
+  for (const auto &l : lambda)
+  {
+    std::cout << "lambda = " << l << "\n";
+    if (std::abs(-l.real() - rate) < std::abs(-nearest - rate))
+      nearest = l.real();
+  }
+  std::cout << "T_tr(8, 9, 10) = " << T[0] << ", " << T[1] << ", " << T[2]
+            << ": late rate " << rate << ", Gaussian closure " << closure
+            << ", nearest eigenvalue " << nearest << "\n";
+  EXPECT_NEAR(rate / closure, 1, 0.01);
+  EXPECT_NEAR(-nearest / rate, 1, 2e-3);
+  EXPECT_GT(2 - rate, 0.3 * 2); // the Langevin limit's rate is far off
+}
+
+// The temperature mode against the Gaussian closure over the paper's masses:
+// the closure's error is of the order of P's non-Gaussianity, so an
+// eigenvalue of the boltzmann operator lies within |a2| (relative; a2 of the
+// same operator's stationary state) of the closure's rate, while the
+// Langevin limit's 2 is farther than that at every mass. Measured
+// (docs/effect_boltzmann.md, "The temperature mode"): M = 5: 1.58741 against
+// 1.58710, a2 = -0.0017; M = 25: 1.90134 against 1.90136, a2 = -3.2e-4;
+// M = 100: 1.97441 against 1.97442, a2 = -7.7e-5.
+TEST(RelaxationSpectrum, BoltzmannTemperatureModeIsTheClosuresOverMasses)
+{
+  for (const double M : {5.0, 25.0, 100.0})
+  {
+    auto                f = granbath::testing::make_scene(R"(
+set Task = stationary
+subsection Physics
+  set Intruder mass = )" + std::to_string(M) +
+                                           R"(
+end
+subsection Effects
+  set Gas model = boltzmann
+end
+subsection Mesh
+  set Cells per thermal speed = 1
+  set Number of thermal speeds = 7
+end
+)");
+    FokkerPlanckProblem problem(f.scene);
+    const auto         &p   = f.scene.physics;
+    const auto          gas = kernels::gas_state(p);
+    const double        closure =
+        kernels::gaussian_closure(p, gas, true, true).temperature_rate *
+        kernels::langevin_theory(p, gas, true, true).relaxation_time();
+    const double a2 = problem.diagnostics(problem.stationary_solution(), 0).a2;
+    const auto   lambda =
+        slowest_modes(problem.mass_matrix(), problem.discrete_operator(), 8);
+    double nearest = lambda[0].real();
+    for (const auto &l : lambda)
+      if (std::abs(-l.real() - closure) < std::abs(-nearest - closure))
+        nearest = l.real();
+    std::cout << "M = " << M << ": closure " << closure << ", nearest eigenvalue "
+              << nearest << ", a2 " << a2 << "\n";
+    EXPECT_LT(std::abs(-nearest / closure - 1), std::abs(a2)) << "M = " << M;
+    EXPECT_GT(std::abs(2 / closure - 1), std::abs(a2)) << "M = " << M;
+  }
 }
