@@ -99,6 +99,25 @@ end
     return s.str();
   }
 
+  /// Bath + Langevin gas at M = 100, stationary, Q2 on the density unknown
+  /// (the Gaussian ratio would be exact at once), with \p accuracy's lines
+  /// in subsection Accuracy.
+  std::string
+  stationary_text(const std::string &accuracy)
+  {
+    return R"(set Task = stationary
+subsection Physics
+  set Intruder mass = 100
+end
+subsection Discretization
+  set Element degree = 2
+  set Unknown = density
+end
+subsection Accuracy
+)" + accuracy +
+           "end\n";
+  }
+
   /// The exact T_tr at scaled time \p t from the scene's Gaussian start.
   double
   exact_T_tr(const Scene &scene, const double t)
@@ -113,21 +132,7 @@ end
 // relative error is below 1e-9, and the true error is below the estimate.
 TEST(SolveScene, StationaryTargetAccuracyClimbsTheLadder)
 {
-  const auto f        = scene(R"(set Task = stationary
-subsection Physics
-  set Intruder mass = 100
-end
-subsection Discretization
-  set Element degree = 2
-  set Unknown = density
-end
-subsection Mesh
-  set Cells per thermal speed = 1
-end
-subsection Accuracy
-  set Target relative error = 1e-9
-end
-)");
+  const auto f        = scene(stationary_text("  set Target relative error = 1e-9\n"));
   const auto accuracy = AccuracySettings::parse_parameters(f->scene.parameters);
   ASSERT_TRUE(accuracy.targeted());
   Recorder   observer;
@@ -228,18 +233,7 @@ namespace
 // the failure's reason.
 TEST(SolveScene, FailedEstimateKeepsTheAnswer)
 {
-  const auto    f        = scene(R"(set Task = stationary
-subsection Physics
-  set Intruder mass = 100
-end
-subsection Discretization
-  set Element degree = 2
-  set Unknown = density
-end
-subsection Accuracy
-  set Error estimate = on
-end
-)");
+  const auto    f        = scene(stationary_text("  set Error estimate = on\n"));
   const auto    accuracy = AccuracySettings::parse_parameters(f->scene.parameters);
   SolveObserver quiet;
   const auto    whole =
