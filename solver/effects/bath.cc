@@ -26,17 +26,4 @@ namespace granbath::effects
       << ", diffusion gamma_b T_b/M^2 = " << flux.diffusion;
     return s.str();
   }
-
-  double
-  Bath::energy_rate(const Vec2 &velocity) const
-  {
-    return flux.energy_rate(velocity);
-  }
-
-  void
-  Bath::add_flux_coefficients(const std::vector<Vec2> &velocities,
-                              FluxCoefficients        &c) const
-  {
-    flux.add_flux_coefficients(velocities, c);
-  }
 } // namespace granbath::effects

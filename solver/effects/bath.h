@@ -9,32 +9,16 @@
 
 namespace granbath::effects
 {
-  class Bath : public Effect
+  class Bath : public OrnsteinUhlenbeckEffect
   {
   public:
     static constexpr const char *description =
         "thermal bath on the intruder: drag gamma_b, temperature T_b";
+    /// Sets the flux: drag rate gamma_b / M, diffusion gamma_b T_b / M^2, mean 0.
     explicit Bath(const EffectContext &context);
     std::string
     name() const override;
     std::string
     summary() const override;
-    EffectProperties
-    properties() const override
-    {
-      EffectProperties p;
-      p.ornstein_uhlenbeck = true;
-      p.has_fluxes         = true;
-      return p;
-    }
-    double
-    energy_rate(const Vec2 &velocity) const override;
-    void
-    add_flux_coefficients(const std::vector<Vec2> &velocities,
-                          FluxCoefficients        &coefficients) const override;
-
-  private:
-    /// drag rate gamma_b / M, diffusion gamma_b T_b / M^2, mean 0
-    OrnsteinUhlenbeck flux;
   };
 } // namespace granbath::effects

@@ -30,17 +30,4 @@ namespace granbath::effects
       << flux.mean[0] << ", " << flux.mean[1] << ")";
     return s.str();
   }
-
-  double
-  LangevinGas::energy_rate(const Vec2 &velocity) const
-  {
-    return flux.energy_rate(velocity);
-  }
-
-  void
-  LangevinGas::add_flux_coefficients(const std::vector<Vec2> &velocities,
-                                     FluxCoefficients        &c) const
-  {
-    flux.add_flux_coefficients(velocities, c);
-  }
 } // namespace granbath::effects

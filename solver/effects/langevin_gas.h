@@ -8,32 +8,17 @@
 
 namespace granbath::effects
 {
-  class LangevinGas : public Effect
+  class LangevinGas : public OrnsteinUhlenbeckEffect
   {
   public:
     static constexpr const char *description =
         "large-mass Ornstein-Uhlenbeck limit (Sec. 3.2)";
+    /// Sets the flux: drag rate gamma_g / M, diffusion gamma_g T_g' / M^2, mean u (the
+    /// gas's).
     explicit LangevinGas(const EffectContext &context);
     std::string
     name() const override;
     std::string
     summary() const override;
-    EffectProperties
-    properties() const override
-    {
-      EffectProperties p;
-      p.ornstein_uhlenbeck = true;
-      p.has_fluxes         = true;
-      return p;
-    }
-    double
-    energy_rate(const Vec2 &velocity) const override;
-    void
-    add_flux_coefficients(const std::vector<Vec2> &velocities,
-                          FluxCoefficients        &coefficients) const override;
-
-  private:
-    /// drag rate gamma_g / M, diffusion gamma_g T_g' / M^2, mean u (the gas's)
-    OrnsteinUhlenbeck flux;
   };
 } // namespace granbath::effects

@@ -42,4 +42,34 @@ namespace granbath::effects
         }
     }
   };
+
+  /// An effect that is an Ornstein-Uhlenbeck flux (the bath, the Langevin
+  /// gas): its properties, energy rate and flux coefficients are the flux's;
+  /// a derived effect sets \p flux and names itself.
+  class OrnsteinUhlenbeckEffect : public Effect
+  {
+  public:
+    EffectProperties
+    properties() const override
+    {
+      EffectProperties p;
+      p.ornstein_uhlenbeck = true;
+      p.has_fluxes         = true;
+      return p;
+    }
+    double
+    energy_rate(const Vec2 &velocity) const override
+    {
+      return flux.energy_rate(velocity);
+    }
+    void
+    add_flux_coefficients(const std::vector<Vec2> &velocities,
+                          FluxCoefficients        &coefficients) const override
+    {
+      flux.add_flux_coefficients(velocities, coefficients);
+    }
+
+  protected:
+    OrnsteinUhlenbeck flux;
+  };
 } // namespace granbath::effects
