@@ -820,6 +820,100 @@ namespace granbath::monte_carlo
       m.margin = margin(best_h);
     }
 
+    /// One thread of the scalar event loop: claims batches in turn (from
+    /// \p next_batch), walkers n_lanes at a time with streams of type Rng,
+    /// until none is left or an interruption leaves its batch incomplete.
+    template <class Rng>
+    void
+    run_scalar_batches(const Model                             &m,
+                       const Plan                              &plan,
+                       const kernels::KramersMoyalCoefficients *moments,
+                       const Settings                          &settings,
+                       BatchStore                              &batches,
+                       const std::size_t                        nb,
+                       std::atomic<std::size_t>                &next_batch,
+                       Progress                                &progress)
+    {
+      const std::uint64_t n_walkers = settings.n_walkers;
+      Workspace           ws(plan.n_samples, plan.fft_length);
+      for (std::size_t b; (b = next_batch.fetch_add(1)) < nb;)
+      {
+        if (interrupt_requested())
+          break;
+        if (batches.resumed_batch(b))
+          continue;
+        internal::BatchSums sums(plan.n_bins, plan.n_lags);
+        const std::uint64_t begin = b * n_walkers / nb;
+        const std::uint64_t end   = (b + 1) * n_walkers / nb;
+        bool                whole = true;
+        for (std::uint64_t w = begin; w < end && whole; w += n_lanes)
+        {
+          const auto n =
+              static_cast<unsigned int>(std::min<std::uint64_t>(n_lanes, end - w));
+          run_group<Rng>(m, plan, moments, settings.seed, w, n, ws, sums, progress);
+          whole = !interrupt_requested();
+        }
+        if (!whole) // interrupted: the batch stays incomplete
+          break;
+        batches.put(b, std::move(sums));
+      }
+    }
+
+    /// While workers run (\p running of them, guarded by \p mutex and
+    /// signalled by \p finished): the timer checkpoints and the progress
+    /// line, once a second.
+    void
+    watch_workers(const Settings            &settings,
+                  BatchStore                &batches,
+                  const Progress            &progress,
+                  const std::size_t          nb,
+                  std::atomic<unsigned int> &running,
+                  std::mutex                &mutex,
+                  std::condition_variable   &finished)
+    {
+      const Stopwatch              stopwatch;
+      const bool                   tty             = isatty(fileno(stderr));
+      double                       last_print      = 0.0;
+      double                       last_checkpoint = 0.0;
+      std::unique_lock<std::mutex> lock(mutex);
+      while (running > 0)
+      {
+        finished.wait_for(lock, std::chrono::seconds(1));
+        const double elapsed = stopwatch.seconds();
+        if (settings.checkpoint && settings.checkpoint_interval_s > 0 && running > 0 &&
+            elapsed - last_checkpoint >= settings.checkpoint_interval_s)
+        {
+          last_checkpoint = elapsed;
+          lock.unlock();
+          settings.checkpoint(batches.state());
+          lock.lock();
+        }
+        if (!settings.progress || running == 0 ||
+            elapsed - last_print < (tty ? 0.9 : 4.9))
+          continue;
+        last_print             = elapsed;
+        const auto n_completed = [](const BatchStore &store)
+        {
+          const auto done = store.completed();
+          return static_cast<std::size_t>(std::count(done.begin(), done.end(), 1));
+        };
+        const double fraction = static_cast<double>(progress.done.load()) /
+                                static_cast<double>(progress.total);
+        const double left = fraction > 0 ? elapsed * (1.0 - fraction) / fraction : 0.0;
+        std::fprintf(stderr,
+                     "%s[monte carlo] %.0f s elapsed, %5.1f%% done (%zu of %zu "
+                     "batches), ~%.0f s left%s",
+                     tty ? "\r" : "",
+                     elapsed,
+                     100.0 * fraction,
+                     n_completed(batches),
+                     nb,
+                     left,
+                     tty ? "   " : "\n");
+        std::fflush(stderr);
+      }
+    }
+
     /// Runs the batches on \p n_threads threads. With a counter-based generator
     /// (Blocks) and the gas on, each thread runs the lock-step engine; otherwise
     /// (bath only, or the mt19937 baseline) walkers go n_lanes at a time through
@@ -835,7 +929,6 @@ namespace granbath::monte_carlo
                 const unsigned int                       n_threads,
                 Progress                                &progress)
     {
-      const std::uint64_t       n_walkers = settings.n_walkers;
       std::atomic<std::size_t>  next_batch{0};                     // scalar engine
       SharedWork                work(settings, plan, nb, batches); // lock-step
       std::atomic<unsigned int> running{n_threads};
@@ -862,31 +955,8 @@ namespace granbath::monte_carlo
                     ->run();
             }
           if (!lock_step)
-          {
-            Workspace ws(plan.n_samples, plan.fft_length);
-            for (std::size_t b; (b = next_batch.fetch_add(1)) < nb;)
-            {
-              if (interrupt_requested())
-                break;
-              if (batches.resumed_batch(b))
-                continue;
-              internal::BatchSums sums(plan.n_bins, plan.n_lags);
-              const std::uint64_t begin = b * n_walkers / nb;
-              const std::uint64_t end   = (b + 1) * n_walkers / nb;
-              bool                whole = true;
-              for (std::uint64_t w = begin; w < end && whole; w += n_lanes)
-              {
-                const auto n = static_cast<unsigned int>(
-                    std::min<std::uint64_t>(n_lanes, end - w));
-                run_group<Rng>(
-                    m, plan, moments, settings.seed, w, n, ws, sums, progress);
-                whole = !interrupt_requested();
-              }
-              if (!whole) // interrupted: the batch stays incomplete
-                break;
-              batches.put(b, std::move(sums));
-            }
-          }
+            run_scalar_batches<Rng>(
+                m, plan, moments, settings, batches, nb, next_batch, progress);
         }
         catch (...)
         {
@@ -903,58 +973,13 @@ namespace granbath::monte_carlo
         finished.notify_all();
       };
 
-      const Stopwatch          stopwatch;
       std::vector<std::thread> threads;
       for (unsigned int t = 0; t < n_threads; ++t)
         threads.emplace_back(worker);
-
-      const bool tty             = isatty(fileno(stderr));
-      double     last_print      = 0.0;
-      double     last_checkpoint = 0.0;
-      {
-        std::unique_lock<std::mutex> lock(mutex);
-        while (running > 0)
-        {
-          finished.wait_for(lock, std::chrono::seconds(1));
-          const double elapsed = stopwatch.seconds();
-          if (settings.checkpoint && settings.checkpoint_interval_s > 0 &&
-              running > 0 &&
-              elapsed - last_checkpoint >= settings.checkpoint_interval_s)
-          {
-            last_checkpoint = elapsed;
-            lock.unlock();
-            settings.checkpoint(batches.state());
-            lock.lock();
-          }
-          if (!settings.progress || running == 0 ||
-              elapsed - last_print < (tty ? 0.9 : 4.9))
-            continue;
-          last_print             = elapsed;
-          const auto n_completed = [](const BatchStore &store)
-          {
-            const auto done = store.completed();
-            return static_cast<std::size_t>(std::count(done.begin(), done.end(), 1));
-          };
-          const double fraction = static_cast<double>(progress.done.load()) /
-                                  static_cast<double>(progress.total);
-          const double left =
-              fraction > 0 ? elapsed * (1.0 - fraction) / fraction : 0.0;
-          std::fprintf(stderr,
-                       "%s[monte carlo] %.0f s elapsed, %5.1f%% done (%zu of %zu "
-                       "batches), ~%.0f s left%s",
-                       tty ? "\r" : "",
-                       elapsed,
-                       100.0 * fraction,
-                       n_completed(batches),
-                       nb,
-                       left,
-                       tty ? "   " : "\n");
-          std::fflush(stderr);
-        }
-      }
+      watch_workers(settings, batches, progress, nb, running, mutex, finished);
       for (auto &t : threads)
         t.join();
-      if (settings.progress && tty)
+      if (settings.progress && isatty(fileno(stderr)))
         std::fprintf(stderr, "\n");
       if (failure)
         std::rethrow_exception(failure);
@@ -1228,6 +1253,104 @@ namespace granbath::monte_carlo
         what);
   }
 
+  namespace
+  {
+    /// The batches an interrupted run completed (Settings::resume_batches),
+    /// put into \p batches; the flags say which.
+    std::vector<char>
+    resume_batches(const Settings &settings, std::vector<internal::BatchSums> &batches)
+    {
+      std::vector<char> resumed(settings.n_batches, 0);
+      if (settings.resume_batches.is_object())
+        for (auto it = settings.resume_batches.begin();
+             it != settings.resume_batches.end();
+             ++it)
+        {
+          const std::size_t b = std::stoul(it.key());
+          if (b >= batches.size())
+            fail("resume_batches names batch " + it.key() + " of a run with " +
+                 std::to_string(batches.size()) + " batches");
+          batches[b] = internal::batch_from_json(it.value());
+          resumed[b] = 1;
+        }
+      return resumed;
+    }
+
+    /// The batches this process does not run: the resumed ones and, when
+    /// the run is shared, the other parts'.
+    std::vector<char>
+    skipped_batches(const Settings &settings, const std::vector<char> &resumed)
+    {
+      if (settings.n_parts == 0 || settings.part >= settings.n_parts ||
+          (settings.n_parts > 1 && !settings.exchange))
+        fail("part " + std::to_string(settings.part) + " of " +
+             std::to_string(settings.n_parts) + " parts (with an exchange)");
+      std::vector<char> skipped = resumed;
+      for (std::size_t b = 0; b < skipped.size(); ++b)
+        if (b % settings.n_parts != settings.part)
+          skipped[b] = 1;
+      return skipped;
+    }
+
+    /// After the run: the completed batches (all of them unless interrupted)
+    /// of every part when the run is shared, the others dropped.
+    void
+    gather_completed(const Settings                   &settings,
+                     const BatchStore                 &store,
+                     std::vector<internal::BatchSums> &batches,
+                     Result                           &r)
+    {
+      std::vector<char> completed = store.completed();
+      r.batches_state             = store.state();
+      if (settings.n_parts > 1)
+      {
+        r.batches_state = settings.exchange(r.batches_state);
+        std::fill(completed.begin(), completed.end(), 0);
+        for (auto it = r.batches_state.begin(); it != r.batches_state.end(); ++it)
+        {
+          const std::size_t b = std::stoul(it.key());
+          batches[b]          = internal::batch_from_json(it.value());
+          completed[b]        = 1;
+        }
+      }
+      r.n_batches_done =
+          static_cast<unsigned int>(std::count(completed.begin(), completed.end(), 1));
+      r.complete = r.n_batches_done == batches.size();
+      if (!r.complete)
+      {
+        std::vector<internal::BatchSums> done;
+        for (std::size_t b = 0; b < batches.size(); ++b)
+          if (completed[b])
+            done.push_back(std::move(batches[b]));
+        batches = std::move(done);
+      }
+    }
+
+    /// The estimators of the gathered batches.
+    void
+    analyse_batches(const kernels::PhysicalParameters      &p,
+                    const bool                              bath,
+                    const bool                              have_jump_moments,
+                    const Plan                             &plan,
+                    const Settings                         &settings,
+                    const std::vector<internal::BatchSums> &batches,
+                    Result                                 &r)
+    {
+      internal::AnalysisContext ctx{};
+      ctx.intruder_mass        = p.intruder_mass;
+      ctx.bath_rate            = bath ? p.bath_drag / p.intruder_mass : 0.0;
+      ctx.bath_temperature     = p.bath_temperature;
+      ctx.centred              = r.centred;
+      ctx.have_jump_moments    = have_jump_moments;
+      ctx.sample_interval      = plan.sample_interval;
+      ctx.n_samples_per_walker = plan.n_samples;
+      ctx.n_lags               = plan.n_lags;
+      ctx.cutoff_time = settings.correlation_cutoff_relaxation_times * r.time_unit;
+      if (!batches.empty())
+        internal::analyse(batches, ctx, r);
+    }
+  } // namespace
+
   Result
   run_monte_carlo(const kernels::PhysicalParameters &p,
                   const bool                         bath,
@@ -1278,31 +1401,11 @@ namespace granbath::monte_carlo
     const unsigned int                       n_threads = resolve_threads(settings);
     r.n_threads                                        = n_threads;
 
-    // Batches an interrupted run completed (Settings::resume_batches).
     std::vector<internal::BatchSums> batches(settings.n_batches);
-    std::vector<char>                resumed(settings.n_batches, 0);
-    if (settings.resume_batches.is_object())
-      for (auto it = settings.resume_batches.begin();
-           it != settings.resume_batches.end();
-           ++it)
-      {
-        const std::size_t b = std::stoul(it.key());
-        if (b >= batches.size())
-          fail("resume_batches names batch " + it.key() + " of a run with " +
-               std::to_string(batches.size()) + " batches");
-        batches[b] = internal::batch_from_json(it.value());
-        resumed[b] = 1;
-      }
-    if (settings.n_parts == 0 || settings.part >= settings.n_parts ||
-        (settings.n_parts > 1 && !settings.exchange))
-      fail("part " + std::to_string(settings.part) + " of " +
-           std::to_string(settings.n_parts) + " parts (with an exchange)");
-    std::vector<char> skipped = resumed;
-    for (std::size_t b = 0; b < batches.size(); ++b)
-      if (b % settings.n_parts != settings.part)
-        skipped[b] = 1;
-    BatchStore store(batches, skipped, resumed);
-    Progress   progress;
+    const std::vector<char>          resumed = resume_batches(settings, batches);
+    const std::vector<char>          skipped = skipped_batches(settings, resumed);
+    BatchStore                       store(batches, skipped, resumed);
+    Progress                         progress;
     progress.total = settings.n_walkers * (plan.n_burn_in_chunks + plan.n_samples);
     for (std::size_t b = 0; b < batches.size(); ++b)
       if (skipped[b])
@@ -1314,47 +1417,10 @@ namespace granbath::monte_carlo
         engine, m, plan, moments, settings, store, batches.size(), n_threads, progress);
     r.wall_seconds = stopwatch.seconds();
 
-    // The analysis of the completed batches (all of them unless interrupted),
-    // of every part when the run is shared.
-    std::vector<char> completed = store.completed();
-    r.batches_state             = store.state();
-    if (settings.n_parts > 1)
-    {
-      r.batches_state = settings.exchange(r.batches_state);
-      std::fill(completed.begin(), completed.end(), 0);
-      for (auto it = r.batches_state.begin(); it != r.batches_state.end(); ++it)
-      {
-        const std::size_t b = std::stoul(it.key());
-        batches[b]          = internal::batch_from_json(it.value());
-        completed[b]        = 1;
-      }
-    }
-    r.n_batches_done =
-        static_cast<unsigned int>(std::count(completed.begin(), completed.end(), 1));
-    r.complete = r.n_batches_done == batches.size();
-    if (!r.complete)
-    {
-      std::vector<internal::BatchSums> done;
-      for (std::size_t b = 0; b < batches.size(); ++b)
-        if (completed[b])
-          done.push_back(std::move(batches[b]));
-      batches = std::move(done);
-    }
-
-    internal::AnalysisContext ctx{};
-    ctx.intruder_mass    = p.intruder_mass;
-    ctx.bath_rate        = bath ? p.bath_drag / p.intruder_mass : 0.0;
-    ctx.bath_temperature = p.bath_temperature;
-    ctx.centred          = r.centred;
-    // Without the gas the jump moments vanish identically: the estimators that use
-    // them are still defined (bath terms only).
-    ctx.have_jump_moments    = have_moments || !gas;
-    ctx.sample_interval      = plan.sample_interval;
-    ctx.n_samples_per_walker = plan.n_samples;
-    ctx.n_lags               = plan.n_lags;
-    ctx.cutoff_time = settings.correlation_cutoff_relaxation_times * r.time_unit;
-    if (!batches.empty())
-      internal::analyse(batches, ctx, r);
+    gather_completed(settings, store, batches, r);
+    // Without the gas the jump moments vanish identically: the estimators that
+    // use them are still defined (bath terms only).
+    analyse_batches(p, bath, have_moments || !gas, plan, settings, batches, r);
     r.collisions_per_second = r.collisions / r.wall_seconds;
     return r;
   }

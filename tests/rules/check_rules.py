@@ -9,7 +9,8 @@ RULE is one of
     model-names  no solver, mesh or task code tests an effect's name: the
                  registered names (solver/effect_registry.cc) are compared
                  with a string nowhere outside solver/effects/ and the registry
-    functions    no function in meshes/, solver/ or app/ longer than 120
+    functions    no function in the code (kernels/, monte_carlo/, meshes/,
+                 solver/, app/) longer than 120
                  lines, except those in LONG_FUNCTIONS (which may not grow,
                  and leave the list when they are split)
     comments     no comment in the code carries history: a date or a commit
@@ -165,7 +166,7 @@ def check_model_names(repo):
     test = re.compile(r'(==|!=)\s*"(%s)"|"(%s)"\s*(==|!=)|\b(find|compare|starts_with)'
                       r'\s*\(\s*"(%s)"' % (names, names, names))
     bad = []
-    for path, src in sources(repo, ["meshes", "solver", "app"]):
+    for path, src in sources(repo, ["kernels", "monte_carlo", "meshes", "solver", "app"]):
         if path.startswith(os.path.join("solver", "effects")) or \
                 path == os.path.join("solver", "effect_registry.cc"):
             continue
@@ -234,7 +235,7 @@ def functions(src):
 
 def check_functions(repo):
     bad, seen = [], set()
-    for path, src in sources(repo, ["meshes", "solver", "app"]):
+    for path, src in sources(repo, ["kernels", "monte_carlo", "meshes", "solver", "app"]):
         if not path.endswith(".cc"):
             continue
         for name, first, end in functions(src):
