@@ -57,7 +57,7 @@ namespace granbath
       prm.declare_entry(
           "Error estimate",
           "auto",
-          Selection("auto|on|off"),
+          Selection(choice_pattern(estimate_words)),
           "Task = stationary and evolve: estimate the discretisation error of "
           "T_tr, a2, the mean velocity and P (L1), in space (a second solve "
           "one Element degree higher on the same mesh) and in time (evolve: "
@@ -105,13 +105,10 @@ namespace granbath
       return a;
     auto &prm = *handler;
     prm.enter_subsection("Accuracy");
-    const std::string estimate = prm.get("Error estimate");
-    a.estimate                 = estimate == "on"    ? Estimate::on
-                                 : estimate == "off" ? Estimate::off
-                                                     : Estimate::automatic;
-    a.target                   = prm.get_double("Target relative error");
-    a.dof_budget               = prm.get_double("Dof budget");
-    a.max_levels               = prm.get_integer("Maximum levels");
+    a.estimate   = parse_choice(prm.get("Error estimate"), estimate_words);
+    a.target     = prm.get_double("Target relative error");
+    a.dof_budget = prm.get_double("Dof budget");
+    a.max_levels = prm.get_integer("Maximum levels");
     a.quantities.clear();
     for (const auto &q :
          dealii::Utilities::split_string_list(prm.get("Target quantities")))

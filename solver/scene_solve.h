@@ -8,6 +8,7 @@
 // What the task must see as the solve goes (each output time for its files
 // and checkpoints, the progress lines) it sees through a SolveObserver.
 
+#include <kernels/choice.h>
 #include <solver/accuracy.h>
 #include <solver/adaptive_evolution.h>
 #include <solver/fokker_planck.h>
@@ -56,6 +57,8 @@ namespace granbath
       on,
       off
     };
+    static constexpr ChoiceTable<Estimate, 3> estimate_words{
+        {{Estimate::automatic, "auto"}, {Estimate::on, "on"}, {Estimate::off, "off"}}};
     Estimate                    estimate = Estimate::automatic;
     double                      target   = 0; ///< relative error; 0 = off
     std::vector<TargetQuantity> quantities{TargetQuantity::T_tr};
