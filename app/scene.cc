@@ -677,7 +677,7 @@ namespace granbath
     // the run creates its output directory.
     if (s.starts_from_initial_condition &&
         s.initial.type == InitialConditionSettings::Type::function)
-      parse_initial_function(s.initial);
+      parse_initial_function<2>(s.initial);
     if (s.mesh.accept_truncated_domain && s.mesh.half_width == 0)
       s.warnings.push_back("parameter Mesh/Accept truncated domain = true is "
                            "ignored: Mesh/Domain half width = 0 (automatic) "

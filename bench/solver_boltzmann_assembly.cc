@@ -78,8 +78,8 @@ namespace
     Timing                 t;
     for (unsigned int r = 0; r < repeats; ++r)
     {
-      const granbath::Stopwatch     stopwatch;
-      granbath::FokkerPlanckProblem problem(s);
+      const granbath::Stopwatch        stopwatch;
+      granbath::FokkerPlanckProblem<2> problem(s);
       // The operator's and the mass matrix's values plus one column index
       // per entry (the process's resident size is not a per-case measure:
       // freed memory stays with the allocator).

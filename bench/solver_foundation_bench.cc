@@ -66,12 +66,12 @@ end
              const std::string &preconditioner,
              const double       baseline_wall = 0)
   {
-    auto                 f = granbath::testing::make_scene(text);
-    const Stopwatch      stopwatch;
-    FokkerPlanckProblem  problem(f.scene);
-    auto                 h = problem.initial_condition();
-    Diagnostics          last{};
-    TimeSteppingSettings time = f.scene.time;
+    auto                   f = granbath::testing::make_scene(text);
+    const Stopwatch        stopwatch;
+    FokkerPlanckProblem<2> problem(f.scene);
+    auto                   h = problem.initial_condition();
+    Diagnostics            last{};
+    TimeSteppingSettings   time = f.scene.time;
     time.preconditioner =
         parse_choice(preconditioner, TimeSteppingSettings::preconditioner_words);
     const auto        stats = integrate_linear_system(problem.mass_matrix(),
@@ -129,10 +129,10 @@ main()
        {std::pair{2u, 0.5}, std::pair{3u, 1.0}, std::pair{4u, 1.0}})
   {
     auto f = granbath::testing::make_scene(scene_text("stationary", degree, cells, ""));
-    const Stopwatch     stopwatch;
-    FokkerPlanckProblem problem(f.scene);
-    const auto          d    = problem.diagnostics(problem.stationary_solution(), 0.0);
-    const double        wall = stopwatch.seconds();
+    const Stopwatch        stopwatch;
+    FokkerPlanckProblem<2> problem(f.scene);
+    const auto             d = problem.diagnostics(problem.stationary_solution(), 0.0);
+    const double           wall = stopwatch.seconds();
     std::printf("| Q%u | %g | %u | %.1e | %.3f |\n",
                 degree,
                 cells,

@@ -56,11 +56,11 @@ namespace
           "\nend\n"
           "subsection Discretization\n  set Element degree = 4\n  set Unknown = " +
           unknown + "\nend\n");
-      const granbath::Scene         scene = granbath::parse_scene(prm);
-      granbath::FokkerPlanckProblem problem(scene);
-      const granbath::Stopwatch     stopwatch;
-      const auto                    h     = problem.stationary_solution();
-      const double                  solve = stopwatch.seconds();
+      const granbath::Scene            scene = granbath::parse_scene(prm);
+      granbath::FokkerPlanckProblem<2> problem(scene);
+      const granbath::Stopwatch        stopwatch;
+      const auto                       h     = problem.stationary_solution();
+      const double                     solve = stopwatch.seconds();
       t.assembly    = std::min(t.assembly, problem.assembly_time_s());
       t.coefficient = std::min(t.coefficient, problem.coefficient_time_s());
       t.solve       = std::min(t.solve, solve);

@@ -18,8 +18,11 @@
 
 namespace granbath::kernels
 {
-  /// The one 2-vector type of the project (velocities, in the units of the caller).
-  using Vec2 = std::array<double, 2>;
+  /// The one vector and matrix types of the project in d dimensions
+  /// (velocities, in the units of the caller).
+  template <int dim> using Vec = std::array<double, dim>;
+  template <int dim> using Mat = std::array<std::array<double, dim>, dim>;
+  using Vec2                   = Vec<2>;
 
   /// The physical parameters of a scene, in the user's units.
   struct PhysicalParameters

@@ -73,7 +73,7 @@
 
 namespace granbath::kernels
 {
-  using Mat2 = std::array<std::array<double, 2>, 2>;
+  using Mat2 = Mat<2>;
 
   /// The jump moments at one intruder velocity, Eq. (coefficients) with n = 1, 2.
   struct JumpMoments

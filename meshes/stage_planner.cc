@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <utility>
 
 namespace granbath::meshes
@@ -21,16 +22,20 @@ namespace granbath::meshes
       v_stationary = kernels::gaussian_closure(physics, gas, bath, true).T_tr / T_ref;
   }
 
-  Moments
-  MomentPrediction::operator()(const Moments &now,
-                               const Moments &stationary,
-                               const double   dt) const
+  template <std::size_t n>
+  std::array<double, n>
+  MomentPrediction::operator()(const std::array<double, n> &now,
+                               const std::array<double, n> &stationary,
+                               const double                 dt) const
   {
-    const double decay = std::exp(-dt);
-    return {{stationary[0] + (now[0] - stationary[0]) * decay,
-             stationary[1] + (now[1] - stationary[1]) * decay,
-             by_closure ? closure_variance(now[2], dt)
-                        : 1.0 + (now[2] - 1.0) * decay * decay}};
+    constexpr unsigned int dim   = n - 1;
+    const double           decay = std::exp(-dt);
+    Moments<dim>           end;
+    for (unsigned int d = 0; d < dim; ++d)
+      end[d] = stationary[d] + (now[d] - stationary[d]) * decay;
+    end[dim] = by_closure ? closure_variance(now[dim], dt)
+                          : 1.0 + (now[dim] - 1.0) * decay * decay;
+    return end;
   }
 
   double
@@ -63,6 +68,17 @@ namespace granbath::meshes
     /// Bisection (60 halvings) of [\p lo, \p hi] for the edge of a
     /// predicate that holds up to some point and fails beyond it: {the last
     /// point found where it holds, the first where it fails}.
+    /// |a - b| over the means of two moment tuples.
+    template <int dim>
+    double
+    mean_distance(const Moments<dim> &a, const Moments<dim> &b)
+    {
+      if constexpr (dim == 2)
+        return std::hypot(a[0] - b[0], a[1] - b[1]);
+      else
+        return std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
+    }
+
     template <typename Predicate>
     std::pair<double, double>
     bisect_edge(double lo, double hi, const Predicate &holds)
@@ -76,20 +92,22 @@ namespace granbath::meshes
     }
   } // namespace
 
+  template <std::size_t n>
   double
-  stage_length(const Moments          &now,
-               const Moments          &stationary,
-               const double            remaining,
-               const StageLimits      &a,
-               const MomentPrediction &predict)
+  stage_length(const std::array<double, n> &now,
+               const std::array<double, n> &stationary,
+               const double                 remaining,
+               const StageLimits           &a,
+               const MomentPrediction      &predict)
   {
+    constexpr unsigned int dim = n - 1;
     // Both conditions hold for all shorter stages (the width and the mean
     // move monotonically), so bisection finds the edge.
     const auto fits = [&](const double dt)
     {
-      const Moments end = predict(now, stationary, dt);
-      const double  s0 = std::sqrt(now[2]), s1 = std::sqrt(end[2]);
-      const double  shift = std::hypot(end[0] - now[0], end[1] - now[1]);
+      const Moments<dim> end = predict(now, stationary, dt);
+      const double       s0 = std::sqrt(now[dim]), s1 = std::sqrt(end[dim]);
+      const double       shift = mean_distance<dim>(end, now);
       return s1 <= a.max_width_ratio * s0 && s0 <= a.max_narrowing_ratio * s1 &&
              shift <= a.max_mean_shift * std::min(s0, s1);
     };
@@ -101,14 +119,14 @@ namespace granbath::meshes
     // prediction, a stage that aims at the region's edge ends just outside
     // it, and the next ones aim again with ever shorter lengths (a Zeno
     // sequence; docs/effect_boltzmann.md).
-    const auto near = [&](const Moments &m, const double margin)
+    const auto near = [&](const Moments<dim> &m, const double margin)
     {
-      return std::hypot(m[0] - stationary[0], m[1] - stationary[1]) <= 0.5 * margin &&
-             m[2] >= 1 - 0.3 * margin && m[2] <= 1 + 0.1 * margin;
+      return mean_distance<dim>(m, stationary) <= 0.5 * margin &&
+             m[dim] >= 1 - 0.3 * margin && m[dim] <= 1 + 0.1 * margin;
     };
     if (fits(remaining))
     {
-      const Moments end = predict(now, stationary, remaining);
+      const Moments<dim> end = predict(now, stationary, remaining);
       if (near(now, 1) || !near(end, 1))
         return remaining;
       // The middle of the region if the run gets there, else its edge.
@@ -127,4 +145,13 @@ namespace granbath::meshes
     // A last stage shorter than a fifth of this one is merged into it.
     return remaining - lo < 0.2 * lo ? remaining : lo;
   }
+
+  template Moments<2>
+  MomentPrediction::operator()(const Moments<2> &, const Moments<2> &, double) const;
+  template double
+  stage_length(const Moments<2> &,
+               const Moments<2> &,
+               double,
+               const StageLimits &,
+               const MomentPrediction &);
 } // namespace granbath::meshes

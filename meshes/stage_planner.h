@@ -21,8 +21,8 @@
 
 namespace granbath::meshes
 {
-  /// (mean_x, mean_y, variance) of P, scaled units.
-  using Moments = std::array<double, 3>;
+  /// (mean_1, ..., mean_d, variance) of P, scaled units.
+  template <int dim> using Moments = std::array<double, dim + 1>;
 
   /// How far a stage may carry the distribution before the next mesh.
   struct StageLimits
@@ -57,9 +57,13 @@ namespace granbath::meshes
                      double                             relaxation_time,
                      bool                               by_closure);
 
-    /// The moments \p dt after \p now, relaxing to \p stationary.
-    Moments
-    operator()(const Moments &now, const Moments &stationary, double dt) const;
+    /// The moments \p dt after \p now, relaxing to \p stationary (n = d + 1
+    /// entries, deduced). Instantiated for d = 2.
+    template <std::size_t n>
+    std::array<double, n>
+    operator()(const std::array<double, n> &now,
+               const std::array<double, n> &stationary,
+               double                       dt) const;
 
   private:
     /// The closure's scaled variance after \p dt from \p v.
@@ -78,11 +82,13 @@ namespace granbath::meshes
   /// The longest stage (at most \p remaining) over which the predicted width
   /// changes by at most the limits' ratios and the mean moves by at most
   /// their shift; near the stationary state a last stage starts where the
-  /// prediction gets near it.
+  /// prediction gets near it (n = d + 1 entries, deduced). Instantiated for
+  /// d = 2.
+  template <std::size_t n>
   double
-  stage_length(const Moments          &now,
-               const Moments          &stationary,
-               double                  remaining,
-               const StageLimits      &limits,
-               const MomentPrediction &predict);
+  stage_length(const std::array<double, n> &now,
+               const std::array<double, n> &stationary,
+               double                       remaining,
+               const StageLimits           &limits,
+               const MomentPrediction      &predict);
 } // namespace granbath::meshes

@@ -47,11 +47,12 @@ namespace granbath
     return tight;
   }
 
+  template <int dim>
   Vector<double>
-  final_state(const FokkerPlanckProblem  &problem,
-              const TimeSteppingSettings &time,
-              const bool                  stationary,
-              const std::vector<double>  &output_times)
+  final_state(const FokkerPlanckProblem<dim> &problem,
+              const TimeSteppingSettings     &time,
+              const bool                      stationary,
+              const std::vector<double>      &output_times)
   {
     if (stationary)
     {
@@ -78,10 +79,13 @@ namespace granbath
   quantity_differences(const Diagnostics &a, const Diagnostics &b)
   {
     QuantityErrors e;
-    e.T_tr          = std::abs(a.T_tr - b.T_tr);
-    e.a2            = std::abs(a.a2 - b.a2);
-    e.mean_velocity = std::hypot(a.mean_velocity[0] - b.mean_velocity[0],
-                                 a.mean_velocity[1] - b.mean_velocity[1]);
+    e.T_tr = std::abs(a.T_tr - b.T_tr);
+    e.a2   = std::abs(a.a2 - b.a2);
+    std::vector<double> shift(a.mean_velocity.size());
+    for (std::size_t i = 0; i < shift.size(); ++i)
+      shift[i] = a.mean_velocity[i] - b.mean_velocity[i];
+    e.mean_velocity = shift.size() == 2 ? std::hypot(shift[0], shift[1])
+                                        : std::hypot(shift[0], shift[1], shift[2]);
     return e;
   }
 
@@ -96,28 +100,29 @@ namespace granbath
     part.estimated           = true;
   }
 
+  template <int dim>
   double
-  l1_distance(const FokkerPlanckProblem &a,
-              const Vector<double>      &h_a,
-              const FokkerPlanckProblem &b,
-              const Vector<double>      &h_b)
+  l1_distance(const FokkerPlanckProblem<dim> &a,
+              const Vector<double>           &h_a,
+              const FokkerPlanckProblem<dim> &b,
+              const Vector<double>           &h_b)
   {
-    const DensityEvaluator  field_b(b, h_b);
-    const dealii::QGauss<2> quadrature(a.get_fe().degree + 3);
-    dealii::FEValues<2>     fe_values(a.get_fe(),
-                                  quadrature,
-                                  dealii::update_values |
-                                      dealii::update_quadrature_points |
-                                      dealii::update_JxW_values);
-    std::vector<double>     values(quadrature.size());
-    double                  sum = 0;
+    const DensityEvaluator<dim> field_b(b, h_b);
+    const dealii::QGauss<dim>   quadrature(a.get_fe().degree + 3);
+    dealii::FEValues<dim>       fe_values(a.get_fe(),
+                                    quadrature,
+                                    dealii::update_values |
+                                        dealii::update_quadrature_points |
+                                        dealii::update_JxW_values);
+    std::vector<double>         values(quadrature.size());
+    double                      sum = 0;
     for (const auto &cell : a.get_dof_handler().active_cell_iterators())
     {
       fe_values.reinit(cell);
       fe_values.get_function_values(h_a, values);
       for (unsigned int q = 0; q < quadrature.size(); ++q)
       {
-        const Point<2> &v = fe_values.quadrature_point(q);
+        const Point<dim> &v = fe_values.quadrature_point(q);
         sum +=
             std::abs(a.weight_at(v) * values[q] - field_b.scaled(v)) * fe_values.JxW(q);
       }
@@ -143,8 +148,9 @@ namespace granbath
 
     /// The relaxation rate of \p problem's slowest mode (scaled: -Re
     /// lambda_1, solver/spectrum.h), or 0 where ARPACK finds none.
+    template <int dim>
     double
-    slowest_rate(const FokkerPlanckProblem &problem)
+    slowest_rate(const FokkerPlanckProblem<dim> &problem)
     {
       try
       {
@@ -163,8 +169,9 @@ namespace granbath
     /// What is left of the transient at \p t_end, and how that was found:
     /// the exact Ornstein-Uhlenbeck bound, else the spectral one where the
     /// run is past relaxed_e_foldings of its slowest mode, else infinity.
+    template <int dim>
     std::pair<double, std::string>
-    transient_at_end(const FokkerPlanckProblem &problem, const double t_end)
+    transient_at_end(const FokkerPlanckProblem<dim> &problem, const double t_end)
     {
       const double exact = problem.exact_transient_l1_bound(t_end);
       if (std::isfinite(exact) || t_end < min_spectral_end_time)
@@ -181,14 +188,15 @@ namespace granbath
     }
   } // namespace
 
+  template <int dim>
   ErrorEstimate
-  estimate_errors(const FeSettings          &settings,
-                  const FokkerPlanckProblem &problem,
-                  const Vector<double>      &h,
-                  const Diagnostics         &d,
-                  const bool                 stationary,
-                  const std::vector<double> &output_times,
-                  const EstimateSettings    &which)
+  estimate_errors(const FeSettings               &settings,
+                  const FokkerPlanckProblem<dim> &problem,
+                  const Vector<double>           &h,
+                  const Diagnostics              &d,
+                  const bool                      stationary,
+                  const std::vector<double>      &output_times,
+                  const EstimateSettings         &which)
   {
     ErrorEstimate estimate;
     const double  t_end = stationary ? 0.0 : output_times.back();
@@ -214,8 +222,8 @@ namespace granbath
       enriched.degree          = settings.degree + 1;
       enriched.progress        = false;
       enriched.unknown_name    = unknown_word(problem.unknown_kind());
-      const FokkerPlanckProblem second(enriched);
-      const auto                h_s =
+      const FokkerPlanckProblem<dim> second(enriched);
+      const auto                     h_s =
           final_state(second, settings.time, solve_stationary, output_times);
       auto &part           = estimate.space;
       part.difference      = quantity_differences(d_st, second.diagnostics(h_s, t_end));
@@ -304,4 +312,23 @@ namespace granbath
     }
     return next;
   }
+
+  template Vector<double>
+  final_state<2>(const FokkerPlanckProblem<2> &,
+                 const TimeSteppingSettings &,
+                 bool,
+                 const std::vector<double> &);
+  template double
+  l1_distance<2>(const FokkerPlanckProblem<2> &,
+                 const Vector<double> &,
+                 const FokkerPlanckProblem<2> &,
+                 const Vector<double> &);
+  template ErrorEstimate
+  estimate_errors<2>(const FeSettings &,
+                     const FokkerPlanckProblem<2> &,
+                     const Vector<double> &,
+                     const Diagnostics &,
+                     bool,
+                     const std::vector<double> &,
+                     const EstimateSettings &);
 } // namespace granbath

@@ -113,11 +113,12 @@ namespace granbath
 
   /// The state at the end of the run: the stationary solution, or \p problem's
   /// initial condition integrated with \p time through \p output_times (scaled).
+  template <int dim>
   dealii::Vector<double>
-  final_state(const FokkerPlanckProblem  &problem,
-              const TimeSteppingSettings &time,
-              bool                        stationary,
-              const std::vector<double>  &output_times);
+  final_state(const FokkerPlanckProblem<dim> &problem,
+              const TimeSteppingSettings     &time,
+              bool                            stationary,
+              const std::vector<double>      &output_times);
 
   /// |Q_a - Q_b| of T_tr, a2 and |<V>| (P_L1 left 0: it needs the meshes).
   QuantityErrors
@@ -131,22 +132,24 @@ namespace granbath
   /// || P_a - P_b ||_1 of the densities of \p h_a on \p a and \p h_b on \p b
   /// (the same scene on two meshes: same scaled units), by a's quadrature
   /// (Gauss, degree + 3 points per direction); P_b = 0 outside b's domain.
+  template <int dim>
   double
-  l1_distance(const FokkerPlanckProblem    &a,
-              const dealii::Vector<double> &h_a,
-              const FokkerPlanckProblem    &b,
-              const dealii::Vector<double> &h_b);
+  l1_distance(const FokkerPlanckProblem<dim> &a,
+              const dealii::Vector<double>   &h_a,
+              const FokkerPlanckProblem<dim> &b,
+              const dealii::Vector<double>   &h_b);
 
   /// The error estimate of the answer \p h (diagnostics \p d, at the last of
   /// \p output_times for an evolution) of \p problem, built from \p settings.
+  template <int dim>
   ErrorEstimate
-  estimate_errors(const FeSettings             &settings,
-                  const FokkerPlanckProblem    &problem,
-                  const dealii::Vector<double> &h,
-                  const Diagnostics            &d,
-                  bool                          stationary,
-                  const std::vector<double>    &output_times,
-                  const EstimateSettings       &which);
+  estimate_errors(const FeSettings               &settings,
+                  const FokkerPlanckProblem<dim> &problem,
+                  const dealii::Vector<double>   &h,
+                  const Diagnostics              &d,
+                  bool                            stationary,
+                  const std::vector<double>      &output_times,
+                  const EstimateSettings         &which);
 
   /// The relative errors the target accuracy compares: T_tr_error / T_tr,
   /// a2_error (a2 is itself relative), mean_velocity_error / sqrt(T_tr/M),

@@ -24,22 +24,52 @@ namespace granbath
     using meshes::Moments;
 
     /// The stationary reference in scaled units: mean and unit variance.
-    Moments
+    template <int dim>
+    Moments<dim>
     reference_moments(const FeSettings &settings)
     {
       const auto   theory = settings.reference_theory();
       const double vs     = std::sqrt(theory.T_tr / settings.physics.intruder_mass);
-      return {{theory.mean_velocity[0] / vs, theory.mean_velocity[1] / vs, 1.0}};
+      Moments<dim> m;
+      for (unsigned int d = 0; d < dim; ++d)
+        m[d] = theory.mean_velocity[d] / vs;
+      m[dim] = 1.0;
+      return m;
     }
 
-    Moments
+    template <int dim>
+    Moments<dim>
     initial_moments(const FeSettings &settings)
     {
       const auto   theory = settings.reference_theory();
       const double vs     = std::sqrt(theory.T_tr / settings.physics.intruder_mass);
-      return {{settings.initial.mean[0] / vs,
-               settings.initial.mean[1] / vs,
-               settings.initial.temperature / theory.T_tr}};
+      Moments<dim> m;
+      for (unsigned int d = 0; d < dim; ++d)
+        m[d] = settings.initial.mean[d] / vs;
+      m[dim] = settings.initial.temperature / theory.T_tr;
+      return m;
+    }
+
+    /// A stage's recorded moments (EvolutionStage::from, to) as the planner's.
+    template <int dim>
+    Moments<dim>
+    as_moments(const std::vector<double> &m)
+    {
+      AssertThrow(m.size() == dim + 1,
+                  ExcMessage("a mesh stage records " + std::to_string(m.size()) +
+                             " moments, not d + 1 = " + std::to_string(dim + 1) +
+                             "; run the scene afresh"));
+      Moments<dim> a;
+      std::copy(m.begin(), m.end(), a.begin());
+      return a;
+    }
+
+    /// A stage's design from the planner's moments: the recorded form.
+    template <int dim>
+    std::vector<double>
+    recorded(const Moments<dim> &m)
+    {
+      return {m.begin(), m.end()};
     }
 
     /// The stage planner's prediction for the scene: the Gaussian closure's
@@ -48,9 +78,10 @@ namespace granbath
     meshes::MomentPrediction
     moment_prediction(const FeSettings &settings)
     {
-      const auto &u       = settings.physics.gas_mean_velocity;
-      const bool  closure = scene_effect_properties(settings).temperature_by_closure &&
-                           u[0] == 0 && u[1] == 0;
+      const auto &u = settings.physics.gas_mean_velocity;
+      const bool  closure =
+          scene_effect_properties(settings).temperature_by_closure &&
+          std::all_of(u.begin(), u.end(), [](double x) { return x == 0; });
       const auto theory = settings.reference_theory();
       return meshes::MomentPrediction(settings.physics,
                                       settings.gas_state(),
@@ -76,6 +107,7 @@ namespace granbath
     }
   } // namespace
 
+  template <int dim>
   bool
   far_from_stationary(const FeSettings &settings, const double max_static_ratio)
   {
@@ -86,15 +118,17 @@ namespace granbath
       return false;
     if (scene_effect_properties(settings).has_jump_kernel)
       return false;
-    const Moments ref = reference_moments(settings), start = initial_moments(settings);
-    const double  s0 = std::sqrt(start[2]);
-    const double  sigmas =
+    const Moments<dim> ref   = reference_moments<dim>(settings);
+    Moments<dim>       start = initial_moments<dim>(settings);
+    const double       s0    = std::sqrt(start[dim]);
+    const double       sigmas =
         m.core_sigmas > 0 ? std::min(m.core_sigmas, m.n_sigmas) : m.n_sigmas;
-    const auto box = meshes::covering_box<2>(
-        {{{ref[0], ref[1], 1.0}}, {{start[0], start[1], s0}}}, sigmas);
+    // The covered states: the reference (width 1) and the start (width s0).
+    start[dim]             = s0;
+    const auto   box       = meshes::covering_box<dim>({ref, start}, sigmas);
     const double narrowest = std::min(1.0, s0);
     double       ratio     = 0;
-    for (unsigned int d = 0; d < 2; ++d)
+    for (unsigned int d = 0; d < dim; ++d)
       ratio = std::max(ratio, (box[d][1] - box[d][0]) / (2 * sigmas * narrowest));
     return ratio > max_static_ratio;
   }
@@ -103,13 +137,14 @@ namespace granbath
   {
     /// The stage to run next: the checkpoint's current one (resuming), the
     /// replayed run's, or one planned from where P is now.
+    template <int dim>
     EvolutionStage
     next_stage(const std::size_t                n_done,
                const StagedStart               &start,
                const bool                       resuming,
                const double                     t,
-               const Moments                   &now,
-               const Moments                   &ref,
+               const Moments<dim>              &now,
+               const Moments<dim>              &ref,
                const std::vector<double>       &output_times,
                const AdaptiveEvolutionSettings &adaptive,
                const meshes::MomentPrediction  &predict)
@@ -141,8 +176,8 @@ namespace granbath
           t1 = o;
       stage.t_start = t;
       stage.t_end   = t1;
-      stage.from    = now;
-      stage.to      = predict(now, ref, t1 - t);
+      stage.from    = recorded<dim>(now);
+      stage.to      = recorded<dim>(predict(now, ref, t1 - t));
       return stage;
     }
 
@@ -159,20 +194,21 @@ namespace granbath
     /// The stage's problem, its mesh designed from the stage's two ends.
     /// \p old_P: the previous stage's P, whose tails the choice of the
     /// unknown's weight looks at (MeshDesign::start_density), if any.
-    std::shared_ptr<const FokkerPlanckProblem>
-    build_stage_problem(const FeSettings                              &settings,
-                        const AdaptiveEvolutionSettings               &adaptive,
-                        const EvolutionStage                          &stage,
-                        const std::string                             &label,
-                        const std::function<double(const Point<2> &)> &old_P)
+    template <int dim>
+    std::shared_ptr<const FokkerPlanckProblem<dim>>
+    build_stage_problem(const FeSettings                                &settings,
+                        const AdaptiveEvolutionSettings                 &adaptive,
+                        const EvolutionStage                            &stage,
+                        const std::string                               &label,
+                        const std::function<double(const Point<dim> &)> &old_P)
     {
-      const auto &from = stage.from, &to = stage.to;
-      MeshDesign  design{{{{from[0], from[1], std::sqrt(from[2])}},
-                          {{to[0], to[1], std::sqrt(to[2])}}},
-                        from,
-                        old_P,
-                        stage.weight,
-                        label};
+      const Moments<dim> from = as_moments<dim>(stage.from),
+                         to   = as_moments<dim>(stage.to);
+      // The covered states: each end's mean and thermal speed.
+      Moments<dim> from_width = from, to_width = to;
+      from_width[dim] = std::sqrt(from[dim]);
+      to_width[dim]   = std::sqrt(to[dim]);
+      MeshDesign<dim> design{{from_width, to_width}, from, old_P, stage.weight, label};
       // A narrowing stage on the Gaussian ratio ends with h = P/w a Gaussian
       // of 1.29 times P's width (AdaptiveEvolutionSettings): Q4 on cells of
       // one thermal speed undershoots its tail to -5e-8 of max P, one degree
@@ -180,27 +216,29 @@ namespace granbath
       // The unknown is asked first (FokkerPlanckProblem::unknown_on: the mesh
       // without its assembly), so that the stage is assembled once.
       FeSettings stage_settings = settings;
-      if (to[2] < from[2] && adaptive.narrowing_degree_increase > 0 &&
-          FokkerPlanckProblem::unknown_on(settings, design) == Unknown::gaussian_ratio)
+      if (to[dim] < from[dim] && adaptive.narrowing_degree_increase > 0 &&
+          FokkerPlanckProblem<dim>::unknown_on(settings, design) ==
+              Unknown::gaussian_ratio)
         stage_settings.degree += adaptive.narrowing_degree_increase;
-      return std::make_shared<const FokkerPlanckProblem>(stage_settings, design);
+      return std::make_shared<const FokkerPlanckProblem<dim>>(stage_settings, design);
     }
 
     /// P of \p h_old on \p previous's mesh, L2 projected onto \p problem's,
     /// its discrete mass restored by a rescale; \p stage records the
     /// relative change of P and the mass defect the rescale restored.
+    template <int dim>
     Vector<double>
-    transfer(const FokkerPlanckProblem                     &previous,
-             const Vector<double>                          &h_old,
-             const std::function<double(const Point<2> &)> &old_P,
-             const FokkerPlanckProblem                     &problem,
-             EvolutionStage                                &stage)
+    transfer(const FokkerPlanckProblem<dim>                  &previous,
+             const Vector<double>                            &h_old,
+             const std::function<double(const Point<dim> &)> &old_P,
+             const FokkerPlanckProblem<dim>                  &problem,
+             EvolutionStage                                  &stage)
     {
       Vector<double> h = problem.project_density(old_P, problem.get_fe().degree + 2);
       const double   old_mass = previous.discrete_mass(h_old);
       const double   new_mass = problem.discrete_mass(h);
       const double   old_norm =
-          previous.l2_distance(h_old, [](const Point<2> &) { return 0.0; });
+          previous.l2_distance(h_old, [](const Point<dim> &) { return 0.0; });
       stage.transfer_error       = problem.l2_distance(h, old_P) / old_norm;
       stage.transfer_mass_defect = 1 - new_mass / old_mass;
       h *= old_mass / new_mass;
@@ -238,13 +276,14 @@ namespace granbath
     /// asked for 1e-15 of its peak in the tails and stage 1 took ~600 steps;
     /// a hot one (var 1e4) only 1e-7, and a2 carried its time error (docs/
     /// stability.md, "Narrowing stages").
+    template <int dim>
     TimeSteppingSettings
-    stage_time_settings(const FeSettings          &settings,
-                        const FokkerPlanckProblem &problem,
-                        const EvolutionStage      &stage)
+    stage_time_settings(const FeSettings               &settings,
+                        const FokkerPlanckProblem<dim> &problem,
+                        const EvolutionStage           &stage)
     {
       TimeSteppingSettings time = problem.time_settings(settings.time);
-      time.absolute_tolerance /= std::min(stage.from[2], stage.to[2]);
+      time.absolute_tolerance /= std::min(stage.from.back(), stage.to.back());
       return time;
     }
     /// Integrates the stage's state \p h on \p problem from \p t0 to the
@@ -252,17 +291,18 @@ namespace granbath
     /// where \p integration observes the start) with the statistics of the
     /// whole run so far (\p result: the stages done); \p observed becomes
     /// the problem of the last observation.
+    template <int dim>
     TimeIntegrationStatistics
-    integrate_stage(const FeSettings                                 &settings,
-                    const std::shared_ptr<const FokkerPlanckProblem> &problem,
-                    const EvolutionStage                             &stage,
-                    const std::vector<double>                        &output_times,
-                    const double                                      t0,
-                    const IntegrationStart                           &integration,
-                    const AdaptiveEvolution                          &result,
-                    Vector<double>                                   &h,
-                    const StageObserver                              &observer,
-                    std::shared_ptr<const FokkerPlanckProblem>       &observed)
+    integrate_stage(const FeSettings                                      &settings,
+                    const std::shared_ptr<const FokkerPlanckProblem<dim>> &problem,
+                    const EvolutionStage                                  &stage,
+                    const std::vector<double>                             &output_times,
+                    const double                                           t0,
+                    const IntegrationStart                                &integration,
+                    const AdaptiveEvolution<dim>                          &result,
+                    Vector<double>                                        &h,
+                    const StageObserver<dim>                              &observer,
+                    std::shared_ptr<const FokkerPlanckProblem<dim>>       &observed)
     {
       const auto  schedule  = stage_times(output_times, t0, stage.t_end);
       const auto &times     = schedule.first;
@@ -300,8 +340,9 @@ namespace granbath
 
     /// A resumed run's stages done and their statistics, from the
     /// checkpoint; returns where its current stage starts.
+    template <int dim>
     double
-    take_completed_stages(const StagedStart &start, AdaptiveEvolution &result)
+    take_completed_stages(const StagedStart &start, AdaptiveEvolution<dim> &result)
     {
       const auto &r = *start.resume;
       AssertThrow(!r.stages.empty() && start.resume_y != nullptr,
@@ -313,20 +354,23 @@ namespace granbath
     }
 
     /// What the stage's problem is, for the summary and a rebuild.
+    template <int dim>
     void
-    record_mesh(const FokkerPlanckProblem &problem, EvolutionStage &stage)
+    record_mesh(const FokkerPlanckProblem<dim> &problem, EvolutionStage &stage)
     {
-      stage.n_dofs  = problem.n_dofs();
-      stage.n_cells = problem.n_cells();
-      stage.degree  = problem.get_fe().degree;
-      stage.weight  = problem.weight_choice();
-      stage.start   = {{stage.from[0], stage.from[1], std::sqrt(stage.from[2])}};
+      stage.n_dofs          = problem.n_dofs();
+      stage.n_cells         = problem.n_cells();
+      stage.degree          = problem.get_fe().degree;
+      stage.weight          = problem.weight_choice();
+      stage.start           = stage.from;
+      stage.start.back()    = std::sqrt(stage.from.back());
       stage.assembly_time_s = problem.assembly_time_s();
     }
 
     /// The checkpoint's state, which must be on \p problem's mesh.
+    template <int dim>
     Vector<double>
-    resumed_state(const StagedStart &start, const FokkerPlanckProblem &problem)
+    resumed_state(const StagedStart &start, const FokkerPlanckProblem<dim> &problem)
     {
       AssertThrow(start.resume_y->size() == problem.n_dofs(),
                   ExcMessage("the checkpoint does not fit this scene's mesh stage; "
@@ -335,23 +379,27 @@ namespace granbath
     }
 
     /// The stage's line on stderr (Progress).
+    template <int dim>
     void
-    report_stage(const std::string         &label,
-                 const EvolutionStage      &stage,
-                 const FokkerPlanckProblem &problem)
+    report_stage(const std::string              &label,
+                 const EvolutionStage           &stage,
+                 const FokkerPlanckProblem<dim> &problem)
     {
       std::cerr << "granbath: " << label << ": " << stage.n_dofs << " dofs (Q"
-                << stage.degree << "), width " << std::setprecision(4) << stage.start[2]
-                << " thermal speeds at " << stage.from[0] << ", " << stage.from[1]
-                << ", unknown " << problem.unknown_description() << std::endl;
+                << stage.degree << "), width " << std::setprecision(4)
+                << stage.start.back() << " thermal speeds at ";
+      for (unsigned int d = 0; d < dim; ++d)
+        std::cerr << (d > 0 ? ", " : "") << stage.from[d];
+      std::cerr << ", unknown " << problem.unknown_description() << std::endl;
     }
   } // namespace
 
-  AdaptiveEvolution
+  template <int dim>
+  AdaptiveEvolution<dim>
   evolve_adaptively(const FeSettings                &settings,
                     const AdaptiveEvolutionSettings &adaptive,
                     const std::vector<double>       &output_times,
-                    const StageObserver             &observer,
+                    const StageObserver<dim>        &observer,
                     const StagedStart               &start)
   {
     AssertThrow(settings.initial.type == InitialConditionSettings::Type::gaussian,
@@ -362,20 +410,20 @@ namespace granbath
                 ExcMessage("Mesh/Adapt in time = true designs each stage's domain: "
                            "set Mesh/Domain half width = 0 and Mesh/Core half width = "
                            "0, or Adapt in time = false"));
-    AdaptiveEvolution result;
+    AdaptiveEvolution<dim> result;
     if (output_times.empty())
       return result;
-    const Moments ref      = reference_moments(settings);
-    const auto    predict  = moment_prediction(settings);
-    Moments       now      = initial_moments(settings);
-    const double  t_end    = output_times.back();
-    double        t        = 0;
-    bool          resuming = start.resume != nullptr;
+    const Moments<dim> ref      = reference_moments<dim>(settings);
+    const auto         predict  = moment_prediction(settings);
+    Moments<dim>       now      = initial_moments<dim>(settings);
+    const double       t_end    = output_times.back();
+    double             t        = 0;
+    bool               resuming = start.resume != nullptr;
     if (resuming)
       t = take_completed_stages(start, result);
     // The previous stage (the transfer's source) and the stage of the last
     // output time observed (what an interrupted run reports).
-    std::shared_ptr<const FokkerPlanckProblem> previous, observed;
+    std::shared_ptr<const FokkerPlanckProblem<dim>> previous, observed;
     while (t < t_end)
     {
       // At a stage boundary an interruption stops before the next assembly.
@@ -385,25 +433,26 @@ namespace granbath
         result.problem     = observed;
         return result;
       }
-      EvolutionStage    stage = next_stage(result.stages.size(),
-                                        start,
-                                        resuming,
-                                        t,
-                                        now,
-                                        ref,
-                                        output_times,
-                                        adaptive,
-                                        predict);
+      EvolutionStage    stage = next_stage<dim>(result.stages.size(),
+                                             start,
+                                             resuming,
+                                             t,
+                                             now,
+                                             ref,
+                                             output_times,
+                                             adaptive,
+                                             predict);
       const double      t1    = stage.t_end;
       const std::string label = stage_label(result.stages.size() + 1, stage);
-      std::optional<DensityEvaluator>         old_density;
-      std::function<double(const Point<2> &)> old_P;
+      std::optional<DensityEvaluator<dim>>      old_density;
+      std::function<double(const Point<dim> &)> old_P;
       if (previous != nullptr && !resuming)
       {
         old_density.emplace(*previous, result.state);
-        old_P = [&old_density](const Point<2> &v) { return old_density->scaled(v); };
+        old_P = [&old_density](const Point<dim> &v) { return old_density->scaled(v); };
       }
-      const auto problem = build_stage_problem(settings, adaptive, stage, label, old_P);
+      const auto problem =
+          build_stage_problem<dim>(settings, adaptive, stage, label, old_P);
 
       record_mesh(*problem, stage);
       Vector<double> h =
@@ -424,16 +473,16 @@ namespace granbath
       if (resuming)
         integration.statistics = start.resume->stage;
       const double                    t0 = resuming ? start.resume->t : stage.t_start;
-      const TimeIntegrationStatistics stats = integrate_stage(settings,
-                                                              problem,
-                                                              stage,
-                                                              output_times,
-                                                              t0,
-                                                              integration,
-                                                              result,
-                                                              h,
-                                                              observer,
-                                                              observed);
+      const TimeIntegrationStatistics stats = integrate_stage<dim>(settings,
+                                                                   problem,
+                                                                   stage,
+                                                                   output_times,
+                                                                   t0,
+                                                                   integration,
+                                                                   result,
+                                                                   h,
+                                                                   observer,
+                                                                   observed);
       if (stats.interrupted)
       {
         // The segment the signal came in is discarded: the run stands at
@@ -449,39 +498,40 @@ namespace granbath
       // Measure where the distribution went: the next mesh follows it.
       const Diagnostics d = problem->diagnostics(h, t1);
       const auto       &u = problem->units();
-      now                 = {{d.mean_velocity[0] / u.velocity,
-                              d.mean_velocity[1] / u.velocity,
-                              d.T_tr / u.T_ref}};
-      previous            = problem;
-      result.state        = std::move(h);
-      t                   = t1;
-      resuming            = false;
+      for (unsigned int i = 0; i < dim; ++i)
+        now[i] = d.mean_velocity[i] / u.velocity;
+      now[dim]     = d.T_tr / u.T_ref;
+      previous     = problem;
+      result.state = std::move(h);
+      t            = t1;
+      resuming     = false;
     }
     result.problem = previous;
     return result;
   }
 
+  template <int dim>
   ErrorEstimate
-  estimate_staged_errors(const FeSettings          &settings,
-                         const AdaptiveEvolution   &fine,
-                         const Diagnostics         &d,
-                         const std::vector<double> &output_times)
+  estimate_staged_errors(const FeSettings             &settings,
+                         const AdaptiveEvolution<dim> &fine,
+                         const Diagnostics            &d,
+                         const std::vector<double>    &output_times)
   {
-    ErrorEstimate       estimate;
-    const double        t_end = output_times.back();
-    const StagedStart   replay{nullptr, nullptr, &fine.stages};
-    const StageObserver none = [](const FokkerPlanckProblem &,
-                                  double,
-                                  const Vector<double> &,
-                                  const TimeIntegrationStatistics &,
-                                  const StagedState &) {};
+    ErrorEstimate            estimate;
+    const double             t_end = output_times.back();
+    const StagedStart        replay{nullptr, nullptr, &fine.stages};
+    const StageObserver<dim> none = [](const FokkerPlanckProblem<dim> &,
+                                       double,
+                                       const Vector<double> &,
+                                       const TimeIntegrationStatistics &,
+                                       const StagedState &) {};
     {
       // The same stage meshes one degree higher.
       const Stopwatch stopwatch;
       FeSettings      enriched = settings;
       enriched.degree          = settings.degree + 1;
       enriched.progress        = false;
-      const auto second        = evolve_adaptively(
+      const auto second        = evolve_adaptively<dim>(
           enriched, AdaptiveEvolutionSettings{}, output_times, none, replay);
       if (second.interrupted)
         return estimate;
@@ -502,7 +552,7 @@ namespace granbath
       FeSettings      tight = settings;
       tight.progress        = false;
       tight.time            = tightened_tolerances(settings.time);
-      const auto second     = evolve_adaptively(
+      const auto second     = evolve_adaptively<dim>(
           tight, AdaptiveEvolutionSettings{}, output_times, none, replay);
       if (second.interrupted)
         return estimate;
@@ -523,4 +573,18 @@ namespace granbath
     }
     return estimate;
   }
+
+  template bool
+  far_from_stationary<2>(const FeSettings &, double);
+  template AdaptiveEvolution<2>
+  evolve_adaptively<2>(const FeSettings &,
+                       const AdaptiveEvolutionSettings &,
+                       const std::vector<double> &,
+                       const StageObserver<2> &,
+                       const StagedStart &);
+  template ErrorEstimate
+  estimate_staged_errors<2>(const FeSettings &,
+                            const AdaptiveEvolution<2> &,
+                            const Diagnostics &,
+                            const std::vector<double> &);
 } // namespace granbath

@@ -58,14 +58,15 @@ namespace granbath
     /// Share of the discrete mass the projection lost (or gained) and the
     /// rescale restored: 1 - c_new^T h_new / c_old^T h_old.
     double transfer_mass_defect = 0;
-    /// Measured (scaled) mean and thermal speed at the stage start.
-    std::array<double, 3> start{{0, 0, 0}};
-    double                assembly_time_s = 0;
-    long                  n_steps         = 0;
-    /// The stage's design (scaled mean_x, mean_y, variance): measured at its
-    /// start, predicted at its end. With t_start and t_end they rebuild the
-    /// stage's mesh exactly (a checkpoint, the error estimate's replay).
-    std::array<double, 3> from{{0, 0, 1}}, to{{0, 0, 1}};
+    /// Measured (scaled) mean (d components) and thermal speed at the stage
+    /// start.
+    std::vector<double> start;
+    double              assembly_time_s = 0;
+    long                n_steps         = 0;
+    /// The stage's design (scaled mean_1, ..., mean_d, variance): measured at
+    /// its start, predicted at its end. With t_start and t_end they rebuild
+    /// the stage's mesh exactly (a checkpoint, the error estimate's replay).
+    std::vector<double> from, to;
     /// The weight of its ratio unknown, as chosen on the stage's first build
     /// (FokkerPlanckProblem::weight_choice()): a rebuild takes it back.
     WeightChoice weight = WeightChoice::none;
@@ -96,12 +97,12 @@ namespace granbath
     const std::vector<EvolutionStage> *replay   = nullptr;
   };
 
-  struct AdaptiveEvolution
+  template <int dim> struct AdaptiveEvolution
   {
-    std::vector<EvolutionStage>                stages;
-    TimeIntegrationStatistics                  stats;   ///< summed over the stages
-    std::shared_ptr<const FokkerPlanckProblem> problem; ///< the last stage's
-    dealii::Vector<double>                     state;   ///< on the last stage's mesh
+    std::vector<EvolutionStage>                     stages;
+    TimeIntegrationStatistics                       stats;   ///< summed over the stages
+    std::shared_ptr<const FokkerPlanckProblem<dim>> problem; ///< the last stage's
+    dealii::Vector<double>                          state; ///< on the last stage's mesh
     /// Stopped by interrupt_requested() (kernels/interrupt.h): problem and
     /// state are then those of the last output time observed, not the end.
     bool interrupted = false;
@@ -110,7 +111,8 @@ namespace granbath
   /// Called at t = 0 (not on a resume) and at each output time with the
   /// stage's problem, the scaled time, the state on that problem's mesh, the
   /// statistics of the whole run so far and where the run stands.
-  using StageObserver = std::function<void(const FokkerPlanckProblem &,
+  template <int dim>
+  using StageObserver = std::function<void(const FokkerPlanckProblem<dim> &,
                                            double,
                                            const dealii::Vector<double> &,
                                            const TimeIntegrationStatistics &,
@@ -122,6 +124,7 @@ namespace granbath
   /// wider, per axis, than the stationary state's own core at the same cell
   /// width (the dofs grow with its square), and the operator has no jump
   /// kernel (reassembling one per stage costs more than the static mesh).
+  template <int dim>
   bool
   far_from_stationary(const FeSettings &settings, double max_static_ratio = 3.0);
 
@@ -129,12 +132,13 @@ namespace granbath
   /// through \p output_times (relaxation times, increasing, > 0) in stages.
   /// Each stage's mesh passes the memory guard (solver/resources.h) before it is
   /// built. An interruption stops at the last output time (the integrator
-  /// discards the segment it came in).
-  AdaptiveEvolution
+  /// discards the segment it came in). Instantiated for d = 2.
+  template <int dim>
+  AdaptiveEvolution<dim>
   evolve_adaptively(const FeSettings                &settings,
                     const AdaptiveEvolutionSettings &adaptive,
                     const std::vector<double>       &output_times,
-                    const StageObserver             &observer,
+                    const StageObserver<dim>        &observer,
                     const StagedStart               &start = {});
 
   /// The error estimate of a staged run \p fine (complete; diagnostics \p d
@@ -143,9 +147,10 @@ namespace granbath
   /// one Element degree higher; time, the same stage meshes with both
   /// tolerances 100 times tighter. Stops early (result partial) when
   /// interrupt_requested().
+  template <int dim>
   ErrorEstimate
-  estimate_staged_errors(const FeSettings          &settings,
-                         const AdaptiveEvolution   &fine,
-                         const Diagnostics         &d,
-                         const std::vector<double> &output_times);
+  estimate_staged_errors(const FeSettings             &settings,
+                         const AdaptiveEvolution<dim> &fine,
+                         const Diagnostics            &d,
+                         const std::vector<double>    &output_times);
 } // namespace granbath

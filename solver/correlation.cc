@@ -22,32 +22,33 @@ namespace granbath
   namespace
   {
     /// Mass and first moments of w h (scaled units, Gauss rule of degree + 3).
-    struct Moments
+    template <int dim> struct Moments
     {
-      double m0 = 0;
-      Vec2   m1{{0, 0}};
+      double   m0 = 0;
+      Vec<dim> m1{};
     };
 
-    Moments
-    moments(const FokkerPlanckProblem &problem, const Vector<double> &h)
+    template <int dim>
+    Moments<dim>
+    moments(const FokkerPlanckProblem<dim> &problem, const Vector<double> &h)
     {
-      const auto     &fe = problem.get_fe();
-      const QGauss<2> quadrature(fe.degree + 3);
-      FEValues<2>     fe_values(
+      const auto       &fe = problem.get_fe();
+      const QGauss<dim> quadrature(fe.degree + 3);
+      FEValues<dim>     fe_values(
           fe, quadrature, update_values | update_quadrature_points | update_JxW_values);
       std::vector<double> values(quadrature.size());
-      Moments             m;
+      Moments<dim>        m;
       for (const auto &cell : problem.get_dof_handler().active_cell_iterators())
       {
         fe_values.reinit(cell);
         fe_values.get_function_values(h, values);
         for (unsigned int q = 0; q < quadrature.size(); ++q)
         {
-          const Point<2> &v = fe_values.quadrature_point(q);
-          const double    P = problem.weight_at(v) * values[q] * fe_values.JxW(q);
+          const Point<dim> &v = fe_values.quadrature_point(q);
+          const double      P = problem.weight_at(v) * values[q] * fe_values.JxW(q);
           m.m0 += P;
-          m.m1[0] += v[0] * P;
-          m.m1[1] += v[1] * P;
+          for (unsigned int d = 0; d < dim; ++d)
+            m.m1[d] += v[d] * P;
         }
       }
       return m;
@@ -233,31 +234,35 @@ namespace granbath
     }
 
     /// The scaled velocity \p v in the unit coordinates of \p cell (the cells
-    /// are axis-aligned rectangles, so the map is affine per axis).
-    template <class Cell>
-    Point<2>
-    unit_point(const Cell &cell, const Point<2> &v)
+    /// are axis-aligned boxes, so the map is affine per axis).
+    template <int dim, class Cell>
+    Point<dim>
+    unit_point(const Cell &cell, const Point<dim> &v)
     {
-      const Point<2> lo = cell->vertex(0), hi = cell->vertex(3);
-      return Point<2>((v[0] - lo[0]) / (hi[0] - lo[0]),
-                      (v[1] - lo[1]) / (hi[1] - lo[1]));
+      const Point<dim> lo = cell->vertex(0),
+                       hi = cell->vertex(GeometryInfo<dim>::vertices_per_cell - 1);
+      Point<dim> unit;
+      for (unsigned int d = 0; d < dim; ++d)
+        unit[d] = (v[d] - lo[d]) / (hi[d] - lo[d]);
+      return unit;
     }
   } // namespace
 
   namespace
   {
     /// b_k = int phi_i (v_k - <v_k>) P_s, P_s = w h / m0 (unit mass).
+    template <int dim>
     std::vector<Vector<double>>
-    centred_velocity_moments(const FokkerPlanckProblem &problem,
-                             const Vector<double>      &h,
-                             const double               m0,
-                             const Vec2                &mean)
+    centred_velocity_moments(const FokkerPlanckProblem<dim> &problem,
+                             const Vector<double>           &h,
+                             const double                    m0,
+                             const Vec<dim>                 &mean)
     {
       const auto                 &fe   = problem.get_fe();
       const auto                 &dofs = problem.get_dof_handler();
-      std::vector<Vector<double>> b(2, Vector<double>(dofs.n_dofs()));
-      const QGauss<2>             quadrature(fe.degree + 3);
-      FEValues<2>                 fe_values(
+      std::vector<Vector<double>> b(dim, Vector<double>(dofs.n_dofs()));
+      const QGauss<dim>           quadrature(fe.degree + 3);
+      FEValues<dim>               fe_values(
           fe, quadrature, update_values | update_quadrature_points | update_JxW_values);
       std::vector<double>                  values(quadrature.size());
       std::vector<types::global_dof_index> local(fe.n_dofs_per_cell());
@@ -268,10 +273,10 @@ namespace granbath
         cell->get_dof_indices(local);
         for (unsigned int q = 0; q < quadrature.size(); ++q)
         {
-          const Point<2> &v = fe_values.quadrature_point(q);
-          const double    P = problem.weight_at(v) * values[q] * fe_values.JxW(q) / m0;
+          const Point<dim> &v = fe_values.quadrature_point(q);
+          const double P = problem.weight_at(v) * values[q] * fe_values.JxW(q) / m0;
           for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
-            for (unsigned int k = 0; k < 2; ++k)
+            for (unsigned int k = 0; k < dim; ++k)
               b[k](local[i]) += fe_values.shape_value(i, q) * (v[k] - mean[k]) * P;
         }
       }
@@ -324,7 +329,7 @@ namespace granbath
       return sums;
     }
 
-    /// 0.5 v_s^2 (C_x + C_y) at the scaled times by the Krylov method, and
+    /// v_s^2 (C_1 + ... + C_d)/d at the scaled times by the Krylov method, and
     /// by its first three quarters (\p sum_reduced); the largest dimension
     /// reached.
     unsigned int
@@ -354,17 +359,19 @@ namespace granbath
                            dimension);
         for (std::size_t i = 0; i < scaled_times.size(); ++i)
         {
-          sum[i] += 0.5 * C[i] * v2;
-          sum_reduced[i] += 0.5 * C_reduced[i] * v2;
+          sum[i] += 1.0 / x.size() * C[i] * v2;
+          sum_reduced[i] += 1.0 / x.size() * C_reduced[i] * v2;
         }
         largest = std::max(largest, dimension);
       }
       return largest;
     }
 
-    /// 0.5 v_s^2 (C_x + C_y) at the scaled times by ARKODE, M y' = K y from y0.
+    /// v_s^2 (C_1 + ... + C_d)/d at the scaled times by ARKODE, M y' = K y
+    /// from y0.
+    template <int dim>
     void
-    integrated_sums(const FokkerPlanckProblem         &problem,
+    integrated_sums(const FokkerPlanckProblem<dim>    &problem,
                     const TimeSteppingSettings        &settings,
                     const std::vector<Vector<double>> &x,
                     const std::vector<Vector<double>> &y0,
@@ -392,7 +399,7 @@ namespace granbath
                                   {
                                     Vector<double> My(M.m());
                                     M.vmult(My, state);
-                                    sum[calls - 1] += 0.5 * (x[k] * My) * v2;
+                                    sum[calls - 1] += 1.0 / dim * (x[k] * My) * v2;
                                   }
                                   ++calls;
                                 });
@@ -400,31 +407,35 @@ namespace granbath
     }
   } // namespace
 
+  template <int dim>
   FeCorrelation
-  fe_velocity_autocorrelation(const FokkerPlanckProblem  &problem,
-                              const Vector<double>       &h,
-                              const std::vector<double>  &times,
-                              const TimeSteppingSettings &settings,
-                              const CorrelationMethod     method,
-                              const unsigned int          krylov_dimension)
+  fe_velocity_autocorrelation(const FokkerPlanckProblem<dim> &problem,
+                              const Vector<double>           &h,
+                              const std::vector<double>      &times,
+                              const TimeSteppingSettings     &settings,
+                              const CorrelationMethod         method,
+                              const unsigned int              krylov_dimension)
   {
     const auto        &M     = problem.mass_matrix();
     const auto        &K     = problem.discrete_operator();
     const auto        &units = problem.units();
     const unsigned int n     = problem.get_dof_handler().n_dofs();
 
-    const Moments                     m = moments(problem, h);
-    const Vec2                        mean{{m.m1[0] / m.m0, m.m1[1] / m.m0}};
+    const Moments<dim> m = moments(problem, h);
+    Vec<dim>           mean;
+    Point<dim>         mean_point;
+    for (unsigned int d = 0; d < dim; ++d)
+      mean_point[d] = mean[d] = m.m1[d] / m.m0;
     const std::vector<Vector<double>> b =
-        centred_velocity_moments(problem, h, m.m0, mean);
-    const std::vector<Vector<double>> x = centred_velocity_coefficients(
-        problem.get_dof_handler(), Point<2>(mean[0], mean[1]));
+        centred_velocity_moments<dim>(problem, h, m.m0, mean);
+    const std::vector<Vector<double>> x =
+        centred_velocity_coefficients(problem.get_dof_handler(), mean_point);
 
     // y0_k = M^{-1} b_k.
     SparseDirectUMFPACK mass_solver;
     mass_solver.initialize(M);
-    std::vector<Vector<double>> y0(2, Vector<double>(n));
-    for (unsigned int k = 0; k < 2; ++k)
+    std::vector<Vector<double>> y0(dim, Vector<double>(n));
+    for (unsigned int k = 0; k < dim; ++k)
       mass_solver.vmult(y0[k], b[k]);
 
     // Poisson solves K g_k = -b_k on the zero-mass subspace; border c = M 1.
@@ -437,9 +448,9 @@ namespace granbath
     // Scaled -> physical: C = v_s^2 C', t = tau t'.
     const double  v2 = units.velocity * units.velocity, tau = units.time;
     FeCorrelation result;
-    result.C0                 = 0.5 * zero_lag.C0 * v2;
+    result.C0                 = 1.0 / dim * zero_lag.C0 * v2;
     result.initial_decay_rate = -zero_lag.dC0 / zero_lag.C0 / tau;
-    result.D_tr               = 0.5 * zero_lag.D * v2 * tau;
+    result.D_tr               = 1.0 / dim * zero_lag.D * v2 * tau;
     result.t                  = {0.0};
     result.C                  = {result.C0};
     result.C_error            = method == CorrelationMethod::krylov
@@ -468,10 +479,10 @@ namespace granbath
   }
 
   std::vector<double>
-  fe_bin_probabilities(const FokkerPlanckProblem &problem,
-                       const Vector<double>      &h,
-                       const double               half_width,
-                       const unsigned int         n_bins)
+  fe_bin_probabilities(const FokkerPlanckProblem<2> &problem,
+                       const Vector<double>         &h,
+                       const double                  half_width,
+                       const unsigned int            n_bins)
   {
     const auto         &fe = problem.get_fe();
     const double        vs = problem.units().velocity;
@@ -526,17 +537,18 @@ namespace granbath
           inside += integral;
         }
     }
-    const double total = moments(problem, h).m0;
+    const double total = moments<2>(problem, h).m0;
     for (std::size_t b = 0; b + 1 < p.size(); ++b)
       p[b] /= total;
     p.back() = std::max(0.0, 1.0 - inside / total);
     return p;
   }
 
+  template <int dim>
   std::vector<double>
-  fe_density_values(const FokkerPlanckProblem &problem,
-                    const Vector<double>      &h,
-                    const std::vector<Vec2>   &V)
+  fe_density_values(const FokkerPlanckProblem<dim> &problem,
+                    const Vector<double>           &h,
+                    const std::vector<Vec<dim>>    &V)
   {
     const auto         &fe = problem.get_fe();
     const double        vs = problem.units().velocity;
@@ -544,22 +556,41 @@ namespace granbath
     std::vector<types::global_dof_index> local(fe.n_dofs_per_cell());
     for (const auto &cell : problem.get_dof_handler().active_cell_iterators())
     {
-      const Point<2> lo = cell->vertex(0), hi = cell->vertex(3);
+      const Point<dim> lo = cell->vertex(0),
+                       hi = cell->vertex(GeometryInfo<dim>::vertices_per_cell - 1);
       for (std::size_t p = 0; p < V.size(); ++p)
       {
         if (!std::isnan(out[p]))
           continue;
-        const Point<2> v(V[p][0] / vs, V[p][1] / vs);
-        if (v[0] < lo[0] || v[0] > hi[0] || v[1] < lo[1] || v[1] > hi[1])
+        Point<dim> v;
+        bool       inside = true;
+        for (unsigned int d = 0; d < dim; ++d)
+        {
+          v[d]   = V[p][d] / vs;
+          inside = inside && v[d] >= lo[d] && v[d] <= hi[d];
+        }
+        if (!inside)
           continue;
         cell->get_dof_indices(local);
-        const Point<2> unit  = unit_point(cell, v);
-        double         value = 0;
+        const Point<dim> unit  = unit_point<dim>(cell, v);
+        double           value = 0;
         for (unsigned int d = 0; d < local.size(); ++d)
           value += h(local[d]) * fe.shape_value(d, unit);
-        out[p] = problem.weight_at(v) * value / (vs * vs);
+        out[p] = problem.weight_at(v) * value / Utilities::fixed_power<dim>(vs);
       }
     }
     return out;
   }
+
+  template FeCorrelation
+  fe_velocity_autocorrelation<2>(const FokkerPlanckProblem<2> &,
+                                 const Vector<double> &,
+                                 const std::vector<double> &,
+                                 const TimeSteppingSettings &,
+                                 CorrelationMethod,
+                                 unsigned int);
+  template std::vector<double>
+  fe_density_values<2>(const FokkerPlanckProblem<2> &,
+                       const Vector<double> &,
+                       const std::vector<Vec2> &);
 } // namespace granbath

@@ -57,7 +57,7 @@ namespace granbath
   /// Physical units throughout.
   struct FeCorrelation
   {
-    double              C0;                 ///< C(0) = <dV_x^2 + dV_y^2>/2
+    double              C0;                 ///< C(0) = <|dV|^2>/d
     double              initial_decay_rate; ///< -C'(0)/C(0)
     double              D_tr;               ///< int_0^inf C(t) dt
     std::vector<double> t, C;               ///< C at the requested times (t = 0 first)
@@ -73,11 +73,12 @@ namespace granbath
   /// empty). \p settings (method and tolerances; not the end time or output
   /// interval) is used by CorrelationMethod::time_integration only;
   /// \p krylov_dimension is the largest Krylov dimension.
+  template <int dim>
   FeCorrelation
-  fe_velocity_autocorrelation(const FokkerPlanckProblem    &problem,
-                              const dealii::Vector<double> &h,
-                              const std::vector<double>    &times,
-                              const TimeSteppingSettings   &settings,
+  fe_velocity_autocorrelation(const FokkerPlanckProblem<dim> &problem,
+                              const dealii::Vector<double>   &h,
+                              const std::vector<double>      &times,
+                              const TimeSteppingSettings     &settings,
                               CorrelationMethod method = CorrelationMethod::krylov,
                               unsigned int      krylov_dimension = 40);
 
@@ -87,17 +88,18 @@ namespace granbath
   /// intersection is integrated with a Gauss rule of degree + 3 points per
   /// direction; the result is normalised by the FE mass on the whole domain
   /// computed with the same rule, and the last entry (index n^2) is the
-  /// probability outside the square.
+  /// probability outside the square. The velocity plane: d = 2.
   std::vector<double>
-  fe_bin_probabilities(const FokkerPlanckProblem    &problem,
+  fe_bin_probabilities(const FokkerPlanckProblem<2> &problem,
                        const dealii::Vector<double> &h,
                        double                        half_width,
                        unsigned int                  n_bins);
 
   /// P at the physical velocities \p V (physical density; NaN outside the
   /// domain).
+  template <int dim>
   std::vector<double>
-  fe_density_values(const FokkerPlanckProblem    &problem,
-                    const dealii::Vector<double> &h,
-                    const std::vector<Vec2>      &V);
+  fe_density_values(const FokkerPlanckProblem<dim> &problem,
+                    const dealii::Vector<double>   &h,
+                    const std::vector<Vec<dim>>    &V);
 } // namespace granbath

@@ -11,8 +11,9 @@
 
 namespace granbath
 {
-  DensityEvaluator::DensityEvaluator(const FokkerPlanckProblem    &problem_,
-                                     const dealii::Vector<double> &h_)
+  template <int dim>
+  DensityEvaluator<dim>::DensityEvaluator(const FokkerPlanckProblem<dim> &problem_,
+                                          const dealii::Vector<double>   &h_)
       : problem(problem_), h(h_), locator(problem_.get_dof_handler())
   {
     const unsigned int n_local = problem.get_fe().n_dofs_per_cell();
@@ -25,8 +26,9 @@ namespace granbath
     }
   }
 
-  std::array<std::array<double, 2>, 2>
-  DensityEvaluator::box() const
+  template <int dim>
+  std::array<std::array<double, 2>, dim>
+  DensityEvaluator<dim>::box() const
   {
     const double v_s = problem.units().velocity;
     auto         b   = locator.box();
@@ -36,18 +38,22 @@ namespace granbath
     return b;
   }
 
+  template <int dim>
   double
-  DensityEvaluator::operator()(const Vec2 &V) const
+  DensityEvaluator<dim>::operator()(const Vec<dim> &V) const
   {
-    const double           v_s = problem.units().velocity;
-    const dealii::Point<2> v(V[0] / v_s, V[1] / v_s);
+    const double       v_s = problem.units().velocity;
+    dealii::Point<dim> v;
+    for (unsigned int d = 0; d < dim; ++d)
+      v[d] = V[d] / v_s;
     if (!locator.locate(v))
       return std::numeric_limits<double>::quiet_NaN();
-    return scaled(v) / (v_s * v_s);
+    return scaled(v) / dealii::Utilities::fixed_power<dim>(v_s);
   }
 
+  template <int dim>
   double
-  DensityEvaluator::scaled(const dealii::Point<2> &v) const
+  DensityEvaluator<dim>::scaled(const dealii::Point<dim> &v) const
   {
     const auto where = locator.locate(v);
     if (!where)
@@ -61,11 +67,13 @@ namespace granbath
     return problem.weight_at(v) * value;
   }
 
+  template class DensityEvaluator<2>;
+
   DensityMap
-  density_map(const DensityEvaluator &P,
-              const Vec2             &centre,
-              const double            half_width,
-              const unsigned int      n)
+  density_map(const DensityEvaluator<2> &P,
+              const Vec2                &centre,
+              const double               half_width,
+              const unsigned int         n)
   {
     const auto box = P.box();
     DensityMap map;
@@ -84,14 +92,14 @@ namespace granbath
   }
 
   RadialProfile
-  radial_profile(const DensityEvaluator &P,
-                 const Vec2             &centre,
-                 const double            max_radius,
-                 const unsigned int      n_radii,
-                 const unsigned int      n_angles,
-                 const double            M,
-                 const double            T_run,
-                 const double            T_theory)
+  radial_profile(const DensityEvaluator<2> &P,
+                 const Vec2                &centre,
+                 const double               max_radius,
+                 const unsigned int         n_radii,
+                 const unsigned int         n_angles,
+                 const double               M,
+                 const double               T_run,
+                 const double               T_theory)
   {
     const auto box    = P.box();
     double     inside = max_radius;

@@ -35,50 +35,51 @@ namespace granbath
 
   /// Evaluates the FE state h of a FokkerPlanckProblem at any velocity: the
   /// mesh's point locator (meshes/point_locator.h) finds the cell, whose
-  /// dof indices are gathered once here.
-  class DensityEvaluator
+  /// dof indices are gathered once here. Instantiated for d = 2.
+  template <int dim> class DensityEvaluator
   {
   public:
-    DensityEvaluator(const FokkerPlanckProblem    &problem,
-                     const dealii::Vector<double> &h);
+    DensityEvaluator(const FokkerPlanckProblem<dim> &problem,
+                     const dealii::Vector<double>   &h);
     /// P at the physical velocity \p V (physical units); NaN outside the domain.
     double
-    operator()(const Vec2 &V) const;
+    operator()(const Vec<dim> &V) const;
     /// P at the scaled velocity \p v, in scaled units (the FE field times
     /// the unknown's weight); 0 outside the domain.
     double
-    scaled(const dealii::Point<2> &v) const;
+    scaled(const dealii::Point<dim> &v) const;
     /// The domain in physical units, per axis {lo, hi}.
-    std::array<std::array<double, 2>, 2>
+    std::array<std::array<double, 2>, dim>
     box() const;
 
   private:
-    const FokkerPlanckProblem      &problem;
-    const dealii::Vector<double>   &h;
-    meshes::TensorProductLocator<2> locator;
+    const FokkerPlanckProblem<dim>   &problem;
+    const dealii::Vector<double>     &h;
+    meshes::TensorProductLocator<dim> locator;
     std::vector<dealii::types::global_dof_index>
         dofs; ///< [cell index * dofs per cell + k]
   };
 
   /// P on an n x n grid over the square of half width
-  /// \p half_width (physical) around \p centre, clipped to the domain.
+  /// \p half_width (physical) around \p centre, clipped to the domain
+  /// (the velocity plane, d = 2).
   DensityMap
-  density_map(const DensityEvaluator &P,
-              const Vec2             &centre,
-              double                  half_width,
-              unsigned int            n);
+  density_map(const DensityEvaluator<2> &P,
+              const Vec2                &centre,
+              double                     half_width,
+              unsigned int               n);
 
   /// The radial profile about \p centre at n_radii radii from 0 to
   /// \p max_radius (clipped to the largest circle inside the domain).
   RadialProfile
-  radial_profile(const DensityEvaluator &P,
-                 const Vec2             &centre,
-                 double                  max_radius,
-                 unsigned int            n_radii,
-                 unsigned int            n_angles,
-                 double                  M,
-                 double                  T_run,
-                 double                  T_theory);
+  radial_profile(const DensityEvaluator<2> &P,
+                 const Vec2                &centre,
+                 double                     max_radius,
+                 unsigned int               n_radii,
+                 unsigned int               n_angles,
+                 double                     M,
+                 double                     T_run,
+                 double                     T_theory);
 
   /// P_map.csv: V_x,V_y,P, 10 significant digits (the plot's resolution,
   /// and it keeps the file near 200 KB).

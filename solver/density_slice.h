@@ -1,5 +1,5 @@
 #pragma once
-// P along the V_x axis at V_y = 0, for the run's plot and P_slice.csv
+// P along the V_x axis (every other component 0), for the run's plot and P_slice.csv
 // (docs/plots.md); computed by FokkerPlanckProblem::density_slice.
 
 #include <string>

@@ -50,31 +50,33 @@ namespace dealii
 
 namespace granbath
 {
-  // The one 2-vector and 2x2 matrix of the project (kernels/).
+  // The one vector and matrix of the project in d dimensions (kernels/).
+  using kernels::Mat;
   using kernels::Mat2;
+  using kernels::Vec;
   using kernels::Vec2;
 
   /// Flux coefficients at a set of points, physical units: J = drift P -
   /// diffusion grad P.
-  struct FluxCoefficients
+  template <int dim> struct FluxCoefficients
   {
-    std::vector<Vec2> drift;
-    std::vector<Mat2> diffusion;
+    std::vector<Vec<dim>> drift;
+    std::vector<Mat<dim>> diffusion;
 
     void
     reset(const std::size_t n_points)
     {
-      drift.assign(n_points, Vec2{{0.0, 0.0}});
-      diffusion.assign(n_points, Mat2{{{{0.0, 0.0}}, {{0.0, 0.0}}}});
+      drift.assign(n_points, Vec<dim>{});
+      diffusion.assign(n_points, Mat<dim>{});
     }
   };
 
   /// A distribution the automatic domain must cover: an isotropic Gaussian of
-  /// this mean and temperature (physical units).
+  /// this mean (d components) and temperature (physical units).
   struct CoveredGaussian
   {
-    Vec2   mean;
-    double temperature;
+    std::vector<double> mean;
+    double              temperature;
   };
 
   /// What the solver may rely on; each effect declares its own.
@@ -127,43 +129,43 @@ namespace granbath
 
   /// One separable term of a gain integral (see the file comment), evaluated
   /// at a set of physical velocities.
-  class GainTerm
+  template <int dim> class GainTerm
   {
   public:
     virtual ~GainTerm() = default;
     /// target(V), a probability density in V (physical units, integral 1).
     virtual double
-    target(const Vec2 &velocity) const = 0;
+    target(const Vec<dim> &velocity) const = 0;
     /// source(V'), the rate (1/time) at which the intruder leaves V' by this term.
     virtual double
-    source(const Vec2 &velocity) const = 0;
+    source(const Vec<dim> &velocity) const = 0;
   };
 
   /// A jump kernel W(V -> V + D) of finite reach (physical units: rate per
-  /// unit area of jumps).
-  class JumpKernel
+  /// unit d-volume of jumps).
+  template <int dim> class JumpKernel
   {
   public:
     virtual ~JumpKernel() = default;
     /// W(V -> V + D).
     virtual double
-    rate_density(const Vec2 &velocity, const Vec2 &jump) const = 0;
+    rate_density(const Vec<dim> &velocity, const Vec<dim> &jump) const = 0;
     /// Jumps from V longer than this carry a negligible share of the rate
     /// (the effect states how small).
     virtual double
-    reach(const Vec2 &velocity) const = 0;
+    reach(const Vec<dim> &velocity) const = 0;
     /// The length on which W varies along a ray from V (its width in |D|),
     /// which sets the quadrature panels.
     virtual double
     width() const = 0;
-    /// Number of angular quadrature points a full circle of jumps of length
-    /// up to reach(V) needs for W alone (W is analytic in the angle).
+    /// Number of angular quadrature points a full circle (d = 2) of jumps of
+    /// length up to reach(V) needs for W alone (W is analytic in the angle).
     virtual unsigned int
-    angular_points(const Vec2 &velocity) const = 0;
+    angular_points(const Vec<dim> &velocity) const = 0;
     /// The jump lengths [q_min, q_max] along the unit \p direction outside
     /// which W is negligible (the same share of the rate as beyond reach()).
     virtual std::pair<double, double>
-    ray_support(const Vec2 &velocity, const Vec2 &direction) const = 0;
+    ray_support(const Vec<dim> &velocity, const Vec<dim> &direction) const = 0;
   };
 
   /// What an effect may know: the scene's physical constants and derived gas
@@ -174,7 +176,7 @@ namespace granbath
     const kernels::GasState           &gas;
   };
 
-  class Effect
+  template <int dim> class Effect
   {
   public:
     virtual ~Effect() = default;
@@ -195,27 +197,27 @@ namespace granbath
     /// -2 (gamma_b/M)|V|^2 + 2 d gamma_b T_b/M^2 for the bath. Averaged over the
     /// stationary P the sum over effects vanishes (docs/physics.md, energy balance).
     virtual double
-    energy_rate(const Vec2 &velocity) const = 0;
+    energy_rate(const Vec<dim> &velocity) const = 0;
 
     /// Add this effect's drift and diffusion at the given physical velocities
     /// (properties().has_fluxes).
     virtual void
-    add_flux_coefficients(const std::vector<Vec2> & /*velocities*/,
-                          FluxCoefficients & /*coefficients*/) const
+    add_flux_coefficients(const std::vector<Vec<dim>> & /*velocities*/,
+                          FluxCoefficients<dim> & /*coefficients*/) const
     {
     }
 
     /// Add this effect's loss rate r(V) (1/time) at the given physical
     /// velocities (properties().has_loss).
     virtual void
-    add_loss_rate(const std::vector<Vec2> & /*velocities*/,
+    add_loss_rate(const std::vector<Vec<dim>> & /*velocities*/,
                   std::vector<double> & /*rates*/) const
     {
     }
 
     /// The separable terms of this effect's gain integral
     /// (properties().has_gain); they live as long as the effect.
-    virtual std::vector<const GainTerm *>
+    virtual std::vector<const GainTerm<dim> *>
     gain_terms() const
     {
       return {};
@@ -223,7 +225,7 @@ namespace granbath
 
     /// The effect's jump kernel (properties().has_jump_kernel), living as
     /// long as the effect; null if none.
-    virtual const JumpKernel *
+    virtual const JumpKernel<dim> *
     jump_kernel() const
     {
       return nullptr;

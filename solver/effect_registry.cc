@@ -15,7 +15,7 @@ namespace granbath
   namespace
   {
     template <class EffectType>
-    std::unique_ptr<Effect>
+    std::unique_ptr<Effect<2>>
     make(const EffectContext &context, dealii::ParameterHandler &)
     {
       return std::make_unique<EffectType>(context);
@@ -38,16 +38,16 @@ namespace granbath
          S::bath,
          R::physics,
          "",
-         effects::Bath::description,
+         effects::Bath<2>::description,
          no_parameters,
-         make<effects::Bath>},
+         make<effects::Bath<2>>},
         {"langevin",
          S::gas_model,
          R::physics,
          "",
-         effects::LangevinGas::description,
+         effects::LangevinGas<2>::description,
          no_parameters,
-         make<effects::LangevinGas>},
+         make<effects::LangevinGas<2>>},
         {"kramers-moyal",
          S::gas_model,
          R::physics,
@@ -66,9 +66,9 @@ namespace granbath
          S::gas_model,
          R::test,
          "Relaxation test",
-         effects::RelaxationTest::description,
-         effects::RelaxationTest::declare_parameters,
-         effects::RelaxationTest::create},
+         effects::RelaxationTest<2>::description,
+         effects::RelaxationTest<2>::declare_parameters,
+         effects::RelaxationTest<2>::create},
     };
     return registry;
   }
@@ -111,6 +111,21 @@ namespace granbath
         names.push_back(e.name);
     return names;
   }
+
+  template <int dim>
+  std::unique_ptr<Effect<dim>>
+  create_effect(const EffectEntry        &entry,
+                const EffectContext      &context,
+                dealii::ParameterHandler &parameters)
+  {
+    static_assert(dim == 2, "an effect's factory exists for d = 2");
+    return entry.create_2d(context, parameters);
+  }
+
+  template std::unique_ptr<Effect<2>>
+  create_effect<2>(const EffectEntry &,
+                   const EffectContext &,
+                   dealii::ParameterHandler &);
 
   const EffectEntry &
   find_effect(const std::string &name)

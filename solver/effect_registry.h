@@ -32,6 +32,12 @@ namespace granbath
     test          ///< a closed-form check of the solver machinery (not compared)
   };
 
+  /// Creates an effect in d dimensions from the scene's context and its
+  /// Effects/<subsection> parameters.
+  template <int dim>
+  using EffectFactory = std::function<std::unique_ptr<Effect<dim>>(
+      const EffectContext &, dealii::ParameterHandler &)>;
+
   struct EffectEntry
   {
     std::string name;        ///< value in the scene, e.g. "langevin"
@@ -40,10 +46,16 @@ namespace granbath
     std::string subsection;  ///< subsection of "Effects" it owns; "" if none
     std::string description; ///< one line for --print-parameters and docs
     std::function<void(dealii::ParameterHandler &)> declare_parameters;
-    std::function<std::unique_ptr<Effect>(const EffectContext &,
-                                          dealii::ParameterHandler &)>
-        create;
+    /// The effect in d = 2; every effect has one.
+    EffectFactory<2> create_2d;
   };
+
+  /// The effect of \p entry in d = \p dim (the registry's factory for it).
+  template <int dim>
+  std::unique_ptr<Effect<dim>>
+  create_effect(const EffectEntry        &entry,
+                const EffectContext      &context,
+                dealii::ParameterHandler &parameters);
 
   const std::vector<EffectEntry> &
   effect_registry();

@@ -23,12 +23,13 @@ namespace granbath
   {
     /// The scene's active effects, in registry order, each reading its own
     /// subsection Effects/<subsection> of the scene's parameters.
-    std::vector<std::unique_ptr<Effect>>
+    template <int dim>
+    std::vector<std::unique_ptr<Effect<dim>>>
     make_scene_effects(const FeSettings &scene)
     {
-      const kernels::GasState              gas = scene.gas_state();
-      const EffectContext                  context{scene.physics, gas};
-      std::vector<std::unique_ptr<Effect>> effects;
+      const kernels::GasState                   gas = scene.gas_state();
+      const EffectContext                       context{scene.physics, gas};
+      std::vector<std::unique_ptr<Effect<dim>>> effects;
       for (const auto &name : scene.active_effects())
         for (const auto &entry : effect_registry())
           if (entry.name == name)
@@ -43,8 +44,8 @@ namespace granbath
             // reads its declared defaults.
             ParameterHandler dummy;
             entry.declare_parameters(dummy);
-            effects.push_back(
-                entry.create(context, scene.parameters ? *scene.parameters : dummy));
+            effects.push_back(create_effect<dim>(
+                entry, context, scene.parameters ? *scene.parameters : dummy));
             if (scene.parameters != nullptr)
             {
               if (!entry.subsection.empty())
@@ -56,10 +57,11 @@ namespace granbath
     }
   } // namespace
 
-  std::shared_ptr<Function<2>>
+  template <int dim>
+  std::shared_ptr<Function<dim>>
   parse_initial_function(const InitialConditionSettings &ic)
   {
-    auto                          parsed = std::make_shared<FunctionParser<2>>(1);
+    auto                          parsed = std::make_shared<FunctionParser<dim>>(1);
     std::map<std::string, double> constants;
     for (const auto &c : Utilities::split_string_list(ic.constants, ','))
     {
@@ -85,9 +87,9 @@ namespace granbath
     std::string        reason;
     try
     {
-      parsed->initialize("vx,vy", ic.expression, constants);
+      parsed->initialize(dim == 2 ? "vx,vy" : "vx,vy,vz", ic.expression, constants);
       // deal.II 9.4 parses on the first evaluation: force it here.
-      (void)parsed->value(Point<2>());
+      (void)parsed->value(Point<dim>());
     }
     catch (const ExceptionBase &e)
     {
@@ -124,8 +126,9 @@ namespace granbath
   namespace
   {
     /// The union of the effects' properties (see FokkerPlanckProblem::properties()).
+    template <int dim>
     EffectProperties
-    combine(const std::vector<std::unique_ptr<Effect>> &effects)
+    combine(const std::vector<std::unique_ptr<Effect<dim>>> &effects)
     {
       EffectProperties all;
       all.ornstein_uhlenbeck = !effects.empty();
@@ -180,38 +183,46 @@ namespace granbath
   EffectProperties
   scene_effect_properties(const FeSettings &settings)
   {
-    return combine(make_scene_effects(settings));
+    // The properties do not depend on d: the effects are built in d = 2.
+    return combine(make_scene_effects<2>(settings));
   }
 
-  FokkerPlanckProblem::FokkerPlanckProblem(const FeSettings &settings)
-      : FokkerPlanckProblem(settings, make_scene_effects(settings), std::nullopt)
+  template <int dim>
+  FokkerPlanckProblem<dim>::FokkerPlanckProblem(const FeSettings &settings)
+      : FokkerPlanckProblem(settings, make_scene_effects<dim>(settings), std::nullopt)
   {
   }
 
-  FokkerPlanckProblem::FokkerPlanckProblem(
-      const FeSettings &settings, std::vector<std::unique_ptr<Effect>> effects_)
+  template <int dim>
+  FokkerPlanckProblem<dim>::FokkerPlanckProblem(
+      const FeSettings &settings, std::vector<std::unique_ptr<Effect<dim>>> effects_)
       : FokkerPlanckProblem(settings, std::move(effects_), std::nullopt)
   {
   }
 
-  FokkerPlanckProblem::FokkerPlanckProblem(const FeSettings &settings,
-                                           const MeshDesign &design_)
-      : FokkerPlanckProblem(settings, make_scene_effects(settings), design_)
+  template <int dim>
+  FokkerPlanckProblem<dim>::FokkerPlanckProblem(const FeSettings      &settings,
+                                                const MeshDesign<dim> &design_)
+      : FokkerPlanckProblem(settings, make_scene_effects<dim>(settings), design_)
   {
   }
 
+  template <int dim>
   Unknown
-  FokkerPlanckProblem::unknown_on(const FeSettings &settings, const MeshDesign &design)
+  FokkerPlanckProblem<dim>::unknown_on(const FeSettings      &settings,
+                                       const MeshDesign<dim> &design)
   {
-    return FokkerPlanckProblem(settings, make_scene_effects(settings), design, true)
+    return FokkerPlanckProblem(
+               settings, make_scene_effects<dim>(settings), design, true)
         .unknown;
   }
 
-  FokkerPlanckProblem::FokkerPlanckProblem(
-      const FeSettings                    &settings,
-      std::vector<std::unique_ptr<Effect>> effects_,
-      std::optional<MeshDesign>            design_,
-      const bool                           unknown_only_)
+  template <int dim>
+  FokkerPlanckProblem<dim>::FokkerPlanckProblem(
+      const FeSettings                         &settings,
+      std::vector<std::unique_ptr<Effect<dim>>> effects_,
+      std::optional<MeshDesign<dim>>            design_,
+      const bool                                unknown_only_)
       : scene(settings), gas(settings.gas_state()), theory(settings.reference_theory()),
         effects(std::move(effects_)), combined(combine(effects)),
         design(std::move(design_)), unknown_only(unknown_only_), fe(settings.degree),
@@ -225,7 +236,7 @@ namespace granbath
     scaled.M        = scene.physics.intruder_mass;
     scaled.velocity = std::sqrt(theory.T_tr / scaled.M);
     scaled.time     = theory.relaxation_time();
-    for (unsigned int d = 0; d < 2; ++d)
+    for (unsigned int d = 0; d < dim; ++d)
       reference_mean[d] = theory.mean_velocity[d] / scaled.velocity;
     weight_mean = reference_mean;
 
@@ -239,13 +250,14 @@ namespace granbath
       assemble();
   }
 
-  FokkerPlanckProblem::~FokkerPlanckProblem()
+  template <int dim> FokkerPlanckProblem<dim>::~FokkerPlanckProblem()
   {
     dof_handler.clear();
   }
 
+  template <int dim>
   TimeSteppingSettings
-  FokkerPlanckProblem::time_settings(const TimeSteppingSettings &time) const
+  FokkerPlanckProblem<dim>::time_settings(const TimeSteppingSettings &time) const
   {
     TimeSteppingSettings resolved = time;
     if (resolved.preconditioner == TimeSteppingSettings::Preconditioner::automatic)
@@ -260,36 +272,50 @@ namespace granbath
     return resolved;
   }
 
-  std::vector<std::array<double, 3>>
-  FokkerPlanckProblem::covered_states() const
+  template <int dim>
+  std::vector<std::array<double, dim + 1>>
+  FokkerPlanckProblem<dim>::covered_states() const
   {
     if (design)
       return design->covered;
-    std::vector<std::array<double, 3>> covered = {
-        {{reference_mean[0], reference_mean[1], 1.0}}};
+    std::array<double, dim + 1> reference;
+    for (unsigned int d = 0; d < dim; ++d)
+      reference[d] = reference_mean[d];
+    reference[dim]                                   = 1.0;
+    std::vector<std::array<double, dim + 1>> covered = {reference};
     if (scene.starts_from_initial_condition &&
         scene.initial.type == InitialConditionSettings::Type::gaussian)
-      covered.push_back({{scene.initial.mean[0] / scaled.velocity,
-                          scene.initial.mean[1] / scaled.velocity,
-                          std::sqrt(scene.initial.temperature / scaled.T_ref)}});
+    {
+      std::array<double, dim + 1> start;
+      for (unsigned int d = 0; d < dim; ++d)
+        start[d] = scene.initial.mean[d] / scaled.velocity;
+      start[dim] = std::sqrt(scene.initial.temperature / scaled.T_ref);
+      covered.push_back(start);
+    }
     return covered;
   }
 
-  std::vector<std::array<double, 3>>
-  FokkerPlanckProblem::covered_distributions() const
+  template <int dim>
+  std::vector<std::array<double, dim + 1>>
+  FokkerPlanckProblem<dim>::covered_distributions() const
   {
     auto covered = covered_states();
     if (design)
       return covered;
     for (const auto &g : combined.covered)
-      covered.push_back({{g.mean[0] / scaled.velocity,
-                          g.mean[1] / scaled.velocity,
-                          std::sqrt(g.temperature / scaled.T_ref)}});
+    {
+      std::array<double, dim + 1> c;
+      for (unsigned int d = 0; d < dim; ++d)
+        c[d] = g.mean[d] / scaled.velocity;
+      c[dim] = std::sqrt(g.temperature / scaled.T_ref);
+      covered.push_back(c);
+    }
     return covered;
   }
 
+  template <int dim>
   std::vector<std::string>
-  FokkerPlanckProblem::effect_summaries() const
+  FokkerPlanckProblem<dim>::effect_summaries() const
   {
     std::vector<std::string> s;
     for (const auto &e : effects)
@@ -297,25 +323,34 @@ namespace granbath
     return s;
   }
 
+  template <int dim>
   unsigned int
-  FokkerPlanckProblem::n_dofs() const
+  FokkerPlanckProblem<dim>::n_dofs() const
   {
     return dof_handler.n_dofs();
   }
 
+  template <int dim>
   unsigned int
-  FokkerPlanckProblem::n_cells() const
+  FokkerPlanckProblem<dim>::n_cells() const
   {
     return triangulation.n_active_cells();
   }
 
+  template <int dim>
   double
-  FokkerPlanckProblem::domain_half_width() const
+  FokkerPlanckProblem<dim>::domain_half_width() const
   {
     double r = 0;
     for (const auto &v : triangulation.get_vertices())
-      r = std::max({r, std::abs(v[0]), std::abs(v[1])});
+      for (unsigned int d = 0; d < dim; ++d)
+        r = std::max(r, std::abs(v[d]));
     return r;
   }
 
+  template std::shared_ptr<Function<2>>
+  parse_initial_function<2>(const InitialConditionSettings &);
+  // The class for d = 2: the members defined here and in the header; the
+  // other fokker_planck_*.cc instantiate theirs.
+  template class FokkerPlanckProblem<2>;
 } // namespace granbath

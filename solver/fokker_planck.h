@@ -1,9 +1,10 @@
 #pragma once
-// The finite-element Fokker-Planck problem in 2D velocity space.
+// The finite-element Fokker-Planck problem in d-dimensional velocity space
+// (template <int dim>; instantiated for d = 2).
 //
 // Scaled units inside: velocity v = V / v_s with v_s = sqrt(T_ref/M), time
 // t' = t / tau with tau = M/Gamma_ref (T_ref, Gamma_ref: Langevin theory of the
-// active sources), density P' = P v_s^2. The unknown is h = P'/w
+// active sources), density P' = P v_s^d. The unknown is h = P'/w
 // (solver/unknown.h): the density itself (w = 1), the Gaussian ratio (w a
 // Gaussian: the stationary Langevin one or the run's own) or the profile
 // ratio (w the zero-flux radial profile of the fluxes).
@@ -73,19 +74,19 @@ namespace granbath
   /// Observables of one FE state (physical units unless noted).
   struct Diagnostics
   {
-    double t;                 ///< physical time
-    double mass;              ///< int P
-    Vec2   mean_velocity;     ///< <V>
-    double T_tr;              ///< M <|V - <V>|^2>/d
-    double a2;                ///< <|c|^4>/(2 <|c|^2>^2) - 1, c = V - <V>
-    double min_P;             ///< min over quadrature points (scaled density)
-    double max_P;             ///< max over quadrature points (scaled density)
-    double negative_mass;     ///< int min(P, 0)
-    double L1_stationary;     ///< || P - G_theory ||_1 (scaled)
-    double L2_stationary;     ///< || P - G_theory ||_2 (scaled)
-    double L1_exact;          ///< to the exact OU transient; NaN if none exists
-    double L2_exact;          ///< scaled, absolute; NaN if none exists
-    double L2_exact_relative; ///< L2_exact / ||P_exact||_2
+    double              t;             ///< physical time
+    double              mass;          ///< int P
+    std::vector<double> mean_velocity; ///< <V>, d components
+    double              T_tr;          ///< M <|V - <V>|^2>/d
+    double              a2;            ///< <|c|^4>/(2 <|c|^2>^2) - 1, c = V - <V>
+    double              min_P;         ///< min over quadrature points (scaled density)
+    double              max_P;         ///< max over quadrature points (scaled density)
+    double              negative_mass; ///< int min(P, 0)
+    double              L1_stationary; ///< || P - G_theory ||_1 (scaled)
+    double              L2_stationary; ///< || P - G_theory ||_2 (scaled)
+    double              L1_exact; ///< to the exact OU transient; NaN if none exists
+    double              L2_exact; ///< scaled, absolute; NaN if none exists
+    double              L2_exact_relative; ///< L2_exact / ||P_exact||_2
     double energy_balance; ///< sum over effects of <energy_rate(V)> (0 when stationary)
     double
         energy_scale; ///< sum of |<energy_rate>| terms' magnitudes, for relative checks
@@ -96,11 +97,12 @@ namespace granbath
     double boundary_fourth_moment_share;
   };
 
-  /// The initial condition's muparser function of (vx, vy) in physical
-  /// units. Throws a one-line dealii::ExcMessage naming Initial
+  /// The initial condition's muparser function of (vx, vy) (and vz for
+  /// d = 3) in physical units. Throws a one-line dealii::ExcMessage naming Initial
   /// condition/Function expression (or Function constants), the expression
   /// and muparser's short reason; deal.II's own report on stderr is swallowed.
-  std::shared_ptr<dealii::Function<2>>
+  template <int dim>
+  std::shared_ptr<dealii::Function<dim>>
   parse_initial_function(const InitialConditionSettings &ic);
 
   /// The union of the properties of the scene's active effects, without
@@ -113,12 +115,12 @@ namespace granbath
   /// cover and resolve replace the scene's (stationary reference, initial
   /// Gaussian), and the Gaussian-ratio check of 'Unknown = auto' looks at
   /// \p start instead of the initial condition. All in scaled units.
-  struct MeshDesign
+  template <int dim> struct MeshDesign
   {
-    /// (mean_x, mean_y, thermal speed) of each distribution to cover.
-    std::vector<std::array<double, 3>> covered;
-    /// (mean_x, mean_y, variance) of the Gaussian the stage starts from.
-    std::array<double, 3> start;
+    /// (mean_1, ..., mean_d, thermal speed) of each distribution to cover.
+    std::vector<std::array<double, dim + 1>> covered;
+    /// (mean_1, ..., mean_d, variance) of the Gaussian the stage starts from.
+    std::array<double, dim + 1> start;
     /// The scaled density the stage starts from, where it is known (the
     /// previous stage's P, which the transfer projects): the Gaussian-ratio
     /// checks then look at it instead of the Gaussian \p start. A relaxing
@@ -126,7 +128,7 @@ namespace granbath
     /// t = 2.9: P/G = 3.5e10 at the corner of the near-stationary stage,
     /// whose Gaussian start gave below 1e6; docs/stability.md, "The stage's
     /// weight"). Used while the problem is built, then dropped.
-    std::function<double(const dealii::Point<2> &)> start_density;
+    std::function<double(const dealii::Point<dim> &)> start_density;
     /// The weight chosen when the stage was first built (weight_choice()):
     /// a resumed or replayed stage takes it instead of choosing again, so
     /// that its unknown means what the checkpoint's state means. none:
@@ -137,18 +139,18 @@ namespace granbath
     std::string label = "the FE problem";
   };
 
-  class FokkerPlanckProblem
+  template <int dim> class FokkerPlanckProblem
   {
   public:
     explicit FokkerPlanckProblem(const FeSettings &settings);
     /// The operator of exactly \p effects (e.g. manufactured coefficients in
     /// tests) on the mesh, units and unknown of \p settings, instead of the
     /// scene's active effects.
-    FokkerPlanckProblem(const FeSettings                    &settings,
-                        std::vector<std::unique_ptr<Effect>> effects);
+    FokkerPlanckProblem(const FeSettings                         &settings,
+                        std::vector<std::unique_ptr<Effect<dim>>> effects);
     /// The scene's operator on the automatic mesh of \p design instead of the
     /// scene's (Mesh/Domain half width and Core half width must be 0).
-    FokkerPlanckProblem(const FeSettings &settings, const MeshDesign &design);
+    FokkerPlanckProblem(const FeSettings &settings, const MeshDesign<dim> &design);
     ~FokkerPlanckProblem();
 
     /// The unknown the problem on \p design takes (its mesh vertices and its
@@ -157,7 +159,7 @@ namespace granbath
     /// (solver/adaptive_evolution.h), where building the problem to ask cost a
     /// second assembly (30-100 s for boltzmann).
     static Unknown
-    unknown_on(const FeSettings &settings, const MeshDesign &design);
+    unknown_on(const FeSettings &settings, const MeshDesign<dim> &design);
 
     const ScaledUnits &
     units() const
@@ -242,18 +244,18 @@ namespace granbath
     /// Read access for post-processing outside this class (solver/correlation.cc):
     /// the DoF handler and element of the unknown h, and the weight w with
     /// P' = w h at a scaled velocity \p v (1 for the density unknown).
-    const dealii::DoFHandler<2> &
+    const dealii::DoFHandler<dim> &
     get_dof_handler() const
     {
       return dof_handler;
     }
-    const dealii::FE_Q<2> &
+    const dealii::FE_Q<dim> &
     get_fe() const
     {
       return fe;
     }
     double
-    weight_at(const dealii::Point<2> &v) const
+    weight_at(const dealii::Point<dim> &v) const
     {
       return weight(v);
     }
@@ -278,7 +280,7 @@ namespace granbath
     /// scaled v) onto this mesh, with a Gauss rule of \p n_points per direction:
     /// M h = int phi_i P'.
     dealii::Vector<double>
-    project_density(const std::function<double(const dealii::Point<2> &)> &density,
+    project_density(const std::function<double(const dealii::Point<dim> &)> &density,
                     unsigned int n_points) const;
 
     /// The conserved discrete mass c^T h (c_i = int w phi_i).
@@ -299,21 +301,21 @@ namespace granbath
     /// source is s' in scaled units (dP'/dt' = -div' J' + s'), a function of scaled v.
     /// Manufactured-solution tests use it.
     dealii::Vector<double>
-    stationary_solution(const std::function<double(const dealii::Point<2> &)> &source,
+    stationary_solution(const std::function<double(const dealii::Point<dim> &)> &source,
                         double mass) const;
 
     /// || w h - P ||_{L2} in scaled units, \p density = P' a function of scaled v
     /// (Gauss rule of degree + 3 points per direction).
     double
-    l2_distance(const dealii::Vector<double>                          &h,
-                const std::function<double(const dealii::Point<2> &)> &density) const;
+    l2_distance(const dealii::Vector<double>                            &h,
+                const std::function<double(const dealii::Point<dim> &)> &density) const;
 
     /// P at the physical velocity \p V (physical units), from the FE state \p h;
     /// NaN outside the domain.
     double
-    density(const dealii::Vector<double> &h, const Vec2 &V) const;
+    density(const dealii::Vector<double> &h, const Vec<dim> &V) const;
 
-    /// P of the FE state \p h on the line V_y = 0 (solver/density_slice.cc):
+    /// P of the FE state \p h on the V_x axis (solver/density_slice.cc):
     /// 2 degree + 1 equally spaced points in every cell the line crosses
     /// (cell ends shared), increasing V_x over the whole domain.
     DensitySlice
@@ -322,7 +324,7 @@ namespace granbath
     /// Automatic sizing for heavy-tailed effects: the smallest radius (scaled)
     /// around the stationary mean that leaves at most \p tolerance of the fourth
     /// moment of the zero-flux radial profile of the active effects' fluxes
-    /// outside, the largest over the four axis directions; capped at
+    /// outside, the largest over the 2d axis directions; capped at
     /// max_tail_radius. Throws when the fluxes have no diffusion along a ray
     /// (the profile is then undefined).
     double
@@ -370,10 +372,10 @@ namespace granbath
   private:
     /// \p unknown_only: stop once the mesh and the unknown are set (no
     /// sparsity, no assembly); only for unknown_on().
-    FokkerPlanckProblem(const FeSettings                    &settings,
-                        std::vector<std::unique_ptr<Effect>> effects,
-                        std::optional<MeshDesign>            design,
-                        bool                                 unknown_only = false);
+    FokkerPlanckProblem(const FeSettings                         &settings,
+                        std::vector<std::unique_ptr<Effect<dim>>> effects,
+                        std::optional<MeshDesign<dim>>            design,
+                        bool                                      unknown_only = false);
     /// M h = rhs (the mass matrix factorised on the neighbour pattern).
     dealii::Vector<double>
     solve_mass(const dealii::Vector<double> &rhs) const;
@@ -387,7 +389,7 @@ namespace granbath
     setup_sparsity();
     /// The scaled density the run or stage starts from: a stage's known P
     /// or its Gaussian start, or the scene's initial condition.
-    std::function<double(const dealii::Point<2> &)>
+    std::function<double(const dealii::Point<dim> &)>
     start_density() const;
     /// The weight of a ratio unknown, judged on the start's density where
     /// 'auto' may give way (or taken back from the design, \p given).
@@ -402,26 +404,26 @@ namespace granbath
     /// Estimate the memory of the mesh \p axes would give; throw if it
     /// exceeds the scene's budget.
     void
-    check_memory(const std::array<meshes::AxisLayout, 2> &axes);
-    /// Scaled (mean_x, mean_y, thermal speed) of the states of P the mesh
+    check_memory(const std::array<meshes::AxisLayout, dim> &axes);
+    /// Scaled (mean_1, ..., mean_d, thermal speed) of the states of P the mesh
     /// covers: the stationary reference and the initial Gaussian of a run
     /// that starts from it, or a mesh design's.
-    std::vector<std::array<double, 3>>
+    std::vector<std::array<double, dim + 1>>
     covered_states() const;
     /// Every distribution the automatic mesh must cover: covered_states()
     /// and the effects' own (those of a mesh design are the design's).
-    std::vector<std::array<double, 3>>
+    std::vector<std::array<double, dim + 1>>
     covered_distributions() const;
-    std::function<double(const dealii::Point<2> &)>
+    std::function<double(const dealii::Point<dim> &)>
     initial_density() const;
     void
     assemble();
     /// Mean and variance (scaled) of the exact Ornstein-Uhlenbeck transient
     /// at scaled time \p t (the reference Gaussian when none exists).
-    std::pair<Vec2, double>
+    std::pair<Vec<dim>, double>
     exact_gaussian(double t) const;
     /// Mass and mean (scaled) of w h.
-    std::pair<double, Vec2>
+    std::pair<double, Vec<dim>>
     mass_and_mean(const dealii::Vector<double> &h) const;
     /// Normalise each gain column of U to a discrete probability (column sum
     /// 1), so that gain and loss conserve the discrete mass exactly.
@@ -433,12 +435,12 @@ namespace granbath
     prune_far_field();
 
     double
-    weight(const dealii::Point<2> &v) const;
+    weight(const dealii::Point<dim> &v) const;
 
     /// d ln P/ds of the zero-flux radial profile of the fluxes along the ray
     /// reference_mean + s e at the scaled distances \p s (tail_radius()).
     std::vector<double>
-    zero_flux_slopes(const Vec2 &e, const std::vector<double> &s) const;
+    zero_flux_slopes(const Vec<dim> &e, const std::vector<double> &s) const;
     /// The profile-ratio weight, tabulated up to \p s_max (scaled) from
     /// reference_mean.
     void
@@ -449,9 +451,9 @@ namespace granbath
     /// a += -B grad ln w at the scaled velocity \p v: the drift of the
     /// equation for h = P/w (nothing for the density unknown; assemble()).
     void
-    add_weight_drift(const dealii::Point<2>     &v,
-                     const dealii::Tensor<2, 2> &B,
-                     dealii::Tensor<1, 2>       &a) const;
+    add_weight_drift(const dealii::Point<dim>     &v,
+                     const dealii::Tensor<2, dim> &B,
+                     dealii::Tensor<1, dim>       &a) const;
 
     /// A copy: the problem may outlive the settings it was built from (a
     /// level's or a stage's scene).
@@ -460,47 +462,47 @@ namespace granbath
     kernels::LangevinTheory theory;
     ScaledUnits             scaled;
     Unknown                 unknown;
-    Vec2                    reference_mean; ///< scaled
+    Vec<dim>                reference_mean; ///< scaled
     /// The Gaussian weight of the Gaussian-ratio unknown (scaled mean and
     /// variance): the stationary Langevin Gaussian, or a mesh stage's own.
-    Vec2         weight_mean{{0, 0}};
+    Vec<dim>     weight_mean{{0, 0}};
     double       weight_variance = 1;
     WeightChoice chosen_weight   = WeightChoice::none; ///< weight_choice()
     /// The profile-ratio weight: ln w and its slope d ln w/ds at the nodes
     /// profile_s = profile_scale sinh(i profile_step), i = 0..profile_nodes
     /// (scaled distances from weight_mean; make_profile_weight()).
-    static constexpr unsigned int        profile_nodes = 16000;
-    static constexpr double              profile_scale = 0.05;
-    std::vector<double>                  profile_s, profile_log, profile_slope;
-    double                               profile_step = 0;
-    std::vector<std::unique_ptr<Effect>> effects;
+    static constexpr unsigned int             profile_nodes = 16000;
+    static constexpr double                   profile_scale = 0.05;
+    std::vector<double>                       profile_s, profile_log, profile_slope;
+    double                                    profile_step = 0;
+    std::vector<std::unique_ptr<Effect<dim>>> effects;
     /// sum over effects of energy_rate(V) at diagnostics()'s quadrature
     /// points, cell by cell (time independent; filled at the first call,
     /// under energy_rate_once: the Kramers-Moyal and Boltzmann rates cost
     /// special functions or kernel moments at every point).
-    mutable std::vector<double> energy_rate_cache;
-    mutable std::vector<double> energy_rate_abs_cache;
-    mutable std::once_flag      energy_rate_once;
-    std::vector<std::string>    names;
-    EffectProperties            combined;
-    bool                        exact_transient = false;
-    std::optional<MeshDesign>   design; ///< replaces the scene's mesh design
+    mutable std::vector<double>    energy_rate_cache;
+    mutable std::vector<double>    energy_rate_abs_cache;
+    mutable std::once_flag         energy_rate_once;
+    std::vector<std::string>       names;
+    EffectProperties               combined;
+    bool                           exact_transient = false;
+    std::optional<MeshDesign<dim>> design; ///< replaces the scene's mesh design
     mutable PositiveProjectionReport
          initial_projection;   ///< of the last initial_condition()
     bool unknown_only = false; ///< built by unknown_on(): mesh and unknown only
 
-    dealii::Triangulation<2> triangulation;
-    dealii::FE_Q<2>          fe;
-    dealii::DoFHandler<2>    dof_handler;
-    dealii::SparsityPattern  sparsity;
-    dealii::SparsityPattern  near_sparsity; ///< neighbour pattern (jump kernels)
+    dealii::Triangulation<dim> triangulation;
+    dealii::FE_Q<dim>          fe;
+    dealii::DoFHandler<dim>    dof_handler;
+    dealii::SparsityPattern    sparsity;
+    dealii::SparsityPattern    near_sparsity; ///< neighbour pattern (jump kernels)
     std::size_t    n_pruned_entries = 0; ///< far jump couplings moved onto the diagonal
     MemoryEstimate memory; ///< checked before the mesh is built (check_memory)
-    dealii::SparseMatrix<double>         mass;
-    DiscreteOperator                     op;
-    dealii::Vector<double>               mass_functional; ///< c_i = int w phi_i
-    std::array<std::array<double, 2>, 2> box; ///< domain, scaled, per axis {lo, hi}
-    double                               assembly_seconds    = 0;
-    double                               coefficient_seconds = 0;
+    dealii::SparseMatrix<double>           mass;
+    DiscreteOperator                       op;
+    dealii::Vector<double>                 mass_functional; ///< c_i = int w phi_i
+    std::array<std::array<double, 2>, dim> box; ///< domain, scaled, per axis {lo, hi}
+    double                                 assembly_seconds    = 0;
+    double                                 coefficient_seconds = 0;
   };
 } // namespace granbath

@@ -22,24 +22,25 @@ namespace granbath
   namespace
   {
     /// The gain terms of all effects, in the effects' order.
-    std::vector<const GainTerm *>
-    gain_terms_of(const std::vector<std::unique_ptr<Effect>> &effects)
+    template <int dim>
+    std::vector<const GainTerm<dim> *>
+    gain_terms_of(const std::vector<std::unique_ptr<Effect<dim>>> &effects)
     {
-      std::vector<const GainTerm *> gains;
+      std::vector<const GainTerm<dim> *> gains;
       for (const auto &e : effects)
-        for (const GainTerm *g : e->gain_terms())
+        for (const GainTerm<dim> *g : e->gain_terms())
           gains.push_back(g);
       return gains;
     }
 
     /// J' = (tau/v_s) A P' - (tau/v_s^2) B grad' P'; r' = tau r; the gain's
-    /// target is a density (P' = P v_s^2), its source a rate (tau source).
-    struct ScaledFactors
+    /// target is a density (P' = P v_s^d), its source a rate (tau source).
+    template <int dim> struct ScaledFactors
     {
       explicit ScaledFactors(const ScaledUnits &scaled)
           : time(scaled.time), drift(scaled.time / scaled.velocity),
             diffusion(scaled.time / (scaled.velocity * scaled.velocity)),
-            density(scaled.velocity * scaled.velocity)
+            density(Utilities::fixed_power<dim>(scaled.velocity))
       {
       }
       const double time, drift, diffusion, density;
@@ -47,11 +48,11 @@ namespace granbath
 
     /// One cell's values at its quadrature points and its local matrices,
     /// allocated once.
-    struct CellScratch
+    template <int dim> struct CellScratch
     {
-      CellScratch(const FE_Q<2>       &fe,
-                  const Quadrature<2> &quadrature,
-                  const unsigned int   n_gains)
+      CellScratch(const FE_Q<dim>       &fe,
+                  const Quadrature<dim> &quadrature,
+                  const unsigned int     n_gains)
           : fe_values(fe,
                       quadrature,
                       update_values | update_gradients | update_quadrature_points |
@@ -65,36 +66,39 @@ namespace granbath
       {
       }
 
-      FEValues<2>                          fe_values;
+      FEValues<dim>                        fe_values;
       const unsigned int                   n_q, n_dofs_cell;
       FullMatrix<double>                   cell_mass, cell_op;
       Vector<double>                       cell_c;
       std::vector<types::global_dof_index> dofs;
-      std::vector<Vec2>                    velocities; ///< physical
-      FluxCoefficients                     coefficients;
-      std::vector<Tensor<1, 2>>            drift_scaled;
-      std::vector<Tensor<2, 2>>            diffusion_scaled;
+      std::vector<Vec<dim>>                velocities; ///< physical
+      FluxCoefficients<dim>                coefficients;
+      std::vector<Tensor<1, dim>>          drift_scaled;
+      std::vector<Tensor<2, dim>>          diffusion_scaled;
       std::vector<double>                  w, loss;
       std::vector<Vector<double>>          cell_target, cell_source;
     };
 
     /// The cell's quadrature points in physical units.
+    template <int dim>
     void
-    physical_velocities(const double velocity_unit, CellScratch &s)
+    physical_velocities(const double velocity_unit, CellScratch<dim> &s)
     {
       for (unsigned int q = 0; q < s.n_q; ++q)
       {
-        const Point<2> &v = s.fe_values.quadrature_point(q);
-        s.velocities[q]   = {{v[0] * velocity_unit, v[1] * velocity_unit}};
+        const Point<dim> &v = s.fe_values.quadrature_point(q);
+        for (unsigned int d = 0; d < dim; ++d)
+          s.velocities[q][d] = v[d] * velocity_unit;
       }
     }
 
     /// The effects' flux coefficients (and loss rates, where an effect has
     /// one) at the cell's quadrature points, physical units.
+    template <int dim>
     void
-    effect_coefficients(const std::vector<std::unique_ptr<Effect>> &effects,
-                        const bool                                  has_loss,
-                        CellScratch                                &s)
+    effect_coefficients(const std::vector<std::unique_ptr<Effect<dim>>> &effects,
+                        const bool                                       has_loss,
+                        CellScratch<dim>                                &s)
     {
       s.coefficients.reset(s.n_q);
       for (const auto &e : effects)
@@ -109,23 +113,23 @@ namespace granbath
 
     /// The coefficients of the equation for the unknown h (scaled units):
     /// w, B, and A - B grad ln w, \p weight_drift adding the -B grad ln w.
-    template <class Weight, class WeightDrift>
+    template <int dim, class Weight, class WeightDrift>
     void
-    unknown_coefficients(const ScaledFactors &factors,
-                         const Weight        &weight,
-                         const WeightDrift   &weight_drift,
-                         CellScratch         &s)
+    unknown_coefficients(const ScaledFactors<dim> &factors,
+                         const Weight             &weight,
+                         const WeightDrift        &weight_drift,
+                         CellScratch<dim>         &s)
     {
       for (unsigned int q = 0; q < s.n_q; ++q)
       {
-        const Point<2> &v = s.fe_values.quadrature_point(q);
-        s.w[q]            = weight(v);
-        Tensor<2, 2> B;
-        Tensor<1, 2> a;
-        for (unsigned int i = 0; i < 2; ++i)
+        const Point<dim> &v = s.fe_values.quadrature_point(q);
+        s.w[q]              = weight(v);
+        Tensor<2, dim> B;
+        Tensor<1, dim> a;
+        for (unsigned int i = 0; i < dim; ++i)
         {
           a[i] = factors.drift * s.coefficients.drift[q][i];
-          for (unsigned int j = 0; j < 2; ++j)
+          for (unsigned int j = 0; j < dim; ++j)
             B[i][j] = factors.diffusion * s.coefficients.diffusion[q][i][j];
         }
         weight_drift(v, B, a);
@@ -135,10 +139,11 @@ namespace granbath
     }
 
     /// The cell's parts of the gain columns U (target) and V (source).
+    template <int dim>
     void
-    cell_gains(const std::vector<const GainTerm *> &gains,
-               const ScaledFactors                 &factors,
-               CellScratch                         &s)
+    cell_gains(const std::vector<const GainTerm<dim> *> &gains,
+               const ScaledFactors<dim>                 &factors,
+               CellScratch<dim>                         &s)
     {
       for (unsigned int k = 0; k < gains.size(); ++k)
       {
@@ -208,11 +213,12 @@ namespace granbath
     }
 
     /// The cell's contributions added to M, S, c, U and V.
+    template <int dim>
     void
-    distribute(const CellScratch    &s,
-               SparseMatrix<double> &mass,
-               DiscreteOperator     &op,
-               Vector<double>       &mass_functional)
+    distribute(const CellScratch<dim> &s,
+               SparseMatrix<double>   &mass,
+               DiscreteOperator       &op,
+               Vector<double>         &mass_functional)
     {
       mass.add(s.dofs, s.cell_mass);
       op.sparse().add(s.dofs, s.cell_op);
@@ -228,17 +234,18 @@ namespace granbath
     }
   } // namespace
 
+  template <int dim>
   void
-  FokkerPlanckProblem::assemble()
+  FokkerPlanckProblem<dim>::assemble()
   {
-    const Stopwatch                     stopwatch;
-    const QGauss<2>                     quadrature(fe.degree + 2);
-    const std::vector<const GainTerm *> gains = gain_terms_of(effects);
-    const ScaledFactors                 factors(scaled);
-    CellScratch                         s(fe, quadrature, gains.size());
-    const auto weight_at = [this](const Point<2> &v) { return weight(v); };
+    const Stopwatch                          stopwatch;
+    const QGauss<dim>                        quadrature(fe.degree + 2);
+    const std::vector<const GainTerm<dim> *> gains = gain_terms_of(effects);
+    const ScaledFactors<dim>                 factors(scaled);
+    CellScratch<dim>                         s(fe, quadrature, gains.size());
+    const auto weight_at = [this](const Point<dim> &v) { return weight(v); };
     const auto weight_drift =
-        [this](const Point<2> &v, const Tensor<2, 2> &B, Tensor<1, 2> &a)
+        [this](const Point<dim> &v, const Tensor<2, dim> &B, Tensor<1, dim> &a)
     { add_weight_drift(v, B, a); };
 
     for (const auto &cell : dof_handler.active_cell_iterators())
@@ -265,51 +272,52 @@ namespace granbath
     normalise_gain();
     for (const auto &e : effects)
       if (e->jump_kernel() != nullptr)
-        assemble_jump_kernel(dof_handler,
-                             fe,
-                             *e->jump_kernel(),
-                             scaled.velocity,
-                             scaled.time,
-                             weight_at,
-                             op.sparse(),
-                             scene.progress);
+        assemble_jump_kernel<dim>(dof_handler,
+                                  fe,
+                                  *e->jump_kernel(),
+                                  scaled.velocity,
+                                  scaled.time,
+                                  weight_at,
+                                  op.sparse(),
+                                  scene.progress);
     if (combined.has_jump_kernel)
       prune_far_field();
     assembly_seconds = stopwatch.seconds();
   }
 
+  template <int dim>
   void
-  FokkerPlanckProblem::add_weight_drift(const Point<2>     &v,
-                                        const Tensor<2, 2> &B,
-                                        Tensor<1, 2>       &a) const
+  FokkerPlanckProblem<dim>::add_weight_drift(const Point<dim>     &v,
+                                             const Tensor<2, dim> &B,
+                                             Tensor<1, dim>       &a) const
   {
     // A - B grad ln w, grad ln w = -(v - m_w)/s_w for the Gaussian weight
     // of mean m_w and variance s_w, g(s) (v - m_w)/s for the profile.
     if (unknown == Unknown::gaussian_ratio)
     {
-      Tensor<1, 2> c;
-      c[0] = (v[0] - weight_mean[0]) / weight_variance;
-      c[1] = (v[1] - weight_mean[1]) / weight_variance;
+      Tensor<1, dim> c;
+      for (unsigned int d = 0; d < dim; ++d)
+        c[d] = (v[d] - weight_mean[d]) / weight_variance;
       a += B * c;
     }
     else if (unknown == Unknown::profile_ratio)
     {
-      const double dx = v[0] - weight_mean[0], dy = v[1] - weight_mean[1];
-      const double s = std::hypot(dx, dy);
+      const double s = distance<dim>(v, weight_mean);
       if (s > 0)
       {
         double g = 0;
         profile_log_weight(s, &g);
-        Tensor<1, 2> c;
-        c[0] = -g * dx / s;
-        c[1] = -g * dy / s;
+        Tensor<1, dim> c;
+        for (unsigned int d = 0; d < dim; ++d)
+          c[d] = -g * (v[d] - weight_mean[d]) / s;
         a += B * c;
       }
     }
   }
 
+  template <int dim>
   void
-  FokkerPlanckProblem::prune_far_field()
+  FokkerPlanckProblem<dim>::prune_far_field()
   {
     // The jump kernel's pattern holds every cell within the kernel's reach,
     // but most far couplings carry W ~ exp(-(jump/width)^2/2): entries below
@@ -360,8 +368,9 @@ namespace granbath
       }
   }
 
+  template <int dim>
   void
-  FokkerPlanckProblem::normalise_gain()
+  FokkerPlanckProblem<dim>::normalise_gain()
   {
     // sum_i U_ik = int target_k over the domain, 1 minus the part of the
     // target outside it. Scaling the column to sum 1 puts that part back
@@ -377,4 +386,16 @@ namespace granbath
       u /= total;
     }
   }
+
+  // The members this file defines, for d = 2.
+  template void
+  FokkerPlanckProblem<2>::assemble();
+  template void
+  FokkerPlanckProblem<2>::add_weight_drift(const Point<2>     &v,
+                                           const Tensor<2, 2> &B,
+                                           Tensor<1, 2>       &a) const;
+  template void
+  FokkerPlanckProblem<2>::prune_far_field();
+  template void
+  FokkerPlanckProblem<2>::normalise_gain();
 } // namespace granbath

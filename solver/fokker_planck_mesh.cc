@@ -19,39 +19,66 @@ namespace granbath
 {
   using namespace dealii;
 
+  namespace
+  {
+    /// Volume of the d-ball of radius \p R.
+    template <int dim>
+    double
+    ball_volume(const double R)
+    {
+      if constexpr (dim == 2)
+        return M_PI * R * R;
+      else
+        return 4.0 / 3.0 * M_PI * R * R * R;
+    }
+  } // namespace
+
+  template <int dim>
   void
-  FokkerPlanckProblem::check_memory(const std::array<meshes::AxisLayout, 2> &axes)
+  FokkerPlanckProblem<dim>::check_memory(
+      const std::array<meshes::AxisLayout, dim> &axes)
   {
     // A jump kernel couples each cell to those within its reach: the mean
     // share of the domain within reach (plus a cell), sampled on a grid.
     double coupled = 0;
     if (combined.has_jump_kernel)
     {
-      const double           width  = axes[0].upper - axes[0].lower;
-      const double           height = axes[1].upper - axes[1].lower;
-      const double           cell = std::hypot(axes[0].cell_width, axes[1].cell_width);
+      std::array<double, dim> extent, cell_width;
+      double                  volume = 1;
+      for (unsigned int d = 0; d < dim; ++d)
+      {
+        extent[d]     = axes[d].upper - axes[d].lower;
+        cell_width[d] = axes[d].cell_width;
+        volume *= extent[d];
+      }
+      const double           cell      = euclidean_norm<dim>(cell_width);
       constexpr unsigned int n_samples = 8;
+      const unsigned int     n_points  = Utilities::fixed_power<dim>(n_samples);
       for (const auto &e : effects)
         if (const auto *kernel = e->jump_kernel(); kernel != nullptr)
-          for (unsigned int i = 0; i < n_samples; ++i)
-            for (unsigned int j = 0; j < n_samples; ++j)
+          for (unsigned int k = 0; k < n_points; ++k)
+          {
+            // Sample k of the grid, the last axis fastest.
+            Vec<dim>     V;
+            unsigned int rest = k;
+            for (int d = dim - 1; d >= 0; --d)
             {
-              const Vec2 V{
-                  {(axes[0].lower + (i + 0.5) / n_samples * width) * scaled.velocity,
-                   (axes[1].lower + (j + 0.5) / n_samples * height) * scaled.velocity}};
-              const double R = kernel->reach(V) / scaled.velocity + cell;
-              coupled += std::min(1.0, M_PI * R * R / (width * height)) /
-                         (n_samples * n_samples);
+              const unsigned int i = rest % n_samples;
+              rest /= n_samples;
+              V[d] =
+                  (axes[d].lower + (i + 0.5) / n_samples * extent[d]) * scaled.velocity;
             }
+            const double R = kernel->reach(V) / scaled.velocity + cell;
+            coupled += std::min(1.0, ball_volume<dim>(R) / volume) / n_points;
+          }
       coupled = std::min(1.0, coupled);
     }
     const auto at_degree = [&](const unsigned int degree)
     {
-      return estimate_fe_memory(
-          static_cast<double>(meshes::cell_widths(axes[0]).size()),
-          static_cast<double>(meshes::cell_widths(axes[1]).size()),
-          degree,
-          coupled);
+      std::vector<double> cells_per_axis;
+      for (const auto &axis : axes)
+        cells_per_axis.push_back(static_cast<double>(meshes::cell_widths(axis).size()));
+      return estimate_fe_memory(cells_per_axis, degree, coupled);
     };
     memory = at_degree(scene.degree);
     // The error estimate's second solve (one degree higher on this mesh) is
@@ -82,8 +109,9 @@ namespace granbath
                     "Resources/Memory budget if the machine has the memory"));
   }
 
+  template <int dim>
   void
-  FokkerPlanckProblem::setup_mesh()
+  FokkerPlanckProblem<dim>::setup_mesh()
   {
     const auto &m = scene.mesh;
     // Heavy-tailed effects size the automatic domain from their zero-flux
@@ -92,12 +120,12 @@ namespace granbath
         m.half_width == 0 && combined.tail_tolerance > 0
             ? std::optional<double>(tail_radius(combined.tail_tolerance))
             : std::nullopt;
-    const auto axes = meshes::velocity_axes<2>(
+    const auto axes = meshes::velocity_axes<dim>(
         m, reference_mean, covered_distributions(), tail, !design);
     check_memory(axes);
-    meshes::make_velocity_mesh<2>(triangulation, axes);
+    meshes::make_velocity_mesh<dim>(triangulation, axes);
     dof_handler.distribute_dofs(fe);
-    for (unsigned int d = 0; d < 2; ++d)
+    for (unsigned int d = 0; d < dim; ++d)
       box[d] = {{axes[d].lower, axes[d].upper}};
 
     choose_weight();
@@ -110,8 +138,9 @@ namespace granbath
       setup_sparsity();
   }
 
+  template <int dim>
   void
-  FokkerPlanckProblem::setup_sparsity()
+  FokkerPlanckProblem<dim>::setup_sparsity()
   {
     DynamicSparsityPattern dsp(dof_handler.n_dofs());
     DoFTools::make_sparsity_pattern(dof_handler, dsp);
@@ -136,4 +165,12 @@ namespace granbath
       }
     mass_functional.reinit(dof_handler.n_dofs());
   }
+
+  // The members this file defines, for d = 2.
+  template void
+  FokkerPlanckProblem<2>::check_memory(const std::array<meshes::AxisLayout, 2> &axes);
+  template void
+  FokkerPlanckProblem<2>::setup_mesh();
+  template void
+  FokkerPlanckProblem<2>::setup_sparsity();
 } // namespace granbath

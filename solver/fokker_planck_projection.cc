@@ -18,78 +18,103 @@ namespace granbath
 {
   using namespace dealii;
 
-  std::function<double(const Point<2> &)>
-  FokkerPlanckProblem::initial_density() const
+  template <int dim>
+  std::function<double(const Point<dim> &)>
+  FokkerPlanckProblem<dim>::initial_density() const
   {
     // P0' in scaled units.
     const auto &ic = scene.initial;
     if (ic.type == InitialConditionSettings::Type::gaussian)
     {
-      const Vec2 mean = {{ic.mean[0] / scaled.velocity, ic.mean[1] / scaled.velocity}};
+      Vec<dim> mean;
+      for (unsigned int d = 0; d < dim; ++d)
+        mean[d] = ic.mean[d] / scaled.velocity;
       const double variance = ic.temperature / scaled.T_ref;
-      return [mean, variance](const Point<2> &v)
-      { return gaussian(v, mean, variance); };
+      return [mean, variance](const Point<dim> &v)
+      { return gaussian<dim>(v, mean, variance); };
     }
     else
     {
-      const auto   parsed = parse_initial_function(ic);
+      const auto   parsed = parse_initial_function<dim>(ic);
       const double vs     = scaled.velocity;
-      return [parsed, vs](const Point<2> &v)
-      { return parsed->value(Point<2>(v[0] * vs, v[1] * vs)); };
+      return [parsed, vs](const Point<dim> &v)
+      {
+        Point<dim> V;
+        for (unsigned int d = 0; d < dim; ++d)
+          V[d] = v[d] * vs;
+        return parsed->value(V);
+      };
     }
   }
 
   namespace
   {
     /// Points, weights and P0 values of a composite rule on the unit cell.
-    struct CellRule
+    template <int dim> struct CellRule
     {
-      std::vector<Point<2>> points;
-      std::vector<double>   weights, values;
+      std::vector<Point<dim>> points;
+      std::vector<double>     weights, values;
     };
 
     /// The rule for int phi_i P0 on one cell where P0 may have a step (a
-    /// function initial condition): the square [lo, lo + side]^2 of the unit
+    /// function initial condition): the cube [lo, lo + side]^d of the unit
     /// cell, whose integral by the Gauss rule \p base is \p integral, is
-    /// compared with the sum over its four quarters by the same rule; where
+    /// compared with the sum over its 2^d children by the same rule; where
     /// they differ by more than \p tolerance times the square's area the
     /// quarters are split again, down to \p max_depth levels or until
     /// \p budget evaluations of P0 are spent. Gauss on a cell a step crosses
     /// errs by about the step times the cut part of the cell: each level halves
     /// that (docs/stability.md, "A discontinuous start").
+    template <int dim>
     void
-    refine_rule(const std::function<double(const Point<2> &)> &p0_unit,
-                const Quadrature<2>                           &base,
-                const Point<2>                                &lo,
-                const double                                   side,
-                const double                                   integral,
-                const unsigned int                             depth,
-                const unsigned int                             max_depth,
-                const double                                   tolerance,
-                std::size_t                                   &budget,
-                CellRule                                      &rule)
+    refine_rule(const std::function<double(const Point<dim> &)> &p0_unit,
+                const Quadrature<dim>                           &base,
+                const Point<dim>                                &lo,
+                const double                                     side,
+                const double                                     integral,
+                const unsigned int                               depth,
+                const unsigned int                               max_depth,
+                const double                                     tolerance,
+                std::size_t                                     &budget,
+                CellRule<dim>                                   &rule)
     {
-      const unsigned int      nq = base.size();
-      CellRule                quarters;
-      std::array<double, 4>   I{};
-      std::array<Point<2>, 4> corner;
-      for (unsigned int c = 0; c < 4; ++c)
+      constexpr unsigned int n_children = 1u << dim;
+      // side^d, the cube's volume.
+      double volume = 1;
+      for (unsigned int d = 0; d < dim; ++d)
+        volume *= side;
+      const unsigned int                 nq = base.size();
+      CellRule<dim>                      quarters;
+      std::array<double, n_children>     I{};
+      std::array<Point<dim>, n_children> corner;
+      for (unsigned int c = 0; c < n_children; ++c)
       {
-        corner[c] = lo + Point<2>((c % 2) * side / 2, (c / 2) * side / 2);
+        Point<dim> offset;
+        for (unsigned int d = 0; d < dim; ++d)
+          offset[d] = ((c >> d) & 1u) * side / 2;
+        corner[c] = lo + offset;
         for (unsigned int q = 0; q < nq; ++q)
         {
-          const Point<2> x = corner[c] + (side / 2) * base.point(q);
-          const double   w = base.weight(q) * side * side / 4, value = p0_unit(x);
+          const Point<dim> x = corner[c] + (side / 2) * base.point(q);
+          double           w = base.weight(q);
+          for (unsigned int d = 0; d < dim; ++d)
+            w *= side;
+          w /= n_children;
+          const double value = p0_unit(x);
           quarters.points.push_back(x);
           quarters.weights.push_back(w);
           quarters.values.push_back(value);
           I[c] += w * value;
         }
       }
-      budget -= std::min<std::size_t>(budget, 4 * nq);
-      const double sum = I[0] + I[1] + I[2] + I[3];
-      if (depth + 1 >= max_depth || budget == 0 ||
-          std::abs(sum - integral) <= tolerance * side * side)
+      budget -= std::min<std::size_t>(budget, n_children * nq);
+      double sum = 0;
+      for (const double part : I)
+        sum += part;
+      double allowed = tolerance;
+      for (unsigned int d = 0; d < dim; ++d)
+        allowed *= side;
+      if (depth + 1 >= max_depth || budget == 0 || std::abs(sum - integral) <= allowed)
       {
         rule.points.insert(
             rule.points.end(), quarters.points.begin(), quarters.points.end());
@@ -99,17 +124,17 @@ namespace granbath
             rule.values.end(), quarters.values.begin(), quarters.values.end());
         return;
       }
-      for (unsigned int c = 0; c < 4; ++c)
-        refine_rule(p0_unit,
-                    base,
-                    corner[c],
-                    side / 2,
-                    I[c],
-                    depth + 1,
-                    max_depth,
-                    tolerance,
-                    budget,
-                    rule);
+      for (unsigned int c = 0; c < n_children; ++c)
+        refine_rule<dim>(p0_unit,
+                         base,
+                         corner[c],
+                         side / 2,
+                         I[c],
+                         depth + 1,
+                         max_depth,
+                         tolerance,
+                         budget,
+                         rule);
     }
 
     /// The right-hand side b_i = int phi_i P0' of the initial projection,
@@ -199,33 +224,37 @@ namespace granbath
       }
     }
 
-    /// The cells are rectangles (meshes/velocity_mesh.h):
-    /// x = v0 + xi (v1 - v0) + eta (v2 - v0), JxW = weight * |cell|.
-    template <class Cell>
-    Point<2>
-    to_real(const Cell &cell, const Point<2> &xi)
+    /// The cells are boxes (meshes/velocity_mesh.h): x_d = v0_d + xi_d
+    /// (v_(2^d)_d - v0_d), vertex 2^d being vertex 0's neighbour along axis
+    /// d; JxW = weight * |cell|.
+    template <int dim, class Cell>
+    Point<dim>
+    to_real(const Cell &cell, const Point<dim> &xi)
     {
-      const Point<2> v0 = cell->vertex(0);
-      return Point<2>(v0[0] + xi[0] * (cell->vertex(1)[0] - v0[0]),
-                      v0[1] + xi[1] * (cell->vertex(2)[1] - v0[1]));
+      const Point<dim> v0 = cell->vertex(0);
+      Point<dim>       x;
+      for (unsigned int d = 0; d < dim; ++d)
+        x[d] = v0[d] + xi[d] * (cell->vertex(1u << d)[d] - v0[d]);
+      return x;
     }
 
     /// A P0 that may have steps: each cell's rule is refined where its
     /// quarters disagree (refine_rule), to 1e-13 of max P0 (on the Gauss
-    /// points) per unit of the cell's area, 8 levels at most (1/256 of the
-    /// cell), and 2e7 evaluations of P0 in all.
+    /// points) per unit of the cell's volume, 8 levels at most (1/256 of the
+    /// cell's width), and 2e7 evaluations of P0 in all.
+    template <int dim>
     void
-    stepped_rhs(const FE_Q<2>                                 &fe,
-                const DoFHandler<2>                           &dof_handler,
-                const Quadrature<2>                           &quadrature,
-                const std::function<double(const Point<2> &)> &p0,
-                InitialRhs<2>                                 &r)
+    stepped_rhs(const FE_Q<dim>                                 &fe,
+                const DoFHandler<dim>                           &dof_handler,
+                const Quadrature<dim>                           &quadrature,
+                const std::function<double(const Point<dim> &)> &p0,
+                InitialRhs<dim>                                 &r)
     {
       double max_value = 0;
       for (const auto &cell : dof_handler.active_cell_iterators())
         for (unsigned int q = 0; q < quadrature.size(); ++q)
         {
-          const double value = p0(to_real(cell, quadrature.point(q)));
+          const double value = p0(to_real<dim>(cell, quadrature.point(q)));
           r.check(value);
           max_value = std::max(max_value, value);
         }
@@ -236,21 +265,22 @@ namespace granbath
       std::size_t                          budget    = 20'000'000;
       for (const auto &cell : dof_handler.active_cell_iterators())
       {
-        const auto p0_unit  = [&](const Point<2> &xi) { return p0(to_real(cell, xi)); };
-        double     integral = 0;
+        const auto p0_unit = [&](const Point<dim> &xi)
+        { return p0(to_real<dim>(cell, xi)); };
+        double integral = 0;
         for (unsigned int q = 0; q < quadrature.size(); ++q)
           integral += quadrature.weight(q) * p0_unit(quadrature.point(q));
-        CellRule rule;
-        refine_rule(p0_unit,
-                    quadrature,
-                    Point<2>(0, 0),
-                    1.0,
-                    integral,
-                    0,
-                    max_depth,
-                    1e-13 * max_value,
-                    budget,
-                    rule);
+        CellRule<dim> rule;
+        refine_rule<dim>(p0_unit,
+                         quadrature,
+                         Point<dim>(),
+                         1.0,
+                         integral,
+                         0,
+                         max_depth,
+                         1e-13 * max_value,
+                         budget,
+                         rule);
         const double area = cell->measure();
         cell_rhs          = 0;
         for (unsigned int q = 0; q < rule.points.size(); ++q)
@@ -258,7 +288,7 @@ namespace granbath
           r.check(rule.values[q]);
           const double value = rule.values[q] * rule.weights[q] * area;
           r.total += value;
-          r.add_moments(to_real(cell, rule.points[q]), value);
+          r.add_moments(to_real<dim>(cell, rule.points[q]), value);
           for (unsigned int i = 0; i < n_cell; ++i)
             cell_rhs(i) += fe.shape_value(i, rule.points[q]) * value;
         }
@@ -268,18 +298,19 @@ namespace granbath
     }
   } // namespace
 
+  template <int dim>
   Vector<double>
-  FokkerPlanckProblem::initial_condition() const
+  FokkerPlanckProblem<dim>::initial_condition() const
   {
     // Weighted L2 projection M h0 = int phi_i P0'.
-    const auto     &ic = scene.initial;
-    const auto      p0 = initial_density();
-    const QGauss<2> quadrature(fe.degree + 3);
-    InitialRhs<2>   r(dof_handler.n_dofs());
+    const auto       &ic = scene.initial;
+    const auto        p0 = initial_density();
+    const QGauss<dim> quadrature(fe.degree + 3);
+    InitialRhs<dim>   r(dof_handler.n_dofs());
     if (ic.type == InitialConditionSettings::Type::gaussian)
-      smooth_rhs<2>(fe, dof_handler, quadrature, p0, r);
+      smooth_rhs<dim>(fe, dof_handler, quadrature, p0, r);
     else
-      stepped_rhs(fe, dof_handler, quadrature, p0, r);
+      stepped_rhs<dim>(fe, dof_handler, quadrature, p0, r);
     AssertThrow(r.min_value >= 0 && r.total > 0,
                 ExcMessage("Initial condition: the distribution must be non-negative "
                            "with positive mass on the domain."));
@@ -290,26 +321,32 @@ namespace granbath
     // A step in P0 overshoots below 0 (Gibbs): limit to P >= 0 with the mass
     // kept (solver/positive_projection.h); a non-negative projection is returned
     // as it is.
-    auto h = positive_projection(
+    auto h = positive_projection<dim>(
         dof_handler,
         solve_mass(r.rhs),
-        [this](const Point<2> &v) { return weight(v); },
-        QGauss<2>(fe.degree + 2),
+        [this](const Point<dim> &v) { return weight(v); },
+        QGauss<dim>(fe.degree + 2),
         r.all_cell_rhs,
         &initial_projection);
-    const auto  &moments = r.moments;
-    const double mx = moments[1] / moments[0], my = moments[2] / moments[0];
-    initial_projection.T_tr_function =
-        scaled.T_ref * (moments[3] / moments[0] - mx * mx - my * my) / 2.0;
+    const auto &moments = r.moments;
+    double      c2      = moments[dim + 1] / moments[0];
+    for (unsigned int d = 0; d < dim; ++d)
+    {
+      const double mean = moments[1 + d] / moments[0];
+      c2 -= mean * mean;
+    }
+    initial_projection.T_tr_function = scaled.T_ref * c2 / dim;
     return h;
   }
 
+  template <int dim>
   Vector<double>
-  FokkerPlanckProblem::project_density(const std::function<double(const Point<2> &)> &p,
-                                       const unsigned int n_points) const
+  FokkerPlanckProblem<dim>::project_density(
+      const std::function<double(const Point<dim> &)> &p,
+      const unsigned int                               n_points) const
   {
-    const QGauss<2> quadrature(n_points);
-    FEValues<2>     fe_values(
+    const QGauss<dim> quadrature(n_points);
+    FEValues<dim>     fe_values(
         fe, quadrature, update_values | update_quadrature_points | update_JxW_values);
     Vector<double> rhs(dof_handler.n_dofs()), cell_rhs(fe.n_dofs_per_cell());
     std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
@@ -329,4 +366,14 @@ namespace granbath
     }
     return solve_mass(rhs);
   }
+
+  // The members this file defines, for d = 2.
+  template std::function<double(const Point<2> &)>
+  FokkerPlanckProblem<2>::initial_density() const;
+  template Vector<double>
+  FokkerPlanckProblem<2>::initial_condition() const;
+  template Vector<double>
+  FokkerPlanckProblem<2>::project_density(
+      const std::function<double(const Point<2> &)> &p,
+      const unsigned int                             n_points) const;
 } // namespace granbath

@@ -17,8 +17,9 @@ namespace granbath
 {
   using namespace dealii;
 
+  template <int dim>
   Vector<double>
-  FokkerPlanckProblem::solve_mass(const Vector<double> &rhs) const
+  FokkerPlanckProblem<dim>::solve_mass(const Vector<double> &rhs) const
   {
     // The mass matrix is local: with a jump kernel's wide pattern, factorise
     // its entries on the neighbour pattern only (the others are zero).
@@ -33,9 +34,10 @@ namespace granbath
     return h;
   }
 
+  template <int dim>
   Vector<double>
-  FokkerPlanckProblem::constrained_solve(const Vector<double> &rhs,
-                                         const double          target_mass) const
+  FokkerPlanckProblem<dim>::constrained_solve(const Vector<double> &rhs,
+                                              const double          target_mass) const
   {
     // K h = rhs with c^T h = mass. The zero-flux K has zero column sums (1^T K =
     // 0), so any one row is redundant, and the null space is the stationary
@@ -49,11 +51,13 @@ namespace granbath
     // is large and P tiny, the far field of a power-law tail (P ~ 1e-25 of its
     // peak at 1e3 thermal speeds), that source swamps the solution: at M = 2,
     // alpha = 1 it scattered a2 by 3e-4 between meshes.
-    const unsigned int    n = dof_handler.n_dofs();
-    std::vector<Point<2>> points(n);
-    DoFTools::map_dofs_to_support_points(MappingQ1<2>(), dof_handler, points);
-    const Point<2> centre(reference_mean[0], reference_mean[1]);
-    unsigned int   pinned = 0;
+    const unsigned int      n = dof_handler.n_dofs();
+    std::vector<Point<dim>> points(n);
+    DoFTools::map_dofs_to_support_points(MappingQ1<dim>(), dof_handler, points);
+    Point<dim> centre;
+    for (unsigned int d = 0; d < dim; ++d)
+      centre[d] = reference_mean[d];
+    unsigned int pinned = 0;
     for (unsigned int i = 1; i < n; ++i)
       if (points[i].distance_square(centre) < points[pinned].distance_square(centre))
         pinned = i;
@@ -85,21 +89,23 @@ namespace granbath
     return hp;
   }
 
+  template <int dim>
   Vector<double>
-  FokkerPlanckProblem::stationary_solution() const
+  FokkerPlanckProblem<dim>::stationary_solution() const
   {
     return constrained_solve(Vector<double>(dof_handler.n_dofs()), 1.0);
   }
 
+  template <int dim>
   Vector<double>
-  FokkerPlanckProblem::stationary_solution(
-      const std::function<double(const Point<2> &)> &source,
-      const double                                   target_mass) const
+  FokkerPlanckProblem<dim>::stationary_solution(
+      const std::function<double(const Point<dim> &)> &source,
+      const double                                     target_mass) const
   {
     // 0 = K h + b with b_i = int phi_i s (the test functions are phi_i, the
     // trial functions w phi_j).
-    const QGauss<2> quadrature(fe.degree + 3);
-    FEValues<2>     fe_values(
+    const QGauss<dim> quadrature(fe.degree + 3);
+    FEValues<dim>     fe_values(
         fe, quadrature, update_values | update_quadrature_points | update_JxW_values);
     Vector<double> b(dof_handler.n_dofs()), cell_b(fe.n_dofs_per_cell());
     std::vector<types::global_dof_index> dofs(fe.n_dofs_per_cell());
@@ -119,4 +125,17 @@ namespace granbath
     }
     return constrained_solve(b, target_mass);
   }
+
+  // The members this file defines, for d = 2.
+  template Vector<double>
+  FokkerPlanckProblem<2>::solve_mass(const Vector<double> &rhs) const;
+  template Vector<double>
+  FokkerPlanckProblem<2>::constrained_solve(const Vector<double> &rhs,
+                                            const double          target_mass) const;
+  template Vector<double>
+  FokkerPlanckProblem<2>::stationary_solution() const;
+  template Vector<double>
+  FokkerPlanckProblem<2>::stationary_solution(
+      const std::function<double(const Point<2> &)> &source,
+      const double                                   target_mass) const;
 } // namespace granbath

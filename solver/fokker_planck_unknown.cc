@@ -22,21 +22,66 @@ namespace granbath
 
   namespace
   {
-    using Density = std::function<double(const Point<2> &)>;
+    template <int dim> using Density = std::function<double(const Point<dim> &)>;
 
-    Density
-    gaussian_density(const Vec2 &mean, const double variance)
+    template <int dim>
+    Density<dim>
+    gaussian_density(const Vec<dim> &mean, const double variance)
     {
-      return [mean, variance](const Point<2> &v)
-      { return gaussian(v, mean, variance); };
+      return [mean, variance](const Point<dim> &v)
+      { return gaussian<dim>(v, mean, variance); };
+    }
+
+    /// The mean of a covered state (mean_1, ..., mean_d, width).
+    template <int dim>
+    Vec<dim>
+    mean_of(const std::array<double, dim + 1> &state)
+    {
+      Vec<dim> mean;
+      for (unsigned int d = 0; d < dim; ++d)
+        mean[d] = state[d];
+      return mean;
+    }
+
+    /// The 2d unit vectors along the axes: +e_1, -e_1, +e_2, -e_2, ...
+    template <int dim>
+    std::vector<Vec<dim>>
+    axis_directions()
+    {
+      std::vector<Vec<dim>> directions;
+      for (unsigned int d = 0; d < dim; ++d)
+        for (const double sign : {1.0, -1.0})
+        {
+          Vec<dim> e{};
+          e[d] = sign;
+          directions.push_back(e);
+        }
+      return directions;
+    }
+
+    /// s^(d-1): the radial measure of d-space without the sphere's area.
+    template <int dim>
+    double
+    radial_measure(const double s)
+    {
+      return dim == 2 ? s : s * s;
+    }
+
+    /// The area of the unit sphere in d-space: 2 pi, 4 pi.
+    template <int dim>
+    constexpr double
+    unit_sphere_area()
+    {
+      return dim == 2 ? 2 * M_PI : 4 * M_PI;
     }
 
     /// Whether p/w stays at most 1e6 on the mesh \p vertices: the ratio
     /// unknowns give way where the start's density exceeds it.
+    template <int dim>
     bool
-    ratio_bounded(const std::vector<Point<2>> &vertices,
-                  const Density               &p,
-                  const Density               &w)
+    ratio_bounded(const std::vector<Point<dim>> &vertices,
+                  const Density<dim>            &p,
+                  const Density<dim>            &w)
     {
       double r = -1e300;
       for (const auto &v : vertices)
@@ -82,20 +127,21 @@ namespace granbath
     return WeightChoice::none;
   }
 
-  std::function<double(const Point<2> &)>
-  FokkerPlanckProblem::start_density() const
+  template <int dim>
+  std::function<double(const Point<dim> &)>
+  FokkerPlanckProblem<dim>::start_density() const
   {
     if (design && design->start_density)
       return design->start_density;
     if (design)
-      return [start = design->start](const Point<2> &v) {
-        return gaussian(v, Vec2{{start[0], start[1]}}, start[2]);
-      };
+      return [start = design->start](const Point<dim> &v)
+      { return gaussian<dim>(v, mean_of<dim>(start), start[dim]); };
     return initial_density();
   }
 
+  template <int dim>
   void
-  FokkerPlanckProblem::choose_weight()
+  FokkerPlanckProblem<dim>::choose_weight()
   {
     // A designed stage built again (resumed, replayed) takes its first
     // choice of weight (MeshDesign::weight); none: choose.
@@ -106,14 +152,18 @@ namespace granbath
       choose_gaussian_weight(given);
   }
 
+  template <int dim>
   void
-  FokkerPlanckProblem::choose_profile_weight(const WeightChoice given)
+  FokkerPlanckProblem<dim>::choose_profile_weight(const WeightChoice given)
   {
     double s_max = 0;
-    for (const double x : {box[0][0], box[0][1]})
-      for (const double y : {box[1][0], box[1][1]})
-        s_max =
-            std::max(s_max, std::hypot(x - reference_mean[0], y - reference_mean[1]));
+    for (unsigned int corner = 0; corner < (1u << dim); ++corner)
+    {
+      Point<dim> v;
+      for (unsigned int d = 0; d < dim; ++d)
+        v[d] = box[d][(corner >> d) & 1u];
+      s_max = std::max(s_max, distance<dim>(v, reference_mean));
+    }
     make_profile_weight(1.01 * s_max);
     // A start far from the stationary state makes P0/w grow by many
     // decades, as for the Gaussian ratio; 'auto' then takes the density
@@ -124,17 +174,18 @@ namespace granbath
       return;
     const bool to_density =
         given == WeightChoice::none
-            ? !ratio_bounded(triangulation.get_vertices(),
-                             start_density(),
-                             [this](const Point<2> &v) { return weight(v); })
+            ? !ratio_bounded<dim>(triangulation.get_vertices(),
+                                  start_density(),
+                                  [this](const Point<dim> &v) { return weight(v); })
             : given == WeightChoice::density;
     if (to_density)
       unknown = Unknown::density;
     chosen_weight = to_density ? WeightChoice::density : WeightChoice::profile;
   }
 
+  template <int dim>
   void
-  FokkerPlanckProblem::choose_gaussian_weight(const WeightChoice given)
+  FokkerPlanckProblem<dim>::choose_gaussian_weight(const WeightChoice given)
   {
     // The Gaussian ratio (auto with Gaussian tails: Ornstein-Uhlenbeck,
     // boltzmann) makes the discrete equilibrium exact, but an initial
@@ -146,12 +197,13 @@ namespace granbath
     // mesh vertices and the design only, so an error estimate's second solve
     // (one degree higher on the same mesh, 'gaussian-ratio') makes the same
     // one.
-    const bool stationary = given == WeightChoice::none
-                                ? ratio_bounded(triangulation.get_vertices(),
-                                                start_density(),
-                                                gaussian_density(reference_mean, 1.0))
-                                : given == WeightChoice::stationary;
-    chosen_weight         = WeightChoice::stationary;
+    const bool stationary =
+        given == WeightChoice::none
+            ? ratio_bounded<dim>(triangulation.get_vertices(),
+                                 start_density(),
+                                 gaussian_density<dim>(reference_mean, 1.0))
+            : given == WeightChoice::stationary;
+    chosen_weight = WeightChoice::stationary;
     if (stationary)
       return;
     if (scene.unknown_name == "auto" || given == WeightChoice::density)
@@ -166,8 +218,9 @@ namespace granbath
       choose_own_gaussian_weight(given);
   }
 
+  template <int dim>
   void
-  FokkerPlanckProblem::choose_own_gaussian_weight(const WeightChoice given)
+  FokkerPlanckProblem<dim>::choose_own_gaussian_weight(const WeightChoice given)
   {
     // A start far from the stationary state: a Gaussian weight of the run's
     // own (a mesh stage's, or the static mesh's), centred between the
@@ -178,30 +231,34 @@ namespace granbath
     // Gaussian tail that they undershoot (docs/stability.md, "Positivity far
     // from the stationary state").
     const auto covered = covered_states();
-    Vec2       lo{{1e300, 1e300}}, hi{{-1e300, -1e300}};
-    double     widest = 0;
+    Vec<dim>   lo, hi, mean;
+    lo.fill(1e300);
+    hi.fill(-1e300);
+    double widest = 0;
     for (const auto &c : covered)
     {
-      for (unsigned int d = 0; d < 2; ++d)
+      for (unsigned int d = 0; d < dim; ++d)
       {
         lo[d] = std::min(lo[d], c[d]);
         hi[d] = std::max(hi[d], c[d]);
       }
-      widest = std::max(widest, c[2] * c[2]);
+      widest = std::max(widest, c[dim] * c[dim]);
     }
-    const Vec2   mean{{(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2}};
+    for (unsigned int d = 0; d < dim; ++d)
+      mean[d] = (lo[d] + hi[d]) / 2;
     const double variance = 1.25 * widest;
-    const auto   own      = gaussian_density(mean, variance);
+    const auto   own      = gaussian_density<dim>(mean, variance);
     bool         bounded  = given == WeightChoice::own;
     if (given == WeightChoice::none)
     {
       const auto &vertices = triangulation.get_vertices();
       bounded              = !design || !design->start_density ||
-                ratio_bounded(vertices, design->start_density, own);
+                ratio_bounded<dim>(vertices, design->start_density, own);
       for (const auto &c : covered)
         bounded =
             bounded &&
-            ratio_bounded(vertices, gaussian_density({{c[0], c[1]}}, c[2] * c[2]), own);
+            ratio_bounded<dim>(
+                vertices, gaussian_density<dim>(mean_of<dim>(c), c[dim] * c[dim]), own);
     }
     if (bounded)
     {
@@ -212,8 +269,9 @@ namespace granbath
     }
   }
 
+  template <int dim>
   double
-  FokkerPlanckProblem::tail_radius(const double tolerance) const
+  FokkerPlanckProblem<dim>::tail_radius(const double tolerance) const
   {
     // Along a ray v = mean + s e the zero radial flux of J = A P - B grad P
     // reads (A.e) P = (e.B e) dP/ds for a radial P, so
@@ -221,8 +279,9 @@ namespace granbath
     // That is the exact stationary state of isotropic operators (the KM-2 gas
     // at u = 0, with or without the bath); otherwise an estimate, which is all a
     // domain size needs (the boundary diagnostic checks the result). The fourth
-    // moment beyond s is int_s^inf s'^5 P ds' (2D measure s ds times s^4); past
-    // the last grid point it is extrapolated from the local power law.
+    // moment beyond s is int_s^inf s'^(d+3) P ds' (the measure s^(d-1) ds times
+    // s^4); past the last grid point it is extrapolated from the local power
+    // law.
     const double       s_min = 1e-3, s_max = max_tail_radius;
     const unsigned int n = 4000;
 
@@ -232,21 +291,21 @@ namespace granbath
       s[i] = s_min * std::pow(s_max / s_min, (i - 1.0) / (n - 1.0));
 
     double radius = 0;
-    for (const Vec2 e : {Vec2{{1, 0}}, Vec2{{-1, 0}}, Vec2{{0, 1}}, Vec2{{0, -1}}})
+    for (const Vec<dim> &e : axis_directions<dim>())
     {
       const std::vector<double> g = zero_flux_slopes(e, s);
       std::vector<double>       log_f(n + 1);
-      // log of f = s^5 P, trapezoid for ln P; f(0) = 0.
+      // log of f = s^(d+3) P, trapezoid for ln P; f(0) = 0.
       double log_P = 0, log_f_max = -1e300;
       log_f[0] = -1e300;
       for (unsigned int i = 1; i <= n; ++i)
       {
         log_P += 0.5 * (g[i] + g[i - 1]) * (s[i] - s[i - 1]);
-        log_f[i]  = 5 * std::log(s[i]) + log_P;
+        log_f[i]  = (dim + 3) * std::log(s[i]) + log_P;
         log_f_max = std::max(log_f_max, log_f[i]);
       }
-      // Beyond s_max: f ~ s^q with q = 5 + s g; finite only for q < -1.
-      const double q = 5 + s[n] * g[n];
+      // Beyond s_max: f ~ s^q with q = d + 3 + s g; finite only for q < -1.
+      const double q = dim + 3 + s[n] * g[n];
       if (!(q < -1))
         return max_tail_radius;           // the fourth moment diverges: cap
       std::vector<double> outside(n + 1); // int_{s_i}^inf f / f_max
@@ -264,18 +323,19 @@ namespace granbath
     return radius;
   }
 
+  template <int dim>
   std::vector<double>
-  FokkerPlanckProblem::zero_flux_slopes(const Vec2                &e,
-                                        const std::vector<double> &s) const
+  FokkerPlanckProblem<dim>::zero_flux_slopes(const Vec<dim>            &e,
+                                             const std::vector<double> &s) const
   {
     const double drift_factor     = scaled.time / scaled.velocity;
     const double diffusion_factor = scaled.time / (scaled.velocity * scaled.velocity);
-    const std::size_t n           = s.size();
-    std::vector<Vec2> velocities(n);
+    const std::size_t     n       = s.size();
+    std::vector<Vec<dim>> velocities(n);
     for (std::size_t i = 0; i < n; ++i)
-      for (unsigned int d = 0; d < 2; ++d)
+      for (unsigned int d = 0; d < dim; ++d)
         velocities[i][d] = (reference_mean[d] + s[i] * e[d]) * scaled.velocity;
-    FluxCoefficients c;
+    FluxCoefficients<dim> c;
     c.reset(n);
     for (const auto &effect : effects)
       effect->add_flux_coefficients(velocities, c);
@@ -283,10 +343,10 @@ namespace granbath
     for (std::size_t i = 0; i < n; ++i)
     {
       double a = 0, b = 0;
-      for (unsigned int k = 0; k < 2; ++k)
+      for (unsigned int k = 0; k < dim; ++k)
       {
         a += drift_factor * c.drift[i][k] * e[k];
-        for (unsigned int l = 0; l < 2; ++l)
+        for (unsigned int l = 0; l < dim; ++l)
           b += diffusion_factor * e[k] * c.diffusion[i][k][l] * e[l];
       }
       AssertThrow(b > 0,
@@ -302,17 +362,18 @@ namespace granbath
     return g;
   }
 
+  template <int dim>
   void
-  FokkerPlanckProblem::make_profile_weight(const double s_max)
+  FokkerPlanckProblem<dim>::make_profile_weight(const double s_max)
   {
     // ln w(s) = int_0^s g, g the slope of the zero-flux radial profile
-    // (tail_radius) averaged over the four axis rays (equal for an isotropic
+    // (tail_radius) averaged over the 2d axis rays (equal for an isotropic
     // operator), linear between the nodes of the grid s_i = s_0 sinh(i d)
     // (steps of 0.07% of s beyond s_0 on the M = 2 domain of 1333 thermal
     // speeds: the core and the far tail alike): ln w is then piecewise
     // quadratic with exactly that slope, so that P = w h and the drift
     // A - B grad ln w of the h equation are consistent. Normalised to a
-    // probability density on the plane.
+    // probability density in velocity space.
     const unsigned int n = profile_nodes;
     profile_step         = std::asinh(s_max / profile_scale) / n;
     profile_s.resize(n + 1);
@@ -320,37 +381,38 @@ namespace granbath
       profile_s[i] = profile_scale * std::sinh(i * profile_step);
     const std::vector<double> &s = profile_s;
     profile_slope.assign(n + 1, 0.0);
-    for (const Vec2 e : {Vec2{{1, 0}}, Vec2{{-1, 0}}, Vec2{{0, 1}}, Vec2{{0, -1}}})
+    const auto directions = axis_directions<dim>();
+    for (const Vec<dim> &e : directions)
     {
       const std::vector<double> g = zero_flux_slopes(e, s);
       for (unsigned int i = 0; i <= n; ++i)
-        profile_slope[i] += 0.25 * g[i];
+        profile_slope[i] += 1.0 / directions.size() * g[i];
     }
     profile_log.assign(n + 1, 0.0);
     for (unsigned int i = 1; i <= n; ++i)
       profile_log[i] =
           profile_log[i - 1] +
           0.5 * (profile_slope[i - 1] + profile_slope[i]) * (s[i] - s[i - 1]);
-    // Normalisation: int 2 pi s w(s) ds, Simpson on each interval of the grid
-    // (ln w is quadratic there); the peak is at s = 0 (g <= 0), so no
-    // overflow.
+    // Normalisation: int |S^(d-1)| s^(d-1) w(s) ds, Simpson on each interval of the
+    // grid (ln w is quadratic there); the peak is at s = 0 (g <= 0), so no overflow.
     double z = 0;
     for (unsigned int i = 0; i < n; ++i)
     {
       const double sm = 0.5 * (s[i] + s[i + 1]);
-      z +=
-          (s[i + 1] - s[i]) / 6 *
-          (s[i] * std::exp(profile_log[i]) + 4 * sm * std::exp(profile_log_weight(sm)) +
-           s[i + 1] * std::exp(profile_log[i + 1]));
+      z += (s[i + 1] - s[i]) / 6 *
+           (radial_measure<dim>(s[i]) * std::exp(profile_log[i]) +
+            4 * radial_measure<dim>(sm) * std::exp(profile_log_weight(sm)) +
+            radial_measure<dim>(s[i + 1]) * std::exp(profile_log[i + 1]));
     }
-    const double log_z = std::log(2 * M_PI * z);
+    const double log_z = std::log(unit_sphere_area<dim>() * z);
     for (auto &l : profile_log)
       l -= log_z;
     weight_mean = reference_mean;
   }
 
+  template <int dim>
   double
-  FokkerPlanckProblem::profile_log_weight(const double s, double *slope) const
+  FokkerPlanckProblem<dim>::profile_log_weight(const double s, double *slope) const
   {
     const std::size_t n = profile_log.size() - 1;
     std::size_t       i = std::min<std::size_t>(
@@ -368,8 +430,9 @@ namespace granbath
     return profile_log[i] + profile_slope[i] * t + 0.5 * dg * t * t;
   }
 
+  template <int dim>
   std::string
-  FokkerPlanckProblem::unknown_description() const
+  FokkerPlanckProblem<dim>::unknown_description() const
   {
     if (unknown == Unknown::density)
       return "density";
@@ -379,30 +442,60 @@ namespace granbath
       return "gaussian-ratio";
     std::ostringstream out;
     out << std::setprecision(4) << "gaussian-ratio (own weight: width "
-        << std::sqrt(weight_variance) << " at " << weight_mean[0] << ", "
-        << weight_mean[1] << ")";
+        << std::sqrt(weight_variance) << " at ";
+    for (unsigned int d = 0; d < dim; ++d)
+      out << (d > 0 ? ", " : "") << weight_mean[d];
+    out << ")";
     return out.str();
   }
 
+  template <int dim>
   double
-  FokkerPlanckProblem::weight(const Point<2> &v) const
+  FokkerPlanckProblem<dim>::weight(const Point<dim> &v) const
   {
     if (unknown == Unknown::profile_ratio)
-      return std::exp(
-          profile_log_weight(std::hypot(v[0] - weight_mean[0], v[1] - weight_mean[1])));
+      return std::exp(profile_log_weight(distance<dim>(v, weight_mean)));
     return unknown == Unknown::gaussian_ratio
-               ? gaussian(v, weight_mean, weight_variance)
+               ? gaussian<dim>(v, weight_mean, weight_variance)
                : 1.0;
   }
 
+  template <int dim>
   Vector<double>
-  FokkerPlanckProblem::dof_weights() const
+  FokkerPlanckProblem<dim>::dof_weights() const
   {
-    std::vector<Point<2>> points(dof_handler.n_dofs());
-    DoFTools::map_dofs_to_support_points(MappingQ1<2>(), dof_handler, points);
+    std::vector<Point<dim>> points(dof_handler.n_dofs());
+    DoFTools::map_dofs_to_support_points(MappingQ1<dim>(), dof_handler, points);
     Vector<double> w(dof_handler.n_dofs());
     for (unsigned int i = 0; i < points.size(); ++i)
       w(i) = std::max(weight(points[i]), 1e-280);
     return w;
   }
+
+  // The members this file defines, for d = 2.
+  template std::function<double(const Point<2> &)>
+  FokkerPlanckProblem<2>::start_density() const;
+  template void
+  FokkerPlanckProblem<2>::choose_weight();
+  template void
+  FokkerPlanckProblem<2>::choose_profile_weight(const WeightChoice given);
+  template void
+  FokkerPlanckProblem<2>::choose_gaussian_weight(const WeightChoice given);
+  template void
+  FokkerPlanckProblem<2>::choose_own_gaussian_weight(const WeightChoice given);
+  template double
+  FokkerPlanckProblem<2>::tail_radius(const double tolerance) const;
+  template std::vector<double>
+  FokkerPlanckProblem<2>::zero_flux_slopes(const Vec<2>              &e,
+                                           const std::vector<double> &s) const;
+  template void
+  FokkerPlanckProblem<2>::make_profile_weight(const double s_max);
+  template double
+  FokkerPlanckProblem<2>::profile_log_weight(const double s, double *slope) const;
+  template std::string
+  FokkerPlanckProblem<2>::unknown_description() const;
+  template double
+  FokkerPlanckProblem<2>::weight(const Point<2> &v) const;
+  template Vector<double>
+  FokkerPlanckProblem<2>::dof_weights() const;
 } // namespace granbath

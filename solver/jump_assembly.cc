@@ -248,13 +248,13 @@ namespace granbath
     /// Everything one thread needs.
     struct Worker
     {
-      const TensorGrid   &grid;
-      const TensorBasis  &basis;
-      const JumpKernel   &kernel;
-      double              vu, kernel_scale; ///< velocity unit; tau vu^2
-      GaussTables         gauss;
-      std::vector<double> phi;
-      unsigned long       evaluations = 0;
+      const TensorGrid    &grid;
+      const TensorBasis   &basis;
+      const JumpKernel<2> &kernel;
+      double               vu, kernel_scale; ///< velocity unit; tau vu^2
+      GaussTables          gauss;
+      std::vector<double>  phi;
+      unsigned long        evaluations = 0;
 
       /// Add to g (indexed through row_of) the integral over the target cell
       /// (ix, iy) within radius R of v of W' phi_i, and return the integral
@@ -419,7 +419,7 @@ namespace granbath
 
     /// Largest reach (scaled) over a cell: the reach is convex in V, so at a corner.
     double
-    cell_reach(const JumpKernel &kernel, const Cell &cell, const double vu)
+    cell_reach(const JumpKernel<2> &kernel, const Cell &cell, const double vu)
     {
       double R = 0;
       for (unsigned int k = 0; k < 4; ++k)
@@ -554,11 +554,12 @@ namespace granbath
     };
   } // namespace
 
+  template <>
   void
-  add_jump_sparsity(const DoFHandler<2>    &dof_handler,
-                    const JumpKernel       &kernel,
-                    const double            velocity_unit,
-                    DynamicSparsityPattern &dsp)
+  add_jump_sparsity<2>(const DoFHandler<2>    &dof_handler,
+                       const JumpKernel<2>    &kernel,
+                       const double            velocity_unit,
+                       DynamicSparsityPattern &dsp)
   {
     const TensorGrid                     grid(dof_handler);
     const unsigned int                   n = dof_handler.get_fe().n_dofs_per_cell();
@@ -580,15 +581,16 @@ namespace granbath
     }
   }
 
+  template <>
   JumpAssemblyStatistics
-  assemble_jump_kernel(const DoFHandler<2>                           &dof_handler,
-                       const FE_Q<2>                                 &fe,
-                       const JumpKernel                              &kernel,
-                       const double                                   velocity_unit,
-                       const double                                   time_unit,
-                       const std::function<double(const Point<2> &)> &weight,
-                       SparseMatrix<double>                          &K,
-                       const bool                                     progress)
+  assemble_jump_kernel<2>(const DoFHandler<2>                           &dof_handler,
+                          const FE_Q<2>                                 &fe,
+                          const JumpKernel<2>                           &kernel,
+                          const double                                   velocity_unit,
+                          const double                                   time_unit,
+                          const std::function<double(const Point<2> &)> &weight,
+                          SparseMatrix<double>                          &K,
+                          const bool                                     progress)
   {
     const Stopwatch   stopwatch;
     const TensorGrid  grid(dof_handler);

@@ -26,7 +26,7 @@
 // V' is a Gauss rule of degree + 2 points per direction in each source cell.
 //
 // The mesh must be a tensor-product grid of axis-aligned rectangles (as
-// meshes/velocity_mesh.h makes).
+// meshes/velocity_mesh.h makes). d = 2.
 
 #include <solver/effect.h>
 
@@ -45,12 +45,16 @@ namespace granbath
     unsigned long kernel_evaluations = 0;
   };
 
+  // Declared for any d, defined for d = 2 (the polar rule above); d = 3
+  // adds its own specialisations (spherical rays around the source point).
+
   /// Add to \p dsp the couplings of every source cell's dofs with the dofs of
   /// every cell within the kernel's reach of it (\p velocity_unit: physical
   /// velocity per scaled unit).
+  template <int dim>
   void
-  add_jump_sparsity(const dealii::DoFHandler<2>    &dof_handler,
-                    const JumpKernel               &kernel,
+  add_jump_sparsity(const dealii::DoFHandler<dim>  &dof_handler,
+                    const JumpKernel<dim>          &kernel,
                     double                          velocity_unit,
                     dealii::DynamicSparsityPattern &dsp);
 
@@ -58,13 +62,32 @@ namespace granbath
   /// \p time_unit convert; \p weight is w at a scaled velocity). With
   /// \p progress, a line on stderr every second on a terminal, every 5 s
   /// otherwise (source cells done, time elapsed and left).
+  template <int dim>
   JumpAssemblyStatistics
-  assemble_jump_kernel(const dealii::DoFHandler<2> &dof_handler,
-                       const dealii::FE_Q<2>       &fe,
-                       const JumpKernel            &kernel,
-                       double                       velocity_unit,
-                       double                       time_unit,
-                       const std::function<double(const dealii::Point<2> &)> &weight,
-                       dealii::SparseMatrix<double>                          &K,
+  assemble_jump_kernel(const dealii::DoFHandler<dim> &dof_handler,
+                       const dealii::FE_Q<dim>       &fe,
+                       const JumpKernel<dim>         &kernel,
+                       double                         velocity_unit,
+                       double                         time_unit,
+                       const std::function<double(const dealii::Point<dim> &)> &weight,
+                       dealii::SparseMatrix<double>                            &K,
                        bool progress = false);
+
+  template <>
+  void
+  add_jump_sparsity<2>(const dealii::DoFHandler<2> &,
+                       const JumpKernel<2> &,
+                       double,
+                       dealii::DynamicSparsityPattern &);
+
+  template <>
+  JumpAssemblyStatistics
+  assemble_jump_kernel<2>(const dealii::DoFHandler<2> &,
+                          const dealii::FE_Q<2> &,
+                          const JumpKernel<2> &,
+                          double,
+                          double,
+                          const std::function<double(const dealii::Point<2> &)> &,
+                          dealii::SparseMatrix<double> &,
+                          bool);
 } // namespace granbath

@@ -218,13 +218,14 @@ namespace granbath
     }
   } // namespace
 
+  template <int dim>
   Vector<double>
-  positive_projection(const DoFHandler<2>                           &dof_handler,
-                      const Vector<double>                          &h,
-                      const std::function<double(const Point<2> &)> &weight,
-                      const Quadrature<2>                           &mass_quadrature,
-                      const std::vector<double>                     &cell_rhs,
-                      PositiveProjectionReport                      *report)
+  positive_projection(const DoFHandler<dim>                           &dof_handler,
+                      const Vector<double>                            &h,
+                      const std::function<double(const Point<dim> &)> &weight,
+                      const Quadrature<dim>                           &mass_quadrature,
+                      const std::vector<double>                       &cell_rhs,
+                      PositiveProjectionReport                        *report)
   {
     PositiveProjectionReport  local_report;
     PositiveProjectionReport &r = report != nullptr ? *report : local_report;
@@ -237,9 +238,9 @@ namespace granbath
       return h;
     r.limited = true;
 
-    const FiniteElement<2> &fe_q = dof_handler.get_fe();
-    const FE_Bernstein<2>   fe_b(fe_q.degree);
-    DoFHandler<2>           dof_b(dof_handler.get_triangulation());
+    const FiniteElement<dim> &fe_q = dof_handler.get_fe();
+    const FE_Bernstein<dim>   fe_b(fe_q.degree);
+    DoFHandler<dim>           dof_b(dof_handler.get_triangulation());
     dof_b.distribute_dofs(fe_b);
     const unsigned int n = dof_b.n_dofs();
 
@@ -280,4 +281,12 @@ namespace granbath
     change_basis(dof_b, u, B, dof_handler, limited);
     return limited;
   }
+
+  template Vector<double>
+  positive_projection<2>(const DoFHandler<2> &,
+                         const Vector<double> &,
+                         const std::function<double(const Point<2> &)> &,
+                         const Quadrature<2> &,
+                         const std::vector<double> &,
+                         PositiveProjectionReport *);
 } // namespace granbath

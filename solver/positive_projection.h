@@ -58,11 +58,12 @@ namespace granbath
   /// each (the Bernstein b_i = int beta_i P0 follow from them exactly).
   /// Returns h itself if P = w h >= -1e-12 max P where sampled, else the
   /// limited projection (Bernstein coefficients >= 0: P >= 0 everywhere).
+  template <int dim>
   dealii::Vector<double>
-  positive_projection(const dealii::DoFHandler<2>  &dof_handler,
-                      const dealii::Vector<double> &h,
-                      const std::function<double(const dealii::Point<2> &)> &weight,
-                      const dealii::Quadrature<2> &mass_quadrature,
-                      const std::vector<double>   &cell_rhs,
-                      PositiveProjectionReport    *report = nullptr);
+  positive_projection(const dealii::DoFHandler<dim> &dof_handler,
+                      const dealii::Vector<double>  &h,
+                      const std::function<double(const dealii::Point<dim> &)> &weight,
+                      const dealii::Quadrature<dim> &mass_quadrature,
+                      const std::vector<double>     &cell_rhs,
+                      PositiveProjectionReport      *report = nullptr);
 } // namespace granbath

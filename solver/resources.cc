@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
+#include <string>
 
 namespace granbath
 {
@@ -31,16 +33,26 @@ namespace granbath
   }
 
   MemoryEstimate
-  estimate_fe_memory(const double       n_x,
-                     const double       n_y,
-                     const unsigned int degree,
-                     const double       coupled_fraction)
+  estimate_fe_memory(const std::vector<double> &cells_per_axis,
+                     const unsigned int         degree,
+                     const double               coupled_fraction)
   {
+    if (cells_per_axis.size() != 2)
+      throw std::logic_error("the sparse LU fill of a " +
+                             std::to_string(cells_per_axis.size()) +
+                             "D mesh is not calibrated (docs/stability.md)");
     MemoryEstimate e;
-    const double   p   = degree;
-    e.n_cells          = n_x * n_y;
-    e.n_dofs           = (p * n_x + 1) * (p * n_y + 1);
-    e.local_entries    = e.n_dofs * (2 * p + 1) * (2 * p + 1);
+    const double   p = degree;
+    e.n_cells        = 1;
+    e.n_dofs         = 1;
+    for (const double n : cells_per_axis)
+    {
+      e.n_cells *= n;
+      e.n_dofs *= p * n + 1;
+    }
+    e.local_entries = e.n_dofs;
+    for (std::size_t d = 0; d < cells_per_axis.size(); ++d)
+      e.local_entries *= 2 * p + 1;
     e.operator_entries = std::max(
         e.local_entries, std::min(1.0, coupled_fraction) * e.n_dofs * e.n_dofs);
     e.factor_entries =

@@ -4,8 +4,8 @@
 // would exceed the budget stops at once with the estimate and what to change,
 // instead of running for minutes or swapping.
 //
-// The model, for n dofs of Q_p on n_cells quadrilaterals:
-//  - the local pattern (fluxes, loss, mass): n (2p+1)^2 entries at most;
+// The model, for n dofs of Q_p on n_cells quadrilaterals (d = 2):
+//  - the local pattern (fluxes, loss, mass): n (2p+1)^d entries at most;
 //  - a jump kernel adds the cells within its reach: about n^2 times the
 //    coupled fraction f (the mean share of the domain within reach);
 //  - per entry of the operator's pattern: the pattern's column index (4
@@ -19,6 +19,7 @@
 //  - a few dozen vectors of n doubles (Krylov bases, ARKODE's stages).
 
 #include <string>
+#include <vector>
 
 namespace granbath
 {
@@ -40,14 +41,15 @@ namespace granbath
     description() const;
   };
 
-  /// The estimate for \p n_x x \p n_y cells of degree \p degree, with a jump
-  /// kernel coupling the fraction \p coupled_fraction of the dofs to each
-  /// dof (0 for a local operator).
+  /// The estimate for a tensor-product mesh of \p cells_per_axis[i] cells
+  /// along axis i, of degree \p degree, with a jump kernel coupling the
+  /// fraction \p coupled_fraction of the dofs to each dof (0 for a local
+  /// operator). The LU fill is the 2D one measured (docs/stability.md); a
+  /// 3D mesh's fill grows faster and is not calibrated, so it is refused.
   MemoryEstimate
-  estimate_fe_memory(double       n_x,
-                     double       n_y,
-                     unsigned int degree,
-                     double       coupled_fraction);
+  estimate_fe_memory(const std::vector<double> &cells_per_axis,
+                     unsigned int               degree,
+                     double                     coupled_fraction);
 
   /// Bytes as "1.23 GB" / "456 MB".
   std::string

@@ -151,12 +151,13 @@ namespace granbath
     return times;
   }
 
+  template <int dim>
   bool
   evolves_in_stages(const FeSettings &settings)
   {
     return settings.mesh.adapt_in_time == MeshSettings::AdaptInTime::on ||
            (settings.mesh.adapt_in_time == MeshSettings::AdaptInTime::automatic &&
-            far_from_stationary(settings));
+            far_from_stationary<dim>(settings));
   }
 
   namespace
@@ -168,8 +169,9 @@ namespace granbath
 
     /// The bookkeeping of every output time: the diagnostics, the mass
     /// drift, and the state the checkpoint holds.
+    template <int dim>
     Diagnostics
-    observe(const FokkerPlanckProblem       &problem,
+    observe(const FokkerPlanckProblem<dim>  &problem,
             const double                     t,
             const dealii::Vector<double>    &y,
             const TimeIntegrationStatistics &s,
@@ -187,10 +189,11 @@ namespace granbath
       return d;
     }
 
+    template <int dim>
     void
-    solve_stationary(const FokkerPlanckProblem &problem,
-                     SolveObserver             &observer,
-                     SceneSolution             &out)
+    solve_stationary(const FokkerPlanckProblem<dim> &problem,
+                     SolveObserver<dim>             &observer,
+                     SceneSolution<dim>             &out)
     {
       const Stopwatch stopwatch;
       const auto      h = observer.stationary_solve(
@@ -207,12 +210,13 @@ namespace granbath
     /// restarts at output times (solver/time_integrator.h), so the continued
     /// run takes the same steps. On an interruption the answer is the state
     /// at the last output time.
+    template <int dim>
     void
-    evolve_on_one_mesh(const FeSettings          &settings,
-                       const FokkerPlanckProblem &problem,
-                       const EvolutionState      *resume,
-                       SolveObserver             &observer,
-                       SceneSolution             &out)
+    evolve_on_one_mesh(const FeSettings               &settings,
+                       const FokkerPlanckProblem<dim> &problem,
+                       const EvolutionState           *resume,
+                       SolveObserver<dim>             &observer,
+                       SceneSolution<dim>             &out)
     {
       EvolutionState &state  = out.evolution;
       auto            h      = problem.initial_condition();
@@ -262,12 +266,13 @@ namespace granbath
     /// Evolution on stage meshes that follow the distribution
     /// (solver/adaptive_evolution.h), from the initial condition or from
     /// \p resume; \p evolution is what the error estimate replays.
+    template <int dim>
     void
-    evolve_in_stages(const FeSettings     &settings,
-                     const EvolutionState *resume,
-                     SolveObserver        &observer,
-                     AdaptiveEvolution    &evolution,
-                     SceneSolution        &out)
+    evolve_in_stages(const FeSettings       &settings,
+                     const EvolutionState   *resume,
+                     SolveObserver<dim>     &observer,
+                     AdaptiveEvolution<dim> &evolution,
+                     SceneSolution<dim>     &out)
     {
       EvolutionState &state = out.evolution;
       StagedStart     start;
@@ -285,11 +290,11 @@ namespace granbath
       }
       state.staged                         = true;
       const unsigned int n_observed_before = state.n_observed;
-      evolution                            = evolve_adaptively(
+      evolution                            = evolve_adaptively<dim>(
           settings,
           AdaptiveEvolutionSettings{},
           output_times(settings.time),
-          [&](const FokkerPlanckProblem       &stage,
+          [&](const FokkerPlanckProblem<dim>  &stage,
               const double                     t,
               const dealii::Vector<double>    &y,
               const TimeIntegrationStatistics &s,
@@ -330,12 +335,13 @@ namespace granbath
     /// meshes). The run itself is complete here: a second solve that fails
     /// costs the estimate, never the results (\p out's estimate_failure says
     /// why).
+    template <int dim>
     void
-    estimate(const FeSettings          &settings,
-             const AdaptiveEvolution   *evolution,
-             const bool                 stationary,
-             const std::vector<double> &times,
-             SceneSolution             &out)
+    estimate(const FeSettings             &settings,
+             const AdaptiveEvolution<dim> *evolution,
+             const bool                    stationary,
+             const std::vector<double>    &times,
+             SceneSolution<dim>           &out)
     {
       try
       {
@@ -358,6 +364,7 @@ namespace granbath
 
     /// Degrees of freedom of \p r predicted from the level just solved: the
     /// dofs per axis scale with cells times degree.
+    template <int dim>
     double
     predicted_dofs(const Resolution  &now,
                    const unsigned int n_dofs,
@@ -365,7 +372,10 @@ namespace granbath
     {
       const double per_axis = (r.cells_per_thermal_speed * r.degree) /
                               (now.cells_per_thermal_speed * now.degree);
-      return n_dofs * per_axis * per_axis;
+      double dofs = n_dofs;
+      for (unsigned int d = 0; d < dim; ++d)
+        dofs *= per_axis;
+      return dofs;
     }
 
     /// The largest relative error over the wanted quantities, with which
@@ -400,6 +410,7 @@ namespace granbath
     /// target by \p worst; throws a one-line message where the ladder ends
     /// (a floor the refinement does not reach, the level or dof budget,
     /// ARKODE's smallest tolerance).
+    template <int dim>
     Resolution
     next_rung(const AccuracySettings           &accuracy,
               const std::vector<AccuracyLevel> &levels,
@@ -442,7 +453,7 @@ namespace granbath
       }
       const Resolution next = next_resolution(
           l.resolution, worst.space, worst.time, accuracy.target, max_degree);
-      const double dofs = predicted_dofs(l.resolution, l.n_dofs, next);
+      const double dofs = predicted_dofs<dim>(l.resolution, l.n_dofs, next);
       if (dofs > accuracy.dof_budget)
       {
         why << "the next level (Cells per thermal speed "
@@ -462,20 +473,21 @@ namespace granbath
     }
   } // namespace
 
-  SceneSolution
+  template <int dim>
+  SceneSolution<dim>
   solve_scene(const FeSettings       &settings,
               const SolveKind         kind,
               const AccuracySettings &accuracy,
               const EvolutionState   *resume,
-              SolveObserver          &observer)
+              SolveObserver<dim>     &observer)
   {
-    const bool        stationary = kind == SolveKind::stationary;
-    const auto        times      = output_times(settings.time);
-    SceneSolution     out;
-    FeSettings       &fe = out.settings; // this level's resolution
-    AdaptiveEvolution evolution;
+    const bool             stationary = kind == SolveKind::stationary;
+    const auto             times      = output_times(settings.time);
+    SceneSolution<dim>     out;
+    FeSettings            &fe = out.settings; // this level's resolution
+    AdaptiveEvolution<dim> evolution;
     fe         = settings;
-    out.staged = !stationary && evolves_in_stages(settings);
+    out.staged = !stationary && evolves_in_stages<dim>(settings);
     for (unsigned int level = 0;; ++level)
     {
       const Stopwatch level_watch;
@@ -496,7 +508,7 @@ namespace granbath
       }
       else
       {
-        out.problem = std::make_shared<FokkerPlanckProblem>(fe);
+        out.problem = std::make_shared<FokkerPlanckProblem<dim>>(fe);
         if (level == 0)
           observer.problem_ready(out.problem.get());
         if (stationary)
@@ -532,11 +544,20 @@ namespace granbath
                       relative_errors(out.estimate->time.error, out.last, M));
       if (worst.total <= accuracy.target)
         return out;
-      const Resolution next = next_rung(accuracy, out.levels, worst, stationary);
+      const Resolution next = next_rung<dim>(accuracy, out.levels, worst, stationary);
       observer.next_level(out.levels.back(), worst.quantity, worst.total, next);
       // The next level's problem; the old problem's memory goes first.
       out.problem.reset();
       apply(next, fe);
     }
   }
+
+  template bool
+  evolves_in_stages<2>(const FeSettings &);
+  template SceneSolution<2>
+  solve_scene<2>(const FeSettings &,
+                 SolveKind,
+                 const AccuracySettings &,
+                 const EvolutionState *,
+                 SolveObserver<2> &);
 } // namespace granbath

@@ -122,15 +122,15 @@ namespace granbath
   apply(const Resolution &r, FeSettings &s);
 
   /// What a scene's solve computed.
-  struct SceneSolution
+  template <int dim> struct SceneSolution
   {
     /// The settings the answer was solved with (a target accuracy's last
     /// level: its resolution).
     FeSettings settings;
     /// The problem of the answer (on stage meshes: the last stage's).
-    std::shared_ptr<const FokkerPlanckProblem> problem;
-    Diagnostics                                last{};
-    dealii::Vector<double>                     final_state;
+    std::shared_ptr<const FokkerPlanckProblem<dim>> problem;
+    Diagnostics                                     last{};
+    dealii::Vector<double>                          final_state;
     /// Evolve: the state at the last output time (the whole run's
     /// statistics once complete).
     EvolutionState evolution;
@@ -153,7 +153,7 @@ namespace granbath
   };
 
   /// What a task sees of the solve while it runs. The defaults do nothing.
-  class SolveObserver
+  template <int dim> class SolveObserver
   {
   public:
     virtual ~SolveObserver() = default;
@@ -165,7 +165,7 @@ namespace granbath
     /// The first level's problem is built on one mesh, or (\p problem null)
     /// the first level's staged evolution starts.
     virtual void
-    problem_ready(const FokkerPlanckProblem * /*problem*/)
+    problem_ready(const FokkerPlanckProblem<dim> * /*problem*/)
     {
     }
     /// The first level's initial condition was limited to P >= 0 in its
@@ -185,7 +185,7 @@ namespace granbath
     }
     /// The stationary state \p h of \p problem (diagnostics \p d).
     virtual void
-    stationary_state(const FokkerPlanckProblem & /*problem*/,
+    stationary_state(const FokkerPlanckProblem<dim> & /*problem*/,
                      const dealii::Vector<double> & /*h*/,
                      const Diagnostics & /*d*/)
     {
@@ -193,7 +193,7 @@ namespace granbath
     /// An evolution reached an output time (t = 0 included unless
     /// resumed): \p state there on \p problem's mesh, diagnostics \p d.
     virtual void
-    output_time(const FokkerPlanckProblem & /*problem*/,
+    output_time(const FokkerPlanckProblem<dim> & /*problem*/,
                 const EvolutionState & /*state*/,
                 const Diagnostics & /*d*/)
     {
@@ -220,6 +220,7 @@ namespace granbath
 
   /// Whether an evolve of \p settings runs on stage meshes (Mesh/Adapt in
   /// time: true, or auto and far_from_stationary()).
+  template <int dim>
   bool
   evolves_in_stages(const FeSettings &settings);
 
@@ -228,10 +229,12 @@ namespace granbath
   /// interrupted run's first level (its checkpoint). Throws a one-line
   /// dealii::ExcMessage when a target accuracy cannot be reached (a floor,
   /// the level or dof budget, ARKODE's smallest tolerance).
-  SceneSolution
+  /// Instantiated for d = 2.
+  template <int dim>
+  SceneSolution<dim>
   solve_scene(const FeSettings       &settings,
               SolveKind               kind,
               const AccuracySettings &accuracy,
               const EvolutionState   *resume,
-              SolveObserver          &observer);
+              SolveObserver<dim>     &observer);
 } // namespace granbath

@@ -60,10 +60,10 @@ namespace granbath
              const bool                 with_curves,
              const std::string         &row)
     {
-      const Stopwatch     stopwatch;
-      Heartbeat           progress(scene.progress, "compare " + row + ": assembly");
-      FokkerPlanckProblem problem(scene);
-      FeOutcome           out;
+      const Stopwatch        stopwatch;
+      Heartbeat              progress(scene.progress, "compare " + row + ": assembly");
+      FokkerPlanckProblem<2> problem(scene);
+      FeOutcome              out;
       progress.set("compare " + row + ": stationary solve, " +
                    std::to_string(problem.n_dofs()) + " dofs");
       const auto h    = problem.stationary_solution();
@@ -94,7 +94,7 @@ namespace granbath
                 Vec2{{mean[0] + core * std::pow(reach / core, i / 160.0), mean[1]}});
         else
           out.profile_V.push_back(Vec2{{mean[0] + reach, mean[1]}});
-        out.profile_P = fe_density_values(problem, h, out.profile_V);
+        out.profile_P = fe_density_values<2>(problem, h, out.profile_V);
       }
       out.seconds = stopwatch.seconds();
       return out;

@@ -292,9 +292,9 @@ namespace granbath::tasks
       Rung rung;
       rung.value = x;
       reset_peak_memory();
-      const Stopwatch           stopwatch;
-      const FokkerPlanckProblem problem(s);
-      Diagnostics               d{};
+      const Stopwatch              stopwatch;
+      const FokkerPlanckProblem<2> problem(s);
+      Diagnostics                  d{};
       if (c.base_task == "stationary")
       {
         const auto h = problem.stationary_solution();
@@ -811,7 +811,7 @@ namespace granbath::tasks
       s.starts_from_initial_condition = base.starts_from_initial_condition;
       if (s.starts_from_initial_condition &&
           s.initial.type == InitialConditionSettings::Type::function)
-        parse_initial_function(s.initial);
+        parse_initial_function<2>(s.initial);
       base.validate(s);
     };
     t.run = run;

@@ -157,8 +157,8 @@ namespace granbath::tasks
               {"n_dofs", st.n_dofs},
               {"n_cells", st.n_cells},
               {"degree", st.degree},
-              {"start_mean", {st.start[0], st.start[1]}},
-              {"start_width", st.start[2]},
+              {"start_mean", std::vector<double>(st.start.begin(), st.start.end() - 1)},
+              {"start_width", st.start.back()},
               {"transfer_error", st.transfer_error},
               {"transfer_mass_defect", st.transfer_mass_defect},
               {"assembly_time_s", st.assembly_time_s},
@@ -172,20 +172,19 @@ namespace granbath::tasks
     stage_from_json(const nlohmann::json &j)
     {
       EvolutionStage st;
-      st.t_start              = j.at("t_start");
-      st.t_end                = j.at("t_end");
-      st.n_dofs               = j.at("n_dofs");
-      st.n_cells              = j.at("n_cells");
-      st.degree               = j.value("degree", 0u);
-      st.start                = {{j.at("start_mean")[0],
-                                  j.at("start_mean")[1],
-                                  j.at("start_width").get<double>()}};
+      st.t_start = j.at("t_start");
+      st.t_end   = j.at("t_end");
+      st.n_dofs  = j.at("n_dofs");
+      st.n_cells = j.at("n_cells");
+      st.degree  = j.value("degree", 0u);
+      st.start   = j.at("start_mean").get<std::vector<double>>();
+      st.start.push_back(j.at("start_width").get<double>());
       st.transfer_error       = j.at("transfer_error");
       st.transfer_mass_defect = j.at("transfer_mass_defect");
       st.assembly_time_s      = j.at("assembly_time_s");
       st.n_steps              = j.at("steps");
-      st.from                 = j.at("design_from");
-      st.to                   = j.at("design_to");
+      st.from                 = j.at("design_from").get<std::vector<double>>();
+      st.to                   = j.at("design_to").get<std::vector<double>>();
       st.weight               = parse_weight_choice(j.value("weight", std::string()));
       return st;
     }
@@ -258,9 +257,9 @@ namespace granbath::tasks
     }
 
     void
-    announce(const RunRecord           &record,
-             const Scene               &scene,
-             const FokkerPlanckProblem &problem)
+    announce(const RunRecord              &record,
+             const Scene                  &scene,
+             const FokkerPlanckProblem<2> &problem)
     {
       record.banner();
       if (!record.talk())
@@ -282,7 +281,7 @@ namespace granbath::tasks
     void
     snapshot(const RunRecord              &record,
              const Scene                  &scene,
-             const FokkerPlanckProblem    &problem,
+             const FokkerPlanckProblem<2> &problem,
              const dealii::Vector<double> &state,
              std::vector<std::string>     &snapshots)
     {
@@ -310,7 +309,7 @@ namespace granbath::tasks
     /// The run's view of the solve (solver/scene_solve.h): the banner, the
     /// timeseries and VTU snapshots of every output time, the checkpoints and
     /// the progress lines.
-    class RecordObserver : public SolveObserver
+    class RecordObserver : public SolveObserver<2>
     {
     public:
       RecordObserver(RunRecord   &record_,
@@ -343,7 +342,7 @@ namespace granbath::tasks
       }
 
       void
-      problem_ready(const FokkerPlanckProblem *problem) override
+      problem_ready(const FokkerPlanckProblem<2> *problem) override
       {
         if (problem != nullptr)
           announce(record, scene, *problem);
@@ -373,7 +372,7 @@ namespace granbath::tasks
       }
 
       void
-      stationary_state(const FokkerPlanckProblem    &problem,
+      stationary_state(const FokkerPlanckProblem<2> &problem,
                        const dealii::Vector<double> &h,
                        const Diagnostics            &d) override
       {
@@ -382,9 +381,9 @@ namespace granbath::tasks
       }
 
       void
-      output_time(const FokkerPlanckProblem &problem,
-                  const EvolutionState      &state,
-                  const Diagnostics         &d) override
+      output_time(const FokkerPlanckProblem<2> &problem,
+                  const EvolutionState         &state,
+                  const Diagnostics            &d) override
       {
         timeseries += csv_row(d, state.t);
         snapshot(record, scene, problem, state.y, snapshots);
@@ -438,10 +437,10 @@ namespace granbath::tasks
     /// user set is an error unless Mesh/Accept truncated domain = true
     /// (docs/stability.md); the RunRecord then removes what the run wrote.
     void
-    check_domain(RunRecord                 &record,
-                 const FeSettings          &scene,
-                 const FokkerPlanckProblem &problem,
-                 const Diagnostics         &last)
+    check_domain(RunRecord                    &record,
+                 const FeSettings             &scene,
+                 const FokkerPlanckProblem<2> &problem,
+                 const Diagnostics            &last)
     {
       constexpr double max_probability = 1e-6, max_fourth_moment = 3e-4;
       if (last.boundary_fourth_moment_share <= max_fourth_moment &&
@@ -513,9 +512,9 @@ namespace granbath::tasks
     /// cells' share (docs/stability.md, "A discontinuous start"). Above 1e-3
     /// of T_tr: a warning with the numbers and the fix.
     void
-    check_initial_projection(RunRecord           &record,
-                             const FeSettings    &scene,
-                             const SceneSolution &outcome)
+    check_initial_projection(RunRecord              &record,
+                             const FeSettings       &scene,
+                             const SceneSolution<2> &outcome)
     {
       constexpr double max_relative = 1e-3;
       const auto      &p            = outcome.initial_projection;
@@ -538,14 +537,14 @@ namespace granbath::tasks
 
     void
     add_results(nlohmann::json                 &summary,
-                const SceneSolution            &outcome,
+                const SceneSolution<2>         &outcome,
                 const std::vector<std::string> &snapshots)
     {
-      const FeSettings          &scene        = outcome.settings;
-      const FokkerPlanckProblem &problem      = *outcome.problem;
-      const Diagnostics         &last         = outcome.last;
-      const auto                &units        = problem.units();
-      const auto                 time         = problem.time_settings(scene.time);
+      const FeSettings             &scene     = outcome.settings;
+      const FokkerPlanckProblem<2> &problem   = *outcome.problem;
+      const Diagnostics            &last      = outcome.last;
+      const auto                   &units     = problem.units();
+      const auto                    time      = problem.time_settings(scene.time);
       summary["effects"]                      = problem.effect_names();
       summary["T_tr"]                         = last.T_tr;
       summary["mass"]                         = last.mass;
@@ -610,7 +609,7 @@ namespace granbath::tasks
     /// run's PNG drawn from them (docs/plots.md).
     void
     add_plot(RunRecord                    &record,
-             const FokkerPlanckProblem    &problem,
+             const FokkerPlanckProblem<2> &problem,
              const dealii::Vector<double> &h,
              const Diagnostics            &last,
              const bool                    stationary,
@@ -624,20 +623,15 @@ namespace granbath::tasks
         // the map (65 x 65 points, about 200 KB), 8 for the radial profile
         // (161 radii, 128 angles: the trapezoid rule's angular mean is exact
         // for the Fourier modes of order below 128).
-        const DensityEvaluator P(problem, h);
-        const double           M = problem.units().M, v_run = std::sqrt(last.T_tr / M);
+        const DensityEvaluator<2> P(problem, h);
+        const double M = problem.units().M, v_run = std::sqrt(last.T_tr / M);
+        const Vec2   mean{{last.mean_velocity[0], last.mean_velocity[1]}};
+        record.add_file("P_map.csv",
+                        density_map_csv(density_map(P, mean, 5 * v_run, 65)));
         record.add_file(
-            "P_map.csv",
-            density_map_csv(density_map(P, last.mean_velocity, 5 * v_run, 65)));
-        record.add_file("P_radial.csv",
-                        radial_profile_csv(radial_profile(P,
-                                                          last.mean_velocity,
-                                                          8 * v_run,
-                                                          161,
-                                                          128,
-                                                          M,
-                                                          last.T_tr,
-                                                          problem.units().T_ref)));
+            "P_radial.csv",
+            radial_profile_csv(radial_profile(
+                P, mean, 8 * v_run, 161, 128, M, last.T_tr, problem.units().T_ref)));
         record.plot("plot_stationary.py",
                     {"summary.json", "P_slice.csv", "P_map.csv", "P_radial.csv"},
                     "stationary.png");
@@ -734,7 +728,7 @@ namespace granbath::tasks
 
     /// The summary's mesh_stages block of a staged run.
     nlohmann::json
-    mesh_stages_json(const SceneSolution &s)
+    mesh_stages_json(const SceneSolution<2> &s)
     {
       double         max_transfer_error = 0, max_mass_defect = 0;
       nlohmann::json stages = nlohmann::json::array();
@@ -759,7 +753,7 @@ namespace granbath::tasks
 
     /// The summary's target block of a target accuracy.
     nlohmann::json
-    target_json(const AccuracySettings &accuracy, const SceneSolution &s)
+    target_json(const AccuracySettings &accuracy, const SceneSolution<2> &s)
     {
       nlohmann::json levels = nlohmann::json::array();
       for (const auto &l : s.levels)
@@ -801,7 +795,7 @@ namespace granbath::tasks
     print_result(const RunRecord        &record,
                  const Scene            &scene,
                  const AccuracySettings &accuracy,
-                 const SceneSolution    &s,
+                 const SceneSolution<2> &s,
                  const bool              stationary,
                  const double            wall)
     {
@@ -844,7 +838,7 @@ namespace granbath::tasks
     write_solution(RunRecord              &record,
                    const Scene            &scene,
                    const AccuracySettings &accuracy,
-                   const SceneSolution    &s,
+                   const SceneSolution<2> &s,
                    const RecordObserver   &observer,
                    const bool              stationary)
     {
@@ -891,8 +885,8 @@ namespace granbath::tasks
         resumed = evolution_state_from(r);
       FeSettings settings = scene;
       settings.progress   = record.progress();
-      RecordObserver      observer(record, scene, stationary, accuracy.target);
-      const SceneSolution s =
+      RecordObserver         observer(record, scene, stationary, accuracy.target);
+      const SceneSolution<2> s =
           solve_scene(settings,
                       stationary ? SolveKind::stationary : SolveKind::evolve,
                       accuracy,

@@ -4,26 +4,30 @@
 
 namespace granbath::effects
 {
-  Bath::Bath(const EffectContext &context)
+  template <int dim> Bath<dim>::Bath(const EffectContext &context)
   {
-    const auto &physics = context.physics;
-    flux.drag_rate      = physics.bath_drag / physics.intruder_mass;
-    flux.diffusion      = physics.bath_drag * physics.bath_temperature /
-                     (physics.intruder_mass * physics.intruder_mass);
+    const auto &physics  = context.physics;
+    this->flux.drag_rate = physics.bath_drag / physics.intruder_mass;
+    this->flux.diffusion = physics.bath_drag * physics.bath_temperature /
+                           (physics.intruder_mass * physics.intruder_mass);
   }
 
+  template <int dim>
   std::string
-  Bath::name() const
+  Bath<dim>::name() const
   {
     return "bath";
   }
 
+  template <int dim>
   std::string
-  Bath::summary() const
+  Bath<dim>::summary() const
   {
     std::ostringstream s;
-    s << "bath: drag rate gamma_b/M = " << flux.drag_rate
-      << ", diffusion gamma_b T_b/M^2 = " << flux.diffusion;
+    s << "bath: drag rate gamma_b/M = " << this->flux.drag_rate
+      << ", diffusion gamma_b T_b/M^2 = " << this->flux.diffusion;
     return s.str();
   }
+
+  template class Bath<2>;
 } // namespace granbath::effects

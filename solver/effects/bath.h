@@ -9,7 +9,7 @@
 
 namespace granbath::effects
 {
-  class Bath : public OrnsteinUhlenbeckEffect
+  template <int dim> class Bath : public OrnsteinUhlenbeckEffect<dim>
   {
   public:
     static constexpr const char *description =

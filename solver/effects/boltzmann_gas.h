@@ -17,7 +17,9 @@
 
 namespace granbath::effects
 {
-  class BoltzmannGas : public Effect, private JumpKernel
+  /// In d = 2: its coefficients are the kernels' two-dimensional forms
+  /// (kernels/); the d = 3 forms are a second instantiation of the kernels.
+  class BoltzmannGas : public Effect<2>, private JumpKernel<2>
   {
   public:
     static constexpr const char *description =
@@ -37,7 +39,7 @@ namespace granbath::effects
     properties() const override;
     double
     energy_rate(const Vec2 &velocity) const override;
-    const JumpKernel *
+    const JumpKernel<2> *
     jump_kernel() const override
     {
       return this;

@@ -29,7 +29,7 @@ namespace granbath::effects
         "from thermal speeds only, as for Gaussian models.");
   }
 
-  std::unique_ptr<Effect>
+  std::unique_ptr<Effect<2>>
   KramersMoyalGas::create(const EffectContext &context, dealii::ParameterHandler &prm)
   {
     return std::make_unique<KramersMoyalGas>(context,
@@ -63,7 +63,7 @@ namespace granbath::effects
 
   void
   KramersMoyalGas::add_flux_coefficients(const std::vector<Vec2> &velocities,
-                                         FluxCoefficients        &c) const
+                                         FluxCoefficients<2>     &c) const
   {
     // -d_i(D1_i P) + d_i d_j(D2_ij P) = -d_i[(D1_i - d_j D2_ij) P - D2_ij d_j P].
     for (std::size_t q = 0; q < velocities.size(); ++q)

@@ -19,7 +19,9 @@
 
 namespace granbath::effects
 {
-  class KramersMoyalGas : public Effect
+  /// In d = 2: its coefficients are the kernels' two-dimensional forms
+  /// (kernels/); the d = 3 forms are a second instantiation of the kernels.
+  class KramersMoyalGas : public Effect<2>
   {
   public:
     static constexpr const char *description =
@@ -34,7 +36,7 @@ namespace granbath::effects
     static void
     declare_parameters(dealii::ParameterHandler &prm);
     /// Reads the subsection the caller has entered.
-    static std::unique_ptr<Effect>
+    static std::unique_ptr<Effect<2>>
     create(const EffectContext &context, dealii::ParameterHandler &prm);
 
     std::string
@@ -54,7 +56,7 @@ namespace granbath::effects
     energy_rate(const Vec2 &velocity) const override;
     void
     add_flux_coefficients(const std::vector<Vec2> &velocities,
-                          FluxCoefficients        &coefficients) const override;
+                          FluxCoefficients<2>     &coefficients) const override;
 
   private:
     kernels::KramersMoyalCoefficients coefficients;

@@ -8,7 +8,7 @@
 
 namespace granbath::effects
 {
-  class LangevinGas : public OrnsteinUhlenbeckEffect
+  template <int dim> class LangevinGas : public OrnsteinUhlenbeckEffect<dim>
   {
   public:
     static constexpr const char *description =

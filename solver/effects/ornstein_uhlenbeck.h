@@ -13,29 +13,27 @@
 
 namespace granbath::effects
 {
-  struct OrnsteinUhlenbeck
+  template <int dim> struct OrnsteinUhlenbeck
   {
-    /// d of velocity space (Vec2).
-    static constexpr double dimension = 2.0;
-
-    double drag_rate = 0;        ///< gamma (1/time)
-    double diffusion = 0;        ///< D (velocity^2/time)
-    Vec2   mean      = {{0, 0}}; ///< u
+    double   drag_rate = 0; ///< gamma (1/time)
+    double   diffusion = 0; ///< D (velocity^2/time)
+    Vec<dim> mean{};        ///< u
 
     double
-    energy_rate(const Vec2 &velocity) const
+    energy_rate(const Vec<dim> &velocity) const
     {
-      const double v_dot_c =
-          velocity[0] * (velocity[0] - mean[0]) + velocity[1] * (velocity[1] - mean[1]);
-      return -2.0 * drag_rate * v_dot_c + 2.0 * dimension * diffusion;
+      double v_dot_c = 0;
+      for (unsigned int i = 0; i < dim; ++i)
+        v_dot_c += velocity[i] * (velocity[i] - mean[i]);
+      return -2.0 * drag_rate * v_dot_c + 2.0 * dim * diffusion;
     }
 
     void
-    add_flux_coefficients(const std::vector<Vec2> &velocities,
-                          FluxCoefficients        &c) const
+    add_flux_coefficients(const std::vector<Vec<dim>> &velocities,
+                          FluxCoefficients<dim>       &c) const
     {
       for (std::size_t q = 0; q < velocities.size(); ++q)
-        for (unsigned int i = 0; i < 2; ++i)
+        for (unsigned int i = 0; i < dim; ++i)
         {
           c.drift[q][i] -= drag_rate * (velocities[q][i] - mean[i]);
           c.diffusion[q][i][i] += diffusion;
@@ -46,7 +44,7 @@ namespace granbath::effects
   /// An effect that is an Ornstein-Uhlenbeck flux (the bath, the Langevin
   /// gas): its properties, energy rate and flux coefficients are the flux's;
   /// a derived effect sets \p flux and names itself.
-  class OrnsteinUhlenbeckEffect : public Effect
+  template <int dim> class OrnsteinUhlenbeckEffect : public Effect<dim>
   {
   public:
     EffectProperties
@@ -58,18 +56,18 @@ namespace granbath::effects
       return p;
     }
     double
-    energy_rate(const Vec2 &velocity) const override
+    energy_rate(const Vec<dim> &velocity) const override
     {
       return flux.energy_rate(velocity);
     }
     void
-    add_flux_coefficients(const std::vector<Vec2> &velocities,
-                          FluxCoefficients        &coefficients) const override
+    add_flux_coefficients(const std::vector<Vec<dim>> &velocities,
+                          FluxCoefficients<dim>       &coefficients) const override
     {
       flux.add_flux_coefficients(velocities, coefficients);
     }
 
   protected:
-    OrnsteinUhlenbeck flux;
+    OrnsteinUhlenbeck<dim> flux;
   };
 } // namespace granbath::effects

@@ -24,7 +24,7 @@
 
 namespace granbath::effects
 {
-  class RelaxationTest : public Effect, private GainTerm
+  template <int dim> class RelaxationTest : public Effect<dim>, private GainTerm<dim>
   {
   public:
     static constexpr const char *description =
@@ -34,7 +34,7 @@ namespace granbath::effects
     RelaxationTest(const EffectContext &context,
                    const double         rate,
                    const double         temperature,
-                   const Vec2          &mean)
+                   const Vec<dim>      &mean)
         : nu(rate), T0(temperature), u0(mean), M(context.physics.intruder_mass)
     {
     }
@@ -53,21 +53,23 @@ namespace granbath::effects
                         "1",
                         dealii::Patterns::Double(positive),
                         "T_0 of the target Gaussian (energy units), > 0.");
-      prm.declare_entry("Mean velocity",
-                        "0, 0",
-                        dealii::Patterns::List(dealii::Patterns::Double(), 2, 2, ","),
-                        "u_0, the mean of the target Gaussian (velocity units).");
+      prm.declare_entry(
+          "Mean velocity",
+          "0, 0",
+          dealii::Patterns::List(dealii::Patterns::Double(), dim, dim, ","),
+          "u_0, the mean of the target Gaussian (velocity units).");
     }
 
-    static std::unique_ptr<Effect>
+    static std::unique_ptr<Effect<dim>>
     create(const EffectContext &context, dealii::ParameterHandler &prm)
     {
       // Positive by the patterns (declare_parameters).
       const double rate        = prm.get_double("Rate");
       const double temperature = prm.get_double("Temperature");
       const auto parts = dealii::Utilities::split_string_list(prm.get("Mean velocity"));
-      const Vec2 mean{{dealii::Utilities::string_to_double(parts[0]),
-                       dealii::Utilities::string_to_double(parts[1])}};
+      Vec<dim>   mean;
+      for (unsigned int i = 0; i < dim; ++i)
+        mean[i] = dealii::Utilities::string_to_double(parts[i]);
       return std::make_unique<RelaxationTest>(context, rate, temperature, mean);
     }
 
@@ -82,7 +84,10 @@ namespace granbath::effects
     {
       std::ostringstream s;
       s << "relaxation-test (jump kernel nu G_0): nu = " << nu << ", T_0 = " << T0
-        << ", u_0 = (" << u0[0] << ", " << u0[1] << ")";
+        << ", u_0 = (";
+      for (unsigned int i = 0; i < dim; ++i)
+        s << (i > 0 ? ", " : "") << u0[i];
+      s << ")";
       return s.str();
     }
 
@@ -92,27 +97,32 @@ namespace granbath::effects
       EffectProperties p;
       p.has_loss = true;
       p.has_gain = true;
-      p.covered  = {CoveredGaussian{u0, T0}};
+      p.covered  = {CoveredGaussian{{u0.begin(), u0.end()}, T0}};
       return p;
     }
 
     double
-    energy_rate(const Vec2 &V) const override
+    energy_rate(const Vec<dim> &V) const override
     {
       // int |V'|^2 L[delta_V] dV' = nu (<|V'|^2>_{G_0} - |V|^2).
-      const double u2 = u0[0] * u0[0] + u0[1] * u0[1];
-      return nu * (2 * T0 / M + u2 - (V[0] * V[0] + V[1] * V[1]));
+      double u2 = 0, v2 = 0;
+      for (unsigned int i = 0; i < dim; ++i)
+      {
+        u2 += u0[i] * u0[i];
+        v2 += V[i] * V[i];
+      }
+      return nu * (dim * T0 / M + u2 - v2);
     }
 
     void
-    add_loss_rate(const std::vector<Vec2> &velocities,
-                  std::vector<double>     &rates) const override
+    add_loss_rate(const std::vector<Vec<dim>> &velocities,
+                  std::vector<double>         &rates) const override
     {
       for (std::size_t q = 0; q < velocities.size(); ++q)
         rates[q] += nu;
     }
 
-    std::vector<const GainTerm *>
+    std::vector<const GainTerm<dim> *>
     gain_terms() const override
     {
       return {this};
@@ -120,20 +130,22 @@ namespace granbath::effects
 
   private:
     double
-    target(const Vec2 &V) const override
+    target(const Vec<dim> &V) const override
     {
-      const double dx = V[0] - u0[0], dy = V[1] - u0[1];
-      return M / (2 * M_PI * T0) * std::exp(-M * (dx * dx + dy * dy) / (2 * T0));
+      double c2 = 0;
+      for (unsigned int i = 0; i < dim; ++i)
+        c2 += (V[i] - u0[i]) * (V[i] - u0[i]);
+      return std::pow(M / (2 * M_PI * T0), dim / 2.0) * std::exp(-M * c2 / (2 * T0));
     }
 
     double
-    source(const Vec2 &) const override
+    source(const Vec<dim> &) const override
     {
       return nu;
     }
 
-    double nu, T0;
-    Vec2   u0;
-    double M;
+    double   nu, T0;
+    Vec<dim> u0;
+    double   M;
   };
 } // namespace granbath::effects

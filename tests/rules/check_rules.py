@@ -16,6 +16,10 @@ RULE is one of
     comments     no comment in the code carries history: a date or a commit
                  hash (history goes in commit messages and docs/)
     format       every source file is as clang-format (.clang-format) writes it
+    dimensions   meshes/ and solver/ are dimension-generic (template <int dim>):
+                 a d = 2 name (Vec2, Mat2, X<2>) outside an explicit
+                 instantiation appears only in the files DIMENSION_SPECIFIC
+                 lists, never more often than it lists
 
 Prints one line per violation and exits 1 if there is any.
 """
@@ -60,6 +64,26 @@ LONG_FUNCTIONS = {
 }
 
 SOURCE = re.compile(r".*\.(cc|h)$")
+
+# The d = 2 parts of meshes/ and solver/ (docs/architecture.md, "Dimensions"):
+# each file's count of d = 2 names outside explicit instantiations, and why.
+# A count may not grow; a file made generic leaves the list.
+DIMENSION_SPECIFIC = {
+    "solver/jump_assembly.h": (8, "the polar rule of the jump kernel, d = 2"),
+    "solver/jump_assembly.cc": (35, "the polar rule of the jump kernel, d = 2"),
+    "solver/effects/boltzmann_gas.h": (11, "the kernels' d = 2 collision kernel"),
+    "solver/effects/boltzmann_gas.cc": (7, "the kernels' d = 2 collision kernel"),
+    "solver/effects/kramers_moyal_gas.h": (5, "the kernels' d = 2 jump moments"),
+    "solver/effects/kramers_moyal_gas.cc": (4, "the kernels' d = 2 jump moments"),
+    "solver/correlation.h": (1, "fe_bin_probabilities: the Monte Carlo's 2D histogram"),
+    "solver/correlation.cc": (5, "fe_bin_probabilities: the Monte Carlo's 2D histogram"),
+    "solver/density_map.h": (5, "the map and radial profile of the velocity plane"),
+    "solver/density_map.cc": (4, "the map and radial profile of the velocity plane"),
+    "solver/effect.h": (2, "the d = 2 names the d = 2 effects use"),
+    "solver/effect_registry.h": (1, "the effects' d = 2 factories"),
+    "solver/effect_registry.cc": (8, "the effects' d = 2 factories"),
+    "solver/fokker_planck.cc": (1, "scene_effect_properties builds the effects in d = 2"),
+}
 
 
 def sources(repo, folders):
@@ -288,12 +312,40 @@ def check_format(repo):
     return bad
 
 
+EXPLICIT_INSTANTIATION = re.compile(r"^\s*template\s+(?!<)[^;{]*;", re.M)
+TWO_D_NAME = re.compile(r"\b(Vec2|Mat2)\b|<\s*2\s*>")
+
+
+def check_dimensions(repo):
+    bad = []
+    seen = set()
+    for path, src in sources(repo, ["meshes", "solver"]):
+        code = strip_comments_and_strings(src)
+        code = EXPLICIT_INSTANTIATION.sub(lambda m: "\n" * m.group(0).count("\n"), code)
+        lines = [code.count("\n", 0, m.start()) + 1 for m in TWO_D_NAME.finditer(code)]
+        allowed = DIMENSION_SPECIFIC.get(path, (0, ""))[0]
+        if lines:
+            seen.add(path)
+        if len(lines) > allowed:
+            where = ", ".join(str(n) for n in lines[:8])
+            bad.append(f"{path}: {len(lines)} d = 2 names (lines {where}), "
+                       f"{allowed} allowed; write it as template <int dim> "
+                       "(docs/architecture.md, \"Dimensions\")")
+        elif len(lines) < allowed:
+            bad.append(f"{path}: {len(lines)} d = 2 names, {allowed} listed in "
+                       "DIMENSION_SPECIFIC: lower its count (or remove it)")
+    for path in sorted(set(DIMENSION_SPECIFIC) - seen):
+        bad.append(f"{path}: listed in DIMENSION_SPECIFIC but generic or gone: remove it")
+    return bad
+
+
 RULES = {
     "layers": check_layers,
     "model-names": check_model_names,
     "functions": check_functions,
     "comments": check_comments,
     "format": check_format,
+    "dimensions": check_dimensions,
 }
 
 

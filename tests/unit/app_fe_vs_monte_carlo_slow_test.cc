@@ -77,10 +77,10 @@ end
 
     Scene fe_scene                         = f.scene;
     fe_scene.starts_from_initial_condition = false;
-    FokkerPlanckProblem problem(fe_scene);
-    const auto          h = problem.stationary_solution();
-    const auto          d = problem.diagnostics(h, 0.0);
-    const auto          c = fe_velocity_autocorrelation(problem, h, {}, fe_scene.time);
+    FokkerPlanckProblem<2> problem(fe_scene);
+    const auto             h = problem.stationary_solution();
+    const auto             d = problem.diagnostics(h, 0.0);
+    const auto c = fe_velocity_autocorrelation(problem, h, {}, fe_scene.time);
 
     const auto z = [](const double fe, const monte_carlo::Estimate &e)
     { return (fe - e.value) / e.error; };
@@ -145,9 +145,9 @@ TEST(MonteCarloVsFe, PaperSceneM100TemperatureAgrees)
   {
     Scene scene     = f.scene;
     scene.gas_model = name;
-    FokkerPlanckProblem problem(scene);
-    const auto          d = problem.diagnostics(problem.stationary_solution(), 0.0);
-    const double        z = (mc.T_tr.value - d.T_tr) / mc.T_tr.error;
+    FokkerPlanckProblem<2> problem(scene);
+    const auto             d = problem.diagnostics(problem.stationary_solution(), 0.0);
+    const double           z = (mc.T_tr.value - d.T_tr) / mc.T_tr.error;
     std::cout << "FE " << name << ": T_tr = " << d.T_tr << ", z = " << z << "\n";
     EXPECT_LT(std::abs(z), 4.0) << name;
     ++n_models;

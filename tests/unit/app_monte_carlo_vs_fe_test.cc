@@ -42,12 +42,12 @@ TEST(FeCorrelation, OrnsteinUhlenbeckIsExact)
 {
   for (const double M : {100.0, 2.0})
   {
-    auto                f = make_scene(paper_compare_scene(M));
-    FokkerPlanckProblem problem(f.scene);
-    const auto          h      = problem.stationary_solution();
-    const auto          theory = f.scene.reference_theory();
-    const auto          t      = lags(f.scene, 0.25, 8);
-    const auto          c = fe_velocity_autocorrelation(problem, h, t, f.scene.time);
+    auto                   f = make_scene(paper_compare_scene(M));
+    FokkerPlanckProblem<2> problem(f.scene);
+    const auto             h      = problem.stationary_solution();
+    const auto             theory = f.scene.reference_theory();
+    const auto             t      = lags(f.scene, 0.25, 8);
+    const auto             c = fe_velocity_autocorrelation(problem, h, t, f.scene.time);
     EXPECT_NEAR(c.C0 / (theory.T_tr / M), 1.0, 1e-9) << "M = " << M;
     EXPECT_NEAR(c.initial_decay_rate / (theory.Gamma / M), 1.0, 1e-9) << "M = " << M;
     EXPECT_NEAR(c.D_tr / theory.D_tr, 1.0, 1e-9) << "M = " << M;
@@ -72,11 +72,11 @@ TEST(FeCorrelation, KramersMoyalKrylovMatchesTimeIntegration)
   auto f = make_scene(paper_compare_scene(100, "kramers-moyal"));
   f.scene.time.relative_tolerance = 1e-10;
   f.scene.time.absolute_tolerance = 1e-14;
-  FokkerPlanckProblem problem(f.scene);
-  const auto          h      = problem.stationary_solution();
-  const auto          t      = lags(f.scene, 0.25, 8);
-  const auto          krylov = fe_velocity_autocorrelation(problem, h, t, f.scene.time);
-  const auto          ode    = fe_velocity_autocorrelation(
+  FokkerPlanckProblem<2> problem(f.scene);
+  const auto             h = problem.stationary_solution();
+  const auto             t = lags(f.scene, 0.25, 8);
+  const auto krylov        = fe_velocity_autocorrelation(problem, h, t, f.scene.time);
+  const auto ode           = fe_velocity_autocorrelation(
       problem, h, t, f.scene.time, CorrelationMethod::time_integration);
   double worst = 0;
   for (std::size_t i = 0; i < t.size() + 1; ++i)
@@ -112,14 +112,14 @@ TEST(FeCorrelation, KramersMoyalKrylovMatchesTimeIntegration)
 
 TEST(FeCorrelation, BinProbabilitiesOfTheLangevinGaussian)
 {
-  auto                f = make_scene(paper_compare_scene(100));
-  FokkerPlanckProblem problem(f.scene);
-  const auto          h      = problem.stationary_solution();
-  const auto          theory = f.scene.reference_theory();
-  const double        sigma  = std::sqrt(theory.T_tr / 100.0);
-  const double        L = 5.5 * sigma; // bins not aligned with the cells on purpose
-  const unsigned int  n = 23;
-  const auto          p = fe_bin_probabilities(problem, h, L, n);
+  auto                   f = make_scene(paper_compare_scene(100));
+  FokkerPlanckProblem<2> problem(f.scene);
+  const auto             h      = problem.stationary_solution();
+  const auto             theory = f.scene.reference_theory();
+  const double           sigma  = std::sqrt(theory.T_tr / 100.0);
+  const double           L = 5.5 * sigma; // bins not aligned with the cells on purpose
+  const unsigned int     n = 23;
+  const auto             p = fe_bin_probabilities(problem, h, L, n);
   ASSERT_EQ(p.size(), n * n + 1);
   const auto cdf = [&](const double x)
   { return 0.5 * std::erfc(-x / (sigma * std::sqrt(2.0))); };

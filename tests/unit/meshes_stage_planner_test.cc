@@ -40,8 +40,8 @@ namespace
 
 TEST(StagePlanner, LangevinPredictionIsTheOrnsteinUhlenbeckSolution)
 {
-  const auto            predict = prediction(paper_physics(100), true, false);
-  const meshes::Moments now{{3.0, -2.0, 9.0}}, ref{{0.5, 0.0, 1.0}};
+  const auto               predict = prediction(paper_physics(100), true, false);
+  const meshes::Moments<2> now{{3.0, -2.0, 9.0}}, ref{{0.5, 0.0, 1.0}};
   for (const double t : {0.0, 0.1, 1.0, 7.0})
   {
     const auto m = predict(now, ref, t);
@@ -55,32 +55,32 @@ TEST(StagePlanner, StagesEndAtTheLimits)
 {
   const auto                predict = prediction(paper_physics(100), true, false);
   const meshes::StageLimits limits;
-  const meshes::Moments     ref{{0, 0, 1}};
+  const meshes::Moments<2>  ref{{0, 0, 1}};
   // A hot start narrows: the stage ends where the width has shrunk by the
   // narrowing limit, sqrt(1 + 99 e^{-2t}) = 10 / 1.41.
   {
-    const meshes::Moments hot{{0, 0, 100}};
-    const double          t = meshes::stage_length(hot, ref, 50, limits, predict);
-    const double          expected = -0.5 * std::log((std::pow(10 / 1.41, 2) - 1) / 99);
+    const meshes::Moments<2> hot{{0, 0, 100}};
+    const double             t = meshes::stage_length(hot, ref, 50, limits, predict);
+    const double expected      = -0.5 * std::log((std::pow(10 / 1.41, 2) - 1) / 99);
     EXPECT_NEAR(t, expected, 1e-12);
   }
   // A cold start widens by the growth limit 2: sqrt(1 - 0.9999 e^{-2t}) = 0.02.
   {
-    const meshes::Moments cold{{0, 0, 1e-4}};
-    const double          t = meshes::stage_length(cold, ref, 50, limits, predict);
-    const double          expected = -0.5 * std::log((1 - 4e-4) / (1 - 1e-4));
+    const meshes::Moments<2> cold{{0, 0, 1e-4}};
+    const double             t = meshes::stage_length(cold, ref, 50, limits, predict);
+    const double             expected = -0.5 * std::log((1 - 4e-4) / (1 - 1e-4));
     EXPECT_NEAR(t, expected, 1e-12);
   }
   // An offset start at the stationary width: the mean moves 4 widths,
   // 20 (1 - e^{-t}) = 4.
   {
-    const meshes::Moments offset{{20, 0, 1}};
-    const double          t = meshes::stage_length(offset, ref, 50, limits, predict);
+    const meshes::Moments<2> offset{{20, 0, 1}};
+    const double             t = meshes::stage_length(offset, ref, 50, limits, predict);
     EXPECT_NEAR(t, -std::log(0.8), 1e-12);
   }
   // Near the stationary state the rest of the run is one stage.
   {
-    const meshes::Moments near{{0.1, 0, 1.02}};
+    const meshes::Moments<2> near{{0.1, 0, 1.02}};
     EXPECT_EQ(meshes::stage_length(near, ref, 30, limits, predict), 30);
   }
 }
@@ -91,7 +91,7 @@ TEST(StagePlanner, ClosurePredictionFollowsTheClosure)
   const GasState           gas     = gas_state(p);
   const auto               theory  = langevin_theory(p, gas, true, true);
   const auto               predict = prediction(p, true, true);
-  const meshes::Moments    now{{0, 0, 4.0}}, ref{{0, 0, 1}};
+  const meshes::Moments<2> now{{0, 0, 4.0}}, ref{{0, 0, 1}};
   // Half a relaxation time of dT/dt = F(T), against an independent
   // integration (the explicit midpoint rule in 20000 steps, error ~1e-10).
   const auto rate = [&](const double v)
@@ -121,6 +121,8 @@ TEST(StagePlanner, ClosureAtAlphaOneWithoutTheBathIsTheElasticRelaxation)
   const GasState gas     = gas_state(p);
   const auto     theory  = langevin_theory(p, gas, false, true);
   const auto     predict = prediction(p, false, true);
-  const double   T       = predict({{0, 0, 3.0}}, {{0, 0, 1}}, 200)[2] * theory.T_tr;
+  const double   T =
+      predict(meshes::Moments<2>{{0, 0, 3.0}}, meshes::Moments<2>{{0, 0, 1}}, 200)[2] *
+      theory.T_tr;
   EXPECT_NEAR(T / gas.T_g, 1.0, 1e-10);
 }

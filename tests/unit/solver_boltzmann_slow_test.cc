@@ -62,7 +62,7 @@ namespace
 
   NoBathExact
   no_bath_exact(const granbath::testing::SceneFixture &f,
-                const FokkerPlanckProblem             &problem,
+                const FokkerPlanckProblem<2>          &problem,
                 const double                           M,
                 const double                           alpha)
   {
@@ -115,10 +115,10 @@ end
   MaxwellianErrors
   elastic_maxwellian_errors(const double M)
   {
-    const auto          f = boltzmann_scene(M, 1.0, true, "gaussian-ratio");
-    FokkerPlanckProblem problem(f.scene);
-    const auto          d     = problem.diagnostics(problem.stationary_solution(), 0.0);
-    const auto          exact = truncated_maxwellian(problem.domain_half_width() *
+    const auto             f = boltzmann_scene(M, 1.0, true, "gaussian-ratio");
+    FokkerPlanckProblem<2> problem(f.scene);
+    const auto             d = problem.diagnostics(problem.stationary_solution(), 0.0);
+    const auto             exact = truncated_maxwellian(problem.domain_half_width() *
                                             std::sqrt(problem.units().T_ref / 1.0));
     std::cout << "alpha = 1, M = " << M << ": T_tr/T_b - 1 = " << d.T_tr - 1
               << " (truncated " << exact.first << "), a2 = " << d.a2 << " ("
@@ -133,7 +133,7 @@ TEST(Boltzmann, DiscreteOperatorConservesMass)
   for (const double M : {2.0, 100.0})
   {
     const auto             f = boltzmann_scene(M, 0.8, true, "density");
-    FokkerPlanckProblem    problem(f.scene);
+    FokkerPlanckProblem<2> problem(f.scene);
     const auto            &K = problem.discrete_operator();
     dealii::Vector<double> ones(K.m()), sums(K.m());
     ones = 1.0;
@@ -154,11 +154,11 @@ TEST(Boltzmann, ElasticGasKeepsTheBathMaxwellian)
 {
   for (const bool bath : {true, false})
   {
-    const auto          f = boltzmann_scene(5, 1.0, bath, "gaussian-ratio");
-    FokkerPlanckProblem problem(f.scene);
-    const auto          d     = problem.diagnostics(problem.stationary_solution(), 0.0);
-    const double        T_b   = 1.0;
-    const auto          exact = truncated_maxwellian(problem.domain_half_width() *
+    const auto             f = boltzmann_scene(5, 1.0, bath, "gaussian-ratio");
+    FokkerPlanckProblem<2> problem(f.scene);
+    const auto             d = problem.diagnostics(problem.stationary_solution(), 0.0);
+    const double           T_b   = 1.0;
+    const auto             exact = truncated_maxwellian(problem.domain_half_width() *
                                             std::sqrt(problem.units().T_ref / T_b));
     std::cout << "alpha = 1, M = 5, bath " << bath << ": T_tr/T_b - 1 = " << d.T_tr - 1
               << " (truncated Maxwellian " << exact.first << "), a2 = " << d.a2 << " ("
@@ -194,12 +194,12 @@ TEST(Boltzmann, ElasticGasMaxwellianToTheReachTail)
 
 TEST(Boltzmann, WithoutBathTheEffectiveMassMaxwellian)
 {
-  const double        M = 2, alpha = 0.8;
-  const auto          f = boltzmann_scene(M, alpha, false, "gaussian-ratio");
-  FokkerPlanckProblem problem(f.scene);
-  const auto          d      = problem.diagnostics(problem.stationary_solution(), 0.0);
-  const auto          exact  = no_bath_exact(f, problem, M, alpha);
-  const double        T_star = exact.T_star, T_g = f.scene.gas_state().T_g;
+  const double           M = 2, alpha = 0.8;
+  const auto             f = boltzmann_scene(M, alpha, false, "gaussian-ratio");
+  FokkerPlanckProblem<2> problem(f.scene);
+  const auto             d = problem.diagnostics(problem.stationary_solution(), 0.0);
+  const auto             exact  = no_bath_exact(f, problem, M, alpha);
+  const double           T_star = exact.T_star, T_g = f.scene.gas_state().T_g;
   std::cout << "no bath, M = 2, alpha = 0.8, gaussian-ratio: T_tr/T* - 1 = "
             << d.T_tr / T_star - 1 << " (truncated " << exact.truncated.first
             << "), a2 = " << d.a2 << " (" << exact.truncated.second
@@ -225,10 +225,10 @@ TEST(Boltzmann, DensityUnknownConvergesToTheNoBathMaxwellian)
   std::vector<double> T_error, a2_error;
   for (const double cells : {1.0, 2.0})
   {
-    const auto          f = boltzmann_scene(M, alpha, false, "density", cells);
-    FokkerPlanckProblem problem(f.scene);
-    const auto          d     = problem.diagnostics(problem.stationary_solution(), 0.0);
-    const auto          exact = no_bath_exact(f, problem, M, alpha);
+    const auto             f = boltzmann_scene(M, alpha, false, "density", cells);
+    FokkerPlanckProblem<2> problem(f.scene);
+    const auto             d = problem.diagnostics(problem.stationary_solution(), 0.0);
+    const auto             exact = no_bath_exact(f, problem, M, alpha);
     T_error.push_back(std::abs(d.T_tr / exact.T_star - 1 - exact.truncated.first));
     a2_error.push_back(std::abs(d.a2 - exact.truncated.second));
     std::cout << cells << " cells per thermal speed, " << problem.n_dofs()
@@ -253,13 +253,13 @@ TEST(Boltzmann, DensityUnknownConvergesToTheNoBathMaxwellian)
 // 1 cell per thermal speed; each operator on its own 'auto' unknown).
 TEST(Boltzmann, AgreesWithKramersMoyalToEps4AtLargeM)
 {
-  const double        M = 1000, eps4 = 1.0 / (M * M);
-  const auto          boltzmann = boltzmann_scene(M, 0.8, true, "auto");
-  const auto          km = boltzmann_scene(M, 0.8, true, "auto", 1, "kramers-moyal");
-  FokkerPlanckProblem b(boltzmann.scene), k(km.scene);
-  const auto          db         = b.diagnostics(b.stationary_solution(), 0.0);
-  const auto          dk         = k.diagnostics(k.stationary_solution(), 0.0);
-  const double        difference = db.T_tr / dk.T_tr - 1;
+  const double           M = 1000, eps4 = 1.0 / (M * M);
+  const auto             boltzmann = boltzmann_scene(M, 0.8, true, "auto");
+  const auto             km = boltzmann_scene(M, 0.8, true, "auto", 1, "kramers-moyal");
+  FokkerPlanckProblem<2> b(boltzmann.scene), k(km.scene);
+  const auto             db         = b.diagnostics(b.stationary_solution(), 0.0);
+  const auto             dk         = k.diagnostics(k.stationary_solution(), 0.0);
+  const double           difference = db.T_tr / dk.T_tr - 1;
   std::cout << "M = 1000: boltzmann T_tr " << std::setprecision(10) << db.T_tr
             << ", kramers-moyal " << dk.T_tr << ", relative difference " << difference
             << " = " << difference / eps4 << " eps^4 (assembly " << b.assembly_time_s()
@@ -278,7 +278,7 @@ TEST(Boltzmann, AgreesWithKramersMoyalToEps4AtLargeM)
 // t = 8..10 the faster isotropic modes are below 2e-3 of the slowest.
 TEST(RelaxationSpectrum, BoltzmannTemperatureModeAtM2)
 {
-  auto                f = granbath::testing::boltzmann_M2_scene(R"(set Task = evolve
+  auto f = granbath::testing::boltzmann_M2_scene(R"(set Task = evolve
 subsection Initial condition
   set Type        = gaussian
   set Temperature = 2
@@ -287,9 +287,9 @@ subsection Output
   set Progress = false
 end
 )");
-  FokkerPlanckProblem problem(f.scene);
-  std::vector<double> T;
-  auto                h = problem.initial_condition();
+  FokkerPlanckProblem<2> problem(f.scene);
+  std::vector<double>    T;
+  auto                   h = problem.initial_condition();
   integrate_linear_system(problem.mass_matrix(),
                           problem.discrete_operator(),
                           problem.time_settings(f.scene.time),
@@ -341,7 +341,7 @@ TEST(RelaxationSpectrum, BoltzmannTemperatureModeIsTheClosuresOverMasses)
 {
   for (const double M : {5.0, 25.0, 100.0})
   {
-    auto                f = granbath::testing::make_scene(R"(
+    auto                   f = granbath::testing::make_scene(R"(
 set Task = stationary
 subsection Physics
   set Intruder mass = )" + std::to_string(M) +
@@ -355,10 +355,10 @@ subsection Mesh
   set Number of thermal speeds = 7
 end
 )");
-    FokkerPlanckProblem problem(f.scene);
-    const auto         &p   = f.scene.physics;
-    const auto          gas = kernels::gas_state(p);
-    const double        closure =
+    FokkerPlanckProblem<2> problem(f.scene);
+    const auto            &p   = f.scene.physics;
+    const auto             gas = kernels::gas_state(p);
+    const double           closure =
         kernels::gaussian_closure(p, gas, true, true).temperature_rate *
         kernels::langevin_theory(p, gas, true, true).relaxation_time();
     const double a2 = problem.diagnostics(problem.stationary_solution(), 0).a2;

@@ -118,7 +118,7 @@ subsection Time stepping
   {
     /// On the heap: the problem keeps a reference to the scene.
     std::unique_ptr<granbath::testing::SceneFixture> f;
-    std::unique_ptr<FokkerPlanckProblem>             problem;
+    std::unique_ptr<FokkerPlanckProblem<2>>          problem;
     dealii::Vector<double>                           h;
     Diagnostics                                      d;
   };
@@ -129,7 +129,7 @@ subsection Time stepping
     Run r;
     r.f = std::make_unique<granbath::testing::SceneFixture>(
         granbath::testing::make_scene(text));
-    r.problem = std::make_unique<FokkerPlanckProblem>(r.f->scene);
+    r.problem = std::make_unique<FokkerPlanckProblem<2>>(r.f->scene);
     r.h       = final_state(*r.problem, r.f->scene.time, stationary, {1.0});
     r.d       = r.problem->diagnostics(r.h, stationary ? 0.0 : 1.0);
     return r;
@@ -216,7 +216,9 @@ TEST(ErrorEstimate, TransientOrnsteinUhlenbeckTime)
     const auto r = solve(scene_text("evolve", 1, 2, rtol, "gaussian-ratio"), false);
     const auto estimate =
         estimate_errors(r.f->scene, *r.problem, r.h, r.d, false, {1.0}, {false, true});
-    Exact semi_discrete{reference.d.T_tr, reference.d.a2, reference.d.mean_velocity};
+    Exact      semi_discrete{reference.d.T_tr,
+                        reference.d.a2,
+                        {{reference.d.mean_velocity[0], reference.d.mean_velocity[1]}}};
     const auto truth =
         true_errors(r.d,
                     semi_discrete,

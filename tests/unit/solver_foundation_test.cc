@@ -27,9 +27,9 @@ end
 
   /// Evolve to the given times (relaxation times); diagnostics at each.
   std::vector<Diagnostics>
-  evolve(const FokkerPlanckProblem &problem,
-         const Scene               &scene,
-         const std::vector<double> &times)
+  evolve(const FokkerPlanckProblem<2> &problem,
+         const Scene                  &scene,
+         const std::vector<double>    &times)
   {
     std::vector<Diagnostics> out;
     auto                     h = problem.initial_condition();
@@ -54,10 +54,10 @@ end
 // direct solve must give T_tr to far better than the required 1e-6.
 TEST(Foundation, StationaryPaperSceneMatchesLangevinTheory)
 {
-  auto                f = make_scene(paper + "set Task = stationary\n");
-  FokkerPlanckProblem problem(f.scene);
-  const auto          d      = problem.diagnostics(problem.stationary_solution(), 0.0);
-  const auto          theory = f.scene.reference_theory();
+  auto                   f = make_scene(paper + "set Task = stationary\n");
+  FokkerPlanckProblem<2> problem(f.scene);
+  const auto             d = problem.diagnostics(problem.stationary_solution(), 0.0);
+  const auto             theory = f.scene.reference_theory();
   EXPECT_NEAR(d.T_tr / theory.T_tr, 1.0, 1e-6);
   EXPECT_NEAR(d.T_tr / 0.460669, 1.0, 1e-6); // docs/physics.md's quoted paper value
   EXPECT_NEAR(d.mass, 1.0, 1e-12);
@@ -71,14 +71,14 @@ TEST(Foundation, StationaryPaperSceneMatchesLangevinTheory)
 // second-moment balance exactly; the shape error is the discretisation error.
 TEST(Foundation, StationaryDensityUnknownIsAccurate)
 {
-  auto                f = make_scene(paper + R"(
+  auto                   f = make_scene(paper + R"(
 set Task = stationary
 subsection Discretization
   set Unknown = density
 end
 )");
-  FokkerPlanckProblem problem(f.scene);
-  const auto          d = problem.diagnostics(problem.stationary_solution(), 0.0);
+  FokkerPlanckProblem<2> problem(f.scene);
+  const auto             d = problem.diagnostics(problem.stationary_solution(), 0.0);
   EXPECT_NEAR(d.T_tr / f.scene.reference_theory().T_tr, 1.0, 1e-6);
   EXPECT_LT(d.L2_stationary, 1e-4);
 }
@@ -88,7 +88,7 @@ end
 // 1e-5, and the mean must follow its exact decay mu0 e^{-t}.
 TEST(Foundation, EvolutionRelaxesToLangevinTemperature)
 {
-  auto                f = make_scene(paper + R"(
+  auto                   f = make_scene(paper + R"(
 subsection Initial condition
   set Temperature   = 1
   set Mean velocity = 0.05, -0.02
@@ -98,8 +98,8 @@ subsection Time stepping
   set Output interval = 0
 end
 )");
-  FokkerPlanckProblem problem(f.scene);
-  const auto          d = evolve(problem, f.scene, {1.0, 3.0, 12.0});
+  FokkerPlanckProblem<2> problem(f.scene);
+  const auto             d = evolve(problem, f.scene, {1.0, 3.0, 12.0});
   EXPECT_NEAR(d.back().T_tr / f.scene.reference_theory().T_tr, 1.0, 1e-5);
   // The mean decays exactly as mu0 e^{-t} (t in relaxation times M/Gamma). The
   // check is made while the mean is still well above the discretisation error
@@ -118,7 +118,7 @@ end
 // sums of K vanish) plus the mass-preserving stage solves. 100 relaxation times.
 TEST(Foundation, MassConservedOverHundredRelaxationTimes)
 {
-  auto                f = make_scene(paper + R"(
+  auto                   f = make_scene(paper + R"(
 subsection Initial condition
   set Temperature   = 0.3
   set Mean velocity = 0.05, 0
@@ -130,8 +130,8 @@ subsection Time stepping
   set Relative tolerance = 1e-6
 end
 )");
-  FokkerPlanckProblem problem(f.scene);
-  std::vector<double> times;
+  FokkerPlanckProblem<2> problem(f.scene);
+  std::vector<double>    times;
   for (int k = 1; k <= 20; ++k)
     times.push_back(5.0 * k);
   const auto   d  = evolve(problem, f.scene, times);
@@ -145,7 +145,7 @@ end
 // the bath and relax to T_b (not to the combined Langevin T_tr).
 TEST(Foundation, BathOnlyRelaxesToBathTemperature)
 {
-  auto                f = make_scene(paper + R"(
+  auto                   f = make_scene(paper + R"(
 subsection Effects
   set Gas model = none
 end
@@ -153,7 +153,7 @@ subsection Time stepping
   set End time = 12
 end
 )");
-  FokkerPlanckProblem problem(f.scene);
+  FokkerPlanckProblem<2> problem(f.scene);
   ASSERT_EQ(problem.effect_names(), std::vector<std::string>{"bath"});
   const auto d = evolve(problem, f.scene, {12.0});
   EXPECT_NEAR(d.back().T_tr, f.scene.physics.bath_temperature, 1e-5);
@@ -163,7 +163,7 @@ end
 // no bath term is assembled (the answer would move towards T_b otherwise).
 TEST(Foundation, GasOnlyRelaxesToEffectiveGasTemperature)
 {
-  auto                f = make_scene(paper + R"(
+  auto                   f = make_scene(paper + R"(
 subsection Effects
   set Bath = false
 end
@@ -171,7 +171,7 @@ subsection Time stepping
   set End time = 12
 end
 )");
-  FokkerPlanckProblem problem(f.scene);
+  FokkerPlanckProblem<2> problem(f.scene);
   ASSERT_EQ(problem.effect_names(), std::vector<std::string>{"langevin"});
   const auto   d       = evolve(problem, f.scene, {12.0});
   const auto   gas     = f.scene.gas_state();
@@ -188,9 +188,9 @@ TEST(Foundation, EnskogOffChangesChiAndTheAnswer)
                                       "Enskog correction = false\nend\n");
   const auto gas_on = on.scene.gas_state(), gas_off = off.scene.gas_state();
   EXPECT_NEAR(gas_on.chi / gas_off.chi, kernels::enskog_g2(0.00785), 1e-14);
-  FokkerPlanckProblem p_on(on.scene), p_off(off.scene);
-  const double        T_on  = p_on.diagnostics(p_on.stationary_solution(), 0).T_tr;
-  const double        T_off = p_off.diagnostics(p_off.stationary_solution(), 0).T_tr;
+  FokkerPlanckProblem<2> p_on(on.scene), p_off(off.scene);
+  const double           T_on  = p_on.diagnostics(p_on.stationary_solution(), 0).T_tr;
+  const double           T_off = p_off.diagnostics(p_off.stationary_solution(), 0).T_tr;
   EXPECT_NEAR(T_off / off.scene.reference_theory().T_tr, 1.0, 1e-8);
   EXPECT_GT(std::abs(T_on - T_off), 1e-4);
 }
@@ -201,9 +201,9 @@ TEST(Foundation, GasDriftShiftsStationaryMean)
 {
   auto f = make_scene(paper + "set Task = stationary\nsubsection Physics\n set Gas "
                               "mean velocity = 0.05, -0.03\nend\n");
-  FokkerPlanckProblem problem(f.scene);
-  const auto          d = problem.diagnostics(problem.stationary_solution(), 0.0);
-  const auto          t = f.scene.reference_theory();
+  FokkerPlanckProblem<2> problem(f.scene);
+  const auto             d = problem.diagnostics(problem.stationary_solution(), 0.0);
+  const auto             t = f.scene.reference_theory();
   EXPECT_NEAR(d.mean_velocity[0], t.gamma_g * 0.05 / t.Gamma, 1e-10);
   EXPECT_NEAR(d.mean_velocity[1], t.gamma_g * -0.03 / t.Gamma, 1e-10);
   EXPECT_NEAR(d.T_tr / t.T_tr, 1.0, 1e-8);
@@ -225,10 +225,10 @@ end
 )";
   auto              ex =
       make_scene(common + "subsection Time stepping\n set Method = explicit\nend\n");
-  auto                im = make_scene(common);
-  FokkerPlanckProblem p_ex(ex.scene), p_im(im.scene);
-  const auto          d_ex = evolve(p_ex, ex.scene, {1.0});
-  const auto          d_im = evolve(p_im, im.scene, {1.0});
+  auto                   im = make_scene(common);
+  FokkerPlanckProblem<2> p_ex(ex.scene), p_im(im.scene);
+  const auto             d_ex = evolve(p_ex, ex.scene, {1.0});
+  const auto             d_im = evolve(p_im, im.scene, {1.0});
   EXPECT_NEAR(d_ex.back().T_tr, d_im.back().T_tr, 1e-7);
   EXPECT_NEAR(d_ex.back().L2_exact, d_im.back().L2_exact, 1e-6);
 }

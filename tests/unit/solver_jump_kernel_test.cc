@@ -54,8 +54,8 @@ end
 
 TEST(JumpKernel, SolversChooseFromProperties)
 {
-  const auto          f = relaxation_scene("stationary");
-  FokkerPlanckProblem problem(f.scene);
+  const auto             f = relaxation_scene("stationary");
+  FokkerPlanckProblem<2> problem(f.scene);
   EXPECT_FALSE(problem.discrete_operator().is_sparse());
   EXPECT_EQ(problem.discrete_operator().low_rank().rank(), 1u);
   EXPECT_EQ(problem.unknown_kind(), Unknown::density);
@@ -68,7 +68,7 @@ TEST(JumpKernel, DiscreteOperatorConservesMass)
 {
   // 1^T K = 0: the column sums of gain and loss cancel for any P.
   const auto             f = relaxation_scene("stationary");
-  FokkerPlanckProblem    problem(f.scene);
+  FokkerPlanckProblem<2> problem(f.scene);
   const auto            &K = problem.discrete_operator();
   dealii::Vector<double> ones(K.m()), sums(K.m()), gain_sums(K.m());
   ones = 1.0;
@@ -81,10 +81,10 @@ TEST(JumpKernel, DiscreteOperatorConservesMass)
 
 TEST(JumpKernel, StationaryStateIsTheTargetGaussian)
 {
-  const auto          f = relaxation_scene("stationary");
-  FokkerPlanckProblem problem(f.scene);
-  const auto          h = problem.stationary_solution();
-  const auto          d = problem.diagnostics(h, 0.0);
+  const auto             f = relaxation_scene("stationary");
+  FokkerPlanckProblem<2> problem(f.scene);
+  const auto             h = problem.stationary_solution();
+  const auto             d = problem.diagnostics(h, 0.0);
   std::cout << "stationary: T_tr = " << d.T_tr << ", a2 = " << d.a2 << ", <V> = ("
             << d.mean_velocity[0] << ", " << d.mean_velocity[1]
             << "), min P = " << d.min_P << ", " << problem.n_dofs() << " dofs\n";
@@ -98,12 +98,12 @@ TEST(JumpKernel, StationaryStateIsTheTargetGaussian)
 
 TEST(JumpKernel, EvolutionFollowsTheClosedForm)
 {
-  const auto          f = relaxation_scene("evolve");
-  FokkerPlanckProblem problem(f.scene);
-  auto                h       = problem.initial_condition();
-  const double        tau     = problem.units().time;
-  double              worst_T = 0, worst_mean = 0, worst_mass = 0;
-  unsigned int        calls = 0;
+  const auto             f = relaxation_scene("evolve");
+  FokkerPlanckProblem<2> problem(f.scene);
+  auto                   h       = problem.initial_condition();
+  const double           tau     = problem.units().time;
+  double                 worst_T = 0, worst_mean = 0, worst_mass = 0;
+  unsigned int           calls = 0;
   integrate_linear_system(
       problem.mass_matrix(),
       problem.discrete_operator(),
@@ -139,7 +139,7 @@ TEST(JumpKernel, EvolutionFollowsTheClosedForm)
 TEST(JumpKernel, AutocorrelationIsExponential)
 {
   const auto                f = relaxation_scene("stationary");
-  FokkerPlanckProblem       problem(f.scene);
+  FokkerPlanckProblem<2>    problem(f.scene);
   const auto                h     = problem.stationary_solution();
   const std::vector<double> times = {10.0, 30.0, 60.0, 100.0};
   const auto c = fe_velocity_autocorrelation(problem, h, times, f.scene.time);
@@ -157,9 +157,9 @@ TEST(JumpKernel, AutocorrelationIsExponential)
 
 TEST(JumpKernel, SpectrumIsZeroAndMinusTheRate)
 {
-  const auto          f = relaxation_scene("stationary");
-  FokkerPlanckProblem problem(f.scene);
-  const auto          lambda =
+  const auto             f = relaxation_scene("stationary");
+  FokkerPlanckProblem<2> problem(f.scene);
+  const auto             lambda =
       slowest_modes(problem.mass_matrix(), problem.discrete_operator(), 3);
   const double rate = nu * problem.units().time; // scaled
   EXPECT_NEAR(lambda[0].real(), 0.0, 1e-9);

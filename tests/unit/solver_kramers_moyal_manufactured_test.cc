@@ -177,7 +177,7 @@ namespace
     return s;
   }
 
-  class ManufacturedEffect : public Effect
+  class ManufacturedEffect : public Effect<2>
   {
   public:
     std::string
@@ -204,7 +204,7 @@ namespace
     }
     void
     add_flux_coefficients(const std::vector<Vec2> &velocities,
-                          FluxCoefficients        &c) const override
+                          FluxCoefficients<2>     &c) const override
     {
       for (std::size_t q = 0; q < velocities.size(); ++q)
       {
@@ -272,10 +272,10 @@ namespace
         "\nend\n"
         "subsection Discretization\n  set Element degree = " +
         std::to_string(degree) + "\n  set Unknown = " + unknown + "\nend\n");
-    const Scene                          scene = parse_scene(prm);
-    std::vector<std::unique_ptr<Effect>> effects;
+    const Scene                             scene = parse_scene(prm);
+    std::vector<std::unique_ptr<Effect<2>>> effects;
     effects.push_back(std::make_unique<ManufacturedEffect>());
-    FokkerPlanckProblem problem(scene, std::move(effects));
+    FokkerPlanckProblem<2> problem(scene, std::move(effects));
     EXPECT_DOUBLE_EQ(problem.units().velocity, 1.0);
     EXPECT_DOUBLE_EQ(problem.units().time, 1.0);
     static const double mass = exact_mass();

@@ -173,9 +173,9 @@ namespace
   Solved
   solve(const std::string &text)
   {
-    auto                s = make_scene(text);
-    FokkerPlanckProblem problem(s.scene);
-    const auto          h = problem.stationary_solution();
+    auto                   s = make_scene(text);
+    FokkerPlanckProblem<2> problem(s.scene);
+    const auto             h = problem.stationary_solution();
     return {problem.diagnostics(h, 0.0),
             problem.domain_half_width() * problem.units().velocity,
             problem.assembly_time_s()};
@@ -534,10 +534,10 @@ TEST(KramersMoyalStationary, EnergyBalance)
   // Non-stationary: the projected initial Gaussian (T = 2, Initial condition
   // default) against the flux-form integral 2 pi int_0^inf 2 c J_r(c) c dc.
   auto s = make_scene(scene_text(5, "", domain).replace(0, 22, "set Task = evolve\n"));
-  FokkerPlanckProblem problem(s.scene);
-  const Diagnostics   d  = problem.diagnostics(problem.initial_condition(), 0.0);
-  const auto          p  = paper_physics(5);
-  const auto          gs = kernels::gas_state(p);
+  FokkerPlanckProblem<2> problem(s.scene);
+  const Diagnostics      d  = problem.diagnostics(problem.initial_condition(), 0.0);
+  const auto             p  = paper_physics(5);
+  const auto             gs = kernels::gas_state(p);
   const kernels::KramersMoyalCoefficients km(p, gs);
   const double M = 5, T0 = 2, gb = p.bath_drag, Tb = p.bath_temperature,
                k = km.jump_factor(), theta = T0 / M;
@@ -578,7 +578,7 @@ TEST(KramersMoyalStationary, EnergyBalance)
 TEST(KramersMoyalTails, PowerLawSlopeOnTheFESolution)
 {
   auto                                    s = make_scene(scene_text(2));
-  FokkerPlanckProblem                     problem(s.scene);
+  FokkerPlanckProblem<2>                  problem(s.scene);
   const auto                              h   = problem.stationary_solution();
   const auto                              p   = paper_physics(2);
   const auto                              gas = kernels::gas_state(p);

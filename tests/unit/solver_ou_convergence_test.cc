@@ -51,9 +51,9 @@ subsection Mesh
                                            R"(
 end
 )");
-    FokkerPlanckProblem problem(f.scene);
-    auto                h = problem.initial_condition();
-    std::vector<double> e;
+    FokkerPlanckProblem<2> problem(f.scene);
+    auto                   h = problem.initial_condition();
+    std::vector<double>    e;
     integrate_linear_system(problem.mass_matrix(),
                             problem.discrete_operator(),
                             problem.time_settings(f.scene.time),

@@ -53,7 +53,7 @@ subsection Initial condition
   /// P = w h with w > 0, so this is min P's sign everywhere, not only at the
   /// diagnostics' quadrature points.
   double
-  min_over_max_on_a_dense_grid(const FokkerPlanckProblem    &problem,
+  min_over_max_on_a_dense_grid(const FokkerPlanckProblem<2> &problem,
                                const dealii::Vector<double> &h)
   {
     const dealii::QIterated<2> points(dealii::QTrapezoid<1>(), 16);
@@ -81,10 +81,10 @@ subsection Initial condition
 // are the box's to the rule's 1/256-cell resolution of the edges.
 TEST(PositiveProjection, BoxStartIsNonNegativeEverywhereWithItsMass)
 {
-  auto                f = make_scene(scene_text(box, 1));
-  FokkerPlanckProblem problem(f.scene);
-  const auto          h = problem.initial_condition();
-  const auto         &r = problem.initial_projection_report();
+  auto                   f = make_scene(scene_text(box, 1));
+  FokkerPlanckProblem<2> problem(f.scene);
+  const auto             h = problem.initial_condition();
+  const auto            &r = problem.initial_projection_report();
   EXPECT_TRUE(r.limited);
   EXPECT_LT(r.min_P_over_max_P_before, -1e-2); // the overshoot the limiter removes
   EXPECT_GE(min_over_max_on_a_dense_grid(problem, h), 0.0);
@@ -105,9 +105,9 @@ TEST(PositiveProjection, BoxMomentsConvergeWithTheMesh)
   std::vector<double> errors;
   for (const double cells : {1.0, 4.0})
   {
-    auto                f = make_scene(scene_text(box, cells));
-    FokkerPlanckProblem problem(f.scene);
-    const auto          h = problem.initial_condition();
+    auto                   f = make_scene(scene_text(box, cells));
+    FokkerPlanckProblem<2> problem(f.scene);
+    const auto             h = problem.initial_condition();
     EXPECT_TRUE(problem.initial_projection_report().limited);
     EXPECT_GE(min_over_max_on_a_dense_grid(problem, h), 0.0);
     errors.push_back(std::abs(problem.diagnostics(h, 0.0).T_tr / box_T_tr - 1));
@@ -126,10 +126,10 @@ TEST(PositiveProjection, ResolvedSmoothStartIsNotLimited)
         std::string("  set Type = function\n"
                     "  set Function expression = exp(-(vx^2 + vy^2) / (2 * 0.003))\n")})
   {
-    auto                f = make_scene(scene_text(initial, 1));
-    FokkerPlanckProblem problem(f.scene);
-    const auto          h = problem.initial_condition();
-    const auto         &r = problem.initial_projection_report();
+    auto                   f = make_scene(scene_text(initial, 1));
+    FokkerPlanckProblem<2> problem(f.scene);
+    const auto             h = problem.initial_condition();
+    const auto            &r = problem.initial_projection_report();
     EXPECT_FALSE(r.limited) << initial;
     EXPECT_GE(r.min_P_over_max_P_before, -1e-12) << initial;
     EXPECT_NEAR(problem.diagnostics(h, 0.0).T_tr / r.T_tr_function, 1.0, 1e-8)

@@ -29,7 +29,7 @@ using namespace granbath;
 namespace
 {
   /// The output times an evolve showed, and its state at one of them.
-  class Recorder : public SolveObserver
+  class Recorder : public SolveObserver<2>
   {
   public:
     explicit Recorder(const double keep_at_ = -1) : keep_at(keep_at_)
@@ -46,7 +46,7 @@ namespace
       times.clear();
     }
     void
-    output_time(const FokkerPlanckProblem &,
+    output_time(const FokkerPlanckProblem<2> &,
                 const EvolutionState &state,
                 const Diagnostics &) override
     {
@@ -215,11 +215,11 @@ namespace
 {
   /// Raises the interruption flag once the stationary answer is in, so that
   /// the error estimate's second solve stops (Interrupted) and fails.
-  class InterruptBeforeEstimate : public SolveObserver
+  class InterruptBeforeEstimate : public SolveObserver<2>
   {
   public:
     void
-    stationary_state(const FokkerPlanckProblem &,
+    stationary_state(const FokkerPlanckProblem<2> &,
                      const dealii::Vector<double> &,
                      const Diagnostics &) override
     {
@@ -233,10 +233,10 @@ namespace
 // the failure's reason.
 TEST(SolveScene, FailedEstimateKeepsTheAnswer)
 {
-  const auto    f        = scene(stationary_text("  set Error estimate = on\n"));
-  const auto    accuracy = AccuracySettings::parse_parameters(f->scene.parameters);
-  SolveObserver quiet;
-  const auto    whole =
+  const auto       f        = scene(stationary_text("  set Error estimate = on\n"));
+  const auto       accuracy = AccuracySettings::parse_parameters(f->scene.parameters);
+  SolveObserver<2> quiet;
+  const auto       whole =
       solve_scene(f->scene, SolveKind::stationary, accuracy, nullptr, quiet);
   ASSERT_TRUE(whole.estimate);
 

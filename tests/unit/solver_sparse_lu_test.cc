@@ -46,7 +46,7 @@ end
 
   /// M - gamma K on the mass matrix's pattern (local operator).
   dealii::SparseMatrix<double>
-  stage_matrix(const FokkerPlanckProblem &problem, const double gamma)
+  stage_matrix(const FokkerPlanckProblem<2> &problem, const double gamma)
   {
     dealii::SparseMatrix<double> A(problem.mass_matrix().get_sparsity_pattern());
     A.copy_from(problem.mass_matrix());
@@ -76,9 +76,9 @@ end
   /// The problem's start integrated through \p outputs with \p time; the
   /// diagnostics at the last output time and the integration's statistics.
   std::pair<Diagnostics, TimeIntegrationStatistics>
-  integrate(const FokkerPlanckProblem  &problem,
-            const TimeSteppingSettings &time,
-            const std::vector<double>  &outputs)
+  integrate(const FokkerPlanckProblem<2> &problem,
+            const TimeSteppingSettings   &time,
+            const std::vector<double>    &outputs)
   {
     auto        h = problem.initial_condition();
     Diagnostics last{};
@@ -99,10 +99,10 @@ end
 
 TEST(SparseLU, DefaultControlIsDealIIsUmfpackBitwise)
 {
-  auto                f = make_scene(hot_offset);
-  FokkerPlanckProblem problem(f.scene);
-  const auto          A = stage_matrix(problem, 0.05);
-  const auto          b = right_hand_side(A.m());
+  auto                   f = make_scene(hot_offset);
+  FokkerPlanckProblem<2> problem(f.scene);
+  const auto             A = stage_matrix(problem, 0.05);
+  const auto             b = right_hand_side(A.m());
 
   dealii::SparseDirectUMFPACK reference;
   reference.initialize(A);
@@ -118,10 +118,10 @@ TEST(SparseLU, DefaultControlIsDealIIsUmfpackBitwise)
 
 TEST(SparseLU, StageSolvesWithoutRefinementAndWithReusedAnalysis)
 {
-  auto                f = make_scene(hot_offset);
-  FokkerPlanckProblem problem(f.scene);
-  const auto          b = right_hand_side(problem.n_dofs());
-  SparseLU            lu;
+  auto                   f = make_scene(hot_offset);
+  FokkerPlanckProblem<2> problem(f.scene);
+  const auto             b = right_hand_side(problem.n_dofs());
+  SparseLU               lu;
   // Stage matrices from a tiny step to one far beyond the relaxation time
   // (M - gamma K is then nearly -gamma K, singular in the limit).
   for (const double gamma : {1e-6, 1e-3, 0.05, 2.0, 50.0})
@@ -143,12 +143,12 @@ TEST(SparseLU, StageSolvesWithoutRefinementAndWithReusedAnalysis)
 
 TEST(SparseLU, DirectAndIluStageSolvesGiveTheSameExactTransient)
 {
-  auto                f = make_scene(hot_offset);
-  FokkerPlanckProblem problem(f.scene);
-  double              L2[2]     = {0, 0};
-  double              T_tr[2]   = {0, 0};
-  long                krylov[2] = {0, 0};
-  int                 k         = 0;
+  auto                   f = make_scene(hot_offset);
+  FokkerPlanckProblem<2> problem(f.scene);
+  double                 L2[2]     = {0, 0};
+  double                 T_tr[2]   = {0, 0};
+  long                   krylov[2] = {0, 0};
+  int                    k         = 0;
   for (const std::string preconditioner : {"direct", "ilu"})
   {
     TimeSteppingSettings time = f.scene.time;
@@ -182,11 +182,11 @@ TEST(SparseLU, DirectAndIluStageSolvesGiveTheSameExactTransient)
 
 TEST(SparseCholesky, MassMatrixIsFactorisedByCholeskyAndSolvesAsTheLU)
 {
-  auto                f = make_scene(hot_offset);
-  FokkerPlanckProblem problem(f.scene);
-  const auto         &M = problem.mass_matrix();
-  const auto          b = right_hand_side(M.m());
-  SparseCholesky      cholesky;
+  auto                   f = make_scene(hot_offset);
+  FokkerPlanckProblem<2> problem(f.scene);
+  const auto            &M = problem.mass_matrix();
+  const auto             b = right_hand_side(M.m());
+  SparseCholesky         cholesky;
   cholesky.initialize(M);
   EXPECT_TRUE(cholesky.is_cholesky());
   dealii::Vector<double> x(b.size()), y(b.size());
@@ -201,9 +201,9 @@ TEST(SparseCholesky, MassMatrixIsFactorisedByCholeskyAndSolvesAsTheLU)
 
 TEST(SparseCholesky, FallsBackToTheLUForNonSymmetricOrIndefiniteMatrices)
 {
-  auto                f = make_scene(hot_offset);
-  FokkerPlanckProblem problem(f.scene);
-  const auto          b = right_hand_side(problem.n_dofs());
+  auto                   f = make_scene(hot_offset);
+  FokkerPlanckProblem<2> problem(f.scene);
+  const auto             b = right_hand_side(problem.n_dofs());
   // M - gamma K: K is not symmetric.
   const auto     A = stage_matrix(problem, 0.05);
   SparseCholesky nonsymmetric;
@@ -229,9 +229,9 @@ TEST(SparseCholesky, FallsBackToTheLUForNonSymmetricOrIndefiniteMatrices)
 
 TEST(AlignedSteps, SameTransientWithFewerFactorisations)
 {
-  auto                f = make_scene(hot_offset);
-  FokkerPlanckProblem problem(f.scene);
-  std::vector<double> outputs;
+  auto                   f = make_scene(hot_offset);
+  FokkerPlanckProblem<2> problem(f.scene);
+  std::vector<double>    outputs;
   for (int k = 1; k <= 10; ++k)
     outputs.push_back(0.1 * k);
   double L2[2] = {0, 0}, T_tr[2] = {0, 0};

@@ -18,7 +18,7 @@ namespace
   void
   check_ou_spectrum(const std::string &unknown, const double tolerance)
   {
-    auto                f = granbath::testing::make_scene(R"(
+    auto                   f = granbath::testing::make_scene(R"(
 set Task = stationary
 subsection Physics
   set Intruder mass = 25
@@ -27,8 +27,8 @@ subsection Discretization
   set Unknown = )" + unknown + R"(
 end
 )");
-    FokkerPlanckProblem problem(f.scene);
-    const auto          lambda =
+    FokkerPlanckProblem<2> problem(f.scene);
+    const auto             lambda =
         slowest_modes(problem.mass_matrix(), problem.discrete_operator(), 6);
     const double exact[] = {0, -1, -1, -2, -2, -2};
     for (unsigned int i = 0; i < 6; ++i)
@@ -58,7 +58,7 @@ TEST(RelaxationSpectrum, OrnsteinUhlenbeckDensity)
 TEST(RelaxationSpectrum, RefusesValuesOfTheMassMatrixNullSpace)
 {
   auto f = granbath::testing::boltzmann_M2_scene("set Task = stationary\n");
-  FokkerPlanckProblem problem(f.scene);
+  FokkerPlanckProblem<2> problem(f.scene);
   EXPECT_THROW(slowest_modes(problem.mass_matrix(), problem.discrete_operator(), 8),
                dealii::ExceptionBase);
 }

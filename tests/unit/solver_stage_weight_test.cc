@@ -45,7 +45,7 @@ end
   }
 
   /// A near-stationary stage: from variance 1.07 to 1.01 of the stationary.
-  MeshDesign
+  MeshDesign<2>
   near_stationary_stage()
   {
     return {{{{0, 0, std::sqrt(1.07)}}, {{0, 0, std::sqrt(1.01)}}},
@@ -58,19 +58,19 @@ end
 
 TEST(StageWeight, HotTailsOfTheStartingDensityTakeTheStagesOwnWeight)
 {
-  const auto f      = stage_scene("100", "langevin");
-  MeshDesign design = near_stationary_stage();
+  const auto    f      = stage_scene("100", "langevin");
+  MeshDesign<2> design = near_stationary_stage();
 
   // Judged by its Gaussian start: P/G = 1.07^-1 e^{0.033 v^2}, below 1e6 out
   // to the mesh corners (|v| = 8 sqrt(2 x 1.07)).
-  const FokkerPlanckProblem by_gaussian(f.scene, design);
+  const FokkerPlanckProblem<2> by_gaussian(f.scene, design);
   EXPECT_EQ(by_gaussian.weight_choice(), granbath::WeightChoice::stationary);
   EXPECT_EQ(by_gaussian.unknown_description().find("own weight"), std::string::npos);
 
   // The same stage starting from a density with hotter tails (variance 1.3):
   // P/G = e^{0.115 v^2} / 1.3 reaches 7e6 at the corners.
   design.start_density = [](const dealii::Point<2> &v) { return gaussian(v, 1.3); };
-  const FokkerPlanckProblem by_density(f.scene, design);
+  const FokkerPlanckProblem<2> by_density(f.scene, design);
   EXPECT_EQ(by_density.weight_choice(), granbath::WeightChoice::own);
   const std::string own = by_density.unknown_description();
   EXPECT_NE(own.find("own weight"), std::string::npos) << own;
@@ -79,7 +79,7 @@ TEST(StageWeight, HotTailsOfTheStartingDensityTakeTheStagesOwnWeight)
   // weight.
   design.start_density = nullptr;
   design.weight        = by_density.weight_choice();
-  const FokkerPlanckProblem rebuilt(f.scene, design);
+  const FokkerPlanckProblem<2> rebuilt(f.scene, design);
   EXPECT_EQ(rebuilt.weight_choice(), granbath::WeightChoice::own);
   EXPECT_EQ(rebuilt.unknown_description(), own);
   EXPECT_EQ(rebuilt.n_dofs(), by_density.n_dofs());
@@ -90,21 +90,21 @@ TEST(StageWeight, HotTailsOfTheStartingDensityTakeTheStagesOwnWeight)
 // and a rebuild takes the recorded choice.
 TEST(StageWeight, HotTailsOfTheStartingDensityTakeTheDensityFromTheProfileRatio)
 {
-  const auto                f      = stage_scene("5", "kramers-moyal");
-  MeshDesign                design = near_stationary_stage();
-  const FokkerPlanckProblem by_gaussian(f.scene, design);
+  const auto                   f      = stage_scene("5", "kramers-moyal");
+  MeshDesign<2>                design = near_stationary_stage();
+  const FokkerPlanckProblem<2> by_gaussian(f.scene, design);
   EXPECT_EQ(by_gaussian.weight_choice(), granbath::WeightChoice::profile);
   EXPECT_EQ(by_gaussian.unknown_description(), "profile-ratio");
 
   // A start 100 times as hot as the stationary state (remesh_kramers_moyal_hot
   // starts at 110 times T_tr); 25 times still keeps P/w below 1e6.
   design.start_density = [](const dealii::Point<2> &v) { return gaussian(v, 100.0); };
-  const FokkerPlanckProblem by_density(f.scene, design);
+  const FokkerPlanckProblem<2> by_density(f.scene, design);
   EXPECT_EQ(by_density.weight_choice(), granbath::WeightChoice::density);
   EXPECT_EQ(by_density.unknown_description(), "density");
 
   design.start_density = nullptr;
   design.weight        = by_density.weight_choice();
-  const FokkerPlanckProblem rebuilt(f.scene, design);
+  const FokkerPlanckProblem<2> rebuilt(f.scene, design);
   EXPECT_EQ(rebuilt.unknown_description(), "density");
 }
