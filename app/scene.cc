@@ -337,43 +337,6 @@ namespace granbath
     }
 
     void
-    declare_discretization(ParameterHandler &prm)
-    {
-      prm.enter_subsection("Discretization");
-      {
-        prm.declare_entry("Element degree",
-                          "4",
-                          Integer(1, 6),
-                          "Polynomial degree p of the continuous Q_p elements.");
-        prm.declare_entry("Unknown",
-                          "auto",
-                          Selection("auto|density|gaussian-ratio|profile-ratio"),
-                          "What the FE field is: 'density' = P; 'gaussian-ratio' = "
-                          "h = P/G with G the Langevin Gaussian of the scene (exact "
-                          "discrete equilibrium for Ornstein-Uhlenbeck operators); "
-                          "'profile-ratio' = h = P/w with w the zero-flux radial "
-                          "profile of the effects' fluxes (the exact stationary "
-                          "state of the kramers-moyal gas at u = 0, power-law "
-                          "tails included; docs/theory.md, 'The unknown'); "
-                          "'auto' = gaussian-ratio for bath, langevin and boltzmann "
-                          "(Gaussian tails), profile-ratio for kramers-moyal; "
-                          "density for a start too far from the stationary "
-                          "state for either weight.");
-      }
-      prm.leave_subsection();
-    }
-
-    /// Discretization/Element degree and Unknown into \p s.
-    void
-    parse_discretization(ParameterHandler &prm, Scene &s)
-    {
-      prm.enter_subsection("Discretization");
-      s.degree       = prm.get_integer("Element degree");
-      s.unknown_name = prm.get("Unknown");
-      prm.leave_subsection();
-    }
-
-    void
     declare_output(ParameterHandler &prm)
     {
       prm.enter_subsection("Output");
@@ -621,7 +584,7 @@ namespace granbath
     declare_effects(prm);
     InitialConditionSettings::declare_parameters(prm);
     MeshSettings::declare_parameters(prm);
-    declare_discretization(prm);
+    DiscretizationSettings::declare_parameters(prm);
     TimeSteppingSettings::declare_parameters(prm);
     declare_output(prm);
     declare_expectation_parameters(prm);
@@ -650,7 +613,7 @@ namespace granbath
     parse_effects(prm, s);
     s.initial.parse_parameters(prm);
     s.mesh.parse_parameters(prm);
-    parse_discretization(prm, s);
+    s.DiscretizationSettings::parse_parameters(prm);
     s.time.parse_parameters(prm);
     s.output = parse_output(prm);
     prm.enter_subsection("Resources");

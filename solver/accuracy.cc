@@ -221,7 +221,8 @@ namespace granbath
       FeSettings      enriched = settings;
       enriched.degree          = settings.degree + 1;
       enriched.progress        = false;
-      enriched.unknown_name    = unknown_word(problem.unknown_kind());
+      enriched.unknown =
+          parse_choice(unknown_word(problem.unknown_kind()), FeSettings::unknown_words);
       const FokkerPlanckProblem<dim> second(enriched);
       const auto                     h_s =
           final_state(second, settings.time, solve_stationary, output_times);

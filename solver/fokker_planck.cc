@@ -164,13 +164,14 @@ namespace granbath
     /// the profile ratio for heavy-tailed fluxes (the Kramers-Moyal power-law
     /// tails: its weight has them), else the density.
     Unknown
-    resolve_unknown(const std::string &name, const EffectProperties &properties)
+    resolve_unknown(const FeSettings::UnknownChoice asked,
+                    const EffectProperties         &properties)
     {
-      if (name == "density")
+      if (asked == FeSettings::UnknownChoice::density)
         return Unknown::density;
-      if (name == "gaussian-ratio")
+      if (asked == FeSettings::UnknownChoice::gaussian_ratio)
         return Unknown::gaussian_ratio;
-      if (name == "profile-ratio")
+      if (asked == FeSettings::UnknownChoice::profile_ratio)
         return Unknown::profile_ratio;
       if (properties.gaussian_tails)
         return Unknown::gaussian_ratio;
@@ -231,7 +232,7 @@ namespace granbath
     Assert(!design ||
                (settings.mesh.half_width == 0 && settings.mesh.core_half_width == 0),
            ExcMessage("a mesh design needs the automatic domain and core"));
-    unknown         = resolve_unknown(scene.unknown_name, combined);
+    unknown         = resolve_unknown(scene.unknown, combined);
     scaled.T_ref    = theory.T_tr;
     scaled.M        = scene.physics.intruder_mass;
     scaled.velocity = std::sqrt(theory.T_tr / scaled.M);

@@ -170,7 +170,8 @@ namespace granbath
     // (docs/theory.md, "The unknown"). A designed stage looks at the P it
     // starts from where it is known, and a rebuild takes the recorded
     // choice (MeshDesign).
-    if (!scene.starts_from_initial_condition || scene.unknown_name != "auto")
+    if (!scene.starts_from_initial_condition ||
+        scene.unknown != FeSettings::UnknownChoice::automatic)
       return;
     const bool to_density =
         given == WeightChoice::none
@@ -206,7 +207,8 @@ namespace granbath
     chosen_weight = WeightChoice::stationary;
     if (stationary)
       return;
-    if (scene.unknown_name == "auto" || given == WeightChoice::density)
+    if (scene.unknown == FeSettings::UnknownChoice::automatic ||
+        given == WeightChoice::density)
     {
       unknown       = Unknown::density;
       chosen_weight = WeightChoice::density;

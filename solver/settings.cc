@@ -90,6 +90,43 @@ namespace granbath
   }
 
   void
+  DiscretizationSettings::declare_parameters(dealii::ParameterHandler &prm)
+  {
+    using namespace dealii::Patterns;
+    prm.enter_subsection("Discretization");
+    {
+      prm.declare_entry("Element degree",
+                        "4",
+                        Integer(1, 6),
+                        "Polynomial degree p of the continuous Q_p elements.");
+      prm.declare_entry("Unknown",
+                        "auto",
+                        Selection(choice_pattern(unknown_words)),
+                        "What the FE field is: 'density' = P; 'gaussian-ratio' = "
+                        "h = P/G with G the Langevin Gaussian of the scene (exact "
+                        "discrete equilibrium for Ornstein-Uhlenbeck operators); "
+                        "'profile-ratio' = h = P/w with w the zero-flux radial "
+                        "profile of the effects' fluxes (the exact stationary "
+                        "state of the kramers-moyal gas at u = 0, power-law "
+                        "tails included; docs/theory.md, 'The unknown'); "
+                        "'auto' = gaussian-ratio for bath, langevin and boltzmann "
+                        "(Gaussian tails), profile-ratio for kramers-moyal; "
+                        "density for a start too far from the stationary "
+                        "state for either weight.");
+    }
+    prm.leave_subsection();
+  }
+
+  void
+  DiscretizationSettings::parse_parameters(dealii::ParameterHandler &prm)
+  {
+    prm.enter_subsection("Discretization");
+    degree  = prm.get_integer("Element degree");
+    unknown = parse_choice(prm.get("Unknown"), unknown_words);
+    prm.leave_subsection();
+  }
+
+  void
   TimeSteppingSettings::declare_parameters(dealii::ParameterHandler &prm)
   {
     using namespace dealii::Patterns;

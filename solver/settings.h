@@ -108,7 +108,37 @@ namespace granbath
     parse_parameters(dealii::ParameterHandler &prm);
   };
 
-  struct FeSettings
+  /// Subsection Discretization; declares and parses itself.
+  struct DiscretizationSettings
+  {
+    /// The unknown asked for: one of solver/unknown.h's, in its words, or
+    /// automatic, resolved from the effects' properties
+    /// (FokkerPlanckProblem).
+    enum class UnknownChoice
+    {
+      automatic,
+      density,
+      gaussian_ratio,
+      profile_ratio
+    };
+    static constexpr ChoiceTable<UnknownChoice, 4> unknown_words{
+        {{UnknownChoice::automatic, "auto"},
+         {UnknownChoice::density, unknown_word(Unknown::density)},
+         {UnknownChoice::gaussian_ratio, unknown_word(Unknown::gaussian_ratio)},
+         {UnknownChoice::profile_ratio, unknown_word(Unknown::profile_ratio)}}};
+
+    unsigned int  degree  = 2;
+    UnknownChoice unknown = UnknownChoice::automatic;
+
+    static void
+    declare_parameters(dealii::ParameterHandler &prm);
+    void
+    parse_parameters(dealii::ParameterHandler &prm);
+  };
+
+  /// A base, not a member: its fields (degree, unknown) read as the
+  /// settings' own throughout the solver.
+  struct FeSettings : DiscretizationSettings
   {
     kernels::PhysicalParameters physics;
     bool                        bath      = true;
@@ -118,8 +148,6 @@ namespace granbath
     /// time): the automatic mesh then covers and resolves it too.
     bool         starts_from_initial_condition = true;
     MeshSettings mesh;
-    unsigned int degree = 2;
-    std::string  unknown_name; ///< auto | density | gaussian-ratio | profile-ratio
     /// Print a progress line on stderr during long phases (the jump-kernel
     /// assembly), every second on a terminal, every 5 s otherwise; the tasks
     /// set it from the run's progress setting.

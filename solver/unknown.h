@@ -17,7 +17,7 @@ namespace granbath
   };
 
   /// The scene's word for \p u (Discretization/Unknown).
-  inline const char *
+  constexpr const char *
   unknown_word(const Unknown u)
   {
     return u == Unknown::density          ? "density"
