@@ -3,6 +3,7 @@
 #include <kernels/text.h>
 
 #include <deal.II/base/exceptions.h>
+#include <deal.II/base/parameter_handler.h>
 
 #include <csignal>
 #include <cstdio>
@@ -20,6 +21,57 @@
 
 namespace granbath
 {
+  void
+  OutputSettings::declare_parameters(dealii::ParameterHandler &prm)
+  {
+    using namespace dealii::Patterns;
+    prm.enter_subsection("Output");
+    {
+      prm.declare_entry("Directory",
+                        "output",
+                        dealii::Patterns::Anything(),
+                        "Where results go (created; must be writable). The command "
+                        "line's --output overrides it.");
+      prm.declare_entry("Snapshots",
+                        "false",
+                        Bool(),
+                        "Write a VTU snapshot of P at every output time.");
+      prm.declare_entry(
+          "Progress",
+          "true",
+          Bool(),
+          "Show a progress line on stderr for runs longer than a moment.");
+      prm.declare_entry("Plot",
+                        "true",
+                        Bool(),
+                        "Draw a PNG of the run's result after its data files "
+                        "(scripts/plot_<task>.py with /usr/bin/python3 and "
+                        "matplotlib; where they fail, a warning, never a failed "
+                        "run; docs/plots.md).");
+      prm.declare_entry(
+          "Checkpoint interval",
+          "0",
+          dealii::Patterns::Double(0),
+          "Minutes between checkpoints (checkpoint.json in the output directory) of "
+          "Task = evolve, monte-carlo and compare, from which granbath --resume DIR "
+          "continues; 0 = none on a timer. A SIGINT or SIGTERM always writes one "
+          "(docs/stability.md).");
+    }
+    prm.leave_subsection();
+  }
+
+  void
+  OutputSettings::parse_parameters(dealii::ParameterHandler &prm)
+  {
+    prm.enter_subsection("Output");
+    directory                   = prm.get("Directory");
+    snapshots                   = prm.get_bool("Snapshots");
+    progress                    = prm.get_bool("Progress");
+    plot                        = prm.get_bool("Plot");
+    checkpoint_interval_minutes = prm.get_double("Checkpoint interval");
+    prm.leave_subsection();
+  }
+
   void
   prepare_output_directory(const std::string &directory, const std::string &parameter)
   {

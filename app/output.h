@@ -1,4 +1,5 @@
 #pragma once
+// Where a run's results go (subsection Output) and how they are written.
 // Output files are written whole: to NAME.tmp in the same directory, then
 // renamed over NAME (atomic on POSIX), so a crash or a bad run never leaves a
 // half-written file and never clobbers a previous good one.
@@ -6,8 +7,28 @@
 #include <string>
 #include <vector>
 
+namespace dealii
+{
+  class ParameterHandler;
+}
+
 namespace granbath
 {
+  /// Subsection Output; declares and parses itself.
+  struct OutputSettings
+  {
+    std::string directory;
+    bool        snapshots;
+    bool        progress;
+    bool        plot = true;                     ///< draw the run's PNG (docs/plots.md)
+    double      checkpoint_interval_minutes = 0; ///< 0: only on a signal
+
+    static void
+    declare_parameters(dealii::ParameterHandler &prm);
+    void
+    parse_parameters(dealii::ParameterHandler &prm);
+  };
+
   /// Create \p directory (and parents) and check that it is writable; throws a
   /// user-facing dealii::ExcMessage naming \p parameter otherwise.
   void

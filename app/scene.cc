@@ -336,44 +336,6 @@ namespace granbath
       prm.leave_subsection();
     }
 
-    void
-    declare_output(ParameterHandler &prm)
-    {
-      prm.enter_subsection("Output");
-      {
-        prm.declare_entry("Directory",
-                          "output",
-                          dealii::Patterns::Anything(),
-                          "Where results go (created; must be writable). The command "
-                          "line's --output overrides it.");
-        prm.declare_entry("Snapshots",
-                          "false",
-                          Bool(),
-                          "Write a VTU snapshot of P at every output time.");
-        prm.declare_entry(
-            "Progress",
-            "true",
-            Bool(),
-            "Show a progress line on stderr for runs longer than a moment.");
-        prm.declare_entry("Plot",
-                          "true",
-                          Bool(),
-                          "Draw a PNG of the run's result after its data files "
-                          "(scripts/plot_<task>.py with /usr/bin/python3 and "
-                          "matplotlib; where they fail, a warning, never a failed "
-                          "run; docs/plots.md).");
-        prm.declare_entry(
-            "Checkpoint interval",
-            "0",
-            dealii::Patterns::Double(0),
-            "Minutes between checkpoints (checkpoint.json in the output directory) of "
-            "Task = evolve, monte-carlo and compare, from which granbath --resume DIR "
-            "continues; 0 = none on a timer. A SIGINT or SIGTERM always writes one "
-            "(docs/stability.md).");
-      }
-      prm.leave_subsection();
-    }
-
     /// MemAvailable of /proc/meminfo in bytes, 0 if unknown.
     double
     available_memory_bytes()
@@ -385,20 +347,6 @@ namespace granbath
         if (key == "MemAvailable:")
           return kb * 1024;
       return 0;
-    }
-
-    OutputSettings
-    parse_output(ParameterHandler &prm)
-    {
-      OutputSettings o;
-      prm.enter_subsection("Output");
-      o.directory                   = prm.get("Directory");
-      o.snapshots                   = prm.get_bool("Snapshots");
-      o.progress                    = prm.get_bool("Progress");
-      o.plot                        = prm.get_bool("Plot");
-      o.checkpoint_interval_minutes = prm.get_double("Checkpoint interval");
-      prm.leave_subsection();
-      return o;
     }
 
     /// Numerically meaningless scenes (docs/stability.md, "Numerically
@@ -586,7 +534,7 @@ namespace granbath
     MeshSettings::declare_parameters(prm);
     DiscretizationSettings::declare_parameters(prm);
     TimeSteppingSettings::declare_parameters(prm);
-    declare_output(prm);
+    OutputSettings::declare_parameters(prm);
     declare_expectation_parameters(prm);
     prm.enter_subsection("Resources");
     prm.declare_entry(
@@ -615,7 +563,7 @@ namespace granbath
     s.mesh.parse_parameters(prm);
     s.DiscretizationSettings::parse_parameters(prm);
     s.time.parse_parameters(prm);
-    s.output = parse_output(prm);
+    s.output.parse_parameters(prm);
     prm.enter_subsection("Resources");
     const double budget_gb = prm.get_double("Memory budget");
     prm.leave_subsection();

@@ -8,6 +8,7 @@
 // throw with a message naming the parameter path, the value and the fix.
 
 #include <app/check.h>
+#include <app/output.h>
 #include <solver/settings.h>
 
 #include <deal.II/base/parameter_handler.h>
@@ -17,15 +18,6 @@
 
 namespace granbath
 {
-  struct OutputSettings
-  {
-    std::string directory;
-    bool        snapshots;
-    bool        progress;
-    bool        plot = true;                     ///< draw the run's PNG (docs/plots.md)
-    double      checkpoint_interval_minutes = 0; ///< 0: only on a signal
-  };
-
   /// A parsed and validated scene: the FE layer's settings plus what only the
   /// application needs.
   struct Scene : FeSettings
