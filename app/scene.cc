@@ -13,7 +13,6 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <functional>
 #include <iomanip>
 #include <limits>
@@ -336,19 +335,6 @@ namespace granbath
       prm.leave_subsection();
     }
 
-    /// MemAvailable of /proc/meminfo in bytes, 0 if unknown.
-    double
-    available_memory_bytes()
-    {
-      std::ifstream meminfo("/proc/meminfo");
-      std::string   key, unit;
-      double        kb = 0;
-      while (meminfo >> key >> kb >> unit)
-        if (key == "MemAvailable:")
-          return kb * 1024;
-      return 0;
-    }
-
     /// Numerically meaningless scenes (docs/stability.md, "Numerically
     /// meaningless scenes"): the solver works in scaled units, but it forms
     /// each effect's coefficients in physical units first, drag rates
@@ -536,16 +522,7 @@ namespace granbath
     TimeSteppingSettings::declare_parameters(prm);
     OutputSettings::declare_parameters(prm);
     declare_expectation_parameters(prm);
-    prm.enter_subsection("Resources");
-    prm.declare_entry(
-        "Memory budget",
-        "0",
-        dealii::Patterns::Double(0),
-        "Memory in GB a run may need (FE matrices and factorisations, the Monte "
-        "Carlo's buffers), estimated before anything is allocated; a scene above it "
-        "stops at once with the estimate. 0 = 80% of the machine's available memory "
-        "(MemAvailable in /proc/meminfo) (docs/stability.md).");
-    prm.leave_subsection();
+    ResourceSettings::declare_parameters(prm);
     for (const auto &t : task_registry())
       if (t.declare_parameters)
         t.declare_parameters(prm);
@@ -564,20 +541,7 @@ namespace granbath
     s.DiscretizationSettings::parse_parameters(prm);
     s.time.parse_parameters(prm);
     s.output.parse_parameters(prm);
-    prm.enter_subsection("Resources");
-    const double budget_gb = prm.get_double("Memory budget");
-    prm.leave_subsection();
-    if (budget_gb > 0)
-    {
-      s.memory_budget        = budget_gb * 1e9;
-      s.memory_budget_origin = "Resources/Memory budget";
-    }
-    else if (const double available = available_memory_bytes(); available > 0)
-    {
-      s.memory_budget        = 0.8 * available;
-      s.memory_budget_origin = "80% of the " + format_bytes(available) +
-                               " available, Resources/Memory budget = 0";
-    }
+    s.ResourceSettings::parse_parameters(prm);
     check_doubles(as_json(prm), "");
     check_scene(s);
     warn_inactive_effects(s);

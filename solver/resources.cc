@@ -1,8 +1,11 @@
 #include "resources.h"
 
+#include <deal.II/base/parameter_handler.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <stdexcept>
 #include <string>
 
@@ -19,7 +22,56 @@ namespace granbath
     /// Sparse LUs held at once: the mass matrix's and the stage
     /// factorisations an evolve keeps.
     constexpr double factorizations = 1 + kept_stage_factorizations;
+
+    /// MemAvailable of /proc/meminfo in bytes, 0 if unknown.
+    double
+    available_memory_bytes()
+    {
+      std::ifstream meminfo("/proc/meminfo");
+      std::string   key, unit;
+      double        kb = 0;
+      while (meminfo >> key >> kb >> unit)
+        if (key == "MemAvailable:")
+          return kb * 1024;
+      return 0;
+    }
   } // namespace
+
+  void
+  ResourceSettings::declare_parameters(dealii::ParameterHandler &prm)
+  {
+    prm.enter_subsection("Resources");
+    prm.declare_entry(
+        "Memory budget",
+        "0",
+        dealii::Patterns::Double(0),
+        "Memory in GB a run may need (FE matrices and factorisations, the Monte "
+        "Carlo's buffers), estimated before anything is allocated; a scene above it "
+        "stops at once with the estimate. 0 = 80% of the machine's available memory "
+        "(MemAvailable in /proc/meminfo) (docs/stability.md).");
+    prm.leave_subsection();
+  }
+
+  void
+  ResourceSettings::parse_parameters(dealii::ParameterHandler &prm)
+  {
+    prm.enter_subsection("Resources");
+    const double budget_gb = prm.get_double("Memory budget");
+    prm.leave_subsection();
+    memory_budget        = 0;
+    memory_budget_origin = "";
+    if (budget_gb > 0)
+    {
+      memory_budget        = budget_gb * 1e9;
+      memory_budget_origin = "Resources/Memory budget";
+    }
+    else if (const double available = available_memory_bytes(); available > 0)
+    {
+      memory_budget        = 0.8 * available;
+      memory_budget_origin = "80% of the " + format_bytes(available) +
+                             " available, Resources/Memory budget = 0";
+    }
+  }
 
   std::string
   format_bytes(const double bytes)

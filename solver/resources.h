@@ -21,8 +21,28 @@
 #include <string>
 #include <vector>
 
+namespace dealii
+{
+  class ParameterHandler;
+}
+
 namespace granbath
 {
+  /// Subsection Resources; declares and parses itself.
+  struct ResourceSettings
+  {
+    /// Bytes the problem may need, 0: unchecked; Resources/Memory budget,
+    /// or where that is 0, 80% of the machine's available memory.
+    double memory_budget = 0;
+    /// Where memory_budget came from, for the message of a run it stops.
+    std::string memory_budget_origin;
+
+    static void
+    declare_parameters(dealii::ParameterHandler &prm);
+    void
+    parse_parameters(dealii::ParameterHandler &prm);
+  };
+
   /// Stage factorisations (M - gamma K for distinct gammas) the time
   /// integrator keeps at once (solver/time_integrator.cc).
   constexpr unsigned int kept_stage_factorizations = 3;

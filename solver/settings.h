@@ -8,6 +8,7 @@
 #include <kernels/gas.h>
 #include <kernels/langevin.h>
 #include <meshes/mesh_settings.h>
+#include <solver/resources.h>
 #include <solver/unknown.h>
 
 #include <array>
@@ -136,9 +137,10 @@ namespace granbath
     parse_parameters(dealii::ParameterHandler &prm);
   };
 
-  /// A base, not a member: its fields (degree, unknown) read as the
-  /// settings' own throughout the solver.
-  struct FeSettings : DiscretizationSettings
+  /// The subsections Discretization and Resources are bases, not members:
+  /// their fields (degree, unknown, memory_budget) read as the settings' own
+  /// throughout the solver.
+  struct FeSettings : DiscretizationSettings, ResourceSettings
   {
     kernels::PhysicalParameters physics;
     bool                        bath      = true;
@@ -152,13 +154,9 @@ namespace granbath
     /// assembly), every second on a terminal, every 5 s otherwise; the tasks
     /// set it from the run's progress setting.
     bool progress = false;
-    /// Bytes the problem may need (solver/resources.h), 0: unchecked; the tasks
-    /// set it from Resources/Memory budget, with where it came from.
-    double memory_budget = 0;
     /// The degree an error estimate's second solve will take on the same
     /// mesh (0: no estimate): the memory guard checks it before the run.
     unsigned int         estimate_degree = 0;
-    std::string          memory_budget_origin;
     TimeSteppingSettings time;
     /// The parsed handler (effects read their own subsections from it); null
     /// for settings built in code, whose effects then read their defaults.
