@@ -294,47 +294,6 @@ namespace granbath
       return p;
     }
 
-    void
-    declare_effects(ParameterHandler &prm)
-    {
-      prm.enter_subsection("Effects");
-      {
-        prm.declare_entry("Bath",
-                          "true",
-                          Bool(),
-                          "Whether the thermal bath acts on the intruder. The gas is "
-                          "always driven by the bath (that sets T_g).");
-        prm.declare_entry("Gas model",
-                          "langevin",
-                          Selection(gas_model_selection()),
-                          gas_model_documentation());
-        prm.declare_entry("Enskog correction",
-                          "true",
-                          Bool(),
-                          "true: g2 = (1 - 7 phi/16)/(1 - phi)^2 in chi and chi_g; "
-                          "false: g2 = 1.");
-        for (const auto &e : effect_registry())
-          if (!e.subsection.empty())
-          {
-            prm.enter_subsection(e.subsection);
-            e.declare_parameters(prm);
-            prm.leave_subsection();
-          }
-      }
-      prm.leave_subsection();
-    }
-
-    /// Effects/Bath, Gas model and Enskog correction into \p s.
-    void
-    parse_effects(ParameterHandler &prm, Scene &s)
-    {
-      prm.enter_subsection("Effects");
-      s.bath                      = prm.get_bool("Bath");
-      s.gas_model                 = prm.get("Gas model");
-      s.physics.enskog_correction = prm.get_bool("Enskog correction");
-      prm.leave_subsection();
-    }
-
     /// Numerically meaningless scenes (docs/stability.md, "Numerically
     /// meaningless scenes"): the solver works in scaled units, but it forms
     /// each effect's coefficients in physical units first, drag rates
@@ -515,7 +474,7 @@ namespace granbath
     prm.declare_entry(
         "Task", "evolve", Selection(task_selection()), task_documentation());
     declare_physics(prm);
-    declare_effects(prm);
+    declare_effect_parameters(prm);
     InitialConditionSettings::declare_parameters(prm);
     MeshSettings::declare_parameters(prm);
     DiscretizationSettings::declare_parameters(prm);
@@ -535,7 +494,7 @@ namespace granbath
     s.parameters = &prm;
     s.task       = prm.get("Task");
     s.physics    = parse_physics(prm);
-    parse_effects(prm, s);
+    parse_effect_parameters(prm, s);
     s.initial.parse_parameters(prm);
     s.mesh.parse_parameters(prm);
     s.DiscretizationSettings::parse_parameters(prm);

@@ -5,6 +5,7 @@
 #include <solver/effects/kramers_moyal_gas.h>
 #include <solver/effects/langevin_gas.h>
 #include <solver/effects/relaxation_test.h>
+#include <solver/settings.h>
 
 #include <deal.II/base/parameter_handler.h>
 
@@ -134,5 +135,46 @@ namespace granbath
       if (e.name == name)
         return e;
     throw std::logic_error("no effect '" + name + "' in the registry");
+  }
+
+  void
+  declare_effect_parameters(dealii::ParameterHandler &prm)
+  {
+    using namespace dealii::Patterns;
+    prm.enter_subsection("Effects");
+    {
+      prm.declare_entry("Bath",
+                        "true",
+                        Bool(),
+                        "Whether the thermal bath acts on the intruder. The gas is "
+                        "always driven by the bath (that sets T_g).");
+      prm.declare_entry("Gas model",
+                        "langevin",
+                        Selection(gas_model_selection()),
+                        gas_model_documentation());
+      prm.declare_entry("Enskog correction",
+                        "true",
+                        Bool(),
+                        "true: g2 = (1 - 7 phi/16)/(1 - phi)^2 in chi and chi_g; "
+                        "false: g2 = 1.");
+      for (const auto &e : effect_registry())
+        if (!e.subsection.empty())
+        {
+          prm.enter_subsection(e.subsection);
+          e.declare_parameters(prm);
+          prm.leave_subsection();
+        }
+    }
+    prm.leave_subsection();
+  }
+
+  void
+  parse_effect_parameters(dealii::ParameterHandler &prm, FeSettings &settings)
+  {
+    prm.enter_subsection("Effects");
+    settings.bath                      = prm.get_bool("Bath");
+    settings.gas_model                 = prm.get("Gas model");
+    settings.physics.enskog_correction = prm.get_bool("Enskog correction");
+    prm.leave_subsection();
   }
 } // namespace granbath

@@ -19,6 +19,8 @@
 
 namespace granbath
 {
+  struct FeSettings;
+
   enum class EffectSlot
   {
     bath,     ///< Effects/Bath = true|false
@@ -77,4 +79,15 @@ namespace granbath
   /// pattern should have caught it).
   const EffectEntry &
   find_effect(const std::string &name);
+
+  /// Declare subsection Effects: Bath, Gas model (the registered names),
+  /// Enskog correction, and the subsection of every entry that owns
+  /// parameters.
+  void
+  declare_effect_parameters(dealii::ParameterHandler &prm);
+
+  /// Effects/Bath, Gas model and Enskog correction into \p settings; an
+  /// effect reads its own subsection when it is created.
+  void
+  parse_effect_parameters(dealii::ParameterHandler &prm, FeSettings &settings);
 } // namespace granbath
