@@ -210,6 +210,7 @@ namespace granbath
     const bool relaxed =
         !stationary &&
         transient <= time_estimate_tolerance_factor * settings.time.relative_tolerance;
+    estimate.relaxed                      = relaxed;
     const bool           solve_stationary = stationary || relaxed;
     const Vector<double> h_st             = relaxed ? problem.stationary_solution() : h;
     const Diagnostics    d_st = relaxed ? problem.diagnostics(h_st, t_end) : d;

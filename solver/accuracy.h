@@ -72,6 +72,11 @@ namespace granbath
   struct ErrorEstimate
   {
     ErrorPart space, time;
+    /// An evolution found relaxed (both parts measured on stationary solves,
+    /// each plus the transient's bound): the estimate then also bounds the
+    /// distance of the answer to the exact stationary state; otherwise only
+    /// to the exact state at t_end (docs/accuracy.md, "Long horizons").
+    bool relaxed = false;
     /// space + time (each part bounds its own error; the sum bounds both).
     QuantityErrors
     total() const;

@@ -711,6 +711,7 @@ namespace granbath::tasks
       }
       summary["error_estimate"] = {{"space", to_json(estimate->space)},
                                    {"time", to_json(estimate->time)},
+                                   {"relaxed", estimate->relaxed},
                                    {"cost_time_s", estimate->cost_s()}};
     }
 

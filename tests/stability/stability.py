@@ -263,6 +263,32 @@ def finite(x):
 
 
 def exact_T_tr(case, summary):
+    """The exact T_tr at the end of the run, or None where it is unknown.
+
+    A stationary value is exact at the end of an evolve only once the
+    transient has decayed. The Langevin gas from a Gaussian start relaxes as
+    the Ornstein-Uhlenbeck transient T(t) = T_st + (T0 - T_st) e^{-2t} (t in
+    relaxation times), which is used. The collision operator's transient has
+    no closed form: its stationary value counts only where granbath's own
+    estimate found the run relaxed (error_estimate.relaxed). Before that it
+    is not the answer: fuzz-long draw 11 of seed 20261224 (boltzmann, elastic,
+    M = 2.77, from T0 = 75.17 to T_b = 95.5855) ends 1.05e-6 short of T_b at
+    t = 14.05, its deficit falling from 20.4 at t = 0 and 3.9e-3 at 7.02, a
+    relaxation at 1.2 per relaxation time (docs/stability.md)."""
+    stationary = exact_stationary_T_tr(case, summary)
+    if case.task != "evolve" or stationary is None:
+        return stationary
+    if case.exact == "langevin":
+        if case.value("Initial condition", "Type") not in (None, "gaussian"):
+            return None
+        T0 = float(case.value("Initial condition", "Temperature") or 2)
+        t = float(case.value("Time stepping", "End time"))
+        return stationary + (T0 - stationary) * math.exp(-2 * t)
+    relaxed = (summary.get("error_estimate") or {}).get("relaxed", False)
+    return stationary if relaxed else None
+
+
+def exact_stationary_T_tr(case, summary):
     alpha = float(case.value("Physics", "Restitution coefficient"))
     M = float(case.value("Physics", "Intruder mass"))
     m = float(case.value("Physics", "Gas particle mass"))
