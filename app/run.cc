@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 #include <csignal>
 #include <filesystem>
 #include <fstream>
@@ -28,8 +29,9 @@ namespace granbath
     gaussian_closure_summary(const Scene &scene)
     {
       const auto &p = scene.physics;
-      if (p.gas_mean_velocity[0] != 0 || p.gas_mean_velocity[1] != 0)
-        return nullptr;
+      for (const double u : p.gas_mean_velocity)
+        if (u != 0)
+          return nullptr;
       const auto c = kernels::gaussian_closure(
           p, scene.gas_state(), scene.bath, scene.gas_model != "none");
       return {{"T_tr", c.T_tr},
@@ -79,7 +81,9 @@ namespace granbath
             {"phi", p.packing_fraction},
             {"T_b", p.bath_temperature},
             {"gamma_b", p.bath_drag},
-            {"u", p.gas_mean_velocity},
+            {"u",
+             std::vector<double>(p.gas_mean_velocity.begin(),
+                                 p.gas_mean_velocity.begin() + p.dimension)},
             {"enskog", p.enskog_correction},
             {"bath", scene.bath},
             {"gas_model", scene.gas_model}};

@@ -13,7 +13,7 @@ namespace granbath::kernels
     if (!(gas.T_g > 0.0) || !(p.gas_mass > 0.0) || !(gas.chi > 0.0))
       throw std::invalid_argument("CollisionKernel: needs a gas temperature, gas "
                                   "mass and collision prefactor > 0");
-    u            = p.gas_mean_velocity;
+    u            = p.gas_mean<2>();
     sigma_       = std::sqrt(gas.T_g / p.gas_mass);
     k            = kernels::jump_factor(p);
     w_max        = gas.chi / (k * k * std::sqrt(2.0 * M_PI) * sigma_);

@@ -35,8 +35,11 @@ namespace granbath::kernels
       {
         const double k      = jump_factor(p);
         const double sigma2 = T / M + gas.T_g / m;
+        // The hard-sphere average over both Maxwellians carries 4/3 of the
+        // hard-disk one (the (2/d) omega0 of the Langevin drag).
+        const double shape = p.dimension == 3 ? 4.0 / 3.0 : 1.0;
         const double A =
-            gas.chi * std::sqrt(2 * M_PI) * k * M * std::sqrt(sigma2) / (M + m);
+            shape * gas.chi * std::sqrt(2 * M_PI) * k * M * std::sqrt(sigma2) / (M + m);
         const double c       = 2 + (1 - alpha) * m / M;
         const double balance = c * T - (1 + alpha) * gas.T_g;
         // dA/dT = A / (2 M sigma_g^2).
@@ -66,8 +69,11 @@ namespace granbath::kernels
     if (!bath && !gas_collisions)
       throw std::invalid_argument(
           "gaussian_closure: at least one of bath and gas must act");
-    if (p.gas_mean_velocity[0] != 0 || p.gas_mean_velocity[1] != 0)
-      throw std::invalid_argument("gaussian_closure: the gas must be at rest");
+    if (!supported_dimension(p.dimension))
+      throw std::invalid_argument("gaussian_closure: dimension must be 2 or 3");
+    for (const double u : p.gas_mean_velocity)
+      if (u != 0)
+        throw std::invalid_argument("gaussian_closure: the gas must be at rest");
     // F > 0 at T = 0 and F <= 0 at the larger of the two sources' own
     // temperatures: the root lies between.
     const double c = 2 + (1 - p.restitution) * p.gas_mass / p.intruder_mass;

@@ -7,12 +7,13 @@
 // \f[ \frac{dT}{dt} = F(T) = -\frac{2\gamma_b}{M}(T - T_b)
 //      - A(T)\left[\left(2 + (1-\alpha)\frac{m}{M}\right) T - (1+\alpha) T_g\right],
 //      \f]
-// \f[ A(T) = \chi\sqrt{2\pi}\,\frac{k M \sigma_g}{M + m}, \quad
+// \f[ A(T) = s_d\,\chi\sqrt{2\pi}\,\frac{k M \sigma_g}{M + m}, \quad
 //      \sigma_g^2 = \frac{T}{M} + \frac{T_g}{m}, \quad k = \frac{(1+\alpha) m}{M+m}.
 //      \f]
-// Assumptions: P Maxwellian at every time (true of the stationary state
-// without the bath or at alpha = 1, not of a transient), hard disks, a gas at
-// rest.
+// with \f$ s_2 = 1 \f$ (hard disks) and \f$ s_3 = 4/3 \f$ (hard spheres; the same
+// equation as docs/physics.md's d = 3 form). Assumptions: P Maxwellian at every
+// time (true of the stationary state without the bath or at alpha = 1, not of a
+// transient), a gas at rest.
 //
 // Its root is the closure's stationary temperature and -F'(T) at the root
 // the rate at which T relaxes to it. Exact without the bath (the
@@ -20,7 +21,7 @@
 // and for alpha = 1 (T = T_b); for M >> m it becomes the Langevin limit (rate
 // 2 Gamma/M). At finite M it differs from the Langevin limit at O(m/M):
 // at the paper's M = 2 the temperature relaxes at 1.21 Gamma/M, not 2.
-// Two dimensions, gas at rest (u = 0).
+// d = 2 or 3, gas at rest (u = 0).
 #include "gas.h"
 
 namespace granbath::kernels

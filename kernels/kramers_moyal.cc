@@ -100,7 +100,7 @@ namespace granbath::kernels
     if (!(gas.T_g > 0.0) || !(p.gas_mass > 0.0))
       throw std::invalid_argument(
           "KramersMoyalCoefficients: needs a gas temperature and gas mass > 0");
-    u                         = p.gas_mean_velocity;
+    u                         = p.gas_mean<2>();
     sigma                     = std::sqrt(gas.T_g / p.gas_mass);
     k                         = kernels::jump_factor(p);
     const double root_half_pi = std::sqrt(0.5 * M_PI);

@@ -1,8 +1,12 @@
 #pragma once
-// Langevin (large-mass) limit of the intruder, Sec. 3.1-3.2 of the paper.
+// Langevin (large-mass) limit of the intruder, Sec. 3.1-3.2 of the paper, in
+// d = 2 or 3 (docs/physics.md, "Three dimensions").
 //
-// \f$ \omega_0 = \chi\sqrt{2\pi}\sqrt{T_g/m} \f$,
-// \f$ \gamma_g = \omega_0 (1+\alpha) m \f$ (Eq. gammag),
+// \f$ \omega_0 \f$ is the collision rate of an intruder at rest:
+// \f$ \chi\sqrt{2\pi}\sqrt{T_g/m} \f$ (d = 2), \f$ 2\chi\sqrt{2\pi}\sqrt{T_g/m} \f$
+// (d = 3); the gas drag is \f$ \gamma_g = \frac2d\omega_0 (1+\alpha) m \f$ (the
+// paper's Eq. gammag for d = 2; d = 3: \f$ \frac43(1+\alpha) m\chi\sqrt{2\pi T_g/m}
+// \f$). Everything below holds per component in any d:
 // \f$ T_g' = (1+\alpha) T_g / 2 \f$,
 // \f$ \Gamma = \gamma_b + \gamma_g \f$,
 // \f$ T_{tr} = (\gamma_b T_b + \gamma_g T_g')/\Gamma \f$ (Eq. Ttracer),
@@ -16,14 +20,14 @@
 
 #include "gas.h"
 
-#include <array>
+#include <vector>
 
 namespace granbath::kernels
 {
   struct LangevinTheory
   {
-    double omega0;    ///< chi sqrt(2 pi T_g/m)
-    double gamma_g;   ///< granular drag omega0 (1+alpha) m (0 if the gas is off)
+    double omega0;    ///< collision rate at V = 0 (header comment)
+    double gamma_g;   ///< granular drag (2/d) omega0 (1+alpha) m (0 if the gas is off)
     double gamma_b;   ///< bath drag (0 if the bath is off)
     double Gamma;     ///< total drag
     double T_g;       ///< gas temperature
@@ -31,7 +35,7 @@ namespace granbath::kernels
     double T_tr;      ///< stationary intruder temperature
     double D_tr;      ///< self-diffusion coefficient T_tr/Gamma
     double intruder_mass;
-    std::array<double, 2> mean_velocity; ///< gamma_g u / Gamma
+    std::vector<double> mean_velocity; ///< gamma_g u / Gamma, d components
 
     /// Noise strength of the combined OU process, gamma_b T_b + gamma_g T_g'.
     double

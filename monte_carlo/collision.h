@@ -55,7 +55,7 @@ namespace granbath::monte_carlo
     CollisionSampler(const kernels::PhysicalParameters &p, const kernels::GasState &gas)
         : k(kernels::jump_factor(p)), chi(gas.chi),
           sigma(std::sqrt(gas.T_g / p.gas_mass)),
-          mean_speed(sigma * std::sqrt(M_PI / 2.0)), u(p.gas_mean_velocity)
+          mean_speed(sigma * std::sqrt(M_PI / 2.0)), u(p.gas_mean<2>())
     {
     }
 

@@ -1065,7 +1065,7 @@ namespace granbath::monte_carlo
       if (!gas)
         return tau;
       const double r_min =
-          kernels::KramersMoyalCoefficients(p, gs).collision_rate(p.gas_mean_velocity);
+          kernels::KramersMoyalCoefficients(p, gs).collision_rate(p.gas_mean<2>());
       if (!(r_min > 0))
         return tau;
       // The bath relaxes at gamma_b/M whatever the collisions do; the gas at
@@ -1135,7 +1135,7 @@ namespace granbath::monte_carlo
       m.gas               = gas;
       m.sampler           = CollisionSampler(p, gs);
       m.ou                = BathTransition(p);
-      m.initial_mean      = theory.mean_velocity;
+      m.initial_mean      = {{theory.mean_velocity[0], theory.mean_velocity[1]}};
       m.initial_deviation = std::sqrt(theory.T_tr / p.intruder_mass);
       if (bath && gas)
       {

@@ -74,7 +74,8 @@ namespace granbath
     p.packing_fraction  = prm.get_double("Packing fraction");
     p.bath_temperature  = prm.get_double("Bath temperature");
     p.bath_drag         = prm.get_double("Bath drag");
-    p.gas_mean_velocity = get_vector(prm, "Gas mean velocity");
+    const auto u        = get_vector(prm, "Gas mean velocity");
+    p.gas_mean_velocity = {{u[0], u[1], 0.0}};
     prm.leave_subsection();
     return p;
   }

@@ -7,7 +7,7 @@ namespace granbath::effects
 {
   BoltzmannGas::BoltzmannGas(const EffectContext &context)
       : kernel(context.physics, context.gas), moments(context.physics, context.gas),
-        u(context.physics.gas_mean_velocity)
+        u(context.physics.gas_mean<2>())
   {
   }
 

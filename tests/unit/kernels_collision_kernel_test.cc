@@ -37,7 +37,7 @@ namespace
     PhysicalParameters p; // the paper's Fig. 1 setting otherwise
     p.intruder_mass     = M;
     p.restitution       = alpha;
-    p.gas_mean_velocity = u;
+    p.gas_mean_velocity = {{u[0], u[1], 0.0}};
     return p;
   }
 
@@ -168,7 +168,7 @@ namespace
         sigma;
     return quadrature_moments(W,
                               V,
-                              p.gas_mean_velocity,
+                              p.gas_mean<2>(),
                               jump_factor(p),
                               sigma,
                               0.0,
@@ -329,7 +329,7 @@ TEST(CollisionKernel, IsTheLineIntegralOfTheGasDensity)
     const auto            gas = gas_state(p);
     const CollisionKernel W(p, gas);
     const double          k = jump_factor(p), sigma = std::sqrt(gas.T_g / p.gas_mass);
-    const Vec2            u = p.gas_mean_velocity;
+    const Vec2            u = p.gas_mean<2>();
     for (const Vec2 c : {Vec2{{0.0, 0.0}}, Vec2{{0.4, 0.9}}, Vec2{{-6.0, 2.5}}})
       for (const double a_over_sigma : {1e-9, 0.3, 1.0, 2.5, 7.0})
         for (const double angle : {0.1, 1.7, 3.9, 5.5})
@@ -484,7 +484,7 @@ TEST(CollisionKernel, ReachBoundsTheTail)
       {
         const double a0 = W.reach(V, n) / (k * sigma);
         const auto   tail =
-            quadrature_moments(W, V, p.gas_mean_velocity, k, sigma, a0, a0 + 14.0);
+            quadrature_moments(W, V, p.gas_mean<2>(), k, sigma, a0, a0 + 14.0);
         const double fraction = tail.rate / km.collision_rate(V);
         const double bound    = CollisionKernel::reach_tail_bound(n);
         worst_ratio.update(fraction / bound);

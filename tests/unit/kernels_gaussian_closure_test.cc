@@ -1,8 +1,9 @@
 // The Gaussian closure of the intruder's temperature (kernels/gaussian_closure.h,
 // docs/theory.md "Gaussian closure") against independent facts: the exact
 // energy balance of the master equation averaged over a Maxwellian with the
-// verified jump moments D1, D2 (docs/physics.md), the exact stationary states
-// without the bath and at alpha = 1, and the Langevin limit at large M.
+// verified jump moments D1, D2 (docs/physics.md) and, in d = 2 and 3, by
+// quadrature over the collision axis; the exact stationary states without the
+// bath and at alpha = 1, and the Langevin limit at large M.
 #include "kernels/gas.h"
 #include "kernels/gaussian_closure.h"
 #include "kernels/kramers_moyal.h"
@@ -61,30 +62,82 @@ TEST(GaussianClosure, CollisionTermIsTheEnergyBalanceOverAMaxwellian)
       }
 }
 
+TEST(GaussianClosure, CollisionTermByQuadratureOverTheCollisionAxis)
+{
+  // Any d, independently of the jump moments: a collision along s changes
+  // |V|^2 by k^2 a^2 - 2 k a (V.s), a = (V - w).s > 0, at rate chi a, and only
+  // the components along s matter, so with V and w Maxwellian
+  //   dT/dt = (M/d) chi |S^{d-1}| E[a_+ (k^2 a^2 - 2 k a V_s)]
+  // over two independent 1D Gaussians V_s ~ N(0, T/M), w_s ~ N(0, T_g/m);
+  // |S^1| = 2 pi, |S^2| = 4 pi.
+  using boost::math::quadrature::gauss_kronrod;
+  const double inf = std::numeric_limits<double>::infinity();
+  for (const unsigned int d : {2u, 3u})
+    for (const double M : {0.5, 2.0, 25.0})
+      for (const double alpha : {0.3, 0.8})
+        for (const double T : {0.05, 0.47, 3.0})
+        {
+          PhysicalParameters p;
+          p.dimension           = d;
+          p.intruder_mass       = M;
+          p.restitution         = alpha;
+          const auto   gas      = gas_state(p);
+          const double k        = jump_factor(p);
+          const double sV       = std::sqrt(T / M);
+          const double sw       = std::sqrt(gas.T_g / p.gas_mass);
+          const auto   gaussian = [](const double x, const double s)
+          { return std::exp(-x * x / (2 * s * s)) / (std::sqrt(2 * M_PI) * s); };
+          const auto inner = [&](const double V)
+          {
+            // a > 0 means w < V.
+            const auto f = [&](const double w)
+            {
+              const double a = V - w;
+              return a * (k * k * a * a - 2 * k * a * V) * gaussian(w, sw);
+            };
+            return gauss_kronrod<double, 61>::integrate(f, -inf, V, 15, 1e-13) *
+                   gaussian(V, sV);
+          };
+          const double E =
+              gauss_kronrod<double, 61>::integrate(inner, -inf, inf, 15, 1e-13);
+          const double sphere = d == 2 ? 2 * M_PI : 4 * M_PI;
+          const double want   = M / d * gas.chi * sphere * E;
+          const double got    = gaussian_closure_rate_of_change(p, gas, false, true, T);
+          EXPECT_NEAR(got, want, 1e-10 * std::abs(want))
+              << "d = " << d << ", M = " << M << ", alpha = " << alpha << ", T = " << T;
+        }
+}
+
 TEST(GaussianClosure, ExactStationaryStates)
 {
-  for (const double M : {0.5, 2.0, 100.0})
-    for (const double alpha : {0.0, 0.5, 0.8})
-    {
-      PhysicalParameters p;
-      p.intruder_mass = M;
-      p.restitution   = alpha;
-      const auto gas  = gas_state(p);
-      // Without the bath the stationary state is Maxwellian (the effective-
-      // mass argument): the closure is exact there.
-      const double T_star = (1 + alpha) * M * gas.T_g / (2 * M + (1 - alpha) * 1.0);
-      EXPECT_NEAR(gaussian_closure(p, gas, false, true).T_tr, T_star, 1e-14 * T_star);
-      // Bath alone: T_b, relaxing at 2 gamma_b/M.
-      const auto bath = gaussian_closure(p, gas, true, false);
-      EXPECT_NEAR(bath.T_tr, p.bath_temperature, 1e-14);
-      EXPECT_NEAR(bath.temperature_rate, 2 * p.bath_drag / M, 1e-15 / M);
-    }
+  for (const unsigned int d : {2u, 3u})
+    for (const double M : {0.5, 2.0, 100.0})
+      for (const double alpha : {0.0, 0.5, 0.8})
+      {
+        PhysicalParameters p;
+        p.dimension     = d;
+        p.intruder_mass = M;
+        p.restitution   = alpha;
+        const auto gas  = gas_state(p);
+        // Without the bath the stationary state is Maxwellian (the effective-
+        // mass argument): the closure is exact there.
+        const double T_star = (1 + alpha) * M * gas.T_g / (2 * M + (1 - alpha) * 1.0);
+        EXPECT_NEAR(gaussian_closure(p, gas, false, true).T_tr, T_star, 1e-14 * T_star);
+        // Bath alone: T_b, relaxing at 2 gamma_b/M.
+        const auto bath = gaussian_closure(p, gas, true, false);
+        EXPECT_NEAR(bath.T_tr, p.bath_temperature, 1e-14);
+        EXPECT_NEAR(bath.temperature_rate, 2 * p.bath_drag / M, 1e-15 / M);
+      }
   // alpha = 1: the gas is at T_b and so is the intruder.
-  PhysicalParameters p;
-  p.intruder_mass = 2;
-  p.restitution   = 1;
-  const auto gas  = gas_state(p);
-  EXPECT_NEAR(gaussian_closure(p, gas, true, true).T_tr, p.bath_temperature, 1e-14);
+  for (const unsigned int d : {2u, 3u})
+  {
+    PhysicalParameters p;
+    p.dimension     = d;
+    p.intruder_mass = 2;
+    p.restitution   = 1;
+    const auto gas  = gas_state(p);
+    EXPECT_NEAR(gaussian_closure(p, gas, true, true).T_tr, p.bath_temperature, 1e-14);
+  }
 }
 
 // With one source alone the root is where the bracket ends, and F there is
@@ -123,25 +176,29 @@ TEST(GaussianClosure, LangevinLimitAtLargeMass)
 {
   // T_tr and the rate tend to the Langevin T_tr and 2 Gamma/M, with
   // differences of O(m/M): ten times the mass, a tenth of the difference.
-  double previous_T = 0, previous_rate = 0;
-  for (const double M : {1e2, 1e3, 1e4, 1e5})
+  for (const unsigned int d : {2u, 3u})
   {
-    PhysicalParameters p;
-    p.intruder_mass    = M;
-    const auto   gas   = gas_state(p);
-    const auto   c     = gaussian_closure(p, gas, true, true);
-    const auto   l     = langevin_theory(p, gas, true, true);
-    const double dT    = std::abs(c.T_tr / l.T_tr - 1);
-    const double drate = std::abs(c.temperature_rate * l.relaxation_time() / 2 - 1);
-    std::cout << "M = " << M << ": T_tr/T_Langevin - 1 = " << dT
-              << ", rate/(2 Gamma/M) - 1 = " << drate << "\n";
-    EXPECT_LT(drate, 3.0 / M);
-    if (previous_T > 0)
+    double previous_T = 0, previous_rate = 0;
+    for (const double M : {1e2, 1e3, 1e4, 1e5})
     {
-      EXPECT_NEAR(previous_T / dT, 10, 0.5);
-      EXPECT_NEAR(previous_rate / drate, 10, 0.5);
+      PhysicalParameters p;
+      p.dimension        = d;
+      p.intruder_mass    = M;
+      const auto   gas   = gas_state(p);
+      const auto   c     = gaussian_closure(p, gas, true, true);
+      const auto   l     = langevin_theory(p, gas, true, true);
+      const double dT    = std::abs(c.T_tr / l.T_tr - 1);
+      const double drate = std::abs(c.temperature_rate * l.relaxation_time() / 2 - 1);
+      std::cout << "d = " << d << ", M = " << M << ": T_tr/T_Langevin - 1 = " << dT
+                << ", rate/(2 Gamma/M) - 1 = " << drate << "\n";
+      EXPECT_LT(drate, 3.0 / M);
+      if (previous_T > 0)
+      {
+        EXPECT_NEAR(previous_T / dT, 10, 0.5);
+        EXPECT_NEAR(previous_rate / drate, 10, 0.5);
+      }
+      previous_T    = dT;
+      previous_rate = drate;
     }
-    previous_T    = dT;
-    previous_rate = drate;
   }
 }

@@ -35,7 +35,7 @@ namespace
   {
     PhysicalParameters p; // the paper's Fig. 1 setting
     p.intruder_mass     = M;
-    p.gas_mean_velocity = u;
+    p.gas_mean_velocity = {{u[0], u[1], 0.0}};
     return p;
   }
 
@@ -335,7 +335,7 @@ TEST(KramersMoyal, ValuesAtZeroRelativeVelocity)
     const double                   k     = km.jump_factor();
     const double                   expected =
         k * k * gas.chi / 3.0 * std::pow(2 * sigma * sigma, 1.5) * std::tgamma(2.5);
-    const auto m = km(p.gas_mean_velocity);
+    const auto m = km(p.gas_mean<2>());
     EXPECT_EQ(m.D1[0], 0.0);
     EXPECT_EQ(m.D1[1], 0.0);
     EXPECT_EQ(m.D2[0][1], 0.0);

@@ -187,7 +187,7 @@ TEST(Foundation, EnskogOffChangesChiAndTheAnswer)
   auto       off = make_scene(paper + "set Task = stationary\nsubsection Effects\n set "
                                       "Enskog correction = false\nend\n");
   const auto gas_on = on.scene.gas_state(), gas_off = off.scene.gas_state();
-  EXPECT_NEAR(gas_on.chi / gas_off.chi, kernels::enskog_g2(0.00785), 1e-14);
+  EXPECT_NEAR(gas_on.chi / gas_off.chi, kernels::enskog_g2(0.00785, 2), 1e-14);
   FokkerPlanckProblem<2> p_on(on.scene), p_off(off.scene);
   const double           T_on  = p_on.diagnostics(p_on.stationary_solution(), 0).T_tr;
   const double           T_off = p_off.diagnostics(p_off.stationary_solution(), 0).T_tr;
