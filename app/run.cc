@@ -11,13 +11,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <vector>
 #include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <regex>
 #include <sstream>
+#include <vector>
 
 namespace granbath
 {

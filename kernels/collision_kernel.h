@@ -38,7 +38,7 @@
 //    Gaussian of width \f$ k\sigma \f$ in q.
 //  - Moments: \f$ \int W dD = r(V) \f$ (\f$ \simeq 2\chi|c| \f$ for
 //    \f$ |c| \gg \sigma \f$), \f$ \int D\, W dD = D^{(1)} \f$,
-//    \f$ \frac12\int D D^T W dD = D^{(2)} \f$ (KramersMoyalCoefficients).
+//    \f$ \frac12\int D D^T W dD = D^{(2)} \f$ (KramersMoyalCoefficients<2>).
 //
 // Reach. Since \f$ |D| = k a \f$ and, along any direction, a is distributed like
 // \f$ a\, e^{-(a + c\cdot\hat D)^2/(2\sigma^2)} \f$ with \f$ -c\cdot\hat D \le |c| \f$,

@@ -90,8 +90,8 @@ namespace granbath::kernels
     } // namespace
   }   // namespace internal
 
-  KramersMoyalCoefficients::KramersMoyalCoefficients(const PhysicalParameters &p,
-                                                     const GasState           &gas)
+  KramersMoyalCoefficients<2>::KramersMoyalCoefficients(const PhysicalParameters &p,
+                                                        const GasState           &gas)
   {
     if (p.dimension != 2)
       throw std::invalid_argument(
@@ -110,13 +110,13 @@ namespace granbath::kernels
   }
 
   double
-  KramersMoyalCoefficients::jump_factor() const
+  KramersMoyalCoefficients<2>::jump_factor() const
   {
     return k;
   }
 
   double
-  KramersMoyalCoefficients::collision_rate(const Vec2 &V) const
+  KramersMoyalCoefficients<2>::collision_rate(const Vec2 &V) const
   {
     const double cx = V[0] - u[0], cy = V[1] - u[1];
     const double y      = (cx * cx + cy * cy) / (4.0 * sigma * sigma);
@@ -124,14 +124,14 @@ namespace granbath::kernels
     return rate_scale * ((2.0 + 4.0 * y) * i0 + 4.0 * y * i1);
   }
 
-  JumpMoments
-  KramersMoyalCoefficients::operator()(const Vec2 &V) const
+  JumpMoments<2>
+  KramersMoyalCoefficients<2>::operator()(const Vec2 &V) const
   {
     const Vec2   c{{V[0] - u[0], V[1] - u[1]}};
     const double y      = (c[0] * c[0] + c[1] * c[1]) / (4.0 * sigma * sigma);
     const auto [i0, i1] = internal::scaled_bessel_i0_i1(y);
 
-    JumpMoments m{};
+    JumpMoments<2> m{};
     m.rate = rate_scale * ((2.0 + 4.0 * y) * i0 + 4.0 * y * i1);
 
     // D1 = f c with f = -(2/3) k chi sqrt(pi/2) sigma [(4y+3) I0 + (4y+1) I1];
@@ -157,7 +157,7 @@ namespace granbath::kernels
   }
 
   double
-  KramersMoyalCoefficients::drift_radial(const double c) const
+  KramersMoyalCoefficients<2>::drift_radial(const double c) const
   {
     const double y      = c * c / (4.0 * sigma * sigma);
     const auto [i0, i1] = internal::scaled_bessel_i0_i1(y);
@@ -165,7 +165,7 @@ namespace granbath::kernels
   }
 
   double
-  KramersMoyalCoefficients::diffusion_parallel(const double c) const
+  KramersMoyalCoefficients<2>::diffusion_parallel(const double c) const
   {
     const double y      = c * c / (4.0 * sigma * sigma);
     const auto [i0, i1] = internal::scaled_bessel_i0_i1(y);
@@ -173,7 +173,7 @@ namespace granbath::kernels
   }
 
   double
-  KramersMoyalCoefficients::diffusion_perpendicular(const double c) const
+  KramersMoyalCoefficients<2>::diffusion_perpendicular(const double c) const
   {
     const double y      = c * c / (4.0 * sigma * sigma);
     const auto [i0, i1] = internal::scaled_bessel_i0_i1(y);
@@ -181,22 +181,18 @@ namespace granbath::kernels
   }
 
   double
-  KramersMoyalCoefficients::diffusion_anisotropy(const double c) const
+  KramersMoyalCoefficients<2>::diffusion_anisotropy(const double c) const
   {
     const double y = c * c / (4.0 * sigma * sigma);
     return 0.75 * diff_scale / (sigma * sigma) * internal::anisotropy_shape(y);
   }
 
   double
-  energy_rate(const Vec2 &V, const JumpMoments &m)
-  {
-    return 2.0 * (V[0] * m.D1[0] + V[1] * m.D1[1]) + 2.0 * (m.D2[0][0] + m.D2[1][1]);
-  }
-
-  double
   kramers_moyal_tail_exponent(const PhysicalParameters &p)
   {
     const double k = jump_factor(p);
+    if (p.dimension == 3)
+      return 3.0 / k + 4.5;
     return 2.5 / k + 3.75;
   }
 } // namespace granbath::kernels

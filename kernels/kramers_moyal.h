@@ -76,17 +76,24 @@ namespace granbath::kernels
   using Mat2 = Mat<2>;
 
   /// The jump moments at one intruder velocity, Eq. (coefficients) with n = 1, 2.
-  struct JumpMoments
+  template <int dim> struct JumpMoments
   {
-    double rate;   ///< \f$ r(V) = \int W(V'|V) dV' = 2\chi E|g| \f$
-    Vec2   D1;     ///< \f$ \int (V'-V) W dV' \f$
-    Mat2   D2;     ///< \f$ \frac12 \int (V'-V)(V'-V)^T W dV' \f$ (the paper's 1/n!)
-    Vec2   div_D2; ///< \f$ \partial_j D^{(2)}_{ij} \f$, analytic
+    using Vector = Vec<dim>;
+
+    double   rate;   ///< \f$ r(V) = \int W(V'|V) dV' \f$
+    Vec<dim> D1;     ///< \f$ \int (V'-V) W dV' \f$
+    Mat<dim> D2;     ///< \f$ \frac12 \int (V'-V)(V'-V)^T W dV' \f$ (the paper's 1/n!)
+    Vec<dim> div_D2; ///< \f$ \partial_j D^{(2)}_{ij} \f$, analytic
   };
+
+  /// Exact collision rate and first two Kramers-Moyal coefficients of the
+  /// intruder in a Gaussian gas, for all masses M: d = 2 (hard disks, below) and
+  /// d = 3 (hard spheres, further down).
+  template <int dim> class KramersMoyalCoefficients;
 
   /// Exact (Gaussian gas, d = 2) collision rate and first two Kramers-Moyal
   /// coefficients of the intruder, for all masses M (no large-mass expansion).
-  class KramersMoyalCoefficients
+  template <> class KramersMoyalCoefficients<2>
   {
   public:
     /// Requires p.dimension == 2 and gas.T_g > 0.
@@ -97,7 +104,7 @@ namespace granbath::kernels
     collision_rate(const Vec2 &V) const;
 
     /// All moments at V (physical units; the gas mean is p.gas_mean_velocity).
-    JumpMoments
+    JumpMoments<2>
     operator()(const Vec2 &V) const;
 
     /// \f$ k = (1+\alpha) m/(M+m) \f$, exact.
@@ -132,11 +139,104 @@ namespace granbath::kernels
     double diff_scale;  ///< K = k^2 chi sqrt(pi/2) sigma^3
   };
 
+  /// Exact (Gaussian gas, d = 3: hard spheres) collision rate and first two
+  /// Kramers-Moyal coefficients of the intruder, for all masses M
+  /// (docs/physics.md, "Three dimensions").
+  ///
+  /// The sphere integrals are \f$ \int ds (g\cdot s)_+ = \pi|g| \f$,
+  /// \f$ \int ds (g\cdot s)_+^2 s = \frac\pi2 |g| g \f$ and
+  /// \f$ \int ds (g\cdot s)_+^3 s s^T = \frac\pi{12}(|g|^3 I + 3|g| g g^T) \f$, so
+  ///   \f$ r = \pi\chi E|g| \f$, \f$ D^{(1)} = -\frac\pi2 k\chi E[|g| g]
+  ///        = -\frac\pi6 k\chi\nabla E|g|^3 \f$,
+  ///   \f$ D^{(2)} = \frac{\pi}{120} k^2\chi\, \nabla\nabla E|g|^5 \f$,
+  /// with E the average over the gas velocity. With \f$ u = |V - u_{gas}|/\sigma
+  /// \f$ the averages are the non-central moments \f$ \sigma^n E_n(u) \f$ of a 3D
+  /// standard normal, \f$ E_n(u) = C_n\, {}_1F_1(-\frac n2; \frac32; -\frac{u^2}2)
+  /// \f$, \f$ C_n = 2^{n/2}\Gamma(\frac{n+3}2)/\Gamma(\frac32) \f$. Hence
+  ///   \f$ r = \pi\chi\sigma E_1 \f$,
+  ///   \f$ D^{(1)} = -\frac\pi2 k\chi\sigma \frac{E_3'(u)}{3u}\, c \f$,
+  ///   \f$ D_\perp = \frac\pi{120}k^2\chi\sigma^3 \frac{E_5'(u)}{u} \f$,
+  ///   \f$ D^{(2)} = D_\perp I + b\, c c^T \f$,
+  ///   \f$ b = \frac{D_\parallel - D_\perp}{c^2} = \frac\pi{120}k^2\chi\sigma
+  ///        \frac{1}{u}\frac{d}{du}\frac{E_5'}{u} \f$,
+  /// and, since \f$ \nabla^2 |g|^5 = 30|g|^3 \f$ in 3D,
+  ///   \f$ \partial_j D^{(2)}_{ij} = \frac\pi4 k^2\chi\nabla E|g|^3 = -\frac32 k
+  ///   D^{(1)}_i \f$, the same identity as in 2D.
+  ///
+  /// Evaluation. Every shape above is a multiple of one
+  /// \f$ {}_1F_1(a; b; -x) \f$, \f$ x = u^2/2 \f$ (\f$ \frac{d}{dx}{}_1F_1(a;b;-x) =
+  /// -\frac ab {}_1F_1(a+1;b+1;-x) \f$): \f$ E_3'/(3u) = \frac{C_3}3 {}_1F_1(-\frac12;
+  /// \frac52; -x) \f$, \f$ E_5'/u = \frac{5C_5}3 {}_1F_1(-\frac32; \frac52; -x) \f$,
+  /// \f$ \frac1u\frac{d}{du}\frac{E_5'}u = C_5\, {}_1F_1(-\frac12; \frac72; -x) \f$.
+  /// For \f$ u \le \f$ internal::hard_sphere_series_switch they are summed in
+  /// Kummer's form \f$ e^{-x}{}_1F_1(b-a; b; x) \f$, whose terms are all positive
+  /// (no cancellation, however small u); above it the closed forms in erf and
+  /// exp, whose 1/u^n terms would cancel catastrophically as u -> 0 but are
+  /// harmless there.
+  template <> class KramersMoyalCoefficients<3>
+  {
+  public:
+    /// Requires p.dimension == 3, gas.T_g > 0 and p.gas_mass > 0.
+    KramersMoyalCoefficients(const PhysicalParameters &p, const GasState &gas);
+
+    /// \f$ r(V) = \pi\chi\sigma E_1(u) \f$.
+    double
+    collision_rate(const Vec<3> &V) const;
+
+    /// All moments at V (physical units; the gas mean is p.gas_mean<3>()).
+    JumpMoments<3>
+    operator()(const Vec<3> &V) const;
+
+    /// \f$ k = (1+\alpha) m/(M+m) \f$, exact.
+    double
+    jump_factor() const;
+
+    /// \f$ D^{(1)} = \f$ drift_radial(c) \f$ \hat c \f$ at \f$ c = |V - u| \ge 0 \f$
+    /// (negative: the gas brakes).
+    double
+    drift_radial(double c) const;
+
+    /// \f$ D_\parallel(c) \f$, the eigenvalue of D2 along \f$ \hat c \f$.
+    double
+    diffusion_parallel(double c) const;
+
+    /// \f$ D_\perp(c) \f$, the (double) eigenvalue of D2 across \f$ \hat c \f$.
+    double
+    diffusion_perpendicular(double c) const;
+
+    /// \f$ b(c) = (D_\parallel - D_\perp)/c^2 \f$, finite at c = 0.
+    double
+    diffusion_anisotropy(double c) const;
+
+  private:
+    /// The three shapes at \f$ u = c/\sigma \f$: \f$ E_3'/(3u) \f$, \f$ E_5'/u \f$
+    /// and \f$ \frac1u\frac{d}{du}(E_5'/u) \f$.
+    std::array<double, 3>
+    shapes(double u) const;
+
+    Vec<3> u_gas;       ///< gas mean velocity
+    double sigma;       ///< sqrt(T_g/m)
+    double k;           ///< jump factor
+    double rate_scale;  ///< pi chi sigma
+    double drift_scale; ///< (pi/2) k chi sigma
+    double diff_scale;  ///< (pi/120) k^2 chi sigma^3
+  };
+
   /// The contribution of a jump process to d<|V|^2>/dt at velocity V:
   /// \f$ \int |V'|^2 L[\delta_V] dV' = 2 V\cdot D^{(1)} + 2\,\mathrm{tr} D^{(2)} \f$
   /// (docs/physics.md, energy balance), from the jump moments \p m at V.
+  template <int dim>
   double
-  energy_rate(const Vec2 &V, const JumpMoments &m);
+  energy_rate(const typename JumpMoments<dim>::Vector &V, const JumpMoments<dim> &m)
+  {
+    double v_dot_drift = 0, trace = 0;
+    for (int i = 0; i < dim; ++i)
+    {
+      v_dot_drift += V[i] * m.D1[i];
+      trace += m.D2[i][i];
+    }
+    return 2.0 * v_dot_drift + 2.0 * trace;
+  }
 
   /// Large-|V| exponent of the stationary radial density of the KM-2 truncated
   /// Fokker-Planck operator (gas coefficients above plus the bath), u = 0,
@@ -159,11 +259,34 @@ namespace granbath::kernels
   /// p > 5 always (k < 2), but for M ~ m it is small (p = 6.25 at M = m, alpha =
   /// 1): the truncated operator has a power-law tail where the master equation's
   /// stationary state is Maxwellian (alpha = 1, or the gas alone).
+  /// In d = 3 the same zero-flux argument, with \f$ D^{(1)}_r \simeq -\frac\pi2
+  /// k\chi c^2 \f$, \f$ D_\parallel \simeq \frac\pi6 k^2\chi c^3 \f$ and the same
+  /// \f$ (\partial_jD^{(2)}_{ij})_r = -\frac32 k D^{(1)}_r \f$, gives
+  /// \f$ p = \frac3k + \frac92 \f$.
   double
   kramers_moyal_tail_exponent(const PhysicalParameters &p);
 
   namespace internal
   {
+    /// Below this u = |V - u_gas|/sigma the hard-sphere shapes are summed as
+    /// Kummer series (at most ~40 positive terms), above it the closed forms
+    /// are used (their worst cancellation there costs under one digit).
+    constexpr double hard_sphere_series_switch = 3.0;
+
+    /// $ {}_1F_1(a; b; -x) = e^{-x}\sum_n rac{(b-a)_n}{(b)_n n!} x^n $ for
+    /// b > a, x >= 0: Kummer's transformation, every term positive.
+    double
+    kummer_negative_argument(double a, double b, double x);
+
+    /// The non-central moments $ E_n(u) = E|z + u e|^n $ of a 3D standard
+    /// normal z, n = 1, 3, 5, by the series (any u >= 0; for the tests).
+    double
+    hard_sphere_moment_series(unsigned int n, double u);
+
+    /// The same from the closed forms in erf and exp (u > 0; for the tests).
+    double
+    hard_sphere_moment_closed_form(unsigned int n, double u);
+
     /// Below this y the anisotropy shape is summed as a series, above it the
     /// closed form is used. Both are accurate to a few ulp on either side (the
     /// unit test measures it); the switch only has to keep the closed form away

@@ -297,12 +297,12 @@ namespace granbath::monte_carlo
     /// Sample \p i of a walker at velocity \p V: its series and its own sums
     /// (\p local). The histogram is the caller's (histogram_bin()).
     void
-    record_sample(const kernels::KramersMoyalCoefficients *moments,
-                  const Vec2                              &V,
-                  const std::uint64_t                      i,
-                  std::vector<double>                     &x,
-                  std::vector<double>                     &y,
-                  internal::BatchSums                     &local)
+    record_sample(const kernels::KramersMoyalCoefficients<2> *moments,
+                  const Vec2                                 &V,
+                  const std::uint64_t                         i,
+                  std::vector<double>                        &x,
+                  std::vector<double>                        &y,
+                  internal::BatchSums                        &local)
     {
       x[i]            = V[0];
       y[i]            = V[1];
@@ -317,7 +317,7 @@ namespace granbath::monte_carlo
       local.s4 += v2 * v2;
       if (moments)
       {
-        const kernels::JumpMoments j = (*moments)(V);
+        const kernels::JumpMoments<2> j = (*moments)(V);
         local.v_dot_D1 += V[0] * j.D1[0] + V[1] * j.D1[1];
         local.trace_D2 += j.D2[0][0] + j.D2[1][1];
         local.rate += j.rate;
@@ -329,15 +329,15 @@ namespace granbath::monte_carlo
     /// walker order.
     template <class Rng>
     void
-    run_group(const Model                             &m,
-              const Plan                              &plan,
-              const kernels::KramersMoyalCoefficients *moments,
-              const std::uint64_t                      seed,
-              const std::uint64_t                      first,
-              const unsigned int                       n,
-              Workspace                               &ws,
-              internal::BatchSums                     &sums,
-              Progress                                &progress)
+    run_group(const Model                                &m,
+              const Plan                                 &plan,
+              const kernels::KramersMoyalCoefficients<2> *moments,
+              const std::uint64_t                         seed,
+              const std::uint64_t                         first,
+              const unsigned int                          n,
+              Workspace                                  &ws,
+              internal::BatchSums                        &sums,
+              Progress                                   &progress)
     {
       std::array<std::optional<Walker<Rng>>, n_lanes> storage;
       Walker<Rng>                                    *lanes[n_lanes] = {};
@@ -592,13 +592,13 @@ namespace granbath::monte_carlo
     template <class Blocks, unsigned int n_kernel_lanes> class LaneRunner
     {
     public:
-      LaneRunner(const Model                             &model,
-                 const Plan                              &run_plan,
-                 const kernels::KramersMoyalCoefficients *jump_moments,
-                 const Settings                          &run_settings,
-                 BatchStore                              &batch_sums,
-                 SharedWork                              &shared_work,
-                 Progress                                &progress_line)
+      LaneRunner(const Model                                &model,
+                 const Plan                                 &run_plan,
+                 const kernels::KramersMoyalCoefficients<2> *jump_moments,
+                 const Settings                             &run_settings,
+                 BatchStore                                 &batch_sums,
+                 SharedWork                                 &shared_work,
+                 Progress                                   &progress_line)
           : m(model), plan(run_plan), moments(jump_moments), settings(run_settings),
             batches(batch_sums), work(shared_work), progress(progress_line),
             lanes(run_settings.seed),
@@ -774,15 +774,15 @@ namespace granbath::monte_carlo
         work.release(p.index);
       }
 
-      const Model                             &m;
-      const Plan                              &plan;
-      const kernels::KramersMoyalCoefficients *moments;
-      const Settings                          &settings;
-      BatchStore                              &batches;
-      SharedWork                              &work;
-      Progress                                &progress;
-      internal::Lanes<Blocks, n_kernel_lanes>  lanes;
-      Workspace                                ws;
+      const Model                                &m;
+      const Plan                                 &plan;
+      const kernels::KramersMoyalCoefficients<2> *moments;
+      const Settings                             &settings;
+      BatchStore                                 &batches;
+      SharedWork                                 &work;
+      Progress                                   &progress;
+      internal::Lanes<Blocks, n_kernel_lanes>     lanes;
+      Workspace                                   ws;
 
       PendingBatch       *batch_of[n_kernel_lanes] = {};
       internal::BatchSums local[n_kernel_lanes];
@@ -825,14 +825,14 @@ namespace granbath::monte_carlo
     /// until none is left or an interruption leaves its batch incomplete.
     template <class Rng>
     void
-    run_scalar_batches(const Model                             &m,
-                       const Plan                              &plan,
-                       const kernels::KramersMoyalCoefficients *moments,
-                       const Settings                          &settings,
-                       BatchStore                              &batches,
-                       const std::size_t                        nb,
-                       std::atomic<std::size_t>                &next_batch,
-                       Progress                                &progress)
+    run_scalar_batches(const Model                                &m,
+                       const Plan                                 &plan,
+                       const kernels::KramersMoyalCoefficients<2> *moments,
+                       const Settings                             &settings,
+                       BatchStore                                 &batches,
+                       const std::size_t                           nb,
+                       std::atomic<std::size_t>                   &next_batch,
+                       Progress                                   &progress)
     {
       const std::uint64_t n_walkers = settings.n_walkers;
       Workspace           ws(plan.n_samples, plan.fft_length);
@@ -920,14 +920,14 @@ namespace granbath::monte_carlo
     /// the scalar event loop with streams of type Rng.
     template <class Rng, class Blocks = void>
     void
-    run_batches(const Model                             &m,
-                const Plan                              &plan,
-                const kernels::KramersMoyalCoefficients *moments,
-                const Settings                          &settings,
-                BatchStore                              &batches,
-                const std::size_t                        nb,
-                const unsigned int                       n_threads,
-                Progress                                &progress)
+    run_batches(const Model                                &m,
+                const Plan                                 &plan,
+                const kernels::KramersMoyalCoefficients<2> *moments,
+                const Settings                             &settings,
+                BatchStore                                 &batches,
+                const std::size_t                           nb,
+                const unsigned int                          n_threads,
+                Progress                                   &progress)
     {
       std::atomic<std::size_t>  next_batch{0};                     // scalar engine
       SharedWork                work(settings, plan, nb, batches); // lock-step
@@ -1065,7 +1065,7 @@ namespace granbath::monte_carlo
       if (!gas)
         return tau;
       const double r_min =
-          kernels::KramersMoyalCoefficients(p, gs).collision_rate(p.gas_mean<2>());
+          kernels::KramersMoyalCoefficients<2>(p, gs).collision_rate(p.gas_mean<2>());
       if (!(r_min > 0))
         return tau;
       // The bath relaxes at gamma_b/M whatever the collisions do; the gas at
@@ -1152,15 +1152,15 @@ namespace granbath::monte_carlo
 
     /// Run every batch with the stream type of \p engine.
     void
-    run_engine(const RandomEngine                       engine,
-               const Model                             &m,
-               const Plan                              &plan,
-               const kernels::KramersMoyalCoefficients *moments,
-               const Settings                          &settings,
-               BatchStore                              &batches,
-               const std::size_t                        nb,
-               const unsigned int                       n_threads,
-               Progress                                &progress)
+    run_engine(const RandomEngine                          engine,
+               const Model                                &m,
+               const Plan                                 &plan,
+               const kernels::KramersMoyalCoefficients<2> *moments,
+               const Settings                             &settings,
+               BatchStore                                 &batches,
+               const std::size_t                           nb,
+               const unsigned int                          n_threads,
+               Progress                                   &progress)
     {
       switch (engine)
       {
@@ -1394,12 +1394,12 @@ namespace granbath::monte_carlo
     r.bound_margin      = m.margin;
 
     const bool have_moments = gas && settings.evaluate_jump_moments;
-    std::optional<kernels::KramersMoyalCoefficients> km;
+    std::optional<kernels::KramersMoyalCoefficients<2>> km;
     if (have_moments)
       km.emplace(p, gs);
-    const kernels::KramersMoyalCoefficients *moments   = km ? &*km : nullptr;
-    const unsigned int                       n_threads = resolve_threads(settings);
-    r.n_threads                                        = n_threads;
+    const kernels::KramersMoyalCoefficients<2> *moments   = km ? &*km : nullptr;
+    const unsigned int                          n_threads = resolve_threads(settings);
+    r.n_threads                                           = n_threads;
 
     std::vector<internal::BatchSums> batches(settings.n_batches);
     const std::vector<char>          resumed = resume_batches(settings, batches);

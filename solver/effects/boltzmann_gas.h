@@ -57,8 +57,8 @@ namespace granbath::effects
     std::pair<double, double>
     ray_support(const Vec2 &velocity, const Vec2 &direction) const override;
 
-    kernels::CollisionKernel          kernel;
-    kernels::KramersMoyalCoefficients moments;
-    Vec2                              u;
+    kernels::CollisionKernel             kernel;
+    kernels::KramersMoyalCoefficients<2> moments;
+    Vec2                                 u;
   };
 } // namespace granbath::effects

@@ -45,8 +45,8 @@ namespace granbath::effects
   std::string
   KramersMoyalGas::summary() const
   {
-    const kernels::JumpMoments at_rest = coefficients({{0.0, 0.0}});
-    std::ostringstream         s;
+    const kernels::JumpMoments<2> at_rest = coefficients({{0.0, 0.0}});
+    std::ostringstream            s;
     s << "kramers-moyal gas (exact KM-2 coefficients): jump factor k = "
       << coefficients.jump_factor() << ", D2 at V = 0: (" << at_rest.D2[0][0] << ", "
       << at_rest.D2[0][1] << "; " << at_rest.D2[1][0] << ", " << at_rest.D2[1][1]
@@ -68,7 +68,7 @@ namespace granbath::effects
     // -d_i(D1_i P) + d_i d_j(D2_ij P) = -d_i[(D1_i - d_j D2_ij) P - D2_ij d_j P].
     for (std::size_t q = 0; q < velocities.size(); ++q)
     {
-      const kernels::JumpMoments m = coefficients(velocities[q]);
+      const kernels::JumpMoments<2> m = coefficients(velocities[q]);
       for (unsigned int i = 0; i < 2; ++i)
       {
         c.drift[q][i] += m.D1[i] - m.div_D2[i];

@@ -59,8 +59,8 @@ namespace granbath::effects
                           FluxCoefficients<2>     &coefficients) const override;
 
   private:
-    kernels::KramersMoyalCoefficients coefficients;
-    double                            tail_exponent; ///< p, for the summary
-    double                            tolerance;
+    kernels::KramersMoyalCoefficients<2> coefficients;
+    double                               tail_exponent; ///< p, for the summary
+    double                               tolerance;
   };
 } // namespace granbath::effects

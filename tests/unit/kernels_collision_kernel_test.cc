@@ -4,7 +4,7 @@
 // The test of record: W is integrated as a black box (rate_density at Cartesian
 // D) by an independent 2D quadrature in polar jump coordinates, and its zeroth
 // moment, first moment and half second moment must equal r, D1 and D2 of
-// KramersMoyalCoefficients (closed forms, themselves tested against a quadrature
+// KramersMoyalCoefficients<2> (closed forms, themselves tested against a quadrature
 // over the gas velocity in kernels_kramers_moyal_test.cc) to 1e-10. The jump
 // length is integrated in units of k sigma (the kernel's width: at M = 1e4 it is
 // 2e-4 sigma), with Gauss-Legendre panels in q/(k sigma) and the periodic
@@ -166,14 +166,8 @@ namespace
     const double x =
         std::hypot(V[0] - p.gas_mean_velocity[0], V[1] - p.gas_mean_velocity[1]) /
         sigma;
-    return quadrature_moments(W,
-                              V,
-                              p.gas_mean<2>(),
-                              jump_factor(p),
-                              sigma,
-                              0.0,
-                              x + control.cutoff,
-                              control);
+    return quadrature_moments(
+        W, V, p.gas_mean<2>(), jump_factor(p), sigma, 0.0, x + control.cutoff, control);
   }
 
   struct MaxError
@@ -245,10 +239,10 @@ TEST(CollisionKernel, MomentsAreTheKramersMoyalCoefficients)
     for (const double alpha : {0.0, 0.8, 1.0})
       for (const Vec2 u : {Vec2{{0.0, 0.0}}, Vec2{{0.3, -0.2}}})
       {
-        const auto                     p   = parameters(M, alpha, u);
-        const auto                     gas = gas_state(p);
-        const CollisionKernel          W(p, gas);
-        const KramersMoyalCoefficients km(p, gas);
+        const auto                        p   = parameters(M, alpha, u);
+        const auto                        gas = gas_state(p);
+        const CollisionKernel             W(p, gas);
+        const KramersMoyalCoefficients<2> km(p, gas);
         for (const Vec2 &V : velocities(p))
         {
           const auto exact = km(V);
@@ -288,10 +282,10 @@ TEST(CollisionKernel, WrongJumpFactorIsDetected)
   // large (through M, which enters nothing else) must miss D1 by ~1% and D2 by
   // ~2%. The rate cannot see it: W = W_max(k) f(q/k) with W_max ~ 1/k^2, so
   // int W d^2D does not depend on k. The rate checks chi, sigma and the shape.
-  const auto                     p   = parameters(5.0, 0.8, {{0.3, -0.2}});
-  const auto                     gas = gas_state(p);
-  const KramersMoyalCoefficients km(p, gas);
-  auto                           p_wrong = p;
+  const auto                        p   = parameters(5.0, 0.8, {{0.3, -0.2}});
+  const auto                        gas = gas_state(p);
+  const KramersMoyalCoefficients<2> km(p, gas);
+  auto                              p_wrong = p;
   p_wrong.intruder_mass = (p.intruder_mass + p.gas_mass) / 1.01 - p.gas_mass;
   const CollisionKernel W_wrong(p_wrong, gas);
   ASSERT_NEAR(W_wrong.jump_factor() / jump_factor(p), 1.01, 1e-14);
@@ -469,11 +463,11 @@ TEST(CollisionKernel, ReachBoundsTheTail)
   MaxError worst_ratio; // fraction/bound
   for (const double M : {0.5, 25.0, 1e4})
   {
-    const auto                     p   = parameters(M, 0.8, {{0.3, -0.2}});
-    const auto                     gas = gas_state(p);
-    const CollisionKernel          W(p, gas);
-    const KramersMoyalCoefficients km(p, gas);
-    const double                   sigma = W.sigma(), k = jump_factor(p);
+    const auto                        p   = parameters(M, 0.8, {{0.3, -0.2}});
+    const auto                        gas = gas_state(p);
+    const CollisionKernel             W(p, gas);
+    const KramersMoyalCoefficients<2> km(p, gas);
+    const double                      sigma = W.sigma(), k = jump_factor(p);
     for (const double x : {0.0, 0.5, 2.0, 8.0, 40.0})
     {
       const Vec2 V{{0.3 + x * sigma * std::cos(2.2), -0.2 + x * sigma * std::sin(2.2)}};

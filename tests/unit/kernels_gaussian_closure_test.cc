@@ -28,9 +28,9 @@ namespace
                                  const GasState           &gas,
                                  const double              T)
   {
-    const KramersMoyalCoefficients km(p, gas);
-    const double                   M = p.intruder_mass;
-    const auto                     f = [&](const double c)
+    const KramersMoyalCoefficients<2> km(p, gas);
+    const double                      M = p.intruder_mass;
+    const auto                        f = [&](const double c)
     {
       const auto j = km(Vec2{{c, 0.0}});
       return (2 * c * j.D1[0] + 2 * (j.D2[0][0] + j.D2[1][1])) * (M / T) * c *
@@ -57,6 +57,36 @@ TEST(GaussianClosure, CollisionTermIsTheEnergyBalanceOverAMaxwellian)
         const auto   gas  = gas_state(p);
         const double want = collisional_rate_by_quadrature(p, gas, T);
         const double got  = gaussian_closure_rate_of_change(p, gas, false, true, T);
+        EXPECT_NEAR(got, want, 1e-11 * std::abs(want))
+            << "M = " << M << ", alpha = " << alpha << ", T = " << T;
+      }
+}
+
+TEST(GaussianClosure, CollisionTermIsTheEnergyBalanceOverAMaxwellianIn3D)
+{
+  // The same with the hard-sphere moments: T = M<|V|^2>/3, the radial weight
+  // of a 3D Maxwellian c^2 exp(-M c^2/(2T)) normalised by quadrature.
+  using boost::math::quadrature::gauss_kronrod;
+  const double inf = std::numeric_limits<double>::infinity();
+  for (const double M : {0.5, 2.0, 25.0, 1000.0})
+    for (const double alpha : {0.3, 0.8, 1.0})
+      for (const double T : {0.05, 0.47, 3.0})
+      {
+        PhysicalParameters p;
+        p.dimension                           = 3;
+        p.intruder_mass                       = M;
+        p.restitution                         = alpha;
+        const auto                        gas = gas_state(p);
+        const KramersMoyalCoefficients<3> km(p, gas);
+        const auto                        weight = [&](const double c)
+        { return c * c * std::exp(-M * c * c / (2 * T)); };
+        const auto f = [&](const double c) {
+          return energy_rate<3>({{c, 0.0, 0.0}}, km({{c, 0.0, 0.0}})) * weight(c);
+        };
+        const double want =
+            M / 3 * gauss_kronrod<double, 61>::integrate(f, 0.0, inf, 15, 1e-14) /
+            gauss_kronrod<double, 61>::integrate(weight, 0.0, inf, 15, 1e-14);
+        const double got = gaussian_closure_rate_of_change(p, gas, false, true, T);
         EXPECT_NEAR(got, want, 1e-11 * std::abs(want))
             << "M = " << M << ", alpha = " << alpha << ", T = " << T;
       }

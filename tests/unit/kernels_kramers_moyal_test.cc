@@ -160,7 +160,7 @@ namespace
   }
 
   /// The jump moments from the averages, with the s-integrals of docs/physics.md.
-  JumpMoments
+  JumpMoments<2>
   quadrature_moments(const PhysicalParameters &p,
                      const GasState           &gas,
                      const Vec2               &V,
@@ -172,7 +172,7 @@ namespace
     const Vec2        c{{V[0] - p.gas_mean_velocity[0], V[1] - p.gas_mean_velocity[1]}};
     const GasAverages a = gas_averages(c, sigma, control);
 
-    JumpMoments m{};
+    JumpMoments<2> m{};
     m.rate = 2.0 * gas.chi * a.abs_g;
     for (unsigned int i = 0; i < 2; ++i)
     {
@@ -275,9 +275,9 @@ TEST(KramersMoyal, MatchesQuadrature)
   for (const double M : {1.0, 2.0, 5.0, 25.0, 100.0, 1e4})
     for (const Vec2 u : {Vec2{{0.0, 0.0}}, Vec2{{0.3, -0.2}}})
     {
-      const auto                     p   = parameters(M, u);
-      const auto                     gas = gas_state(p);
-      const KramersMoyalCoefficients km(p, gas);
+      const auto                        p   = parameters(M, u);
+      const auto                        gas = gas_state(p);
+      const KramersMoyalCoefficients<2> km(p, gas);
       const double v_th = std::sqrt(langevin_theory(p, gas, true, true).T_tr / M);
       for (const double v : {0.0, 0.5, 1.0, 2.0, 4.0, 8.0, 12.0})
         for (const double angle : {0.0, 0.7, 2.3, -1.9})
@@ -328,12 +328,12 @@ TEST(KramersMoyal, ValuesAtZeroRelativeVelocity)
   // and |w| is Rayleigh: E|w|^3 = (2 sigma^2)^{3/2} Gamma(5/2).
   for (const double M : {1.0, 100.0})
   {
-    const auto                     p   = parameters(M, {{0.3, -0.2}});
-    const auto                     gas = gas_state(p);
-    const KramersMoyalCoefficients km(p, gas);
-    const double                   sigma = std::sqrt(gas.T_g / p.gas_mass);
-    const double                   k     = km.jump_factor();
-    const double                   expected =
+    const auto                        p   = parameters(M, {{0.3, -0.2}});
+    const auto                        gas = gas_state(p);
+    const KramersMoyalCoefficients<2> km(p, gas);
+    const double                      sigma = std::sqrt(gas.T_g / p.gas_mass);
+    const double                      k     = km.jump_factor();
+    const double                      expected =
         k * k * gas.chi / 3.0 * std::pow(2 * sigma * sigma, 1.5) * std::tgamma(2.5);
     const auto m = km(p.gas_mean<2>());
     EXPECT_EQ(m.D1[0], 0.0);
@@ -348,8 +348,8 @@ TEST(KramersMoyal, ValuesAtZeroRelativeVelocity)
     EXPECT_NEAR(m.rate / (2 * gas.chi * sigma * std::sqrt(M_PI / 2)), 1.0, 1e-15);
     // Subnormal y = c^2/(4 sigma^2): no GSL underflow error, D2 -> isotropic.
     // (u = 0 here: 0.3 + 1e-160 would round to 0.3.)
-    const KramersMoyalCoefficients km0(parameters(M), gas);
-    const auto                     tiny = km0({{1e-160 * sigma, 0.0}});
+    const KramersMoyalCoefficients<2> km0(parameters(M), gas);
+    const auto                        tiny = km0({{1e-160 * sigma, 0.0}});
     EXPECT_NEAR(tiny.D2[0][0] / expected, 1.0, 1e-15);
     EXPECT_TRUE(std::isfinite(tiny.D1[0]) && tiny.D1[0] < 0.0);
     // The exact jump factor, not the large-mass (1+alpha) eps^2.
@@ -359,9 +359,9 @@ TEST(KramersMoyal, ValuesAtZeroRelativeVelocity)
 
 TEST(KramersMoyal, RadialFunctionsMatchTheVectorForm)
 {
-  const auto                     p   = parameters(5.0, {{0.3, -0.2}});
-  const auto                     gas = gas_state(p);
-  const KramersMoyalCoefficients km(p, gas);
+  const auto                        p   = parameters(5.0, {{0.3, -0.2}});
+  const auto                        gas = gas_state(p);
+  const KramersMoyalCoefficients<2> km(p, gas);
   for (const Vec2 V : {Vec2{{0.1, 0.4}}, Vec2{{-2.0, 1.3}}, Vec2{{7.0, -3.0}}})
   {
     const auto   m = km(V);
@@ -444,11 +444,11 @@ TEST(KramersMoyal, AnisotropySeriesAndClosedForm)
   EXPECT_NEAR(internal::anisotropy_shape_series(0.0), 1.0, 0.0);
 
   // Continuity of the kernel across the switch, on D2 itself.
-  const auto                     p   = parameters(2.0);
-  const auto                     gas = gas_state(p);
-  const KramersMoyalCoefficients km(p, gas);
-  const double                   sigma = std::sqrt(gas.T_g / p.gas_mass);
-  const double                   c_s   = 2.0 * sigma * std::sqrt(y_s);
+  const auto                        p   = parameters(2.0);
+  const auto                        gas = gas_state(p);
+  const KramersMoyalCoefficients<2> km(p, gas);
+  const double                      sigma = std::sqrt(gas.T_g / p.gas_mass);
+  const double                      c_s   = 2.0 * sigma * std::sqrt(y_s);
   // The two branches at the same argument.
   EXPECT_NEAR(internal::anisotropy_shape_series(y_s) /
                   internal::anisotropy_shape_closed_form(y_s),
@@ -533,11 +533,11 @@ TEST(KramersMoyal, DivergenceMatchesFiniteDifferences)
   MaxError err;
   for (const double M : {1.0, 25.0})
   {
-    const auto                     p   = parameters(M, {{0.3, -0.2}});
-    const auto                     gas = gas_state(p);
-    const KramersMoyalCoefficients km(p, gas);
-    const double                   sigma = std::sqrt(gas.T_g / p.gas_mass);
-    const auto                     fd    = [&](const Vec2 &V, const double h)
+    const auto                        p   = parameters(M, {{0.3, -0.2}});
+    const auto                        gas = gas_state(p);
+    const KramersMoyalCoefficients<2> km(p, gas);
+    const double                      sigma = std::sqrt(gas.T_g / p.gas_mass);
+    const auto                        fd    = [&](const Vec2 &V, const double h)
     {
       Vec2 d{};
       for (unsigned int j = 0; j < 2; ++j)
@@ -592,11 +592,11 @@ TEST(KramersMoyal, LargeVelocityAsymptotics)
   double                      worst = 0;
   for (const double M : {1.0, 100.0})
   {
-    const auto                     p   = parameters(M, {{0.3, -0.2}});
-    const auto                     gas = gas_state(p);
-    const KramersMoyalCoefficients km(p, gas);
-    const double                   sigma = std::sqrt(gas.T_g / p.gas_mass);
-    const double                   k = km.jump_factor(), chi = gas.chi;
+    const auto                        p   = parameters(M, {{0.3, -0.2}});
+    const auto                        gas = gas_state(p);
+    const KramersMoyalCoefficients<2> km(p, gas);
+    const double                      sigma = std::sqrt(gas.T_g / p.gas_mass);
+    const double                      k = km.jump_factor(), chi = gas.chi;
     for (const double c_over_sigma : {25.0, 50.0, 100.0, 200.0})
     {
       const double c = c_over_sigma * sigma, s = 1 / (c_over_sigma * c_over_sigma);
@@ -668,9 +668,9 @@ TEST(KramersMoyal, LargeMassExpansion)
     const std::vector<double>          masses{1e3, 1e4, 1e5, 1e6};
     for (const double M : masses)
     {
-      const auto                     p   = parameters(M);
-      const auto                     gas = gas_state(p);
-      const KramersMoyalCoefficients km(p, gas);
+      const auto                        p   = parameters(M);
+      const auto                        gas = gas_state(p);
+      const KramersMoyalCoefficients<2> km(p, gas);
       const double omega0 = langevin_theory(p, gas, true, true).omega0;
       const double eps2   = p.gas_mass / M;
       const double V      = q * std::sqrt(gas.T_g / M);
@@ -711,11 +711,11 @@ TEST(KramersMoyal, DiffusionTensorIsPositiveDefinite)
   double min_ratio = 1.0, min_ratio_c = 0.0;
   for (const double M : {1.0, 2.0, 5.0, 25.0, 100.0, 1e4})
   {
-    const auto                     p   = parameters(M, {{0.3, -0.2}});
-    const auto                     gas = gas_state(p);
-    const KramersMoyalCoefficients km(p, gas);
-    const double                   sigma = std::sqrt(gas.T_g / p.gas_mass);
-    std::vector<double>            grid{0.0};
+    const auto                        p   = parameters(M, {{0.3, -0.2}});
+    const auto                        gas = gas_state(p);
+    const KramersMoyalCoefficients<2> km(p, gas);
+    const double                      sigma = std::sqrt(gas.T_g / p.gas_mass);
+    std::vector<double>               grid{0.0};
     for (double c = 1e-8; c < 0.1; c *= 1.5)
       grid.push_back(c);
     for (double c = 0.1; c <= 50.0; c += 0.05)
@@ -757,13 +757,13 @@ TEST(KramersMoyal, CollisionFrequencyOverGaussianIntruder)
   const GaussLegendre gl(20);
   for (const double M : {1.0, 3.0, 100.0})
   {
-    const auto                     p   = parameters(M);
-    const auto                     gas = gas_state(p);
-    const KramersMoyalCoefficients km(p, gas);
-    const double                   T_tr  = langevin_theory(p, gas, true, true).T_tr;
-    const double                   s2    = T_tr / M;
-    double                         omega = 0;
-    const double                   h     = 0.25 * std::sqrt(s2);
+    const auto                        p   = parameters(M);
+    const auto                        gas = gas_state(p);
+    const KramersMoyalCoefficients<2> km(p, gas);
+    const double                      T_tr  = langevin_theory(p, gas, true, true).T_tr;
+    const double                      s2    = T_tr / M;
+    double                            omega = 0;
+    const double                      h     = 0.25 * std::sqrt(s2);
     for (unsigned int panel = 0; panel < 80; ++panel)
       for (unsigned int q = 0; q < gl.x.size(); ++q)
       {
@@ -793,14 +793,14 @@ TEST(KramersMoyal, TailExponent)
   for (const double M : {1.0, 5.0, 100.0})
     for (const bool bath : {false, true})
     {
-      const auto                     p   = parameters(M);
-      const auto                     gas = gas_state(p);
-      const KramersMoyalCoefficients km(p, gas);
-      const double                   sigma   = std::sqrt(gas.T_g / p.gas_mass);
-      const double                   gamma_b = bath ? p.bath_drag : 0.0;
-      const double                   k       = km.jump_factor();
-      const double                   p_exp   = kramers_moyal_tail_exponent(p);
-      const auto                     slope   = [&](const double c)
+      const auto                        p   = parameters(M);
+      const auto                        gas = gas_state(p);
+      const KramersMoyalCoefficients<2> km(p, gas);
+      const double                      sigma   = std::sqrt(gas.T_g / p.gas_mass);
+      const double                      gamma_b = bath ? p.bath_drag : 0.0;
+      const double                      k       = km.jump_factor();
+      const double                      p_exp   = kramers_moyal_tail_exponent(p);
+      const auto                        slope   = [&](const double c)
       {
         const auto m = km({{c, 0.0}});
         return (m.D1[0] - m.div_D2[0] - gamma_b / M * c) /
@@ -873,6 +873,6 @@ TEST(KramersMoyal, RejectsOtherDimensions)
 {
   auto p      = parameters(10.0);
   p.dimension = 3;
-  EXPECT_THROW(KramersMoyalCoefficients(p, gas_state(parameters(10.0))),
+  EXPECT_THROW(KramersMoyalCoefficients<2>(p, gas_state(parameters(10.0))),
                std::invalid_argument);
 }

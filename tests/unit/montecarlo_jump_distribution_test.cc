@@ -2,7 +2,7 @@
 // at a fixed intruder velocity V, the jumps dV accepted by
 // CollisionSampler::try_collision (the function the walkers call) are
 // distributed with density W(V -> V + D)/r(V), W from kernels::CollisionKernel
-// and r from kernels::KramersMoyalCoefficients (W's zeroth moment, tested in
+// and r from kernels::KramersMoyalCoefficients<2> (W's zeroth moment, tested in
 // kernels_collision_kernel_test.cc).
 //
 // Method: N = 1e6 accepted jumps per case (a fixed seed each) are
@@ -214,7 +214,7 @@ namespace
     s.V    = {{c.c_over_sigma * sigma * std::cos(angle),
                c.c_over_sigma * sigma * std::sin(angle)}}; // u = 0: V = c
     s.grid = {kernels::jump_factor(s.p), sigma, c.c_over_sigma + 4.5};
-    s.r    = kernels::KramersMoyalCoefficients(s.p, s.gas).collision_rate(s.V);
+    s.r    = kernels::KramersMoyalCoefficients<2>(s.p, s.gas).collision_rate(s.V);
     s.observed.assign(n_radial * n_angular + 1, 0);
     const double B = std::hypot(s.V[0], s.V[1]) + c.extra_bound * sigma;
     PhiloxStream rng(c.seed, 0);

@@ -65,10 +65,10 @@ namespace
   double
   gaussian_closure_temperature(const kernels::PhysicalParameters &p)
   {
-    const auto                              gas = kernels::gas_state(p);
-    const kernels::KramersMoyalCoefficients km(p, gas);
-    const double                            M = p.intruder_mass, a = p.bath_drag / M;
-    const auto                              balance = [&](const double T)
+    const auto                                 gas = kernels::gas_state(p);
+    const kernels::KramersMoyalCoefficients<2> km(p, gas);
+    const double                               M = p.intruder_mass, a = p.bath_drag / M;
+    const auto                                 balance = [&](const double T)
     {
       const double vd1 =
           gaussian_average([&](double v) { return v * km.drift_radial(v); }, T, M);

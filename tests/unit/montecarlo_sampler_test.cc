@@ -1,6 +1,6 @@
 // The engine's collision sampler (CollisionSampler::try_collision, the very
 // function the walkers call) against the exact jump moments of the kernels
-// (kernels::KramersMoyalCoefficients, themselves tested against quadrature): at a
+// (kernels::KramersMoyalCoefficients<2>, themselves tested against quadrature): at a
 // fixed intruder velocity V, candidates arrive at rate Lambda = 2 chi (B + E|w|),
 // so over N candidates
 //   r(V)  ~ Lambda * (accepted fraction),
@@ -35,12 +35,12 @@ namespace
   };
 
   Comparison
-  compare(const CollisionSampler                  &sampler,
-          const kernels::KramersMoyalCoefficients &km,
-          const Vec2                              &V,
-          const double                             extra_bound,
-          const long                               n,
-          const std::uint64_t                      seed)
+  compare(const CollisionSampler                     &sampler,
+          const kernels::KramersMoyalCoefficients<2> &km,
+          const Vec2                                 &V,
+          const double                                extra_bound,
+          const long                                  n,
+          const std::uint64_t                         seed)
   {
     const Vec2   c{{V[0] - sampler.u[0], V[1] - sampler.u[1]}};
     const double B      = std::hypot(c[0], c[1]) + extra_bound;
@@ -61,9 +61,9 @@ namespace
         ss[j] += x[j] * x[j];
       }
     }
-    const kernels::JumpMoments m        = km(V);
-    const double               exact[6] = {
-                      m.rate, m.D1[0], m.D1[1], 2 * m.D2[0][0], 2 * m.D2[0][1], 2 * m.D2[1][1]};
+    const kernels::JumpMoments<2> m        = km(V);
+    const double                  exact[6] = {
+                         m.rate, m.D1[0], m.D1[1], 2 * m.D2[0][0], 2 * m.D2[0][1], 2 * m.D2[1][1]};
     const char        *names[6] = {"r", "D1x", "D1y", "2D2xx", "2D2xy", "2D2yy"};
     Comparison         result;
     std::ostringstream out;
@@ -102,10 +102,10 @@ TEST(CollisionSampler, MatchesKramersMoyalCoefficients)
   double        worst     = 0;
   for (const auto &p : {heavy, light})
   {
-    const auto                              gas = kernels::gas_state(p);
-    const CollisionSampler                  sampler(p, gas);
-    const kernels::KramersMoyalCoefficients km(p, gas);
-    const double                            s = sampler.sigma;
+    const auto                                 gas = kernels::gas_state(p);
+    const CollisionSampler                     sampler(p, gas);
+    const kernels::KramersMoyalCoefficients<2> km(p, gas);
+    const double                               s = sampler.sigma;
     for (const Vec2 c : {Vec2{{0.0, 0.0}},
                          Vec2{{0.3 * s, 0.0}},
                          Vec2{{1.2 * s, -0.7 * s}},
@@ -126,10 +126,10 @@ TEST(CollisionSampler, WrongJumpFactorIsDetected)
   // The same comparison with k off by 1% must fail: the test has the power to see
   // a wrong collision rule.
   kernels::PhysicalParameters p;
-  p.intruder_mass                             = 1.0;
-  const auto                              gas = kernels::gas_state(p);
-  CollisionSampler                        wrong(p, gas);
-  const kernels::KramersMoyalCoefficients km(p, gas);
+  p.intruder_mass                                = 1.0;
+  const auto                                 gas = kernels::gas_state(p);
+  CollisionSampler                           wrong(p, gas);
+  const kernels::KramersMoyalCoefficients<2> km(p, gas);
   wrong.k *= 1.01;
   const auto r = compare(
       wrong, km, Vec2{{1.2 * wrong.sigma, -0.7 * wrong.sigma}}, 0.0, 1500000, 99);

@@ -90,8 +90,8 @@ namespace
   Moments
   radial_reference(const kernels::PhysicalParameters &p, const double half_width)
   {
-    const auto                              gas = kernels::gas_state(p);
-    const kernels::KramersMoyalCoefficients km(p, gas);
+    const auto                                 gas = kernels::gas_state(p);
+    const kernels::KramersMoyalCoefficients<2> km(p, gas);
     const double M = p.intruder_mass, gb = p.bath_drag, Tb = p.bath_temperature;
     const double k = km.jump_factor();
     const auto   g = [&](const double c)
@@ -538,7 +538,7 @@ TEST(KramersMoyalStationary, EnergyBalance)
   const Diagnostics      d  = problem.diagnostics(problem.initial_condition(), 0.0);
   const auto             p  = paper_physics(5);
   const auto             gs = kernels::gas_state(p);
-  const kernels::KramersMoyalCoefficients km(p, gs);
+  const kernels::KramersMoyalCoefficients<2> km(p, gs);
   const double M = 5, T0 = 2, gb = p.bath_drag, Tb = p.bath_temperature,
                k = km.jump_factor(), theta = T0 / M;
   double             rate  = 0;
@@ -577,14 +577,14 @@ TEST(KramersMoyalStationary, EnergyBalance)
 // allowances 2e-4 and 2e-2.
 TEST(KramersMoyalTails, PowerLawSlopeOnTheFESolution)
 {
-  auto                                    s = make_scene(scene_text(2));
-  FokkerPlanckProblem<2>                  problem(s.scene);
-  const auto                              h   = problem.stationary_solution();
-  const auto                              p   = paper_physics(2);
-  const auto                              gas = kernels::gas_state(p);
-  const kernels::KramersMoyalCoefficients km(p, gas);
-  const double                            sigma = std::sqrt(gas.T_g / p.gas_mass);
-  const double                            k     = km.jump_factor();
+  auto                                       s = make_scene(scene_text(2));
+  FokkerPlanckProblem<2>                     problem(s.scene);
+  const auto                                 h   = problem.stationary_solution();
+  const auto                                 p   = paper_physics(2);
+  const auto                                 gas = kernels::gas_state(p);
+  const kernels::KramersMoyalCoefficients<2> km(p, gas);
+  const double                               sigma = std::sqrt(gas.T_g / p.gas_mass);
+  const double                               k     = km.jump_factor();
   const double pexp       = kernels::kramers_moyal_tail_exponent(p);
   const double M          = p.intruder_mass;
   const double A          = -15 * p.bath_drag / (8 * M * k * k * gas.chi);
