@@ -13,6 +13,8 @@
 //     scene 1 = gas only (no bath), same settings;
 //     scene 2 = bath + gas with the default settings (a sample every 0.25
 //     relaxation times, jump moments evaluated at every sample, FFT of C(t)).
+//   dim = 2 (disks) or 3 (spheres; scene 2 then without the jump moments,
+//   which exist in 2D only).
 //   engine 0 = automatic (lock-step, ARS-7 with AES-NI, else Philox), 1 = mt19937
 //   + std::normal_distribution (scalar engine), 2 = Philox4x64-10 (lock-step),
 //   3 = automatic without AVX2 (the SSE2 event loop, 2 lanes: what a CPU
@@ -46,8 +48,9 @@ namespace
                                                        : RandomEngine::automatic;
     const unsigned int threads = static_cast<unsigned int>(state.range(2));
 
-    const kernels::PhysicalParameters p;
-    Settings                          s;
+    kernels::PhysicalParameters p;
+    p.dimension = static_cast<unsigned int>(state.range(3));
+    Settings s;
     s.n_walkers                    = 2000;
     s.n_batches                    = 40;
     s.n_threads                    = threads;
@@ -63,6 +66,8 @@ namespace
                               .relaxation_time();
       s.evaluate_jump_moments = false;
     }
+    if (p.dimension == 3)
+      s.evaluate_jump_moments = false;
 
     double collisions = 0, seconds = 0, candidates = 0, cpu_seconds = 0;
     for (auto _ : state)
@@ -86,24 +91,28 @@ namespace
     state.counters["collisions_per_cpu_s"] = collisions / cpu_seconds;
   }
   BENCHMARK(BM_Engine)
-      ->ArgNames({"scene", "engine", "threads"})
-      ->ArgsProduct({{0, 1, 2}, {0, 1, 2, 3}, {1, 2}})
+      ->ArgNames({"scene", "engine", "threads", "dim"})
+      ->ArgsProduct({{0, 1, 2}, {0, 1, 2, 3}, {1, 2}, {2, 3}})
       ->UseManualTime()
       ->Unit(benchmark::kMillisecond)
       ->Iterations(2);
 
-  template <class Rng>
+  template <class Rng, int dim>
   void
   BM_Candidate(benchmark::State &state)
   {
-    const kernels::PhysicalParameters p;
-    const auto                        gas = kernels::gas_state(p);
-    const CollisionSampler            sampler(p, gas);
-    Rng                               rng(1, 2);
-    const Vec2                        c{{0.05, -0.03}};
-    const double                      B = 0.1;
-    Vec2                              dV;
-    long                              accepted = 0;
+    kernels::PhysicalParameters p;
+    p.dimension                     = dim;
+    const auto                  gas = kernels::gas_state(p);
+    const CollisionSampler<dim> sampler(p, gas);
+    Rng                         rng(1, 2);
+    Vec<dim>                    c{};
+    c[0] = 0.05;
+    c[1] = -0.03;
+    c[dim - 1] += dim == 3 ? 0.02 : 0.0;
+    const double B = 0.1;
+    Vec<dim>     dV;
+    long         accepted = 0;
     for (auto _ : state)
     {
       accepted += sampler.try_collision(c, B, rng, dV);
@@ -111,11 +120,14 @@ namespace
     }
     state.counters["acceptance"] = static_cast<double>(accepted) / state.iterations();
   }
-  BENCHMARK_TEMPLATE(BM_Candidate, PhiloxStream);
+  BENCHMARK_TEMPLATE(BM_Candidate, PhiloxStream, 2);
+  BENCHMARK_TEMPLATE(BM_Candidate, PhiloxStream, 3);
 #if R123_USE_AES_NI
-  BENCHMARK_TEMPLATE(BM_Candidate, ArsStream);
+  BENCHMARK_TEMPLATE(BM_Candidate, ArsStream, 2);
+  BENCHMARK_TEMPLATE(BM_Candidate, ArsStream, 3);
 #endif
-  BENCHMARK_TEMPLATE(BM_Candidate, MersenneStream);
+  BENCHMARK_TEMPLATE(BM_Candidate, MersenneStream, 2);
+  BENCHMARK_TEMPLATE(BM_Candidate, MersenneStream, 3);
 
   template <class Rng>
   void

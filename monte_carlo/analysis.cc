@@ -21,12 +21,12 @@ namespace granbath::monte_carlo::internal
     n_walkers += sign * o.n_walkers;
     n_samples += sign * o.n_samples;
     time += sign * o.time;
-    for (unsigned int i = 0; i < 2; ++i)
+    for (unsigned int i = 0; i < 3; ++i)
     {
       s1[i] += sign * o.s1[i];
       s3[i] += sign * o.s3[i];
     }
-    for (unsigned int i = 0; i < 3; ++i)
+    for (unsigned int i = 0; i < 6; ++i)
       s2[i] += sign * o.s2[i];
     s4 += sign * o.s4;
     v_dot_D1 += sign * o.v_dot_D1;
@@ -55,7 +55,7 @@ namespace granbath::monte_carlo::internal
 
     struct PointEstimates
     {
-      double              T_tr, a2, mean[2], collision_rate, kernel_rate;
+      double              T_tr, a2, mean[3], collision_rate, kernel_rate;
       double              jump_squared, jump_balance, rate_balance, decay_rate, energy;
       std::vector<double> C;
     };
@@ -63,29 +63,46 @@ namespace granbath::monte_carlo::internal
     PointEstimates
     evaluate(const BatchSums &s, const AnalysisContext &ctx)
     {
-      PointEstimates e{};
-      const double   n = s.n_samples;
-      const double   mean[2]{s.s1[0] / n, s.s1[1] / n};
+      PointEstimates     e{};
+      const unsigned int d = ctx.dimension;
+      const double       n = s.n_samples;
+      const double       mean[3]{s.s1[0] / n, s.s1[1] / n, d == 3 ? s.s1[2] / n : 0.0};
       // Centre on the sample mean only when the stationary mean is not zero by
       // symmetry; otherwise use the exact mean 0 (no estimation noise).
-      const double mu[2]{ctx.centred ? mean[0] : 0.0, ctx.centred ? mean[1] : 0.0};
-      const double mu2 = mu[0] * mu[0] + mu[1] * mu[1];
+      double mu[3]{0.0, 0.0, 0.0};
+      if (ctx.centred)
+        for (unsigned int i = 0; i < d; ++i)
+          mu[i] = mean[i];
+      // The x and y terms in the 2D order, then the z terms in 3D.
       const double vxx = s.s2[0] / n, vxy = s.s2[1] / n, vyy = s.s2[2] / n;
-      const double v2   = vxx + vyy; // <|V|^2>
-      const double v4   = s.s4 / n;  // <|V|^4>
-      const double v2vx = s.s3[0] / n, v2vy = s.s3[1] / n;
-      // Central moments from raw ones (exact algebra, mu = 0 when not centred).
-      const double dv2 = v2 - 2.0 * (mu[0] * mean[0] + mu[1] * mean[1]) + mu2;
-      const double muVVmu =
+      const double vxz = s.s2[3] / n, vyz = s.s2[4] / n, vzz = s.s2[5] / n;
+      const double v2vx = s.s3[0] / n, v2vy = s.s3[1] / n, v2vz = s.s3[2] / n;
+      double       mu2         = mu[0] * mu[0] + mu[1] * mu[1];
+      double       v2          = vxx + vyy; // <|V|^2>
+      double       mu_dot_mean = mu[0] * mean[0] + mu[1] * mean[1];
+      double       mu_dot_v2v  = mu[0] * v2vx + mu[1] * v2vy; // mu.<|V|^2 V>
+      double       muVVmu =
           mu[0] * mu[0] * vxx + 2.0 * mu[0] * mu[1] * vxy + mu[1] * mu[1] * vyy;
-      const double mu_dot_mean = mu[0] * mean[0] + mu[1] * mean[1];
-      const double dv4 = v4 - 4.0 * (mu[0] * v2vx + mu[1] * v2vy) + 4.0 * muVVmu +
-                         2.0 * mu2 * v2 - 4.0 * mu2 * mu_dot_mean + mu2 * mu2;
+      if (d == 3)
+      {
+        mu2 += mu[2] * mu[2];
+        v2 += vzz;
+        mu_dot_mean += mu[2] * mean[2];
+        mu_dot_v2v += mu[2] * v2vz;
+        muVVmu +=
+            2.0 * mu[0] * mu[2] * vxz + 2.0 * mu[1] * mu[2] * vyz + mu[2] * mu[2] * vzz;
+      }
+      const double v4 = s.s4 / n; // <|V|^4>
+      // Central moments from raw ones (exact algebra, mu = 0 when not centred).
+      const double dv2 = v2 - 2.0 * mu_dot_mean + mu2;
+      const double dv4 = v4 - 4.0 * mu_dot_v2v + 4.0 * muVVmu + 2.0 * mu2 * v2 -
+                         4.0 * mu2 * mu_dot_mean + mu2 * mu2;
 
-      e.T_tr           = ctx.intruder_mass * dv2 / 2.0;
-      e.a2             = dv4 / (2.0 * dv2 * dv2) - 1.0;
-      e.mean[0]        = mean[0];
-      e.mean[1]        = mean[1];
+      const double dd = static_cast<double>(d);
+      e.T_tr          = ctx.intruder_mass * dv2 / dd;
+      e.a2            = dv4 / ((1.0 + 2.0 / dd) * dv2 * dv2) - 1.0;
+      for (unsigned int i = 0; i < 3; ++i)
+        e.mean[i] = mean[i];
       e.collision_rate = s.measured_collisions / s.time;
       e.jump_squared =
           s.measured_collisions > 0 ? s.jump_squared / s.measured_collisions : nan;
@@ -98,7 +115,7 @@ namespace granbath::monte_carlo::internal
         e.jump_balance = s.jump_squared / s.time - 2.0 * trd2;
         e.decay_rate   = (a * v2 - vd1) / dv2;
         e.energy       = 2.0 * vd1 + 2.0 * trd2 - 2.0 * a * v2 +
-                   2.0 * 2.0 * a * ctx.bath_temperature / ctx.intruder_mass;
+                   2.0 * dd * a * ctx.bath_temperature / ctx.intruder_mass;
       }
       else
         e.kernel_rate = e.jump_balance = e.rate_balance = e.decay_rate = e.energy = nan;
@@ -106,7 +123,7 @@ namespace granbath::monte_carlo::internal
       e.C.resize(ctx.n_lags + 1);
       const double N = static_cast<double>(ctx.n_samples_per_walker);
       for (unsigned int l = 0; l <= ctx.n_lags; ++l)
-        e.C[l] = s.correlation[l] / (2.0 * s.n_walkers * (N - l)) - mu2 / 2.0;
+        e.C[l] = s.correlation[l] / (dd * s.n_walkers * (N - l)) - mu2 / dd;
       return e;
     }
 
@@ -279,7 +296,7 @@ namespace granbath::monte_carlo::internal
         scalar(full.jump_balance, &PointEstimates::jump_balance);
     result.initial_decay_rate = scalar(full.decay_rate, &PointEstimates::decay_rate);
     result.energy_balance     = scalar(full.energy, &PointEstimates::energy);
-    for (unsigned int d = 0; d < 2; ++d)
+    for (unsigned int d = 0; d < ctx.dimension; ++d)
     {
       std::vector<double> v(nb);
       for (std::size_t i = 0; i < nb; ++i)

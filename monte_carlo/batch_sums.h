@@ -14,16 +14,16 @@ namespace granbath::monte_carlo::internal
 {
   struct BatchSums
   {
-    double n_walkers           = 0;
-    double n_samples           = 0;         ///< velocity samples (all walkers)
-    double time                = 0;         ///< measured walker-time
-    double s1[2]               = {0, 0};    ///< sum V
-    double s2[3]               = {0, 0, 0}; ///< sum VxVx, VxVy, VyVy
-    double s3[2]               = {0, 0};    ///< sum |V|^2 V
-    double s4                  = 0;         ///< sum |V|^4
-    double v_dot_D1            = 0;         ///< sum V.D1(V)
-    double trace_D2            = 0;         ///< sum tr D2(V)
-    double rate                = 0;         ///< sum r(V)
+    double n_walkers = 0;
+    double n_samples = 0;                  ///< velocity samples (all walkers)
+    double time      = 0;                  ///< measured walker-time
+    double s1[3]     = {0, 0, 0};          ///< sum V
+    double s2[6]     = {0, 0, 0, 0, 0, 0}; ///< sum VxVx, VxVy, VyVy, VxVz, VyVz, VzVz
+    double s3[3]     = {0, 0, 0};          ///< sum |V|^2 V
+    double s4        = 0;                  ///< sum |V|^4
+    double v_dot_D1  = 0;                  ///< sum V.D1(V)
+    double trace_D2  = 0;                  ///< sum tr D2(V)
+    double rate      = 0;                  ///< sum r(V)
     double measured_collisions = 0;
     double jump_squared        = 0; ///< sum |Delta V|^2 over measured collisions
 
@@ -31,7 +31,8 @@ namespace granbath::monte_carlo::internal
 
     std::vector<double> histogram; ///< counts, n_bins^2
     double              outside = 0;
-    /// sum over walkers of sum_i (x_i x_{i+l} + y_i y_{i+l}), l = 0..max_lag
+    /// sum over walkers of sum_i (x_i x_{i+l} + y_i y_{i+l} (+ z_i z_{i+l})),
+    /// l = 0..max_lag
     std::vector<double> correlation;
 
     BatchSums() = default;
@@ -54,6 +55,7 @@ namespace granbath::monte_carlo::internal
   /// What the analysis needs to know about the run.
   struct AnalysisContext
   {
+    unsigned int  dimension;
     double        intruder_mass;
     double        bath_rate; ///< gamma_b/M, 0 without the bath
     double        bath_temperature;

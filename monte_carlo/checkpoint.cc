@@ -12,9 +12,9 @@ namespace granbath::monte_carlo::internal
     return {{"n_walkers", b.n_walkers},
             {"n_samples", b.n_samples},
             {"time", b.time},
-            {"s1", {b.s1[0], b.s1[1]}},
-            {"s2", {b.s2[0], b.s2[1], b.s2[2]}},
-            {"s3", {b.s3[0], b.s3[1]}},
+            {"s1", b.s1},
+            {"s2", b.s2},
+            {"s3", b.s3},
             {"s4", b.s4},
             {"v_dot_D1", b.v_dot_D1},
             {"trace_D2", b.trace_D2},
@@ -37,12 +37,12 @@ namespace granbath::monte_carlo::internal
     b.n_walkers = j.at("n_walkers");
     b.n_samples = j.at("n_samples");
     b.time      = j.at("time");
-    for (unsigned int i = 0; i < 2; ++i)
-    {
+    // A 2D checkpoint may carry only the x and y entries (the others are 0).
+    for (std::size_t i = 0; i < 3 && i < j.at("s1").size(); ++i)
       b.s1[i] = j.at("s1").at(i);
+    for (std::size_t i = 0; i < 3 && i < j.at("s3").size(); ++i)
       b.s3[i] = j.at("s3").at(i);
-    }
-    for (unsigned int i = 0; i < 3; ++i)
+    for (std::size_t i = 0; i < 6 && i < j.at("s2").size(); ++i)
       b.s2[i] = j.at("s2").at(i);
     b.s4                  = j.at("s4");
     b.v_dot_D1            = j.at("v_dot_D1");

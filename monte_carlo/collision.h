@@ -1,23 +1,32 @@
 #pragma once
 // The two exact ingredients of a walker's dynamics (docs/physics.md, "The exact
-// collision process"), shared by the engine and its unit tests.
+// collision process" and "Three dimensions"), shared by the engine and its unit
+// tests, for d = 2 (disks) and d = 3 (spheres).
 //
 // 1. Gas collisions. For intruder velocity V and gas velocity v (g = V - v) the
 //    rate density is \f$ \chi (g\cdot s)_+ p(v)\, ds\, dv \f$ with s on the unit
-//    circle, and the jump is \f$ V \to V - k (g\cdot s) s \f$,
+//    circle (sphere), and the jump is \f$ V \to V - k (g\cdot s) s \f$,
 //    \f$ k = (1+\alpha) m/(M+m) \f$. Write w = v - u ~ N(0, sigma^2 I) and
-//    c = V - u, so g = c - w.
-//    - Direction: given g, \f$ \int ds (g\cdot s)_+ = 2|g| \f$ and the angle theta
-//      between s and g has density cos(theta)/2 on (-pi/2, pi/2), sampled exactly
-//      by sin(theta) = 2U - 1. Then
+//    c = V - u, so g = c - w. \f$ \int ds (g\cdot s)_+ = c_d |g| \f$ with
+//    c_2 = 2, c_3 = pi.
+//    - Direction, d = 2: the angle theta between s and g has density
+//      cos(theta)/2 on (-pi/2, pi/2), sampled exactly by sin(theta) = 2U - 1. Then
 //      \f$ \Delta V = -k (\cos^2\theta\, g + \cos\theta \sin\theta\, g^\perp) \f$,
 //      g^perp = (-g_y, g_x): no trigonometric call.
-//    - Partner: the rate in w is \f$ 2\chi |c - w| p(w) \f$. For any B >= |c|,
+//    - Direction, d = 3: mu = cos(theta) has density 2 mu on [0, 1], so mu^2 = U
+//      is uniform; the azimuth around g is uniform, taken as the direction e of
+//      the projection of a 3D standard normal n onto the plane perpendicular to
+//      g (an isotropic Gaussian projected onto a plane is isotropic in it, and
+//      independent of U). Then
+//      \f$ \Delta V = -k (U g + \sqrt{U(1-U)}\, |g|\, e) \f$: no trigonometric
+//      call, no branch, one division and one square root.
+//    - Partner: the rate in w is \f$ c_d\chi |c - w| p(w) \f$. For any B >= |c|,
 //      \f$ |c - w| \le B + |w| \f$, so candidates arrive at the constant rate
-//      \f$ \Lambda = 2\chi (B + E|w|) \f$, \f$ E|w| = \sigma\sqrt{\pi/2} \f$, with
-//      w from the tilted density (B + |w|) p(w)/(B + E|w|): with probability
-//      B/(B + E|w|) a plain Gaussian, otherwise |w| p(w)/E|w|, whose radius in 2D is
-//      sigma times the norm of a 3D standard normal and whose angle is uniform.
+//      \f$ \Lambda = c_d\chi (B + E|w|) \f$, \f$ E|w| = \sigma\sqrt{\pi/2} \f$ (2D),
+//      \f$ 2\sigma\sqrt{2/\pi} \f$ (3D), with w from the tilted density
+//      (B + |w|) p(w)/(B + E|w|): with probability B/(B + E|w|) a plain Gaussian,
+//      otherwise |w| p(w)/E|w|, whose radius is sigma times the norm of a
+//      (d+1)-dimensional standard normal and whose direction is uniform.
 //      A candidate is accepted with probability |c - w|/(B + |w|) <= 1.
 //    Thinning a Poisson process of rate Lambda this way yields exactly the
 //    collision process of the master equation, as long as |c| <= B holds at every
@@ -25,7 +34,7 @@
 //
 // 2. The bath between collisions: \f$ M dV = -\gamma_b V dt + \sqrt{2\gamma_b T_b} dW
 // \f$,
-//    advanced with its exact transition over any interval h:
+//    advanced with its exact transition over any interval h, per component:
 //    \f$ V(h) = e^{-a h} V(0) + \sqrt{(T_b/M)(1 - e^{-2 a h})}\, \xi \f$, a =
 //    gamma_b/M.
 
@@ -39,96 +48,144 @@
 
 namespace granbath::monte_carlo
 {
+  using kernels::Vec;
   using kernels::Vec2;
 
+  /// A velocity of d components (T: a double, or a simd::vd for several walkers).
+  template <class T, int dim> using VecOf = std::array<T, dim>;
+
   /// Candidate-and-accept sampler of gas collisions (exact for any B >= |c|).
-  struct CollisionSampler
+  template <int dim> struct CollisionSampler
   {
-    double k;          ///< jump factor (1+alpha) m/(M+m)
-    double chi;        ///< g2/l0
-    double sigma;      ///< gas thermal speed per component, sqrt(T_g/m)
-    double mean_speed; ///< E|w| = sigma sqrt(pi/2)
-    Vec2   u;          ///< gas mean velocity
+    static_assert(dim == 2 || dim == 3);
+
+    double   k;          ///< jump factor (1+alpha) m/(M+m)
+    double   chi;        ///< g2/l0
+    double   sigma;      ///< gas thermal speed per component, sqrt(T_g/m)
+    double   mean_speed; ///< E|w|: sigma sqrt(pi/2) (2D), 2 sigma sqrt(2/pi) (3D)
+    Vec<dim> u;          ///< gas mean velocity
+    /// \f$ \int ds (g\cdot s)_+ / |g| \f$: 2 (2D), pi (3D).
+    static constexpr double surface = dim == 2 ? 2.0 : M_PI;
 
     CollisionSampler() = default;
 
     CollisionSampler(const kernels::PhysicalParameters &p, const kernels::GasState &gas)
         : k(kernels::jump_factor(p)), chi(gas.chi),
           sigma(std::sqrt(gas.T_g / p.gas_mass)),
-          mean_speed(sigma * std::sqrt(M_PI / 2.0)), u(p.gas_mean<2>())
+          mean_speed(dim == 2 ? sigma * std::sqrt(M_PI / 2.0)
+                              : 2.0 * sigma * std::sqrt(2.0 / M_PI)),
+          u(p.gas_mean<dim>())
     {
     }
 
-    /// Candidate rate \f$ \Lambda = 2\chi (B + E|w|) \f$ for the bound B >= |V - u|.
+    /// Candidate rate \f$ \Lambda = c_d\chi (B + E|w|) \f$ for the bound B >= |V - u|.
     double
     candidate_rate(const double B) const
     {
-      return 2.0 * chi * (B + mean_speed);
+      return surface * chi * (B + mean_speed);
     }
 
-    /// The variates one candidate uses: three N(0,1) and two U[0,1) (T: a
-    /// double, or a simd::vd for several walkers at once).
+    /// The variates one candidate uses: d + 1 N(0,1) for the partner, two
+    /// U[0,1), and in 3D three N(0,1) for the azimuth (T: a double, or a
+    /// simd::vd for several walkers at once).
     template <class T> struct Variates
     {
-      T z1, z2, z3; ///< partner
-      T mixture;    ///< which part of the tilted density, then the thinning
-      T direction;  ///< sin(theta) = 2 direction - 1
+      std::array<T, dim + 1> z;       ///< partner
+      T                      mixture; ///< part of the tilted density, then the thinning
+      T                      direction; ///< 2D: sin(theta) = 2 U - 1; 3D: mu^2 = U
+      std::array<T, dim == 3 ? 3 : 0>
+          azimuth; ///< 3D: projected onto the plane perpendicular to g
     };
 
+    /// The number of N(0,1) in Variates.
+    static constexpr unsigned int n_normals = dim == 2 ? 3 : 7;
+
     /// One candidate for c = V - u with bound B >= |c|, as a pure function of its
-    /// variates, without a branch (T = simd::vd evaluates four walkers at once,
-    /// with the same rounding): the partner from the tilted density, accepted
-    /// with probability |c - w|/(B + |w|). Writes the velocity jump to dV (0 if
-    /// rejected) and returns whether it was accepted (bool, or a lane mask).
+    /// variates, without a branch (T = simd::vd evaluates several walkers at
+    /// once, with the same rounding): the partner from the tilted density,
+    /// accepted with probability |c - w|/(B + |w|). Writes the velocity jump to
+    /// dV (0 if rejected) and returns whether it was accepted (bool, or a lane
+    /// mask).
     template <class T>
     GRANBATH_SIMD_INLINE auto
-    candidate(
-        const T cx, const T cy, const T B, const Variates<T> &r, T &dVx, T &dVy) const
+    candidate(const VecOf<T, dim> &c,
+              const T              B,
+              const Variates<T>   &r,
+              VecOf<T, dim>       &dV) const
     {
       using simd::splat;
       using simd::sqrt;
-      // With probability B/(B + E|w|) a plain Gaussian w = sigma (z1, z2);
-      // otherwise radius sigma |z| with z a 3D standard normal, the azimuth of
-      // (z1, z2) (uniform, independent of |z|). Both as w = scale (z1, z2) with
-      // |w| = sigma sqrt(q): q/r2 = 1 exactly for the plain Gaussian.
-      // The mixture uniform, rescaled to its part, is again uniform on [0, 1)
-      // and independent of the choice: it is the thinning uniform (it keeps at
-      // least 53 - log2((B + E|w|)/min(B, E|w|)) random bits).
-      const T    r2       = r.z1 * r.z1 + r.z2 * r.z2;
+      // With probability B/(B + E|w|) a plain Gaussian w = sigma z[0..d);
+      // otherwise radius sigma |z| with z a (d+1)-dimensional standard normal,
+      // the direction of z[0..d) (uniform, independent of |z|). Both as
+      // w = scale z[0..d) with |w| = sigma sqrt(q): q/r2 = 1 exactly for the
+      // plain Gaussian. The mixture uniform, rescaled to its part, is again
+      // uniform on [0, 1) and independent of the choice: it is the thinning
+      // uniform (it keeps at least 53 - log2((B + E|w|)/min(B, E|w|)) random
+      // bits).
+      T r2 = r.z[0] * r.z[0];
+      for (int i = 1; i < dim; ++i)
+        r2 = r2 + r.z[i] * r.z[i];
       const T    m_scaled = r.mixture * (B + mean_speed);
       const auto plain    = m_scaled < B;
       const T    accept   = plain ? m_scaled / B : (m_scaled - B) / mean_speed;
-      const T    q        = plain ? r2 : r2 + r.z3 * r.z3;
+      const T    q        = plain ? r2 : r2 + r.z[dim] * r.z[dim];
       const T    w_norm   = sigma * sqrt(q);
       const auto nonzero  = r2 > 0.0;
       const T    scale =
           nonzero ? sigma * sqrt(q / (nonzero ? r2 : splat<T>(1.0))) : splat<T>(0.0);
-      const T    gx    = cx - scale * r.z1;
-      const T    gy    = cy - scale * r.z2;
-      const T    g2    = gx * gx + gy * gy;
+      VecOf<T, dim> g;
+      for (int i = 0; i < dim; ++i)
+        g[i] = c[i] - scale * r.z[i];
+      T g2 = g[0] * g[0];
+      for (int i = 1; i < dim; ++i)
+        g2 = g2 + g[i] * g[i];
       const T    bound = (B + w_norm) * accept;
-      const auto hit   = bound * bound < g2;      // U (B + |w|) < |g|
-      const T    S     = 2.0 * r.direction - 1.0; // sin(theta)
-      const T    C2    = 1.0 - S * S;             // cos^2(theta)
-      const T    CS    = S * sqrt(C2);            // cos(theta) sin(theta)
+      const auto hit   = bound * bound < g2; // U (B + |w|) < |g|
       const T    f     = hit ? splat<T>(-k) : splat<T>(0.0);
-      dVx              = f * (C2 * gx - CS * gy);
-      dVy              = f * (C2 * gy + CS * gx);
+      if constexpr (dim == 2)
+      {
+        const T S  = 2.0 * r.direction - 1.0; // sin(theta)
+        const T C2 = 1.0 - S * S;             // cos^2(theta)
+        const T CS = S * sqrt(C2);            // cos(theta) sin(theta)
+        dV[0]      = f * (C2 * g[0] - CS * g[1]);
+        dV[1]      = f * (C2 * g[1] + CS * g[0]);
+      }
+      else
+      {
+        // e = p/|p| with p = |g|^2 n - (n.g) g, the projection of n scaled by
+        // |g|^2 (no division): U g + sqrt(U (1-U)) |g| e
+        // = U g + sqrt(U (1-U) |g|^2/|p|^2) p. p = 0 (g = 0, never a hit, or n
+        // along g: probability 0) gives dV = U g, finite.
+        const VecOf<T, 3> &n  = r.azimuth;
+        const T            ng = n[0] * g[0] + n[1] * g[1] + n[2] * g[2];
+        VecOf<T, 3>        p;
+        for (int i = 0; i < 3; ++i)
+          p[i] = g2 * n[i] - ng * g[i];
+        const T    p2     = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
+        const auto spread = p2 > 0.0;
+        const T    U      = r.direction; // mu^2
+        const T    a = spread ? sqrt(U * (1.0 - U) * g2 / (spread ? p2 : splat<T>(1.0)))
+                              : splat<T>(0.0);
+        for (int i = 0; i < 3; ++i)
+          dV[i] = f * (U * g[i] + a * p[i]);
+      }
       return hit;
     }
 
     /// One candidate drawing its variates from \p rng (in the order of Variates).
     template <class Rng>
     bool
-    try_collision(const Vec2 &c, const double B, Rng &rng, Vec2 &dV) const
+    try_collision(const Vec<dim> &c, const double B, Rng &rng, Vec<dim> &dV) const
     {
       Variates<double> r;
-      r.z1        = rng.normal();
-      r.z2        = rng.normal();
-      r.z3        = rng.normal();
+      for (double &z : r.z)
+        z = rng.normal();
       r.mixture   = rng.uniform();
       r.direction = rng.uniform();
-      return candidate(c[0], c[1], B, r, dV[0], dV[1]);
+      for (double &n : r.azimuth)
+        n = rng.normal();
+      return candidate<double>(c, B, r, dV);
     }
   };
 
@@ -184,26 +241,27 @@ namespace granbath::monte_carlo
       return std::sqrt(variance * (-em1) * (2.0 + em1));
     }
 
-    /// The transition over h as a pure function of em1 = e^{-a h} - 1 and two
+    /// The transition over h as a pure function of em1 = e^{-a h} - 1 and d
     /// N(0,1) variates.
-    template <class T>
+    template <class T, std::size_t dim>
     GRANBATH_SIMD_INLINE void
-    advance(T &Vx, T &Vy, const T em1, const T n1, const T n2) const
+    advance(std::array<T, dim> &V, const T em1, const T *n) const
     {
       const T decay = 1.0 + em1;
       // 1 - e^{-2ah} = (1 - e^{-ah})(1 + e^{-ah}), accurate for small a h.
       const T deviation = simd::sqrt(variance * (-em1) * (2.0 + em1));
-      Vx                = decay * Vx + deviation * n1;
-      Vy                = decay * Vy + deviation * n2;
+      for (std::size_t i = 0; i < dim; ++i)
+        V[i] = decay * V[i] + deviation * n[i];
     }
 
-    template <class Rng>
+    template <std::size_t dim, class Rng>
     void
-    advance(Vec2 &V, const double h, Rng &rng) const
+    advance(std::array<double, dim> &V, const double h, Rng &rng) const
     {
-      const double n1 = rng.normal();
-      const double n2 = rng.normal();
-      advance<double>(V[0], V[1], expm1_nonpositive(-rate * h), n1, n2);
+      double n[dim];
+      for (double &x : n)
+        x = rng.normal();
+      advance<double, dim>(V, expm1_nonpositive(-rate * h), n);
     }
   };
 } // namespace granbath::monte_carlo

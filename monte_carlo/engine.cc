@@ -49,13 +49,13 @@ namespace granbath::monte_carlo
     /// Everything a walker needs, fixed for the run.
     /// The event's part (bath, sampler, OU transition, cap and margin) is what
     /// the lock-step kernel takes.
-    struct Model : internal::EventModel
+    template <int dim> struct Model : internal::EventModel<dim>
     {
-      bool   gas          = false;
-      double u_norm       = 0; ///< |u|
-      double bound_sigmas = 0;
-      Vec2   initial_mean{{0, 0}};
-      double initial_deviation = 0;
+      bool     gas          = false;
+      double   u_norm       = 0; ///< |u|
+      double   bound_sigmas = 0;
+      Vec<dim> initial_mean{};
+      double   initial_deviation = 0;
 
       /// How far |V - u| can move over a horizon h under the bath: the drift
       /// towards 0 moves c = V - u by at most |u| (1 - e^{-a h}) (and contracts
@@ -63,9 +63,9 @@ namespace granbath::monte_carlo
       double
       margin_for(const double h) const
       {
-        const double em1 = expm1_nonpositive(-ou.rate * h);
+        const double em1 = expm1_nonpositive(-this->ou.rate * h);
         return u_norm * (-em1) +
-               bound_sigmas * std::sqrt(ou.variance * (-em1) * (2.0 + em1));
+               bound_sigmas * std::sqrt(this->ou.variance * (-em1) * (2.0 + em1));
       }
     };
 
@@ -86,10 +86,10 @@ namespace granbath::monte_carlo
     };
 
     /// One walker: its own random stream, velocity and counters.
-    template <class Rng> struct Walker
+    template <class Rng, int dim> struct Walker
     {
       Rng      rng;
-      Vec2     V;
+      Vec<dim> V;
       Counters n;
       internal::BatchSums
           sums; ///< this walker's scalar sums (no histogram/correlation)
@@ -104,19 +104,35 @@ namespace granbath::monte_carlo
     /// segment. Gas collisions by thinning, the bath by its exact transition; see
     /// docs/monte_carlo.md for why this is exact. Returns true when the segment
     /// is over (V is then at its end).
-    template <class Rng>
-    inline bool
-    step(const Model &m, Walker<Rng> &w, double &remaining, const bool measuring)
+    /// |x|^2, summed in component order.
+    template <int dim>
+    double
+    norm2(const Vec<dim> &x)
     {
-      const CollisionSampler &s = m.sampler;
-      Vec2                    c{{w.V[0] - s.u[0], w.V[1] - s.u[1]}};
+      double sum = x[0] * x[0];
+      for (int i = 1; i < dim; ++i)
+        sum = sum + x[i] * x[i];
+      return sum;
+    }
+
+    template <class Rng, int dim>
+    inline bool
+    step(const Model<dim> &m,
+         Walker<Rng, dim> &w,
+         double           &remaining,
+         const bool        measuring)
+    {
+      const CollisionSampler<dim> &s = m.sampler;
+      Vec<dim>                     c;
+      for (int i = 0; i < dim; ++i)
+        c[i] = w.V[i] - s.u[i];
       // The horizon: the cap, or what is left of the segment if that is shorter
       // (then the margin is that of the shorter horizon). Without the bath V is
       // constant between collisions: no cap, and B = |c| is exact.
       const bool   last    = !(m.bath && m.cap < remaining);
       const double horizon = last ? remaining : m.cap;
       const double margin  = m.bath ? (last ? m.margin_for(remaining) : m.margin) : 0.0;
-      const double B       = std::sqrt(c[0] * c[0] + c[1] * c[1]) + margin;
+      const double B       = std::sqrt(norm2<dim>(c)) + margin;
       const double lambda  = s.candidate_rate(B);
       const double tau     = w.rng.exponential() / lambda;
       if (tau >= horizon)
@@ -136,20 +152,21 @@ namespace granbath::monte_carlo
       if (m.bath)
       {
         m.ou.advance(w.V, tau, w.rng);
-        c = {{w.V[0] - s.u[0], w.V[1] - s.u[1]}};
-        if (c[0] * c[0] + c[1] * c[1] > B * B)
+        for (int i = 0; i < dim; ++i)
+          c[i] = w.V[i] - s.u[i];
+        if (norm2<dim>(c) > B * B)
           ++w.n.violations;
       }
-      Vec2 dV;
+      Vec<dim> dV;
       if (s.try_collision(c, B, w.rng, dV))
       {
-        w.V[0] += dV[0];
-        w.V[1] += dV[1];
+        for (int i = 0; i < dim; ++i)
+          w.V[i] += dV[i];
         ++w.n.collisions;
         if (measuring)
         {
           ++w.n.measured_collisions;
-          w.n.jump_squared += dV[0] * dV[0] + dV[1] * dV[1];
+          w.n.jump_squared += norm2<dim>(dV);
         }
       }
       return false;
@@ -164,13 +181,13 @@ namespace granbath::monte_carlo
     constexpr unsigned int n_lanes = 4;
 
     /// Advance walkers lanes[0, n) by \p duration each.
-    template <class Rng>
+    template <class Rng, int dim>
     void
-    advance_lanes(const Model       &m,
-                  Walker<Rng> *const lanes[],
-                  const unsigned int n,
-                  const double       duration,
-                  const bool         measuring)
+    advance_lanes(const Model<dim>       &m,
+                  Walker<Rng, dim> *const lanes[],
+                  const unsigned int      n,
+                  const double            duration,
+                  const bool              measuring)
     {
       if (!m.gas)
       {
@@ -198,13 +215,16 @@ namespace granbath::monte_carlo
     public:
       Workspace(const std::size_t  n_samples,
                 const std::size_t  fft_length,
+                const unsigned int dimension,
                 const unsigned int n_series = n_lanes)
-          : x(n_series), y(n_series), length(fft_length)
+          : x(n_series), y(n_series), z(n_series), length(fft_length)
       {
         for (unsigned int k = 0; k < n_series; ++k)
         {
           x[k].resize(n_samples);
           y[k].resize(n_samples);
+          if (dimension == 3)
+            z[k].resize(n_samples);
         }
         buffer = fftw_alloc_complex(length);
         std::lock_guard<std::mutex> lock(fftw_planner_mutex);
@@ -224,19 +244,37 @@ namespace granbath::monte_carlo
       Workspace &
       operator=(const Workspace &) = delete;
 
-      /// Adds sum_i (x_i x_{i+l} + y_i y_{i+l}), l = 0..n_lags, to \p out: the real
-      /// part of the autocorrelation of z = x + i y, zero-padded so the circular
-      /// correlation equals the linear one for every lag kept.
+      /// Adds sum_i (x_i x_{i+l} + y_i y_{i+l} + z_i z_{i+l}), l = 0..n_lags, to
+      /// \p out (z in 3D only).
       void
       add_lagged_products(const unsigned int lane,
                           double            *out,
                           const std::size_t  n_out) const
       {
-        const std::size_t n = x[lane].size();
+        add_lagged_products(x[lane], &y[lane], out, n_out);
+        if (!z[lane].empty())
+          add_lagged_products(z[lane], nullptr, out, n_out);
+      }
+
+      /// Velocity series of the walkers of the current group (one per lane;
+      /// z empty in 2D).
+      std::vector<std::vector<double>> x, y, z;
+
+    private:
+      /// Adds the real part of the autocorrelation of a + i b (b = 0 if null),
+      /// zero-padded so the circular correlation equals the linear one for
+      /// every lag kept.
+      void
+      add_lagged_products(const std::vector<double> &a,
+                          const std::vector<double> *b,
+                          double                    *out,
+                          const std::size_t          n_out) const
+      {
+        const std::size_t n = a.size();
         for (std::size_t i = 0; i < n; ++i)
         {
-          buffer[i][0] = x[lane][i];
-          buffer[i][1] = y[lane][i];
+          buffer[i][0] = a[i];
+          buffer[i][1] = b ? (*b)[i] : 0.0;
         }
         for (std::size_t i = n; i < length; ++i)
           buffer[i][0] = buffer[i][1] = 0.0;
@@ -252,10 +290,6 @@ namespace granbath::monte_carlo
           out[l] += buffer[l][0] * scale;
       }
 
-      /// Velocity series of the walkers of the current group (one per lane).
-      std::vector<std::vector<double>> x, y;
-
-    private:
       std::size_t   length;
       fftw_complex *buffer;
       fftw_plan     forward, backward;
@@ -282,54 +316,68 @@ namespace granbath::monte_carlo
       std::uint64_t              total = 1;
     };
 
-    /// The histogram bin of V, or -1 if V is outside [-L, L]^2.
+    /// The histogram bin of (V_x, V_y), or -1 if outside [-L, L]^2 (in 3D the
+    /// histogram is the marginal density of (V_x, V_y)).
     std::int64_t
-    histogram_bin(const Plan &plan, const Vec2 &V)
+    histogram_bin(const Plan &plan, const double vx, const double vy)
     {
       const double L = plan.histogram_half_width, scale = plan.n_bins / (2.0 * L);
-      const double fx = (V[0] + L) * scale, fy = (V[1] + L) * scale;
+      const double fx = (vx + L) * scale, fy = (vy + L) * scale;
       if (fx >= 0.0 && fx < plan.n_bins && fy >= 0.0 && fy < plan.n_bins)
         return static_cast<std::int64_t>(static_cast<std::size_t>(fx) * plan.n_bins +
                                          static_cast<std::size_t>(fy));
       return -1;
     }
 
-    /// Sample \p i of a walker at velocity \p V: its series and its own sums
-    /// (\p local). The histogram is the caller's (histogram_bin()).
+    /// Sample \p i of a walker at velocity \p V: its series (lane \p k of
+    /// \p ws) and its own sums (\p local). The histogram is the caller's
+    /// (histogram_bin()). The jump moments exist in 2D only.
+    template <int dim>
     void
     record_sample(const kernels::KramersMoyalCoefficients<2> *moments,
-                  const Vec2                                 &V,
+                  const Vec<dim>                             &V,
                   const std::uint64_t                         i,
-                  std::vector<double>                        &x,
-                  std::vector<double>                        &y,
+                  Workspace                                  &ws,
+                  const unsigned int                          k,
                   internal::BatchSums                        &local)
     {
-      x[i]            = V[0];
-      y[i]            = V[1];
-      const double v2 = V[0] * V[0] + V[1] * V[1];
-      local.s1[0] += V[0];
-      local.s1[1] += V[1];
+      ws.x[k][i] = V[0];
+      ws.y[k][i] = V[1];
+      if constexpr (dim == 3)
+        ws.z[k][i] = V[2];
+      const double v2 = norm2<dim>(V);
+      for (int a = 0; a < dim; ++a)
+      {
+        local.s1[a] += V[a];
+        local.s3[a] += v2 * V[a];
+      }
+      // s2: xx, xy, yy, then xz, yz, zz.
       local.s2[0] += V[0] * V[0];
       local.s2[1] += V[0] * V[1];
       local.s2[2] += V[1] * V[1];
-      local.s3[0] += v2 * V[0];
-      local.s3[1] += v2 * V[1];
-      local.s4 += v2 * v2;
-      if (moments)
+      if constexpr (dim == 3)
       {
-        const kernels::JumpMoments<2> j = (*moments)(V);
-        local.v_dot_D1 += V[0] * j.D1[0] + V[1] * j.D1[1];
-        local.trace_D2 += j.D2[0][0] + j.D2[1][1];
-        local.rate += j.rate;
+        local.s2[3] += V[0] * V[2];
+        local.s2[4] += V[1] * V[2];
+        local.s2[5] += V[2] * V[2];
       }
+      local.s4 += v2 * v2;
+      if constexpr (dim == 2)
+        if (moments)
+        {
+          const kernels::JumpMoments<2> j = (*moments)(V);
+          local.v_dot_D1 += V[0] * j.D1[0] + V[1] * j.D1[1];
+          local.trace_D2 += j.D2[0][0] + j.D2[1][1];
+          local.rate += j.rate;
+        }
     }
 
     /// Walkers [first, first + n) from their initial conditions to the end of the
     /// measurement, interleaved; their contributions are added to \p sums in
     /// walker order.
-    template <class Rng>
+    template <class Rng, int dim>
     void
-    run_group(const Model                                &m,
+    run_group(const Model<dim>                           &m,
               const Plan                                 &plan,
               const kernels::KramersMoyalCoefficients<2> *moments,
               const std::uint64_t                         seed,
@@ -339,14 +387,14 @@ namespace granbath::monte_carlo
               internal::BatchSums                        &sums,
               Progress                                   &progress)
     {
-      std::array<std::optional<Walker<Rng>>, n_lanes> storage;
-      Walker<Rng>                                    *lanes[n_lanes] = {};
+      std::array<std::optional<Walker<Rng, dim>>, n_lanes> storage;
+      Walker<Rng, dim>                                    *lanes[n_lanes] = {};
       for (unsigned int k = 0; k < n; ++k)
       {
-        lanes[k]       = &storage[k].emplace(seed, first + k);
-        Walker<Rng> &w = *lanes[k];
-        w.V            = {{m.initial_mean[0] + m.initial_deviation * w.rng.normal(),
-                           m.initial_mean[1] + m.initial_deviation * w.rng.normal()}};
+        lanes[k]            = &storage[k].emplace(seed, first + k);
+        Walker<Rng, dim> &w = *lanes[k];
+        for (int i = 0; i < dim; ++i) // in component order
+          w.V[i] = m.initial_mean[i] + m.initial_deviation * w.rng.normal();
       }
 
       for (std::uint64_t i = 0; i < plan.n_burn_in_chunks; ++i)
@@ -359,8 +407,8 @@ namespace granbath::monte_carlo
         for (unsigned int k = 0; k < n; ++k)
         {
           // Counts are integers held exactly in doubles: their order is immaterial.
-          record_sample(moments, lanes[k]->V, i, ws.x[k], ws.y[k], lanes[k]->sums);
-          const std::int64_t bin = histogram_bin(plan, lanes[k]->V);
+          record_sample<dim>(moments, lanes[k]->V, i, ws, k, lanes[k]->sums);
+          const std::int64_t bin = histogram_bin(plan, lanes[k]->V[0], lanes[k]->V[1]);
           if (bin >= 0)
             sums.histogram[bin] += 1.0;
           else
@@ -378,7 +426,7 @@ namespace granbath::monte_carlo
 
       for (unsigned int k = 0; k < n; ++k) // walker order: reproducible sums
       {
-        Walker<Rng>         &w     = *lanes[k];
+        Walker<Rng, dim>    &w     = *lanes[k];
         internal::BatchSums &local = w.sums;
         local.n_walkers            = 1;
         local.n_samples            = static_cast<double>(plan.n_samples);
@@ -589,10 +637,10 @@ namespace granbath::monte_carlo
     /// batches this thread claims, in walker order; a batch is summed, in walker
     /// order, once its last walker is done, so the result does not depend on
     /// which lane or thread ran what.
-    template <class Blocks, unsigned int n_kernel_lanes> class LaneRunner
+    template <class Blocks, unsigned int n_kernel_lanes, int dim> class LaneRunner
     {
     public:
-      LaneRunner(const Model                                &model,
+      LaneRunner(const Model<dim>                           &model,
                  const Plan                                 &run_plan,
                  const kernels::KramersMoyalCoefficients<2> *jump_moments,
                  const Settings                             &run_settings,
@@ -602,7 +650,7 @@ namespace granbath::monte_carlo
           : m(model), plan(run_plan), moments(jump_moments), settings(run_settings),
             batches(batch_sums), work(shared_work), progress(progress_line),
             lanes(run_settings.seed),
-            ws(run_plan.n_samples, run_plan.fft_length, n_kernel_lanes)
+            ws(run_plan.n_samples, run_plan.fft_length, dim, n_kernel_lanes)
       {
       }
 
@@ -674,8 +722,8 @@ namespace granbath::monte_carlo
         local[k]                   = internal::BatchSums();
         segment[k]                 = 0;
         CounterStream<Blocks> &aux = lanes.auxiliary(k);
-        lanes.Vx[k] = m.initial_mean[0] + m.initial_deviation * aux.normal();
-        lanes.Vy[k] = m.initial_mean[1] + m.initial_deviation * aux.normal();
+        for (int i = 0; i < dim; ++i) // in component order
+          lanes.V[i][k] = m.initial_mean[i] + m.initial_deviation * aux.normal();
         begin_segment(k);
         return true;
       }
@@ -691,12 +739,10 @@ namespace granbath::monte_carlo
           return;
         }
         // The histogram bin is taken from the series when the walker is done.
-        record_sample(moments,
-                      Vec2{{lanes.Vx[k], lanes.Vy[k]}},
-                      s - plan.n_burn_in_chunks,
-                      ws.x[k],
-                      ws.y[k],
-                      local[k]);
+        Vec<dim> V;
+        for (int i = 0; i < dim; ++i)
+          V[i] = lanes.V[i][k];
+        record_sample<dim>(moments, V, s - plan.n_burn_in_chunks, ws, k, local[k]);
         lanes.remaining[k] = plan.sample_interval;
         lanes.measuring[k] = 1.0;
       }
@@ -751,8 +797,7 @@ namespace granbath::monte_carlo
           std::lock_guard<std::mutex> lock(p.mutex);
           for (std::uint64_t i = 0; i < plan.n_samples; ++i)
           {
-            const std::int64_t bin =
-                histogram_bin(plan, Vec2{{ws.x[k][i], ws.y[k][i]}});
+            const std::int64_t bin = histogram_bin(plan, ws.x[k][i], ws.y[k][i]);
             if (bin >= 0)
               p.histogram[bin] += 1.0;
             else
@@ -774,15 +819,15 @@ namespace granbath::monte_carlo
         work.release(p.index);
       }
 
-      const Model                                &m;
-      const Plan                                 &plan;
-      const kernels::KramersMoyalCoefficients<2> *moments;
-      const Settings                             &settings;
-      BatchStore                                 &batches;
-      SharedWork                                 &work;
-      Progress                                   &progress;
-      internal::Lanes<Blocks, n_kernel_lanes>     lanes;
-      Workspace                                   ws;
+      const Model<dim>                            &m;
+      const Plan                                  &plan;
+      const kernels::KramersMoyalCoefficients<2>  *moments;
+      const Settings                              &settings;
+      BatchStore                                  &batches;
+      SharedWork                                  &work;
+      Progress                                    &progress;
+      internal::Lanes<Blocks, n_kernel_lanes, dim> lanes;
+      Workspace                                    ws;
 
       PendingBatch       *batch_of[n_kernel_lanes] = {};
       internal::BatchSums local[n_kernel_lanes];
@@ -793,17 +838,19 @@ namespace granbath::monte_carlo
     /// on the bound (wasted candidates) against the horizons that expire without
     /// a candidate. Minimises the expected number of events per unit time, with an
     /// expired horizon costing about half a candidate.
+    template <int dim>
     void
-    choose_cap(Model &m, const double typical_c, const double bound_sigmas)
+    choose_cap(Model<dim> &m, const double typical_c, const double bound_sigmas)
     {
-      const CollisionSampler &s       = m.sampler;
-      const double            u_norm  = std::hypot(s.u[0], s.u[1]);
-      const double            lambda0 = s.candidate_rate(typical_c);
-      m.u_norm                        = u_norm;
-      m.bound_sigmas                  = bound_sigmas;
-      const auto margin               = [&](const double h) { return m.margin_for(h); };
-      double     best_h               = 1.0 / lambda0,
-             best_cost                = std::numeric_limits<double>::infinity();
+      const CollisionSampler<dim> &s = m.sampler;
+      const double                 u_norm =
+          dim == 2 ? std::hypot(s.u[0], s.u[1]) : std::sqrt(norm2<dim>(s.u));
+      const double lambda0 = s.candidate_rate(typical_c);
+      m.u_norm             = u_norm;
+      m.bound_sigmas       = bound_sigmas;
+      const auto margin    = [&](const double h) { return m.margin_for(h); };
+      double     best_h    = 1.0 / lambda0,
+             best_cost     = std::numeric_limits<double>::infinity();
       for (double x = 1e-4; x <= 1e3; x *= 1.05)
       {
         const double h      = x / lambda0;
@@ -823,9 +870,9 @@ namespace granbath::monte_carlo
     /// One thread of the scalar event loop: claims batches in turn (from
     /// \p next_batch), walkers n_lanes at a time with streams of type Rng,
     /// until none is left or an interruption leaves its batch incomplete.
-    template <class Rng>
+    template <class Rng, int dim>
     void
-    run_scalar_batches(const Model                                &m,
+    run_scalar_batches(const Model<dim>                           &m,
                        const Plan                                 &plan,
                        const kernels::KramersMoyalCoefficients<2> *moments,
                        const Settings                             &settings,
@@ -835,7 +882,7 @@ namespace granbath::monte_carlo
                        Progress                                   &progress)
     {
       const std::uint64_t n_walkers = settings.n_walkers;
-      Workspace           ws(plan.n_samples, plan.fft_length);
+      Workspace           ws(plan.n_samples, plan.fft_length, dim);
       for (std::size_t b; (b = next_batch.fetch_add(1)) < nb;)
       {
         if (interrupt_requested())
@@ -850,7 +897,8 @@ namespace granbath::monte_carlo
         {
           const auto n =
               static_cast<unsigned int>(std::min<std::uint64_t>(n_lanes, end - w));
-          run_group<Rng>(m, plan, moments, settings.seed, w, n, ws, sums, progress);
+          run_group<Rng, dim>(
+              m, plan, moments, settings.seed, w, n, ws, sums, progress);
           whole = !interrupt_requested();
         }
         if (!whole) // interrupted: the batch stays incomplete
@@ -918,9 +966,9 @@ namespace granbath::monte_carlo
     /// (Blocks) and the gas on, each thread runs the lock-step engine; otherwise
     /// (bath only, or the mt19937 baseline) walkers go n_lanes at a time through
     /// the scalar event loop with streams of type Rng.
-    template <class Rng, class Blocks = void>
+    template <class Rng, class Blocks, int dim>
     void
-    run_batches(const Model                                &m,
+    run_batches(const Model<dim>                           &m,
                 const Plan                                 &plan,
                 const kernels::KramersMoyalCoefficients<2> *moments,
                 const Settings                             &settings,
@@ -946,16 +994,16 @@ namespace granbath::monte_carlo
             {
               lock_step = true;
               if (kernel_lanes(settings) == 4)
-                std::make_unique<LaneRunner<Blocks, 4>>(
+                std::make_unique<LaneRunner<Blocks, 4, dim>>(
                     m, plan, moments, settings, batches, work, progress)
                     ->run();
               else
-                std::make_unique<LaneRunner<Blocks, 2>>(
+                std::make_unique<LaneRunner<Blocks, 2, dim>>(
                     m, plan, moments, settings, batches, work, progress)
                     ->run();
             }
           if (!lock_step)
-            run_scalar_batches<Rng>(
+            run_scalar_batches<Rng, dim>(
                 m, plan, moments, settings, batches, nb, next_batch, progress);
         }
         catch (...)
@@ -1003,9 +1051,13 @@ namespace granbath::monte_carlo
     {
       if (!bath && !gas)
         fail("at least one of the bath and the gas collisions must act");
-      if (p.dimension != 2)
-        fail("only d = 2 is implemented (dimension = " + std::to_string(p.dimension) +
-             ")");
+      if (p.dimension != 2 && p.dimension != 3)
+        fail("the dimension must be 2 or 3 (got " + std::to_string(p.dimension) + ")");
+      // The jump moments come from kernels::KramersMoyalCoefficients<2>, which
+      // this library has in 2D only.
+      if (p.dimension == 3 && gas && settings.evaluate_jump_moments)
+        fail("Settings::evaluate_jump_moments needs the Kramers-Moyal coefficients, "
+             "available in d = 2 only: set it to false for d = 3");
       if (!(p.intruder_mass > 0) || !(p.gas_mass > 0))
         fail("masses must be positive");
       if (bath && !(p.bath_drag > 0 && p.bath_temperature > 0))
@@ -1064,8 +1116,11 @@ namespace granbath::monte_carlo
       const double tau = theory.relaxation_time();
       if (!gas)
         return tau;
+      // At V = u, r = c_d chi E|w|: the candidate rate of the bound B = 0.
       const double r_min =
-          kernels::KramersMoyalCoefficients<2>(p, gs).collision_rate(p.gas_mean<2>());
+          p.dimension == 2 ? kernels::KramersMoyalCoefficients<2>(p, gs).collision_rate(
+                                 p.gas_mean<2>())
+                           : CollisionSampler<3>(p, gs).candidate_rate(0.0);
       if (!(r_min > 0))
         return tau;
       // The bath relaxes at gamma_b/M whatever the collisions do; the gas at
@@ -1109,9 +1164,10 @@ namespace granbath::monte_carlo
               : 0;
       plan.burn_in_chunk =
           plan.n_burn_in_chunks > 0 ? plan.burn_in_time / plan.n_burn_in_chunks : 0.0;
-      plan.n_bins = settings.n_histogram_bins;
-      const double mean_norm =
-          std::hypot(theory.mean_velocity[0], theory.mean_velocity[1]);
+      plan.n_bins      = settings.n_histogram_bins;
+      double mean_norm = std::hypot(theory.mean_velocity[0], theory.mean_velocity[1]);
+      if (p.dimension == 3)
+        mean_norm = std::hypot(mean_norm, theory.mean_velocity[2]);
       plan.histogram_half_width =
           settings.histogram_half_width > 0
               ? settings.histogram_half_width
@@ -1122,7 +1178,8 @@ namespace granbath::monte_carlo
     }
 
     /// The walkers' dynamics: sampler, bath transition, start, candidate bound.
-    Model
+    template <int dim>
+    Model<dim>
     make_model(const kernels::PhysicalParameters &p,
                const kernels::GasState           &gs,
                const kernels::LangevinTheory     &theory,
@@ -1130,30 +1187,36 @@ namespace granbath::monte_carlo
                const bool                         gas,
                const Settings                    &settings)
     {
-      Model m;
-      m.bath              = bath;
-      m.gas               = gas;
-      m.sampler           = CollisionSampler(p, gs);
-      m.ou                = BathTransition(p);
-      m.initial_mean      = {{theory.mean_velocity[0], theory.mean_velocity[1]}};
+      Model<dim> m;
+      m.bath    = bath;
+      m.gas     = gas;
+      m.sampler = CollisionSampler<dim>(p, gs);
+      m.ou      = BathTransition(p);
+      for (int i = 0; i < dim; ++i)
+        m.initial_mean[i] = theory.mean_velocity[i];
       m.initial_deviation = std::sqrt(theory.T_tr / p.intruder_mass);
       if (bath && gas)
       {
-        const double du_x = theory.mean_velocity[0] - p.gas_mean_velocity[0];
-        const double du_y = theory.mean_velocity[1] - p.gas_mean_velocity[1];
-        choose_cap(
-            m,
-            std::sqrt(du_x * du_x + du_y * du_y + 2.0 * theory.T_tr / p.intruder_mass),
-            settings.bound_sigmas);
+        // The typical |V - u|^2: |<V> - u|^2 + d T_tr/M.
+        double du2 = 0.0;
+        for (int i = 0; i < dim; ++i)
+        {
+          const double du = theory.mean_velocity[i] - p.gas_mean_velocity[i];
+          du2             = du2 + du * du;
+        }
+        choose_cap(m,
+                   std::sqrt(du2 + double(dim) * theory.T_tr / p.intruder_mass),
+                   settings.bound_sigmas);
       }
 
       return m;
     }
 
     /// Run every batch with the stream type of \p engine.
+    template <int dim>
     void
     run_engine(const RandomEngine                          engine,
-               const Model                                &m,
+               const Model<dim>                           &m,
                const Plan                                 &plan,
                const kernels::KramersMoyalCoefficients<2> *moments,
                const Settings                             &settings,
@@ -1166,16 +1229,16 @@ namespace granbath::monte_carlo
       {
 #if R123_USE_AES_NI
       case RandomEngine::ars:
-        run_batches<ArsStream, ArsBlocks>(
+        run_batches<ArsStream, ArsBlocks, dim>(
             m, plan, moments, settings, batches, nb, n_threads, progress);
         break;
 #endif
       case RandomEngine::mt19937:
-        run_batches<MersenneStream>(
+        run_batches<MersenneStream, void, dim>(
             m, plan, moments, settings, batches, nb, n_threads, progress);
         break;
       default:
-        run_batches<PhiloxStream, PhiloxBlocks>(
+        run_batches<PhiloxStream, PhiloxBlocks, dim>(
             m, plan, moments, settings, batches, nb, n_threads, progress);
       }
     }
@@ -1337,6 +1400,7 @@ namespace granbath::monte_carlo
                     Result                                 &r)
     {
       internal::AnalysisContext ctx{};
+      ctx.dimension            = p.dimension;
       ctx.intruder_mass        = p.intruder_mass;
       ctx.bath_rate            = bath ? p.bath_drag / p.intruder_mass : 0.0;
       ctx.bath_temperature     = p.bath_temperature;
@@ -1378,7 +1442,10 @@ namespace granbath::monte_carlo
                                                        : "";
 #endif
     r.relaxation_time = tau;
-    r.centred = gas && (p.gas_mean_velocity[0] != 0.0 || p.gas_mean_velocity[1] != 0.0);
+    r.dimension       = p.dimension;
+    r.centred         = false;
+    for (unsigned int i = 0; i < p.dimension; ++i)
+      r.centred = r.centred || (gas && p.gas_mean_velocity[i] != 0.0);
 
     r.time_unit            = unit_of_time(p, gs, theory, gas);
     const Plan plan        = make_plan(p, theory, settings, r.time_unit);
@@ -1388,10 +1455,6 @@ namespace granbath::monte_carlo
     r.measurement_time     = plan.n_samples * plan.sample_interval;
     r.histogram_half_width = plan.histogram_half_width;
     r.n_histogram_bins     = plan.n_bins;
-
-    const Model m       = make_model(p, gs, theory, bath, gas, settings);
-    r.candidate_horizon = m.cap;
-    r.bound_margin      = m.margin;
 
     const bool have_moments = gas && settings.evaluate_jump_moments;
     std::optional<kernels::KramersMoyalCoefficients<2>> km;
@@ -1412,10 +1475,26 @@ namespace granbath::monte_carlo
         progress.done += ((b + 1) * settings.n_walkers / batches.size() -
                           b * settings.n_walkers / batches.size()) *
                          (plan.n_burn_in_chunks + plan.n_samples);
-    const Stopwatch stopwatch;
-    run_engine(
-        engine, m, plan, moments, settings, store, batches.size(), n_threads, progress);
-    r.wall_seconds = stopwatch.seconds();
+    const auto run_walkers = [&](const auto &m)
+    {
+      r.candidate_horizon = m.cap;
+      r.bound_margin      = m.margin;
+      const Stopwatch stopwatch;
+      run_engine(engine,
+                 m,
+                 plan,
+                 moments,
+                 settings,
+                 store,
+                 batches.size(),
+                 n_threads,
+                 progress);
+      r.wall_seconds = stopwatch.seconds();
+    };
+    if (p.dimension == 2)
+      run_walkers(make_model<2>(p, gs, theory, bath, gas, settings));
+    else
+      run_walkers(make_model<3>(p, gs, theory, bath, gas, settings));
 
     gather_completed(settings, store, batches, r);
     // Without the gas the jump moments vanish identically: the estimators that

@@ -11,14 +11,18 @@
 // neighbours.
 //
 // Per walker the random numbers are defined without reference to the lanes:
-//   - stream 0 of the walker (CounterStream numbering), word 8 e + j, is draw j
-//     of its event e: j = 0 waiting time (Exp(1), ziggurat), 1-2 the OU noise,
-//     3-5 the partner normals, 6 the mixture (and thinning) uniform, 7 the
-//     direction uniform;
-//   - stream 1 of the walker: the initial velocity (2 normals), then every word a
-//     ziggurat needs after its first one fails the rectangle test (about 1%
+//   - stream 0 of the walker (CounterStream numbering), word n e + j, is draw j
+//     of its event e. d = 2, n = 8: j = 0 waiting time (Exp(1), ziggurat), 1-2
+//     the OU noise, 3-5 the partner normals, 6 the mixture (and thinning)
+//     uniform, also drawn as a normal that is not used, 7 the direction
+//     uniform. d = 3, n = 14: j = 0 waiting time, 1-3 the OU noise, 4-7 the
+//     partner normals, 8-10 the azimuth normals, 11 the mixture uniform, 12
+//     the direction uniform, 13 unused (n even keeps every event on a
+//     two-word ARS block);
+//   - stream 1 of the walker: the initial velocity (d normals), then every word
+//     a ziggurat needs after its first one fails the rectangle test (about 1%
 //     of the draws), in the order of the event's draws.
-// Every event makes all seven ziggurat draws, used or not (a horizon without a
+// Every event makes all its ziggurat draws, used or not (a horizon without a
 // candidate uses none of the partner's), so the streams stay aligned.
 
 #include "collision.h"
@@ -34,19 +38,25 @@
 namespace granbath::monte_carlo::internal
 {
   /// Everything an event needs, fixed for the run.
-  struct EventModel
+  template <int dim> struct EventModel
   {
-    bool             bath = false;
-    CollisionSampler sampler;
-    BathTransition   ou;
-    double           cap    = 0; ///< candidate horizon with the bath
-    double           margin = 0; ///< bound margin for a horizon of at most cap
+    bool                  bath = false;
+    CollisionSampler<dim> sampler;
+    BathTransition        ou;
+    double                cap    = 0; ///< candidate horizon with the bath
+    double                margin = 0; ///< bound margin for a horizon of at most cap
   };
 
-  template <class Blocks, unsigned int W> class Lanes
+  template <class Blocks, unsigned int W, int dim = 2> class Lanes
   {
   public:
-    static constexpr unsigned int words_per_event   = 8;
+    /// The event's words (see the top of this file).
+    static constexpr unsigned int words_per_event = dim == 2 ? 8 : 14;
+    /// Ziggurat normals at words 1 .. n_normal_words (d = 2: the last is the
+    /// mixture word too, its normal unused).
+    static constexpr unsigned int n_normal_words    = dim == 2 ? 6 : 10;
+    static constexpr unsigned int mixture_word      = dim == 2 ? 6 : 11;
+    static constexpr unsigned int direction_word    = dim == 2 ? 7 : 12;
     static constexpr unsigned int events_per_refill = 4;
     static constexpr unsigned int buffer_words = words_per_event * events_per_refill;
 
@@ -64,8 +74,10 @@ namespace granbath::monte_carlo::internal
         walker[k] = 0;
         base[k]   = 0;
       }
-      Vx = Vy = remaining = measuring = vd{};
-      segment_over                    = vl{};
+      for (vd &x : V)
+        x = vd{};
+      remaining = measuring = vd{};
+      segment_over          = vl{};
       collisions = candidates = cap_events = violations = vd{};
       measured_collisions = jump_squared = vd{};
       for (unsigned int p = 0; p < buffer_words; ++p)
@@ -106,14 +118,14 @@ namespace granbath::monte_carlo::internal
     /// lane k reached the end of its segment (V is then at that time).
     template <bool Bath>
     GRANBATH_SIMD_INLINE void
-    event(const EventModel &m)
+    event(const EventModel<dim> &m)
     {
       using simd::splat;
       const vu *w = &words[position];
 
       // 1. The seven ziggurat draws, rectangle test only.
-      vd e, n[6];
-      vl slow[7];
+      vd e, n[n_normal_words];
+      vl slow[1 + n_normal_words];
       {
         const vu i = w[0] & ziggurat::layer_mask;
         const vd u = unit(w[0]);
@@ -121,7 +133,7 @@ namespace granbath::monte_carlo::internal
         slow[0]    = u >= simd::gather(zig_exp.ratio.data(), i);
       }
       vl any_slow = slow[0];
-      for (unsigned int j = 0; j < 6; ++j)
+      for (unsigned int j = 0; j < n_normal_words; ++j)
       {
         const vu i  = w[1 + j] & ziggurat::layer_mask;
         const vd u  = symmetric(w[1 + j]);
@@ -134,17 +146,18 @@ namespace granbath::monte_carlo::internal
         finish_slow_draws(w, slow, e, n);
 
       // 2. Bound, waiting time, horizon.
-      const CollisionSampler &s  = m.sampler;
-      const double            ux = s.u[0], uy = s.u[1];
-      const double            two_chi = 2.0 * s.chi, mean_speed = s.mean_speed;
-      vd                      cx        = Vx - ux;
-      vd                      cy        = Vy - uy;
-      const vd                B         = simd::sqrt(cx * cx + cy * cy) + m.margin;
-      const vd                tau       = e / (two_chi * (B + mean_speed));
-      const vl                last      = Bath ? remaining <= m.cap : (vl{} == vl{});
-      const vd                horizon   = last ? remaining : splat<vd>(m.cap);
-      const vl                candidate = tau < horizon;
-      const vd                h         = candidate ? tau : horizon;
+      const CollisionSampler<dim> &s          = m.sampler;
+      const double                 rate_chi   = s.surface * s.chi;
+      const double                 mean_speed = s.mean_speed;
+      VecOf<vd, dim>               c;
+      for (int i = 0; i < dim; ++i)
+        c[i] = V[i] - s.u[i];
+      const vd B         = simd::sqrt(norm2(c)) + m.margin;
+      const vd tau       = e / (rate_chi * (B + mean_speed));
+      const vl last      = Bath ? remaining <= m.cap : (vl{} == vl{});
+      const vd horizon   = last ? remaining : splat<vd>(m.cap);
+      const vl candidate = tau < horizon;
+      const vd h         = candidate ? tau : horizon;
 
       // 3. The bath over h (exact OU transition), then the candidate.
       if constexpr (Bath)
@@ -156,31 +169,33 @@ namespace granbath::monte_carlo::internal
           for (unsigned int k = 0; k < W; ++k)
             if (far[k])
               em1[k] = std::expm1(x[k]);
-        m.ou.advance(Vx, Vy, em1, n[0], n[1]);
-        cx = Vx - ux;
-        cy = Vy - uy;
+        m.ou.template advance<vd, dim>(V, em1, n);
+        for (int i = 0; i < dim; ++i)
+          c[i] = V[i] - s.u[i];
         violations +=
-            (candidate & (cx * cx + cy * cy > B * B)) ? splat<vd>(1.0) : splat<vd>(0.0);
+            (candidate & (norm2(c) > B * B)) ? splat<vd>(1.0) : splat<vd>(0.0);
       }
-      CollisionSampler::Variates<vd> r;
-      r.z1        = n[2];
-      r.z2        = n[3];
-      r.z3        = n[4];
-      r.mixture   = unit(w[6]);
-      r.direction = unit(w[7]);
-      vd       dVx, dVy;
-      const vl hit = s.candidate(cx, cy, B, r, dVx, dVy) & candidate;
-      dVx          = hit ? dVx : splat<vd>(0.0);
-      dVy          = hit ? dVy : splat<vd>(0.0);
-      Vx += dVx;
-      Vy += dVy;
+      typename CollisionSampler<dim>::template Variates<vd> r;
+      for (int i = 0; i <= dim; ++i)
+        r.z[i] = n[dim + i];
+      for (std::size_t i = 0; i < r.azimuth.size(); ++i)
+        r.azimuth[i] = n[2 * dim + 1 + i];
+      r.mixture   = unit(w[mixture_word]);
+      r.direction = unit(w[direction_word]);
+      VecOf<vd, dim> dV;
+      const vl       hit = s.candidate(c, B, r, dV) & candidate;
+      for (int i = 0; i < dim; ++i)
+      {
+        dV[i] = hit ? dV[i] : splat<vd>(0.0);
+        V[i] += dV[i];
+      }
       remaining -= h;
       const vd one = splat<vd>(1.0), zero = splat<vd>(0.0);
       collisions += hit ? one : zero;
       candidates += candidate ? one : zero;
       cap_events += (candidate | last) ? zero : one;
       measured_collisions += hit ? measuring : zero;
-      jump_squared += measuring * (dVx * dVx + dVy * dVy);
+      jump_squared += measuring * norm2(dV);
       segment_over = last & ~candidate;
 
       position += words_per_event;
@@ -190,16 +205,26 @@ namespace granbath::monte_carlo::internal
 
     // Lane state (public: the engine's segment bookkeeping reads and writes it,
     // element k being lane k).
-    bool          live[W];
-    std::uint64_t walker[W];
-    vd            Vx, Vy;
-    vd            remaining; ///< of the current segment
-    vd            measuring; ///< 1 while measuring, else 0
-    vl            segment_over;
-    vd            collisions, candidates, cap_events, violations; ///< exact counts
-    vd            measured_collisions, jump_squared;
+    bool           live[W];
+    std::uint64_t  walker[W];
+    VecOf<vd, dim> V;
+    vd             remaining; ///< of the current segment
+    vd             measuring; ///< 1 while measuring, else 0
+    vl             segment_over;
+    vd             collisions, candidates, cap_events, violations; ///< exact counts
+    vd             measured_collisions, jump_squared;
 
   private:
+    /// |x|^2, summed in component order (the scalar walkers' order).
+    GRANBATH_SIMD_INLINE static vd
+    norm2(const VecOf<vd, dim> &x)
+    {
+      vd sum = x[0] * x[0];
+      for (int i = 1; i < dim; ++i)
+        sum = sum + x[i] * x[i];
+      return sum;
+    }
+
     GRANBATH_SIMD_INLINE static vd
     unit(const vu bits)
     {
@@ -270,7 +295,10 @@ namespace granbath::monte_carlo::internal
     /// Complete the ziggurat draws that failed the rectangle test, in the order
     /// of the event's draws, from each lane's auxiliary stream.
     [[gnu::noinline]] void
-    finish_slow_draws(const vu *w, const vl (&slow)[7], vd &e, vd (&n)[6])
+    finish_slow_draws(const vu *w,
+                      const vl (&slow)[1 + n_normal_words],
+                      vd &e,
+                      vd (&n)[n_normal_words])
     {
       for (unsigned int k = 0; k < W; ++k)
       {
@@ -279,7 +307,7 @@ namespace granbath::monte_carlo::internal
         if (slow[0][k])
           e[k] = aux[k]->exponential_slow(w[0][k] & ziggurat::layer_mask,
                                           to_unit_interval(w[0][k]));
-        for (unsigned int j = 0; j < 6; ++j)
+        for (unsigned int j = 0; j < n_normal_words; ++j)
           if (slow[1 + j][k])
             n[j][k] = aux[k]->normal_slow(w[1 + j][k] & ziggurat::layer_mask,
                                           to_symmetric_interval(w[1 + j][k]));

@@ -7,7 +7,8 @@
 // events. No time step anywhere. See docs/monte_carlo.md for the algorithm, the
 // bound argument, the estimators and their error bars.
 //
-// Units: physical (those of kernels::PhysicalParameters). Two dimensions.
+// Units: physical (those of kernels::PhysicalParameters). Two dimensions
+// (disks) or three (spheres), as PhysicalParameters::dimension says.
 
 #include <kernels/gas.h>
 
@@ -49,13 +50,16 @@ namespace granbath::monte_carlo
     /// D_tr: trapezoid up to the first lag where C < 3 stderr, at most this far.
     double correlation_cutoff_relaxation_times = 5.0;
 
-    double histogram_half_width   = 0.0; ///< L of [-L,L]^2; 0: 5 sqrt(T_tr/M) + |<V>|
-    unsigned int n_histogram_bins = 64;  ///< per axis
+    /// L of [-L,L]^2 (of (V_x, V_y)); 0: 5 sqrt(T_tr/M) + |<V>|
+    double       histogram_half_width = 0.0;
+    unsigned int n_histogram_bins     = 64; ///< per axis
 
     unsigned int n_batches = 20; ///< >= 20 batches of walkers for the error bars
 
     /// Evaluate r(V), V.D1, tr D2 at every sample (initial decay rate, energy
     /// balance, kernel collision rate). Costs two Bessel evaluations per sample.
+    /// d = 2 only (kernels::KramersMoyalCoefficients<2>): with the gas in d = 3
+    /// it must be false (the run is refused otherwise).
     bool evaluate_jump_moments = true;
 
     /// Noise margin of the bath bound, in standard deviations of the OU noise
@@ -112,6 +116,7 @@ namespace granbath::monte_carlo
   {
     // What was run.
     bool          bath = false, gas = false;
+    unsigned int  dimension = 2;
     std::uint64_t n_walkers = 0, seed = 0;
     unsigned int  n_threads = 0, n_batches = 0;
     std::string   random_engine;
@@ -129,9 +134,9 @@ namespace granbath::monte_carlo
     bool centred = false;
 
     // Estimates (error bars from the scatter of independent batches of walkers).
-    Estimate                T_tr; ///< M <|dV|^2>/d
-    Estimate                a2;   ///< <|dV|^4>/(2<|dV|^2>^2) - 1
-    std::array<Estimate, 2> mean_velocity;
+    Estimate                T_tr;          ///< M <|dV|^2>/d
+    Estimate                a2;            ///< <|dV|^4>/((1 + 2/d)<|dV|^2>^2) - 1
+    std::array<Estimate, 3> mean_velocity; ///< d components (z unset in 2D)
     Estimate collision_rate;        ///< accepted collisions per unit time per walker
     Estimate kernel_collision_rate; ///< <r(V)> over the samples
     /// collision_rate - kernel_collision_rate: zero if sampler and kernel agree.
@@ -158,11 +163,13 @@ namespace granbath::monte_carlo
     double        wall_seconds          = 0;
     double        collisions_per_second = 0;
 
-    // C(t) = <dV_x(t) dV_x(0)>, averaged over x and y, on the sampling grid.
+    // C(t) = <dV_x(t) dV_x(0)>, averaged over the d components, on the sampling
+    // grid.
     std::vector<double> lag_time, C, C_error;
 
-    // Histogram density of P(V) on [-L, L]^2, bin (i, j) at index i * n + j with i
-    // along V_x; error from batch scatter.
+    // Histogram density of P(V) on [-L, L]^2 (in 3D the marginal of (V_x, V_y),
+    // V_z integrated out), bin (i, j) at index i * n + j with i along V_x; error
+    // from batch scatter.
     double              histogram_half_width = 0;
     unsigned int        n_histogram_bins     = 0;
     std::vector<double> histogram, histogram_error;

@@ -47,11 +47,17 @@ namespace granbath::monte_carlo
     put(j, "T_tr", r.T_tr);
     put(j, "a2", r.a2);
     put(j, "D_tr", r.D_tr);
-    j["D_tr_cutoff_time"]      = r.D_tr_cutoff_time;
-    j["D_tr_tail"]             = r.D_tr_tail;
-    j["D_tr_tail_rate"]        = r.D_tr_tail_rate;
-    j["mean_velocity"]         = {r.mean_velocity[0].value, r.mean_velocity[1].value};
-    j["mean_velocity_stderr"]  = {r.mean_velocity[0].error, r.mean_velocity[1].error};
+    j["D_tr_cutoff_time"]     = r.D_tr_cutoff_time;
+    j["D_tr_tail"]            = r.D_tr_tail;
+    j["D_tr_tail_rate"]       = r.D_tr_tail_rate;
+    j["dimension"]            = r.dimension;
+    j["mean_velocity"]        = nlohmann::json::array();
+    j["mean_velocity_stderr"] = nlohmann::json::array();
+    for (unsigned int i = 0; i < r.dimension; ++i)
+    {
+      j["mean_velocity"].push_back(r.mean_velocity[i].value);
+      j["mean_velocity_stderr"].push_back(r.mean_velocity[i].error);
+    }
     j["collisions"]            = r.collisions;
     j["candidates"]            = r.candidates;
     j["cap_events"]            = r.cap_events;

@@ -5,6 +5,8 @@
 // k, e.g. the large-mass 2 eps^2, would heat or cool the intruder by tens of
 // percent) and at the paper's M = 100.
 //
+// The same holds for hard spheres (d = 3), checked at M = 2.
+//
 // Error bars are those the engine reports (scatter of 20 independent batches of
 // walkers); the test prints them. Expected relative precision of T_tr: ~1e-3.
 #include "monte_carlo/monte_carlo.h"
@@ -28,9 +30,11 @@ namespace
   Result
   run_elastic(const double        M,
               const std::uint64_t n_walkers,
-              const double        relaxation_times)
+              const double        relaxation_times,
+              const unsigned int  dimension = 2)
   {
     kernels::PhysicalParameters p;
+    p.dimension     = dimension;
     p.intruder_mass = M;
     p.restitution   = 1.0;
     Settings s;
@@ -59,7 +63,7 @@ namespace
     EXPECT_LT(r.a2.error, 6e-3);
     EXPECT_EQ(r.bound_violations, 0u);
     // The mean velocity is zero by symmetry.
-    for (unsigned int d = 0; d < 2; ++d)
+    for (unsigned int d = 0; d < r.dimension; ++d)
       EXPECT_LT(std::abs(r.mean_velocity[d].value) / r.mean_velocity[d].error, 4.0);
   }
 } // namespace
@@ -72,4 +76,11 @@ TEST(MonteCarloEquilibrium, ElasticGasWithBathLightIntruder)
 TEST(MonteCarloEquilibrium, ElasticGasWithBathHeavyIntruder)
 {
   check_equilibrium(run_elastic(100.0, 2000, 200), 100.0);
+}
+
+TEST(MonteCarloEquilibrium, ElasticGasWithBathSpheres)
+{
+  const Result r = run_elastic(2.0, 4000, 200, 3);
+  EXPECT_EQ(r.dimension, 3u);
+  check_equilibrium(r, 2.0);
 }

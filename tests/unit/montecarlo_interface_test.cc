@@ -70,8 +70,12 @@ TEST(MonteCarloInterface, BadSettingsAreRejected)
   s.lanes = 3;
   expect_invalid(p, true, true, s, "lanes");
   kernels::PhysicalParameters q;
+  q.dimension = 4;
+  expect_invalid(q, true, true, small(), "2 or 3");
+  // The jump moments (kernels::KramersMoyalCoefficients<2>) exist in 2D only.
   q.dimension = 3;
-  expect_invalid(q, true, true, small(), "d = 2");
+  expect_invalid(q, true, true, small(), "evaluate_jump_moments");
+  expect_invalid(q, false, true, small(), "evaluate_jump_moments");
   if (!cpu_has_aes_ni())
   {
     s               = small();
@@ -196,4 +200,27 @@ TEST(MonteCarloInterface, InterruptedBeforeAnyBatchWritesEmptyFiles)
   std::filesystem::remove_all(dir);
   EXPECT_EXIT(std::exit(interrupted_at_once(dir)), ::testing::ExitedWithCode(0), "");
   std::filesystem::remove_all(dir);
+}
+
+TEST(MonteCarloInterface, SpheresSayTheirDimension)
+{
+  // d = 3 runs without the jump moments (and the bath alone needs none); the
+  // summary names the dimension and has three mean components.
+  kernels::PhysicalParameters p;
+  p.dimension             = 3;
+  p.intruder_mass         = 5.0;
+  Settings s              = small();
+  s.evaluate_jump_moments = false;
+  const Result r          = run_monte_carlo(p, true, true, s);
+  EXPECT_EQ(r.dimension, 3u);
+  const nlohmann::json j = summary_json(r);
+  EXPECT_EQ(j.at("dimension"), 3);
+  EXPECT_EQ(j.at("mean_velocity").size(), 3u);
+  EXPECT_TRUE(std::isnan(r.kernel_collision_rate.value));
+  EXPECT_TRUE(std::isfinite(r.D_tr.value));
+  EXPECT_EQ(run_monte_carlo(p, true, false, small()).dimension, 3u);
+  p.dimension = 2;
+  EXPECT_EQ(
+      summary_json(run_monte_carlo(p, true, true, small())).at("mean_velocity").size(),
+      2u);
 }

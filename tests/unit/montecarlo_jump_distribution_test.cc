@@ -209,8 +209,8 @@ namespace
     Sample s;
     s.p   = parameters(c.M);
     s.gas = kernels::gas_state(s.p);
-    const CollisionSampler sampler(s.p, s.gas);
-    const double           sigma = sampler.sigma, angle = 0.7;
+    const CollisionSampler<2> sampler(s.p, s.gas);
+    const double              sigma = sampler.sigma, angle = 0.7;
     s.V    = {{c.c_over_sigma * sigma * std::cos(angle),
                c.c_over_sigma * sigma * std::sin(angle)}}; // u = 0: V = c
     s.grid = {kernels::jump_factor(s.p), sigma, c.c_over_sigma + 4.5};

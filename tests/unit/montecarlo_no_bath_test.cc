@@ -9,6 +9,11 @@
 // With a gas mean velocity u the problem is Galilean invariant: the intruder's
 // distribution is the same Maxwellian centred at u (mean = u exactly).
 //
+// The same holds for hard spheres (d = 3): the effective-mass argument does not
+// depend on the dimension, so T_tr is the same formula with the 3D T_g; a2 is
+// then <V^4>/((5/3)<V^2>^2) - 1 = 0. Checked at M = 2, at a light M = 0.3 (an
+// intruder lighter than the grains: k = 1.38) and with a drifting gas.
+//
 // Error bars: the engine's (20 batches); relative precision of T_tr ~ 6e-4.
 #include "monte_carlo/monte_carlo.h"
 
@@ -63,12 +68,14 @@ namespace
               << z_score(r.T_tr, T_exact) << "), Langevin " << T_langevin << " (z "
               << z_score(r.T_tr, T_langevin) << "); a2 = " << r.a2.value << " +- "
               << r.a2.error << "; mean (" << r.mean_velocity[0].value << ", "
-              << r.mean_velocity[1].value << ") +- " << r.mean_velocity[0].error << "; "
+              << r.mean_velocity[1].value << ", " << r.mean_velocity[2].value << ") +- "
+              << r.mean_velocity[0].error << "; d = " << r.dimension << ", "
               << r.collisions << " collisions, " << r.wall_seconds << " s\n";
     EXPECT_LT(std::abs(z_score(r.T_tr, T_exact)), 4.0);
     EXPECT_LT(std::abs(z_score(r.a2, 0.0)), 4.0);
     EXPECT_GT(std::abs(z_score(r.T_tr, T_langevin)), 10.0);
-    for (unsigned int d = 0; d < 2; ++d)
+    EXPECT_EQ(r.dimension, p.dimension);
+    for (unsigned int d = 0; d < p.dimension; ++d)
       EXPECT_LT(std::abs(z_score(r.mean_velocity[d], p.gas_mean_velocity[d])), 4.0);
     EXPECT_EQ(r.bound_violations, 0u);
   }
@@ -97,5 +104,32 @@ TEST(MonteCarloNoBath, DriftingGasIsGalileanInvariant)
   p.gas_mean_velocity = {{0.3, -0.2}};
   const Result r      = run_monte_carlo(p, false, true, settings(13));
   EXPECT_TRUE(r.centred); // moments about the sample mean
+  check(p, r);
+}
+
+TEST(MonteCarloNoBath, SpheresTwiceTheGasMass)
+{
+  kernels::PhysicalParameters p;
+  p.dimension     = 3;
+  p.intruder_mass = 2.0;
+  check(p, run_monte_carlo(p, false, true, settings(14)));
+}
+
+TEST(MonteCarloNoBath, SpheresLightIntruder)
+{
+  kernels::PhysicalParameters p;
+  p.dimension     = 3;
+  p.intruder_mass = 0.3;
+  check(p, run_monte_carlo(p, false, true, settings(15)));
+}
+
+TEST(MonteCarloNoBath, SpheresDriftingGasIsGalileanInvariant)
+{
+  kernels::PhysicalParameters p;
+  p.dimension         = 3;
+  p.intruder_mass     = 2.0;
+  p.gas_mean_velocity = {{0.3, -0.2, 0.1}};
+  const Result r      = run_monte_carlo(p, false, true, settings(16));
+  EXPECT_TRUE(r.centred);
   check(p, r);
 }

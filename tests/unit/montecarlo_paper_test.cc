@@ -152,3 +152,45 @@ TEST(MonteCarloPaper, HeavyIntruderAgainstLangevinTheory)
   EXPECT_EQ(r.bound_violations, 0u);
   EXPECT_GT(r.candidates, 10'000'000u);
 }
+
+// Hard spheres (d = 3) at a large mass, M = 1000 (eps^2 = m/M = 1e-3), with the
+// bath: the master equation tends to the Langevin limit as M grows, with
+// relative corrections O(eps^2) in D1 and D2 (2D at M = 100: +1.2e-4 in T_tr,
+// +0.3% in D_tr; at M = 1000 ten times smaller), far below this test's error
+// bars (~2e-3 relative for T_tr, ~1% for D_tr). So T_tr and D_tr must match the
+// 3D kernels::langevin_theory (T_tr = (gamma_b T_b + gamma_g T_g')/Gamma with the
+// 3D gamma_g = (2/3) omega0 (1+alpha) m, D_tr = T_tr/Gamma) within 4 standard
+// errors, and the mean velocity vanish.
+TEST(MonteCarloPaper, SpheresHeavyIntruderAgainstLangevinTheory)
+{
+  kernels::PhysicalParameters p;
+  p.dimension     = 3;
+  p.intruder_mass = 1000.0;
+  Settings s;
+  s.n_walkers                          = 1000;
+  s.seed                               = 3;
+  s.n_threads                          = 2;
+  s.burn_in_relaxation_times           = 10;
+  s.measurement_relaxation_times       = 200;
+  s.evaluate_jump_moments              = false; // 2D only
+  s.progress                           = false;
+  const Result                  r      = run_monte_carlo(p, true, true, s);
+  const kernels::GasState       gas    = kernels::gas_state(p);
+  const kernels::LangevinTheory theory = kernels::langevin_theory(p, gas, true, true);
+  std::cout << "d = 3, M = 1000: T_tr = " << r.T_tr.value << " +- " << r.T_tr.error
+            << " vs Langevin " << theory.T_tr << " (z " << z_score(r.T_tr, theory.T_tr)
+            << "); D_tr = " << r.D_tr.value << " +- " << r.D_tr.error << " vs "
+            << theory.D_tr << " (z " << z_score(r.D_tr, theory.D_tr)
+            << "); a2 = " << r.a2.value << " +- " << r.a2.error << "; " << r.collisions
+            << " collisions, " << r.wall_seconds << " s\n";
+  EXPECT_EQ(r.dimension, 3u);
+  EXPECT_LT(std::abs(z_score(r.T_tr, theory.T_tr)), 4.0);
+  EXPECT_LT(std::abs(z_score(r.D_tr, theory.D_tr)), 4.0);
+  EXPECT_LT(std::abs(z_score(r.a2, 0.0)), 4.0);
+  // Error bars small enough to mean something.
+  EXPECT_LT(r.T_tr.error, 5e-3 * theory.T_tr);
+  EXPECT_LT(r.D_tr.error, 2e-2 * theory.D_tr);
+  for (unsigned int d = 0; d < 3; ++d)
+    EXPECT_LT(std::abs(r.mean_velocity[d].value) / r.mean_velocity[d].error, 4.0);
+  EXPECT_EQ(r.bound_violations, 0u);
+}
