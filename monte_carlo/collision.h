@@ -128,10 +128,13 @@ namespace granbath::monte_carlo
         r2 = r2 + r.z[i] * r.z[i];
       const T    m_scaled = r.mixture * (B + mean_speed);
       const auto plain    = m_scaled < B;
-      const T    accept   = plain ? m_scaled / B : (m_scaled - B) / mean_speed;
-      const T    q        = plain ? r2 : r2 + r.z[dim] * r.z[dim];
-      const T    w_norm   = sigma * sqrt(q);
-      const auto nonzero  = r2 > 0.0;
+      // One division of the selected operands (correctly rounded: the same
+      // bits as selecting between two quotients).
+      const T accept =
+          (plain ? m_scaled : m_scaled - B) / (plain ? B : splat<T>(mean_speed));
+      const T    q       = plain ? r2 : r2 + r.z[dim] * r.z[dim];
+      const T    w_norm  = sigma * sqrt(q);
+      const auto nonzero = r2 > 0.0;
       const T    scale =
           nonzero ? sigma * sqrt(q / (nonzero ? r2 : splat<T>(1.0))) : splat<T>(0.0);
       VecOf<T, dim> g;

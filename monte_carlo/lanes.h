@@ -287,8 +287,20 @@ namespace granbath::monte_carlo::internal
         key[k]   = live[k] ? walker[k] : 0;
       }
       static_assert(sizeof(vu) == W * sizeof(std::uint64_t));
-      ArsBlocks::generate_four_walkers<buffer_words / 2>(
-          seed, key, block, 0, reinterpret_cast<std::uint64_t *>(words));
+      // At most 16 blocks per call: their 16 registers, the key's and the
+      // counter's fit the 32 of AVX-512 (28 at once spilled: the 3D refill
+      // took 14% of the time instead of 3%).
+      constexpr unsigned int n_blocks = buffer_words / 2;
+      constexpr unsigned int chunk    = n_blocks > 16 ? n_blocks / 2 : n_blocks;
+      static_assert(n_blocks % chunk == 0 && chunk <= 16);
+      auto *const out = reinterpret_cast<std::uint64_t *>(words);
+      for (unsigned int c = 0; c < n_blocks; c += chunk)
+      {
+        std::uint64_t first[W];
+        for (unsigned int k = 0; k < W; ++k)
+          first[k] = block[k] + c;
+        ArsBlocks::generate_four_walkers<chunk>(seed, key, first, 0, out + 2 * W * c);
+      }
     }
 #endif
 
