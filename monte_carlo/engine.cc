@@ -1256,12 +1256,15 @@ namespace granbath::monte_carlo
     }
 
     double
-    estimate_bytes(const Plan &plan, const Settings &settings, std::string *what)
+    estimate_bytes(const Plan        &plan,
+                   const Settings    &settings,
+                   const unsigned int dimension,
+                   std::string       *what)
     {
       const double n_threads = resolve_threads(settings);
       const double lanes     = 4;
       const double per_thread =
-          lanes * (2.0 * 8 * plan.n_samples + 2.0 * 16 * plan.fft_length);
+          lanes * (dimension * 8.0 * plan.n_samples + 2.0 * 16 * plan.fft_length);
       const double walkers_per_batch =
           std::ceil(static_cast<double>(settings.n_walkers) / settings.n_batches);
       const double per_walker =
@@ -1313,6 +1316,7 @@ namespace granbath::monte_carlo
     return estimate_bytes(
         make_plan(p, theory, settings, unit_of_time(p, gs, theory, gas)),
         settings,
+        p.dimension,
         what);
   }
 
