@@ -23,6 +23,7 @@
 
 #include <cmath>
 #include <iostream>
+#include <string>
 
 using namespace granbath;
 using namespace granbath::monte_carlo;
@@ -68,8 +69,10 @@ namespace
               << z_score(r.T_tr, T_exact) << "), Langevin " << T_langevin << " (z "
               << z_score(r.T_tr, T_langevin) << "); a2 = " << r.a2.value << " +- "
               << r.a2.error << "; mean (" << r.mean_velocity[0].value << ", "
-              << r.mean_velocity[1].value << ", " << r.mean_velocity[2].value << ") +- "
-              << r.mean_velocity[0].error << "; d = " << r.dimension << ", "
+              << r.mean_velocity[1].value
+              << (p.dimension == 3 ? ", " + std::to_string(r.mean_velocity[2].value)
+                                   : std::string())
+              << ") +- " << r.mean_velocity[0].error << "; d = " << r.dimension << ", "
               << r.collisions << " collisions, " << r.wall_seconds << " s\n";
     EXPECT_LT(std::abs(z_score(r.T_tr, T_exact)), 4.0);
     EXPECT_LT(std::abs(z_score(r.a2, 0.0)), 4.0);
