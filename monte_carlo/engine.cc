@@ -51,11 +51,12 @@ namespace granbath::monte_carlo
     /// the lock-step kernel takes.
     template <int dim> struct Model : internal::EventModel<dim>
     {
-      bool     gas          = false;
-      double   u_norm       = 0; ///< |u|
-      double   bound_sigmas = 0;
-      Vec<dim> initial_mean{};
-      double   initial_deviation = 0;
+      static constexpr int dimension    = dim;
+      bool                 gas          = false;
+      double               u_norm       = 0; ///< |u|
+      double               bound_sigmas = 0;
+      Vec<dim>             initial_mean{};
+      double               initial_deviation = 0;
 
       /// How far |V - u| can move over a horizon h under the bath: the drift
       /// towards 0 moves c = V - u by at most |u| (1 - e^{-a h}) (and contracts
@@ -334,12 +335,12 @@ namespace granbath::monte_carlo
     /// (histogram_bin()). The jump moments exist in 2D only.
     template <int dim>
     void
-    record_sample(const kernels::KramersMoyalCoefficients<2> *moments,
-                  const Vec<dim>                             &V,
-                  const std::uint64_t                         i,
-                  Workspace                                  &ws,
-                  const unsigned int                          k,
-                  internal::BatchSums                        &local)
+    record_sample(const kernels::KramersMoyalCoefficients<dim> *moments,
+                  const Vec<dim>                               &V,
+                  const std::uint64_t                           i,
+                  Workspace                                    &ws,
+                  const unsigned int                            k,
+                  internal::BatchSums                          &local)
     {
       ws.x[k][i] = V[0];
       ws.y[k][i] = V[1];
@@ -362,14 +363,20 @@ namespace granbath::monte_carlo
         local.s2[5] += V[2] * V[2];
       }
       local.s4 += v2 * v2;
-      if constexpr (dim == 2)
-        if (moments)
+      if (moments)
+      {
+        const kernels::JumpMoments<dim> j        = (*moments)(V);
+        double                          v_dot_D1 = V[0] * j.D1[0] + V[1] * j.D1[1];
+        double                          trace_D2 = j.D2[0][0] + j.D2[1][1];
+        if constexpr (dim == 3)
         {
-          const kernels::JumpMoments<2> j = (*moments)(V);
-          local.v_dot_D1 += V[0] * j.D1[0] + V[1] * j.D1[1];
-          local.trace_D2 += j.D2[0][0] + j.D2[1][1];
-          local.rate += j.rate;
+          v_dot_D1 += V[2] * j.D1[2];
+          trace_D2 += j.D2[2][2];
         }
+        local.v_dot_D1 += v_dot_D1;
+        local.trace_D2 += trace_D2;
+        local.rate += j.rate;
+      }
     }
 
     /// Walkers [first, first + n) from their initial conditions to the end of the
@@ -377,15 +384,15 @@ namespace granbath::monte_carlo
     /// walker order.
     template <class Rng, int dim>
     void
-    run_group(const Model<dim>                           &m,
-              const Plan                                 &plan,
-              const kernels::KramersMoyalCoefficients<2> *moments,
-              const std::uint64_t                         seed,
-              const std::uint64_t                         first,
-              const unsigned int                          n,
-              Workspace                                  &ws,
-              internal::BatchSums                        &sums,
-              Progress                                   &progress)
+    run_group(const Model<dim>                             &m,
+              const Plan                                   &plan,
+              const kernels::KramersMoyalCoefficients<dim> *moments,
+              const std::uint64_t                           seed,
+              const std::uint64_t                           first,
+              const unsigned int                            n,
+              Workspace                                    &ws,
+              internal::BatchSums                          &sums,
+              Progress                                     &progress)
     {
       std::array<std::optional<Walker<Rng, dim>>, n_lanes> storage;
       Walker<Rng, dim>                                    *lanes[n_lanes] = {};
@@ -640,13 +647,13 @@ namespace granbath::monte_carlo
     template <class Blocks, unsigned int n_kernel_lanes, int dim> class LaneRunner
     {
     public:
-      LaneRunner(const Model<dim>                           &model,
-                 const Plan                                 &run_plan,
-                 const kernels::KramersMoyalCoefficients<2> *jump_moments,
-                 const Settings                             &run_settings,
-                 BatchStore                                 &batch_sums,
-                 SharedWork                                 &shared_work,
-                 Progress                                   &progress_line)
+      LaneRunner(const Model<dim>                             &model,
+                 const Plan                                   &run_plan,
+                 const kernels::KramersMoyalCoefficients<dim> *jump_moments,
+                 const Settings                               &run_settings,
+                 BatchStore                                   &batch_sums,
+                 SharedWork                                   &shared_work,
+                 Progress                                     &progress_line)
           : m(model), plan(run_plan), moments(jump_moments), settings(run_settings),
             batches(batch_sums), work(shared_work), progress(progress_line),
             lanes(run_settings.seed),
@@ -819,15 +826,15 @@ namespace granbath::monte_carlo
         work.release(p.index);
       }
 
-      const Model<dim>                            &m;
-      const Plan                                  &plan;
-      const kernels::KramersMoyalCoefficients<2>  *moments;
-      const Settings                              &settings;
-      BatchStore                                  &batches;
-      SharedWork                                  &work;
-      Progress                                    &progress;
-      internal::Lanes<Blocks, n_kernel_lanes, dim> lanes;
-      Workspace                                    ws;
+      const Model<dim>                             &m;
+      const Plan                                   &plan;
+      const kernels::KramersMoyalCoefficients<dim> *moments;
+      const Settings                               &settings;
+      BatchStore                                   &batches;
+      SharedWork                                   &work;
+      Progress                                     &progress;
+      internal::Lanes<Blocks, n_kernel_lanes, dim>  lanes;
+      Workspace                                     ws;
 
       PendingBatch       *batch_of[n_kernel_lanes] = {};
       internal::BatchSums local[n_kernel_lanes];
@@ -872,14 +879,14 @@ namespace granbath::monte_carlo
     /// until none is left or an interruption leaves its batch incomplete.
     template <class Rng, int dim>
     void
-    run_scalar_batches(const Model<dim>                           &m,
-                       const Plan                                 &plan,
-                       const kernels::KramersMoyalCoefficients<2> *moments,
-                       const Settings                             &settings,
-                       BatchStore                                 &batches,
-                       const std::size_t                           nb,
-                       std::atomic<std::size_t>                   &next_batch,
-                       Progress                                   &progress)
+    run_scalar_batches(const Model<dim>                             &m,
+                       const Plan                                   &plan,
+                       const kernels::KramersMoyalCoefficients<dim> *moments,
+                       const Settings                               &settings,
+                       BatchStore                                   &batches,
+                       const std::size_t                             nb,
+                       std::atomic<std::size_t>                     &next_batch,
+                       Progress                                     &progress)
     {
       const std::uint64_t n_walkers = settings.n_walkers;
       Workspace           ws(plan.n_samples, plan.fft_length, dim);
@@ -968,14 +975,14 @@ namespace granbath::monte_carlo
     /// the scalar event loop with streams of type Rng.
     template <class Rng, class Blocks, int dim>
     void
-    run_batches(const Model<dim>                           &m,
-                const Plan                                 &plan,
-                const kernels::KramersMoyalCoefficients<2> *moments,
-                const Settings                             &settings,
-                BatchStore                                 &batches,
-                const std::size_t                           nb,
-                const unsigned int                          n_threads,
-                Progress                                   &progress)
+    run_batches(const Model<dim>                             &m,
+                const Plan                                   &plan,
+                const kernels::KramersMoyalCoefficients<dim> *moments,
+                const Settings                               &settings,
+                BatchStore                                   &batches,
+                const std::size_t                             nb,
+                const unsigned int                            n_threads,
+                Progress                                     &progress)
     {
       std::atomic<std::size_t>  next_batch{0};                     // scalar engine
       SharedWork                work(settings, plan, nb, batches); // lock-step
@@ -1053,11 +1060,6 @@ namespace granbath::monte_carlo
         fail("at least one of the bath and the gas collisions must act");
       if (p.dimension != 2 && p.dimension != 3)
         fail("the dimension must be 2 or 3 (got " + std::to_string(p.dimension) + ")");
-      // The jump moments come from kernels::KramersMoyalCoefficients<2>, which
-      // this library has in 2D only.
-      if (p.dimension == 3 && gas && settings.evaluate_jump_moments)
-        fail("Settings::evaluate_jump_moments needs the Kramers-Moyal coefficients, "
-             "available in d = 2 only: set it to false for d = 3");
       if (!(p.intruder_mass > 0) || !(p.gas_mass > 0))
         fail("masses must be positive");
       if (bath && !(p.bath_drag > 0 && p.bath_temperature > 0))
@@ -1215,15 +1217,15 @@ namespace granbath::monte_carlo
     /// Run every batch with the stream type of \p engine.
     template <int dim>
     void
-    run_engine(const RandomEngine                          engine,
-               const Model<dim>                           &m,
-               const Plan                                 &plan,
-               const kernels::KramersMoyalCoefficients<2> *moments,
-               const Settings                             &settings,
-               BatchStore                                 &batches,
-               const std::size_t                           nb,
-               const unsigned int                          n_threads,
-               Progress                                   &progress)
+    run_engine(const RandomEngine                            engine,
+               const Model<dim>                             &m,
+               const Plan                                   &plan,
+               const kernels::KramersMoyalCoefficients<dim> *moments,
+               const Settings                               &settings,
+               BatchStore                                   &batches,
+               const std::size_t                             nb,
+               const unsigned int                            n_threads,
+               Progress                                     &progress)
     {
       switch (engine)
       {
@@ -1460,13 +1462,9 @@ namespace granbath::monte_carlo
     r.histogram_half_width = plan.histogram_half_width;
     r.n_histogram_bins     = plan.n_bins;
 
-    const bool have_moments = gas && settings.evaluate_jump_moments;
-    std::optional<kernels::KramersMoyalCoefficients<2>> km;
-    if (have_moments)
-      km.emplace(p, gs);
-    const kernels::KramersMoyalCoefficients<2> *moments   = km ? &*km : nullptr;
-    const unsigned int                          n_threads = resolve_threads(settings);
-    r.n_threads                                           = n_threads;
+    const bool         have_moments = gas && settings.evaluate_jump_moments;
+    const unsigned int n_threads    = resolve_threads(settings);
+    r.n_threads                     = n_threads;
 
     std::vector<internal::BatchSums> batches(settings.n_batches);
     const std::vector<char>          resumed = resume_batches(settings, batches);
@@ -1481,8 +1479,13 @@ namespace granbath::monte_carlo
                          (plan.n_burn_in_chunks + plan.n_samples);
     const auto run_walkers = [&](const auto &m)
     {
-      r.candidate_horizon = m.cap;
-      r.bound_margin      = m.margin;
+      constexpr int dim = std::decay_t<decltype(m)>::dimension;
+      std::optional<kernels::KramersMoyalCoefficients<dim>> km;
+      if (have_moments)
+        km.emplace(p, gs);
+      const kernels::KramersMoyalCoefficients<dim> *moments = km ? &*km : nullptr;
+      r.candidate_horizon                                   = m.cap;
+      r.bound_margin                                        = m.margin;
       const Stopwatch stopwatch;
       run_engine(engine,
                  m,

@@ -57,9 +57,9 @@ namespace granbath::monte_carlo
     unsigned int n_batches = 20; ///< >= 20 batches of walkers for the error bars
 
     /// Evaluate r(V), V.D1, tr D2 at every sample (initial decay rate, energy
-    /// balance, kernel collision rate). Costs two Bessel evaluations per sample.
-    /// d = 2 only (kernels::KramersMoyalCoefficients<2>): with the gas in d = 3
-    /// it must be false (the run is refused otherwise).
+    /// balance, kernel collision rate) with kernels::KramersMoyalCoefficients<d>:
+    /// two Bessel evaluations per sample in 2D, three Kummer series or erf/exp
+    /// closed forms in 3D.
     bool evaluate_jump_moments = true;
 
     /// Noise margin of the bath bound, in standard deviations of the OU noise

@@ -1,5 +1,5 @@
-// Stationarity identities of the master equation, measured on the walkers and
-// evaluated with the kernels' exact jump moments at the sampled velocities:
+// Stationarity identities of the master equation (d = 2 and 3), measured on the walkers
+// and evaluated with the kernels' exact jump moments at the sampled velocities:
 //  - energy balance (docs/physics.md): 2<V.D1> + 2<tr D2> - 2(gamma_b/M)<|V|^2>
 //    + 2 d gamma_b T_b/M^2 = 0 (bath terms only with the bath);
 //  - jump second moment: <|Delta V|^2> per unit time = 2 <tr D2(V)>;
@@ -81,4 +81,24 @@ TEST(MonteCarloEnergyBalance, EqualMassInelasticWithoutBath)
   p.intruder_mass = 1.0;
   p.restitution   = 0.5;
   check(run_monte_carlo(p, false, true, settings(22)), "M = 1, alpha = 0.5, no bath");
+}
+
+// The same identities for hard spheres, with the 3D jump moments
+// (kernels::KramersMoyalCoefficients<3>) at the sampled velocities.
+TEST(MonteCarloEnergyBalance, LightIntruderWithBath3D)
+{
+  kernels::PhysicalParameters p;
+  p.dimension     = 3;
+  p.intruder_mass = 2.0;
+  check(run_monte_carlo(p, true, true, settings(23)), "d = 3, M = 2, bath");
+}
+
+TEST(MonteCarloEnergyBalance, EqualMassInelasticWithoutBath3D)
+{
+  kernels::PhysicalParameters p;
+  p.dimension     = 3;
+  p.intruder_mass = 1.0;
+  p.restitution   = 0.5;
+  check(run_monte_carlo(p, false, true, settings(24)),
+        "d = 3, M = 1, alpha = 0.5, no bath");
 }

@@ -72,10 +72,6 @@ TEST(MonteCarloInterface, BadSettingsAreRejected)
   kernels::PhysicalParameters q;
   q.dimension = 4;
   expect_invalid(q, true, true, small(), "2 or 3");
-  // The jump moments (kernels::KramersMoyalCoefficients<2>) exist in 2D only.
-  q.dimension = 3;
-  expect_invalid(q, true, true, small(), "evaluate_jump_moments");
-  expect_invalid(q, false, true, small(), "evaluate_jump_moments");
   if (!cpu_has_aes_ni())
   {
     s               = small();
@@ -204,8 +200,8 @@ TEST(MonteCarloInterface, InterruptedBeforeAnyBatchWritesEmptyFiles)
 
 TEST(MonteCarloInterface, SpheresSayTheirDimension)
 {
-  // d = 3 runs without the jump moments (and the bath alone needs none); the
-  // summary names the dimension and has three mean components.
+  // d = 3 runs with and without the jump moments; the summary names the
+  // dimension and has three mean components.
   kernels::PhysicalParameters p;
   p.dimension             = 3;
   p.intruder_mass         = 5.0;
@@ -219,6 +215,9 @@ TEST(MonteCarloInterface, SpheresSayTheirDimension)
   EXPECT_TRUE(std::isnan(r.kernel_collision_rate.value));
   EXPECT_TRUE(std::isfinite(r.D_tr.value));
   EXPECT_EQ(run_monte_carlo(p, true, false, small()).dimension, 3u);
+  // With the jump moments the kernel's collision rate is measured.
+  EXPECT_TRUE(std::isfinite(
+      run_monte_carlo(p, true, true, small()).kernel_collision_rate.value));
   p.dimension = 2;
   EXPECT_EQ(
       summary_json(run_monte_carlo(p, true, true, small())).at("mean_velocity").size(),
