@@ -5,13 +5,13 @@
 
 namespace granbath::kernels
 {
-  CollisionKernel::CollisionKernel(const PhysicalParameters &p, const GasState &gas)
+  CollisionKernel<2>::CollisionKernel(const PhysicalParameters &p, const GasState &gas)
   {
     if (p.dimension != 2)
       throw std::invalid_argument(
-          "CollisionKernel: the exact kernel is implemented for dimension = 2 only");
+          "CollisionKernel<2>: the exact kernel is implemented for dimension = 2 only");
     if (!(gas.T_g > 0.0) || !(p.gas_mass > 0.0) || !(gas.chi > 0.0))
-      throw std::invalid_argument("CollisionKernel: needs a gas temperature, gas "
+      throw std::invalid_argument("CollisionKernel<2>: needs a gas temperature, gas "
                                   "mass and collision prefactor > 0");
     u            = p.gas_mean<2>();
     sigma_       = std::sqrt(gas.T_g / p.gas_mass);
@@ -21,7 +21,7 @@ namespace granbath::kernels
   }
 
   double
-  CollisionKernel::along(const double b, const double q) const
+  CollisionKernel<2>::along(const double b, const double q) const
   {
     // (c.D + q^2/k)^2/q^2 written as (b + q/k)^2: no 0/0 as q -> 0. Where
     // b ~ -q/k (the circle of jumps off a grain at rest) the sum cancels, but
@@ -31,7 +31,7 @@ namespace granbath::kernels
   }
 
   double
-  CollisionKernel::rate_density(const Vec2 &V, const Vec2 &D) const
+  CollisionKernel<2>::rate_density(const Vec2 &V, const Vec2 &D) const
   {
     const double cx = V[0] - u[0], cy = V[1] - u[1];
     const double q = std::hypot(D[0], D[1]);
@@ -51,28 +51,28 @@ namespace granbath::kernels
   }
 
   double
-  CollisionKernel::rate_density_polar(const Vec2  &V,
-                                      const double q,
-                                      const double theta) const
+  CollisionKernel<2>::rate_density_polar(const Vec2  &V,
+                                         const double q,
+                                         const double theta) const
   {
     const double b = (V[0] - u[0]) * std::cos(theta) + (V[1] - u[1]) * std::sin(theta);
     return along(b, q);
   }
 
   double
-  CollisionKernel::max_rate_density() const
+  CollisionKernel<2>::max_rate_density() const
   {
     return w_max;
   }
 
   double
-  CollisionKernel::reach(const Vec2 &V, const double n_sigmas) const
+  CollisionKernel<2>::reach(const Vec2 &V, const double n_sigmas) const
   {
     return k * (std::hypot(V[0] - u[0], V[1] - u[1]) + n_sigmas * sigma_);
   }
 
   double
-  CollisionKernel::reach_tail_bound(const double n_sigmas)
+  CollisionKernel<2>::reach_tail_bound(const double n_sigmas)
   {
     // Q(n) = erfc(n/sqrt 2)/2.
     return std::exp(-0.5 * n_sigmas * n_sigmas) +
@@ -80,13 +80,13 @@ namespace granbath::kernels
   }
 
   double
-  CollisionKernel::jump_factor() const
+  CollisionKernel<2>::jump_factor() const
   {
     return k;
   }
 
   double
-  CollisionKernel::sigma() const
+  CollisionKernel<2>::sigma() const
   {
     return sigma_;
   }

@@ -54,9 +54,14 @@
 
 namespace granbath::kernels
 {
+  /// Exact transition rate density of the intruder's velocity jumps in a
+  /// Gaussian gas, for all masses M: d = 2 (hard disks, below) and d = 3 (hard
+  /// spheres, further down).
+  template <int dim> class CollisionKernel;
+
   /// Exact (Gaussian gas, d = 2) transition rate density of the intruder's
   /// velocity jumps, for all masses M.
-  class CollisionKernel
+  template <> class CollisionKernel<2>
   {
   public:
     /// Requires p.dimension == 2, gas.T_g > 0, p.gas_mass > 0 and gas.chi > 0.

@@ -57,7 +57,7 @@ namespace granbath::effects
     std::pair<double, double>
     ray_support(const Vec2 &velocity, const Vec2 &direction) const override;
 
-    kernels::CollisionKernel             kernel;
+    kernels::CollisionKernel<2>          kernel;
     kernels::KramersMoyalCoefficients<2> moments;
     Vec2                                 u;
   };

@@ -110,14 +110,14 @@ namespace
   /// k and sigma here are the spec's (kernels::jump_factor and sqrt(T_g/m)), not
   /// read from the kernel: they only scale the variables.
   Moments
-  quadrature_moments(const CollisionKernel   &W,
-                     const Vec2              &V,
-                     const Vec2              &u,
-                     const double             k,
-                     const double             sigma,
-                     const double             a_min,
-                     const double             a_max,
-                     const QuadratureControl &control = {})
+  quadrature_moments(const CollisionKernel<2> &W,
+                     const Vec2               &V,
+                     const Vec2               &u,
+                     const double              k,
+                     const double              sigma,
+                     const double              a_min,
+                     const double              a_max,
+                     const QuadratureControl  &control = {})
   {
     const GaussLegendre gl(control.n_gauss);
     const double        x = std::hypot(V[0] - u[0], V[1] - u[1]) / sigma;
@@ -156,7 +156,7 @@ namespace
 
   /// The full moments: a in [0, |c|/sigma + cutoff].
   Moments
-  quadrature_moments(const CollisionKernel    &W,
+  quadrature_moments(const CollisionKernel<2> &W,
                      const PhysicalParameters &p,
                      const GasState           &gas,
                      const Vec2               &V,
@@ -204,10 +204,10 @@ TEST(CollisionKernel, QuadratureIsConverged)
   // The reference quadrature against itself with half-width panels, more Gauss
   // points, 1.5x the angular points and a wider cutoff, at the widest kernels
   // (M = 0.5, alpha = 0: large k) and the largest |c|/sigma of the moment test.
-  const auto            p   = parameters(0.5, 0.0, {{0.3, -0.2}});
-  const auto            gas = gas_state(p);
-  const CollisionKernel W(p, gas);
-  QuadratureControl     fine;
+  const auto               p   = parameters(0.5, 0.0, {{0.3, -0.2}});
+  const auto               gas = gas_state(p);
+  const CollisionKernel<2> W(p, gas);
+  QuadratureControl        fine;
   fine.panel_width = 0.5;
   fine.n_gauss     = 24;
   fine.theta_scale = 1.5;
@@ -241,7 +241,7 @@ TEST(CollisionKernel, MomentsAreTheKramersMoyalCoefficients)
       {
         const auto                        p   = parameters(M, alpha, u);
         const auto                        gas = gas_state(p);
-        const CollisionKernel             W(p, gas);
+        const CollisionKernel<2>          W(p, gas);
         const KramersMoyalCoefficients<2> km(p, gas);
         for (const Vec2 &V : velocities(p))
         {
@@ -287,7 +287,7 @@ TEST(CollisionKernel, WrongJumpFactorIsDetected)
   const KramersMoyalCoefficients<2> km(p, gas);
   auto                              p_wrong = p;
   p_wrong.intruder_mass = (p.intruder_mass + p.gas_mass) / 1.01 - p.gas_mass;
-  const CollisionKernel W_wrong(p_wrong, gas);
+  const CollisionKernel<2> W_wrong(p_wrong, gas);
   ASSERT_NEAR(W_wrong.jump_factor() / jump_factor(p), 1.01, 1e-14);
   const Vec2 V{{0.3 + 0.5, -0.2 + 0.4}};
   const auto exact = km(V);
@@ -319,11 +319,11 @@ TEST(CollisionKernel, IsTheLineIntegralOfTheGasDensity)
   MaxError            err;
   for (const double M : {0.5, 5.0, 1e4})
   {
-    const auto            p   = parameters(M, 0.8, {{0.3, -0.2}});
-    const auto            gas = gas_state(p);
-    const CollisionKernel W(p, gas);
-    const double          k = jump_factor(p), sigma = std::sqrt(gas.T_g / p.gas_mass);
-    const Vec2            u = p.gas_mean<2>();
+    const auto               p   = parameters(M, 0.8, {{0.3, -0.2}});
+    const auto               gas = gas_state(p);
+    const CollisionKernel<2> W(p, gas);
+    const double k = jump_factor(p), sigma = std::sqrt(gas.T_g / p.gas_mass);
+    const Vec2   u = p.gas_mean<2>();
     for (const Vec2 c : {Vec2{{0.0, 0.0}}, Vec2{{0.4, 0.9}}, Vec2{{-6.0, 2.5}}})
       for (const double a_over_sigma : {1e-9, 0.3, 1.0, 2.5, 7.0})
         for (const double angle : {0.1, 1.7, 3.9, 5.5})
@@ -372,10 +372,10 @@ TEST(CollisionKernel, ZeroJumpIsTheDirectionalAverage)
   // the limits along them, W_max e^{-y} I0(y), y = |c|^2/(4 sigma^2). Check it by
   // the trapezoidal rule (spectral) over the polar form at q = 0, and that the
   // Cartesian form approaches the polar limit along rays down to subnormal q.
-  const auto            p   = parameters(25.0, 0.8, {{0.3, -0.2}});
-  const auto            gas = gas_state(p);
-  const CollisionKernel W(p, gas);
-  const double          sigma = W.sigma();
+  const auto               p   = parameters(25.0, 0.8, {{0.3, -0.2}});
+  const auto               gas = gas_state(p);
+  const CollisionKernel<2> W(p, gas);
+  const double             sigma = W.sigma();
   for (const double x : {0.0, 1e-5, 0.3, 2.0, 10.0, 40.0})
   {
     const Vec2         V{{0.3 + x * sigma * 0.6, -0.2 - x * sigma * 0.8}};
@@ -420,11 +420,11 @@ TEST(CollisionKernel, Symmetries)
   const Vec2 u{{0.3, -0.2}};
   for (const double M : {0.5, 25.0})
   {
-    const auto            p_u = parameters(M, 0.8, u);
-    const auto            p_0 = parameters(M, 0.8);
-    const auto            gas = gas_state(p_u);
-    const CollisionKernel W_u(p_u, gas), W_0(p_0, gas);
-    const double          l = W_u.jump_factor() * W_u.sigma();
+    const auto               p_u = parameters(M, 0.8, u);
+    const auto               p_0 = parameters(M, 0.8);
+    const auto               gas = gas_state(p_u);
+    const CollisionKernel<2> W_u(p_u, gas), W_0(p_0, gas);
+    const double             l = W_u.jump_factor() * W_u.sigma();
     for (const Vec2 V : {Vec2{{0.1, 0.4}}, Vec2{{-2.0, 1.3}}, Vec2{{7.0, -3.0}}})
       for (const Vec2 D_over_l :
            {Vec2{{0.2, -0.1}}, Vec2{{-1.5, 2.0}}, Vec2{{4.0, 0.3}}})
@@ -465,7 +465,7 @@ TEST(CollisionKernel, ReachBoundsTheTail)
   {
     const auto                        p   = parameters(M, 0.8, {{0.3, -0.2}});
     const auto                        gas = gas_state(p);
-    const CollisionKernel             W(p, gas);
+    const CollisionKernel<2>          W(p, gas);
     const KramersMoyalCoefficients<2> km(p, gas);
     const double                      sigma = W.sigma(), k = jump_factor(p);
     for (const double x : {0.0, 0.5, 2.0, 8.0, 40.0})
@@ -480,7 +480,7 @@ TEST(CollisionKernel, ReachBoundsTheTail)
         const auto   tail =
             quadrature_moments(W, V, p.gas_mean<2>(), k, sigma, a0, a0 + 14.0);
         const double fraction = tail.rate / km.collision_rate(V);
-        const double bound    = CollisionKernel::reach_tail_bound(n);
+        const double bound    = CollisionKernel<2>::reach_tail_bound(n);
         worst_ratio.update(fraction / bound);
         EXPECT_LT(fraction, bound) << "M=" << M << " x=" << x << " n=" << n;
         if (x == 0.0)
@@ -497,7 +497,7 @@ TEST(CollisionKernel, ReachBoundsTheTail)
       }
     }
   }
-  EXPECT_LT(CollisionKernel::reach_tail_bound(8.0), 1.5e-14);
+  EXPECT_LT(CollisionKernel<2>::reach_tail_bound(8.0), 1.5e-14);
   std::cout << "tail beyond reach: worst fraction/bound " << worst_ratio.value << "\n";
 }
 
@@ -505,5 +505,6 @@ TEST(CollisionKernel, RejectsOtherDimensions)
 {
   auto p      = parameters(10.0);
   p.dimension = 3;
-  EXPECT_THROW(CollisionKernel(p, gas_state(parameters(10.0))), std::invalid_argument);
+  EXPECT_THROW(CollisionKernel<2>(p, gas_state(parameters(10.0))),
+               std::invalid_argument);
 }

@@ -1,7 +1,7 @@
 // The Monte Carlo's jump sampler and the collision kernel are the same physics:
 // at a fixed intruder velocity V, the jumps dV accepted by
 // CollisionSampler::try_collision (the function the walkers call) are
-// distributed with density W(V -> V + D)/r(V), W from kernels::CollisionKernel
+// distributed with density W(V -> V + D)/r(V), W from kernels::CollisionKernel<2>
 // and r from kernels::KramersMoyalCoefficients<2> (W's zeroth moment, tested in
 // kernels_collision_kernel_test.cc).
 //
@@ -120,11 +120,11 @@ namespace
   /// N/r times the integral of W q dq dtheta over each grid bin; the last entry
   /// is N minus their sum (everything beyond the grid).
   std::vector<double>
-  expected_counts(const kernels::CollisionKernel &W,
-                  const Vec2                     &V,
-                  const double                    r,
-                  const Grid                     &grid,
-                  const unsigned int              n_gauss = 10)
+  expected_counts(const kernels::CollisionKernel<2> &W,
+                  const Vec2                        &V,
+                  const double                       r,
+                  const Grid                        &grid,
+                  const unsigned int                 n_gauss = 10)
   {
     const GaussLegendre gl(n_gauss);
     std::vector<double> e(n_radial * n_angular + 1, 0.0);
@@ -248,9 +248,9 @@ TEST(JumpDistribution, SamplerMatchesCollisionKernel)
 {
   for (unsigned int n = 0; n < cases.size(); ++n)
   {
-    const Sample                  &s = samples()[n];
-    const kernels::CollisionKernel W(s.p, s.gas);
-    const auto                     e = expected_counts(W, s.V, s.r, s.grid);
+    const Sample                     &s = samples()[n];
+    const kernels::CollisionKernel<2> W(s.p, s.gas);
+    const auto                        e = expected_counts(W, s.V, s.r, s.grid);
     // The bin quadrature is converged: 16 x 16 points change no bin by 1e-10.
     const auto e_fine = expected_counts(W, s.V, s.r, s.grid, 16);
     double     change = 0;
@@ -261,7 +261,7 @@ TEST(JumpDistribution, SamplerMatchesCollisionKernel)
     // at most reach_tail_bound(4.5) ~ 6e-5 of r: the bin integrals must leave
     // exactly that (a check of the bin quadrature and of W's normalisation).
     EXPECT_GT(e.back(), -1e-6);
-    EXPECT_LT(e.back(), n_jumps * kernels::CollisionKernel::reach_tail_bound(4.5));
+    EXPECT_LT(e.back(), n_jumps * kernels::CollisionKernel<2>::reach_tail_bound(4.5));
     const auto chi2 = chi_squared(s.observed, e);
     std::cout << std::setprecision(4) << "M = " << cases[n].M
               << ", |c| = " << cases[n].c_over_sigma
@@ -283,7 +283,7 @@ TEST(JumpDistribution, WrongJumpFactorIsRejected)
     const Sample &s       = samples()[n];
     auto          p_wrong = s.p;
     p_wrong.intruder_mass = (s.p.intruder_mass + s.p.gas_mass) / 1.01 - s.p.gas_mass;
-    const kernels::CollisionKernel W_wrong(p_wrong, s.gas);
+    const kernels::CollisionKernel<2> W_wrong(p_wrong, s.gas);
     ASSERT_NEAR(W_wrong.jump_factor() / kernels::jump_factor(s.p), 1.01, 1e-14);
     const auto chi2 =
         chi_squared(s.observed, expected_counts(W_wrong, s.V, s.r, s.grid));
