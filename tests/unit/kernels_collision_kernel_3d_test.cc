@@ -12,7 +12,8 @@
 // smooth: Gauss-Legendre panels in q/(k sigma) and in x = cos(angle to c_hat),
 // the trapezoidal rule in the azimuth. Then the exact facts of the master
 // equation, pointwise (gain = loss for the equilibrium and the no-bath
-// Maxwellians), the reach bound, the 1/q singularity and the symmetries.
+// Maxwellians), W pointwise against the plane integral of the gas density its
+// derivation rests on, the reach bound, the 1/q singularity and the symmetries.
 #include "kernels/collision_kernel.h"
 #include "kernels/gas.h"
 #include "kernels/kramers_moyal.h"
@@ -468,6 +469,85 @@ TEST(CollisionKernel3D, ReachBoundsTheTail)
   }
   EXPECT_LT(CollisionKernel<3>::reach_tail_bound(8.0), 1.6e-14);
   std::cout << "3D tail beyond reach: worst fraction/bound " << worst_ratio << "\n";
+}
+
+TEST(CollisionKernel3D, IsThePlaneIntegralOfTheGasDensity)
+{
+  // The derivation's step, pointwise: for D = -k a s (s = -D/q, a = q/k),
+  //   W = chi/(k^3 a) int d^3v p(v) delta(v.s - (V.s - a)),
+  // the 3D Gaussian integrated over the plane v.s = V.s - a (here by
+  // Gauss-Legendre panels over +-9 sigma about the foot of u on the plane), so
+  // it checks the prefactor and the 1/q at once, independently of the moments.
+  const GaussLegendre gl(16);
+  double              worst = 0;
+  for (const double M : {0.5, 5.0, 1e4})
+  {
+    const auto               p   = parameters(M, 0.8, {{0.2, -0.1, 0.3}});
+    const auto               gas = gas_state(p);
+    const CollisionKernel<3> W(p, gas);
+    const double k = jump_factor(p), sigma = std::sqrt(gas.T_g / p.gas_mass);
+    const Vec3   u = p.gas_mean<3>();
+    for (const Vec3 c :
+         {Vec3{{0.0, 0.0, 0.0}}, Vec3{{0.4, 0.9, -0.3}}, Vec3{{-3.0, 2.5, 1.0}}})
+      for (const double a_over_sigma : {1e-9, 0.3, 1.0, 2.5, 5.0})
+        for (const Vec3 n :
+             {Vec3{{0.6, 0.0, 0.8}}, e_generic, Vec3{{-0.36, 0.48, -0.8}}})
+        {
+          Vec3 V{}, s{};
+          for (int i = 0; i < 3; ++i)
+          {
+            V[i] = u[i] + c[i] * sigma;
+            s[i] = -n[i];
+          }
+          const double q = k * a_over_sigma * sigma;
+          const Vec3   D{{q * n[0], q * n[1], q * n[2]}};
+          // An orthonormal pair across s.
+          const double l = std::hypot(s[0], s[1]);
+          const Vec3   t1 =
+              l > 0 ? Vec3{{-s[1] / l, s[0] / l, 0.0}} : Vec3{{1.0, 0.0, 0.0}};
+          const Vec3 t2{{s[1] * t1[2] - s[2] * t1[1],
+                         s[2] * t1[0] - s[0] * t1[2],
+                         s[0] * t1[1] - s[1] * t1[0]}};
+          // Points on the plane: v = u + w_s s + x t1 + y t2, with the gas
+          // velocity about u across s integrated over x, y.
+          double v_s = -a_over_sigma * sigma;
+          for (int i = 0; i < 3; ++i)
+            v_s += (V[i] - u[i]) * s[i];
+          double       plane = 0;
+          const double h     = sigma;
+          for (int px = -9; px < 9; ++px)
+            for (unsigned int gx = 0; gx < gl.x.size(); ++gx)
+              for (int py = -9; py < 9; ++py)
+                for (unsigned int gy = 0; gy < gl.x.size(); ++gy)
+                {
+                  const double x  = h * (px + 0.5 * (1 + gl.x[gx]));
+                  const double y  = h * (py + 0.5 * (1 + gl.x[gy]));
+                  double       w2 = 0;
+                  for (int i = 0; i < 3; ++i)
+                  {
+                    const double w = v_s * s[i] + x * t1[i] + y * t2[i];
+                    w2 += w * w;
+                  }
+                  plane += 0.25 * h * h * gl.w[gx] * gl.w[gy] *
+                           std::exp(-w2 / (2 * sigma * sigma)) *
+                           std::pow(2 * M_PI * sigma * sigma, -1.5);
+                }
+          const double expected = gas.chi / (k * k * k * a_over_sigma * sigma) * plane;
+          const double value    = W.rate_density(V, D);
+          if (expected > 1e-250 * W.max_q_rate_density() / q)
+          {
+            // Relative error of exp(-x) is ~ x ulp: allow for the exponent.
+            const double x = -std::log(q * expected / W.max_q_rate_density());
+            worst          = std::max(worst, std::abs(value / expected - 1) / (1 + x));
+            EXPECT_NEAR(value / expected, 1.0, 1e-13 * (1 + x))
+                << "M=" << M << " c=" << c[0] << "," << c[1] << "," << c[2]
+                << " a=" << a_over_sigma;
+          }
+        }
+  }
+  std::cout << "3D W vs plane integral of the gas density: max relative error/(1 + "
+               "exponent) "
+            << worst << "\n";
 }
 
 TEST(CollisionKernel3D, SingularityAndForms)
