@@ -1,8 +1,10 @@
 #pragma once
-// The full linear-Boltzmann collision kernel of the intruder in a Gaussian gas,
-// d = 2: the transition rate density W(V -> V + D) of the master equation whose
+// The full linear-Boltzmann collision kernel of the intruder in a Gaussian gas:
+// the transition rate density W(V -> V + D) of the master equation whose
 // zeroth, first and half second moments are r, D1 and D2 of kramers_moyal.h.
 // Pure functions of the physical parameters: no FE, no I/O. Physical units.
+// This comment derives the d = 2 kernel; the d = 3 one (CollisionKernel<3>,
+// kernels/collision_kernel_3d.cc) is derived at its class below.
 //
 // The collision process (docs/physics.md, as in kramers_moyal.h): a gas grain of
 // velocity v, Gaussian with mean u and variance \f$ \sigma^2 = T_g/m \f$ per
