@@ -273,8 +273,10 @@ namespace granbath
       s << "gas collisions: the exact collision process of the master equation "
            "(thinning, jump factor k = (1+alpha) m/(M+m) = "
         << kernels::jump_factor(p) << ", chi = " << gas.chi << ", T_g = " << gas.T_g
-        << ", u = (" << p.gas_mean_velocity[0] << ", " << p.gas_mean_velocity[1]
-        << ")); Effects/Gas model = " << scene.gas_model
+        << ", u = (" << p.gas_mean_velocity[0];
+      for (unsigned int i = 1; i < p.dimension; ++i)
+        s << ", " << p.gas_mean_velocity[i];
+      s << ")); Effects/Gas model = " << scene.gas_model
         << " only switches the gas on, no FE truncation is involved";
       lines.push_back(s.str());
       s.str("");

@@ -28,8 +28,6 @@ namespace granbath
 
   namespace
   {
-    constexpr double close_packing_2d = 0.9068996821171089; // pi/(2 sqrt 3)
-
     /// Refuse an entry set twice in one file: deal.II's ParameterHandler
     /// silently keeps the last value. \p stack is the subsection path at the
     /// point of inclusion (an include is read inside the current
@@ -301,6 +299,27 @@ namespace granbath
       }
     }
 
+    /// The task runs in the scene's dimension, or a line saying which do.
+    void
+    check_task_dimension(const TaskEntry &task, const unsigned int dimension)
+    {
+      const auto &d = task.dimensions;
+      if (std::find(d.begin(), d.end(), dimension) != d.end())
+        return;
+      std::string runs_3d;
+      for (const auto &t : task_registry())
+        if (std::find(t.dimensions.begin(), t.dimensions.end(), 3u) !=
+            t.dimensions.end())
+          runs_3d += (runs_3d.empty() ? "Task = " : ", Task = ") + t.name;
+      AssertThrow(
+          false,
+          dealii::ExcMessage("Physics/Dimension = " + std::to_string(dimension) +
+                             ": Task = " + task.name +
+                             " runs in d = 2 only (the FE solver is not yet 3D); "
+                             "set Dimension = 2, or use " +
+                             runs_3d + "."));
+    }
+
     /// The checks across parameters (the patterns have checked single values).
     void
     check_scene(const Scene &s)
@@ -315,10 +334,13 @@ namespace granbath
       AssertThrow(p.gas_radius > 0 && p.intruder_radius > 0,
                   ExcMessage("Physics/Gas particle radius and Physics/Intruder radius "
                              "must be positive."));
-      AssertThrow(p.packing_fraction > 0 && p.packing_fraction < close_packing_2d,
+      const bool   disks = p.dimension == 2;
+      const double limit = kernels::packing_limit(p.dimension);
+      AssertThrow(p.packing_fraction > 0 && p.packing_fraction < limit,
                   ExcMessage("Physics/Packing fraction = " +
-                             std::to_string(p.packing_fraction) +
-                             " must lie in (0, 0.9069), below 2D close packing."));
+                             std::to_string(p.packing_fraction) + " must lie in (0, " +
+                             (disks ? "0.9069), below 2D close packing."
+                                    : "0.64), below 3D random close packing.")));
       AssertThrow(p.bath_drag > 0 && p.bath_temperature > 0,
                   ExcMessage("Physics/Bath drag and Physics/Bath temperature must be "
                              "positive: the bath drives the gas and sets T_g."));
@@ -424,6 +446,7 @@ namespace granbath
     s.output.parse_parameters(prm);
     s.ResourceSettings::parse_parameters(prm);
     check_doubles(as_json(prm), "");
+    check_task_dimension(find_task(s.task), s.physics.dimension);
     check_scene(s);
     warn_inactive_effects(s);
     warn_inactive_tasks(s);

@@ -25,6 +25,8 @@ namespace granbath
     /// The task evolves from the initial condition (the automatic mesh must
     /// cover it; FeSettings::starts_from_initial_condition).
     bool starts_from_initial_condition = false;
+    /// The velocity-space dimensions the task runs in (Physics/Dimension).
+    std::vector<unsigned int> dimensions = {2};
     /// The task shares its work among the ranks of a distributed run
     /// (RunOptions::distributed, app/parallel.h); otherwise rank 0 runs it.
     bool parallel = false;

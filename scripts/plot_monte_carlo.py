@@ -33,7 +33,13 @@ def histogram_panels(axes, s, histogram_path, T, mean, label):
         ax.plot(rr, [pc.gaussian((x * v_s) ** 2, T, M) * v_s * v_s for x in rr], "k--",
                 lw=1, label=label)
         ax.set_xlabel(r"$|V - \langle V\rangle| / \sqrt{T_{tr}/M}$")
-        ax.set_ylabel(r"$P(V)\; T_{tr}/M$")
+        # In 3D the histogram is the (V_x, V_y) marginal, whose Gaussian is
+        # the 2D one at the same T_tr.
+        if s.get("dimension", 2) == 3:
+            ax.set_xlabel(r"$|(V_x, V_y) - \langle\cdot\rangle| / \sqrt{T_{tr}/M}$")
+            ax.set_ylabel(r"$P(V_x, V_y)\; T_{tr}/M$ (marginal of d = 3)")
+        else:
+            ax.set_ylabel(r"$P(V)\; T_{tr}/M$")
         if log:
             pc.log_axis(ax, p, decades=8)
         ax.set_xlim(*xlim)

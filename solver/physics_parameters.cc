@@ -14,8 +14,10 @@ namespace granbath
     {
       prm.declare_entry("Dimension",
                         "2",
-                        Integer(2, 2),
-                        "Velocity-space dimension d (only 2 is implemented).");
+                        Integer(2, 3),
+                        "Velocity-space dimension d: 2 (hard disks, the paper's "
+                        "simulations) or 3 (hard spheres; Task = monte-carlo only "
+                        "so far, docs/physics.md 'Three dimensions').");
       prm.declare_entry("Gas particle mass",
                         "1",
                         Double(0),
@@ -39,8 +41,10 @@ namespace granbath
       prm.declare_entry("Packing fraction",
                         "0.00785",
                         Double(0, 1),
-                        "phi, area fraction of the gas, below 2D close packing "
-                        "pi/(2 sqrt 3) = 0.9069; n = phi/(pi r^2).");
+                        "phi, area (d = 2) or volume (d = 3) fraction of the gas, "
+                        "below 2D close packing pi/(2 sqrt 3) = 0.9069, resp. 3D "
+                        "random close packing 0.64; n = phi/(pi r^2), resp. "
+                        "phi/((4/3) pi r^3).");
       prm.declare_entry("Bath temperature",
                         "1",
                         Double(0),
@@ -52,13 +56,39 @@ namespace granbath
                         "(mass per time).");
       prm.declare_entry("Gas mean velocity",
                         "0, 0",
-                        List(Double(), 2, 2, ","),
-                        "u = (u_x, u_y), mean velocity of the Gaussian gas "
-                        "(velocity units; the paper's appendix). Both gas models "
-                        "honour it.");
+                        List(Double(), 2, 3, ","),
+                        "u = (u_x, u_y) or, for d = 3, (u_x, u_y, u_z): mean "
+                        "velocity of the Gaussian gas (velocity units; the "
+                        "paper's appendix); two zeros mean rest in any d. Both "
+                        "gas models honour it.");
     }
     prm.leave_subsection();
   }
+
+  namespace
+  {
+    /// d components, or the two-zero default in any d: a line naming the
+    /// entry otherwise.
+    kernels::Vec<3>
+    parse_gas_mean_velocity(const dealii::ParameterHandler &prm,
+                            const unsigned int              dimension)
+    {
+      const std::string text  = prm.get("Gas mean velocity");
+      const auto        parts = dealii::Utilities::split_string_list(text, ',');
+      kernels::Vec<3>   u{{0.0, 0.0, 0.0}};
+      for (unsigned int i = 0; i < parts.size() && i < 3; ++i)
+        u[i] = dealii::Utilities::string_to_double(parts[i]);
+      const bool at_rest = u[0] == 0 && u[1] == 0 && u[2] == 0;
+      AssertThrow(parts.size() == dimension || (at_rest && parts.size() == 2),
+                  dealii::ExcMessage(
+                      "Physics/Gas mean velocity = '" + text + "' has " +
+                      std::to_string(parts.size()) +
+                      " components; Physics/Dimension = " + std::to_string(dimension) +
+                      " needs " + std::to_string(dimension) + " (e.g. '" +
+                      (dimension == 2 ? "0.1, 0" : "0.1, 0, 0") + "')."));
+      return u;
+    }
+  } // namespace
 
   kernels::PhysicalParameters
   parse_physics_parameters(dealii::ParameterHandler &prm)
@@ -74,8 +104,7 @@ namespace granbath
     p.packing_fraction  = prm.get_double("Packing fraction");
     p.bath_temperature  = prm.get_double("Bath temperature");
     p.bath_drag         = prm.get_double("Bath drag");
-    const auto u        = get_vector(prm, "Gas mean velocity");
-    p.gas_mean_velocity = {{u[0], u[1], 0.0}};
+    p.gas_mean_velocity = parse_gas_mean_velocity(prm, p.dimension);
     prm.leave_subsection();
     return p;
   }

@@ -131,6 +131,7 @@ namespace granbath::tasks
                       {"Effects", e.subsection},
                       "Task = monte-carlo samples the exact collision process");
     };
+    t.dimensions = {2, 3};
     t.parallel   = true;
     t.run        = run;
     t.quantities = []
