@@ -491,6 +491,13 @@ namespace granbath
         if (std::filesystem::path(statement.name).is_relative() &&
             std::filesystem::exists(candidate))
           lines[statement.first_line - 1] = "include " + candidate.string();
+        else
+          AssertThrow(
+              std::filesystem::exists(statement.name),
+              dealii::ExcMessage("line " + std::to_string(statement.first_line) +
+                                 ": include " + statement.name +
+                                 " names no file (looked for " + candidate.string() +
+                                 "); give its path relative to the scene file."));
       }
     std::ostringstream resolved;
     for (const auto &line : lines)
