@@ -6,6 +6,7 @@ set(scenes ${CMAKE_SOURCE_DIR}/tests/scenes)
 # points run on one core per rank, and deal.II's reductions depend on the
 # thread count at round-off: 1e-12).
 foreach(case_scene IN ITEMS same:monte_carlo:mc_elastic_bath_M2:shares:0
+                            same:monte_carlo_3d:mc_spheres_no_bath_M2:shares:0
                             same:sweep_monte_carlo:sweep/mc_outer:shares:0
                             same:sweep_stationary:sweep/alpha_stationary:shares:1e-12
                             same:stationary:bath_only:serial:0
