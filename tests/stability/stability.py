@@ -120,7 +120,7 @@ BOX = "(abs(vx) < 0.1 && abs(vy) < 0.1) ? 1 : 0"
 def physics(**kw):
     names = {"M": "Intruder mass", "alpha": "Restitution coefficient",
              "gamma_b": "Bath drag", "phi": "Packing fraction", "T_b": "Bath temperature",
-             "u": "Gas mean velocity"}
+             "u": "Gas mean velocity", "d": "Dimension"}
     return {("Physics", names[k]): str(v) for k, v in kw.items()}
 
 
@@ -251,6 +251,28 @@ def matrix():
         Case("mc_gamma_b1e-4", "monte-carlo", {**physics(M=5, gamma_b=1e-4), **monte_carlo()}),
         Case("mc_phi0.7", "monte-carlo", {**physics(M=5, phi=0.7), **monte_carlo()}),
         Case("mc_M0.1", "monte-carlo", {**physics(M=0.1), **monte_carlo()}),
+    ]
+    # Hard spheres (d = 3): the Monte Carlo at the same extremes, a volume
+    # fraction near random close packing, and the FE tasks and a packing past
+    # it refused with one line.
+    g["monte_carlo_3d"] = [
+        Case("mc3d_alpha1_M1.2", "monte-carlo",
+             {**physics(d=3, M=1.2, alpha=1, phi=0.01), **monte_carlo()}, exact="maxwell-bath"),
+        Case("mc3d_no_bath_M0.5", "monte-carlo",
+             {**effects("langevin", bath=False), **physics(d=3, M=0.5, phi=0.01),
+              **monte_carlo()}, exact="maxwell-no-bath"),
+        Case("mc3d_alpha0", "monte-carlo", {**physics(d=3, M=5, alpha=0), **monte_carlo()}),
+        Case("mc3d_gamma_b1e-4", "monte-carlo",
+             {**physics(d=3, M=5, gamma_b=1e-4), **monte_carlo()}),
+        Case("mc3d_phi0.6", "monte-carlo", {**physics(d=3, M=5, phi=0.6), **monte_carlo()}),
+        Case("mc3d_M0.1", "monte-carlo", {**physics(d=3, M=0.1), **monte_carlo()}),
+        Case("mc3d_u_no_bath", "monte-carlo",
+             {**effects("langevin", bath=False),
+              **physics(d=3, M=2, phi=0.01, u="0.3, -0.2, 0.1"), **monte_carlo()},
+             exact="maxwell-no-bath"),
+        Case("stationary3d_refused", "stationary", {**physics(d=3)}, expect="error"),
+        Case("mc3d_phi0.65_refused", "monte-carlo", {**physics(d=3, phi=0.65)},
+             expect="error"),
     ]
     return g
 
@@ -539,6 +561,13 @@ def fuzz_valid(rng, index, heavy=False):
     fmt["M"] = f"{log_uniform(rng, 0.1, 100):.6g}"
     exact = "maxwell-bath" if fmt["alpha"] == "1" and bath else (
         "maxwell-no-bath" if not bath else None)
+    # Half the Monte Carlo draws are hard spheres, decided by a stream of the
+    # draw's own so that every other draw of a seed stays what it was; their
+    # volume fraction is kept below random close packing (0.64).
+    if random.Random(f"dimension {index}").random() < 0.5:
+        fmt["d"] = "3"
+        fmt["phi"] = f"{min(float(fmt['phi']), 0.6):.6g}"
+        name += "_3d"
     return Case(name, "monte-carlo", {**effects("langevin", bath), **physics(**fmt),
                                       **monte_carlo(2000, 10)}, exact=exact)
 
