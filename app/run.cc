@@ -73,7 +73,8 @@ namespace granbath
   physics_summary(const Scene &scene)
   {
     const auto &p = scene.physics;
-    return {{"M", p.intruder_mass},
+    return {{"d", p.dimension},
+            {"M", p.intruder_mass},
             {"m", p.gas_mass},
             {"R", p.intruder_radius},
             {"r", p.gas_radius},
