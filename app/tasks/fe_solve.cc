@@ -893,7 +893,9 @@ namespace granbath::tasks
                       accuracy,
                       resuming ? &resumed : nullptr,
                       observer);
-      if (s.estimate_failure)
+      // Interrupted during the estimate, the run is not finished: the
+      // interruption's one line says what is complete and how to resume.
+      if (s.estimate_failure && !s.interrupted)
         record.warn(estimate_missing(s.estimate_failure));
       if (s.interrupted)
       {
