@@ -117,8 +117,7 @@ namespace granbath::kernels
     }
     // The closed forms, from E_3 and E_5 by differentiation
     // (d erf(u/sqrt2)/du = sqrt(2/pi) e^{-u^2/2}).
-    const double E  = std::erf(u / std::sqrt(2.0));
-    const double e  = std::sqrt(2.0 / M_PI) * std::exp(-0.5 * u * u);
+    const auto [E, e] = internal::closed_form_parts(u);
     const double i1 = 1.0 / u, i2 = i1 * i1, i3 = i2 * i1, i4 = i2 * i2;
     const double drift = (u + 2.0 * i1 - i3) * E + (1.0 + i2) * e;
     const double perp  = (5.0 * u * u * u + 45.0 * u + 45.0 * i1 - 15.0 * i3) * E +
@@ -128,16 +127,25 @@ namespace granbath::kernels
     return {{drift, perp, anisotropy}};
   }
 
+  namespace
+  {
+    /// E_1(u), the shape of r: series below the switch, closed form above.
+    double
+    rate_shape(const double u)
+    {
+      return u <= internal::hard_sphere_series_switch
+                 ? internal::hard_sphere_moment_series(1, u)
+                 : internal::hard_sphere_moment_closed_form(1, u);
+    }
+  } // namespace
+
   double
   KramersMoyalCoefficients<3>::collision_rate(const Vec<3> &V) const
   {
     double c2 = 0;
     for (int i = 0; i < 3; ++i)
       c2 += (V[i] - u_gas[i]) * (V[i] - u_gas[i]);
-    const double u = std::sqrt(c2) / sigma;
-    return rate_scale * (u <= internal::hard_sphere_series_switch
-                             ? internal::hard_sphere_moment_series(1, u)
-                             : internal::hard_sphere_moment_closed_form(1, u));
+    return rate_scale * rate_shape(std::sqrt(c2) / sigma);
   }
 
   JumpMoments<3>
@@ -156,7 +164,7 @@ namespace granbath::kernels
     const double   d_perp                = diff_scale * perp;
     const double   b                     = diff_scale / (sigma * sigma) * anisotropy;
     JumpMoments<3> m{};
-    m.rate = collision_rate(V);
+    m.rate = rate_scale * rate_shape(u);
     for (int i = 0; i < 3; ++i)
     {
       m.D1[i]     = drift_over_c * c[i];
