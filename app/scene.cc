@@ -315,9 +315,49 @@ namespace granbath
           false,
           dealii::ExcMessage("Physics/Dimension = " + std::to_string(dimension) +
                              ": Task = " + task.name +
-                             " runs in d = 2 only (the FE solver is not yet 3D); "
-                             "set Dimension = 2, or use " +
+                             " runs in d = 2 only so far; set Dimension = 2, or "
+                             "use " +
                              runs_3d + "."));
+    }
+
+    /// The gas model exists in the scene's dimension, or a line saying
+    /// which do (the registry's create_3d, solver/effect_registry.h).
+    void
+    check_effect_dimension(const Scene &s)
+    {
+      const unsigned int d = s.physics.dimension;
+      for (const auto &name : s.active_effects())
+      {
+        const EffectEntry &entry = find_effect(name);
+        if (entry.runs_in(d))
+          continue;
+        std::string models;
+        for (const auto &e : effect_registry())
+          if (e.slot == EffectSlot::gas_model && e.runs_in(d))
+            models += (models.empty() ? "" : ", ") + e.name;
+        AssertThrow(
+            false,
+            dealii::ExcMessage(
+                "Effects/Gas model = " + name + " has no d = " + std::to_string(d) +
+                " form yet; with Physics/Dimension = " + std::to_string(d) +
+                " choose one of " + models + " (or none), or set Dimension = 2."));
+      }
+    }
+
+    /// Initial condition/Mean velocity has d components (two zeros: rest).
+    void
+    check_initial_mean(const Scene &s)
+    {
+      const auto        &ic = s.initial;
+      const unsigned int d  = s.physics.dimension;
+      const bool at_rest    = ic.mean[0] == 0 && ic.mean[1] == 0 && ic.mean[2] == 0;
+      AssertThrow(
+          ic.mean_components == d || (at_rest && ic.mean_components == 2),
+          dealii::ExcMessage("Initial condition/Mean velocity has " +
+                             std::to_string(ic.mean_components) +
+                             " components; Physics/Dimension = " + std::to_string(d) +
+                             " needs " + std::to_string(d) + " (e.g. '" +
+                             (d == 2 ? "0.1, 0" : "0.1, 0, 0") + "')."));
     }
 
     /// The checks across parameters (the patterns have checked single values).
@@ -447,6 +487,8 @@ namespace granbath
     s.ResourceSettings::parse_parameters(prm);
     check_doubles(as_json(prm), "");
     check_task_dimension(find_task(s.task), s.physics.dimension);
+    if (find_task(s.task).builds_effects)
+      check_effect_dimension(s);
     check_scene(s);
     warn_inactive_effects(s);
     warn_inactive_tasks(s);
@@ -454,9 +496,16 @@ namespace granbath
     s.starts_from_initial_condition = task.starts_from_initial_condition;
     // A syntax error in the initial function is bad input: report it before
     // the run creates its output directory.
+    if (s.starts_from_initial_condition)
+      check_initial_mean(s);
     if (s.starts_from_initial_condition &&
         s.initial.type == InitialConditionSettings::Type::function)
-      parse_initial_function<2>(s.initial);
+    {
+      if (s.physics.dimension == 2)
+        parse_initial_function<2>(s.initial);
+      else
+        parse_initial_function<3>(s.initial);
+    }
     if (s.mesh.accept_truncated_domain && s.mesh.half_width == 0)
       s.warnings.push_back("parameter Mesh/Accept truncated domain = true is "
                            "ignored: Mesh/Domain half width = 0 (automatic) "

@@ -27,6 +27,10 @@ namespace granbath
     bool starts_from_initial_condition = false;
     /// The velocity-space dimensions the task runs in (Physics/Dimension).
     std::vector<unsigned int> dimensions = {2};
+    /// The task builds the scene's FE effects (its gas model must exist in
+    /// the scene's dimension); the Monte Carlo samples the collisions
+    /// itself, and any gas model there means "gas on".
+    bool builds_effects = true;
     /// The task shares its work among the ranks of a distributed run
     /// (RunOptions::distributed, app/parallel.h); otherwise rank 0 runs it.
     bool parallel = false;

@@ -79,4 +79,5 @@ namespace granbath::meshes
   }
 
   template class TensorProductLocator<2>;
+  template class TensorProductLocator<3>;
 } // namespace granbath::meshes

@@ -154,4 +154,12 @@ namespace granbath::meshes
                double,
                const StageLimits &,
                const MomentPrediction &);
+  template Moments<3>
+  MomentPrediction::operator()(const Moments<3> &, const Moments<3> &, double) const;
+  template double
+  stage_length(const Moments<3> &,
+               const Moments<3> &,
+               double,
+               const StageLimits &,
+               const MomentPrediction &);
 } // namespace granbath::meshes

@@ -55,7 +55,10 @@ def main(summary_path, series_path, slice_path, png):
 
     d = pc.columns(slice_path)
     x = [v / v_s for v in d["V_x"]]
-    scale = v_s * v_s
+    dim = s["physics"].get("d", 2)
+    scale = v_s ** dim  # P in units of (M/T_tr)^(d/2)
+    unit = r"(T_{tr}/M)^{3/2}" if dim == 3 else r"T_{tr}/M"
+    at = "0, 0" if dim == 3 else "0"
     # No P_initial after a run on stage meshes (the last mesh need not hold
     # the start).
     P0 = [p * scale for p in d.get("P_initial", [])]
@@ -75,11 +78,12 @@ def main(summary_path, series_path, slice_path, png):
         ax.plot(x, [g * scale for g in d["P_gaussian"]], "k--", lw=1,
                 label="stationary Langevin Gaussian")
         ax.set_xlabel(r"$V_x / \sqrt{T_{tr}/M}$")
-        ax.set_ylabel(r"$P(V_x, 0)\; T_{tr}/M$")
+        ax.set_ylabel(rf"$P(V_x, {at})\; {unit}$")
         if log:
             pc.log_axis(ax, P + P0)
         ax.legend(fontsize=7)
-    pc.title(fig, s, f"evolve, gas model {s['physics']['gas_model']}, M = {M:g}")
+    pc.title(fig, s, f"evolve (d = {dim}), gas model {s['physics']['gas_model']}, "
+                     f"M = {M:g}")
     pc.save(fig, png)
     pc.save_axes(png, [a for row in axes for a in row])
 

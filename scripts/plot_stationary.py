@@ -14,6 +14,15 @@ import sys
 import plot_common as pc
 
 
+def density_label(s):
+    """P's unit in the labels: (T_tr/M)^(d/2), with d the run's dimension."""
+    return r"(T_{tr}/M)^{3/2}" if dimension(s) == 3 else r"T_{tr}/M"
+
+
+def dimension(s):
+    return s["physics"].get("d", 2)
+
+
 def draw_slice(ax, s, d, v_s, scale):
     x = [v / v_s for v in d["V_x"]]
     P = [p * scale for p in d["P"]]
@@ -21,7 +30,8 @@ def draw_slice(ax, s, d, v_s, scale):
     ax.plot(x, [g * scale for g in d["P_gaussian"]], "k--", lw=1,
             label=f"Gaussian, Langevin T_tr = {s['theory']['T_tr']:.6g}")
     ax.set_xlabel(r"$V_x / \sqrt{T_{tr}/M}$")
-    ax.set_ylabel(r"$P(V_x, 0)\; T_{tr}/M$")
+    at = "0, 0" if dimension(s) == 3 else "0"
+    ax.set_ylabel(rf"$P(V_x, {at})\; {density_label(s)}$")
     pc.log_axis(ax, P)
     # Where the Gaussians at the theory's and the run's T_tr carry
     # probability down to the log axis' floor (12 decades), about the run's
@@ -34,7 +44,7 @@ def draw_slice(ax, s, d, v_s, scale):
     ax.legend(fontsize=7)
 
 
-def draw_map(fig, ax, m, v_s, scale):
+def draw_map(fig, ax, s, m, v_s, scale):
     from matplotlib.colors import LogNorm
     xs = sorted(set(m["V_x"]))
     ys = sorted(set(m["V_y"]))
@@ -49,7 +59,9 @@ def draw_map(fig, ax, m, v_s, scale):
     ax.set_aspect("equal")
     ax.set_xlabel(r"$V_x / \sqrt{T_{tr}/M}$")
     ax.set_ylabel(r"$V_y / \sqrt{T_{tr}/M}$")
-    ax.set_title("P(V) T_tr/M (log colour; white: P <= 0)", fontsize=8)
+    unit = "(T_tr/M)^(3/2)" if dimension(s) == 3 else "T_tr/M"
+    plane = ", plane V_z = <V_z>" if dimension(s) == 3 else ""
+    ax.set_title(f"P(V) {unit} (log colour; white: P <= 0){plane}", fontsize=8)
     fig.colorbar(image, ax=ax, shrink=0.85)
 
 
@@ -68,8 +80,9 @@ def draw_radial(ax_log, ax_dev, s, r, v_s, scale):
     ax_log.plot(x, run, "r:", lw=1, label=f"Gaussian, run's T_tr = {s['T_tr']:.6g}")
     pc.log_axis(ax_log, mean)
     ax_log.set_xlabel(r"$|V - \langle V\rangle| / \sqrt{T_{tr}/M}$")
-    ax_log.set_ylabel(r"$P\; T_{tr}/M$")
-    ax_log.set_title("radial profile about <V>", fontsize=8)
+    ax_log.set_ylabel(rf"$P\; {density_label(s)}$")
+    over = "sphere" if dimension(s) == 3 else "circle"
+    ax_log.set_title(f"radial profile about <V> (mean over the {over})", fontsize=8)
     ax_log.legend(fontsize=7)
     # Relative deviation from the theory's Gaussian over the core, where
     # that Gaussian is above 1e-4 of its peak (the tails are the log panel's).
@@ -92,15 +105,15 @@ def main(argv):
     summary_path, slice_path, map_path, radial_path, png = argv[:5]
     s = pc.summary(summary_path)
     M, v_s, _ = pc.units(s)
-    scale = v_s * v_s  # P in units of M/T_tr
+    scale = v_s ** dimension(s)  # P in units of (M/T_tr)^(d/2)
     d = pc.columns(slice_path)
     fig, axes = pc.plt.subplots(2, 2, figsize=(10, 8))
-    draw_map(fig, axes[0][0], pc.columns(map_path), v_s, scale)
+    draw_map(fig, axes[0][0], s, pc.columns(map_path), v_s, scale)
     draw_radial(axes[0][1], axes[1][0], s, pc.columns(radial_path), v_s, scale)
     draw_slice(axes[1][1], s, d, v_s, scale)
-    mean = s.get("mean_velocity", [0, 0])
-    pc.title(fig, s, f"stationary P, T_tr = {s['T_tr']:.8g}, a2 = {s['a2']:.3g}, "
-                     f"<V> = ({mean[0]:.3g}, {mean[1]:.3g})")
+    mean = ", ".join(f"{u:.3g}" for u in s.get("mean_velocity", [0, 0]))
+    pc.title(fig, s, f"stationary P (d = {dimension(s)}), T_tr = {s['T_tr']:.8g}, "
+                     f"a2 = {s['a2']:.3g}, <V> = ({mean})")
     pc.save(fig, png)
     pc.save_axes(png, [axes[0][0], axes[0][1], axes[1][0], axes[1][1]])
 

@@ -333,4 +333,22 @@ namespace granbath
                      bool,
                      const std::vector<double> &,
                      const EstimateSettings &);
+  template Vector<double>
+  final_state<3>(const FokkerPlanckProblem<3> &,
+                 const TimeSteppingSettings &,
+                 bool,
+                 const std::vector<double> &);
+  template double
+  l1_distance<3>(const FokkerPlanckProblem<3> &,
+                 const Vector<double> &,
+                 const FokkerPlanckProblem<3> &,
+                 const Vector<double> &);
+  template ErrorEstimate
+  estimate_errors<3>(const FeSettings &,
+                     const FokkerPlanckProblem<3> &,
+                     const Vector<double> &,
+                     const Diagnostics &,
+                     bool,
+                     const std::vector<double> &,
+                     const EstimateSettings &);
 } // namespace granbath

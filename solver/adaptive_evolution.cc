@@ -587,4 +587,17 @@ namespace granbath
                             const AdaptiveEvolution<2> &,
                             const Diagnostics &,
                             const std::vector<double> &);
+  template bool
+  far_from_stationary<3>(const FeSettings &, double);
+  template AdaptiveEvolution<3>
+  evolve_adaptively<3>(const FeSettings &,
+                       const AdaptiveEvolutionSettings &,
+                       const std::vector<double> &,
+                       const StageObserver<3> &,
+                       const StagedStart &);
+  template ErrorEstimate
+  estimate_staged_errors<3>(const FeSettings &,
+                            const AdaptiveEvolution<3> &,
+                            const Diagnostics &,
+                            const std::vector<double> &);
 } // namespace granbath

@@ -593,4 +593,15 @@ namespace granbath
   fe_density_values<2>(const FokkerPlanckProblem<2> &,
                        const Vector<double> &,
                        const std::vector<Vec2> &);
+  template FeCorrelation
+  fe_velocity_autocorrelation<3>(const FokkerPlanckProblem<3> &,
+                                 const Vector<double> &,
+                                 const std::vector<double> &,
+                                 const TimeSteppingSettings &,
+                                 CorrelationMethod,
+                                 unsigned int);
+  template std::vector<double>
+  fe_density_values<3>(const FokkerPlanckProblem<3> &,
+                       const Vector<double> &,
+                       const std::vector<Vec<3>> &);
 } // namespace granbath

@@ -68,12 +68,14 @@ namespace granbath
   }
 
   template class DensityEvaluator<2>;
+  template class DensityEvaluator<3>;
 
+  template <int dim>
   DensityMap
-  density_map(const DensityEvaluator<2> &P,
-              const Vec2                &centre,
-              const double               half_width,
-              const unsigned int         n)
+  density_map(const DensityEvaluator<dim> &P,
+              const Vec<dim>              &centre,
+              const double                 half_width,
+              const unsigned int           n)
   {
     const auto box = P.box();
     DensityMap map;
@@ -85,47 +87,90 @@ namespace granbath
       for (unsigned int i = 0; i < n; ++i)
         axis.push_back(lo + (hi - lo) * i / (n - 1));
     }
+    Vec<dim> V = centre;
     for (const double v_y : map.V_y)
       for (const double v_x : map.V_x)
-        map.P.push_back(P({{v_x, v_y}}));
+      {
+        V[0] = v_x;
+        V[1] = v_y;
+        map.P.push_back(P(V));
+      }
     return map;
   }
 
+  namespace
+  {
+    /// The directions of the radial profile's angular mean with their
+    /// weights (summing to 1): the trapezoid rule on the circle; on the
+    /// sphere, the trapezoid rule in the azimuth times the midpoint rule in
+    /// the polar angle weighted by sin(theta).
+    template <int dim>
+    std::vector<std::pair<Vec<dim>, double>>
+    sphere_directions(const unsigned int n_angles)
+    {
+      std::vector<std::pair<Vec<dim>, double>> directions;
+      double                                   total = 0;
+      const unsigned int n_polar = dim == 2 ? 1 : std::max(1u, n_angles / 2);
+      for (unsigned int i = 0; i < n_polar; ++i)
+      {
+        const double theta = dim == 2 ? M_PI / 2 : M_PI * (i + 0.5) / n_polar;
+        for (unsigned int j = 0; j < n_angles; ++j)
+        {
+          const double phi = 2 * M_PI * j / n_angles;
+          Vec<dim>     e;
+          e[0] = std::sin(theta) * std::cos(phi);
+          e[1] = std::sin(theta) * std::sin(phi);
+          if constexpr (dim == 3)
+            e[2] = std::cos(theta);
+          directions.emplace_back(e, std::sin(theta));
+          total += std::sin(theta);
+        }
+      }
+      for (auto &d : directions)
+        d.second /= total;
+      return directions;
+    }
+  } // namespace
+
+  template <int dim>
   RadialProfile
-  radial_profile(const DensityEvaluator<2> &P,
-                 const Vec2                &centre,
-                 const double               max_radius,
-                 const unsigned int         n_radii,
-                 const unsigned int         n_angles,
-                 const double               M,
-                 const double               T_run,
-                 const double               T_theory)
+  radial_profile(const DensityEvaluator<dim> &P,
+                 const Vec<dim>              &centre,
+                 const double                 max_radius,
+                 const unsigned int           n_radii,
+                 const unsigned int           n_angles,
+                 const double                 M,
+                 const double                 T_run,
+                 const double                 T_theory)
   {
     const auto box    = P.box();
     double     inside = max_radius;
-    for (unsigned int d = 0; d < 2; ++d)
+    for (unsigned int d = 0; d < dim; ++d)
       inside = std::min({inside, centre[d] - box[d][0], box[d][1] - centre[d]});
-    inside *= 1 - 1e-12; // the circle's points stay inside despite round-off
+    inside *= 1 - 1e-12; // the sphere's points stay inside despite round-off
     RadialProfile profile;
-    profile.centre      = centre;
-    profile.n_angles    = n_angles;
-    const auto gaussian = [M](const double r, const double T)
-    { return M / (2 * M_PI * T) * std::exp(-M * r * r / (2 * T)); };
+    profile.centre.assign(centre.begin(), centre.end());
+    profile.n_angles      = n_angles;
+    const auto directions = sphere_directions<dim>(n_angles);
+    const auto gaussian   = [M](const double r, const double T) {
+      return std::pow(M / (2 * M_PI * T), 0.5 * dim) * std::exp(-M * r * r / (2 * T));
+    };
     for (unsigned int k = 0; k < n_radii; ++k)
     {
-      const double r   = std::max(inside, 0.0) * k / (n_radii - 1);
-      double       sum = 0, lo = std::numeric_limits<double>::infinity(), hi = -lo;
-      for (unsigned int j = 0; j < n_angles; ++j)
+      const double r    = std::max(inside, 0.0) * k / (n_radii - 1);
+      double       mean = 0, lo = std::numeric_limits<double>::infinity(), hi = -lo;
+      for (const auto &[e, w] : directions)
       {
-        const double angle = 2 * M_PI * j / n_angles;
-        const double p =
-            P({{centre[0] + r * std::cos(angle), centre[1] + r * std::sin(angle)}});
-        sum += p;
+        Vec<dim> V;
+        for (unsigned int d = 0; d < dim; ++d)
+          V[d] = centre[d] + r * e[d];
+        const double p = P(V);
+        mean += w * p;
         lo = std::min(lo, p);
         hi = std::max(hi, p);
       }
       profile.radius.push_back(r);
-      profile.P_mean.push_back(sum / n_angles);
+      profile.P_mean.push_back(mean);
       profile.P_min.push_back(lo);
       profile.P_max.push_back(hi);
       profile.gaussian_run.push_back(gaussian(r, T_run));
@@ -158,4 +203,27 @@ namespace granbath
           << profile.gaussian_theory[k] << '\n';
     return csv.str();
   }
+
+  template DensityMap
+  density_map<2>(const DensityEvaluator<2> &, const Vec<2> &, double, unsigned int);
+  template DensityMap
+  density_map<3>(const DensityEvaluator<3> &, const Vec<3> &, double, unsigned int);
+  template RadialProfile
+  radial_profile<2>(const DensityEvaluator<2> &,
+                    const Vec<2> &,
+                    double,
+                    unsigned int,
+                    unsigned int,
+                    double,
+                    double,
+                    double);
+  template RadialProfile
+  radial_profile<3>(const DensityEvaluator<3> &,
+                    const Vec<3> &,
+                    double,
+                    unsigned int,
+                    unsigned int,
+                    double,
+                    double,
+                    double);
 } // namespace granbath

@@ -21,21 +21,24 @@ namespace granbath
     std::vector<double> V_x, V_y, P;
   };
 
-  /// The angular statistics of P on circles |V - centre| = radius[k]
-  /// (physical units): the mean over n_angles equally spaced angles (the
-  /// trapezoid rule, spectrally accurate for a smooth periodic integrand),
-  /// the smallest and the largest value, and the 2D Gaussians
-  /// M/(2 pi T) exp(-M r^2/(2 T)) at the run's T_tr and at the theory's.
+  /// The angular statistics of P on the spheres |V - centre| = radius[k]
+  /// (circles in 2D; physical units): the mean over the directions (2D:
+  /// n_angles equally spaced angles, the trapezoid rule, spectrally accurate
+  /// for a smooth periodic integrand; 3D: n_angles azimuths times n_angles/2
+  /// polar angles at the midpoints, weighted by sin(theta), spectrally
+  /// accurate for the same reason), the smallest and the largest value, and
+  /// the d-dimensional Gaussians (M/(2 pi T))^(d/2) exp(-M r^2/(2 T)) at the
+  /// run's T_tr and at the theory's.
   struct RadialProfile
   {
-    Vec2                centre;
+    std::vector<double> centre;
     unsigned int        n_angles = 0;
     std::vector<double> radius, P_mean, P_min, P_max, gaussian_run, gaussian_theory;
   };
 
   /// Evaluates the FE state h of a FokkerPlanckProblem at any velocity: the
   /// mesh's point locator (meshes/point_locator.h) finds the cell, whose
-  /// dof indices are gathered once here. Instantiated for d = 2.
+  /// dof indices are gathered once here. Instantiated for d = 2 and 3.
   template <int dim> class DensityEvaluator
   {
   public:
@@ -60,26 +63,28 @@ namespace granbath
         dofs; ///< [cell index * dofs per cell + k]
   };
 
-  /// P on an n x n grid over the square of half width
-  /// \p half_width (physical) around \p centre, clipped to the domain
-  /// (the velocity plane, d = 2).
+  /// P on an n x n grid over the square of half width \p half_width
+  /// (physical) around \p centre in the (V_x, V_y) plane, clipped to the
+  /// domain; in 3D the plane V_z = centre_z.
+  template <int dim>
   DensityMap
-  density_map(const DensityEvaluator<2> &P,
-              const Vec2                &centre,
-              double                     half_width,
-              unsigned int               n);
+  density_map(const DensityEvaluator<dim> &P,
+              const Vec<dim>              &centre,
+              double                       half_width,
+              unsigned int                 n);
 
   /// The radial profile about \p centre at n_radii radii from 0 to
-  /// \p max_radius (clipped to the largest circle inside the domain).
+  /// \p max_radius (clipped to the largest sphere inside the domain).
+  template <int dim>
   RadialProfile
-  radial_profile(const DensityEvaluator<2> &P,
-                 const Vec2                &centre,
-                 double                     max_radius,
-                 unsigned int               n_radii,
-                 unsigned int               n_angles,
-                 double                     M,
-                 double                     T_run,
-                 double                     T_theory);
+  radial_profile(const DensityEvaluator<dim> &P,
+                 const Vec<dim>              &centre,
+                 double                       max_radius,
+                 unsigned int                 n_radii,
+                 unsigned int                 n_angles,
+                 double                       M,
+                 double                       T_run,
+                 double                       T_theory);
 
   /// P_map.csv: V_x,V_y,P, 10 significant digits (the plot's resolution,
   /// and it keeps the file near 200 KB).

@@ -94,4 +94,6 @@ namespace granbath
 
   template DensitySlice
   FokkerPlanckProblem<2>::density_slice(const dealii::Vector<double> &) const;
+  template DensitySlice
+  FokkerPlanckProblem<3>::density_slice(const dealii::Vector<double> &) const;
 } // namespace granbath

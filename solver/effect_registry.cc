@@ -15,8 +15,8 @@ namespace granbath
 {
   namespace
   {
-    template <class EffectType>
-    std::unique_ptr<Effect<2>>
+    template <class EffectType, int dim = 2>
+    std::unique_ptr<Effect<dim>>
     make(const EffectContext &context, dealii::ParameterHandler &)
     {
       return std::make_unique<EffectType>(context);
@@ -41,21 +41,24 @@ namespace granbath
          "",
          effects::Bath<2>::description,
          no_parameters,
-         make<effects::Bath<2>>},
+         make<effects::Bath<2>>,
+         make<effects::Bath<3>, 3>},
         {"langevin",
          S::gas_model,
          R::physics,
          "",
          effects::LangevinGas<2>::description,
          no_parameters,
-         make<effects::LangevinGas<2>>},
+         make<effects::LangevinGas<2>>,
+         make<effects::LangevinGas<3>, 3>},
         {"kramers-moyal",
          S::gas_model,
          R::physics,
          "Kramers-Moyal",
-         effects::KramersMoyalGas::description,
-         effects::KramersMoyalGas::declare_parameters,
-         effects::KramersMoyalGas::create},
+         effects::KramersMoyalGas<2>::description,
+         effects::KramersMoyalGas<2>::declare_parameters,
+         effects::KramersMoyalGas<2>::create,
+         effects::KramersMoyalGas<3>::create},
         {"boltzmann",
          S::gas_model,
          R::physics,
@@ -69,7 +72,8 @@ namespace granbath
          "Relaxation test",
          effects::RelaxationTest<2>::description,
          effects::RelaxationTest<2>::declare_parameters,
-         effects::RelaxationTest<2>::create},
+         effects::RelaxationTest<2>::create,
+         effects::RelaxationTest<3>::create},
     };
     return registry;
   }
@@ -119,12 +123,31 @@ namespace granbath
                 const EffectContext      &context,
                 dealii::ParameterHandler &parameters)
   {
-    static_assert(dim == 2, "an effect's factory exists for d = 2");
-    return entry.create_2d(context, parameters);
+    static_assert(dim == 2 || dim == 3, "effects exist for d = 2 and 3");
+    if constexpr (dim == 2)
+      return entry.create_2d(context, parameters);
+    else
+    {
+      // Scene validation refuses a model without a 3D form first
+      // (app/scene.cc); reaching here without one is a program error.
+      if (!entry.create_3d)
+        throw std::logic_error("effect '" + entry.name + "' has no d = 3 form");
+      return entry.create_3d(context, parameters);
+    }
+  }
+
+  bool
+  EffectEntry::runs_in(const unsigned int dimension) const
+  {
+    return dimension == 2 || (dimension == 3 && create_3d != nullptr);
   }
 
   template std::unique_ptr<Effect<2>>
   create_effect<2>(const EffectEntry &,
+                   const EffectContext &,
+                   dealii::ParameterHandler &);
+  template std::unique_ptr<Effect<3>>
+  create_effect<3>(const EffectEntry &,
                    const EffectContext &,
                    dealii::ParameterHandler &);
 

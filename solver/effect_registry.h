@@ -50,6 +50,13 @@ namespace granbath
     std::function<void(dealii::ParameterHandler &)> declare_parameters;
     /// The effect in d = 2; every effect has one.
     EffectFactory<2> create_2d;
+    /// The effect in d = 3; empty where the effect has no 3D form yet
+    /// (runs_in(3) is false, and a 3D scene choosing it is a one-line error).
+    EffectFactory<3> create_3d = {};
+
+    /// Whether the effect exists in d = \p dimension.
+    bool
+    runs_in(unsigned int dimension) const;
   };
 
   /// The effect of \p entry in d = \p dim (the registry's factory for it).

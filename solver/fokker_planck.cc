@@ -184,7 +184,9 @@ namespace granbath
   EffectProperties
   scene_effect_properties(const FeSettings &settings)
   {
-    // The properties do not depend on d: the effects are built in d = 2.
+    // Built in the scene's dimension: an effect's kernels refuse the other.
+    if (settings.physics.dimension == 3)
+      return combine(make_scene_effects<3>(settings));
     return combine(make_scene_effects<2>(settings));
   }
 
@@ -354,4 +356,7 @@ namespace granbath
   // The class for d = 2: the members defined here and in the header; the
   // other fokker_planck_*.cc instantiate theirs.
   template class FokkerPlanckProblem<2>;
+  template std::shared_ptr<Function<3>>
+  parse_initial_function<3>(const InitialConditionSettings &);
+  template class FokkerPlanckProblem<3>;
 } // namespace granbath

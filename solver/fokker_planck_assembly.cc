@@ -398,4 +398,14 @@ namespace granbath
   FokkerPlanckProblem<2>::prune_far_field();
   template void
   FokkerPlanckProblem<2>::normalise_gain();
+  template void
+  FokkerPlanckProblem<3>::assemble();
+  template void
+  FokkerPlanckProblem<3>::add_weight_drift(const Point<3>     &v,
+                                           const Tensor<2, 3> &B,
+                                           Tensor<1, 3>       &a) const;
+  template void
+  FokkerPlanckProblem<3>::prune_far_field();
+  template void
+  FokkerPlanckProblem<3>::normalise_gain();
 } // namespace granbath

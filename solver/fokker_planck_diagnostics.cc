@@ -307,4 +307,21 @@ namespace granbath
   template void
   FokkerPlanckProblem<2>::write_vtu(const Vector<double> &h,
                                     const std::string    &filename) const;
+  template double
+  FokkerPlanckProblem<3>::l2_distance(
+      const Vector<double>                          &h,
+      const std::function<double(const Point<3> &)> &density) const;
+  template double
+  FokkerPlanckProblem<3>::density(const Vector<double> &h, const Vec<3> &V) const;
+  template std::pair<Vec<3>, double>
+  FokkerPlanckProblem<3>::exact_gaussian(const double t) const;
+  template double
+  FokkerPlanckProblem<3>::exact_transient_l1_bound(const double t) const;
+  template std::pair<double, Vec<3>>
+  FokkerPlanckProblem<3>::mass_and_mean(const Vector<double> &h) const;
+  template Diagnostics
+  FokkerPlanckProblem<3>::diagnostics(const Vector<double> &h, const double t) const;
+  template void
+  FokkerPlanckProblem<3>::write_vtu(const Vector<double> &h,
+                                    const std::string    &filename) const;
 } // namespace granbath

@@ -78,7 +78,8 @@ namespace granbath
       std::vector<double> cells_per_axis;
       for (const auto &axis : axes)
         cells_per_axis.push_back(static_cast<double>(meshes::cell_widths(axis).size()));
-      return estimate_fe_memory(cells_per_axis, degree, coupled);
+      return estimate_fe_memory(
+          cells_per_axis, degree, coupled, scene.held_factorizations);
     };
     memory = at_degree(scene.degree);
     // The error estimate's second solve (one degree higher on this mesh) is
@@ -173,4 +174,10 @@ namespace granbath
   FokkerPlanckProblem<2>::setup_mesh();
   template void
   FokkerPlanckProblem<2>::setup_sparsity();
+  template void
+  FokkerPlanckProblem<3>::check_memory(const std::array<meshes::AxisLayout, 3> &axes);
+  template void
+  FokkerPlanckProblem<3>::setup_mesh();
+  template void
+  FokkerPlanckProblem<3>::setup_sparsity();
 } // namespace granbath

@@ -376,4 +376,12 @@ namespace granbath
   FokkerPlanckProblem<2>::project_density(
       const std::function<double(const Point<2> &)> &p,
       const unsigned int                             n_points) const;
+  template std::function<double(const Point<3> &)>
+  FokkerPlanckProblem<3>::initial_density() const;
+  template Vector<double>
+  FokkerPlanckProblem<3>::initial_condition() const;
+  template Vector<double>
+  FokkerPlanckProblem<3>::project_density(
+      const std::function<double(const Point<3> &)> &p,
+      const unsigned int                             n_points) const;
 } // namespace granbath

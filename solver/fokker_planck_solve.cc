@@ -138,4 +138,15 @@ namespace granbath
   FokkerPlanckProblem<2>::stationary_solution(
       const std::function<double(const Point<2> &)> &source,
       const double                                   target_mass) const;
+  template Vector<double>
+  FokkerPlanckProblem<3>::solve_mass(const Vector<double> &rhs) const;
+  template Vector<double>
+  FokkerPlanckProblem<3>::constrained_solve(const Vector<double> &rhs,
+                                            const double          target_mass) const;
+  template Vector<double>
+  FokkerPlanckProblem<3>::stationary_solution() const;
+  template Vector<double>
+  FokkerPlanckProblem<3>::stationary_solution(
+      const std::function<double(const Point<3> &)> &source,
+      const double                                   target_mass) const;
 } // namespace granbath

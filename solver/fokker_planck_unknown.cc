@@ -500,4 +500,29 @@ namespace granbath
   FokkerPlanckProblem<2>::weight(const Point<2> &v) const;
   template Vector<double>
   FokkerPlanckProblem<2>::dof_weights() const;
+  template std::function<double(const Point<3> &)>
+  FokkerPlanckProblem<3>::start_density() const;
+  template void
+  FokkerPlanckProblem<3>::choose_weight();
+  template void
+  FokkerPlanckProblem<3>::choose_profile_weight(const WeightChoice given);
+  template void
+  FokkerPlanckProblem<3>::choose_gaussian_weight(const WeightChoice given);
+  template void
+  FokkerPlanckProblem<3>::choose_own_gaussian_weight(const WeightChoice given);
+  template double
+  FokkerPlanckProblem<3>::tail_radius(const double tolerance) const;
+  template std::vector<double>
+  FokkerPlanckProblem<3>::zero_flux_slopes(const Vec<3>              &e,
+                                           const std::vector<double> &s) const;
+  template void
+  FokkerPlanckProblem<3>::make_profile_weight(const double s_max);
+  template double
+  FokkerPlanckProblem<3>::profile_log_weight(const double s, double *slope) const;
+  template std::string
+  FokkerPlanckProblem<3>::unknown_description() const;
+  template double
+  FokkerPlanckProblem<3>::weight(const Point<3> &v) const;
+  template Vector<double>
+  FokkerPlanckProblem<3>::dof_weights() const;
 } // namespace granbath

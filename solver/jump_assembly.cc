@@ -655,4 +655,28 @@ namespace granbath
       throw Interrupted("the jump-kernel assembly");
     return {stopwatch.seconds(), evaluations.load()};
   }
+
+  template <>
+  void
+  add_jump_sparsity<3>(const DoFHandler<3> &,
+                       const JumpKernel<3> &,
+                       double,
+                       DynamicSparsityPattern &)
+  {
+    throw std::logic_error("no jump kernel is assembled in d = 3");
+  }
+
+  template <>
+  JumpAssemblyStatistics
+  assemble_jump_kernel<3>(const DoFHandler<3> &,
+                          const FE_Q<3> &,
+                          const JumpKernel<3> &,
+                          double,
+                          double,
+                          const std::function<double(const Point<3> &)> &,
+                          SparseMatrix<double> &,
+                          bool)
+  {
+    throw std::logic_error("no jump kernel is assembled in d = 3");
+  }
 } // namespace granbath

@@ -90,4 +90,25 @@ namespace granbath
                           const std::function<double(const dealii::Point<2> &)> &,
                           dealii::SparseMatrix<double> &,
                           bool);
+
+  // d = 3: the spherical rule is not written yet, and no effect has a 3D
+  // jump kernel (the registry's create_3d of boltzmann is empty, and a 3D
+  // scene choosing it stops at validation); these throw std::logic_error.
+  template <>
+  void
+  add_jump_sparsity<3>(const dealii::DoFHandler<3> &,
+                       const JumpKernel<3> &,
+                       double,
+                       dealii::DynamicSparsityPattern &);
+
+  template <>
+  JumpAssemblyStatistics
+  assemble_jump_kernel<3>(const dealii::DoFHandler<3> &,
+                          const dealii::FE_Q<3> &,
+                          const JumpKernel<3> &,
+                          double,
+                          double,
+                          const std::function<double(const dealii::Point<3> &)> &,
+                          dealii::SparseMatrix<double> &,
+                          bool);
 } // namespace granbath

@@ -289,4 +289,11 @@ namespace granbath
                          const Quadrature<2> &,
                          const std::vector<double> &,
                          PositiveProjectionReport *);
+  template Vector<double>
+  positive_projection<3>(const DoFHandler<3> &,
+                         const Vector<double> &,
+                         const std::function<double(const Point<3> &)> &,
+                         const Quadrature<3> &,
+                         const std::vector<double> &,
+                         PositiveProjectionReport *);
 } // namespace granbath

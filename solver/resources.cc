@@ -13,15 +13,14 @@ namespace granbath
 {
   namespace
   {
-    /// Fill of a sparse LU of a 2D FE matrix per n log2(n) (2p+1): measured,
+    /// Fill of a sparse LU of a 2D FE matrix per n log2(n) (2p+1), and of a
+    /// 3D one per n^(4/3) (nested dissection's separators): measured,
     /// docs/stability.md ("Resource guards").
     constexpr double lu_fill_constant        = 1.0;
+    constexpr double lu_fill_constant_3d     = 40;
     constexpr double bytes_per_pattern_entry = 34;
     constexpr double bytes_per_lu_entry      = 12;
     constexpr double vectors                 = 40;
-    /// Sparse LUs held at once: the mass matrix's and the stage
-    /// factorisations an evolve keeps.
-    constexpr double factorizations = 1 + kept_stage_factorizations;
 
     /// MemAvailable of /proc/meminfo in bytes, 0 if unknown.
     double
@@ -87,14 +86,16 @@ namespace granbath
   MemoryEstimate
   estimate_fe_memory(const std::vector<double> &cells_per_axis,
                      const unsigned int         degree,
-                     const double               coupled_fraction)
+                     const double               coupled_fraction,
+                     const unsigned int         factorizations)
   {
-    if (cells_per_axis.size() != 2)
-      throw std::logic_error("the sparse LU fill of a " +
-                             std::to_string(cells_per_axis.size()) +
+    const std::size_t dimension = cells_per_axis.size();
+    if (dimension != 2 && dimension != 3)
+      throw std::logic_error("the sparse LU fill of a " + std::to_string(dimension) +
                              "D mesh is not calibrated (docs/stability.md)");
     MemoryEstimate e;
-    const double   p = degree;
+    e.factorizations = factorizations;
+    const double p   = degree;
     e.n_cells        = 1;
     e.n_dofs         = 1;
     for (const double n : cells_per_axis)
@@ -107,9 +108,11 @@ namespace granbath
       e.local_entries *= 2 * p + 1;
     e.operator_entries = std::max(
         e.local_entries, std::min(1.0, coupled_fraction) * e.n_dofs * e.n_dofs);
-    e.factor_entries =
-        lu_fill_constant * e.n_dofs * std::log2(std::max(2.0, e.n_dofs)) * (2 * p + 1);
-    e.bytes = bytes_per_pattern_entry * e.operator_entries +
+    e.factor_entries = dimension == 2
+                           ? lu_fill_constant * e.n_dofs *
+                                 std::log2(std::max(2.0, e.n_dofs)) * (2 * p + 1)
+                           : lu_fill_constant_3d * std::pow(e.n_dofs, 4.0 / 3);
+    e.bytes          = bytes_per_pattern_entry * e.operator_entries +
               factorizations * bytes_per_lu_entry * e.factor_entries +
               8 * vectors * e.n_dofs;
     return e;

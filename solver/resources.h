@@ -13,9 +13,11 @@
 //    and the operator (8 bytes each), and the stage/shifted copy a solver
 //    makes (8 bytes): 34 bytes;
 //  - the sparse LU (UMFPACK) of the local pattern: fill ~ c n log2(n) (2p+1)
-//    entries at 12 bytes each, for 1 + kept_stage_factorizations at once
-//    (the mass matrix and the stage matrices the integrator keeps); c
-//    calibrated against measured peak RSS (docs/stability.md);
+//    entries in 2D, c' n^(4/3) in 3D, at 12 bytes each, for as many
+//    factorisations as the solve holds at once (an evolve: the mass matrix
+//    and the stage matrices the integrator keeps; a stationary solve: its
+//    LU and the mass matrix's Cholesky); c calibrated against measured peak
+//    RSS, c' against UMFPACK's fill (docs/stability.md);
 //  - a few dozen vectors of n doubles (Krylov bases, ARKODE's stages).
 
 #include <string>
@@ -47,14 +49,21 @@ namespace granbath
   /// integrator keeps at once (solver/time_integrator.cc).
   constexpr unsigned int kept_stage_factorizations = 3;
 
+  /// Sparse factorisations a solve holds at once: an evolve the mass
+  /// matrix's and the kept stage matrices'; a stationary solve its own LU
+  /// and the mass matrix's.
+  constexpr unsigned int evolve_factorizations     = 1 + kept_stage_factorizations;
+  constexpr unsigned int stationary_factorizations = 2;
+
   struct MemoryEstimate
   {
-    double n_cells          = 0;
-    double n_dofs           = 0;
-    double local_entries    = 0; ///< of the neighbour pattern
-    double operator_entries = 0; ///< of the operator's pattern (jump kernel: wide)
-    double factor_entries   = 0; ///< of one sparse LU of the local pattern
-    double bytes            = 0; ///< total estimate
+    double n_cells              = 0;
+    double n_dofs               = 0;
+    double local_entries        = 0; ///< of the neighbour pattern
+    double operator_entries     = 0; ///< of the operator's pattern (jump kernel: wide)
+    double factor_entries       = 0; ///< of one sparse LU of the local pattern
+    unsigned int factorizations = evolve_factorizations; ///< held at once
+    double       bytes          = 0;                     ///< total estimate
 
     /// "n_dofs dofs, E matrix entries (x GB), LU ~F entries (y GB): z GB".
     std::string
@@ -64,12 +73,14 @@ namespace granbath
   /// The estimate for a tensor-product mesh of \p cells_per_axis[i] cells
   /// along axis i, of degree \p degree, with a jump kernel coupling the
   /// fraction \p coupled_fraction of the dofs to each dof (0 for a local
-  /// operator). The LU fill is the 2D one measured (docs/stability.md); a
-  /// 3D mesh's fill grows faster and is not calibrated, so it is refused.
+  /// operator), holding \p factorizations sparse LUs at once. The LU fill is
+  /// the one measured in 2D and in 3D (docs/stability.md); any other
+  /// dimension is a logic error.
   MemoryEstimate
   estimate_fe_memory(const std::vector<double> &cells_per_axis,
                      unsigned int               degree,
-                     double                     coupled_fraction);
+                     double                     coupled_fraction,
+                     unsigned int               factorizations = evolve_factorizations);
 
   /// Bytes as "1.23 GB" / "456 MB".
   std::string

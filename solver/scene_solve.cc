@@ -497,6 +497,8 @@ namespace granbath
           (accuracy.estimate == AccuracySettings::Estimate::automatic &&
            !scene_effect_properties(fe).has_jump_kernel);
       fe.estimate_degree = will_estimate ? fe.degree + 1 : 0;
+      fe.held_factorizations =
+          stationary ? stationary_factorizations : evolve_factorizations;
       // Only the first level continues a checkpoint.
       const EvolutionState *from = level == 0 ? resume : nullptr;
       out.evolution              = EvolutionState{};
@@ -560,4 +562,12 @@ namespace granbath
                  const AccuracySettings &,
                  const EvolutionState *,
                  SolveObserver<2> &);
+  template bool
+  evolves_in_stages<3>(const FeSettings &);
+  template SceneSolution<3>
+  solve_scene<3>(const FeSettings &,
+                 SolveKind,
+                 const AccuracySettings &,
+                 const EvolutionState *,
+                 SolveObserver<3> &);
 } // namespace granbath

@@ -6,6 +6,8 @@
 #include <deal.II/base/parameter_handler.h>
 #include <deal.II/base/utilities.h>
 
+#include <algorithm>
+
 namespace granbath
 {
   std::vector<std::string>
@@ -31,16 +33,12 @@ namespace granbath
     return kernels::langevin_theory(physics, gas_state(), bath, gas_model != "none");
   }
 
-  std::array<double, 2>
+  std::vector<double>
   get_vector(const dealii::ParameterHandler &prm, const std::string &name)
   {
-    const auto parts = dealii::Utilities::split_string_list(prm.get(name), ',');
-    std::array<double, 2> v{{0.0, 0.0}};
-    AssertThrow(parts.size() == 2,
-                dealii::ExcMessage("parameter '" + name + "' = '" + prm.get(name) +
-                                   "' must have two components, e.g. '0.1, 0'"));
-    for (unsigned int i = 0; i < 2; ++i)
-      v[i] = dealii::Utilities::string_to_double(parts[i]);
+    std::vector<double> v;
+    for (const auto &part : dealii::Utilities::split_string_list(prm.get(name), ','))
+      v.push_back(dealii::Utilities::string_to_double(part));
     return v;
   }
 
@@ -62,13 +60,15 @@ namespace granbath
                         "(energy units).");
       prm.declare_entry("Mean velocity",
                         "0, 0",
-                        List(Double(), 2, 2, ","),
-                        "Mean of the initial Gaussian (velocity units).");
+                        List(Double(), 2, 3, ","),
+                        "Mean of the initial Gaussian (velocity units): d "
+                        "components; two zeros mean rest in any d.");
       prm.declare_entry("Function expression",
                         "exp(-(vx^2+vy^2))",
                         dealii::Patterns::Anything(),
-                        "muparser expression of vx, vy (physical velocity units), "
-                        "non-negative; normalised to unit mass on the mesh.");
+                        "muparser expression of vx, vy (and vz for d = 3; physical "
+                        "velocity units), non-negative; normalised to unit mass on "
+                        "the mesh.");
       prm.declare_entry("Function constants",
                         "",
                         dealii::Patterns::Anything(),
@@ -81,11 +81,14 @@ namespace granbath
   InitialConditionSettings::parse_parameters(dealii::ParameterHandler &prm)
   {
     prm.enter_subsection("Initial condition");
-    type        = parse_choice(prm.get("Type"), type_words);
-    temperature = prm.get_double("Temperature");
-    mean        = get_vector(prm, "Mean velocity");
-    expression  = prm.get("Function expression");
-    constants   = prm.get("Function constants");
+    type                  = parse_choice(prm.get("Type"), type_words);
+    temperature           = prm.get_double("Temperature");
+    const auto components = get_vector(prm, "Mean velocity");
+    mean                  = {{0.0, 0.0, 0.0}};
+    std::copy(components.begin(), components.end(), mean.begin());
+    mean_components = components.size();
+    expression      = prm.get("Function expression");
+    constants       = prm.get("Function constants");
     prm.leave_subsection();
   }
 

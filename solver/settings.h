@@ -22,9 +22,9 @@ namespace dealii
 
 namespace granbath
 {
-  /// The two components of the list entry \p name of \p prm's current
-  /// subsection ("0.1, 0"); a one-line error naming the entry otherwise.
-  std::array<double, 2>
+  /// The components of the list entry \p name of \p prm's current
+  /// subsection ("0.1, 0"; its pattern has checked the count and the numbers).
+  std::vector<double>
   get_vector(const dealii::ParameterHandler &prm, const std::string &name);
 
   /// Subsection Initial condition; declares and parses itself.
@@ -37,10 +37,12 @@ namespace granbath
     };
     static constexpr ChoiceTable<Type, 2> type_words{
         {{Type::gaussian, "gaussian"}, {Type::function, "function"}}};
-    Type                  type        = Type::gaussian;
-    double                temperature = 2.0; ///< physical units
-    std::array<double, 2> mean{{0.0, 0.0}};  ///< physical units
-    std::string           expression;        ///< of vx, vy (physical)
+    Type   type        = Type::gaussian;
+    double temperature = 2.0; ///< physical units
+    /// Physical units; the first d are the scene's (the third is 0 in 2D).
+    std::array<double, 3> mean{{0.0, 0.0, 0.0}};
+    unsigned int          mean_components = 2; ///< as the scene wrote it
+    std::string           expression;          ///< of vx, vy(, vz) (physical)
     std::string           constants;
 
     static void
@@ -156,7 +158,11 @@ namespace granbath
     bool progress = false;
     /// The degree an error estimate's second solve will take on the same
     /// mesh (0: no estimate): the memory guard checks it before the run.
-    unsigned int         estimate_degree = 0;
+    unsigned int estimate_degree = 0;
+    /// Sparse factorisations the solve will hold at once (the memory guard's
+    /// count, solver/resources.h): an evolve's unless the caller knows it
+    /// solves for the stationary state only (solve_scene does).
+    unsigned int         held_factorizations = evolve_factorizations;
     TimeSteppingSettings time;
     /// The parsed handler (effects read their own subsections from it); null
     /// for settings built in code, whose effects then read their defaults.

@@ -30,11 +30,14 @@ namespace granbath::tasks
 {
   namespace
   {
+    /// The timeseries' columns: the mean velocity's d components.
     std::string
-    csv_header()
+    csv_header(const unsigned int dimension)
     {
-      return "t,t_relaxation,mass,mean_vx,mean_vy,T_tr,a2,min_P,negative_mass,"
-             "L1_stationary,L2_stationary,L1_exact,L2_exact,L2_exact_relative,max_P\n";
+      return std::string("t,t_relaxation,mass,mean_vx,mean_vy,") +
+             (dimension == 3 ? "mean_vz," : "") +
+             "T_tr,a2,min_P,negative_mass,L1_stationary,L2_stationary,L1_exact,"
+             "L2_exact,L2_exact_relative,max_P\n";
     }
 
     /// A CSV field: empty for an absent value (NaN: no exact solution), so
@@ -55,10 +58,11 @@ namespace granbath::tasks
       // 17 digits: every double round-trips (the interrupted run's t_end in
       // summary.json equals the last row's t).
       std::ostringstream s;
-      s << std::setprecision(17) << d.t << ',' << t_scaled << ',' << d.mass << ','
-        << d.mean_velocity[0] << ',' << d.mean_velocity[1] << ',' << d.T_tr << ','
-        << d.a2 << ',' << d.min_P << ',' << d.negative_mass << ',' << d.L1_stationary
-        << ',' << d.L2_stationary << ',' << field(d.L1_exact) << ','
+      s << std::setprecision(17) << d.t << ',' << t_scaled << ',' << d.mass << ',';
+      for (const double u : d.mean_velocity)
+        s << u << ',';
+      s << d.T_tr << ',' << d.a2 << ',' << d.min_P << ',' << d.negative_mass << ','
+        << d.L1_stationary << ',' << d.L2_stationary << ',' << field(d.L1_exact) << ','
         << field(d.L2_exact) << ',' << field(d.L2_exact_relative) << ',' << d.max_P
         << '\n';
       return s.str();
@@ -256,10 +260,11 @@ namespace granbath::tasks
       return s;
     }
 
+    template <int dim>
     void
-    announce(const RunRecord              &record,
-             const Scene                  &scene,
-             const FokkerPlanckProblem<2> &problem)
+    announce(const RunRecord                &record,
+             const Scene                    &scene,
+             const FokkerPlanckProblem<dim> &problem)
     {
       record.banner();
       if (!record.talk())
@@ -278,12 +283,13 @@ namespace granbath::tasks
     }
 
     /// VTU snapshot \p index of \p state, when the scene asks for snapshots.
+    template <int dim>
     void
-    snapshot(const RunRecord              &record,
-             const Scene                  &scene,
-             const FokkerPlanckProblem<2> &problem,
-             const dealii::Vector<double> &state,
-             std::vector<std::string>     &snapshots)
+    snapshot(const RunRecord                &record,
+             const Scene                    &scene,
+             const FokkerPlanckProblem<dim> &problem,
+             const dealii::Vector<double>   &state,
+             std::vector<std::string>       &snapshots)
     {
       if (!scene.output.snapshots)
         return;
@@ -309,7 +315,7 @@ namespace granbath::tasks
     /// The run's view of the solve (solver/scene_solve.h): the banner, the
     /// timeseries and VTU snapshots of every output time, the checkpoints and
     /// the progress lines.
-    class RecordObserver : public SolveObserver<2>
+    template <int dim> class RecordObserver : public SolveObserver<dim>
     {
     public:
       RecordObserver(RunRecord   &record_,
@@ -320,7 +326,7 @@ namespace granbath::tasks
       {
       }
 
-      std::string              timeseries = csv_header();
+      std::string              timeseries = csv_header(dim);
       std::vector<std::string> snapshots;
 
       void
@@ -330,7 +336,7 @@ namespace granbath::tasks
         record.set_checkpoint_context({{"accuracy_level", level}});
         // Each level writes its own timeseries; the first continues the
         // checkpoint's.
-        timeseries = csv_header();
+        timeseries = csv_header(dim);
         snapshots.clear();
         if (const auto &r = record.resumed_state();
             level == 0 && !stationary && !r.is_null())
@@ -342,7 +348,7 @@ namespace granbath::tasks
       }
 
       void
-      problem_ready(const FokkerPlanckProblem<2> *problem) override
+      problem_ready(const FokkerPlanckProblem<dim> *problem) override
       {
         if (problem != nullptr)
           announce(record, scene, *problem);
@@ -372,18 +378,18 @@ namespace granbath::tasks
       }
 
       void
-      stationary_state(const FokkerPlanckProblem<2> &problem,
-                       const dealii::Vector<double> &h,
-                       const Diagnostics            &d) override
+      stationary_state(const FokkerPlanckProblem<dim> &problem,
+                       const dealii::Vector<double>   &h,
+                       const Diagnostics              &d) override
       {
         timeseries += csv_row(d, std::numeric_limits<double>::infinity());
         snapshot(record, scene, problem, h, snapshots);
       }
 
       void
-      output_time(const FokkerPlanckProblem<2> &problem,
-                  const EvolutionState         &state,
-                  const Diagnostics            &d) override
+      output_time(const FokkerPlanckProblem<dim> &problem,
+                  const EvolutionState           &state,
+                  const Diagnostics              &d) override
       {
         timeseries += csv_row(d, state.t);
         snapshot(record, scene, problem, state.y, snapshots);
@@ -436,11 +442,12 @@ namespace granbath::tasks
     /// An automatic domain is the code's choice: a warning. A half width the
     /// user set is an error unless Mesh/Accept truncated domain = true
     /// (docs/stability.md); the RunRecord then removes what the run wrote.
+    template <int dim>
     void
-    check_domain(RunRecord                    &record,
-                 const FeSettings             &scene,
-                 const FokkerPlanckProblem<2> &problem,
-                 const Diagnostics            &last)
+    check_domain(RunRecord                      &record,
+                 const FeSettings               &scene,
+                 const FokkerPlanckProblem<dim> &problem,
+                 const Diagnostics              &last)
     {
       constexpr double max_probability = 1e-6, max_fourth_moment = 3e-4;
       if (last.boundary_fourth_moment_share <= max_fourth_moment &&
@@ -511,10 +518,11 @@ namespace granbath::tasks
     /// projection (P >= 0, mass kept) moves its moments by about the cut
     /// cells' share (docs/stability.md, "A discontinuous start"). Above 1e-3
     /// of T_tr: a warning with the numbers and the fix.
+    template <int dim>
     void
-    check_initial_projection(RunRecord              &record,
-                             const FeSettings       &scene,
-                             const SceneSolution<2> &outcome)
+    check_initial_projection(RunRecord                &record,
+                             const FeSettings         &scene,
+                             const SceneSolution<dim> &outcome)
     {
       constexpr double max_relative = 1e-3;
       const auto      &p            = outcome.initial_projection;
@@ -535,16 +543,17 @@ namespace granbath::tasks
       record.warn(w.str());
     }
 
+    template <int dim>
     void
     add_results(nlohmann::json                 &summary,
-                const SceneSolution<2>         &outcome,
+                const SceneSolution<dim>       &outcome,
                 const std::vector<std::string> &snapshots)
     {
-      const FeSettings             &scene     = outcome.settings;
-      const FokkerPlanckProblem<2> &problem   = *outcome.problem;
-      const Diagnostics            &last      = outcome.last;
-      const auto                   &units     = problem.units();
-      const auto                    time      = problem.time_settings(scene.time);
+      const FeSettings               &scene   = outcome.settings;
+      const FokkerPlanckProblem<dim> &problem = *outcome.problem;
+      const Diagnostics              &last    = outcome.last;
+      const auto                     &units   = problem.units();
+      const auto                      time    = problem.time_settings(scene.time);
       summary["effects"]                      = problem.effect_names();
       summary["T_tr"]                         = last.T_tr;
       summary["mass"]                         = last.mass;
@@ -607,31 +616,40 @@ namespace granbath::tasks
     /// P_slice.csv (evolve: with the initial condition; stationary: with
     /// P_map.csv and P_radial.csv about the run's mean velocity) and the
     /// run's PNG drawn from them (docs/plots.md).
+    template <int dim>
     void
-    add_plot(RunRecord                    &record,
-             const FokkerPlanckProblem<2> &problem,
-             const dealii::Vector<double> &h,
-             const Diagnostics            &last,
-             const bool                    stationary,
-             const bool                    staged)
+    add_plot(RunRecord                      &record,
+             const FokkerPlanckProblem<dim> &problem,
+             const dealii::Vector<double>   &h,
+             const Diagnostics              &last,
+             const bool                      stationary,
+             const bool                      staged)
     {
       const DensitySlice slice = problem.density_slice(h);
       if (stationary)
       {
         record.add_file("P_slice.csv", density_slice_csv(slice));
         // The core: 5 thermal speeds of the run's T_tr around its mean for
-        // the map (65 x 65 points, about 200 KB), 8 for the radial profile
-        // (161 radii, 128 angles: the trapezoid rule's angular mean is exact
-        // for the Fourier modes of order below 128).
-        const DensityEvaluator<2> P(problem, h);
+        // the map (65 x 65 points, about 200 KB; in 3D the plane through the
+        // mean), 8 for the radial profile (161 radii; 128 angles in 2D: the
+        // trapezoid rule's angular mean is exact for the Fourier modes of
+        // order below 128; in 3D 32 azimuths by 16 polar angles, 512
+        // directions, which keeps the profile's evaluations near 1e5).
+        const DensityEvaluator<dim> P(problem, h);
         const double M = problem.units().M, v_run = std::sqrt(last.T_tr / M);
-        const Vec2   mean{{last.mean_velocity[0], last.mean_velocity[1]}};
+        Vec<dim>     mean;
+        std::copy(last.mean_velocity.begin(), last.mean_velocity.end(), mean.begin());
         record.add_file("P_map.csv",
-                        density_map_csv(density_map(P, mean, 5 * v_run, 65)));
-        record.add_file(
-            "P_radial.csv",
-            radial_profile_csv(radial_profile(
-                P, mean, 8 * v_run, 161, 128, M, last.T_tr, problem.units().T_ref)));
+                        density_map_csv(density_map<dim>(P, mean, 5 * v_run, 65)));
+        record.add_file("P_radial.csv",
+                        radial_profile_csv(radial_profile<dim>(P,
+                                                               mean,
+                                                               8 * v_run,
+                                                               161,
+                                                               dim == 2 ? 128 : 32,
+                                                               M,
+                                                               last.T_tr,
+                                                               problem.units().T_ref)));
         record.plot("plot_stationary.py",
                     {"summary.json", "P_slice.csv", "P_map.csv", "P_radial.csv"},
                     "stationary.png");
@@ -728,8 +746,9 @@ namespace granbath::tasks
     }
 
     /// The summary's mesh_stages block of a staged run.
+    template <int dim>
     nlohmann::json
-    mesh_stages_json(const SceneSolution<2> &s)
+    mesh_stages_json(const SceneSolution<dim> &s)
     {
       double         max_transfer_error = 0, max_mass_defect = 0;
       nlohmann::json stages = nlohmann::json::array();
@@ -753,8 +772,9 @@ namespace granbath::tasks
     }
 
     /// The summary's target block of a target accuracy.
+    template <int dim>
     nlohmann::json
-    target_json(const AccuracySettings &accuracy, const SceneSolution<2> &s)
+    target_json(const AccuracySettings &accuracy, const SceneSolution<dim> &s)
     {
       nlohmann::json levels = nlohmann::json::array();
       for (const auto &l : s.levels)
@@ -792,13 +812,14 @@ namespace granbath::tasks
 
     /// The run's closing lines: T_tr and a2 with their estimates, and the
     /// resolution a target accuracy reached.
+    template <int dim>
     void
-    print_result(const RunRecord        &record,
-                 const Scene            &scene,
-                 const AccuracySettings &accuracy,
-                 const SceneSolution<2> &s,
-                 const bool              stationary,
-                 const double            wall)
+    print_result(const RunRecord          &record,
+                 const Scene              &scene,
+                 const AccuracySettings   &accuracy,
+                 const SceneSolution<dim> &s,
+                 const bool                stationary,
+                 const double              wall)
     {
       const Diagnostics   &last     = s.last;
       const ErrorEstimate *estimate = s.estimate.get();
@@ -835,13 +856,14 @@ namespace granbath::tasks
 
     /// The solution into the record: the checks' warnings, the summary, the
     /// timeseries and the plot; then the closing lines.
+    template <int dim>
     nlohmann::json
-    write_solution(RunRecord              &record,
-                   const Scene            &scene,
-                   const AccuracySettings &accuracy,
-                   const SceneSolution<2> &s,
-                   const RecordObserver   &observer,
-                   const bool              stationary)
+    write_solution(RunRecord                 &record,
+                   const Scene               &scene,
+                   const AccuracySettings    &accuracy,
+                   const SceneSolution<dim>  &s,
+                   const RecordObserver<dim> &observer,
+                   const bool                 stationary)
     {
       check_domain(record, s.settings, *s.problem, s.last);
       check_resolution(record, s.settings, s.last);
@@ -864,6 +886,7 @@ namespace granbath::tasks
       return result;
     }
 
+    template <int dim>
     nlohmann::json
     solve_and_record(const Scene &scene, RunRecord &record, const bool stationary)
     {
@@ -886,8 +909,8 @@ namespace granbath::tasks
         resumed = evolution_state_from(r);
       FeSettings settings = scene;
       settings.progress   = record.progress();
-      RecordObserver         observer(record, scene, stationary, accuracy.target);
-      const SceneSolution<2> s =
+      RecordObserver<dim>      observer(record, scene, stationary, accuracy.target);
+      const SceneSolution<dim> s =
           solve_scene(settings,
                       stationary ? SolveKind::stationary : SolveKind::evolve,
                       accuracy,
@@ -924,7 +947,9 @@ namespace granbath::tasks
       RunRecord record(scene, options);
       try
       {
-        return solve_and_record(scene, record, stationary);
+        return scene.physics.dimension == 3
+                   ? solve_and_record<3>(scene, record, stationary)
+                   : solve_and_record<2>(scene, record, stationary);
       }
       catch (const Interrupted &e)
       {
@@ -1041,6 +1066,7 @@ namespace granbath::tasks
         for (const auto *name : {"Function expression", "Function constants"})
           warn_if_set(s, {"Initial condition", name}, "Type = gaussian");
     };
+    t.dimensions = {2, 3};
     t.run        = [](const Scene &s, const RunOptions &o) { return run(s, o, false); };
     t.quantities = fe_quantities;
     return t;
@@ -1061,6 +1087,7 @@ namespace granbath::tasks
       warn_if_set(
           s, {"Initial condition"}, "Task = stationary needs no initial condition");
     };
+    t.dimensions = {2, 3};
     t.run        = [](const Scene &s, const RunOptions &o) { return run(s, o, true); };
     t.quantities = fe_quantities;
     return t;

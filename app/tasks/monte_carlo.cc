@@ -131,10 +131,11 @@ namespace granbath::tasks
                       {"Effects", e.subsection},
                       "Task = monte-carlo samples the exact collision process");
     };
-    t.dimensions = {2, 3};
-    t.parallel   = true;
-    t.run        = run;
-    t.quantities = []
+    t.dimensions     = {2, 3};
+    t.builds_effects = false;
+    t.parallel       = true;
+    t.run            = run;
+    t.quantities     = []
     {
       auto patterns = scene_block_quantities();
       for (const auto &q : monte_carlo_quantities())

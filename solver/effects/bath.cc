@@ -30,4 +30,5 @@ namespace granbath::effects
   }
 
   template class Bath<2>;
+  template class Bath<3>;
 } // namespace granbath::effects

@@ -11,17 +11,19 @@
 //
 // The stationary state is not Gaussian: at alpha = 1 it is not the Maxwellian
 // for finite M, and its tails are power laws |V - u|^{-p} with
-// p = 5/(2k) + 15/4, k = (1+alpha) m/(M+m) (docs/effect_kramers_moyal.md,
-// docs/theory.md 'Kramers-Moyal tails'). The effect therefore asks the solver
-// for a domain sized from its tail (EffectProperties::tail_tolerance).
+// p = 5/(2k) + 15/4 in 2D, 3/k + 9/2 in 3D, k = (1+alpha) m/(M+m)
+// (docs/effect_kramers_moyal.md, docs/theory.md 'Kramers-Moyal tails'). The
+// effect therefore asks the solver for a domain sized from its tail
+// (EffectProperties::tail_tolerance).
 #include <kernels/kramers_moyal.h>
 #include <solver/effect.h>
 
 namespace granbath::effects
 {
-  /// In d = 2: its coefficients are the kernels' two-dimensional forms
-  /// (kernels/); the d = 3 forms are a second instantiation of the kernels.
-  class KramersMoyalGas : public Effect<2>
+  /// In d = 2 and 3: its coefficients are the kernels' forms of that d
+  /// (kernels/kramers_moyal.h, the explicit specialisations for disks and
+  /// spheres).
+  template <int dim> class KramersMoyalGas : public Effect<dim>
   {
   public:
     static constexpr const char *description =
@@ -36,7 +38,7 @@ namespace granbath::effects
     static void
     declare_parameters(dealii::ParameterHandler &prm);
     /// Reads the subsection the caller has entered.
-    static std::unique_ptr<Effect<2>>
+    static std::unique_ptr<Effect<dim>>
     create(const EffectContext &context, dealii::ParameterHandler &prm);
 
     std::string
@@ -53,14 +55,14 @@ namespace granbath::effects
       return p;
     }
     double
-    energy_rate(const Vec2 &velocity) const override;
+    energy_rate(const Vec<dim> &velocity) const override;
     void
-    add_flux_coefficients(const std::vector<Vec2> &velocities,
-                          FluxCoefficients<2>     &coefficients) const override;
+    add_flux_coefficients(const std::vector<Vec<dim>> &velocities,
+                          FluxCoefficients<dim>       &coefficients) const override;
 
   private:
-    kernels::KramersMoyalCoefficients<2> coefficients;
-    double                               tail_exponent; ///< p, for the summary
-    double                               tolerance;
+    kernels::KramersMoyalCoefficients<dim> coefficients;
+    double                                 tail_exponent; ///< p, for the summary
+    double                                 tolerance;
   };
 } // namespace granbath::effects

@@ -38,4 +38,5 @@ namespace granbath::effects
   }
 
   template class LangevinGas<2>;
+  template class LangevinGas<3>;
 } // namespace granbath::effects

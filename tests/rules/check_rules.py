@@ -73,16 +73,12 @@ DIMENSION_SPECIFIC = {
     "solver/jump_assembly.cc": (35, "the polar rule of the jump kernel, d = 2"),
     "solver/effects/boltzmann_gas.h": (13, "the kernels' d = 2 collision kernel"),
     "solver/effects/boltzmann_gas.cc": (8, "the kernels' d = 2 collision kernel"),
-    "solver/effects/kramers_moyal_gas.h": (6, "the kernels' d = 2 jump moments"),
-    "solver/effects/kramers_moyal_gas.cc": (6, "the kernels' d = 2 jump moments"),
     "solver/correlation.h": (1, "fe_bin_probabilities: the Monte Carlo's 2D histogram"),
     "solver/correlation.cc": (5, "fe_bin_probabilities: the Monte Carlo's 2D histogram"),
-    "solver/density_map.h": (5, "the map and radial profile of the velocity plane"),
-    "solver/density_map.cc": (4, "the map and radial profile of the velocity plane"),
     "solver/effect.h": (2, "the d = 2 names the d = 2 effects use"),
     "solver/effect_registry.h": (1, "the effects' d = 2 factories"),
-    "solver/effect_registry.cc": (8, "the effects' d = 2 factories"),
-    "solver/fokker_planck.cc": (1, "scene_effect_properties builds the effects in d = 2"),
+    "solver/effect_registry.cc": (10, "the effects' d = 2 factories"),
+    "solver/fokker_planck.cc": (1, "scene_effect_properties: the d = 2 branch of its dispatch"),
 }
 
 

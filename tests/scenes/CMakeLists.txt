@@ -34,7 +34,8 @@ set(check_shipped_cheap default.prm paper/fig1_M100_kramers_moyal.prm
                         paper/fig1_M100_langevin.prm paper/fig1_M25_kramers_moyal.prm
                         paper/fig1_M25_langevin.prm paper/fig1_M2_kramers_moyal.prm
                         paper/fig1_M2_langevin.prm paper/fig1_M5_kramers_moyal.prm
-                        paper/fig1_M5_langevin.prm 3d/monte_carlo_M100.prm
+                        paper/fig1_M5_langevin.prm 3d/monte_carlo_M100.prm 3d/langevin_M100.prm
+                        3d/kramers_moyal_M25.prm
                         3d/monte_carlo_M25.prm)
 foreach(scene ${shipped_scenes})
   if(scene MATCHES "/include/")
