@@ -16,8 +16,9 @@ namespace granbath
                         "2",
                         Integer(2, 3),
                         "Velocity-space dimension d: 2 (hard disks, the paper's "
-                        "simulations) or 3 (hard spheres; Task = monte-carlo only "
-                        "so far, docs/physics.md 'Three dimensions').");
+                        "simulations) or 3 (hard spheres, docs/physics.md 'Three "
+                        "dimensions'; so far Task = stationary and evolve with the "
+                        "bath, langevin and kramers-moyal, and Task = monte-carlo).");
       prm.declare_entry("Gas particle mass",
                         "1",
                         Double(0),
