@@ -344,22 +344,6 @@ namespace granbath
       }
     }
 
-    /// Initial condition/Mean velocity has d components (two zeros: rest).
-    void
-    check_initial_mean(const Scene &s)
-    {
-      const auto        &ic = s.initial;
-      const unsigned int d  = s.physics.dimension;
-      const bool at_rest    = ic.mean[0] == 0 && ic.mean[1] == 0 && ic.mean[2] == 0;
-      AssertThrow(
-          ic.mean_components == d || (at_rest && ic.mean_components == 2),
-          dealii::ExcMessage("Initial condition/Mean velocity has " +
-                             std::to_string(ic.mean_components) +
-                             " components; Physics/Dimension = " + std::to_string(d) +
-                             " needs " + std::to_string(d) + " (e.g. '" +
-                             (d == 2 ? "0.1, 0" : "0.1, 0, 0") + "')."));
-    }
-
     /// The checks across parameters (the patterns have checked single values).
     void
     check_scene(const Scene &s)
@@ -497,7 +481,10 @@ namespace granbath
     // A syntax error in the initial function is bad input: report it before
     // the run creates its output directory.
     if (s.starts_from_initial_condition)
-      check_initial_mean(s);
+      check_velocity_components(
+          "Initial condition/Mean velocity",
+          {s.initial.mean.begin(), s.initial.mean.begin() + s.initial.mean_components},
+          s.physics.dimension);
     if (s.starts_from_initial_condition &&
         s.initial.type == InitialConditionSettings::Type::function)
     {

@@ -4,6 +4,8 @@
 
 #include <deal.II/base/parameter_handler.h>
 
+#include <algorithm>
+
 namespace granbath
 {
   void
@@ -66,27 +68,35 @@ namespace granbath
     prm.leave_subsection();
   }
 
+  void
+  check_velocity_components(const std::string         &what,
+                            const std::vector<double> &components,
+                            const unsigned int         dimension)
+  {
+    const bool at_rest = std::all_of(
+        components.begin(), components.end(), [](const double u) { return u == 0; });
+    AssertThrow(components.size() == dimension || (at_rest && components.size() == 2),
+                dealii::ExcMessage(
+                    what + " has " + std::to_string(components.size()) +
+                    " components; Physics/Dimension = " + std::to_string(dimension) +
+                    " needs " + std::to_string(dimension) + " (e.g. '" +
+                    (dimension == 2 ? "0.1, 0" : "0.1, 0, 0") + "')."));
+  }
+
   namespace
   {
-    /// d components, or the two-zero default in any d: a line naming the
-    /// entry otherwise.
+    /// Physics/Gas mean velocity: its first d components (the rest zero).
     kernels::Vec<3>
     parse_gas_mean_velocity(const dealii::ParameterHandler &prm,
                             const unsigned int              dimension)
     {
-      const std::string text  = prm.get("Gas mean velocity");
-      const auto        parts = dealii::Utilities::split_string_list(text, ',');
-      kernels::Vec<3>   u{{0.0, 0.0, 0.0}};
-      for (unsigned int i = 0; i < parts.size() && i < 3; ++i)
-        u[i] = dealii::Utilities::string_to_double(parts[i]);
-      const bool at_rest = u[0] == 0 && u[1] == 0 && u[2] == 0;
-      AssertThrow(parts.size() == dimension || (at_rest && parts.size() == 2),
-                  dealii::ExcMessage(
-                      "Physics/Gas mean velocity = '" + text + "' has " +
-                      std::to_string(parts.size()) +
-                      " components; Physics/Dimension = " + std::to_string(dimension) +
-                      " needs " + std::to_string(dimension) + " (e.g. '" +
-                      (dimension == 2 ? "0.1, 0" : "0.1, 0, 0") + "')."));
+      const std::vector<double> parts = get_vector(prm, "Gas mean velocity");
+      check_velocity_components("Physics/Gas mean velocity = '" +
+                                    prm.get("Gas mean velocity") + "'",
+                                parts,
+                                dimension);
+      kernels::Vec<3> u{{0.0, 0.0, 0.0}};
+      std::copy(parts.begin(), parts.end(), u.begin());
       return u;
     }
   } // namespace

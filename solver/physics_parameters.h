@@ -5,6 +5,9 @@
 
 #include <kernels/gas.h>
 
+#include <string>
+#include <vector>
+
 namespace dealii
 {
   class ParameterHandler;
@@ -20,4 +23,12 @@ namespace granbath
   /// (it is Effects/Enskog correction: parse_effect_parameters).
   kernels::PhysicalParameters
   parse_physics_parameters(dealii::ParameterHandler &prm);
+
+  /// A velocity entry of a scene in d = \p dimension has d components, or
+  /// the two-zero default (rest in any d); otherwise a one-line error that
+  /// starts with \p what (the entry, e.g. "Physics/Gas mean velocity = '0.1, 0'").
+  void
+  check_velocity_components(const std::string         &what,
+                            const std::vector<double> &components,
+                            unsigned int               dimension);
 } // namespace granbath

@@ -612,10 +612,6 @@ namespace granbath::tasks
     /// P_slice.csv (evolve: with the initial condition; stationary: with
     /// P_map.csv and P_radial.csv about the run's mean velocity) and the
     /// run's PNG drawn from them (docs/plots.md).
-
-    /// P_slice.csv (evolve: with the initial condition; stationary: with
-    /// P_map.csv and P_radial.csv about the run's mean velocity) and the
-    /// run's PNG drawn from them (docs/plots.md).
     template <int dim>
     void
     add_plot(RunRecord                      &record,
