@@ -150,6 +150,18 @@ namespace granbath
     /// W(V -> V + D).
     virtual double
     rate_density(const Vec<dim> &velocity, const Vec<dim> &jump) const = 0;
+    /// W(V -> V + q e) for a jump of length q > 0 along the unit vector e,
+    /// which a rule that has them saves recomputing.
+    virtual double
+    rate_density_along(const Vec<dim> &velocity,
+                       const double    q,
+                       const Vec<dim> &direction) const
+    {
+      Vec<dim> jump;
+      for (int i = 0; i < dim; ++i)
+        jump[i] = q * direction[i];
+      return rate_density(velocity, jump);
+    }
     /// Jumps from V longer than this carry a negligible share of the rate
     /// (the effect states how small).
     virtual double
@@ -166,6 +178,15 @@ namespace granbath
     /// which W is negligible (the same share of the rate as beyond reach()).
     virtual std::pair<double, double>
     ray_support(const Vec<dim> &velocity, const Vec<dim> &direction) const = 0;
+
+    /// A ball of jumps {D : |D - centre| <= radius} outside which W from V is
+    /// negligible (the same share as beyond reach()); the d = 3 rule skips
+    /// what lies outside it. By default the ball of radius reach(V).
+    virtual std::pair<Vec<dim>, double>
+    support_ball(const Vec<dim> &velocity) const
+    {
+      return {Vec<dim>{}, reach(velocity)};
+    }
   };
 
   /// What an effect may know: the scene's physical constants and derived gas

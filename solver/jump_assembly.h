@@ -25,8 +25,11 @@
 // rule converges exponentially in its point counts. The outer integral over
 // V' is a Gauss rule of degree + 2 points per direction in each source cell.
 //
-// The mesh must be a tensor-product grid of axis-aligned rectangles (as
-// meshes/velocity_mesh.h makes). d = 2.
+// In d = 3 the inner integral is done by boxes graded towards the source
+// point, with pyramids around it (solver/jump_assembly_3d.cc, InnerRule3D).
+//
+// The mesh must be a tensor-product grid of axis-aligned boxes (as
+// meshes/velocity_mesh.h makes).
 
 #include <solver/effect.h>
 
@@ -34,6 +37,7 @@
 #include <deal.II/fe/fe_q.h>
 #include <deal.II/lac/dynamic_sparsity_pattern.h>
 #include <deal.II/lac/sparse_matrix.h>
+#include <deal.II/lac/vector.h>
 
 #include <functional>
 
@@ -45,8 +49,50 @@ namespace granbath
     unsigned long kernel_evaluations = 0;
   };
 
-  // Declared for any d, defined for d = 2 (the polar rule above); d = 3
-  // adds its own specialisations (spherical rays around the source point).
+  /// The d = 3 inner rule's constants; the defaults are what the assembly
+  /// uses (their convergence: docs/effect_boltzmann.md, "Three dimensions").
+  struct InnerRule3D
+  {
+    /// A box away from the source point is taken by a Gauss rule once its
+    /// distance is eta times its longest side, else halved.
+    double eta = 1.0;
+    /// Gauss points per axis of such a box, at least.
+    unsigned int box_points = 4;
+    /// Gauss points per axis of a pyramid's face, at least.
+    unsigned int face_points = 4;
+    /// Gauss points per panel along a pyramid's rays (panels no longer than
+    /// the kernel's width).
+    unsigned int radial_points = 6;
+    /// Gauss points per kernel width k sigma along a box's side or face.
+    double points_per_width = 2.0;
+
+    /// Every count raised by 2 level, eta and the density by (1 + level/2).
+    InnerRule3D
+    refined(unsigned int level) const;
+  };
+
+  /// The inner integral at one source point (a check of the rule).
+  struct JumpPointIntegral
+  {
+    double        gain        = 0; ///< int W(V' -> V) f(V) dV, f the FE function
+    double        rate        = 0; ///< int W(V' -> V) dV over the domain (r_in)
+    unsigned long evaluations = 0; ///< of W
+  };
+
+  /// For the FE function with \p coefficients on \p dof_handler, whose mesh
+  /// is in physical velocities: the d = 3 rule's gain and rate at the
+  /// physical velocity \p source.
+  JumpPointIntegral
+  jump_point_integral(const dealii::DoFHandler<3>  &dof_handler,
+                      const dealii::FE_Q<3>        &fe,
+                      const JumpKernel<3>          &kernel,
+                      const dealii::Point<3>       &source,
+                      const dealii::Vector<double> &coefficients,
+                      const InnerRule3D            &rule);
+
+  // add_jump_sparsity is instantiated for d = 2 and 3; assemble_jump_kernel
+  // is specialised for d = 2 (jump_assembly.cc, the polar rule above) and
+  // d = 3 (jump_assembly_3d.cc).
 
   /// Add to \p dsp the couplings of every source cell's dofs with the dofs of
   /// every cell within the kernel's reach of it (\p velocity_unit: physical
@@ -74,13 +120,6 @@ namespace granbath
                        bool progress = false);
 
   template <>
-  void
-  add_jump_sparsity<2>(const dealii::DoFHandler<2> &,
-                       const JumpKernel<2> &,
-                       double,
-                       dealii::DynamicSparsityPattern &);
-
-  template <>
   JumpAssemblyStatistics
   assemble_jump_kernel<2>(const dealii::DoFHandler<2> &,
                           const dealii::FE_Q<2> &,
@@ -90,16 +129,6 @@ namespace granbath
                           const std::function<double(const dealii::Point<2> &)> &,
                           dealii::SparseMatrix<double> &,
                           bool);
-
-  // d = 3: the spherical rule is not written yet, and no effect has a 3D
-  // jump kernel (the registry's create_3d of boltzmann is empty, and a 3D
-  // scene choosing it stops at validation); these throw std::logic_error.
-  template <>
-  void
-  add_jump_sparsity<3>(const dealii::DoFHandler<3> &,
-                       const JumpKernel<3> &,
-                       double,
-                       dealii::DynamicSparsityPattern &);
 
   template <>
   JumpAssemblyStatistics

@@ -20,7 +20,7 @@ namespace granbath
                         "Velocity-space dimension d: 2 (hard disks, the paper's "
                         "simulations) or 3 (hard spheres, docs/physics.md 'Three "
                         "dimensions'; so far Task = stationary and evolve with the "
-                        "bath, langevin and kramers-moyal, and Task = monte-carlo).");
+                        "bath and every gas model, and Task = monte-carlo).");
       prm.declare_entry("Gas particle mass",
                         "1",
                         Double(0),

@@ -17,9 +17,9 @@
 
 namespace granbath::effects
 {
-  /// In d = 2: its coefficients are the kernels' two-dimensional forms
-  /// (kernels/); the d = 3 forms are a second instantiation of the kernels.
-  class BoltzmannGas : public Effect<2>, private JumpKernel<2>
+  /// In d = 2 and 3: its kernel and moments are the kernels' forms of that d
+  /// (hard disks, hard spheres; kernels/collision_kernel.h).
+  template <int dim> class BoltzmannGas : public Effect<dim>, private JumpKernel<dim>
   {
   public:
     static constexpr const char *description =
@@ -38,8 +38,8 @@ namespace granbath::effects
     EffectProperties
     properties() const override;
     double
-    energy_rate(const Vec2 &velocity) const override;
-    const JumpKernel<2> *
+    energy_rate(const Vec<dim> &velocity) const override;
+    const JumpKernel<dim> *
     jump_kernel() const override
     {
       return this;
@@ -47,18 +47,28 @@ namespace granbath::effects
 
   private:
     double
-    rate_density(const Vec2 &velocity, const Vec2 &jump) const override;
+    rate_density(const Vec<dim> &velocity, const Vec<dim> &jump) const override;
     double
-    reach(const Vec2 &velocity) const override;
+    rate_density_along(const Vec<dim> &velocity,
+                       double          q,
+                       const Vec<dim> &direction) const override;
+    double
+    reach(const Vec<dim> &velocity) const override;
     double
     width() const override;
     unsigned int
-    angular_points(const Vec2 &velocity) const override;
+    angular_points(const Vec<dim> &velocity) const override;
     std::pair<double, double>
-    ray_support(const Vec2 &velocity, const Vec2 &direction) const override;
+    ray_support(const Vec<dim> &velocity, const Vec<dim> &direction) const override;
+    std::pair<Vec<dim>, double>
+    support_ball(const Vec<dim> &velocity) const override;
 
-    kernels::CollisionKernel<2>          kernel;
-    kernels::KramersMoyalCoefficients<2> moments;
-    Vec2                                 u;
+    /// |V - u| in gas thermal speeds sigma.
+    double
+    relative_speed(const Vec<dim> &velocity) const;
+
+    kernels::CollisionKernel<dim>          kernel;
+    kernels::KramersMoyalCoefficients<dim> moments;
+    Vec<dim>                               u;
   };
 } // namespace granbath::effects

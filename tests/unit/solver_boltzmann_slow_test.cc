@@ -24,6 +24,7 @@
 #include <solver/fokker_planck.h>
 #include <solver/spectrum.h>
 #include <solver/time_integrator.h>
+#include <tests/support/truncated_maxwellian.h>
 #include <tests/support/unit_scenes.h>
 
 #include <gtest/gtest.h>
@@ -36,22 +37,6 @@ using namespace granbath;
 
 namespace
 {
-  /// T_tr/T - 1 and a2 of the 2D Maxwellian at temperature T restricted to
-  /// the square |v_x|, |v_y| <= L thermal speeds sqrt(T/M) (product of two
-  /// truncated normals: <x^2> = I2/I0, <x^4> = I4/I0 with
-  /// I0 = sqrt(2 pi) erf(L/sqrt 2), I2 = I0 - 2 L e, I4 = 3 I2 - 2 L^3 e,
-  /// e = exp(-L^2/2)).
-  std::pair<double, double>
-  truncated_maxwellian(const double L)
-  {
-    const double e  = std::exp(-0.5 * L * L);
-    const double I0 = std::sqrt(2 * M_PI) * std::erf(L / std::sqrt(2.0));
-    const double I2 = I0 - 2 * L * e, I4 = 3 * I2 - 2 * L * L * L * e;
-    const double x2 = I2 / I0, x4 = I4 / I0;
-    const double v2 = 2 * x2, v4 = 2 * x4 + 2 * x2 * x2;
-    return {x2 - 1, v4 / (2 * v2 * v2) - 1};
-  }
-
   /// The no-bath exact state of a scene: T* = (1+alpha) M T_g/(2M + (1-alpha) m)
   /// and the truncated Maxwellian's (T_tr/T* - 1, a2) on the problem's domain.
   struct NoBathExact
@@ -69,8 +54,9 @@ namespace
     const double T_g    = f.scene.gas_state().T_g;
     const double T_star = (1 + alpha) * M * T_g / (2 * M + (1 - alpha) * 1.0);
     return {T_star,
-            truncated_maxwellian(problem.domain_half_width() *
-                                 std::sqrt(problem.units().T_ref / T_star))};
+            granbath::testing::truncated_maxwellian(
+                problem.domain_half_width() * std::sqrt(problem.units().T_ref / T_star),
+                2)};
   }
 
   granbath::testing::SceneFixture
@@ -118,8 +104,8 @@ end
     const auto             f = boltzmann_scene(M, 1.0, true, "gaussian-ratio");
     FokkerPlanckProblem<2> problem(f.scene);
     const auto             d = problem.diagnostics(problem.stationary_solution(), 0.0);
-    const auto             exact = truncated_maxwellian(problem.domain_half_width() *
-                                            std::sqrt(problem.units().T_ref / 1.0));
+    const auto             exact = granbath::testing::truncated_maxwellian(
+        problem.domain_half_width() * std::sqrt(problem.units().T_ref / 1.0), 2);
     std::cout << "alpha = 1, M = " << M << ": T_tr/T_b - 1 = " << d.T_tr - 1
               << " (truncated " << exact.first << "), a2 = " << d.a2 << " ("
               << exact.second << "), " << problem.n_dofs() << " dofs, assembly "
@@ -158,8 +144,8 @@ TEST(Boltzmann, ElasticGasKeepsTheBathMaxwellian)
     FokkerPlanckProblem<2> problem(f.scene);
     const auto             d = problem.diagnostics(problem.stationary_solution(), 0.0);
     const double           T_b   = 1.0;
-    const auto             exact = truncated_maxwellian(problem.domain_half_width() *
-                                            std::sqrt(problem.units().T_ref / T_b));
+    const auto             exact = granbath::testing::truncated_maxwellian(
+        problem.domain_half_width() * std::sqrt(problem.units().T_ref / T_b), 2);
     std::cout << "alpha = 1, M = 5, bath " << bath << ": T_tr/T_b - 1 = " << d.T_tr - 1
               << " (truncated Maxwellian " << exact.first << "), a2 = " << d.a2 << " ("
               << exact.second << ")\n";
