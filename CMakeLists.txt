@@ -13,7 +13,8 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type: Release or Debug" FORCE)
 endif()
 
-project(granbath LANGUAGES CXX)
+# The version --version and every summary.json report (app/provenance.h).
+project(granbath VERSION 0.1.0 LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
@@ -35,6 +36,27 @@ pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
 add_library(granbath_random123 INTERFACE)
 target_include_directories(granbath_random123 SYSTEM INTERFACE ${RANDOM123_INCLUDE_DIR})
+# Its headers carry no version: ask dpkg for the package that installed them
+# (Debian's version string, e.g. 1.14.0+dfsg-4); "unknown" elsewhere.
+set(GRANBATH_RANDOM123_VERSION unknown)
+set(GRANBATH_RANDOM123_SOURCE "its headers carry no version and no package manager names one")
+find_program(DPKG_QUERY dpkg-query)
+if(DPKG_QUERY)
+  execute_process(COMMAND ${DPKG_QUERY} -S ${RANDOM123_INCLUDE_DIR}/Random123/philox.h
+                  RESULT_VARIABLE status OUTPUT_VARIABLE owner ERROR_QUIET
+                  OUTPUT_STRIP_TRAILING_WHITESPACE)
+  string(REGEX REPLACE ":.*" "" package "${owner}")
+  if(status EQUAL 0 AND package MATCHES "^[a-z0-9.+-]+$")
+    execute_process(COMMAND ${DPKG_QUERY} -W -f=\${Version} ${package}
+                    RESULT_VARIABLE status OUTPUT_VARIABLE version ERROR_QUIET
+                    OUTPUT_STRIP_TRAILING_WHITESPACE)
+    if(status EQUAL 0 AND NOT version STREQUAL "")
+      set(GRANBATH_RANDOM123_VERSION ${version})
+      set(GRANBATH_RANDOM123_SOURCE "Debian package ${package}, as its headers carry no version")
+    endif()
+  endif()
+endif()
+message(STATUS "Random123 ${GRANBATH_RANDOM123_VERSION} (${GRANBATH_RANDOM123_SOURCE})")
 
 # One warning policy for every target of ours (not for deal.II's headers,
 # which are included as SYSTEM).

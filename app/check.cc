@@ -3,6 +3,7 @@
 #include <app/monte_carlo_scene.h>
 #include <app/output.h>
 #include <app/prm_text.h>
+#include <app/provenance.h>
 #include <app/run.h>
 #include <app/task_registry.h>
 #include <kernels/text.h>
@@ -65,6 +66,9 @@ namespace granbath
         if (entry.name == task && entry.quantities)
         {
           patterns = entry.quantities();
+          // Every RunRecord writes the provenance block.
+          for (const auto &q : provenance_quantities())
+            patterns.push_back(q);
           return true;
         }
       return false;
@@ -338,6 +342,55 @@ namespace granbath
       return result;
     }
 
+    /// The offset in \p text of physical line \p line (from 1); the text's
+    /// size past its last line.
+    std::size_t
+    line_offset(const std::string &text, const unsigned int line)
+    {
+      std::size_t offset = 0;
+      for (unsigned int l = 1; l < line && offset < text.size(); ++l)
+      {
+        const auto end = text.find('\n', offset);
+        offset         = end == std::string::npos ? text.size() : end + 1;
+      }
+      return offset;
+    }
+
+    /// Set Expectations/Recorded by in the scene text \p content to \p value:
+    /// the lines of the statement that sets it rewritten (our own entry, so
+    /// its layout need not be kept), else a line added after those of
+    /// Checks, indented as Checks is.
+    void
+    write_recorded_by(std::string &content, const std::string &value)
+    {
+      const auto          statements = prm_statements(content);
+      const PrmStatement *checks = nullptr, *recorded = nullptr;
+      for (const auto &statement : statements)
+        if (statement.kind == PrmStatement::Kind::set && statement.path.size() == 1 &&
+            statement.path[0] == "Expectations")
+        {
+          if (statement.name == "Checks")
+            checks = &statement;
+          else if (statement.name == "Recorded by")
+            recorded = &statement;
+        }
+      AssertThrow(checks != nullptr,
+                  ExcMessage(entry_path + " is no longer set in the scene file"));
+      const PrmStatement &at     = recorded != nullptr ? *recorded : *checks;
+      const std::size_t   begin  = line_offset(content, at.first_line);
+      const std::size_t   blanks = content.find_first_not_of(" \t", begin);
+      const std::string   line =
+          content.substr(begin, std::min(blanks, content.size()) - begin) +
+          "set Recorded by = " + value + "\n";
+      const std::size_t end = line_offset(content, at.last_line + 1);
+      if (recorded != nullptr)
+        content.replace(begin, end - begin, line);
+      else if (end == content.size() && !content.empty() && content.back() != '\n')
+        content += "\n" + line; // Checks ends the file without a line end
+      else
+        content.insert(end, line);
+    }
+
     std::string
     read_text(const std::string &file)
     {
@@ -362,7 +415,34 @@ namespace granbath
         "e.g. theory/T_tr), TOLERANCE X (absolute), X relative, auto (4 times "
         "the run's own error estimate QUANTITY_error or QUANTITY_stderr) or K "
         "auto (K times it). Empty: no checks.");
+    prm.declare_entry(
+        "Recorded by",
+        "",
+        dealii::Patterns::Anything(),
+        "The build that recorded the expected values, written by granbath --record "
+        "(granbath VERSION (commit HASH[, dirty])); granbath --check prints a note "
+        "when it is not the build that checks. Empty: not known (a baseline "
+        "recorded before the entry existed; no note).");
     prm.leave_subsection();
+  }
+
+  std::string
+  parse_recorded_by(dealii::ParameterHandler &prm)
+  {
+    prm.enter_subsection("Expectations");
+    const std::string recorded = trim_line(prm.get("Recorded by"));
+    prm.leave_subsection();
+    return recorded;
+  }
+
+  std::string
+  recorded_by_note(const std::string &recorded, const std::string &current)
+  {
+    if (recorded.empty() || recorded == current)
+      return "";
+    return "granbath: note: the expectations were recorded by " + recorded +
+           "; this is " + current +
+           " (a difference may come from the code, not the scene)";
   }
 
   std::vector<Expectation>
@@ -521,7 +601,8 @@ namespace granbath
 
   void
   record_expectations(const std::string              &scene_file,
-                      const std::vector<CheckResult> &results)
+                      const std::vector<CheckResult> &results,
+                      const std::string              &recorded_by)
   {
     std::string   content = read_text(scene_file);
     const Located located = locate_checks(content);
@@ -552,6 +633,7 @@ namespace granbath
                       s.number_end - s.number_begin,
                       shortest(r.value, tolerance));
     }
+    write_recorded_by(content, recorded_by);
     write_file_atomically(scene_file, content);
   }
 } // namespace granbath

@@ -18,7 +18,13 @@
 //                auto_multiple times it.
 // `granbath --check` runs the scene and prints the table; `--record` runs it
 // and writes the values into the scene file as its new baseline, changing
-// only the EXPECTED numbers (atomically).
+// only the EXPECTED numbers (atomically), and says which build recorded them:
+//
+//     set Recorded by = granbath 0.1.0 (commit 0123456789ab)
+//
+// (app/provenance.h). `--check` notes a baseline another version or commit
+// recorded; a baseline without the entry (recorded before it existed) is
+// checked without a note.
 
 #include <deal.II/base/parameter_handler.h>
 
@@ -50,7 +56,7 @@ namespace granbath
     std::string text;         ///< the item as the scene writes it
   };
 
-  /// Declare subsection Expectations (entry Checks) in \p prm.
+  /// Declare subsection Expectations (entries Checks, Recorded by) in \p prm.
   void
   declare_expectation_parameters(dealii::ParameterHandler &prm);
 
@@ -59,6 +65,19 @@ namespace granbath
   /// the task writes. Throws a one-line dealii::ExcMessage naming the item.
   std::vector<Expectation>
   parse_expectations(dealii::ParameterHandler &prm, const std::string &task);
+
+  /// Expectations/Recorded by of \p prm: the build that recorded the
+  /// baseline, empty if the scene does not say.
+  std::string
+  parse_recorded_by(dealii::ParameterHandler &prm);
+
+  /// The line --check prints before its table when the baseline was
+  /// recorded by another build: \p recorded (Expectations/Recorded by) and
+  /// \p current (build_description()) differ. Empty when they are the same
+  /// or \p recorded is empty (a baseline older than the entry: nothing
+  /// known to report).
+  std::string
+  recorded_by_note(const std::string &recorded, const std::string &current);
 
   /// The same for the text of the entry (tests and --record use it).
   std::vector<Expectation>
@@ -98,9 +117,12 @@ namespace granbath
 
   /// Rewrite the EXPECTED number of every item of Expectations/Checks in
   /// \p scene_file with its value in \p results, each printed with enough
-  /// digits to lie within a thousandth of its tolerance; every other byte of
-  /// the file is kept. Atomic (a temporary file renamed over the scene).
+  /// digits to lie within a thousandth of its tolerance, and set
+  /// Expectations/Recorded by to \p recorded_by: the line that sets it in
+  /// the scene file rewritten, else one added after Checks. Every other byte
+  /// of the file is kept. Atomic (a temporary file renamed over the scene).
   void
   record_expectations(const std::string              &scene_file,
-                      const std::vector<CheckResult> &results);
+                      const std::vector<CheckResult> &results,
+                      const std::string              &recorded_by);
 } // namespace granbath

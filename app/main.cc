@@ -7,6 +7,7 @@
 //   granbath --record SCENE.prm         run, write the values as the new baseline
 //   granbath --print-parameters         every parameter with its documentation
 //   granbath --registry                 the registered effects and tasks (JSON)
+//   granbath --version                  version, commit, build type, libraries
 //
 // User errors go to stderr once, without stack traces, and exit with status 1;
 // a run that wrote its outputs but some of whose parts failed (sweep points)
@@ -15,6 +16,7 @@
 
 #include <app/check.h>
 #include <app/parallel.h>
+#include <app/provenance.h>
 #include <app/run.h>
 #include <app/scene.h>
 #include <app/task_registry.h>
@@ -40,7 +42,8 @@ namespace
            "       granbath --check SCENE.prm [--output DIR]\n"
            "       granbath --record SCENE.prm [--output DIR]\n"
            "       granbath --print-parameters\n"
-           "       granbath --registry\n";
+           "       granbath --registry\n"
+           "       granbath --version\n";
     return status;
   }
 
@@ -71,7 +74,7 @@ namespace
   };
 
   /// \p args into \p a; the exit status if the command line ends the program
-  /// already (--registry, --help, an unknown option), else -1.
+  /// already (--registry, --version, --help, an unknown option), else -1.
   int
   parse_arguments(const std::vector<std::string> &args, Arguments &a)
   {
@@ -91,6 +94,11 @@ namespace
         a.print = true;
       else if (args[i] == "--registry")
         return print_registry();
+      else if (args[i] == "--version")
+      {
+        granbath::print_version(std::cout);
+        return 0;
+      }
       else if (args[i] == "--help" || args[i] == "-h")
         return usage(std::cout, 0);
       else if (!args[i].empty() && args[i][0] == '-')
@@ -116,11 +124,16 @@ namespace
     const auto results = granbath::evaluate_expectations(scene.expectations, summary);
     if (a.record)
     {
-      granbath::record_expectations(a.scene_file, results);
+      granbath::record_expectations(
+          a.scene_file, results, granbath::build_description());
       std::cout << "granbath: recorded " << results.size() << " values into "
                 << a.scene_file << " (tolerances kept)\n";
       return 0;
     }
+    const std::string note =
+        granbath::recorded_by_note(scene.recorded_by, granbath::build_description());
+    if (!note.empty())
+      std::cout << note << "\n";
     granbath::print_check_table(results, std::cout);
     if (std::any_of(
             results.begin(), results.end(), [](const auto &r) { return !r.pass; }))
@@ -189,6 +202,8 @@ main(int argc, char **argv)
   // deal.II would print its own banner for uncaught exceptions in Assert;
   // user errors are caught below and reported once.
   dealii::deal_II_exceptions::disable_abort_on_exception();
+  // What --version and every summary.json name as this build's commit.
+  granbath::set_build_commit(granbath::executable_commit());
 
   Arguments a;
   if (const int status =

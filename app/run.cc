@@ -2,6 +2,7 @@
 
 #include <app/output.h>
 #include <app/parallel.h>
+#include <app/provenance.h>
 #include <app/task_registry.h>
 #include <kernels/gaussian_closure.h>
 #include <kernels/interrupt.h>
@@ -230,6 +231,8 @@ namespace granbath
     json["task"]    = scene.task;
     json["physics"] = physics_summary(scene);
     json["theory"]  = theory_summary(scene);
+    // What made the result: a stored summary (a baseline) says it itself.
+    json["provenance"] = provenance_summary();
   }
 
   RunRecord::~RunRecord()

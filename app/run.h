@@ -54,12 +54,12 @@ namespace granbath
   /// directory (--output over Output/Directory) and so fails, with a message
   /// naming the parameter, before anything is computed or written.
   /// summary() starts with the blocks every run has (scene, task, physics,
-  /// theory); finish() writes the data files, parameters.prm and, last,
-  /// summary.json with the warnings and the wall time, each atomically: a
-  /// complete summary.json means a complete run. A record destroyed before
-  /// finish() (the run failed) removes what it wrote: the output directory if
-  /// it created it, else the files it named through path(); a failed run
-  /// writes nothing (docs/stability.md).
+  /// theory, provenance: app/provenance.h); finish() writes the data files,
+  /// parameters.prm and, last, summary.json with the warnings and the wall
+  /// time, each atomically: a complete summary.json means a complete run. A
+  /// record destroyed before finish() (the run failed) removes what it wrote:
+  /// the output directory if it created it, else the files it named through
+  /// path(); a failed run writes nothing (docs/stability.md).
   class RunRecord
   {
   public:

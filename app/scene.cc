@@ -550,6 +550,7 @@ namespace granbath
     Scene s        = parse_scene(prm);
     s.file         = file;
     s.expectations = parse_expectations(prm, s.task);
+    s.recorded_by  = parse_recorded_by(prm);
     return s;
   }
 

@@ -28,6 +28,8 @@ namespace granbath
     std::vector<std::string> warnings;
     /// Expectations/Checks, parsed and validated by read_scene() (app/check.h).
     std::vector<Expectation> expectations;
+    /// Expectations/Recorded by: the build that recorded them, or empty.
+    std::string recorded_by;
   };
 
   /// Declare every parameter (scene, effects, tasks) in \p prm.

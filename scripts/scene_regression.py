@@ -9,7 +9,8 @@
         compares summary.json and the CSV files of every scene found in BASE
         with NEW: numbers to the relative tolerance (Monte Carlo results,
         Task = monte-carlo, exactly), strings and structure exactly, timing
-        and memory fields (summary keys, CSV columns by header) ignored. Exit 1 and a list of differences when they differ.
+        and memory fields (summary keys, CSV columns by header) and the
+        provenance block (which build ran) ignored. Exit 1 and a list of differences when they differ.
 
 Used to show that a refactoring changes no result (docs/architecture.md).
 """
@@ -23,6 +24,8 @@ import sys
 import time
 
 TIMING = ("time_s", "seconds", "per_second", "wall", "elapsed", "memory")
+# summary.json's block that says which build ran: two builds differ in it
+NOT_RESULTS = ("provenance",)
 
 
 def scenes(repo):
@@ -68,7 +71,7 @@ def close(a, b, rtol):
 def compare_json(a, b, rtol, path, diffs):
     if isinstance(a, dict) and isinstance(b, dict):
         for k in a:
-            if is_timing(k):
+            if is_timing(k) or k in NOT_RESULTS:
                 continue
             if k not in b:
                 diffs.append(f"{path}/{k}: missing in new")

@@ -602,6 +602,7 @@ namespace granbath::tasks
       // complete points look stale.
       prm.enter_subsection("Expectations");
       prm.set("Checks", "");
+      prm.set("Recorded by", "");
       prm.leave_subsection();
       for (std::size_t k = 0; k < point.values.size(); ++k)
         set_parameter(prm, sweep.parameters[k].path, point.values[k]);
@@ -745,6 +746,9 @@ namespace granbath::tasks
                       ExcMessage("the point's run finished without a complete "
                                  "summary.json"));
         }
+        // The rows hold results: what computed a point is in its own
+        // summary.json (and the sweep's summary says what ran the sweep).
+        summary->erase("provenance");
         flatten(*summary, "", row.values);
         row.status = "ok";
       }

@@ -5,9 +5,11 @@ gives what one process gives, bitwise. One ctest test per case:
   same SCENE     run SCENE serially and with 2 ranks; every data file equal
                  byte for byte (a sweep: sweep.json's rows and every point's
                  files), summary.json equal in every value but wall times,
-                 rates, threads and mpi_ranks; the 2-rank summary says
+                 rates, threads, mpi_ranks and mpi_size
+                 (provenance); the 2-rank summary says
                  mpi_ranks = 2 when the task shares its work (monte-carlo,
-                 sweep); the run's banner is printed once (rank 0 talks).
+                 sweep) and provenance mpi_size = 2 for any task; the run's
+                 banner is printed once (rank 0 talks).
                  With RTOL > 0 (a sweep of FE points: each rank's points run
                  on its share of the cores, and deal.II splits its vector
                  reductions by the thread count) numbers agree to RTOL x
@@ -24,7 +26,7 @@ import subprocess
 import sys
 import tempfile
 
-VOLATILE = re.compile(r"(time_s|seconds|per_second)$|^(threads|mpi_ranks)$")
+VOLATILE = re.compile(r"(time_s|seconds|per_second)$|^(threads|mpi_ranks|mpi_size)$")
 
 
 def fail(message):
@@ -136,6 +138,10 @@ def main():
             fail(f"mpi_ranks = {got} in the 2-rank summary (want 2)")
         if not shares and got not in (None, 1):
             fail(f"mpi_ranks = {got} for a task rank 0 runs alone")
+        # the processes granbath ran as, whoever did the work
+        size = ranks.get("provenance", {}).get("mpi_size")
+        if size != 2:
+            fail(f"provenance mpi_size = {size} in the 2-rank summary (want 2)")
         n = compare(serial, parallel, rtol)
         print(f"{n} files equal between 1 and 2 ranks "
               f"({'bitwise' if rtol == 0 else f'to {rtol} relative'}; mpi_ranks = {got})")

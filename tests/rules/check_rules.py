@@ -48,13 +48,16 @@ LIBRARIES = {
     "monte_carlo": ("Random123/", "fftw3.h", "nlohmann/") + POSIX,
     "meshes": ("deal.II/",),
     "solver": ("deal.II/", "arkode/", "suitesparse/", "unistd.h"),
-    "app": ("deal.II/", "nlohmann/") + POSIX,
+    "app": ("deal.II/", "nlohmann/", "sundials/sundials_config.h", "petscversion.h") + POSIX,
 }
 ONLY_IN = {
     "suitesparse/umfpack.h": "solver/sparse_lu.cc",
     "suitesparse/cholmod.h": "solver/sparse_cholesky.cc",
     "arkode/": "solver/time_integrator.cc",
     "deal.II/base/mpi.h": "app/parallel.cc",
+    # the version macros granbath reports (--version, summary.json provenance)
+    "sundials/sundials_config.h": "app/provenance.cc",
+    "petscversion.h": "app/provenance.cc",
 }
 
 # Functions over the limit today, with their length: each may not grow, and

@@ -128,6 +128,17 @@ foreach(scene IN ITEMS bath_only mc_elastic_bath_M2 check/evolve_short sweep/alp
   set_tests_properties(check/all-quantities_${name} PROPERTIES LABELS check TIMEOUT 300)
 endforeach()
 
+# What made a result (provenance_test.py, app/provenance.h): granbath
+# --version's form and its commit (the checkout's HEAD), the provenance block
+# of every task's summary.json, --check's note on another build's baseline.
+foreach(case IN ITEMS version summary note)
+  add_test(NAME provenance/${case}
+           COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/provenance_test.py
+                   $<TARGET_FILE:granbath> ${case} ${PROJECT_VERSION} ${CMAKE_BUILD_TYPE}
+                   ${DEAL_II_PACKAGE_VERSION} ${CMAKE_SOURCE_DIR})
+  set_tests_properties(provenance/${case} PROPERTIES LABELS provenance TIMEOUT 300)
+endforeach()
+
 # Interruption and resume (interrupt_test.py): SIGINT/SIGTERM mid-run gives the
 # partial outputs flagged incomplete and exit 128 + signal; --resume ends
 # bitwise equal to an uninterrupted run; timer checkpoints survive SIGKILL; a

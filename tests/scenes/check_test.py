@@ -9,9 +9,11 @@ Cases, each on a copy of the scene in a temporary directory:
                   deviation 10, the last line names T_tr and only T_tr.
   record          --record writes the run's values into the scene, changing
                   only the expected numbers (every other byte, tolerances
-                  included, identical; no temporary file left); the numbers are
-                  the summary's within a thousandth of their tolerance; then
-                  --check passes; a second --record changes nothing.
+                  included, identical; no temporary file left) and adding one
+                  line after Checks, `set Recorded by = ` the first words of
+                  `granbath --version`; the numbers are the summary's within a
+                  thousandth of their tolerance; then --check passes without a
+                  note; a second --record changes nothing.
   no-expectations --check and --record on a scene without expectations: one
                   line naming the fix, exit 1, nothing written.
   all-quantities  SCENE's every numeric summary.json leaf (timings aside) as an
@@ -89,6 +91,10 @@ def numbers_masked(text):
     return re.sub(r"(=\s*)[-+0-9.eE]+(\s*\+-)", r"\1N\2", text)
 
 
+RECORDED_BY = re.compile(r"^  set Recorded by = (granbath \S+ \(commit (?:[0-9a-f]{12}|unknown)"
+                         r"(?:, dirty)?\))\n", re.M)
+
+
 def case_record(granbath, work):
     scene = os.path.join(work, "record.prm")
     checks = ("subsection Expectations\n"
@@ -107,7 +113,16 @@ def case_record(granbath, work):
         return fail(f"--record exited {r.returncode}")
     with open(scene) as f:
         recorded = f.read()
-    if numbers_masked(recorded) != numbers_masked(original) or recorded == original:
+    # the build that recorded: one line right after the Checks statement
+    by = RECORDED_BY.findall(recorded)
+    version = run(granbath, "--version").stdout.splitlines()[0]
+    if len(by) != 1 or not version.startswith(by[0] + " "):
+        return fail(f"Recorded by {by}, expected one line with {version!r} less its build type")
+    if not re.search(r"theory/Gamma = \S+ \+- 0,  mean_velocity/0 = \S+ \+- 1e-12\n"
+                     r"  set Recorded by = ", recorded):
+        return fail("Recorded by is not the line after Checks:\n" + recorded)
+    if numbers_masked(RECORDED_BY.sub("", recorded)) != numbers_masked(original) or \
+            recorded == original:
         return fail("--record changed more than the expected numbers:\n" + recorded)
     if any(n.endswith(".tmp") or "probe" in n for n in os.listdir(work)):
         return fail(f"temporary file left: {os.listdir(work)}")
@@ -125,6 +140,8 @@ def case_record(granbath, work):
     print(r.stdout + r.stderr)
     if r.returncode != 0 or "check passed: all 4 expectations hold" not in r.stdout:
         return fail(f"--check after --record exited {r.returncode}")
+    if "note:" in r.stdout:
+        return fail("--check of a baseline this build recorded printed a note")
     r = run(granbath, "--record", scene, "--output", out)
     with open(scene) as f:
         again = f.read()

@@ -68,7 +68,7 @@ import time
 
 TIMING = re.compile(r"(time_s|seconds|per_second)$")
 # With MPIRUN, also what the rank count changes.
-RANKS = re.compile(r"(time_s|seconds|per_second)$|^(threads|mpi_ranks)$")
+RANKS = re.compile(r"(time_s|seconds|per_second)$|^(threads|mpi_ranks|mpi_size)$")
 # The one warning Open MPI's mpirun may print itself when ranks end on a
 # signal: "[warn] Epoll MOD(1) on fd 24 failed. Old events were 6; ...".
 OPEN_MPI_LIBEVENT = re.compile(r"^\[warn\] Epoll [A-Z]+\(\d+\) on fd \d+ failed\.")

@@ -157,7 +157,8 @@ def case_equals(granbath, scene, work):
                 [p["path"] for p in sweep["parameters"]] and row[k] is not None}
         compared = 0
         for k in sorted(set(expected) | keys):
-            if TIMING.search(k) or k == "scene":
+            # provenance: the point's own summary.json has it, the rows do not
+            if TIMING.search(k) or k == "scene" or k.startswith("provenance."):
                 continue
             if k not in keys and expected.get(k) is None:
                 continue
