@@ -10,6 +10,8 @@
 namespace granbath
 {
   using namespace dealii;
+  using jump_assembly::cell_box;
+  using jump_assembly::cell_reach;
   using jump_assembly::GaussTables;
   using jump_assembly::outer_rule;
   using jump_assembly::TensorBasis;
@@ -208,7 +210,24 @@ namespace granbath
                     const double            velocity_unit,
                     DynamicSparsityPattern &dsp)
   {
-    jump_assembly::add_sparsity<dim>(dof_handler, kernel, velocity_unit, dsp);
+    const TensorGrid<dim>                grid(dof_handler);
+    const unsigned int                   n = dof_handler.get_fe().n_dofs_per_cell();
+    std::vector<types::global_dof_index> source(n), target(n);
+    for (const auto &cell : dof_handler.active_cell_iterators())
+    {
+      const double R      = cell_reach<dim>(kernel, cell, velocity_unit);
+      const auto [lo, hi] = cell_box<dim>(cell);
+      cell->get_dof_indices(source);
+      grid.for_each_cell_near(lo,
+                              hi,
+                              R,
+                              [&](const auto &i)
+                              {
+                                grid.at(i)->get_dof_indices(target);
+                                for (const auto t : target)
+                                  dsp.add_entries(t, source.begin(), source.end());
+                              });
+    }
   }
 
   template void

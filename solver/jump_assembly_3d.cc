@@ -276,10 +276,11 @@ namespace granbath
       {
         if (b.distance(ball_centre) > ball_radius)
           return 0;
-        if (b.distance(v) == 0)
+        const double distance = b.distance(v);
+        if (distance == 0)
           return split_at_source(b, depth);
         const unsigned int a = b.longest();
-        if (b.distance(v) >= rule.eta * b.side(a) || depth >= max_depth)
+        if (distance >= rule.eta * b.side(a) || depth >= max_depth)
           return gauss_box(b);
         const auto [first, second] = b.halves(a, 0.5 * (b.lo[a] + b.hi[a]));
         return box(first, depth + 1) + box(second, depth + 1);

@@ -362,35 +362,6 @@ namespace granbath::jump_assembly
                             });
   }
 
-  /// The pattern: every source cell's dofs with those of every cell within
-  /// its reach.
-  template <int dim>
-  void
-  add_sparsity(const DoFHandler<dim>  &dof_handler,
-               const JumpKernel<dim>  &kernel,
-               const double            velocity_unit,
-               DynamicSparsityPattern &dsp)
-  {
-    const TensorGrid<dim>                grid(dof_handler);
-    const unsigned int                   n = dof_handler.get_fe().n_dofs_per_cell();
-    std::vector<types::global_dof_index> source(n), target(n);
-    for (const auto &cell : dof_handler.active_cell_iterators())
-    {
-      const double R      = cell_reach<dim>(kernel, cell, velocity_unit);
-      const auto [lo, hi] = cell_box<dim>(cell);
-      cell->get_dof_indices(source);
-      grid.for_each_cell_near(lo,
-                              hi,
-                              R,
-                              [&](const auto &i)
-                              {
-                                grid.at(i)->get_dof_indices(target);
-                                for (const auto t : target)
-                                  dsp.add_entries(t, source.begin(), source.end());
-                              });
-    }
-  }
-
   /// The source cells' blocks added to K in source-cell order, whichever
   /// thread finished first: an entry's sum of contributions is then the
   /// same in every run (bitwise equal resumed runs, docs/stability.md).
