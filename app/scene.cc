@@ -410,8 +410,10 @@ namespace granbath
       for (const auto &e : effect_registry())
         if (!e.subsection.empty())
         {
+          const bool every =
+              find_task(s.task).runs_every_gas_model && e.role == EffectRole::physics;
           const bool active =
-              (e.slot == EffectSlot::bath) ? s.bath : (s.gas_model == e.name);
+              (e.slot == EffectSlot::bath) ? s.bath : (s.gas_model == e.name || every);
           if (!active)
             warn_if_set(
                 s, {"Effects", e.subsection}, "effect '" + e.name + "' is not active");

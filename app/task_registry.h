@@ -31,6 +31,9 @@ namespace granbath
     /// the scene's dimension); the Monte Carlo samples the collisions
     /// itself, and any gas model there means "gas on".
     bool builds_effects = true;
+    /// The task runs every physics gas model, whatever Effects/Gas model
+    /// says (compare): all their subsections are read.
+    bool runs_every_gas_model = false;
     /// The task shares its work among the ranks of a distributed run
     /// (RunOptions::distributed, app/parallel.h); otherwise rank 0 runs it.
     bool parallel = false;

@@ -41,7 +41,10 @@ def main(summary_path, histogram_path, autocorrelation_path, png):
             p = pc.columns(profile)
             points = [(abs(x) / v_s, y * v_s * v_s) for x, y in zip(p["vx"], p["P"]) if y > 0]
             if points:
-                axes[1].plot(*zip(*sorted(points)), lw=1, label=f"FE {model}, along V_x")
+                # In 3D the profile is the (V_x, V_y) marginal, as the histogram.
+                along = "marginal along V_x" if s.get("physics", {}).get("d", 2) == 3 \
+                    else "along V_x"
+                axes[1].plot(*zip(*sorted(points)), lw=1, label=f"FE {model}, {along}")
     axes[1].set_xlim(*xlim)
     for ax in axes:
         ax.legend(fontsize=7)

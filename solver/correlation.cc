@@ -161,27 +161,29 @@ namespace granbath
                        std::vector<double>        &C_reduced,
                        unsigned int               &dimension)
     {
+      // The basis V and M V: the M inner products of Gram-Schmidt are then
+      // dot products (M is symmetric), one product with M per new vector.
       const unsigned int          n = y0.size();
-      std::vector<Vector<double>> V;
+      std::vector<Vector<double>> V, MV;
       FullMatrix<double>          H(max_dimension + 1, max_dimension);
       Vector<double>              Mv(n), w(n);
       M.vmult(Mv, y0);
       const double beta = std::sqrt(y0 * Mv);
       V.push_back(y0);
       V.back() /= beta;
+      MV.push_back(Mv);
+      MV.back() /= beta;
       dimension = 0;
       for (unsigned int j = 0; j < max_dimension; ++j)
       {
-        M.vmult(Mv, V[j]);
-        w = inverse.solve(Mv); // A^{-1} v_j = K^{-1} M v_j
+        w = inverse.solve(MV[j]); // A^{-1} v_j = K^{-1} M v_j
         M.vmult(Mv, w);
         const double scale = std::sqrt(w * Mv);
         // Modified Gram-Schmidt in the M inner product, twice.
         for (unsigned int pass = 0; pass < 2; ++pass)
           for (unsigned int i = 0; i <= j; ++i)
           {
-            M.vmult(Mv, w);
-            const double h = V[i] * Mv;
+            const double h = MV[i] * w;
             H(i, j) += h;
             w.add(-h, V[i]);
           }
@@ -195,6 +197,8 @@ namespace granbath
         {
           V.push_back(w);
           V.back() /= norm;
+          MV.push_back(Mv);
+          MV.back() /= norm;
         }
       }
 
@@ -416,10 +420,15 @@ namespace granbath
                               const CorrelationMethod         method,
                               const unsigned int              krylov_dimension)
   {
-    const auto        &M     = problem.mass_matrix();
     const auto        &K     = problem.discrete_operator();
     const auto        &units = problem.units();
     const unsigned int n     = problem.get_dof_handler().n_dofs();
+    // The mass matrix is local: on a jump kernel's wide pattern its products
+    // and its factorisation take the neighbour pattern's entries only.
+    SparseMatrix<double> near_mass;
+    if (K.near_field() != nullptr)
+      restrict_to_pattern(problem.mass_matrix(), *K.near_field(), near_mass);
+    const auto &M = K.near_field() != nullptr ? near_mass : problem.mass_matrix();
 
     const Moments<dim> m = moments(problem, h);
     Vec<dim>           mean;
@@ -478,17 +487,52 @@ namespace granbath
     return result;
   }
 
+  namespace
+  {
+    /// int w h over the box [a, b] inside \p cell (scaled units), whose
+    /// coefficients are \p coefficients, with the tensor Gauss rule \p gauss
+    /// mapped onto the box. A direction with a[d] = b[d] is not integrated
+    /// over: the result is the integral over the others at v_d = a[d].
+    template <int dim, class Cell>
+    double
+    box_integral(const FokkerPlanckProblem<dim> &problem,
+                 const Cell                     &cell,
+                 const std::vector<double>      &coefficients,
+                 const Point<dim>               &a,
+                 const Point<dim>               &b,
+                 const QGauss<dim>              &gauss)
+    {
+      const auto &fe     = problem.get_fe();
+      double      volume = 1, sum = 0;
+      for (unsigned int d = 0; d < dim; ++d)
+        if (b[d] > a[d])
+          volume *= b[d] - a[d];
+      for (unsigned int q = 0; q < gauss.size(); ++q)
+      {
+        Point<dim> v;
+        for (unsigned int d = 0; d < dim; ++d)
+          v[d] = a[d] + (b[d] - a[d]) * gauss.point(q)[d];
+        const Point<dim> unit  = unit_point<dim>(cell, v);
+        double           value = 0;
+        for (unsigned int i = 0; i < coefficients.size(); ++i)
+          value += coefficients[i] * fe.shape_value(i, unit);
+        sum += gauss.weight(q) * problem.weight_at(v) * value;
+      }
+      return sum * volume;
+    }
+  } // namespace
+
+  template <int dim>
   std::vector<double>
-  fe_bin_probabilities(const FokkerPlanckProblem<2> &problem,
-                       const Vector<double>         &h,
-                       const double                  half_width,
-                       const unsigned int            n_bins)
+  fe_bin_probabilities(const FokkerPlanckProblem<dim> &problem,
+                       const Vector<double>           &h,
+                       const double                    half_width,
+                       const unsigned int              n_bins)
   {
     const auto         &fe = problem.get_fe();
     const double        vs = problem.units().velocity;
     const double        L = half_width / vs, width = 2 * L / n_bins; // scaled
-    const QGauss<1>     gauss(fe.degree + 3);
-    const unsigned int  n_q = gauss.size();
+    const QGauss<dim>   gauss(fe.degree + 3);
     std::vector<double> p(static_cast<std::size_t>(n_bins) * n_bins + 1, 0.0);
     std::vector<types::global_dof_index> local(fe.n_dofs_per_cell());
     std::vector<double>                  coefficients(fe.n_dofs_per_cell());
@@ -507,41 +551,85 @@ namespace granbath
       cell->get_dof_indices(local);
       for (unsigned int i = 0; i < local.size(); ++i)
         coefficients[i] = h(local[i]);
-      const Point<2> lo = cell->vertex(0), hi = cell->vertex(3);
-      const auto     range_x = bin_range(lo[0], hi[0]);
-      const auto     range_y = bin_range(lo[1], hi[1]);
+      const Point<dim> lo = cell->vertex(0),
+                       hi = cell->vertex(GeometryInfo<dim>::vertices_per_cell - 1);
+      const auto range_x  = bin_range(lo[0], hi[0]);
+      const auto range_y  = bin_range(lo[1], hi[1]);
+      // The bins are in (V_x, V_y): in 3D each takes the cell's whole extent
+      // in V_z (the Monte Carlo's histogram is the (V_x, V_y) marginal).
+      Point<dim> a = lo, b = hi;
       for (int i = range_x.first; i < range_x.second; ++i)
         for (int j = range_y.first; j < range_y.second; ++j)
         {
-          const double ax = std::max(lo[0], -L + i * width);
-          const double bx = std::min(hi[0], -L + (i + 1) * width);
-          const double ay = std::max(lo[1], -L + j * width);
-          const double by = std::min(hi[1], -L + (j + 1) * width);
-          if (!(bx > ax && by > ay))
+          a[0] = std::max(lo[0], -L + i * width);
+          b[0] = std::min(hi[0], -L + (i + 1) * width);
+          a[1] = std::max(lo[1], -L + j * width);
+          b[1] = std::min(hi[1], -L + (j + 1) * width);
+          if (!(b[0] > a[0] && b[1] > a[1]))
             continue;
-          double sum = 0;
-          for (unsigned int qx = 0; qx < n_q; ++qx)
-            for (unsigned int qy = 0; qy < n_q; ++qy)
-            {
-              const Point<2> v(ax + (bx - ax) * gauss.point(qx)[0],
-                               ay + (by - ay) * gauss.point(qy)[0]);
-              const Point<2> unit((v[0] - lo[0]) / (hi[0] - lo[0]),
-                                  (v[1] - lo[1]) / (hi[1] - lo[1]));
-              double         value = 0;
-              for (unsigned int d = 0; d < local.size(); ++d)
-                value += coefficients[d] * fe.shape_value(d, unit);
-              sum += gauss.weight(qx) * gauss.weight(qy) * problem.weight_at(v) * value;
-            }
-          const double integral = sum * (bx - ax) * (by - ay);
+          const double integral =
+              box_integral<dim>(problem, cell, coefficients, a, b, gauss);
           p[static_cast<std::size_t>(i) * n_bins + j] += integral;
           inside += integral;
         }
     }
-    const double total = moments<2>(problem, h).m0;
+    const double total = moments<dim>(problem, h).m0;
     for (std::size_t b = 0; b + 1 < p.size(); ++b)
       p[b] /= total;
     p.back() = std::max(0.0, 1.0 - inside / total);
     return p;
+  }
+
+  template <int dim>
+  std::vector<double>
+  fe_plane_marginal_values(const FokkerPlanckProblem<dim> &problem,
+                           const Vector<double>           &h,
+                           const std::vector<Vec2>        &V)
+  {
+    const auto         &fe = problem.get_fe();
+    const double        vs = problem.units().velocity;
+    const QGauss<dim>   gauss(fe.degree + 3);
+    std::vector<double> out(V.size(), std::numeric_limits<double>::quiet_NaN());
+    // The column of cells that first took a point: a point on a face between
+    // two columns is integrated in one of them only.
+    std::vector<Point<2>>                column(V.size());
+    std::vector<types::global_dof_index> local(fe.n_dofs_per_cell());
+    std::vector<double>                  coefficients(fe.n_dofs_per_cell());
+    for (const auto &cell : problem.get_dof_handler().active_cell_iterators())
+    {
+      const Point<dim> lo = cell->vertex(0),
+                       hi = cell->vertex(GeometryInfo<dim>::vertices_per_cell - 1);
+      bool read           = false;
+      for (std::size_t p = 0; p < V.size(); ++p)
+      {
+        const double x = V[p][0] / vs, y = V[p][1] / vs;
+        if (!(x >= lo[0] && x <= hi[0] && y >= lo[1] && y <= hi[1]))
+          continue;
+        if (std::isnan(out[p]))
+        {
+          out[p]    = 0;
+          column[p] = Point<2>(lo[0], lo[1]);
+        }
+        else if (column[p] != Point<2>(lo[0], lo[1]))
+          continue;
+        if (!read)
+        {
+          cell->get_dof_indices(local);
+          for (unsigned int i = 0; i < local.size(); ++i)
+            coefficients[i] = h(local[i]);
+          read = true;
+        }
+        // The point is a box degenerate in (V_x, V_y): the integral over
+        // the cell's extent in V_z (none in 2D: the density itself).
+        Point<dim> a = lo, b = hi;
+        a[0] = b[0] = x;
+        a[1] = b[1] = y;
+        out[p] += box_integral<dim>(problem, cell, coefficients, a, b, gauss);
+      }
+    }
+    for (auto &value : out)
+      value /= vs * vs;
+    return out;
   }
 
   template <int dim>
@@ -600,6 +688,24 @@ namespace granbath
                                  const TimeSteppingSettings &,
                                  CorrelationMethod,
                                  unsigned int);
+  template std::vector<double>
+  fe_bin_probabilities<2>(const FokkerPlanckProblem<2> &,
+                          const Vector<double> &,
+                          double,
+                          unsigned int);
+  template std::vector<double>
+  fe_plane_marginal_values<2>(const FokkerPlanckProblem<2> &,
+                              const Vector<double> &,
+                              const std::vector<Vec2> &);
+  template std::vector<double>
+  fe_bin_probabilities<3>(const FokkerPlanckProblem<3> &,
+                          const Vector<double> &,
+                          double,
+                          unsigned int);
+  template std::vector<double>
+  fe_plane_marginal_values<3>(const FokkerPlanckProblem<3> &,
+                              const Vector<double> &,
+                              const std::vector<Vec2> &);
   template std::vector<double>
   fe_density_values<3>(const FokkerPlanckProblem<3> &,
                        const Vector<double> &,

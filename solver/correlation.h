@@ -83,17 +83,29 @@ namespace granbath
                               unsigned int      krylov_dimension = 40);
 
   /// Probability of the FE state \p h in each bin of the square [-L, L]^2
-  /// (\p half_width L physical, \p n_bins per axis; bin (i, j) at i * n + j, i
-  /// along V_x), the histogram layout of the Monte Carlo. Each cell-bin
-  /// intersection is integrated with a Gauss rule of degree + 3 points per
-  /// direction; the result is normalised by the FE mass on the whole domain
-  /// computed with the same rule, and the last entry (index n^2) is the
-  /// probability outside the square. The velocity plane: d = 2.
+  /// in (V_x, V_y) (\p half_width L physical, \p n_bins per axis; bin (i, j)
+  /// at i * n + j, i along V_x), the histogram layout of the Monte Carlo: in
+  /// 3D the (V_x, V_y) marginal, every V_z of the domain in each bin. Each
+  /// cell-bin intersection is integrated with a Gauss rule of degree + 3
+  /// points per direction; the result is normalised by the FE mass on the
+  /// whole domain computed with the same rule, and the last entry (index
+  /// n^2) is the probability outside the square.
+  template <int dim>
   std::vector<double>
-  fe_bin_probabilities(const FokkerPlanckProblem<2> &problem,
-                       const dealii::Vector<double> &h,
-                       double                        half_width,
-                       unsigned int                  n_bins);
+  fe_bin_probabilities(const FokkerPlanckProblem<dim> &problem,
+                       const dealii::Vector<double>   &h,
+                       double                          half_width,
+                       unsigned int                    n_bins);
+
+  /// The marginal density of (V_x, V_y) at the physical points \p V (in 2D
+  /// P itself; in 3D int P dV_z over the domain, by the Gauss rule of degree
+  /// + 3 points in each cell; NaN outside the domain): what the Monte
+  /// Carlo's histogram estimates.
+  template <int dim>
+  std::vector<double>
+  fe_plane_marginal_values(const FokkerPlanckProblem<dim> &problem,
+                           const dealii::Vector<double>   &h,
+                           const std::vector<Vec2>        &V);
 
   /// P at the physical velocities \p V (physical density; NaN outside the
   /// domain).

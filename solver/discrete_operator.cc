@@ -216,14 +216,58 @@ namespace granbath
     iterations = control.last_step();
   }
 
+  bool
+  solves_densely(const double n, const double entries)
+  {
+    // Half of n^2: the dense LU (8 n^2 bytes) then costs at most half the
+    // pattern's own 34 bytes per entry (solver/resources.h). 20000 dofs: a
+    // 3.2 GB factor and about 5e12 flops.
+    return entries >= 0.5 * n * n && n <= 20000;
+  }
+
+  void
+  DenseSolver::initialize(const dealii::SparseMatrix<double> &sparse,
+                          const LowRank                      &low_rank)
+  {
+    matrix    = &sparse;
+    remainder = low_rank;
+    // copy_from sizes the matrix (its operator= from a sparse matrix
+    // assumes the sizes agree already).
+    lu.copy_from(sparse);
+    const unsigned int n = sparse.m();
+    for (unsigned int k = 0; k < low_rank.rank(); ++k)
+      for (unsigned int i = 0; i < n; ++i)
+        if (const double u = low_rank.U[k](i); u != 0)
+          for (unsigned int j = 0; j < n; ++j)
+            lu(i, j) += u * low_rank.V[k](j);
+    lu.compute_lu_factorization();
+  }
+
+  void
+  DenseSolver::vmult(Vector<double> &x, const Vector<double> &b) const
+  {
+    x = b;
+    lu.solve(x);
+    Vector<double> residual(b.size());
+    matrix->vmult(residual, x);
+    remainder.vmult_add(residual, x);
+    residual.sadd(-1.0, 1.0, b);
+    lu.solve(residual);
+    x += residual;
+  }
+
   void
   OperatorSolver::initialize(const dealii::SparseMatrix<double> &sparse,
                              const LowRank                      &low_rank,
                              const dealii::SparsityPattern      *near)
   {
-    use_near_field = near != nullptr;
-    if (use_near_field)
+    kind = near == nullptr                                           ? Kind::direct
+           : solves_densely(sparse.m(), sparse.n_nonzero_elements()) ? Kind::dense
+                                                                     : Kind::near_field;
+    if (kind == Kind::near_field)
       near_field.initialize(sparse, low_rank, *near);
+    else if (kind == Kind::dense)
+      dense.initialize(sparse, low_rank);
     else
       direct.initialize(sparse, low_rank);
   }
@@ -231,8 +275,10 @@ namespace granbath
   void
   OperatorSolver::vmult(Vector<double> &x, const Vector<double> &b) const
   {
-    if (use_near_field)
+    if (kind == Kind::near_field)
       near_field.vmult(x, b);
+    else if (kind == Kind::dense)
+      dense.vmult(x, b);
     else
       direct.vmult(x, b);
   }
@@ -240,12 +286,12 @@ namespace granbath
   void
   OperatorSolver::solve(Vector<double> &b) const
   {
-    if (use_near_field)
+    if (kind == Kind::direct)
+      direct.solve(b);
+    else
     {
       const Vector<double> rhs = b;
-      near_field.vmult(b, rhs);
+      vmult(b, rhs);
     }
-    else
-      direct.solve(b);
   }
 } // namespace granbath

@@ -12,6 +12,7 @@
 // purely local operator is solved exactly as before (bitwise).
 
 #include <deal.II/lac/full_matrix.h>
+#include <deal.II/lac/lapack_full_matrix.h>
 #include <deal.II/lac/linear_operator.h>
 #include <deal.II/lac/sparse_matrix.h>
 #include <deal.II/lac/vector.h>
@@ -199,9 +200,40 @@ namespace granbath
     mutable unsigned int                iterations = 0;
   };
 
+  /// Exact solves with A = S + U V^T as one dense LU (LAPACK's getrf with
+  /// partial pivoting, OpenBLAS's threads), for a jump kernel whose pattern
+  /// fills most of n^2 (small M, where the kernel reaches across the
+  /// domain): there the near field is a weak preconditioner and every GMRES
+  /// iteration a pass over nearly n^2 entries, while the dense LU costs
+  /// 2n^3/3 flops once and 2n^2 per solve (docs/effect_boltzmann.md, "Three
+  /// dimensions"). Each solve takes one step of iterative refinement with
+  /// the sparse A, which restores the accuracy that pivoting growth costs.
+  class DenseSolver
+  {
+  public:
+    void
+    initialize(const dealii::SparseMatrix<double> &sparse, const LowRank &low_rank);
+    /// x = A^{-1} b.
+    void
+    vmult(dealii::Vector<double> &x, const dealii::Vector<double> &b) const;
+
+  private:
+    const dealii::SparseMatrix<double> *matrix = nullptr;
+    LowRank                             remainder;
+    dealii::LAPACKFullMatrix<double>    lu;
+  };
+
+  /// Whether OperatorSolver solves a jump kernel's operator of \p n dofs
+  /// and \p entries pattern entries densely (DenseSolver): where the pattern
+  /// holds most of n^2 and the dense LU is small enough (criterion and
+  /// measurements: docs/effect_boltzmann.md, "Three dimensions").
+  bool
+  solves_densely(double n, double entries);
+
   /// The solver every FE solve uses for S + U V^T: the exact DirectSolver
-  /// when S is local (\p near = nullptr), the NearFieldSolver on \p near
-  /// when S is a jump kernel's wide pattern.
+  /// when S is local (\p near = nullptr); when S is a jump kernel's wide
+  /// pattern, the DenseSolver where solves_densely says so, else the
+  /// NearFieldSolver on \p near.
   class OperatorSolver
   {
   public:
@@ -217,8 +249,15 @@ namespace granbath
     solve(dealii::Vector<double> &b) const;
 
   private:
-    bool            use_near_field = false;
+    enum class Kind
+    {
+      direct,
+      near_field,
+      dense
+    };
+    Kind            kind = Kind::direct;
     DirectSolver    direct;
     NearFieldSolver near_field;
+    DenseSolver     dense;
   };
 } // namespace granbath

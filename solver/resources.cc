@@ -1,5 +1,7 @@
 #include "resources.h"
 
+#include <solver/discrete_operator.h>
+
 #include <deal.II/base/parameter_handler.h>
 
 #include <algorithm>
@@ -112,9 +114,11 @@ namespace granbath
                            ? lu_fill_constant * e.n_dofs *
                                  std::log2(std::max(2.0, e.n_dofs)) * (2 * p + 1)
                            : lu_fill_constant_3d * std::pow(e.n_dofs, 4.0 / 3);
-    e.bytes          = bytes_per_pattern_entry * e.operator_entries +
+    if (solves_densely(e.n_dofs, e.operator_entries))
+      e.dense_entries = e.n_dofs * e.n_dofs;
+    e.bytes = bytes_per_pattern_entry * e.operator_entries +
               factorizations * bytes_per_lu_entry * e.factor_entries +
-              8 * vectors * e.n_dofs;
+              8 * e.dense_entries + 8 * vectors * e.n_dofs;
     return e;
   }
 
@@ -126,13 +130,16 @@ namespace granbath
         text,
         sizeof text,
         "%.3g dofs on %.3g cells, %.3g matrix entries (%s), sparse LU ~%.3g "
-        "entries (%s): %s in all",
+        "entries (%s)%s: %s in all",
         n_dofs,
         n_cells,
         operator_entries,
         format_bytes(bytes_per_pattern_entry * operator_entries).c_str(),
         factor_entries,
         format_bytes(factorizations * bytes_per_lu_entry * factor_entries).c_str(),
+        dense_entries > 0
+            ? (", dense LU (" + format_bytes(8 * dense_entries) + ")").c_str()
+            : "",
         format_bytes(bytes).c_str());
     return text;
   }

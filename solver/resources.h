@@ -18,6 +18,8 @@
 //    and the stage matrices the integrator keeps; a stationary solve: its
 //    LU and the mass matrix's Cholesky); c calibrated against measured peak
 //    RSS, c' against UMFPACK's fill (docs/stability.md);
+//  - a jump kernel's pattern that fills most of n^2 is solved by a dense LU
+//    (DenseSolver, solver/discrete_operator.h): 8 n^2 bytes more;
 //  - a few dozen vectors of n doubles (Krylov bases, ARKODE's stages).
 
 #include <string>
@@ -62,6 +64,7 @@ namespace granbath
     double local_entries        = 0; ///< of the neighbour pattern
     double operator_entries     = 0; ///< of the operator's pattern (jump kernel: wide)
     double factor_entries       = 0; ///< of one sparse LU of the local pattern
+    double dense_entries        = 0; ///< of the dense LU (DenseSolver), or 0
     unsigned int factorizations = evolve_factorizations; ///< held at once
     double       bytes          = 0;                     ///< total estimate
 

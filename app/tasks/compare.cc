@@ -53,6 +53,7 @@ namespace granbath
     };
 
     /// \p row: "row 2 of 3 (kramers-moyal), refined", for the progress line.
+    template <int dim>
     FeOutcome
     solve_fe(const Scene               &scene,
              const monte_carlo::Result &mc,
@@ -60,10 +61,10 @@ namespace granbath
              const bool                 with_curves,
              const std::string         &row)
     {
-      const Stopwatch        stopwatch;
-      Heartbeat              progress(scene.progress, "compare " + row + ": assembly");
-      FokkerPlanckProblem<2> problem(scene);
-      FeOutcome              out;
+      const Stopwatch stopwatch;
+      Heartbeat       progress(scene.progress, "compare " + row + ": assembly");
+      FokkerPlanckProblem<dim> problem(scene);
+      FeOutcome                out;
       progress.set("compare " + row + ": stationary solve, " +
                    std::to_string(problem.n_dofs()) + " dofs");
       const auto h    = problem.stationary_solution();
@@ -71,16 +72,17 @@ namespace granbath
       progress.set("compare " + row + ": velocity autocorrelation");
       out.correlation = fe_velocity_autocorrelation(
           problem, h, with_curves ? lags : std::vector<double>{}, scene.time);
-      out.bins = fe_bin_probabilities(
+      out.bins = fe_bin_probabilities<dim>(
           problem, h, mc.histogram_half_width, mc.n_histogram_bins);
       out.n_dofs   = problem.n_dofs();
       out.effects  = problem.effect_names();
       out.nonlocal = problem.discrete_operator().near_field() != nullptr;
       if (with_curves)
       {
-        // P along +V_x through the stationary mean, to the domain edge:
-        // uniform over the first 12 reference thermal speeds, geometric beyond
-        // (the Kramers-Moyal domains reach 1e3 thermal speeds).
+        // The (V_x, V_y) marginal (P itself in 2D: the Monte Carlo's
+        // histogram) along +V_x through the stationary mean, to the domain
+        // edge: uniform over the first 12 reference thermal speeds, geometric
+        // beyond (the Kramers-Moyal domains reach 1e3 thermal speeds).
         const double vs    = problem.units().velocity;
         const double edge  = problem.domain_half_width() * vs;
         const auto  &mean  = out.diagnostics.mean_velocity;
@@ -94,10 +96,22 @@ namespace granbath
                 Vec2{{mean[0] + core * std::pow(reach / core, i / 160.0), mean[1]}});
         else
           out.profile_V.push_back(Vec2{{mean[0] + reach, mean[1]}});
-        out.profile_P = fe_density_values<2>(problem, h, out.profile_V);
+        out.profile_P = fe_plane_marginal_values<dim>(problem, h, out.profile_V);
       }
       out.seconds = stopwatch.seconds();
       return out;
+    }
+
+    FeOutcome
+    solve_fe(const Scene               &scene,
+             const monte_carlo::Result &mc,
+             const std::vector<double> &lags,
+             const bool                 with_curves,
+             const std::string         &row)
+    {
+      return scene.physics.dimension == 3
+                 ? solve_fe<3>(scene, mc, lags, with_curves, row)
+                 : solve_fe<2>(scene, mc, lags, with_curves, row);
     }
 
     std::string
@@ -251,12 +265,6 @@ namespace granbath
           theory.T_tr, 0.0, theory.Gamma / theory.intruder_mass, theory.D_tr, nan};
     }
 
-    /// One FE model's row: the scene's resolution and once refined, the
-    /// refined values with the change as error bar, and the verdicts. A local
-    /// operator is refined in h (twice the cells per thermal speed); a jump
-    /// kernel's in p (one degree more), because its cost grows with the
-    /// square of the dofs where the kernel reaches across the domain (M = 2:
-    /// 16x for h, 2.4x for p; docs/effect_boltzmann.md).
     /// A double in a checkpoint: JSON has no NaN or infinity.
     nlohmann::json
     encode(const double x)
@@ -321,6 +329,14 @@ namespace granbath
         record.add_file(f.at(0).get<std::string>(), f.at(1).get<std::string>());
     }
 
+    /// One FE model's row: the scene's resolution and once refined, the
+    /// refined values with the change as error bar, and the verdicts. A local
+    /// operator is refined in h (twice the cells per thermal speed) in 2D; a
+    /// jump kernel's in p (one degree more), because its cost grows with the
+    /// square of the dofs where the kernel reaches across the domain (M = 2:
+    /// 16x for h, 2.4x for p; docs/effect_boltzmann.md), and so is every
+    /// operator in 3D, where h would take 8x the dofs and the direct solve's
+    /// fill grows like n^(4/3) (docs/benchmarks.md).
     /// Returns false (and adds nothing) if an interruption stopped the row.
     bool
     compare_model(const Scene                                      &scene,
@@ -349,7 +365,7 @@ namespace granbath
         coarse = solve_fe(coarse_scene, mc, lags, false, row_name);
         if (interrupt_requested())
           return false;
-        if (coarse.nonlocal)
+        if (coarse.nonlocal || scene.physics.dimension == 3)
           fine_scene.degree += 1;
         else
           fine_scene.mesh.cells_per_thermal_speed *= 2;
@@ -408,7 +424,7 @@ namespace granbath
            {coarse_scene.mesh.cells_per_thermal_speed,
             fine_scene.mesh.cells_per_thermal_speed}},
           {"degree", {coarse_scene.degree, fine_scene.degree}},
-          {"refinement", coarse.nonlocal ? "p" : "h"},
+          {"refinement", fine_scene.degree > coarse_scene.degree ? "p" : "h"},
           {"mass", fine.diagnostics.mass},
           {"min_P", fine.diagnostics.min_P},
           {"negative_mass", fine.diagnostics.negative_mass},
@@ -599,8 +615,10 @@ namespace granbath
       warn_if_set(
           s, {"Initial condition"}, "Task = compare solves for stationary states");
     };
-    t.run        = run;
-    t.quantities = compare_quantities;
+    t.dimensions           = {2, 3};
+    t.runs_every_gas_model = true;
+    t.run                  = run;
+    t.quantities           = compare_quantities;
     return t;
   }
 } // namespace granbath

@@ -38,6 +38,7 @@
 #include <deal.II/base/exceptions.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -257,7 +258,10 @@ namespace granbath::tasks
 
     /// Quantities in the order of the files.
     const std::vector<std::string> quantity_order = {
-        "T_tr", "a2", "D_tr", "mean_vx", "mean_vy", "L1_P", "L2_P"};
+        "T_tr", "a2", "D_tr", "mean_vx", "mean_vy", "mean_vz", "L1_P", "L2_P"};
+
+    /// The mean velocity's components, as the files name them (d of them).
+    const std::array<const char *, 3> mean_names = {{"mean_vx", "mean_vy", "mean_vz"}};
 
     /// The exact Ornstein-Uhlenbeck transient from the Gaussian start
     /// (docs/physics.md): the mean relaxes at Gamma/M, the temperature at
@@ -270,11 +274,12 @@ namespace granbath::tasks
       rung.quantities["T_tr"].exact =
           th.T_tr + (scene.initial.temperature - th.T_tr) * decay * decay;
       rung.quantities["a2"].exact = 0;
-      for (unsigned int i = 0; i < 2; ++i)
-        rung.quantities[i == 0 ? "mean_vx" : "mean_vy"].exact =
+      for (unsigned int i = 0; i < scene.physics.dimension; ++i)
+        rung.quantities[mean_names[i]].exact =
             th.mean_velocity[i] + (scene.initial.mean[i] - th.mean_velocity[i]) * decay;
     }
 
+    template <int dim>
     Rung
     solve_fe_rung(const Scene &scene, const ConvergenceSettings &c, const double x)
     {
@@ -292,9 +297,9 @@ namespace granbath::tasks
       Rung rung;
       rung.value = x;
       reset_peak_memory();
-      const Stopwatch              stopwatch;
-      const FokkerPlanckProblem<2> problem(s);
-      Diagnostics                  d{};
+      const Stopwatch                stopwatch;
+      const FokkerPlanckProblem<dim> problem(s);
+      Diagnostics                    d{};
       if (c.base_task == "stationary")
       {
         const auto h = problem.stationary_solution();
@@ -341,19 +346,19 @@ namespace granbath::tasks
                                   TimeSteppingSettings::preconditioner_words) +
                       " preconditioner";
       }
-      rung.quantities["T_tr"].value    = d.T_tr;
-      rung.quantities["a2"].value      = d.a2;
-      rung.quantities["mean_vx"].value = d.mean_velocity[0];
-      rung.quantities["mean_vy"].value = d.mean_velocity[1];
+      rung.quantities["T_tr"].value = d.T_tr;
+      rung.quantities["a2"].value   = d.a2;
+      for (unsigned int i = 0; i < dim; ++i)
+        rung.quantities[mean_names[i]].value = d.mean_velocity[i];
 
       // Exact answers of an Ornstein-Uhlenbeck operator.
       const auto th = scene.reference_theory();
       if (c.base_task == "stationary" && problem.properties().ornstein_uhlenbeck)
       {
-        rung.quantities["T_tr"].exact    = th.T_tr;
-        rung.quantities["a2"].exact      = 0;
-        rung.quantities["mean_vx"].exact = th.mean_velocity[0];
-        rung.quantities["mean_vy"].exact = th.mean_velocity[1];
+        rung.quantities["T_tr"].exact = th.T_tr;
+        rung.quantities["a2"].exact   = 0;
+        for (unsigned int i = 0; i < dim; ++i)
+          rung.quantities[mean_names[i]].exact = th.mean_velocity[i];
         if (c.D_tr)
           rung.quantities["D_tr"].exact = th.D_tr;
         rung.quantities["L1_P"] = {d.L1_stationary, nan, 0.0};
@@ -366,6 +371,13 @@ namespace granbath::tasks
         rung.quantities["L2_P"] = {d.L2_exact, nan, 0.0};
       }
       return rung;
+    }
+
+    Rung
+    solve_fe_rung(const Scene &scene, const ConvergenceSettings &c, const double x)
+    {
+      return scene.physics.dimension == 3 ? solve_fe_rung<3>(scene, c, x)
+                                          : solve_fe_rung<2>(scene, c, x);
     }
 
     Rung
@@ -399,14 +411,16 @@ namespace granbath::tasks
       set("T_tr", r.T_tr);
       set("a2", r.a2);
       set("D_tr", r.D_tr);
-      set("mean_vx", r.mean_velocity[0]);
-      set("mean_vy", r.mean_velocity[1]);
+      for (unsigned int i = 0; i < scene.physics.dimension; ++i)
+        set(mean_names[i], r.mean_velocity[i]);
 
       // The master equation's exact stationary states (docs/physics.md).
-      const auto  &p   = scene.physics;
-      const bool   gas = scene.gas_model != "none";
-      const bool   u0  = p.gas_mean_velocity[0] == 0 && p.gas_mean_velocity[1] == 0;
-      const double T_g = scene.gas_state().T_g;
+      const auto           &p   = scene.physics;
+      const bool            gas = scene.gas_model != "none";
+      const bool            u0  = std::all_of(p.gas_mean_velocity.begin(),
+                                  p.gas_mean_velocity.end(),
+                                  [](const double u) { return u == 0; });
+      const double          T_g = scene.gas_state().T_g;
       std::optional<double> T_exact;
       if (!gas)
         T_exact = p.bath_temperature;
@@ -419,8 +433,8 @@ namespace granbath::tasks
       {
         rung.quantities["T_tr"].exact = *T_exact;
         rung.quantities["a2"].exact   = 0;
-        for (unsigned int i = 0; i < 2; ++i)
-          rung.quantities[i == 0 ? "mean_vx" : "mean_vy"].exact =
+        for (unsigned int i = 0; i < scene.physics.dimension; ++i)
+          rung.quantities[mean_names[i]].exact =
               scene.bath ? 0.0 : p.gas_mean_velocity[i];
         if (!gas)
           rung.quantities["D_tr"].exact = scene.reference_theory().D_tr;
@@ -811,10 +825,16 @@ namespace granbath::tasks
       s.starts_from_initial_condition = base.starts_from_initial_condition;
       if (s.starts_from_initial_condition &&
           s.initial.type == InitialConditionSettings::Type::function)
-        parse_initial_function<2>(s.initial);
+      {
+        if (s.physics.dimension == 2)
+          parse_initial_function<2>(s.initial);
+        else
+          parse_initial_function<3>(s.initial);
+      }
       base.validate(s);
     };
-    t.run = run;
+    t.dimensions = {2, 3};
+    t.run        = run;
     return t;
   }
 } // namespace granbath::tasks

@@ -1142,7 +1142,9 @@ namespace granbath::tasks
             e.name, e.default_value, dealii::Patterns::Anything(), e.documentation);
       prm.leave_subsection();
     };
-    t.validate   = [](Scene &s) { read_sweep(*s.parameters); };
+    t.validate = [](Scene &s) { read_sweep(*s.parameters); };
+    // Each point is checked as a scene of its own, in its own dimension.
+    t.dimensions = {2, 3};
     t.parallel   = true;
     t.run        = run;
     t.quantities = sweep_quantities;

@@ -74,8 +74,8 @@ SOURCE = re.compile(r".*\.(cc|h)$")
 DIMENSION_SPECIFIC = {
     "solver/jump_assembly.h": (5, "the polar rule of the jump kernel, d = 2"),
     "solver/jump_assembly.cc": (24, "the polar rule of the jump kernel, d = 2"),
-    "solver/correlation.h": (1, "fe_bin_probabilities: the Monte Carlo's 2D histogram"),
-    "solver/correlation.cc": (5, "fe_bin_probabilities: the Monte Carlo's 2D histogram"),
+    "solver/correlation.h": (1, "fe_plane_marginal_values: the (V_x, V_y) plane of the Monte Carlo's histogram"),
+    "solver/correlation.cc": (4, "fe_plane_marginal_values: the (V_x, V_y) plane of the Monte Carlo's histogram"),
     "solver/effect.h": (2, "the d = 2 names the d = 2 effects use"),
     "solver/effect_registry.h": (1, "the effects' d = 2 factories"),
     "solver/effect_registry.cc": (12, "the effects' d = 2 factories"),

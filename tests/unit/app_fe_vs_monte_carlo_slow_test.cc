@@ -8,7 +8,8 @@
 // relative, is far below them): |FE - MC| < 3.5 standard errors, and the
 // truncations' values must not (their distance is what the test would miss
 // if the Monte Carlo were too noisy to tell). The same at M = 0.5, an
-// intruder lighter than the grains (BoltzmannVsMonteCarlo.*, 30 and 27 s).
+// intruder lighter than the grains (BoltzmannVsMonteCarlo.*, 30 and 27 s),
+// and for hard spheres (d = 3) at M = 2 (HardSpheresM2).
 //
 // The Monte Carlo against the Kramers-Moyal truncations at M = 100, in the
 // paper's compare setting: its T_tr agrees with the FE stationary T_tr of
@@ -42,18 +43,21 @@ namespace
   };
 
   /// Both solvers on the paper's scene at intruder mass M (\p mesh: extra
-  /// Mesh entries), every |FE - MC| < 3.5 standard errors, and the Langevin
-  /// limit's distance > 5 (what the test would miss if the Monte Carlo were
-  /// too noisy to tell).
+  /// Mesh entries; \p physics: extra Physics entries, in d = \p dim), every
+  /// |FE - MC| < 3.5 standard errors, and the Langevin limit's distance > 5
+  /// (what the test would miss if the Monte Carlo were too noisy to tell).
+  template <int dim = 2>
   Agreement
   check_agreement(const std::string &M,
                   const std::string &walkers,
-                  const std::string &mesh)
+                  const std::string &mesh,
+                  const std::string &physics = "")
   {
     auto       f  = granbath::testing::make_scene(R"(
 set Task = monte-carlo
 subsection Physics
-  set Intruder mass = )" + M + R"(
+  set Intruder mass = )" + M + "\n" + physics +
+                                           R"(
 end
 subsection Effects
   set Gas model = boltzmann
@@ -77,9 +81,9 @@ end
 
     Scene fe_scene                         = f.scene;
     fe_scene.starts_from_initial_condition = false;
-    FokkerPlanckProblem<2> problem(fe_scene);
-    const auto             h = problem.stationary_solution();
-    const auto             d = problem.diagnostics(h, 0.0);
+    FokkerPlanckProblem<dim> problem(fe_scene);
+    const auto               h = problem.stationary_solution();
+    const auto               d = problem.diagnostics(h, 0.0);
     const auto c = fe_velocity_autocorrelation(problem, h, {}, fe_scene.time);
 
     const auto z = [](const double fe, const monte_carlo::Estimate &e)
@@ -128,6 +132,22 @@ TEST(BoltzmannVsMonteCarlo, LightIntruderM05)
   EXPECT_GT(a.mc.time_unit, 2 * a.mc.relaxation_time);
   // The cutoff covers C(t): the fitted tail is below 1e-3 of D_tr.
   EXPECT_LT(std::abs(a.mc.D_tr_tail), 1e-3 * a.fe_D_tr);
+}
+
+// Hard spheres (d = 3, parameters/include/hard_spheres_physics.prm) at M =
+// 2, where the 3D Langevin T_tr is 40 error bars off: the 3D boltzmann
+// operator (Q2, 7^3 cells; its error estimate in T_tr is 4.8e-5, below the
+// Monte Carlo's 8e-5 at these walkers) against the 3D Monte Carlo.
+TEST(BoltzmannVsMonteCarlo, HardSpheresM2)
+{
+  check_agreement<3>("2",
+                     "50000",
+                     "  set Cells per thermal speed  = 0.5\n"
+                     "  set Number of thermal speeds = 6",
+                     "  set Dimension               = 3\n"
+                     "  set Gas particle radius     = 0.01\n"
+                     "  set Intruder radius         = 0.01\n"
+                     "  set Packing fraction        = 0.01\n");
 }
 
 TEST(MonteCarloVsFe, PaperSceneM100TemperatureAgrees)

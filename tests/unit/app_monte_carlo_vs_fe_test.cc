@@ -10,7 +10,8 @@
 //   match an independent ARKODE integration of M y' = K y, and D_tr from the
 //   zero-mass Poisson solve must match the integral of that C(t).
 // - The histogram-bin probabilities of the Langevin FE state are those of the
-//   exact Gaussian (products of erf differences).
+//   exact Gaussian (products of erf differences), in 3D those of its
+//   (V_x, V_y) marginal.
 #include <solver/correlation.h>
 #include <solver/effect_registry.h>
 #include <solver/fokker_planck.h>
@@ -18,6 +19,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 
@@ -138,4 +140,53 @@ TEST(FeCorrelation, BinProbabilitiesOfTheLangevinGaussian)
   // Point values: P(0) = 1/(2 pi sigma^2).
   const auto P0 = fe_density_values(problem, h, {Vec2{{0.0, 0.0}}});
   EXPECT_NEAR(P0[0] * 2 * M_PI * sigma * sigma, 1.0, 1e-9);
+}
+
+// In 3D the Monte Carlo's histogram is the (V_x, V_y) marginal: the bins
+// and the plane values of the 3D Langevin FE state are those of the 2D
+// Gaussian of the same T_tr (integrated over V_z), not of a slice.
+TEST(FeCorrelation, BinsAndPlaneValuesOfThe3DLangevinGaussianAreItsMarginal)
+{
+  auto                   f = make_scene(paper_compare_scene(100) + R"(
+subsection Physics
+  set Dimension           = 3
+  set Gas particle radius = 0.01
+  set Intruder radius     = 0.01
+  set Packing fraction    = 0.01
+end
+subsection Discretization
+  set Element degree = 2
+end
+)");
+  FokkerPlanckProblem<3> problem(f.scene);
+  const auto             h      = problem.stationary_solution();
+  const auto             theory = f.scene.reference_theory();
+  const double           sigma  = std::sqrt(theory.T_tr / 100.0);
+  const double           L      = 5.5 * sigma;
+  const unsigned int     n      = 23;
+  const auto             p      = fe_bin_probabilities(problem, h, L, n);
+  ASSERT_EQ(p.size(), n * n + 1);
+  const auto cdf = [&](const double x)
+  { return 0.5 * std::erfc(-x / (sigma * std::sqrt(2.0))); };
+  const double width = 2 * L / n;
+  double       worst = 0, inside = 0;
+  for (unsigned int i = 0; i < n; ++i)
+    for (unsigned int j = 0; j < n; ++j)
+    {
+      const double px = cdf(-L + (i + 1) * width) - cdf(-L + i * width);
+      const double py = cdf(-L + (j + 1) * width) - cdf(-L + j * width);
+      worst           = std::max(worst, std::abs(p[i * n + j] - px * py));
+      inside += px * py;
+    }
+  std::cout << "3D bins: largest error " << worst << "\n";
+  EXPECT_LT(worst, 1e-9);
+  EXPECT_NEAR(p.back(), 1 - inside, 1e-9);
+  // The marginal at (0, 0) and (sigma, 0) is 1/(2 pi sigma^2) times 1 and
+  // e^{-1/2}; the slice P(0, 0, 0) = (2 pi sigma^2)^{-3/2} differs by a
+  // factor sqrt(2 pi) sigma.
+  const auto P = fe_plane_marginal_values(
+      problem, h, {Vec2{{0.0, 0.0}}, Vec2{{sigma, 0.0}}, Vec2{{0.0, 20 * sigma}}});
+  EXPECT_NEAR(P[0] * 2 * M_PI * sigma * sigma, 1.0, 1e-8);
+  EXPECT_NEAR(P[1] * 2 * M_PI * sigma * sigma, std::exp(-0.5), 1e-8);
+  EXPECT_TRUE(std::isnan(P[2])); // outside the domain
 }

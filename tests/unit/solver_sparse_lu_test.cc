@@ -8,13 +8,16 @@
 // (solver/sparse_cholesky.h) solves as the LU does and falls back to it for a
 // matrix that is not symmetric positive definite; steps aligned on the
 // output times (Time stepping/Align steps) give the same transient with
-// fewer factorisations.
+// fewer factorisations. The dense LU of a jump kernel's wide pattern
+// (DenseSolver) solves as the near-field GMRES does.
+#include <solver/discrete_operator.h>
 #include <solver/fokker_planck.h>
 #include <solver/sparse_cholesky.h>
 #include <solver/sparse_lu.h>
 #include <solver/time_integrator.h>
 #include <tests/support/scene_builder.h>
 
+#include <deal.II/lac/dynamic_sparsity_pattern.h>
 #include <deal.II/lac/sparse_direct.h>
 
 #include <gtest/gtest.h>
@@ -22,6 +25,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <random>
 #include <utility>
 #include <vector>
 
@@ -265,4 +269,72 @@ TEST(AlignedSteps, SameTransientWithFewerFactorisations)
   EXPECT_NEAR(T_tr[0], T_tr[1], 1e-7);
   // ... with no short last step per output interval: fewer factorisations.
   EXPECT_LT(factorizations[1], factorizations[0]);
+}
+
+TEST(DenseSolver, SolvesAWidePatternAsTheNearFieldGmresDoes)
+{
+  // A jump kernel's operator at small M: a pattern coupling every dof (here
+  // 60% of n^2, random entries), a dominant near field on a band and a
+  // rank-2 part, as the boltzmann operator's loss and gain have. The dense LU
+  // with one refinement step and the near-field preconditioned GMRES (tolerance
+  // 1e-13) solve it to the same x; OperatorSolver picks the dense one.
+  const unsigned int             n = 400;
+  dealii::DynamicSparsityPattern wide(n), band(n);
+  std::mt19937                   random(7);
+  std::uniform_real_distribution uniform(0.0, 1.0);
+  for (unsigned int i = 0; i < n; ++i)
+    for (unsigned int j = 0; j < n; ++j)
+    {
+      const bool near = (i > j ? i - j : j - i) <= 3;
+      if (near)
+        band.add(i, j);
+      if (near || uniform(random) < 0.6)
+        wide.add(i, j);
+    }
+  dealii::SparsityPattern wide_pattern, band_pattern;
+  wide_pattern.copy_from(wide);
+  band_pattern.copy_from(band);
+  dealii::SparseMatrix<double> A(wide_pattern);
+  for (unsigned int i = 0; i < n; ++i)
+    for (auto it = A.begin(i); it != A.end(i); ++it)
+      it->value() = it->column() == i ? 4.0 + uniform(random)
+                    : (i > it->column() ? i - it->column() : it->column() - i) <= 3
+                        ? -0.5 * uniform(random)
+                        : 0.4 * (uniform(random) - 0.5) / n;
+  LowRank low_rank;
+  for (unsigned int k = 0; k < 2; ++k)
+  {
+    low_rank.U.emplace_back(n);
+    low_rank.V.emplace_back(n);
+    for (unsigned int i = 0; i < n; ++i)
+    {
+      low_rank.U[k](i) = 0.1 * uniform(random);
+      low_rank.V[k](i) = 0.1 * uniform(random) / n;
+    }
+  }
+  ASSERT_TRUE(solves_densely(n, A.n_nonzero_elements()));
+
+  dealii::Vector<double> b(n), x_dense(n), x_gmres(n), x_chosen(n), Ax(n);
+  for (unsigned int i = 0; i < n; ++i)
+    b(i) = std::sin(0.1 * i) + 0.5;
+  DenseSolver dense;
+  dense.initialize(A, low_rank);
+  dense.vmult(x_dense, b);
+  NearFieldSolver gmres;
+  gmres.initialize(A, low_rank, band_pattern);
+  gmres.vmult(x_gmres, b);
+  OperatorSolver chosen;
+  chosen.initialize(A, low_rank, &band_pattern);
+  chosen.vmult(x_chosen, b);
+
+  A.vmult(Ax, x_dense);
+  low_rank.vmult_add(Ax, x_dense);
+  Ax -= b;
+  EXPECT_LT(Ax.l2_norm(), 1e-14 * b.l2_norm());
+  dealii::Vector<double> difference = x_dense;
+  difference -= x_gmres;
+  EXPECT_LT(difference.l2_norm(), 1e-12 * x_gmres.l2_norm());
+  difference = x_chosen;
+  difference -= x_dense;
+  EXPECT_EQ(difference.l2_norm(), 0.0);
 }
