@@ -3,11 +3,15 @@ cmake_minimum_required(VERSION 3.16)
 # deal.II's config must be found before project() so that its compiler flags
 # can be used; we still set our own standard and build type.
 find_package(deal.II 9.4 REQUIRED HINTS ${DEAL_II_DIR} /usr/share/cmake/deal.II)
-foreach(feature SUNDIALS UMFPACK ARPACK)
+foreach(feature SUNDIALS UMFPACK ARPACK PETSC)
   if(NOT DEAL_II_WITH_${feature})
     message(FATAL_ERROR "granbath needs deal.II built with ${feature}")
   endif()
 endforeach()
+# The iterative stationary solve's BoomerAMG (solver/iterative_solver.h).
+if(NOT DEAL_II_PETSC_WITH_HYPRE)
+  message(FATAL_ERROR "granbath needs deal.II's PETSc built with hypre (BoomerAMG)")
+endif()
 
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type: Release or Debug" FORCE)

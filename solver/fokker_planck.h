@@ -191,6 +191,21 @@ namespace granbath
     {
       return memory;
     }
+    /// Whether the stationary solves iterate (GMRES with BoomerAMG) rather
+    /// than factorise: Discretization/Stationary solver, its 'auto'
+    /// resolved by the memory guard (check_memory).
+    bool
+    stationary_solve_is_iterative() const
+    {
+      return iterative_stationary;
+    }
+    /// GMRES iterations of the last stationary solve's systems (the
+    /// homogeneous one, plus the particular one with a source); 0 direct.
+    unsigned int
+    stationary_iterations() const
+    {
+      return last_stationary_iterations;
+    }
     const std::vector<std::string> &
     effect_names() const
     {
@@ -290,8 +305,9 @@ namespace granbath
       return mass_functional * h;
     }
 
-    /// Direct solve of K h = 0 with c^T h = 1 (one row replaced by a pinned
-    /// value, UMFPACK plus Woodbury for a gain part, then normalised; see
+    /// Solve of K h = 0 with c^T h = 1 (one row replaced by a pinned value,
+    /// UMFPACK plus Woodbury for a gain part, or GMRES with BoomerAMG where
+    /// stationary_solve_is_iterative(); then normalised; see
     /// constrained_solve).
     dealii::Vector<double>
     stationary_solution() const;
@@ -498,6 +514,8 @@ namespace granbath
     dealii::SparsityPattern    near_sparsity; ///< neighbour pattern (jump kernels)
     std::size_t    n_pruned_entries = 0; ///< far jump couplings moved onto the diagonal
     MemoryEstimate memory; ///< checked before the mesh is built (check_memory)
+    bool           iterative_stationary = false; ///< stationary_solve_is_iterative()
+    mutable unsigned int                   last_stationary_iterations = 0;
     dealii::SparseMatrix<double>           mass;
     DiscreteOperator                       op;
     dealii::Vector<double>                 mass_functional; ///< c_i = int w phi_i

@@ -73,20 +73,49 @@ namespace granbath
           }
       coupled = std::min(1.0, coupled);
     }
-    const auto at_degree = [&](const unsigned int degree)
+    const auto at_degree = [&](const unsigned int degree, const bool iterative)
     {
       std::vector<double> cells_per_axis;
       for (const auto &axis : axes)
         cells_per_axis.push_back(static_cast<double>(meshes::cell_widths(axis).size()));
       return estimate_fe_memory(
-          cells_per_axis, degree, coupled, scene.held_factorizations);
+          cells_per_axis, degree, coupled, scene.held_factorizations, iterative);
     };
-    memory = at_degree(scene.degree);
+    // The stationary solver (Discretization/Stationary solver). GMRES needs a
+    // sparse operator on the neighbour pattern, and saves memory only where
+    // no time integrator factorises its stages anyway. 'auto' takes it for a
+    // stationary task in 3D, where it is 1.5-5.4 times faster than the LU at
+    // Q2-Q4 and needs 0.3-0.43 of its peak memory (docs/benchmarks.md, "Three
+    // dimensions: the FE solve"), and wherever the LU would not fit; in 2D
+    // the LU (fill n log n) is the faster.
+    using Choice        = DiscretizationSettings::StationarySolver;
+    const Choice choice = scene.stationary_solver;
+    const bool   local  = !combined.has_jump_kernel && !combined.has_gain;
+    const bool   iterate =
+        local && scene.held_factorizations == stationary_factorizations;
+    AssertThrow(
+        local || choice != Choice::iterative,
+        dealii::ExcMessage(
+            "Discretization/Stationary solver = iterative solves local operators "
+            "only (bath, langevin, kramers-moyal), not a jump kernel's or a gain "
+            "term's: set it to auto or direct"));
+    const auto solve_at = [&](const unsigned int degree)
+    {
+      const MemoryEstimate direct = at_degree(degree, false);
+      const bool           direct_fits =
+          scene.memory_budget <= 0 || direct.bytes <= scene.memory_budget;
+      if (!iterate || choice == Choice::direct ||
+          (choice == Choice::automatic && dim == 2 && direct_fits))
+        return direct;
+      return at_degree(degree, true);
+    };
+    memory               = solve_at(scene.degree);
+    iterative_stationary = choice == Choice::iterative || memory.iterative;
     // The error estimate's second solve (one degree higher on this mesh) is
-    // checked now too, before the run spends its time.
-    const MemoryEstimate second = scene.estimate_degree > scene.degree
-                                      ? at_degree(scene.estimate_degree)
-                                      : memory;
+    // checked now too, before the run spends its time; its own problem
+    // chooses its solver the same way.
+    const MemoryEstimate second =
+        scene.estimate_degree > scene.degree ? solve_at(scene.estimate_degree) : memory;
     // The run's own need first; the estimate's only when the run fits.
     const bool second_larger = scene.memory_budget > 0 &&
                                memory.bytes <= scene.memory_budget &&

@@ -2,6 +2,7 @@
 #include <solver/fokker_planck.h>
 #include <solver/fokker_planck_parts.h>
 
+#include <solver/iterative_solver.h>
 #include <solver/sparse_cholesky.h>
 
 #include <deal.II/base/quadrature_lib.h>
@@ -12,10 +13,37 @@
 #include <deal.II/lac/sparse_direct.h>
 
 #include <cmath>
+#include <functional>
+#include <vector>
 
 namespace granbath
 {
   using namespace dealii;
+
+  namespace
+  {
+    /// The iterative stationary solve's GMRES stops at this residual
+    /// relative to the right-hand side's: T_tr then matches the direct
+    /// solve's to 2.4e-14 relative at Q4 on the 3D Langevin scene, where
+    /// 1e-12 left 9.8e-12, a margin of only 10 over the 1e-10 asked for
+    /// (docs/benchmarks.md, "Three dimensions: the FE solve";
+    /// unit/IterativeStationarySolve).
+    constexpr double stationary_relative_tolerance = 1e-14;
+
+    /// The degree of freedom whose support point is nearest \p centre.
+    template <int dim>
+    unsigned int
+    nearest_dof(const DoFHandler<dim> &dof_handler, const Point<dim> &centre)
+    {
+      std::vector<Point<dim>> points(dof_handler.n_dofs());
+      DoFTools::map_dofs_to_support_points(MappingQ1<dim>(), dof_handler, points);
+      unsigned int nearest = 0;
+      for (unsigned int i = 1; i < points.size(); ++i)
+        if (points[i].distance_square(centre) < points[nearest].distance_square(centre))
+          nearest = i;
+      return nearest;
+    }
+  } // namespace
 
   template <int dim>
   Vector<double>
@@ -51,27 +79,47 @@ namespace granbath
     // is large and P tiny, the far field of a power-law tail (P ~ 1e-25 of its
     // peak at 1e3 thermal speeds), that source swamps the solution: at M = 2,
     // alpha = 1 it scattered a2 by 3e-4 between meshes.
-    const unsigned int      n = dof_handler.n_dofs();
-    std::vector<Point<dim>> points(n);
-    DoFTools::map_dofs_to_support_points(MappingQ1<dim>(), dof_handler, points);
-    Point<dim> centre;
+    // The iterative solve (stationary_solve_is_iterative(), local operators
+    // only) takes the same pinned system from GMRES, preconditioned by
+    // BoomerAMG for a ratio unknown and ILU(0) for the density
+    // (solver/iterative_solver.h says why).
+    const unsigned int n = dof_handler.n_dofs();
+    Point<dim>         centre;
     for (unsigned int d = 0; d < dim; ++d)
       centre[d] = reference_mean[d];
-    unsigned int pinned = 0;
-    for (unsigned int i = 1; i < n; ++i)
-      if (points[i].distance_square(centre) < points[pinned].distance_square(centre))
-        pinned = i;
+    const unsigned int pinned = nearest_dof(dof_handler, centre);
 
-    SparseMatrix<double> matrix(sparsity);
-    matrix.copy_from(op.sparse());
-    for (auto it = matrix.begin(pinned); it != matrix.end(pinned); ++it)
-      it->value() = (it->column() == pinned) ? 1.0 : 0.0;
-    // A jump kernel's wide pattern: GMRES on the whole matrix, preconditioned
-    // by the factorised near field (at M = 2 the pattern is dense).
-    OperatorSolver solver;
-    solver.initialize(matrix, op.low_rank().without_row(pinned), op.near_field());
-    const auto solve = [&](Vector<double> &x, const Vector<double> &b)
-    { solver.vmult(x, b); };
+    SparseMatrix<double> matrix;
+    OperatorSolver       direct;
+    IterativeSolver      iterative;
+    last_stationary_iterations = 0;
+    std::function<void(Vector<double> &, const Vector<double> &)> solve;
+    if (iterative_stationary)
+    {
+      iterative.initialize(op.sparse(),
+                           pinned,
+                           stationary_relative_tolerance,
+                           unknown_kind() == Unknown::density
+                               ? IterativeSolver::Preconditioner::ilu
+                               : IterativeSolver::Preconditioner::amg);
+      solve = [&](Vector<double> &x, const Vector<double> &b)
+      {
+        iterative.vmult(x, b);
+        last_stationary_iterations += iterative.last_iterations();
+      };
+    }
+    else
+    {
+      matrix.reinit(sparsity);
+      matrix.copy_from(op.sparse());
+      for (auto it = matrix.begin(pinned); it != matrix.end(pinned); ++it)
+        it->value() = (it->column() == pinned) ? 1.0 : 0.0;
+      // A jump kernel's wide pattern: GMRES on the whole matrix,
+      // preconditioned by the factorised near field (at M = 2 the pattern is
+      // dense).
+      direct.initialize(matrix, op.low_rank().without_row(pinned), op.near_field());
+      solve = [&](Vector<double> &x, const Vector<double> &b) { direct.vmult(x, b); };
+    }
 
     Vector<double> unit(n), h(n);
     unit(pinned) = 1.0;

@@ -23,6 +23,15 @@ namespace granbath
     constexpr double bytes_per_pattern_entry = 34;
     constexpr double bytes_per_lu_entry      = 12;
     constexpr double vectors                 = 40;
+    /// The iterative stationary solve per entry of the neighbour pattern as
+    /// it is (not the (2p+1)^d bound): PETSc's copy of the operator (12
+    /// bytes), hypre's (12) and the AMG hierarchy, 32-37 measured on the
+    /// 3D Langevin operator at Q3 and Q4 (docs/stability.md, "Resource
+    /// guards").
+    /// Its Krylov basis: GMRES's restart length of vectors
+    /// (solver/iterative_solver.cc).
+    constexpr double bytes_per_amg_entry = 40;
+    constexpr double krylov_vectors      = 100;
 
     /// MemAvailable of /proc/meminfo in bytes, 0 if unknown.
     double
@@ -89,7 +98,8 @@ namespace granbath
   estimate_fe_memory(const std::vector<double> &cells_per_axis,
                      const unsigned int         degree,
                      const double               coupled_fraction,
-                     const unsigned int         factorizations)
+                     const unsigned int         factorizations,
+                     const bool                 iterative)
   {
     const std::size_t dimension = cells_per_axis.size();
     if (dimension != 2 && dimension != 3)
@@ -119,6 +129,19 @@ namespace granbath
     e.bytes = bytes_per_pattern_entry * e.operator_entries +
               factorizations * bytes_per_lu_entry * e.factor_entries +
               8 * e.dense_entries + 8 * vectors * e.n_dofs;
+    if (iterative)
+    {
+      e.iterative = true;
+      // The neighbour pattern of Q_p on a tensor-product mesh is the tensor
+      // product of the axes' patterns: n (p+1)^2 couplings per axis of n
+      // cells, less the n - 1 shared vertex-vertex ones.
+      double pattern_entries = 1;
+      for (const double n : cells_per_axis)
+        pattern_entries *= n * (p + 1) * (p + 1) - (n - 1);
+      e.preconditioner_bytes = bytes_per_amg_entry * pattern_entries;
+      e.bytes = bytes_per_pattern_entry * e.operator_entries + e.preconditioner_bytes +
+                8 * (vectors + krylov_vectors) * e.n_dofs;
+    }
     return e;
   }
 
@@ -126,6 +149,20 @@ namespace granbath
   MemoryEstimate::description() const
   {
     char text[256];
+    if (iterative)
+    {
+      std::snprintf(text,
+                    sizeof text,
+                    "%.3g dofs on %.3g cells, %.3g matrix entries (%s), GMRES and its "
+                    "preconditioner (%s): %s in all",
+                    n_dofs,
+                    n_cells,
+                    operator_entries,
+                    format_bytes(bytes_per_pattern_entry * operator_entries).c_str(),
+                    format_bytes(preconditioner_bytes).c_str(),
+                    format_bytes(bytes).c_str());
+      return text;
+    }
     std::snprintf(
         text,
         sizeof text,

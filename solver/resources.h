@@ -20,7 +20,12 @@
 //    RSS, c' against UMFPACK's fill (docs/stability.md);
 //  - a jump kernel's pattern that fills most of n^2 is solved by a dense LU
 //    (DenseSolver, solver/discrete_operator.h): 8 n^2 bytes more;
-//  - a few dozen vectors of n doubles (Krylov bases, ARKODE's stages).
+//  - a few dozen vectors of n doubles (Krylov bases, ARKODE's stages);
+//  - an iterative stationary solve (GMRES with BoomerAMG, local operators
+//    only) holds no LU: instead PETSc's copy of the pinned operator, hypre's
+//    copy of it and the AMG hierarchy, per entry of the neighbour pattern
+//    as it is (the tensor product of the axes' patterns; a constant
+//    measured, docs/stability.md), and GMRES's Krylov basis.
 
 #include <string>
 #include <vector>
@@ -66,7 +71,11 @@ namespace granbath
     double factor_entries       = 0; ///< of one sparse LU of the local pattern
     double dense_entries        = 0; ///< of the dense LU (DenseSolver), or 0
     unsigned int factorizations = evolve_factorizations; ///< held at once
-    double       bytes          = 0;                     ///< total estimate
+    /// The iterative stationary solve's estimate: no LU (factor_entries and
+    /// factorizations unused), the AMG preconditioner's bytes instead.
+    bool   iterative            = false;
+    double preconditioner_bytes = 0;
+    double bytes                = 0; ///< total estimate
 
     /// "n_dofs dofs, E matrix entries (x GB), LU ~F entries (y GB): z GB".
     std::string
@@ -76,14 +85,16 @@ namespace granbath
   /// The estimate for a tensor-product mesh of \p cells_per_axis[i] cells
   /// along axis i, of degree \p degree, with a jump kernel coupling the
   /// fraction \p coupled_fraction of the dofs to each dof (0 for a local
-  /// operator), holding \p factorizations sparse LUs at once. The LU fill is
-  /// the one measured in 2D and in 3D (docs/stability.md); any other
+  /// operator), holding \p factorizations sparse LUs at once, or with
+  /// \p iterative the GMRES-AMG stationary solve instead of any LU. The LU
+  /// fill is the one measured in 2D and in 3D (docs/stability.md); any other
   /// dimension is a logic error.
   MemoryEstimate
   estimate_fe_memory(const std::vector<double> &cells_per_axis,
                      unsigned int               degree,
                      double                     coupled_fraction,
-                     unsigned int               factorizations = evolve_factorizations);
+                     unsigned int               factorizations = evolve_factorizations,
+                     bool                       iterative      = false);
 
   /// Bytes as "1.23 GB" / "456 MB".
   std::string

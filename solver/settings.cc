@@ -116,6 +116,20 @@ namespace granbath
                         "(Gaussian tails), profile-ratio for kramers-moyal; "
                         "density for a start too far from the stationary "
                         "state for either weight.");
+      prm.declare_entry(
+          "Stationary solver",
+          "auto",
+          Selection(choice_pattern(stationary_solver_words)),
+          "How a stationary solve solves the pinned operator of a local scene "
+          "(bath, langevin, kramers-moyal): 'direct' = UMFPACK's sparse LU; "
+          "'iterative' = GMRES preconditioned by BoomerAMG (PETSc, hypre), "
+          "whose memory grows like the operator's, where the LU's fill grows "
+          "like n^(4/3) in 3D (5 GB per factorisation at 185193 dofs); 'auto' "
+          "= iterative for a stationary task in 3D (faster and smaller at "
+          "Q2-Q4) and wherever the memory guard's estimate with the LU "
+          "exceeds Resources/Memory budget, direct otherwise. A jump kernel "
+          "(boltzmann) always takes its near-field GMRES (docs/benchmarks.md, "
+          "'Three dimensions: the FE solve').");
     }
     prm.leave_subsection();
   }
@@ -126,6 +140,8 @@ namespace granbath
     prm.enter_subsection("Discretization");
     degree  = prm.get_integer("Element degree");
     unknown = parse_choice(prm.get("Unknown"), unknown_words);
+    stationary_solver =
+        parse_choice(prm.get("Stationary solver"), stationary_solver_words);
     prm.leave_subsection();
   }
 

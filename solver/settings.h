@@ -130,8 +130,28 @@ namespace granbath
          {UnknownChoice::gaussian_ratio, unknown_word(Unknown::gaussian_ratio)},
          {UnknownChoice::profile_ratio, unknown_word(Unknown::profile_ratio)}}};
 
-    unsigned int  degree  = 2;
-    UnknownChoice unknown = UnknownChoice::automatic;
+    /// How the stationary solve (FokkerPlanckProblem::constrained_solve)
+    /// solves the pinned operator of a local scene (no jump kernel, no gain
+    /// term): UMFPACK's LU, or GMRES preconditioned by BoomerAMG or ILU(0)
+    /// (PETSc and hypre, solver/iterative_solver.h), whose memory grows like
+    /// the operator's and not like the LU's fill; automatic: iterative for a
+    /// stationary task in d = 3 (faster and smaller at Q2-Q4, docs/
+    /// benchmarks.md) or where the LU's estimate exceeds the memory budget,
+    /// direct otherwise (FokkerPlanckProblem::check_memory).
+    enum class StationarySolver
+    {
+      automatic,
+      direct,
+      iterative
+    };
+    static constexpr ChoiceTable<StationarySolver, 3> stationary_solver_words{
+        {{StationarySolver::automatic, "auto"},
+         {StationarySolver::direct, "direct"},
+         {StationarySolver::iterative, "iterative"}}};
+
+    unsigned int     degree            = 2;
+    UnknownChoice    unknown           = UnknownChoice::automatic;
+    StationarySolver stationary_solver = StationarySolver::automatic;
 
     static void
     declare_parameters(dealii::ParameterHandler &prm);

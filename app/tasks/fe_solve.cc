@@ -582,6 +582,10 @@ namespace granbath::tasks
       summary["memory_estimate_bytes"]        = problem.memory_estimate().bytes;
       summary["coefficient_time_s"]           = problem.coefficient_time_s();
       summary["stationary_solve_time_s"]      = outcome.solve_seconds;
+      // Discretization/Stationary solver as resolved, and GMRES's iterations.
+      summary["stationary_solver"] =
+          problem.stationary_solve_is_iterative() ? "iterative" : "direct";
+      summary["stationary_iterations"]        = problem.stationary_iterations();
       summary["boundary_probability"]         = last.boundary_probability;
       summary["boundary_fourth_moment_share"] = last.boundary_fourth_moment_share;
       nlohmann::json work                     = work_json(outcome.evolution.stats);
@@ -1010,6 +1014,7 @@ namespace granbath::tasks
            "memory_estimate_bytes",
            "coefficient_time_s",
            "stationary_solve_time_s",
+           "stationary_iterations",
            "boundary_probability",
            "boundary_fourth_moment_share",
            "time_integration/steps",

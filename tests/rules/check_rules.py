@@ -47,13 +47,15 @@ LIBRARIES = {
     "kernels": ("boost/", "gsl/"),
     "monte_carlo": ("Random123/", "fftw3.h", "nlohmann/") + POSIX,
     "meshes": ("deal.II/",),
-    "solver": ("deal.II/", "arkode/", "suitesparse/", "unistd.h"),
+    "solver": ("deal.II/", "arkode/", "suitesparse/", "petscsys.h", "unistd.h"),
     "app": ("deal.II/", "nlohmann/", "sundials/sundials_config.h", "petscversion.h") + POSIX,
 }
 ONLY_IN = {
     "suitesparse/umfpack.h": "solver/sparse_lu.cc",
     "suitesparse/cholmod.h": "solver/sparse_cholesky.cc",
     "arkode/": "solver/time_integrator.cc",
+    # PETSc's initialisation outside mpirun and BoomerAMG's options
+    "petscsys.h": "solver/iterative_solver.cc",
     "deal.II/base/mpi.h": "app/parallel.cc",
     # the version macros granbath reports (--version, summary.json provenance)
     "sundials/sundials_config.h": "app/provenance.cc",
