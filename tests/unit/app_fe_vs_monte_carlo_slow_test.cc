@@ -43,7 +43,8 @@ namespace
   };
 
   /// Both solvers on the paper's scene at intruder mass M (\p mesh: extra
-  /// Mesh entries; \p physics: extra Physics entries, in d = \p dim), every
+  /// Mesh entries; \p physics: extra Physics entries, in d = \p dim;
+  /// \p extra: more scene text at the end), every
   /// |FE - MC| < 3.5 standard errors, and the Langevin limit's distance > 5
   /// (what the test would miss if the Monte Carlo were too noisy to tell).
   template <int dim = 2>
@@ -51,7 +52,8 @@ namespace
   check_agreement(const std::string &M,
                   const std::string &walkers,
                   const std::string &mesh,
-                  const std::string &physics = "")
+                  const std::string &physics = "",
+                  const std::string &extra   = "")
   {
     auto       f  = granbath::testing::make_scene(R"(
 set Task = monte-carlo
@@ -75,7 +77,7 @@ end
 subsection Output
   set Progress = false
 end
-)");
+)" + extra);
     const auto mc = run_scene_monte_carlo(f.scene, monte_carlo_settings(f.scene));
     EXPECT_EQ(mc.bound_violations, 0u);
 
@@ -147,7 +149,10 @@ TEST(BoltzmannVsMonteCarlo, HardSpheresM2)
                      "  set Dimension               = 3\n"
                      "  set Gas particle radius     = 0.01\n"
                      "  set Intruder radius         = 0.01\n"
-                     "  set Packing fraction        = 0.01\n");
+                     "  set Packing fraction        = 0.01\n",
+                     "subsection Discretization\n"
+                     "  set Element degree = 2\n"
+                     "end\n");
 }
 
 TEST(MonteCarloVsFe, PaperSceneM100TemperatureAgrees)

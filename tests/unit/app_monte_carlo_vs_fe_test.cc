@@ -22,6 +22,8 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <utility>
+#include <vector>
 
 using namespace granbath;
 using granbath::testing::make_scene;
@@ -37,6 +39,30 @@ namespace
     for (double s = step; s <= end + 1e-12; s += step)
       t.push_back(s * tau);
     return t;
+  }
+
+  /// The largest difference of the bins \p p (fe_bin_probabilities' layout)
+  /// from the 2D Gaussian of standard deviation \p sigma per axis (products
+  /// of erf differences), and that Gaussian's probability inside the square.
+  std::pair<double, double>
+  gaussian_bins_error(const std::vector<double> &p,
+                      const double               sigma,
+                      const double               L,
+                      const unsigned int         n)
+  {
+    const auto cdf = [&](const double x)
+    { return 0.5 * std::erfc(-x / (sigma * std::sqrt(2.0))); };
+    const double width = 2 * L / n;
+    double       worst = 0, inside = 0;
+    for (unsigned int i = 0; i < n; ++i)
+      for (unsigned int j = 0; j < n; ++j)
+      {
+        const double px = cdf(-L + (i + 1) * width) - cdf(-L + i * width);
+        const double py = cdf(-L + (j + 1) * width) - cdf(-L + j * width);
+        worst           = std::max(worst, std::abs(p[i * n + j] - px * py));
+        inside += px * py;
+      }
+    return {worst, inside};
   }
 } // namespace
 
@@ -123,18 +149,7 @@ TEST(FeCorrelation, BinProbabilitiesOfTheLangevinGaussian)
   const unsigned int     n = 23;
   const auto             p = fe_bin_probabilities(problem, h, L, n);
   ASSERT_EQ(p.size(), n * n + 1);
-  const auto cdf = [&](const double x)
-  { return 0.5 * std::erfc(-x / (sigma * std::sqrt(2.0))); };
-  const double width = 2 * L / n;
-  double       worst = 0, inside = 0;
-  for (unsigned int i = 0; i < n; ++i)
-    for (unsigned int j = 0; j < n; ++j)
-    {
-      const double px = cdf(-L + (i + 1) * width) - cdf(-L + i * width);
-      const double py = cdf(-L + (j + 1) * width) - cdf(-L + j * width);
-      worst           = std::max(worst, std::abs(p[i * n + j] - px * py));
-      inside += px * py;
-    }
+  const auto [worst, inside] = gaussian_bins_error(p, sigma, L, n);
   EXPECT_LT(worst, 1e-10);
   EXPECT_NEAR(p.back(), 1 - inside, 1e-10);
   // Point values: P(0) = 1/(2 pi sigma^2).
@@ -166,18 +181,7 @@ end
   const unsigned int     n      = 23;
   const auto             p      = fe_bin_probabilities(problem, h, L, n);
   ASSERT_EQ(p.size(), n * n + 1);
-  const auto cdf = [&](const double x)
-  { return 0.5 * std::erfc(-x / (sigma * std::sqrt(2.0))); };
-  const double width = 2 * L / n;
-  double       worst = 0, inside = 0;
-  for (unsigned int i = 0; i < n; ++i)
-    for (unsigned int j = 0; j < n; ++j)
-    {
-      const double px = cdf(-L + (i + 1) * width) - cdf(-L + i * width);
-      const double py = cdf(-L + (j + 1) * width) - cdf(-L + j * width);
-      worst           = std::max(worst, std::abs(p[i * n + j] - px * py));
-      inside += px * py;
-    }
+  const auto [worst, inside] = gaussian_bins_error(p, sigma, L, n);
   std::cout << "3D bins: largest error " << worst << "\n";
   EXPECT_LT(worst, 1e-9);
   EXPECT_NEAR(p.back(), 1 - inside, 1e-9);
