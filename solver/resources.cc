@@ -124,7 +124,9 @@ namespace granbath
                            ? lu_fill_constant * e.n_dofs *
                                  std::log2(std::max(2.0, e.n_dofs)) * (2 * p + 1)
                            : lu_fill_constant_3d * std::pow(e.n_dofs, 4.0 / 3);
-    if (solves_densely(e.n_dofs, e.operator_entries))
+    // Only a jump kernel's operator (coupled_fraction > 0) is ever solved
+    // densely; a local one on a tiny mesh can also hold half of n^2.
+    if (coupled_fraction > 0 && solves_densely(e.n_dofs, e.operator_entries))
       e.dense_entries = e.n_dofs * e.n_dofs;
     e.bytes = bytes_per_pattern_entry * e.operator_entries +
               factorizations * bytes_per_lu_entry * e.factor_entries +
