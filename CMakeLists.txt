@@ -100,6 +100,8 @@ add_subdirectory(monte_carlo)
 add_subdirectory(meshes)
 add_subdirectory(solver)
 add_subdirectory(app)
+# The Python package on the app layer (docs/python.md).
+add_subdirectory(python)
 add_subdirectory(tests)
 
 # Benchmarks are optional: built when Google Benchmark is installed.

@@ -34,3 +34,4 @@ add_custom_target(granbath_build_commit
 add_executable(granbath main.cc ${build_commit_cc})
 add_dependencies(granbath granbath_build_commit)
 target_link_libraries(granbath PRIVATE granbath_app granbath_warnings)
+install(TARGETS granbath RUNTIME DESTINATION bin)

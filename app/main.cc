@@ -152,15 +152,17 @@ namespace
   {
     // --resume DIR: the scene the checkpoint names, read again (the run checks
     // that its effective parameters are the checkpoint's).
-    std::string read_from = a.scene_file;
+    granbath::Scene scene;
     if (!a.resume.empty())
     {
-      const nlohmann::json checkpoint = granbath::read_checkpoint(a.resume);
-      a.scene_file                    = checkpoint["scene_file"].get<std::string>();
-      read_from = checkpoint.value("scene_file_absolute", a.scene_file);
+      scene = granbath::checkpoint_scene(prm, granbath::read_checkpoint(a.resume));
+      a.scene_file = scene.file;
     }
-    granbath::Scene scene = granbath::read_scene(prm, read_from);
-    scene.file            = a.scene_file;
+    else
+    {
+      scene      = granbath::read_scene(prm, a.scene_file);
+      scene.file = a.scene_file;
+    }
     if (root)
       for (const auto &w : scene.warnings)
         std::cerr << "granbath: warning: " << w << "\n";

@@ -168,12 +168,35 @@ namespace granbath
     return j;
   }
 
+  Scene
+  checkpoint_scene(dealii::ParameterHandler &prm, const nlohmann::json &checkpoint)
+  {
+    const std::string file = checkpoint["scene_file"].get<std::string>();
+    if (!file.empty())
+    {
+      Scene scene = read_scene(prm, checkpoint.value("scene_file_absolute", file));
+      scene.file  = file;
+      return scene;
+    }
+    prm.parse_input_from_string(checkpoint["parameters"].get<std::string>());
+    Scene scene        = parse_scene(prm);
+    scene.expectations = parse_expectations(prm, scene.task);
+    scene.recorded_by  = parse_recorded_by(prm);
+    return scene;
+  }
+
   RunRecord::RunRecord(const Scene &scene_, const RunOptions &options)
       : scene(scene_), quiet(options.quiet || !options.writer),
         progress_enabled(scene_.output.progress && !options.quiet && options.writer),
-        writer(options.writer),
+        writer(options.writer), disk(options.writer && options.write_files),
+        capture(options.capture), in_memory(!options.write_files),
         checkpoint_interval_s(60 * scene_.output.checkpoint_interval_minutes)
   {
+    if (in_memory && capture == nullptr)
+      throw std::logic_error("a run that writes no files needs a capture");
+    AssertThrow(!(in_memory && options.resume),
+                dealii::ExcMessage("a resume continues the checkpoint in an output "
+                                   "directory: give the run its directory"));
     const bool from_command_line = !options.output_directory.empty();
     output_directory =
         from_command_line ? options.output_directory : scene.output.directory;
@@ -182,14 +205,14 @@ namespace granbath
     namespace fs = std::filesystem;
     std::error_code ec;
     for (fs::path d = fs::absolute(output_directory, ec).lexically_normal();
-         writer && !d.empty() && !fs::exists(d, ec);
+         disk && !d.empty() && !fs::exists(d, ec);
          d = d.parent_path())
     {
       created_directory = d.string();
       if (d == d.parent_path())
         break;
     }
-    if (writer)
+    if (disk)
       prepare_output_directory(output_directory,
                                from_command_line ? "--output" : "Output/Directory");
     if (options.resume)
@@ -237,7 +260,7 @@ namespace granbath
 
   RunRecord::~RunRecord()
   {
-    if (finished || keep_on_failure || !writer)
+    if (finished || keep_on_failure || !disk)
       return;
     namespace fs = std::filesystem;
     std::error_code ec;
@@ -280,8 +303,37 @@ namespace granbath
   }
 
   std::string
+  RunRecord::place(const std::string &name) const
+  {
+    if (in_memory)
+      return name.empty() ? "the result (in memory; nothing is written)"
+                          : "the result's " + name + " (in memory)";
+    return name.empty() ? output_directory
+                        : (std::filesystem::path(output_directory) / name).string();
+  }
+
+  void
+  RunRecord::add_memory_file(const std::string &name, std::string content)
+  {
+    if (capture != nullptr)
+      capture->files[name] = std::move(content);
+  }
+
+  void
+  RunRecord::write_now(const std::string &name, const std::string &content) const
+  {
+    if (disk)
+      write_file_atomically(path(name), content);
+    if (capture != nullptr)
+      capture->files[name] = content;
+  }
+
+  std::string
   RunRecord::path(const std::string &name) const
   {
+    if (in_memory)
+      throw std::logic_error("the run writes no files, so " + name +
+                             " has no path: write it with write_now or add_file");
     if (std::find(streamed.begin(), streamed.end(), name) == streamed.end())
       streamed.push_back(name);
     return (std::filesystem::path(output_directory) / name).string();
@@ -352,13 +404,15 @@ namespace granbath
   void
   RunRecord::checkpoint(const nlohmann::json &state)
   {
-    if (writer)
+    if (disk)
       write_checkpoint(checkpoint_file_name, state);
   }
 
   void
   RunRecord::checkpoint_share(const nlohmann::json &state)
   {
+    if (in_memory)
+      return;
     write_checkpoint(
         writer ? std::string(checkpoint_file_name) : share_file_name(rank()), state);
   }
@@ -369,7 +423,10 @@ namespace granbath
     nlohmann::json j = {
         {"task", scene.task},
         {"scene_file", scene.file},
-        {"scene_file_absolute", std::filesystem::absolute(scene.file).string()},
+        // A scene without a file (built in Python) resumes from "parameters".
+        {"scene_file_absolute",
+         scene.file.empty() ? std::string()
+                            : std::filesystem::absolute(scene.file).string()},
         {"parameters", effective_parameters(scene)},
         {"state", state}};
     if (j["state"].is_object())
@@ -387,6 +444,11 @@ namespace granbath
     json["complete"]    = false;
     json["interrupted"] = signal_name(signal);
     write_outputs(false);
+    if (in_memory)
+      throw RunInterrupted("interrupted by " + signal_name(signal) +
+                               "; the run wrote no files, so nothing is kept to "
+                               "resume (give it an output directory for that)",
+                           signal);
     if (state.is_null())
       throw RunInterrupted(
           "interrupted by " + signal_name(signal) + " during " +
@@ -409,7 +471,7 @@ namespace granbath
     json["complete"] = true;
     write_outputs(true);
     std::error_code ec;
-    if (writer)
+    if (disk)
     {
       namespace fs = std::filesystem;
       fs::remove(fs::path(output_directory) / checkpoint_file_name, ec);
@@ -428,13 +490,24 @@ namespace granbath
       finished = true;
       return;
     }
-    for (const auto &f : files)
-      write_file_atomically(path(f.first), f.second);
     std::ostringstream prm_text;
     scene.parameters->print_parameters(prm_text, dealii::ParameterHandler::ShortPRM);
-    write_file_atomically(path("parameters.prm"), prm_text.str());
+    if (capture != nullptr)
+    {
+      for (const auto &f : files)
+        capture->files[f.first] = f.second;
+      capture->files["parameters.prm"] = prm_text.str();
+    }
+    if (disk)
+    {
+      for (const auto &f : files)
+        write_file_atomically(path(f.first), f.second);
+      write_file_atomically(path("parameters.prm"), prm_text.str());
+    }
     // The plot after the data files it draws, before summary.json.
-    json["plot"] = draw ? draw_plot() : "skipped: the run is incomplete";
+    json["plot"] = !disk  ? "skipped: the run writes no files"
+                   : draw ? draw_plot()
+                          : "skipped: the run is incomplete";
     // What stopped the run: the signal it received, else the one that
     // killed its plot.
     const int stop_signal = interrupt_requested() ? interrupt_signal() : plot_killed_by;
@@ -455,7 +528,10 @@ namespace granbath
     all.insert(all.end(), warnings.begin(), warnings.end());
     json["warnings"]    = all;
     json["wall_time_s"] = stopwatch.seconds();
-    write_file_atomically(path("summary.json"), json.dump(2) + "\n");
+    if (disk)
+      write_file_atomically(path("summary.json"), json.dump(2) + "\n");
+    if (capture != nullptr)
+      capture->summary = json;
     finished = true;
     if (plot_killed_by != 0)
       throw RunInterrupted("interrupted by " + signal_name(stop_signal) +

@@ -10,6 +10,7 @@
 
 #include <kernels/stopwatch.h>
 
+#include <map>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -17,6 +18,17 @@
 
 namespace granbath
 {
+  /// A run's results in memory (the Python module, docs/python.md): the
+  /// summary and the text of every data file the run made, whether or not it
+  /// wrote them to a directory; a sweep holds each point's own.
+  struct RunCapture
+  {
+    nlohmann::json                     summary;
+    std::map<std::string, std::string> files; ///< name -> content
+    std::string                        name;  ///< a sweep point's directory name
+    std::vector<RunCapture>            points;
+  };
+
   struct RunOptions
   {
     std::string output_directory; ///< overrides Output/Directory when not empty
@@ -32,6 +44,12 @@ namespace granbath
     /// distributed run, or a serial run). A record that does not write
     /// computes paths but creates, prints and removes nothing.
     bool writer = true;
+    /// Write the output directory (data files, parameters.prm, the plot,
+    /// summary.json, checkpoints). false: nothing touches the disk and the
+    /// results stay in *capture (which must then be set).
+    bool write_files = true;
+    /// Where the run leaves its results in memory, or null.
+    RunCapture *capture = nullptr;
   };
 
   /// The "theory" block of every summary.json: gas state and Langevin theory of
@@ -82,6 +100,10 @@ namespace granbath
     {
       return output_directory;
     }
+    /// Where the results are, for messages: the output directory (or file
+    /// \p name in it), or, for a run in memory, the result.
+    std::string
+    place(const std::string &name = "") const;
     /// Whether the task should report on stdout.
     bool
     talk() const
@@ -110,8 +132,31 @@ namespace granbath
     /// A data file of the run, written by finish().
     void
     add_file(const std::string &name, std::string content);
+    /// A data file for the in-memory result alone (RunOptions::capture),
+    /// never written to the directory: what a file-based user has in another
+    /// form (P at the mesh's points, which the VTU snapshots hold).
+    void
+    add_memory_file(const std::string &name, std::string content);
+    /// Whether a capture asks for the run's results in memory.
+    bool
+    captures() const
+    {
+      return capture != nullptr;
+    }
+    /// Whether the run keeps its results in memory only
+    /// (!RunOptions::write_files), whichever rank writes.
+    bool
+    in_memory_only() const
+    {
+      return in_memory;
+    }
+    /// Write the data file \p name now (atomically: tables rewritten as a
+    /// run goes, e.g. sweep.csv after every point) into the directory and
+    /// the capture; in memory only when the run writes no files.
+    void
+    write_now(const std::string &name, const std::string &content) const;
     /// Full path of \p name in the output directory (for writers that stream;
-    /// removed again if the run fails).
+    /// removed again if the run fails). Only for a record that writes files.
     std::string
     path(const std::string &name) const;
     /// The run's plot (docs/plots.md): finish() runs scripts/\p script with
@@ -208,6 +253,9 @@ namespace granbath
     const Scene             &scene;
     std::string              output_directory;
     bool                     quiet, progress_enabled, writer;
+    bool                     disk; ///< writer and RunOptions::write_files
+    RunCapture              *capture;
+    bool                     in_memory; ///< !RunOptions::write_files
     nlohmann::json           json;
     nlohmann::json           checkpoint_context = nlohmann::json::object();
     std::vector<std::string> warnings;
@@ -270,6 +318,14 @@ namespace granbath
   /// DIR holds a complete run or no checkpoint.
   nlohmann::json
   read_checkpoint(const std::string &directory);
+
+  /// The scene of \p checkpoint (read_checkpoint()) into \p prm (declared):
+  /// its scene file read again (the resumed run then checks that its
+  /// effective parameters are the checkpoint's), or, for a scene that had no
+  /// file (built in Python), the parameters the checkpoint holds. The
+  /// scene's file is the name the run gave it.
+  Scene
+  checkpoint_scene(dealii::ParameterHandler &prm, const nlohmann::json &checkpoint);
 
   /// The user-facing one-paragraph message of \p e: a deal.II exception's
   /// text (its multi-line layout folded, no stack trace), else what().

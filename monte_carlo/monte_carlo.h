@@ -229,6 +229,12 @@ namespace granbath::monte_carlo
 
   void
   write_summary_json(const Result &result, const std::filesystem::path &file);
+  /// autocorrelation.csv (t,C,stderr) and histogram.csv
+  /// (vx,vy,density,stderr) as text, 17 digits.
+  std::string
+  autocorrelation_csv(const Result &result);
+  std::string
+  histogram_csv(const Result &result);
   void
   write_autocorrelation_csv(const Result &result, const std::filesystem::path &file);
   void

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <functional>
 #include <iomanip>
+#include <sstream>
 #include <stdexcept>
 
 namespace granbath::monte_carlo
@@ -102,40 +103,47 @@ namespace granbath::monte_carlo
     write_atomically(file, [&](std::ostream &out) { out << j.dump(2) << '\n'; });
   }
 
+  std::string
+  autocorrelation_csv(const Result &r)
+  {
+    std::ostringstream out;
+    out << std::setprecision(17) << "t,C,stderr\n";
+    for (std::size_t l = 0; l < r.C.size(); ++l)
+      out << r.lag_time[l] << ',' << r.C[l] << ',' << r.C_error[l] << '\n';
+    return out.str();
+  }
+
+  std::string
+  histogram_csv(const Result &r)
+  {
+    std::ostringstream out;
+    out << std::setprecision(17) << "vx,vy,density,stderr\n";
+    const unsigned int n     = r.n_histogram_bins;
+    const double       width = 2.0 * r.histogram_half_width / n;
+    // No batch complete (interrupted at once): no estimate.
+    if (r.histogram.size() != static_cast<std::size_t>(n) * n)
+      return out.str();
+    for (unsigned int i = 0; i < n; ++i)
+      for (unsigned int k = 0; k < n; ++k)
+      {
+        const std::size_t c = static_cast<std::size_t>(i) * n + k;
+        out << -r.histogram_half_width + (i + 0.5) * width << ','
+            << -r.histogram_half_width + (k + 0.5) * width << ',' << r.histogram[c]
+            << ',' << r.histogram_error[c] << '\n';
+      }
+    return out.str();
+  }
+
   void
   write_autocorrelation_csv(const Result &r, const std::filesystem::path &file)
   {
-    write_atomically(file,
-                     [&](std::ostream &out)
-                     {
-                       out << "t,C,stderr\n";
-                       for (std::size_t l = 0; l < r.C.size(); ++l)
-                         out << r.lag_time[l] << ',' << r.C[l] << ',' << r.C_error[l]
-                             << '\n';
-                     });
+    write_atomically(file, [&](std::ostream &out) { out << autocorrelation_csv(r); });
   }
 
   void
   write_histogram_csv(const Result &r, const std::filesystem::path &file)
   {
-    write_atomically(file,
-                     [&](std::ostream &out)
-                     {
-                       const unsigned int n     = r.n_histogram_bins;
-                       const double       width = 2.0 * r.histogram_half_width / n;
-                       out << "vx,vy,density,stderr\n";
-                       // No batch complete (interrupted at once): no estimate.
-                       if (r.histogram.size() != static_cast<std::size_t>(n) * n)
-                         return;
-                       for (unsigned int i = 0; i < n; ++i)
-                         for (unsigned int k = 0; k < n; ++k)
-                         {
-                           const std::size_t c = static_cast<std::size_t>(i) * n + k;
-                           out << -r.histogram_half_width + (i + 0.5) * width << ','
-                               << -r.histogram_half_width + (k + 0.5) * width << ','
-                               << r.histogram[c] << ',' << r.histogram_error[c] << '\n';
-                         }
-                     });
+    write_atomically(file, [&](std::ostream &out) { out << histogram_csv(r); });
   }
 
   void

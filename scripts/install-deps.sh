@@ -13,6 +13,8 @@ packages=(
   # solves"); serial, since ctest runs two tests at once on two cores
   libopenblas0-serial
   python3-matplotlib python3-numpy
+  # the Python package (docs/python.md) and its tests
+  pybind11-dev python3-dev python3-pytest
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -3,6 +3,9 @@
 
 #include <solver/density_map.h>
 
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/mapping_q1.h>
+
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
@@ -226,4 +229,35 @@ namespace granbath
                     double,
                     double,
                     double);
+
+  template <int dim>
+  std::string
+  support_point_density_csv(const FokkerPlanckProblem<dim> &problem,
+                            const dealii::Vector<double>   &h)
+  {
+    // The element is nodal (FE_Q): the unknown at a support point is the
+    // field there, P = w h.
+    const auto                     &dofs = problem.get_dof_handler();
+    std::vector<dealii::Point<dim>> points(dofs.n_dofs());
+    dealii::DoFTools::map_dofs_to_support_points(
+        dealii::MappingQ1<dim>(), dofs, points);
+    const double       v_s     = problem.units().velocity;
+    const double       density = dealii::Utilities::fixed_power<dim>(v_s);
+    std::ostringstream csv;
+    csv << (dim == 2 ? "V_x,V_y,P\n" : "V_x,V_y,V_z,P\n") << std::setprecision(17);
+    for (std::size_t i = 0; i < points.size(); ++i)
+    {
+      for (unsigned int d = 0; d < dim; ++d)
+        csv << points[i][d] * v_s << ',';
+      csv << problem.weight_at(points[i]) * h(i) / density << '\n';
+    }
+    return csv.str();
+  }
+
+  template std::string
+  support_point_density_csv<2>(const FokkerPlanckProblem<2> &,
+                               const dealii::Vector<double> &);
+  template std::string
+  support_point_density_csv<3>(const FokkerPlanckProblem<3> &,
+                               const dealii::Vector<double> &);
 } // namespace granbath

@@ -95,4 +95,12 @@ namespace granbath
   /// 17 digits.
   std::string
   radial_profile_csv(const RadialProfile &profile);
+
+  /// P at the mesh's points (the finite element's support points, one row per
+  /// unknown; physical units, 17 digits): V_x,V_y[,V_z],P. The VTU
+  /// snapshots' field as a table, for the Python module (docs/python.md).
+  template <int dim>
+  std::string
+  support_point_density_csv(const FokkerPlanckProblem<dim> &problem,
+                            const dealii::Vector<double>   &h);
 } // namespace granbath

@@ -488,8 +488,8 @@ namespace granbath
       if (!mc.complete) // the batches done, with their error bars; no rows
       {
         record.summary()["monte_carlo"] = monte_carlo_summary(scene, mc);
-        monte_carlo::write_autocorrelation_csv(mc, record.path("autocorrelation.csv"));
-        monte_carlo::write_histogram_csv(mc, record.path("histogram.csv"));
+        record.add_file("autocorrelation.csv", monte_carlo::autocorrelation_csv(mc));
+        record.add_file("histogram.csv", monte_carlo::histogram_csv(mc));
         record.finish_interrupted({{"batches", mc.batches_state}, {"rows", rows}});
       }
       std::vector<double> lags;
@@ -537,8 +537,8 @@ namespace granbath
       record.summary()["comparison"]  = comparison_json(c);
       record.summary()["fe"]          = fe_details;
       record.summary()["monte_carlo"] = monte_carlo_summary(scene, mc);
-      monte_carlo::write_autocorrelation_csv(mc, record.path("autocorrelation.csv"));
-      monte_carlo::write_histogram_csv(mc, record.path("histogram.csv"));
+      record.add_file("autocorrelation.csv", monte_carlo::autocorrelation_csv(mc));
+      record.add_file("histogram.csv", monte_carlo::histogram_csv(mc));
       record.add_file("compare.md", table);
       record.add_file("compare.json", comparison_json(c).dump(2) + "\n");
       record.plot("plot_compare.py",
@@ -549,7 +549,7 @@ namespace granbath
       const auto summary = record.finish();
       if (record.talk())
         std::cout << "\n"
-                  << table << "\ngranbath: results in " << record.directory() << " ("
+                  << table << "\ngranbath: results in " << record.place() << " ("
                   << std::setprecision(3) << record.elapsed_seconds() << " s)\n";
       return summary;
     }

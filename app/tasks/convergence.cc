@@ -667,8 +667,8 @@ namespace granbath::tasks
           csv << (i ? "," : "") << csv_field(row[t.columns[i]]);
         csv << '\n';
       }
-      write_file_atomically(record.path("work_precision.csv"), csv.str());
-      write_file_atomically(record.path("work_precision.json"), table.dump(2) + "\n");
+      record.write_now("work_precision.csv", csv.str());
+      record.write_now("work_precision.json", table.dump(2) + "\n");
       record.plot(
           "plot_work_precision.py", {"work_precision.json"}, "work_precision.png");
     }
@@ -736,8 +736,8 @@ namespace granbath::tasks
         std::cout << "\n";
       }
       std::cout << "granbath: " << n_rungs << " rungs, " << std::setprecision(3)
-                << record.elapsed_seconds() << " s; results in " << record.directory()
-                << "/work_precision.csv\n";
+                << record.elapsed_seconds() << " s; results in "
+                << record.place("work_precision.csv") << "\n";
     }
 
     nlohmann::json

@@ -291,7 +291,8 @@ namespace granbath::tasks
              const dealii::Vector<double>   &state,
              std::vector<std::string>       &snapshots)
     {
-      if (!scene.output.snapshots)
+      // In memory the result holds P at the mesh's points instead (add_plot).
+      if (!scene.output.snapshots || record.in_memory_only())
         return;
       std::ostringstream name;
       name << "P-" << std::setw(4) << std::setfill('0') << snapshots.size() << ".vtu";
@@ -613,6 +614,28 @@ namespace granbath::tasks
       summary["snapshots"] = snapshots;
     }
 
+    /// P at the mesh's points and, for an evolve, on the grid a stationary
+    /// run's P_map.csv has: what the in-memory result (the Python module)
+    /// holds beyond the files.
+    template <int dim>
+    void
+    add_memory_densities(RunRecord                      &record,
+                         const FokkerPlanckProblem<dim> &problem,
+                         const dealii::Vector<double>   &h,
+                         const Diagnostics              &last,
+                         const bool                      stationary)
+    {
+      record.add_memory_file("P_points.csv", support_point_density_csv(problem, h));
+      if (stationary)
+        return;
+      const DensityEvaluator<dim> P(problem, h);
+      const double                v_run = std::sqrt(last.T_tr / problem.units().M);
+      Vec<dim>                    mean;
+      std::copy(last.mean_velocity.begin(), last.mean_velocity.end(), mean.begin());
+      record.add_memory_file("P_map.csv",
+                             density_map_csv(density_map<dim>(P, mean, 5 * v_run, 65)));
+    }
+
     /// P_slice.csv (evolve: with the initial condition; stationary: with
     /// P_map.csv and P_radial.csv about the run's mean velocity) and the
     /// run's PNG drawn from them (docs/plots.md).
@@ -625,6 +648,8 @@ namespace granbath::tasks
              const bool                      stationary,
              const bool                      staged)
     {
+      if (record.captures())
+        add_memory_densities(record, problem, h, last, stationary);
       const DensitySlice slice = problem.density_slice(h);
       if (stationary)
       {
@@ -843,7 +868,7 @@ namespace granbath::tasks
       }
       std::cout << std::setprecision(10) << ", mass = " << last.mass << ", "
                 << s.problem->n_dofs() << " dofs, " << std::setprecision(3) << wall
-                << " s; results in " << record.directory() << "\n";
+                << " s; results in " << record.place() << "\n";
       if (accuracy.targeted() && estimate)
         std::cout << std::setprecision(3) << "granbath: target relative error "
                   << accuracy.target << " reached in " << s.levels.size()

@@ -51,8 +51,7 @@ namespace granbath::tasks
                 << " collisions, " << std::setprecision(3)
                 << result.collisions_per_second << " per second, "
                 << result.bound_violations << " bound violations, "
-                << result.wall_seconds << " s; results in " << record.directory()
-                << "\n";
+                << result.wall_seconds << " s; results in " << record.place() << "\n";
     }
 
     /// A run shared among the ranks (docs/parallel.md): batches round-robin
@@ -96,9 +95,9 @@ namespace granbath::tasks
         record.summary()["mpi_ranks"] = n_ranks();
       if (options.writer)
       {
-        monte_carlo::write_autocorrelation_csv(result,
-                                               record.path("autocorrelation.csv"));
-        monte_carlo::write_histogram_csv(result, record.path("histogram.csv"));
+        record.add_file("autocorrelation.csv",
+                        monte_carlo::autocorrelation_csv(result));
+        record.add_file("histogram.csv", monte_carlo::histogram_csv(result));
       }
       record.plot("plot_monte_carlo.py",
                   {"summary.json", "histogram.csv", "autocorrelation.csv"},

@@ -590,8 +590,12 @@ namespace granbath::tasks
                      const SweepSettings      &sweep,
                      const Point              &point)
     {
+      // The scene as it was read and set (a file or the Python module's
+      // object): its handler, its includes resolved.
       declare_scene_parameters(prm);
-      read_scene_file(prm, scene.file);
+      std::ostringstream text;
+      scene.parameters->print_parameters(text, dealii::ParameterHandler::ShortPRM);
+      prm.parse_input_from_string(text.str());
       prm.set("Task", sweep.base_task);
       prm.enter_subsection("Sweep");
       for (const auto &e : sweep_entries())
@@ -696,6 +700,81 @@ namespace granbath::tasks
       return curve;
     }
 
+    /// A point's summary from its directory: the complete one a former run
+    /// left (\p resumed), else the one of its run now, continued from its
+    /// checkpoint if it has one of the same parameters.
+    nlohmann::json
+    point_summary_on_disk(dealii::ParameterHandler &prm,
+                          const Scene              &scene,
+                          const SweepSettings      &sweep,
+                          const Point              &point,
+                          const RunRecord          &record,
+                          const RunOptions         &options,
+                          RunCapture               *capture,
+                          bool                     &resumed)
+    {
+      const fs::path     directory = record.path(point.directory);
+      std::ostringstream text;
+      prm.print_parameters(text, dealii::ParameterHandler::ShortPRM);
+      auto summary = complete_summary(directory, text.str(), sweep.base_task);
+      resumed      = summary.has_value();
+      if (summary)
+        return *summary;
+      // An interrupted point with a checkpoint of the same parameters
+      // continues from it; anything else is recomputed (a stale summary.json
+      // must not mark a half-rewritten point complete).
+      bool resume = false;
+      try
+      {
+        resume = read_checkpoint(directory.string())["parameters"] == text.str();
+      }
+      catch (const std::exception &)
+      {
+      }
+      if (!resume)
+        fs::remove_all(directory);
+      Scene point_scene = parse_scene(prm);
+      point_scene.file  = scene.file;
+      for (const auto &w : point_scene.warnings)
+        std::cerr << "granbath: warning: " << point.directory << ": " << w << "\n";
+      RunOptions point_options       = options;
+      point_options.output_directory = directory.string();
+      point_options.resume           = resume;
+      point_options.capture          = capture;
+      // A point is one rank's (the sweep shares out the points).
+      point_options.distributed = false;
+      point_options.writer      = true;
+      point_options.quiet       = options.quiet || !options.writer;
+      run_scene(point_scene, point_options);
+      summary = complete_summary(directory, text.str(), sweep.base_task);
+      AssertThrow(summary,
+                  ExcMessage("the point's run finished without a complete "
+                             "summary.json"));
+      return *summary;
+    }
+
+    /// A point's summary from its run in memory (a sweep that writes no
+    /// files: the Python module), its results in \p capture.
+    nlohmann::json
+    point_summary_in_memory(dealii::ParameterHandler &prm,
+                            const Scene              &scene,
+                            const Point              &point,
+                            const RunOptions         &options,
+                            RunCapture               &capture)
+    {
+      Scene point_scene = parse_scene(prm);
+      point_scene.file  = scene.file;
+      for (const auto &w : point_scene.warnings)
+        std::cerr << "granbath: warning: " << point.directory << ": " << w << "\n";
+      RunOptions point_options       = options;
+      point_options.output_directory = "";
+      point_options.capture          = &capture;
+      point_options.distributed      = false;
+      point_options.writer           = true;
+      point_options.quiet            = options.quiet || !options.writer;
+      return run_scene(point_scene, point_options);
+    }
+
     Row
     run_point(const Scene         &scene,
               const SweepSettings &sweep,
@@ -705,51 +784,33 @@ namespace granbath::tasks
     {
       Row             row;
       const Stopwatch stopwatch;
-      const fs::path  directory = record.path(point.directory);
+      RunCapture      capture;
+      capture.name = point.directory;
       try
       {
         dealii::ParameterHandler prm;
         point_parameters(prm, scene, sweep, point);
-        std::ostringstream text;
-        prm.print_parameters(text, dealii::ParameterHandler::ShortPRM);
-        auto summary = complete_summary(directory, text.str(), sweep.base_task);
-        row.resumed  = summary.has_value();
-        if (!summary)
+        nlohmann::json summary =
+            !record.in_memory_only()
+                ? point_summary_on_disk(prm,
+                                        scene,
+                                        sweep,
+                                        point,
+                                        record,
+                                        options,
+                                        options.capture ? &capture : nullptr,
+                                        row.resumed)
+                : point_summary_in_memory(prm, scene, point, options, capture);
+        if (options.capture != nullptr)
         {
-          // An interrupted point with a checkpoint of the same parameters
-          // continues from it; anything else is recomputed (a stale
-          // summary.json must not mark a half-rewritten point complete).
-          bool resume = false;
-          try
-          {
-            resume = read_checkpoint(directory.string())["parameters"] == text.str();
-          }
-          catch (const std::exception &)
-          {
-          }
-          if (!resume)
-            fs::remove_all(directory);
-          Scene point_scene = parse_scene(prm);
-          point_scene.file  = scene.file;
-          for (const auto &w : point_scene.warnings)
-            std::cerr << "granbath: warning: " << point.directory << ": " << w << "\n";
-          RunOptions point_options       = options;
-          point_options.output_directory = directory.string();
-          point_options.resume           = resume;
-          // A point is one rank's (the sweep shares out the points).
-          point_options.distributed = false;
-          point_options.writer      = true;
-          point_options.quiet       = options.quiet || !options.writer;
-          run_scene(point_scene, point_options);
-          summary = complete_summary(directory, text.str(), sweep.base_task);
-          AssertThrow(summary,
-                      ExcMessage("the point's run finished without a complete "
-                                 "summary.json"));
+          if (capture.summary.is_null()) // complete before: its summary.json
+            capture.summary = summary;
+          options.capture->points.push_back(std::move(capture));
         }
         // The rows hold results: what computed a point is in its own
         // summary.json (and the sweep's summary says what ran the sweep).
-        summary->erase("provenance");
-        flatten(*summary, "", row.values);
+        summary.erase("provenance");
+        flatten(summary, "", row.values);
         row.status = "ok";
       }
       catch (const RunInterrupted &)
@@ -836,7 +897,7 @@ namespace granbath::tasks
         }
         csv << '\n';
       }
-      write_file_atomically(record.path("sweep.csv"), csv.str());
+      record.write_now("sweep.csv", csv.str());
 
       nlohmann::json parameters = nlohmann::json::array();
       for (const auto &p : sweep.parameters)
@@ -854,7 +915,7 @@ namespace granbath::tasks
                           {"n_failed", n_failed},
                           {"columns", columns},
                           {"points", points_json}};
-      write_file_atomically(record.path("sweep.json"), j.dump(2) + "\n");
+      record.write_now("sweep.json", j.dump(2) + "\n");
     }
 
     /// The banner: the number of points, the base task and the swept values.
@@ -889,7 +950,7 @@ namespace granbath::tasks
       if (sweep.theory.path.empty() || !options.writer)
         return theory;
       const TheoryCurve curve = theory_curve(scene, sweep);
-      write_file_atomically(record.path("sweep_theory.csv"), curve.csv);
+      record.write_now("sweep_theory.csv", curve.csv);
       theory = {{"file", "sweep_theory.csv"},
                 {"path", sweep.theory.path},
                 {"first", sweep.theory.values.front()},
@@ -1054,9 +1115,6 @@ namespace granbath::tasks
     nlohmann::json
     run(const Scene &scene, const RunOptions &options)
     {
-      AssertThrow(!scene.file.empty(),
-                  ExcMessage("Task = sweep reads its scene file again for every "
-                             "point; run it on a scene file."));
       const SweepSettings sweep  = read_sweep(*scene.parameters);
       const auto          points = make_points(sweep);
       RunRecord           record(scene, options);
@@ -1099,12 +1157,12 @@ namespace granbath::tasks
         throw RunIncomplete(std::to_string(tally.n_failed) + " of " +
                             std::to_string(points.size()) +
                             " sweep points failed (first: " + tally.first_failure +
-                            "); every row is in " + record.path("sweep.csv"));
+                            "); every row is in " + record.place("sweep.csv"));
       if (record.talk())
         std::cout << "granbath: sweep of " << points.size() << " points done ("
                   << tally.n_resumed << " complete before, not recomputed), "
                   << std::setprecision(3) << wall << " s; results in "
-                  << record.path("sweep.csv") << "\n";
+                  << record.place("sweep.csv") << "\n";
       return summary;
     }
   } // namespace

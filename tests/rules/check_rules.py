@@ -37,6 +37,7 @@ PROJECT_LAYERS = {
     "meshes": {"kernels", "meshes"},
     "solver": {"kernels", "meshes", "solver"},
     "app": {"kernels", "monte_carlo", "meshes", "solver", "app"},
+    "python": {"kernels", "monte_carlo", "meshes", "solver", "app", "python"},
 }
 PROJECT = set(PROJECT_LAYERS)
 
@@ -49,6 +50,7 @@ LIBRARIES = {
     "meshes": ("deal.II/",),
     "solver": ("deal.II/", "arkode/", "suitesparse/", "petscsys.h", "unistd.h"),
     "app": ("deal.II/", "nlohmann/", "sundials/sundials_config.h", "petscversion.h") + POSIX,
+    "python": ("deal.II/base/", "pybind11/"),
 }
 ONLY_IN = {
     "suitesparse/umfpack.h": "solver/sparse_lu.cc",
@@ -189,7 +191,7 @@ def check_model_names(repo):
     test = re.compile(r'(==|!=)\s*"(%s)"|"(%s)"\s*(==|!=)|\b(find|compare|starts_with)'
                       r'\s*\(\s*"(%s)"' % (names, names, names))
     bad = []
-    for path, src in sources(repo, ["kernels", "monte_carlo", "meshes", "solver", "app"]):
+    for path, src in sources(repo, ["kernels", "monte_carlo", "meshes", "solver", "app", "python"]):
         if path.startswith(os.path.join("solver", "effects")) or \
                 path == os.path.join("solver", "effect_registry.cc"):
             continue
@@ -258,7 +260,7 @@ def functions(src):
 
 def check_functions(repo):
     bad, seen = [], set()
-    for path, src in sources(repo, ["kernels", "monte_carlo", "meshes", "solver", "app"]):
+    for path, src in sources(repo, ["kernels", "monte_carlo", "meshes", "solver", "app", "python"]):
         if not path.endswith(".cc"):
             continue
         for name, first, end in functions(src):
