@@ -89,6 +89,45 @@ namespace granbath
             r, std::log(std::max(p(v), 1e-300)) - std::log(std::max(w(v), 1e-300)));
       return r <= std::log(1e6);
     }
+
+    /// The scaled density below which a stage's start P is not looked at by
+    /// the ratio test: below the integrator's absolute tolerance on P
+    /// (min_absolute_tolerance, solver/time_integrator.h) it is a value the
+    /// error test does not resolve. A stage solved on the density unknown
+    /// leaves such a tail on its graded cells (the start of the last stage
+    /// of fuzz-long draw 20: 5.5e-22 at the corners, 1e7 times the
+    /// stationary profile there), which would keep every later stage off the
+    /// profile ratio and on the density's undershoot (docs/stability.md).
+    constexpr double unresolved_start_density = 1e-12;
+
+    /// ratio_bounded for a mesh stage starting from the measured \p p: its
+    /// part above unresolved_start_density, and the Gaussians of the
+    /// \p covered states (mean, thermal speed) its design was made for, which
+    /// stand for the start's tails below it.
+    template <int dim>
+    bool
+    stage_ratio_bounded(const std::vector<Point<dim>>                  &vertices,
+                        const Density<dim>                             &p,
+                        const std::vector<std::array<double, dim + 1>> &covered,
+                        const Density<dim>                             &w)
+    {
+      const Density<dim> resolved = [&p](const Point<dim> &v)
+      {
+        const double value = p(v);
+        return value > unresolved_start_density ? value : 0.0;
+      };
+      bool bounded = ratio_bounded<dim>(vertices, resolved, w);
+      for (const auto &c : covered)
+      {
+        Vec<dim> mean;
+        for (unsigned int d = 0; d < dim; ++d)
+          mean[d] = c[d];
+        bounded =
+            bounded && ratio_bounded<dim>(
+                           vertices, gaussian_density<dim>(mean, c[dim] * c[dim]), w);
+      }
+      return bounded;
+    }
   } // namespace
 
   const char *
@@ -173,12 +212,19 @@ namespace granbath
     if (!scene.starts_from_initial_condition ||
         scene.unknown != FeSettings::UnknownChoice::automatic)
       return;
+    // A stage starting from a measured P looks at its resolved part and at
+    // the Gaussians of its design (stage_ratio_bounded).
+    const auto bounded = [this]
+    {
+      const Density<dim> w        = [this](const Point<dim> &v) { return weight(v); };
+      const auto        &vertices = triangulation.get_vertices();
+      if (design && design->start_density)
+        return stage_ratio_bounded<dim>(
+            vertices, design->start_density, covered_states(), w);
+      return ratio_bounded<dim>(vertices, start_density(), w);
+    };
     const bool to_density =
-        given == WeightChoice::none
-            ? !ratio_bounded<dim>(triangulation.get_vertices(),
-                                  start_density(),
-                                  [this](const Point<dim> &v) { return weight(v); })
-            : given == WeightChoice::density;
+        given == WeightChoice::none ? !bounded() : given == WeightChoice::density;
     if (to_density)
       unknown = Unknown::density;
     chosen_weight = to_density ? WeightChoice::density : WeightChoice::profile;
