@@ -166,27 +166,112 @@ namespace granbath
       return 0;
     }
 
-    /// What is left of the transient at \p t_end, and how that was found:
-    /// the exact Ornstein-Uhlenbeck bound, else the spectral one where the
-    /// run is past relaxed_e_foldings of its slowest mode, else infinity.
-    template <int dim>
-    std::pair<double, std::string>
-    transient_at_end(const FokkerPlanckProblem<dim> &problem, const double t_end)
-    {
-      const double exact = problem.exact_transient_l1_bound(t_end);
-      if (std::isfinite(exact) || t_end < min_spectral_end_time)
-        return {exact, "exact transient"};
-      const double rate = slowest_rate(problem);
-      if (!(rate * t_end >= relaxed_e_foldings))
-        return {std::numeric_limits<double>::infinity(), ""};
-      const double start = l1_distance(
-          problem, problem.initial_condition(), problem, problem.stationary_solution());
-      std::ostringstream how;
-      how << std::setprecision(3) << "transient by the slowest mode's rate " << rate
-          << " over t_end = " << t_end << ", times " << non_normal_allowance;
-      return {non_normal_allowance * start * std::exp(-rate * t_end), how.str()};
-    }
   } // namespace
+
+  template <int dim>
+  Transient
+  transient_at_end(const FokkerPlanckProblem<dim> &problem,
+                   const double                    t_end,
+                   const bool                      start_on_mesh)
+  {
+    const double exact = problem.exact_transient_l1_bound(t_end);
+    if (std::isfinite(exact) || t_end < min_spectral_end_time)
+      return {exact, "exact transient"};
+    const double rate = slowest_rate(problem);
+    if (!(rate * t_end >= relaxed_e_foldings))
+      return {};
+    // Two probability densities are at most 2 apart in L1: the bound where
+    // the start does not fit on the mesh (a staged run's last stage).
+    const double       start = start_on_mesh ? l1_distance(problem,
+                                                     problem.initial_condition(),
+                                                     problem,
+                                                     problem.stationary_solution())
+                                             : 2.0;
+    std::ostringstream how;
+    how << std::setprecision(3) << "transient by the slowest mode's rate " << rate
+        << " over t_end = " << t_end << ", times " << non_normal_allowance;
+    return {non_normal_allowance * start * std::exp(-rate * t_end), how.str()};
+  }
+
+  bool
+  is_relaxed(const Transient &transient, const TimeSteppingSettings &time)
+  {
+    return transient.l1 <= time_estimate_tolerance_factor * time.relative_tolerance;
+  }
+
+  template <int dim>
+  FeSettings
+  enriched_settings(const FeSettings &settings, const FokkerPlanckProblem<dim> &problem)
+  {
+    // One degree higher on the same mesh, with the unknown the fine problem
+    // resolved (its 'auto' choice looks at the mesh vertices).
+    FeSettings enriched = settings;
+    enriched.degree     = problem.get_fe().degree + 1;
+    enriched.progress   = false;
+    enriched.unknown =
+        parse_choice(unknown_word(problem.unknown_kind()), FeSettings::unknown_words);
+    return enriched;
+  }
+
+  template <int dim>
+  ErrorEstimate
+  relaxed_errors(
+      const FeSettings                                                       &settings,
+      const FokkerPlanckProblem<dim>                                         &problem,
+      const std::function<std::shared_ptr<const FokkerPlanckProblem<dim>>()> &enrich,
+      const Vector<double>                                                   &h,
+      const Diagnostics                                                      &d,
+      const double                                                            t_end,
+      const Transient                                                        &transient,
+      const std::string                                                      &mesh,
+      const EstimateSettings                                                 &which)
+  {
+    ErrorEstimate estimate;
+    estimate.relaxed                   = true;
+    const Vector<double> h_st          = problem.stationary_solution();
+    const Diagnostics    d_st          = problem.diagnostics(h_st, t_end);
+    const auto           add_transient = [&](ErrorPart &part)
+    {
+      part.error.T_tr += transient.l1 * std::abs(d.T_tr);
+      part.error.a2 += transient.l1;
+      part.error.mean_velocity +=
+          transient.l1 * std::sqrt(std::abs(d.T_tr) / settings.physics.intruder_mass);
+      part.error.P_L1 += transient.l1;
+    };
+    if (which.space)
+    {
+      const Stopwatch stopwatch;
+      const auto      second = enrich();
+      const auto      h_s    = second->stationary_solution();
+      auto           &part   = estimate.space;
+      part.difference = quantity_differences(d_st, second->diagnostics(h_s, t_end));
+      part.difference.P_L1 = l1_distance(*second, h_s, problem, h_st);
+      part.n_dofs          = second->n_dofs();
+      part.method = "second stationary solve with Discretization/Element degree = " +
+                    std::to_string(second->get_fe().degree) + " on " + mesh +
+                    " (the run ends relaxed)";
+      scale_to_error(part, space_estimate_factor);
+      part.cost_s = stopwatch.seconds();
+    }
+    if (which.time)
+    {
+      // The time integration's error is the distance of the integrated state
+      // to the limit of the same discretisation, plus the remaining transient.
+      const Stopwatch stopwatch;
+      auto           &part = estimate.time;
+      part.difference      = quantity_differences(d, d_st);
+      part.difference.P_L1 = l1_distance(problem, h, problem, h_st);
+      part.n_dofs          = problem.n_dofs();
+      std::ostringstream m;
+      m << "distance to the stationary solve of the same discretisation ("
+        << transient.kind << " at t_end below " << transient.l1 << " in L1)";
+      part.method = m.str();
+      scale_to_error(part, time_estimate_factor);
+      add_transient(part);
+      part.cost_s = stopwatch.seconds();
+    }
+    return estimate;
+  }
 
   template <int dim>
   ErrorEstimate
@@ -198,68 +283,47 @@ namespace granbath
                   const std::vector<double>      &output_times,
                   const EstimateSettings         &which)
   {
-    ErrorEstimate estimate;
-    const double  t_end = stationary ? 0.0 : output_times.back();
-    // An evolution whose exact transient has decayed below what the tighter
+    const double t_end = stationary ? 0.0 : output_times.back();
+    // An evolution whose transient has decayed below what the tighter
     // integration would resolve ends, up to that transient, at the
     // stationary state of its discretisation: both parts are then measured
     // on stationary solves instead of replaying the whole horizon (header).
-    const auto [transient, transient_kind] =
-        stationary ? std::pair<double, std::string>{0.0, ""}
-                   : transient_at_end(problem, t_end);
-    const bool relaxed =
-        !stationary &&
-        transient <= time_estimate_tolerance_factor * settings.time.relative_tolerance;
-    estimate.relaxed                      = relaxed;
-    const bool           solve_stationary = stationary || relaxed;
-    const Vector<double> h_st             = relaxed ? problem.stationary_solution() : h;
-    const Diagnostics    d_st = relaxed ? problem.diagnostics(h_st, t_end) : d;
+    if (!stationary)
+    {
+      const Transient transient = transient_at_end(problem, t_end, true);
+      if (is_relaxed(transient, settings.time))
+        return relaxed_errors<dim>(
+            settings,
+            problem,
+            [&]
+            {
+              return std::make_shared<const FokkerPlanckProblem<dim>>(
+                  enriched_settings(settings, problem));
+            },
+            h,
+            d,
+            t_end,
+            transient,
+            "the same mesh",
+            which);
+    }
+    ErrorEstimate estimate;
     if (which.space)
     {
-      // One degree higher on the same mesh, with the unknown the fine
-      // problem resolved (its 'auto' choice looks at the mesh vertices).
-      const Stopwatch stopwatch;
-      FeSettings      enriched = settings;
-      enriched.degree          = settings.degree + 1;
-      enriched.progress        = false;
-      enriched.unknown =
-          parse_choice(unknown_word(problem.unknown_kind()), FeSettings::unknown_words);
+      const Stopwatch                stopwatch;
+      const FeSettings               enriched = enriched_settings(settings, problem);
       const FokkerPlanckProblem<dim> second(enriched);
-      const auto                     h_s =
-          final_state(second, settings.time, solve_stationary, output_times);
-      auto &part           = estimate.space;
-      part.difference      = quantity_differences(d_st, second.diagnostics(h_s, t_end));
-      part.difference.P_L1 = l1_distance(second, h_s, problem, h_st);
+      const auto h_s  = final_state(second, settings.time, stationary, output_times);
+      auto      &part = estimate.space;
+      part.difference = quantity_differences(d, second.diagnostics(h_s, t_end));
+      part.difference.P_L1 = l1_distance(second, h_s, problem, h);
       part.n_dofs          = second.n_dofs();
-      part.method          = "second " + std::string(relaxed ? "stationary " : "") +
-                    "solve with Discretization/Element degree = " +
-                    std::to_string(enriched.degree) + " on the same mesh" +
-                    (relaxed ? " (the run ends relaxed)" : "");
+      part.method          = "second solve with Discretization/Element degree = " +
+                    std::to_string(enriched.degree) + " on the same mesh";
       scale_to_error(part, space_estimate_factor);
       part.cost_s = stopwatch.seconds();
     }
-    if (which.time && relaxed)
-    {
-      // The time integration's error is the distance of the integrated state
-      // to the limit of the same discretisation, plus the remaining transient.
-      const Stopwatch stopwatch;
-      auto           &part = estimate.time;
-      part.difference      = quantity_differences(d, d_st);
-      part.difference.P_L1 = l1_distance(problem, h, problem, h_st);
-      part.n_dofs          = problem.n_dofs();
-      std::ostringstream m;
-      m << "distance to the stationary solve of the same discretisation ("
-        << transient_kind << " at t_end below " << transient << " in L1)";
-      part.method = m.str();
-      scale_to_error(part, time_estimate_factor);
-      part.error.T_tr += transient * std::abs(d.T_tr);
-      part.error.a2 += transient;
-      part.error.mean_velocity +=
-          transient * std::sqrt(std::abs(d.T_tr) / settings.physics.intruder_mass);
-      part.error.P_L1 += transient;
-      part.cost_s = stopwatch.seconds();
-    }
-    else if (which.time && !stationary)
+    if (which.time && !stationary)
     {
       // Same problem (assembly shared), the tolerances tighter.
       const Stopwatch stopwatch;
@@ -325,6 +389,21 @@ namespace granbath
                  const Vector<double> &,
                  const FokkerPlanckProblem<2> &,
                  const Vector<double> &);
+  template Transient
+  transient_at_end<2>(const FokkerPlanckProblem<2> &, double, bool);
+  template FeSettings
+  enriched_settings<2>(const FeSettings &, const FokkerPlanckProblem<2> &);
+  template ErrorEstimate
+  relaxed_errors<2>(
+      const FeSettings &,
+      const FokkerPlanckProblem<2> &,
+      const std::function<std::shared_ptr<const FokkerPlanckProblem<2>>()> &,
+      const Vector<double> &,
+      const Diagnostics &,
+      double,
+      const Transient &,
+      const std::string &,
+      const EstimateSettings &);
   template ErrorEstimate
   estimate_errors<2>(const FeSettings &,
                      const FokkerPlanckProblem<2> &,
@@ -343,6 +422,21 @@ namespace granbath
                  const Vector<double> &,
                  const FokkerPlanckProblem<3> &,
                  const Vector<double> &);
+  template Transient
+  transient_at_end<3>(const FokkerPlanckProblem<3> &, double, bool);
+  template FeSettings
+  enriched_settings<3>(const FeSettings &, const FokkerPlanckProblem<3> &);
+  template ErrorEstimate
+  relaxed_errors<3>(
+      const FeSettings &,
+      const FokkerPlanckProblem<3> &,
+      const std::function<std::shared_ptr<const FokkerPlanckProblem<3>>()> &,
+      const Vector<double> &,
+      const Diagnostics &,
+      double,
+      const Transient &,
+      const std::string &,
+      const EstimateSettings &);
   template ErrorEstimate
   estimate_errors<3>(const FeSettings &,
                      const FokkerPlanckProblem<3> &,

@@ -41,6 +41,9 @@
 
 #include <deal.II/lac/vector.h>
 
+#include <functional>
+#include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -143,6 +146,55 @@ namespace granbath
               const dealii::Vector<double>   &h_a,
               const FokkerPlanckProblem<dim> &b,
               const dealii::Vector<double>   &h_b);
+
+  /// What is left at t_end of an evolution's transient, as an L1 distance
+  /// to the stationary state, and how that was found: the exact
+  /// Ornstein-Uhlenbeck bound, else (t_end >= 25) 1e3 ||P(0) - P_st||_1
+  /// e^{-r t_end} past 50 e-foldings of the slowest mode's rate r, else
+  /// infinity. \p start_on_mesh false: the start is not resolved on the
+  /// problem's mesh (a staged run's last stage) and ||P(0) - P_st||_1 is
+  /// bounded by 2.
+  struct Transient
+  {
+    double      l1 = std::numeric_limits<double>::infinity();
+    std::string kind;
+  };
+  template <int dim>
+  Transient
+  transient_at_end(const FokkerPlanckProblem<dim> &problem,
+                   double                          t_end,
+                   bool                            start_on_mesh);
+
+  /// Whether an evolution with \p transient left at t_end has relaxed to
+  /// the stationary state of its discretisation: the transient is below
+  /// what the tighter integration of the time estimate would resolve.
+  bool
+  is_relaxed(const Transient &transient, const TimeSteppingSettings &time);
+
+  /// \p settings one Element degree above \p problem's, with the unknown it
+  /// resolved: the space estimate's second problem on the same mesh.
+  template <int dim>
+  FeSettings
+  enriched_settings(const FeSettings               &settings,
+                    const FokkerPlanckProblem<dim> &problem);
+
+  /// The estimate of a relaxed evolution ending at \p h (diagnostics \p d)
+  /// on \p problem, on stationary solves: space 2 |Q_st,p - Q_st,p+1| with
+  /// the problem \p enrich builds (one degree higher on the same mesh,
+  /// named \p mesh in the method), time 2 |Q(t_end) - Q_st,p|, each plus the
+  /// transient's bound.
+  template <int dim>
+  ErrorEstimate
+  relaxed_errors(
+      const FeSettings                                                       &settings,
+      const FokkerPlanckProblem<dim>                                         &problem,
+      const std::function<std::shared_ptr<const FokkerPlanckProblem<dim>>()> &enrich,
+      const dealii::Vector<double>                                           &h,
+      const Diagnostics                                                      &d,
+      double                                                                  t_end,
+      const Transient                                                        &transient,
+      const std::string                                                      &mesh,
+      const EstimateSettings                                                 &which);
 
   /// The error estimate of the answer \p h (diagnostics \p d, at the last of
   /// \p output_times for an evolution) of \p problem, built from \p settings.

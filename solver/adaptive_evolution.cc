@@ -517,8 +517,37 @@ namespace granbath
                          const Diagnostics            &d,
                          const std::vector<double>    &output_times)
   {
+    const double t_end = output_times.back();
+    // A run relaxed by t_end ends at the stationary state of its last
+    // stage's discretisation, whatever the earlier stages left (their
+    // errors decay with the transient): it is estimated there on
+    // stationary solves, as on one mesh. Replaying the horizon instead
+    // holds the tighter tolerances over hundreds of steps at the stationary
+    // state, where the error test can fail on the stage solves' round-off
+    // (fuzz-long draw 16: status -3 at t = 101 of 1952, docs/stability.md).
+    const Transient transient = transient_at_end(*fine.problem, t_end, false);
+    if (is_relaxed(transient, settings.time))
+    {
+      const auto enrich = [&]
+      {
+        const AdaptiveEvolutionSettings same_degree{{}, 0};
+        return build_stage_problem<dim>(enriched_settings(settings, *fine.problem),
+                                        same_degree,
+                                        fine.stages.back(),
+                                        "the error estimate's last stage",
+                                        {});
+      };
+      return relaxed_errors<dim>(settings,
+                                 *fine.problem,
+                                 enrich,
+                                 fine.state,
+                                 d,
+                                 t_end,
+                                 transient,
+                                 "the last stage's mesh",
+                                 {true, true});
+    }
     ErrorEstimate            estimate;
-    const double             t_end = output_times.back();
     const StagedStart        replay{nullptr, nullptr, &fine.stages};
     const StageObserver<dim> none = [](const FokkerPlanckProblem<dim> &,
                                        double,
