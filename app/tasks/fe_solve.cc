@@ -614,6 +614,28 @@ namespace granbath::tasks
       summary["snapshots"] = snapshots;
     }
 
+    /// The run's core, where the plots look: its mean velocity and thermal
+    /// speed sqrt(T_tr/M) (physical units).
+    template <int dim> struct Core
+    {
+      Core(const FokkerPlanckProblem<dim> &problem, const Diagnostics &last)
+          : v_run(std::sqrt(last.T_tr / problem.units().M))
+      {
+        std::copy(last.mean_velocity.begin(), last.mean_velocity.end(), mean.begin());
+      }
+      Vec<dim> mean;
+      double   v_run;
+    };
+
+    /// P_map.csv: 65 x 65 points over 5 thermal speeds around the mean
+    /// (about 200 KB; in 3D the plane through the mean).
+    template <int dim>
+    std::string
+    core_map_csv(const DensityEvaluator<dim> &P, const Core<dim> &core)
+    {
+      return density_map_csv(density_map<dim>(P, core.mean, 5 * core.v_run, 65));
+    }
+
     /// P at the mesh's points and, for an evolve, on the grid a stationary
     /// run's P_map.csv has: what the in-memory result (the Python module)
     /// holds beyond the files.
@@ -626,14 +648,10 @@ namespace granbath::tasks
                          const bool                      stationary)
     {
       record.add_memory_file("P_points.csv", support_point_density_csv(problem, h));
-      if (stationary)
-        return;
-      const DensityEvaluator<dim> P(problem, h);
-      const double                v_run = std::sqrt(last.T_tr / problem.units().M);
-      Vec<dim>                    mean;
-      std::copy(last.mean_velocity.begin(), last.mean_velocity.end(), mean.begin());
-      record.add_memory_file("P_map.csv",
-                             density_map_csv(density_map<dim>(P, mean, 5 * v_run, 65)));
+      if (!stationary)
+        record.add_memory_file(
+            "P_map.csv",
+            core_map_csv(DensityEvaluator<dim>(problem, h), Core<dim>(problem, last)));
     }
 
     /// P_slice.csv (evolve: with the initial condition; stationary: with
@@ -654,22 +672,19 @@ namespace granbath::tasks
       if (stationary)
       {
         record.add_file("P_slice.csv", density_slice_csv(slice));
-        // The core: 5 thermal speeds of the run's T_tr around its mean for
-        // the map (65 x 65 points, about 200 KB; in 3D the plane through the
-        // mean), 8 for the radial profile (161 radii; 128 angles in 2D: the
-        // trapezoid rule's angular mean is exact for the Fourier modes of
-        // order below 128; in 3D 32 azimuths by 16 polar angles, 512
-        // directions, which keeps the profile's evaluations near 1e5).
+        // The radial profile over 8 thermal speeds of the core (161 radii;
+        // 128 angles in 2D: the trapezoid rule's angular mean is exact for
+        // the Fourier modes of order below 128; in 3D 32 azimuths by 16
+        // polar angles, 512 directions, which keeps the profile's
+        // evaluations near 1e5).
         const DensityEvaluator<dim> P(problem, h);
-        const double M = problem.units().M, v_run = std::sqrt(last.T_tr / M);
-        Vec<dim>     mean;
-        std::copy(last.mean_velocity.begin(), last.mean_velocity.end(), mean.begin());
-        record.add_file("P_map.csv",
-                        density_map_csv(density_map<dim>(P, mean, 5 * v_run, 65)));
+        const Core<dim>             core(problem, last);
+        const double                M = problem.units().M;
+        record.add_file("P_map.csv", core_map_csv(P, core));
         record.add_file("P_radial.csv",
                         radial_profile_csv(radial_profile<dim>(P,
-                                                               mean,
-                                                               8 * v_run,
+                                                               core.mean,
+                                                               8 * core.v_run,
                                                                161,
                                                                dim == 2 ? 128 : 32,
                                                                M,
