@@ -111,61 +111,30 @@ namespace granbath::python
 
   /// granbath's SIGINT/SIGTERM handlers while a run is in progress (the
   /// solver polls the flag they set), Python's own before and after: a
-  /// Ctrl-C stops the run as it stops the command line. Runs in several
-  /// threads share one installation; the last to end restores Python's.
+  /// Ctrl-C stops the run as it stops the command line. Runs go one at a
+  /// time (run_captured), so one scope is active at most.
   class SignalScope
   {
   public:
     SignalScope()
     {
-      const std::lock_guard<std::mutex> lock(mutex());
-      if (users()++ == 0)
-      {
-        sigaction(SIGINT, nullptr, &saved_int());
-        sigaction(SIGTERM, nullptr, &saved_term());
-        request_interrupt(0);
-        install_interrupt_handlers();
-      }
+      sigaction(SIGINT, nullptr, &saved_int);
+      sigaction(SIGTERM, nullptr, &saved_term);
+      request_interrupt(0);
+      install_interrupt_handlers();
     }
     ~SignalScope()
     {
-      const std::lock_guard<std::mutex> lock(mutex());
-      if (--users() == 0)
-      {
-        sigaction(SIGINT, &saved_int(), nullptr);
-        sigaction(SIGTERM, &saved_term(), nullptr);
-        request_interrupt(0);
-      }
+      sigaction(SIGINT, &saved_int, nullptr);
+      sigaction(SIGTERM, &saved_term, nullptr);
+      request_interrupt(0);
     }
     SignalScope(const SignalScope &) = delete;
     SignalScope &
     operator=(const SignalScope &) = delete;
 
   private:
-    static std::mutex &
-    mutex()
-    {
-      static std::mutex m;
-      return m;
-    }
-    static int &
-    users()
-    {
-      static int n = 0;
-      return n;
-    }
-    static struct sigaction &
-    saved_int()
-    {
-      static struct sigaction a;
-      return a;
-    }
-    static struct sigaction &
-    saved_term()
-    {
-      static struct sigaction a;
-      return a;
-    }
+    struct sigaction saved_int, saved_term;
   };
 
   /// The capture as Python objects: {"summary": JSON text, "files": {name:
